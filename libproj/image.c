@@ -1,0 +1,153 @@
+/* image.c — owned float images and string metadata.
+ *
+ * An image is one allocation of width × height × channels floats (the
+ * size checked for overflow), rows packed (stride = width × channels).
+ */
+#include "wp_image.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void default_names(wp_image *img)
+{
+    static const char *const rgba[4] = {"R", "G", "B", "A"};
+    for (int c = 0; c < img->channels; c++) {
+        if (img->channels == 1)
+            snprintf(img->chname[c], WP_CHANNEL_NAME_SIZE, "Y");
+        else if (c < 4)
+            snprintf(img->chname[c], WP_CHANNEL_NAME_SIZE, "%s", rgba[c]);
+        else
+            snprintf(img->chname[c], WP_CHANNEL_NAME_SIZE, "C%d", c);
+    }
+}
+
+wp_status wp_image_create(wp_image **out, int width, int height, int channels,
+                          wp_error *err)
+{
+    *out = NULL;
+    if (width <= 0 || height <= 0)
+        return wp_error_set(err, WP_ERR_DATA, "image size %d×%d is empty",
+                            width, height);
+    if (channels <= 0 || channels > WP_MAX_CHANNELS)
+        return wp_error_set(err, WP_ERR_DATA,
+                            "%d channels (1 to %d are supported)", channels,
+                            WP_MAX_CHANNELS);
+    size_t n;
+    if (wp_size_mul3(&n, (size_t)width, (size_t)height, (size_t)channels) ||
+        wp_size_mul(&n, n, sizeof(float)))
+        return wp_error_set(err, WP_ERR_DATA, "image size %d×%d×%d is too large",
+                            width, height, channels);
+    wp_image *img = calloc(1, sizeof *img);
+    if (!img)
+        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
+    img->data = calloc(1, n);
+    if (!img->data) {
+        free(img);
+        return wp_error_set(err, WP_ERR_INTERNAL,
+                            "out of memory for a %d×%d×%d image", width,
+                            height, channels);
+    }
+    img->width = width;
+    img->height = height;
+    img->channels = channels;
+    img->stride = (size_t)width * (size_t)channels;
+    img->type = WP_TYPE_FLOAT;
+    img->alpha = channels == 4 ? 3 : (channels == 2 ? 1 : -1);
+    snprintf(img->colorspace, sizeof img->colorspace, "linear");
+    default_names(img);
+    if (channels == 2)
+        snprintf(img->chname[1], WP_CHANNEL_NAME_SIZE, "A");
+    *out = img;
+    return WP_OK;
+}
+
+wp_status wp_image_create_like(wp_image **out, const wp_image *like, int width,
+                               int height, wp_error *err)
+{
+    wp_status s = wp_image_create(out, width, height, like->channels, err);
+    if (s != WP_OK)
+        return s;
+    wp_image *img = *out;
+    img->type = like->type;
+    img->alpha = like->alpha;
+    memcpy(img->colorspace, like->colorspace, sizeof img->colorspace);
+    memcpy(img->chname, like->chname, sizeof img->chname);
+    img->meta = like->meta;
+    return WP_OK;
+}
+
+wp_status wp_image_clone(wp_image **out, const wp_image *img, wp_error *err)
+{
+    wp_status s = wp_image_create_like(out, img, img->width, img->height, err);
+    if (s != WP_OK)
+        return s;
+    for (int y = 0; y < img->height; y++)
+        memcpy(wp_image_pixel(*out, 0, y), wp_image_pixel(img, 0, y),
+               (size_t)img->width * (size_t)img->channels * sizeof(float));
+    return WP_OK;
+}
+
+void wp_image_destroy(wp_image *img)
+{
+    if (img) {
+        free(img->data);
+        free(img);
+    }
+}
+
+const char *wp_meta_get(const wp_meta *meta, const char *name)
+{
+    for (int i = 0; i < meta->count; i++)
+        if (strcmp(meta->attr[i].name, name) == 0)
+            return meta->attr[i].value;
+    return NULL;
+}
+
+wp_status wp_meta_set(wp_meta *meta, const char *name, const char *value,
+                      wp_error *err)
+{
+    if (strlen(name) >= WP_META_NAME_SIZE || strlen(value) >= WP_META_VALUE_SIZE)
+        return wp_error_set(err, WP_ERR_DATA, "metadata %s is too long", name);
+    int i = 0;
+    while (i < meta->count && strcmp(meta->attr[i].name, name) != 0)
+        i++;
+    if (i == meta->count) {
+        if (meta->count == WP_META_MAX)
+            return wp_error_set(err, WP_ERR_DATA,
+                                "too many metadata attributes (%d at most)",
+                                WP_META_MAX);
+        meta->count++;
+    }
+    snprintf(meta->attr[i].name, WP_META_NAME_SIZE, "%s", name);
+    snprintf(meta->attr[i].value, WP_META_VALUE_SIZE, "%s", value);
+    return WP_OK;
+}
+
+void wp_meta_remove(wp_meta *meta, const char *name)
+{
+    for (int i = 0; i < meta->count; i++) {
+        if (strcmp(meta->attr[i].name, name) == 0) {
+            memmove(&meta->attr[i], &meta->attr[i + 1],
+                    (size_t)(meta->count - i - 1) * sizeof meta->attr[0]);
+            meta->count--;
+            return;
+        }
+    }
+}
+
+static const char *const type_names[] = {"unknown", "uint8", "uint16", "half",
+                                         "float"};
+
+const char *wp_pixeltype_name(wp_pixeltype t)
+{
+    return (unsigned)t < 5 ? type_names[t] : "unknown";
+}
+
+wp_pixeltype wp_pixeltype_parse(const char *name)
+{
+    for (int i = 1; i < 5; i++)
+        if (strcmp(name, type_names[i]) == 0)
+            return (wp_pixeltype)i;
+    return WP_TYPE_UNKNOWN;
+}

@@ -1,0 +1,52 @@
+libproj_headers = files(
+  'worldproj.h',
+  'wp_error.h',
+  'wp_image.h',
+  'wp_proj.h',
+  'wp_layout.h',
+  'wp_resample.h',
+  'wp_io.h',
+  'wp_color.h',
+  'wp_scene.h',
+  'wp_envmap.h',
+)
+
+libproj_sources = files(
+  'error.c',
+  'image.c',
+  'rotation.c',
+  'proj.c',
+  'proj_latlong.c',
+  'proj_equalarea.c',
+  'proj_cube.c',
+  'proj_angular.c',
+  'proj_mirrorball.c',
+  'layout.c',
+  'source.c',
+  'filter.c',
+  'resample.c',
+  'scene.c',
+  'envmap.c',
+  'io.cpp',
+  'color.cpp',
+)
+
+libworldproj = both_libraries('worldproj', libproj_sources,
+  dependencies : [oiio_dep, ocio_dep, thread_dep, m_dep],
+  version : meson.project_version(),
+  gnu_symbol_visibility : 'default',
+  install : true)
+
+libproj_inc = include_directories('.')
+worldproj_dep = declare_dependency(link_with : libworldproj.get_static_lib(),
+  include_directories : libproj_inc,
+  dependencies : [oiio_dep, ocio_dep, thread_dep, m_dep])
+
+install_headers(libproj_headers, subdir : 'worldproj')
+
+pkg = import('pkgconfig')
+pkg.generate(libworldproj,
+  name : 'worldproj',
+  filebase : 'worldproj',
+  description : 'World projections (environment maps): projections, cube layouts, filtered resampling',
+  subdirs : 'worldproj')

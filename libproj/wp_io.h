@@ -1,0 +1,65 @@
+/* wp_io.h — reading and writing image files (OpenImageIO behind a C
+ * interface; the implementation, io.cpp, is one of the tree's two C++
+ * files and stops every exception at this boundary).
+ *
+ * "-" names standard input or output: input is read whole (with a size
+ * bound) into memory and opened through OpenImageIO's IO proxy, its format
+ * sniffed from its bytes; output is encoded into memory and written only
+ * once encoding has succeeded. Files are written to a unique temporary name
+ * in the target's directory, flushed, and renamed over the target only when
+ * complete, so a failure never leaves a partial or damaged file.
+ *
+ * Metadata: the EXR `envmap` attribute maps to "envmap" = "latlong" |
+ * "cube"; attributes named "worldproj:*" are carried as strings both ways.
+ * The file's pixel type is recorded in img->type, its colour space (as
+ * OpenImageIO reports it, "sRGB" for 8-bit JPEG and PNG, "linear" for
+ * float formats) in img->colorspace.
+ */
+#ifndef WP_IO_H
+#define WP_IO_H
+
+#include <stdbool.h>
+
+#include "wp_image.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct wp_read_options {
+    unsigned long long max_pixels; /* width × height × subimages bound (0: 2^31) */
+    size_t max_stdin_bytes;        /* bound on "-" input (0: 4 GiB) */
+} wp_read_options;
+
+void wp_read_options_init(wp_read_options *opt);
+
+/* Reads the first subimage, top mip level, all channels. Missing or
+ * unreadable files give WP_ERR_NOINPUT, damaged ones WP_ERR_DATA; the
+ * message starts with the path ("<stdin>" for "-"). */
+wp_status wp_image_read(wp_image **out, const char *path,
+                        const wp_read_options *opt, wp_error *err);
+
+typedef struct wp_write_options {
+    wp_pixeltype type;       /* UNKNOWN: follow img->type (float if unknown too) */
+    const char *format;      /* for "-" or to override the extension ("exr", "png", ...); NULL: from the name, EXR for "-" */
+    const char *compression; /* EXR: "zip", "piz", "none", ...; NULL: "zip" (files), "none" (pipes) */
+    bool allow_terminal;     /* false: refuse to write binary to a terminal */
+} wp_write_options;
+
+void wp_write_options_init(wp_write_options *opt);
+
+/* Writes img (float samples, converted to opt->type; values outside the
+ * type's range are clamped to its largest finite value). Returns
+ * WP_ERR_CANTCREATE when the output cannot be created (no directory,
+ * permissions, a directory or device named, a terminal), WP_ERR_IO when
+ * writing fails part way (disk full, broken pipe). */
+wp_status wp_image_write(const wp_image *img, const char *path,
+                         const wp_write_options *opt, wp_error *err);
+
+/* True if OpenImageIO can write files with this name's extension. */
+bool wp_io_can_write(const char *path);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

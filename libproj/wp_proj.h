@@ -1,0 +1,127 @@
+/* wp_proj.h — world projections: pixel position ↔ direction.
+ *
+ * Directions are right-handed with +Y up, as OpenEXR's ImfEnvmap.h defines
+ * them: latitude-longitude x runs from longitude +π (left edge) to −π
+ * (right edge), y from latitude +π/2 (top) to −π/2 (bottom); longitude 0 is
+ * +Z and longitude +π/2 is +X:
+ *
+ *     direction = (sin lon · cos lat, sin lat, cos lon · cos lat)
+ *
+ * Positions are continuous pixel coordinates with the area convention:
+ * pixel i of a row covers [i, i+1) and its centre is i + ½ (OpenEXR's helper
+ * functions instead put the first and last pixel centres on the extremes).
+ *
+ * A projection maps one or more planes (a cube has six, one per face, in
+ * the order +X −X +Y −Y +Z −Z) to directions. Each projection is one file
+ * (proj_*.c) that fills one wp_proj_class; nothing else in the library
+ * knows which projection it is working with. Both mappings may also return
+ * their Jacobians, which the filters use for footprints:
+ *
+ *   to_dir:   J[3][2] = ∂dir/∂x, ∂dir/∂y of the unit direction (columns)
+ *   from_dir: J[2][3] = ∂(x, y)/∂dir, for a direction of any length (the
+ *             mapping is homogeneous of degree 0, so J·dir = 0)
+ *
+ * Positions outside a plane's rectangle are legal arguments: to_dir extends
+ * the projection as far as it is defined (a cube face extends its plane, a
+ * latitude-longitude map continues over the poles and around the seam),
+ * which is how borders are filled from neighbouring pixels.
+ *
+ * Cube faces are oriented as ImfEnvmap.h draws them, each an upright view
+ * from inside the cube: with u, v ∈ [−1, 1] running left→right and
+ * top→bottom across the face, direction = F + u·U + v·V for
+ *
+ *     face   F     U (right)  V (down)
+ *     +X    +X     +Z         −Y
+ *     −X    −X     −Z         −Y
+ *     +Y    +Y     +X         −Z      (front, +Z, at the top)
+ *     −Y    −Y     +X         +Z      (back, −Z, at the top)
+ *     +Z    +Z     −X         −Y
+ *     −Z    −Z     +X         −Y
+ */
+#ifndef WP_PROJ_H
+#define WP_PROJ_H
+
+#include <stdbool.h>
+
+#include "wp_error.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+enum { WP_FACE_PX, WP_FACE_NX, WP_FACE_PY, WP_FACE_NY, WP_FACE_PZ, WP_FACE_NZ };
+
+#define WP_PROJ_MAX_PARAMS 16
+
+typedef struct wp_proj wp_proj;
+
+/* How a plane's borders are filled for filtering. */
+typedef enum wp_border {
+    WP_BORDER_GEOMETRIC, /* from the direction beyond the edge (latlong, cube) */
+    WP_BORDER_CLAMP      /* repeat the edge pixel (maps with an outer rim) */
+} wp_border;
+
+typedef struct wp_proj_class {
+    const char *name;        /* "latlong", "cube", ... (as on command lines) */
+    const char *description; /* one line for --help */
+    int planes;              /* 1, or 6 for the cube */
+    wp_border border;
+    /* Natural size of a plane for an output size request: fills *w, *h from
+     * a single "size" (the height of a latlong, the face of a cube, ...). */
+    void (*default_size)(int size, int *w, int *h);
+    bool (*to_dir)(const wp_proj *p, int plane, double x, double y,
+                   double dir[3], double J[3][2]);
+    bool (*from_dir)(const wp_proj *p, const double dir[3], int *plane,
+                     double *x, double *y, double J[2][3]);
+} wp_proj_class;
+
+/* A projection bound to a plane size and its parameters. Plain data: copy
+ * it freely. */
+struct wp_proj {
+    const wp_proj_class *cls;
+    int width, height;                /* of one plane, in pixels */
+    double param[WP_PROJ_MAX_PARAMS]; /* projection-specific; see each file */
+};
+
+/* The projection classes, and lookup by name (NULL if unknown). */
+extern const wp_proj_class wp_proj_latlong;   /* proj_latlong.c */
+extern const wp_proj_class wp_proj_equalarea; /* proj_equalarea.c: Hall's */
+extern const wp_proj_class wp_proj_cube;      /* proj_cube.c */
+extern const wp_proj_class wp_proj_angular;   /* proj_angular.c: Debevec's light probe */
+extern const wp_proj_class wp_proj_mirrorball;/* proj_mirrorball.c */
+
+const wp_proj_class *wp_proj_find(const char *name);
+/* NULL-terminated list of every class, for help texts and tests. */
+const wp_proj_class *const *wp_proj_all(void);
+
+/* Initialises p as cls with a plane of width × height and default
+ * parameters. */
+wp_status wp_proj_init(wp_proj *p, const wp_proj_class *cls, int width,
+                       int height, wp_error *err);
+
+/* Convenience wrappers. */
+static inline bool wp_proj_to_dir(const wp_proj *p, int plane, double x,
+                                  double y, double dir[3], double J[3][2])
+{
+    return p->cls->to_dir(p, plane, x, y, dir, J);
+}
+static inline bool wp_proj_from_dir(const wp_proj *p, const double dir[3],
+                                    int *plane, double *x, double *y,
+                                    double J[2][3])
+{
+    return p->cls->from_dir(p, dir, plane, x, y, J);
+}
+
+/* Rotations. wp_rotation_from_ypr fills R from yaw, pitch, roll in degrees:
+ * the orientation of the output's view within the input's world. Yaw > 0
+ * turns the view to the right (toward −X from +Z), pitch > 0 looks up, roll
+ * > 0 tilts the view's up direction to the right. An output direction d
+ * samples the input at R·d, with R = Ry(−yaw)·Rx(−pitch)·Rz(roll). */
+void wp_rotation_from_ypr(double R[3][3], double yaw, double pitch, double roll);
+void wp_rotation_identity(double R[3][3]);
+bool wp_rotation_is_identity(const double R[3][3]);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,19 @@
+project('worldproj', 'c', 'cpp',
+  version : '0.1.0',
+  license : 'BSD-3-Clause',
+  meson_version : '>= 1.0.0',
+  default_options : ['c_std=c11', 'cpp_std=c++17', 'warning_level=3',
+                     'buildtype=release', 'b_ndebug=if-release'])
+
+cc = meson.get_compiler('c')
+m_dep = cc.find_library('m', required : false)
+thread_dep = dependency('threads')
+oiio_dep = dependency('OpenImageIO', version : '>= 2.4')
+ocio_dep = dependency('OpenColorIO', version : '>= 2.1')
+
+add_project_arguments('-D_POSIX_C_SOURCE=200809L', language : 'c')
+
+subdir('libproj')
+subdir('tools')
+subdir('man')
+subdir('tests')
