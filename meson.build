@@ -11,7 +11,7 @@ thread_dep = dependency('threads')
 oiio_dep = dependency('OpenImageIO', version : '>= 2.4')
 ocio_dep = dependency('OpenColorIO', version : '>= 2.1')
 
-add_project_arguments('-D_POSIX_C_SOURCE=200809L', language : 'c')
+add_project_arguments('-D_XOPEN_SOURCE=700', language : 'c')
 
 subdir('libproj')
 subdir('tools')

@@ -29,7 +29,8 @@ wp_status wp_error_prefix(wp_error *err, const char *prefix)
     if (strncmp(err->msg, prefix, n) == 0 && err->msg[n] == ':')
         return err->status;
     char tmp[WP_ERROR_MSG_SIZE];
-    snprintf(tmp, sizeof tmp, "%s: %s", prefix, err->msg);
+    int room = (int)(sizeof tmp) - (int)(n < sizeof tmp ? n : sizeof tmp - 1) - 3;
+    snprintf(tmp, sizeof tmp, "%s: %.*s", prefix, room > 0 ? room : 0, err->msg);
     memcpy(err->msg, tmp, sizeof tmp);
     return err->status;
 }

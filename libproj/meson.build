@@ -16,6 +16,7 @@ libproj_sources = files(
   'image.c',
   'rotation.c',
   'proj.c',
+  'azimuthal.c',
   'proj_latlong.c',
   'proj_equalarea.c',
   'proj_cube.c',

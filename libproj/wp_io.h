@@ -56,6 +56,13 @@ void wp_write_options_init(wp_write_options *opt);
 wp_status wp_image_write(const wp_image *img, const char *path,
                          const wp_write_options *opt, wp_error *err);
 
+/* The pixel type a file of this name (or of `format`, if not NULL) will
+ * hold when `requested` is asked for: the nearest the format allows
+ * (uint8 for JPEG, float for Radiance HDR, half for integers in EXR, ...).
+ * UNKNOWN requested means float. */
+wp_pixeltype wp_io_output_type(const char *path, const char *format,
+                               wp_pixeltype requested);
+
 /* True if OpenImageIO can write files with this name's extension. */
 bool wp_io_can_write(const char *path);
 

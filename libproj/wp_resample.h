@@ -50,12 +50,20 @@ typedef struct wp_plane {
     float *mem;     /* owned allocation */
 } wp_plane;
 
-/* An input prepared for sampling: its projection and padded planes. */
+/* A function of direction: writes `channels` floats for a unit direction.
+ * It must be safe to call from several threads at once. */
+typedef void (*wp_direction_fn)(const void *user, const double dir[3],
+                                float *out);
+
+/* An input prepared for sampling: a projection with padded planes, or a
+ * function of direction (an analytic environment: planes == 0). */
 typedef struct wp_source {
     wp_proj proj;
     int planes;
     int channels;
     wp_plane plane[6];
+    wp_direction_fn fn;
+    const void *fn_user;
 } wp_source;
 
 /* Builds a source from one image per plane (1, or 6 cube faces in
@@ -64,9 +72,13 @@ typedef struct wp_source {
  * projection's border rule, wide enough for every filter. */
 wp_status wp_source_create(wp_source **out, const wp_proj *proj,
                            wp_image *const images[], wp_error *err);
+/* A source that evaluates fn at each sample's direction (envgen's scenes,
+ * analytic ground truths). user must outlive the source. */
+wp_status wp_source_create_fn(wp_source **out, int channels, wp_direction_fn fn,
+                              const void *user, wp_error *err);
 void wp_source_destroy(wp_source *src);
 
-/* The filtered value at a position of a plane. J is the 2×2 Jacobian of
+/* The filtered value at a position of a plane (not for function sources). J is the 2×2 Jacobian of
  * the output → input mapping at that point (input pixels per output pixel;
  * NULL where unknown). Writes src->channels floats. */
 void wp_source_sample(const wp_source *src, wp_filter filter, int plane,

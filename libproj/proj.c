@@ -1,0 +1,35 @@
+/* proj.c — the table of projections, lookup by name, initialisation.
+ *
+ * Adding a projection means one proj_*.c file and one row here.
+ */
+#include "wp_proj.h"
+
+#include <string.h>
+
+static const wp_proj_class *const all[] = {
+    &wp_proj_latlong, &wp_proj_equalarea, &wp_proj_cube,
+    &wp_proj_angular, &wp_proj_mirrorball, NULL,
+};
+
+const wp_proj_class *const *wp_proj_all(void) { return all; }
+
+const wp_proj_class *wp_proj_find(const char *name)
+{
+    for (int i = 0; all[i]; i++)
+        if (strcmp(all[i]->name, name) == 0)
+            return all[i];
+    return NULL;
+}
+
+wp_status wp_proj_init(wp_proj *p, const wp_proj_class *cls, int width,
+                       int height, wp_error *err)
+{
+    memset(p, 0, sizeof *p);
+    if (width <= 0 || height <= 0)
+        return wp_error_set(err, WP_ERR_DATA, "%s plane size %d×%d is empty",
+                            cls->name, width, height);
+    p->cls = cls;
+    p->width = width;
+    p->height = height;
+    return WP_OK;
+}

@@ -1,0 +1,160 @@
+/* source.c — inputs prepared for sampling: padded planes.
+ *
+ * Each plane is copied into a buffer with a border of WP__BORDER pixels on
+ * every side. A geometric border is filled from the sphere itself: the
+ * direction of each border pixel's centre (the projection extended past the
+ * edge) is projected back into the input, which finds the neighbouring
+ * cube face or the pixel across a latitude-longitude map's pole or seam,
+ * and is read there with bilinear interpolation. Other projections repeat
+ * their edge pixels. Filters then never test bounds or know of seams.
+ */
+#include "filter.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Bilinear read of an unpadded image, clamped to its edges. */
+static void read_clamped(const wp_image *img, double x, double y, float *out)
+{
+    double fx = x - 0.5, fy = y - 0.5;
+    int w = img->width, h = img->height, ch = img->channels;
+    int x0 = (int)floor(fx), y0 = (int)floor(fy);
+    double tx = fx - x0, ty = fy - y0;
+    int xs[2] = {x0, x0 + 1}, ys[2] = {y0, y0 + 1};
+    for (int k = 0; k < 2; k++) {
+        xs[k] = xs[k] < 0 ? 0 : (xs[k] >= w ? w - 1 : xs[k]);
+        ys[k] = ys[k] < 0 ? 0 : (ys[k] >= h ? h - 1 : ys[k]);
+    }
+    const float *p00 = wp_image_pixel(img, xs[0], ys[0]);
+    const float *p10 = wp_image_pixel(img, xs[1], ys[0]);
+    const float *p01 = wp_image_pixel(img, xs[0], ys[1]);
+    const float *p11 = wp_image_pixel(img, xs[1], ys[1]);
+    for (int c = 0; c < ch; c++)
+        out[c] = (float)((1 - tx) * (1 - ty) * p00[c] + tx * (1 - ty) * p10[c] +
+                         (1 - tx) * ty * p01[c] + tx * ty * p11[c]);
+}
+
+static void fill_border(wp_source *src, int pl, wp_image *const images[])
+{
+    wp_plane *p = &src->plane[pl];
+    int b = p->border, w = p->width, h = p->height, ch = p->channels;
+    for (int y = -b; y < h + b; y++) {
+        for (int x = -b; x < w + b; x++) {
+            if (x >= 0 && x < w && y >= 0 && y < h) {
+                continue;
+            }
+            float *dst = p->origin + (ptrdiff_t)y * (ptrdiff_t)p->stride +
+                         (ptrdiff_t)x * ch;
+            double d[3], sx, sy;
+            int sp;
+            if (src->proj.cls->border == WP_BORDER_GEOMETRIC &&
+                wp_proj_to_dir(&src->proj, pl, x + 0.5, y + 0.5, d, NULL) &&
+                wp_proj_from_dir(&src->proj, d, &sp, &sx, &sy, NULL)) {
+                read_clamped(images[sp], sx, sy, dst);
+            } else {
+                int cx = x < 0 ? 0 : (x >= w ? w - 1 : x);
+                int cy = y < 0 ? 0 : (y >= h ? h - 1 : y);
+                memcpy(dst, wp_image_pixel(images[pl], cx, cy),
+                       sizeof(float) * (size_t)ch);
+            }
+        }
+    }
+}
+
+wp_status wp_source_create(wp_source **out, const wp_proj *proj,
+                           wp_image *const images[], wp_error *err)
+{
+    *out = NULL;
+    int planes = proj->cls->planes, ch = images[0]->channels;
+    for (int i = 0; i < planes; i++) {
+        if (images[i]->width != proj->width || images[i]->height != proj->height)
+            return wp_error_set(err, WP_ERR_INTERNAL,
+                                "plane %d is %d×%d, the projection expects %d×%d",
+                                i, images[i]->width, images[i]->height,
+                                proj->width, proj->height);
+        if (images[i]->channels != ch)
+            return wp_error_set(err, WP_ERR_DATA,
+                                "planes have %d and %d channels", ch,
+                                images[i]->channels);
+    }
+    wp_source *src = calloc(1, sizeof *src);
+    if (!src)
+        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
+    src->proj = *proj;
+    src->planes = planes;
+    src->channels = ch;
+    for (int i = 0; i < planes; i++) {
+        wp_plane *p = &src->plane[i];
+        int b = WP__BORDER;
+        size_t pw = (size_t)proj->width + 2 * (size_t)b;
+        size_t ph = (size_t)proj->height + 2 * (size_t)b;
+        size_t n;
+        if (wp_size_mul3(&n, pw, ph, (size_t)ch) ||
+            wp_size_mul(&n, n, sizeof(float)) || !(p->mem = malloc(n))) {
+            wp_source_destroy(src);
+            return wp_error_set(err, WP_ERR_INTERNAL,
+                                "out of memory for a %zu×%zu input plane", pw, ph);
+        }
+        p->width = proj->width;
+        p->height = proj->height;
+        p->channels = ch;
+        p->border = b;
+        p->stride = pw * (size_t)ch;
+        p->origin = p->mem + (size_t)b * p->stride + (size_t)b * (size_t)ch;
+        for (int y = 0; y < p->height; y++)
+            memcpy(p->origin + (size_t)y * p->stride,
+                   wp_image_pixel(images[i], 0, y),
+                   sizeof(float) * (size_t)p->width * (size_t)ch);
+    }
+    for (int i = 0; i < planes; i++)
+        fill_border(src, i, images);
+    *out = src;
+    return WP_OK;
+}
+
+wp_status wp_source_create_fn(wp_source **out, int channels, wp_direction_fn fn,
+                              const void *user, wp_error *err)
+{
+    *out = NULL;
+    if (channels <= 0 || channels > WP_MAX_CHANNELS)
+        return wp_error_set(err, WP_ERR_INTERNAL, "bad channel count %d",
+                            channels);
+    wp_source *src = calloc(1, sizeof *src);
+    if (!src)
+        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
+    src->channels = channels;
+    src->fn = fn;
+    src->fn_user = user;
+    *out = src;
+    return WP_OK;
+}
+
+void wp_source_destroy(wp_source *src)
+{
+    if (!src)
+        return;
+    for (int i = 0; i < 6; i++)
+        free(src->plane[i].mem);
+    free(src);
+}
+
+void wp_source_sample(const wp_source *src, wp_filter filter, int plane,
+                      double x, double y, const double J[2][2], float *out)
+{
+    (void)J;
+    const wp_plane *p = &src->plane[plane];
+    switch (filter) {
+    case WP_FILTER_NEAREST:
+        wp__filter_nearest(p, x, y, out);
+        break;
+    case WP_FILTER_BICUBIC:
+        wp__filter_bicubic(p, x, y, out);
+        break;
+    case WP_FILTER_BILINEAR:
+    case WP_FILTER_SUPERSAMPLE:
+    default:
+        wp__filter_bilinear(p, x, y, out);
+        break;
+    }
+}

@@ -1,0 +1,63 @@
+/* wp_envmap.h — images as world projections: what a file holds, and
+ * rendering one projection into another.
+ *
+ * This joins the pieces a conversion needs — metadata, layouts,
+ * projections, the engine — so that every tool does a conversion in the
+ * same three calls: identify the input, make a source of it, render the
+ * output.
+ */
+#ifndef WP_ENVMAP_H
+#define WP_ENVMAP_H
+
+#include "wp_layout.h"
+#include "wp_resample.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct wp_envmap_kind {
+    const wp_proj_class *cls;
+    wp_layout layout; /* for the cube */
+} wp_envmap_kind;
+
+/* Decides what img holds: the projection named by `projection` if not
+ * NULL, else the one its metadata names ("envmap", "worldproj:projection"),
+ * else `fallback`; for a cube, the layout `layout` if not NULL, else the one
+ * its metadata or proportions give. */
+wp_status wp_envmap_identify(const wp_image *img, const char *projection,
+                             const wp_layout *layout,
+                             const wp_proj_class *fallback,
+                             wp_envmap_kind *kind, wp_error *err);
+
+/* A source from the images of an input: one image, or for the `faces`
+ * layout six (in face order +X −X +Y −Y +Z −Z, each as its file holds it).
+ * Checks the shape (a latlong far from 2:1, faces not square, ...). */
+wp_status wp_envmap_source(wp_source **out, wp_image *const images[],
+                           int count, const wp_envmap_kind *kind,
+                           wp_error *err);
+
+/* The plane size of an output of projection cls for a --size value (0:
+ * the default for that input), and the default itself derived from the
+ * input source (a cube face of a quarter of a latlong's width, a latlong
+ * of twice a face's height, ...). */
+void wp_envmap_default_size(const wp_source *src, const wp_proj_class *cls,
+                            int size, int *w, int *h);
+
+/* Renders src into dst and returns the file images: one (in layout L for a
+ * cube) or, for the `faces` layout, six in file orientation; *count says
+ * which. Channel names, alpha, type and colour space come from `like` (may
+ * be NULL), the projection's metadata is set. */
+wp_status wp_envmap_render(const wp_source *src, const wp_proj *dst,
+                           const wp_layout *L, const wp_image *like,
+                           const wp_resample_options *opt, wp_image *out[6],
+                           int *count, wp_error *err);
+
+/* Sets the metadata that says what an image holds. */
+wp_status wp_envmap_tag(wp_image *img, const wp_proj_class *cls,
+                        const wp_layout *L, wp_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,247 @@
+/* test_proj.c — properties every projection must have, and the fixed
+ * conventions of DESIGN.md pinned by known directions.
+ *
+ * For each projection: pixel → direction → pixel returns to the start;
+ * directions are unit length; both Jacobians agree with finite
+ * differences; the solid angle of all valid pixels sums to 4π.
+ */
+#include "check.h"
+#include "wp_proj.h"
+
+#include <math.h>
+#include <string.h>
+
+static double urand(unsigned *s)
+{
+    *s = *s * 1103515245u + 12345u;
+    return ((*s >> 8) & 0xffffff) / 16777216.0;
+}
+
+static double len3(const double d[3])
+{
+    return sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+}
+
+static void init(wp_proj *p, const wp_proj_class *cls)
+{
+    int w, h;
+    cls->default_size(64, &w, &h);
+    wp_error err;
+    wp_proj_init(p, cls, w, h, &err);
+}
+
+static void round_trip(const wp_proj_class *cls)
+{
+    wp_proj p;
+    init(&p, cls);
+    unsigned seed = 1;
+    int bad = 0, tried = 0;
+    double worst = 0;
+    for (int i = 0; i < 20000; i++) {
+        int pl = (int)(urand(&seed) * cls->planes);
+        double x = urand(&seed) * p.width, y = urand(&seed) * p.height;
+        double d[3];
+        if (!wp_proj_to_dir(&p, pl, x, y, d, NULL))
+            continue;
+        tried++;
+        CHECK_NEAR(len3(d), 1.0, 1e-12, cls->name);
+        int pl2;
+        double x2, y2;
+        if (!wp_proj_from_dir(&p, d, &pl2, &x2, &y2, NULL)) {
+            bad++;
+            continue;
+        }
+        double e = pl2 == pl ? hypot(x2 - x, y2 - y) : 1e9;
+        /* A position on a face edge may come back on the neighbour. */
+        if (e > 1e-7) {
+            double d2[3];
+            wp_proj_to_dir(&p, pl2, x2, y2, d2, NULL);
+            double ang = acos(fmin(1.0, d[0] * d2[0] + d[1] * d2[1] + d[2] * d2[2]));
+            if (ang > 1e-9)
+                bad++;
+        }
+        if (pl2 == pl && e > worst)
+            worst = e;
+    }
+    CHECK(tried > 10000, "%s: only %d valid samples", cls->name, tried);
+    CHECK(bad == 0, "%s: %d of %d round trips failed (worst %.3g px)", cls->name,
+          bad, tried, worst);
+}
+
+static void jacobians(const wp_proj_class *cls)
+{
+    wp_proj p;
+    init(&p, cls);
+    unsigned seed = 7;
+    double worst_to = 0, worst_from = 0;
+    for (int i = 0; i < 3000; i++) {
+        int pl = (int)(urand(&seed) * cls->planes);
+        /* Stay away from edges, poles and the rim, where the mappings
+         * bend or have singularities. */
+        double x = (0.05 + 0.9 * urand(&seed)) * p.width;
+        double y = (0.05 + 0.9 * urand(&seed)) * p.height;
+        double d[3], J[3][2], dp[3], dm[3];
+        if (!wp_proj_to_dir(&p, pl, x, y, d, J))
+            continue;
+        const double h = 1e-5;
+        bool ok = true;
+        for (int k = 0; k < 2 && ok; k++) {
+            double xp = x + (k == 0 ? h : 0), yp = y + (k == 1 ? h : 0);
+            double xm = x - (k == 0 ? h : 0), ym = y - (k == 1 ? h : 0);
+            if (!wp_proj_to_dir(&p, pl, xp, yp, dp, NULL) ||
+                !wp_proj_to_dir(&p, pl, xm, ym, dm, NULL)) {
+                ok = false;
+                break;
+            }
+            for (int c = 0; c < 3; c++) {
+                double fd = (dp[c] - dm[c]) / (2 * h);
+                double e = fabs(fd - J[c][k]) / (1e-3 + fabs(fd));
+                if (e > worst_to)
+                    worst_to = e;
+            }
+        }
+        if (!ok)
+            continue;
+        int pl2;
+        double x2, y2, K[2][3];
+        /* Scale the direction: from_dir must accept any length. */
+        double s[3] = {2.5 * d[0], 2.5 * d[1], 2.5 * d[2]};
+        if (!wp_proj_from_dir(&p, s, &pl2, &x2, &y2, K) || pl2 != pl)
+            continue;
+        for (int c = 0; c < 3; c++) {
+            double a[3] = {s[0], s[1], s[2]}, b[3] = {s[0], s[1], s[2]};
+            a[c] += h;
+            b[c] -= h;
+            int q;
+            double xa, ya, xb, yb;
+            wp_proj_from_dir(&p, a, &q, &xa, &ya, NULL);
+            wp_proj_from_dir(&p, b, &q, &xb, &yb, NULL);
+            double fx = (xa - xb) / (2 * h), fy = (ya - yb) / (2 * h);
+            double ex = fabs(fx - K[0][c]) / (1e-3 + fabs(fx));
+            double ey = fabs(fy - K[1][c]) / (1e-3 + fabs(fy));
+            if (ex > worst_from)
+                worst_from = ex;
+            if (ey > worst_from)
+                worst_from = ey;
+        }
+    }
+    CHECK(worst_to < 1e-4, "%s: to_dir Jacobian off by %.3g (relative)", cls->name, worst_to);
+    CHECK(worst_from < 1e-4, "%s: from_dir Jacobian off by %.3g (relative)", cls->name,
+          worst_from);
+}
+
+static void solid_angle(const wp_proj_class *cls)
+{
+    wp_proj p;
+    int w, h;
+    cls->default_size(256, &w, &h);
+    wp_error err;
+    wp_proj_init(&p, cls, w, h, &err);
+    const int sub = 4;
+    double total = 0;
+    for (int pl = 0; pl < cls->planes; pl++)
+        for (int y = 0; y < h * sub; y++)
+            for (int x = 0; x < w * sub; x++) {
+                double d[3], J[3][2];
+                if (!wp_proj_to_dir(&p, pl, (x + 0.5) / sub, (y + 0.5) / sub, d, J))
+                    continue;
+                double c[3] = {J[1][0] * J[2][1] - J[2][0] * J[1][1],
+                               J[2][0] * J[0][1] - J[0][0] * J[2][1],
+                               J[0][0] * J[1][1] - J[1][0] * J[0][1]};
+                total += len3(c) / (sub * sub);
+            }
+    /* The mirror ball's area element grows without bound at the rim, and
+     * the angular map's disc edge is cut by the pixel grid. */
+    double tol = cls == &wp_proj_mirrorball ? 0.05 : (cls->planes == 6 || cls->border == WP_BORDER_GEOMETRIC) ? 1e-4 : 0.01;
+    CHECK(fabs(total / (4 * M_PI) - 1) < tol, "%s: total solid angle %.6f × 4π",
+          cls->name, total / (4 * M_PI));
+}
+
+static void expect_dir(const wp_proj_class *cls, int w, int h, int plane,
+                       double x, double y, double ex, double ey, double ez,
+                       const char *what)
+{
+    wp_proj p;
+    wp_error err;
+    wp_proj_init(&p, cls, w, h, &err);
+    double d[3];
+    bool ok = wp_proj_to_dir(&p, plane, x, y, d, NULL);
+    double n = sqrt(ex * ex + ey * ey + ez * ez);
+    CHECK(ok && fabs(d[0] - ex / n) < 1e-9 && fabs(d[1] - ey / n) < 1e-9 &&
+              fabs(d[2] - ez / n) < 1e-9,
+          "%s %s: got (%.6f %.6f %.6f)", cls->name, what, d[0], d[1], d[2]);
+}
+
+static void conventions(void)
+{
+    /* Latitude-longitude: centre +Z, a quarter in +X, left edge −Z
+     * (longitude +π), top +Y. */
+    expect_dir(&wp_proj_latlong, 8, 4, 0, 4, 2, 0, 0, 1, "centre");
+    expect_dir(&wp_proj_latlong, 8, 4, 0, 2, 2, 1, 0, 0, "quarter width");
+    expect_dir(&wp_proj_latlong, 8, 4, 0, 6, 2, -1, 0, 0, "three quarters");
+    expect_dir(&wp_proj_latlong, 8, 4, 0, 0, 2, 0, 0, -1, "left edge");
+    expect_dir(&wp_proj_latlong, 8, 4, 0, 4, 0, 0, 1, 0, "top");
+    expect_dir(&wp_proj_equalarea, 8, 4, 0, 4, 1, 0, 0.5, sqrt(0.75), "sin lat ½");
+    /* Cube: the corners of ImfEnvmap.h's diagram (vertex bits x, y, z). */
+    static const int corners[6][4] = {{3, 7, 1, 5}, {6, 2, 4, 0}, {6, 7, 2, 3},
+                                      {0, 1, 4, 5}, {7, 6, 5, 4}, {2, 3, 0, 1}};
+    for (int f = 0; f < 6; f++)
+        for (int k = 0; k < 4; k++) {
+            int v = corners[f][k];
+            char what[32];
+            snprintf(what, sizeof what, "face %d corner %d", f, k);
+            expect_dir(&wp_proj_cube, 4, 4, f, (k & 1) ? 4 : 0, (k & 2) ? 4 : 0,
+                       (v & 1) ? 1 : -1, (v & 2) ? 1 : -1, (v & 4) ? 1 : -1, what);
+        }
+    /* Angular map and mirror ball: centre front, right half-way −X (angular)
+     * or at r = sin 45° (mirror ball), top edge toward the back. */
+    expect_dir(&wp_proj_angular, 8, 8, 0, 4, 4, 0, 0, 1, "centre");
+    expect_dir(&wp_proj_angular, 8, 8, 0, 6, 4, -1, 0, 0, "right half-way");
+    expect_dir(&wp_proj_angular, 8, 8, 0, 4, 2, 0, 1, 0, "up half-way");
+    expect_dir(&wp_proj_mirrorball, 8, 8, 0, 4, 4, 0, 0, 1, "centre");
+    expect_dir(&wp_proj_mirrorball, 8, 8, 0, 4 + 4 * sqrt(0.5), 4, -1, 0, 0,
+               "right at sin 45°");
+    wp_proj p;
+    wp_error err;
+    double d[3];
+    wp_proj_init(&p, &wp_proj_angular, 8, 8, &err);
+    CHECK(!wp_proj_to_dir(&p, 0, 0.2, 0.2, d, NULL), "angular: corner outside the disc");
+}
+
+static void rotations(void)
+{
+    double R[3][3];
+    struct { double y, p, r, in[3], out[3]; } cases[] = {
+        {90, 0, 0, {0, 0, 1}, {-1, 0, 0}},  /* yaw right: front shows −X */
+        {0, 90, 0, {0, 0, 1}, {0, 1, 0}},   /* pitch up: front shows +Y */
+        {0, 0, 90, {0, 1, 0}, {-1, 0, 0}},  /* roll right: up shows −X */
+        {90, 90, 0, {0, 0, 1}, {0, 1, 0}},
+        {0, 0, 0, {0.3, 0.4, 0.5}, {0.3, 0.4, 0.5}},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        wp_rotation_from_ypr(R, cases[i].y, cases[i].p, cases[i].r);
+        double o[3];
+        for (int k = 0; k < 3; k++)
+            o[k] = R[k][0] * cases[i].in[0] + R[k][1] * cases[i].in[1] +
+                   R[k][2] * cases[i].in[2];
+        CHECK(fabs(o[0] - cases[i].out[0]) < 1e-12 && fabs(o[1] - cases[i].out[1]) < 1e-12 &&
+                  fabs(o[2] - cases[i].out[2]) < 1e-12,
+              "rotation case %zu: got (%g %g %g)", i, o[0], o[1], o[2]);
+    }
+    wp_rotation_from_ypr(R, 0, 0, 0);
+    CHECK(wp_rotation_is_identity(R), "zero rotation is the identity");
+}
+
+int main(void)
+{
+    for (const wp_proj_class *const *c = wp_proj_all(); *c; c++) {
+        round_trip(*c);
+        jacobians(*c);
+        solid_angle(*c);
+        CHECK(wp_proj_find((*c)->name) == *c, "lookup of %s", (*c)->name);
+    }
+    CHECK(wp_proj_find("nonesuch") == NULL, "unknown projection");
+    conventions();
+    rotations();
+    return check_finish("proj");
+}

@@ -1,0 +1,122 @@
+/* cli.h — what every tool shares: the option table with its help text,
+ * parsing, --help and --version, the progress bar, reading inputs into
+ * linear light and writing outputs, and the one-line error exit.
+ *
+ * A tool lists the shared options it takes (by id) and its own, calls
+ * cli_parse, then does its work through the library and cli_read /
+ * cli_write. Messages are "tool: FILE: problem" on standard error.
+ */
+#ifndef WP_TOOLS_CLI_H
+#define WP_TOOLS_CLI_H
+
+#include <stdbool.h>
+
+#include "worldproj.h"
+
+enum cli_opt_id {
+    OPT_SIZE = 1,
+    OPT_FILTER,
+    OPT_SUPERSAMPLE,
+    OPT_LAYOUT,
+    OPT_FACE_ORDER,
+    OPT_FACE_ROTATION,
+    OPT_PROJECTION,
+    OPT_ROTATE,
+    OPT_TYPE,
+    OPT_COMPRESSION,
+    OPT_FORMAT,
+    OPT_CS_IN,
+    OPT_CS_OUT,
+    OPT_THREADS,
+    OPT_QUIET,
+    OPT_HELP,
+    OPT_VERSION,
+    OPT_TOOL_BASE = 100 /* tools number their own options from here */
+};
+
+typedef struct cli_option {
+    int id;
+    const char *name; /* long name, without "--" */
+    char short_name;  /* 0 for none */
+    const char *arg;  /* argument's name in help, NULL for a flag */
+    const char *help;
+} cli_option;
+
+typedef struct cli_tool {
+    const char *name;
+    const char *summary;  /* one line */
+    const char *usage;    /* after the tool's name, e.g. "[options] INPUT OUTPUT" */
+    const char *details;  /* paragraphs after the options, may be NULL */
+    const int *shared;    /* shared option ids, 0-terminated */
+    const cli_option *own;/* the tool's options, {0}-terminated; may be NULL */
+    int positional;       /* number of positional arguments required */
+    const char *default_filter; /* NULL: bilinear */
+    /* Called for the tool's own options; returns false (after printing
+     * with cli_usage_error) for a bad value. */
+    bool (*handle)(void *ctx, int id, const char *value);
+    void *ctx;
+} cli_tool;
+
+typedef struct cli_opts {
+    int size_w, size_h; /* 0: default; size_h 0 with size_w set: one number */
+    int filter;
+    int supersample;
+    const char *layout, *face_order, *face_rotation;
+    const char *projection;
+    double rotation[3][3];
+    bool rotated;
+    wp_pixeltype type;
+    const char *compression, *format;
+    const char *cs_in, *cs_out;
+    int threads;
+    bool quiet;
+    const char *pos[4];
+    int npos;
+} cli_opts;
+
+extern const char *cli_progname;
+
+/* Parses argv; prints help or version and exits 0 when asked; prints a
+ * usage error and exits 64 on a bad command line. */
+void cli_parse(const cli_tool *tool, int argc, char **argv, cli_opts *o);
+
+/* Prints "tool: message" and a hint to try --help, exits 64. */
+_Noreturn void cli_usage_error(const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 1, 2)))
+#endif
+    ;
+
+/* Prints "tool: message" and exits with the status's code. */
+_Noreturn void cli_fail(const wp_error *err);
+
+/* Progress bar on standard error when it is a terminal and not --quiet. */
+void cli_progress(void *user, double fraction);
+void cli_progress_done(void);
+
+/* Resample options from the command line (filter, rotation, threads,
+ * progress). */
+void cli_resample_options(const cli_opts *o, wp_resample_options *r);
+
+/* The cube layout the command line names (NULL if none named): --layout,
+ * or --face-order/--face-rotation for a custom grid. */
+const wp_layout *cli_layout(const cli_opts *o, wp_layout *storage);
+
+/* Reads an input ("-" for standard input; a name with %s reads the six
+ * faces px nx py ny pz nz) into linear light: images[] gets 1 or 6 images,
+ * *count says which. */
+wp_status cli_read(const cli_opts *o, const wp_color *color, const char *path,
+                   wp_image *images[6], int *count, wp_error *err);
+
+/* Writes 1 image, or 6 faces through a %s template, after encoding to the
+ * output colour space when the file's type is an integer one. */
+wp_status cli_write(const cli_opts *o, const wp_color *color, const char *path,
+                    wp_image *const images[], int count, wp_error *err);
+
+/* Loads the colour configuration and checks --colorspace-in/-out. */
+wp_status cli_color(const cli_opts *o, wp_color **color, wp_error *err);
+
+/* True when a name is a six-file template. */
+bool cli_is_template(const char *path);
+
+#endif
