@@ -8,9 +8,16 @@ test_env.set('WORLDPROJ_SOURCE', meson.project_source_root())
 
 unit_tests = {
   'proj' : files('test_proj.c'),
+  'resample' : files('test_resample.c'),
 }
 
 foreach name, srcs : unit_tests
   exe = executable('test_' + name, srcs, dependencies : [worldproj_dep])
   test(name, exe, env : test_env, suite : 'unit', timeout : 300)
 endforeach
+
+openexr_dep = dependency('OpenEXR', required : false)
+if openexr_dep.found()
+  imf = executable('test_imfenvmap', 'test_imfenvmap.cpp', dependencies : [worldproj_dep, openexr_dep])
+  test('imfenvmap', imf, env : test_env, suite : 'unit')
+endif

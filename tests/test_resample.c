@@ -1,0 +1,334 @@
+/* test_resample.c — the engine and its filters on direction-encoded
+ * environments (each pixel's value is its own direction), with the
+ * analytic truth known everywhere: every projection pair, both ways, pole
+ * and seam pixels, every filter; constants stay constant; the result does
+ * not depend on the thread count; rotations turn the view as documented.
+ */
+#include "check.h"
+#include "wp_resample.h"
+#include "wp_scene.h"
+
+#include <math.h>
+#include <string.h>
+
+static wp_scene directions;
+
+static wp_image **render_fn(const wp_proj *dst, wp_filter f, int n)
+{
+    static wp_image *planes[6];
+    wp_error err;
+    wp_source *src;
+    wp_source_create_fn(&src, 3, wp_scene_eval, &directions, &err);
+    for (int i = 0; i < dst->cls->planes; i++)
+        wp_image_create(&planes[i], dst->width, dst->height, 3, &err);
+    wp_resample_options o;
+    wp_resample_options_init(&o);
+    o.filter = f;
+    o.supersample = n;
+    wp_resample(src, dst, planes, &o, &err);
+    wp_source_destroy(src);
+    return planes;
+}
+
+/* The angular spacing of an input's pixels near direction d, in radians:
+ * errors are judged in input pixels where they happen. */
+static double input_px(const wp_proj *in, const double d[3])
+{
+    const wp_proj_class *c = in->cls;
+    double w = in->width, h = in->height;
+    double cl = sqrt(fmax(0.0, 1 - d[1] * d[1]));
+    if (c == &wp_proj_latlong)
+        return M_PI / h;
+    if (c == &wp_proj_equalarea)
+        return fmax(2 * M_PI / w * cl, fmin(2 / (h * fmax(cl, 1e-9)), 2 / sqrt(h)));
+    if (c == &wp_proj_cube)
+        return 2 / w;
+    if (c == &wp_proj_angular)
+        return 2 * M_PI / w;
+    /* mirror ball: dθ/dr = 2 / cos(θ/2), with cos²(θ/2) = (1 + cos θ)/2 */
+    return 2 / (0.5 * w * sqrt(fmax(1e-9, 0.5 * (1 + d[2]))));
+}
+
+/* Largest error, in input pixels, between each output pixel's value
+ * (normalised) and the direction of its centre. Directions within 32° of
+ * straight behind are not judged for disc maps: their rim squeezes a whole
+ * circle of directions into one pixel, and pixels outside the disc are
+ * zero. */
+static double worst_error(const wp_proj *p, wp_image *const planes[],
+                          const wp_proj *in, int *count)
+{
+    double worst = 0;
+    *count = 0;
+    for (int pl = 0; pl < p->cls->planes; pl++)
+        for (int y = 0; y < p->height; y++)
+            for (int x = 0; x < p->width; x++) {
+                double d[3];
+                if (!wp_proj_to_dir(p, pl, x + 0.5, y + 0.5, d, NULL))
+                    continue;
+                if (in && in->cls->border == WP_BORDER_CLAMP && d[2] < -0.85)
+                    continue;
+                const float *v = wp_image_pixel(planes[pl], x, y);
+                double n = sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);
+                double c[3] = {v[0] / n - d[0], v[1] / n - d[1], v[2] / n - d[2]};
+                double a = 2 * asin(fmin(1.0, 0.5 * sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2])));
+                if (!(a == a))
+                    a = M_PI;
+                if (in)
+                    a /= input_px(in, d);
+                if (a > worst)
+                    worst = a;
+                (*count)++;
+            }
+    return worst;
+}
+
+static void destroy(const wp_proj *p, wp_image *planes[])
+{
+    for (int i = 0; i < p->cls->planes; i++) {
+        wp_image_destroy(planes[i]);
+        planes[i] = NULL;
+    }
+}
+
+/* Directions written straight from the function hold their own values. */
+static void direct(void)
+{
+    for (const wp_proj_class *const *c = wp_proj_all(); *c; c++) {
+        wp_proj p;
+        int w, h, n;
+        (*c)->default_size(32, &w, &h);
+        wp_error err;
+        wp_proj_init(&p, *c, w, h, &err);
+        wp_image **pl = render_fn(&p, WP_FILTER_NEAREST, 1);
+        double a = worst_error(&p, pl, NULL, &n);
+        CHECK(a < 1e-6 && n > 0, "%s from the function: worst %.3g rad over %d px",
+              (*c)->name, a, n);
+        destroy(&p, pl);
+    }
+}
+
+/* Convert a direction-encoded map of every projection into every other,
+ * with every interpolating filter, and measure the geometry. */
+static void conversions(void)
+{
+    for (const wp_proj_class *const *a = wp_proj_all(); *a; a++) {
+        wp_proj in;
+        int w, h, n;
+        (*a)->default_size(96, &w, &h);
+        wp_error err;
+        wp_proj_init(&in, *a, w, h, &err);
+        wp_image **tmp = render_fn(&in, WP_FILTER_NEAREST, 1);
+        wp_image *inplanes[6];
+        memcpy(inplanes, tmp, sizeof inplanes);
+        wp_source *src;
+        CHECK(wp_source_create(&src, &in, inplanes, &err) == WP_OK, "source %s", err.msg);
+        for (const wp_proj_class *const *b = wp_proj_all(); *b; b++) {
+            wp_proj out;
+            (*b)->default_size(40, &w, &h);
+            wp_proj_init(&out, *b, w, h, &err);
+            for (int f = WP_FILTER_NEAREST; f <= WP_FILTER_BICUBIC; f++) {
+                wp_image *op[6];
+                for (int i = 0; i < out.cls->planes; i++)
+                    wp_image_create(&op[i], w, h, 3, &err);
+                wp_resample_options o;
+                wp_resample_options_init(&o);
+                o.filter = (wp_filter)f;
+                wp_resample(src, &out, op, &o, &err);
+                double e = worst_error(&out, op, &in, &n);
+                /* Nearest is off by up to half a pixel's diagonal;
+                 * interpolation of a smooth field much less. */
+                double tol = f == WP_FILTER_NEAREST ? 0.75 : 0.2;
+                CHECK(e <= tol && n > 0, "%s → %s (%s): worst %.3g input pixels", (*a)->name,
+                      (*b)->name, wp_filter_name((wp_filter)f), e);
+                destroy(&out, op);
+            }
+        }
+        wp_source_destroy(src);
+        destroy(&in, inplanes);
+    }
+}
+
+/* Away from a disc map's rim the geometry must be as good as anywhere. */
+static void disc_interior(void)
+{
+    const wp_proj_class *discs[] = {&wp_proj_angular, &wp_proj_mirrorball};
+    for (int k = 0; k < 2; k++) {
+        wp_proj in, out;
+        wp_error err;
+        wp_proj_init(&in, discs[k], 256, 256, &err);
+        wp_image **tmp = render_fn(&in, WP_FILTER_NEAREST, 1);
+        wp_image *inplanes[1] = {tmp[0]};
+        wp_source *src;
+        wp_source_create(&src, &in, inplanes, &err);
+        wp_proj_init(&out, &wp_proj_latlong, 128, 64, &err);
+        wp_image *op[1];
+        wp_image_create(&op[0], 128, 64, 3, &err);
+        wp_resample_options o;
+        wp_resample_options_init(&o);
+        wp_resample(src, &out, op, &o, &err);
+        double worst = 0;
+        for (int y = 0; y < 64; y++)
+            for (int x = 0; x < 128; x++) {
+                double d[3];
+                wp_proj_to_dir(&out, 0, x + 0.5, y + 0.5, d, NULL);
+                if (d[2] < -0.5) /* within 120° of the front */
+                    continue;
+                const float *v = wp_image_pixel(op[0], x, y);
+                double n = sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);
+                double e = hypot(hypot(v[0] / n - d[0], v[1] / n - d[1]), v[2] / n - d[2]);
+                worst = fmax(worst, e);
+            }
+        double px = 2 * M_PI / 256;
+        CHECK(worst < 0.5 * px, "%s interior → latlong: worst %.3g input pixels",
+              discs[k]->name, worst / px);
+        wp_image_destroy(op[0]);
+        wp_image_destroy(inplanes[0]);
+        wp_source_destroy(src);
+    }
+}
+
+/* A constant environment stays exactly constant. */
+static void constant(void)
+{
+    for (const wp_proj_class *const *a = wp_proj_all(); *a; a++) {
+        wp_proj in;
+        int w, h;
+        (*a)->default_size(24, &w, &h);
+        wp_error err;
+        wp_proj_init(&in, *a, w, h, &err);
+        wp_image *ip[6];
+        for (int i = 0; i < (*a)->planes; i++) {
+            wp_image_create(&ip[i], w, h, 4, &err);
+            for (int y = 0; y < h; y++)
+                for (int x = 0; x < w; x++) {
+                    float *v = wp_image_pixel(ip[i], x, y);
+                    v[0] = 0.25f, v[1] = 3.0f, v[2] = 1000.0f, v[3] = 1.0f;
+                }
+        }
+        wp_source *src;
+        wp_source_create(&src, &in, ip, &err);
+        for (const wp_proj_class *const *b = wp_proj_all(); *b; b++) {
+            wp_proj out;
+            (*b)->default_size(16, &w, &h);
+            wp_proj_init(&out, *b, w, h, &err);
+            for (int f = 0; f < WP_FILTER_COUNT; f++) {
+                wp_image *op[6];
+                for (int i = 0; i < (*b)->planes; i++)
+                    wp_image_create(&op[i], w, h, 4, &err);
+                wp_resample_options o;
+                wp_resample_options_init(&o);
+                o.filter = (wp_filter)f;
+                wp_resample(src, &out, op, &o, &err);
+                double worst = 0;
+                for (int i = 0; i < (*b)->planes; i++)
+                    for (int y = 0; y < h; y++)
+                        for (int x = 0; x < w; x++) {
+                            double d[3];
+                            /* Pixels wholly inside the output's domain. */
+                            if (!wp_proj_to_dir(&out, i, x + 0.5, y + 0.5, d, NULL) ||
+                                !wp_proj_to_dir(&out, i, x + 0.01, y + 0.01, d, NULL) ||
+                                !wp_proj_to_dir(&out, i, x + 0.99, y + 0.99, d, NULL) ||
+                                !wp_proj_to_dir(&out, i, x + 0.01, y + 0.99, d, NULL) ||
+                                !wp_proj_to_dir(&out, i, x + 0.99, y + 0.01, d, NULL))
+                                continue;
+                            const float *v = wp_image_pixel(op[i], x, y);
+                            worst = fmax(worst, fabs(v[0] / 0.25 - 1));
+                            worst = fmax(worst, fabs(v[1] / 3.0 - 1));
+                            worst = fmax(worst, fabs(v[2] / 1000.0 - 1));
+                            worst = fmax(worst, fabs(v[3] - 1));
+                        }
+                CHECK(worst < 1e-6, "constant %s → %s (%s) varies by %.3g", (*a)->name,
+                      (*b)->name, wp_filter_name((wp_filter)f), worst);
+                destroy(&out, op);
+            }
+        }
+        wp_source_destroy(src);
+        destroy(&in, ip);
+    }
+}
+
+/* Identical output for 1, 2 and 7 threads. */
+static void threads(void)
+{
+    wp_proj in, out;
+    wp_error err;
+    wp_proj_init(&in, &wp_proj_latlong, 128, 64, &err);
+    wp_image **tmp = render_fn(&in, WP_FILTER_NEAREST, 1);
+    wp_image *ip[1] = {tmp[0]};
+    wp_source *src;
+    wp_source_create(&src, &in, ip, &err);
+    wp_proj_init(&out, &wp_proj_cube, 33, 33, &err);
+    wp_image *ref[6], *op[6];
+    for (int t = 1; t <= 7; t += 3) {
+        wp_image **dst = t == 1 ? ref : op;
+        for (int i = 0; i < 6; i++)
+            wp_image_create(&dst[i], 33, 33, 3, &err);
+        wp_resample_options o;
+        wp_resample_options_init(&o);
+        o.filter = WP_FILTER_BICUBIC;
+        o.threads = t;
+        wp_rotation_from_ypr(o.rotation, 10, 20, 30);
+        wp_resample(src, &out, dst, &o, &err);
+        if (t > 1) {
+            int same = 1;
+            for (int i = 0; i < 6; i++)
+                same &= !memcmp(ref[i]->data, op[i]->data, 33 * 33 * 3 * sizeof(float));
+            CHECK(same, "%d threads give other pixels than 1", t);
+            destroy(&out, op);
+        }
+    }
+    destroy(&out, ref);
+    wp_source_destroy(src);
+    wp_image_destroy(ip[0]);
+}
+
+/* Rotation through the engine: yaw 90 puts the input's −X at the output's
+ * centre, pitch 90 its zenith. */
+static void rotation(void)
+{
+    struct { double y, p, r, e[3]; } cases[] = {
+        {90, 0, 0, {-1, 0, 0}}, {-90, 0, 0, {1, 0, 0}}, {0, 90, 0, {0, 1, 0}},
+        {180, 0, 0, {0, 0, -1}},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        wp_proj out;
+        wp_error err;
+        wp_proj_init(&out, &wp_proj_cube, 2, 2, &err);
+        wp_source *src;
+        wp_source_create_fn(&src, 3, wp_scene_eval, &directions, &err);
+        wp_image *op[6];
+        for (int i = 0; i < 6; i++)
+            wp_image_create(&op[i], 2, 2, 3, &err);
+        wp_resample_options o;
+        wp_resample_options_init(&o);
+        wp_rotation_from_ypr(o.rotation, cases[k].y, cases[k].p, cases[k].r);
+        o.filter = WP_FILTER_SUPERSAMPLE;
+        o.supersample = 8;
+        wp_resample(src, &out, op, &o, &err);
+        /* The +Z face's mean value points along its centre direction. */
+        double m[3] = {0, 0, 0};
+        for (int y = 0; y < 2; y++)
+            for (int x = 0; x < 2; x++)
+                for (int c = 0; c < 3; c++)
+                    m[c] += wp_image_pixel(op[WP_FACE_PZ], x, y)[c];
+        double n = sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+        CHECK(fabs(m[0] / n - cases[k].e[0]) < 1e-6 && fabs(m[1] / n - cases[k].e[1]) < 1e-6 &&
+                  fabs(m[2] / n - cases[k].e[2]) < 1e-6,
+              "rotate %g,%g,%g: front shows (%.3f %.3f %.3f)", cases[k].y, cases[k].p,
+              cases[k].r, m[0] / n, m[1] / n, m[2] / n);
+        destroy(&out, op);
+        wp_source_destroy(src);
+    }
+}
+
+int main(void)
+{
+    wp_scene_init(&directions, WP_SCENE_DIRECTIONS);
+    direct();
+    conversions();
+    disc_interior();
+    constant();
+    threads();
+    rotation();
+    return check_finish("resample");
+}
