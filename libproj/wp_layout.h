@@ -37,7 +37,9 @@ extern "C" {
 
 typedef struct wp_layout_cell {
     int face;              /* WP_FACE_PX ... WP_FACE_NZ */
-    int col, row;          /* cell position in the grid (0 for `faces`) */
+    int col, row;          /* cell position in the grid; for `faces`, col
+                              is the index in wp_face_tag of the file that
+                              holds the face and row is 0 */
     signed char U[3], V[3];/* world vectors of the cell's right and down */
 } wp_layout_cell;
 
@@ -89,7 +91,9 @@ wp_status wp_layout_orient_face(const wp_image *face, const wp_layout *L,
                                 int f, bool to_file, wp_image **out,
                                 wp_error *err);
 
-/* The file-name tags of the `faces` layout, "px" "nx" "py" "ny" "pz" "nz". */
+/* The file-name tags of the `faces` layout, "px" "nx" "py" "ny" "pz" "nz",
+ * in OpenGL's axes: face f is in the file wp_face_tag[L->cell[f].col] (our
+ * +X face, whose GL name is −X, in "nx"). */
 extern const char *const wp_face_tag[6];
 
 /* Records the layout in meta ("envmap" = "cube" for exr; otherwise
