@@ -14,3 +14,10 @@ foreach name, srcs : unit_tests
   exe = executable('test_' + name, srcs, dependencies : [worldproj_dep])
   test(name, exe, env : test_env, suite : 'unit', timeout : 300)
 endforeach
+
+# The v360 rows of the layout table against FFmpeg itself (skips without
+# ffmpeg).
+test('layout-ffmpeg',
+  executable('test_layout_ffmpeg', 'test_layout_ffmpeg.c',
+             dependencies : [worldproj_dep]),
+  env : test_env, suite : 'unit', timeout : 300)
