@@ -331,10 +331,10 @@ static wp_status custom_from_meta(const wp_image *img, wp_layout *out,
         return wp_error_set(err, WP_ERR_DATA,
                             "a custom cube layout of %ld×%ld: width:height "
                             "must be 6:1, 1:6, 3:2 or 2:3", w, h);
-    wp_status s = wp_layout_custom(out, cols, rows, order, rot, err);
-    if (s != WP_OK)
-        return wp_error_set(err, WP_ERR_DATA, "worldproj metadata: %s",
-                            err ? err->msg : "bad custom layout");
+    wp_error why;
+    if (wp_layout_custom(out, cols, rows, order, rot, &why) != WP_OK)
+        return wp_error_set(err, WP_ERR_DATA, "worldproj:face-order: %s",
+                            why.msg);
     return WP_OK;
 }
 
