@@ -9,6 +9,7 @@ test_env.set('WORLDPROJ_SOURCE', meson.project_source_root())
 unit_tests = {
   'proj' : files('test_proj.c'),
   'resample' : files('test_resample.c'),
+  'layout' : files('test_layout.c'),
 }
 
 foreach name, srcs : unit_tests
@@ -21,3 +22,10 @@ if openexr_dep.found()
   imf = executable('test_imfenvmap', 'test_imfenvmap.cpp', dependencies : [worldproj_dep, openexr_dep])
   test('imfenvmap', imf, env : test_env, suite : 'unit')
 endif
+
+# The v360 rows of the layout table against FFmpeg itself (skips without
+# ffmpeg).
+test('layout-ffmpeg',
+  executable('test_layout_ffmpeg', 'test_layout_ffmpeg.c',
+             dependencies : [worldproj_dep]),
+  env : test_env, suite : 'unit', timeout : 300)
