@@ -430,9 +430,10 @@ wp_status cli_read(const cli_opts *o, const wp_color *color, const char *path,
             *count = 1;
         return s;
     }
+    const wp_layout *L = wp_layout_find("faces");
     for (int f = 0; f < 6; f++) {
         char name[4096];
-        wp_status s = expand(name, sizeof name, path, wp_face_tag[f], err);
+        wp_status s = expand(name, sizeof name, path, wp_face_tag[L->cell[f].col], err);
         if (s == WP_OK)
             s = read_one(o, color, name, &images[f], err);
         if (s != WP_OK) {
@@ -484,9 +485,10 @@ wp_status cli_write(const cli_opts *o, const wp_color *color, const char *path,
     if (!cli_is_template(path))
         return wp_error_set(err, WP_ERR_USAGE,
                             "%s: six faces need a name with %%s (e.g. sky_%%s.exr)", path);
+    const wp_layout *L = wp_layout_find("faces");
     for (int f = 0; f < count; f++) {
         char name[4096];
-        wp_status s = expand(name, sizeof name, path, wp_face_tag[f], err);
+        wp_status s = expand(name, sizeof name, path, wp_face_tag[L->cell[f].col], err);
         if (s == WP_OK)
             s = write_one(o, color, name, images[f], err);
         if (s != WP_OK)
