@@ -29,3 +29,13 @@ test('layout-ffmpeg',
   executable('test_layout_ffmpeg', 'test_layout_ffmpeg.c',
              dependencies : [worldproj_dep]),
   env : test_env, suite : 'unit', timeout : 300)
+
+# The CLI tests' measuring instrument, and the CLI and pipeline tests:
+# real processes, real files, real pipes. Each script is one test.
+wpcheck = executable('wpcheck', 'wpcheck.c', dependencies : [worldproj_dep])
+cli_tests = ['geometry', 'pipes', 'errors', 'manpages', 'colour', 'realdata', 'v360']
+foreach name : cli_tests
+  test('cli-' + name, find_program('bash'), args : [files('cli' / name + '.sh')],
+       env : test_env, suite : 'cli', timeout : 600,
+       depends : [wpcheck] + tools.values())
+endforeach

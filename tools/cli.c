@@ -93,6 +93,8 @@ static int collect(const cli_tool *t, const cli_option **list, int max)
 {
     int n = 0;
     for (int i = 0; t->shared[i] && n < max; i++) {
+        if (t->shared[i] == OPT_HELP || t->shared[i] == OPT_VERSION)
+            continue;
         const cli_option *o = shared_by_id(t->shared[i]);
         if (t->own)
             for (int j = 0; t->own[j].id; j++)
@@ -104,6 +106,10 @@ static int collect(const cli_tool *t, const cli_option **list, int max)
         for (int j = 0; t->own[j].id && n < max; j++)
             if (t->own[j].id >= OPT_TOOL_BASE)
                 list[n++] = &t->own[j];
+    if (n + 2 <= max) {
+        list[n++] = shared_by_id(OPT_HELP);
+        list[n++] = shared_by_id(OPT_VERSION);
+    }
     return n;
 }
 
@@ -420,6 +426,10 @@ static wp_status read_one(const cli_opts *o, const wp_color *color,
     return s;
 }
 
+/* Face file names, OpenGL's axis names: px nx ... as written, and
+ * three.js's posx negx ... accepted on reading. */
+static const char *const long_tag[6] = {"posx", "negx", "posy", "negy", "posz", "negz"};
+
 wp_status cli_read(const cli_opts *o, const wp_color *color, const char *path,
                    wp_image *images[6], int *count, wp_error *err)
 {
@@ -431,9 +441,15 @@ wp_status cli_read(const cli_opts *o, const wp_color *color, const char *path,
         return s;
     }
     const wp_layout *L = wp_layout_find("faces");
+    char name[4096];
+    const char *const *tags = wp_face_tag;
+    if (expand(name, sizeof name, path, long_tag[0], err) == WP_OK &&
+        access(name, F_OK) == 0 &&
+        expand(name, sizeof name, path, wp_face_tag[0], err) == WP_OK &&
+        access(name, F_OK) != 0)
+        tags = long_tag;
     for (int f = 0; f < 6; f++) {
-        char name[4096];
-        wp_status s = expand(name, sizeof name, path, wp_face_tag[L->cell[f].col], err);
+        wp_status s = expand(name, sizeof name, path, tags[L->cell[f].col], err);
         if (s == WP_OK)
             s = read_one(o, color, name, &images[f], err);
         if (s != WP_OK) {

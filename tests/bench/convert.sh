@@ -1,0 +1,90 @@
+#!/usr/bin/env bash
+# Conversion speed, side by side in one run: worldproj's latlong2cube and
+# cube2latlong against FFmpeg's v360 and Hugin's nona on the same files.
+#
+#   tests/bench/convert.sh [BUILD_DIR] [RUNS]
+#
+# Cases: a 4096×2048 panorama → six 1024² faces (6×1 strip) and back, and
+# 8192×4096 → 2048² faces. The input is ../shared/data/pannellum's
+# examplepano.jpg when present (a real 4096×2048 photograph; its 8192
+# version is an upscale), else a generated chart. Every program reads the
+# same 8-bit JPEG and writes an 8-bit PNG (nona writes TIFF: it has no PNG
+# writer), so that all pay the same decode and encode. nona renders one
+# perspective view per run; its time is the sum of six runs, one per face.
+# Reports the median wall time of RUNS runs (default 3), CPU time (user +
+# system) and peak memory of the median run, and each peer's time divided
+# by ours. Prints a Markdown table; redirect it to keep it.
+set -eu
+src=$(cd "$(dirname "$0")/../.." && pwd)
+build=${1:-$src/build}
+runs=${2:-3}
+T=$build/tools
+data=${WORLDPROJ_DATA:-$src/../shared/data}
+work=$(mktemp -d "${TMPDIR:-/tmp}/wpbench.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+
+if [ -f "$data/pannellum/examplepano.jpg" ]; then
+    cp "$data/pannellum/examplepano.jpg" p4096.jpg
+    what="pannellum/examplepano.jpg"
+else
+    "$T/envgen" --size 2048 --type uint8 grid p4096.png >/dev/null
+    oiiotool p4096.png -o p4096.jpg
+    what="envgen grid"
+fi
+oiiotool p4096.jpg --resize 8192x4096 -o p8192.jpg
+
+# time_cmd NAME COMMAND... → "wall cpu maxrss_kb" of the median run
+measure() {
+    local i line
+    : > times.txt
+    for i in $(seq "$runs"); do
+        /usr/bin/time -f "%e %U %S %M" -o t.txt "$@" >/dev/null 2>err.txt || { cat err.txt >&2; return 1; }
+        awk '{printf "%s %.2f %s\n", $1, $2 + $3, $4}' t.txt >> times.txt
+    done
+    sort -n times.txt | sed -n "$(( (runs + 1) / 2 ))p"
+}
+
+nona_faces() { # INPUT W H FACE
+    local in=$1 w=$2 h=$3 n=$4 f y p
+    for f in "0 0" "90 0" "180 0" "-90 0" "0 90" "0 -90"; do
+        set -- $f
+        y=$1 p=$2
+        cat > face.pto <<PTO
+p f0 w$n h$n v90 E0 R0 n"TIFF_m c:NONE"
+m i0
+i w$w h$h f4 v360 Ra0 Rb0 Rc0 Rd0 Re0 Eev0 Er1 Eb1 r0 p$p y$y TrX0 TrY0 TrZ0 j0 a0 b0 c0 d0 e0 g0 t0 Va1 Vb0 Vc0 Vd0 Vx0 Vy0 Vm0 n"$in"
+PTO
+        nona -o face_$y_$p -m TIFF face.pto
+    done
+}
+export -f nona_faces
+
+row() { # CASE PROGRAM "wall cpu rss" OURS_WALL
+    set -- "$1" "$2" $3 "$4"
+    local ratio
+    ratio=$(awk -v a="$3" -v b="$6" 'BEGIN { printf "%.2f", a / b }')
+    printf '| %s | %s | %.2f | %.2f | %d | %s |\n' "$1" "$2" "$3" "$4" $(($5 / 1024)) "$ratio"
+}
+
+echo "Input: $what; $(nproc) cores; $runs runs each, median shown."
+echo
+echo "| case | program | wall s | CPU s | peak MiB | time / ours |"
+echo "|---|---|---|---|---|---|"
+for n in 4096 8192; do
+    w=$n h=$((n / 2)) face=$((n / 4))
+    c="latlong $w×$h → 6×${face}² (6x1 PNG)"
+    ours=$(measure "$T/latlong2cube" --quiet --layout 6x1 --size $face p$n.jpg ours.png)
+    ow=${ours%% *}
+    row "$c" "latlong2cube bilinear" "$ours" "$ow"
+    row "$c" "latlong2cube bicubic" "$(measure "$T/latlong2cube" --quiet --filter bicubic --layout 6x1 --size $face p$n.jpg ours.png)" "$ow"
+    row "$c" "ffmpeg v360 bilinear" "$(measure ffmpeg -v error -y -i p$n.jpg -vf v360=e:c6x1:interp=linear:w=$((6 * face)):h=$face ff.png)" "$ow"
+    row "$c" "ffmpeg v360 bicubic" "$(measure ffmpeg -v error -y -i p$n.jpg -vf v360=e:c6x1:interp=cubic:w=$((6 * face)):h=$face ff.png)" "$ow"
+    row "$c" "nona (6 runs)" "$(measure bash -c "nona_faces p$n.jpg $w $h $face")" "$ow"
+    "$T/latlong2cube" --quiet --layout 6x1 --size $face p$n.jpg cube$n.png
+    c="6×${face}² (6x1 PNG) → latlong $w×$h"
+    ours=$(measure "$T/cube2latlong" --quiet --size ${w}x$h cube$n.png back.png)
+    ow=${ours%% *}
+    row "$c" "cube2latlong bilinear" "$ours" "$ow"
+    row "$c" "ffmpeg v360 bilinear" "$(measure ffmpeg -v error -y -i cube$n.png -vf v360=c6x1:e:interp=linear:w=$w:h=$h ff.png)" "$ow"
+done

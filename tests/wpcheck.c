@@ -1,0 +1,253 @@
+/* wpcheck — the CLI tests' measuring instrument (private to tests/).
+ *
+ *   wpcheck info FILE                    size, channels, type, metadata
+ *   wpcheck diff A B [MAX_RMSE [MAX_ABS]] RMSE, max |A−B|, PSNR (peak 1)
+ *   wpcheck logdiff A B [MAX_RMSE]       the same on log2(1 + v) of the
+ *                                        first three channels (HDR images)
+ *   wpcheck directions FILE MAX_DEG [LAYOUT]
+ *                                        worst angle between each pixel's
+ *                                        value and its own direction
+ *   wpcheck stats FILE                   per-channel mean, min, max
+ *   wpcheck pixel FILE X Y               one pixel's values
+ *   wpcheck seam FILE [RATIO]            cube: worst difference across a
+ *                                        face edge vs inside faces
+ *
+ * It reads files through the library (the real I/O path) and interprets
+ * them as the tools do (metadata, proportions), so a test asks "does this
+ * file mean what it should", not "are these bytes".
+ */
+#include "worldproj.h"
+
+#include <math.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static wp_image *load(const char *path)
+{
+    wp_image *img;
+    wp_error err = {0};
+    wp_read_options ro;
+    wp_read_options_init(&ro);
+    if (wp_image_read(&img, path, &ro, &err) != WP_OK) {
+        fprintf(stderr, "wpcheck: %s\n", err.msg);
+        exit(2);
+    }
+    return img;
+}
+
+static int info(const char *path)
+{
+    wp_image *img = load(path);
+    printf("size %dx%d\nchannels %d\ntype %s\ncolorspace %s\nalpha %d\n", img->width,
+           img->height, img->channels, wp_pixeltype_name(img->type), img->colorspace,
+           img->alpha);
+    for (int c = 0; c < img->channels; c++)
+        printf("channel %d %s\n", c, img->chname[c]);
+    for (int i = 0; i < img->meta.count; i++)
+        printf("meta %s=%s\n", img->meta.attr[i].name, img->meta.attr[i].value);
+    wp_image_destroy(img);
+    return 0;
+}
+
+static int diff(int argc, char **argv)
+{
+    wp_image *a = load(argv[2]), *b = load(argv[3]);
+    bool logd = !strcmp(argv[1], "logdiff");
+    if (logd && a->width == b->width && a->height == b->height) {
+        int ch = a->channels < b->channels ? a->channels : b->channels;
+        ch = ch > 3 ? 3 : ch;
+        double se = 0, mx = 0;
+        size_t n = 0;
+        for (int y = 0; y < a->height; y++)
+            for (int x = 0; x < a->width; x++)
+                for (int c = 0; c < ch; c++) {
+                    double p = log2(1 + fmax(0.0, wp_image_pixel(a, x, y)[c]));
+                    double q = log2(1 + fmax(0.0, wp_image_pixel(b, x, y)[c]));
+                    se += (p - q) * (p - q);
+                    mx = fmax(mx, fabs(p - q));
+                    n++;
+                }
+        double rmse = sqrt(se / (double)n);
+        printf("log rmse %.6g max %.6g\n", rmse, mx);
+        return argc > 4 && rmse > atof(argv[4]);
+    }
+    if (a->width != b->width || a->height != b->height || a->channels != b->channels) {
+        printf("shape differs: %dx%dx%d vs %dx%dx%d\n", a->width, a->height, a->channels,
+               b->width, b->height, b->channels);
+        return 1;
+    }
+    double se = 0, mx = 0;
+    size_t n = 0;
+    for (int y = 0; y < a->height; y++)
+        for (int x = 0; x < a->width; x++) {
+            const float *p = wp_image_pixel(a, x, y), *q = wp_image_pixel(b, x, y);
+            for (int c = 0; c < a->channels; c++) {
+                double d = (double)p[c] - q[c];
+                se += d * d;
+                mx = fmax(mx, fabs(d));
+                n++;
+            }
+        }
+    double rmse = sqrt(se / (double)n);
+    printf("rmse %.6g max %.6g psnr %.2f\n", rmse, mx, rmse > 0 ? -20 * log10(rmse) : 999.0);
+    int bad = (argc > 4 && rmse > atof(argv[4])) || (argc > 5 && mx > atof(argv[5]));
+    return bad;
+}
+
+static int load_planes(const char *path, const char *layout, wp_proj *proj,
+                       wp_image *planes[6])
+{
+    wp_image *img = load(path);
+    wp_error err = {0};
+    wp_envmap_kind k;
+    const wp_layout *L = layout ? wp_layout_find(layout) : NULL;
+    if (wp_envmap_identify(img, NULL, L, &wp_proj_latlong, &k, &err) != WP_OK) {
+        fprintf(stderr, "wpcheck: %s: %s\n", path, err.msg);
+        exit(2);
+    }
+    if (k.cls->planes == 6) {
+        if (wp_layout_split(img, &k.layout, planes, &err) != WP_OK) {
+            fprintf(stderr, "wpcheck: %s: %s\n", path, err.msg);
+            exit(2);
+        }
+        wp_image_destroy(img);
+    } else {
+        planes[0] = img;
+    }
+    wp_proj_init(proj, k.cls, planes[0]->width, planes[0]->height, &err);
+    return k.cls->planes;
+}
+
+static int directions(int argc, char **argv)
+{
+    wp_proj p;
+    wp_image *pl[6] = {0};
+    int n = load_planes(argv[2], argc > 4 ? argv[4] : NULL, &p, pl);
+    double tol = atof(argv[3]), worst = 0;
+    int wx = 0, wy = 0, wpl = 0;
+    long count = 0;
+    for (int i = 0; i < n; i++)
+        for (int y = 0; y < p.height; y++)
+            for (int x = 0; x < p.width; x++) {
+                double d[3];
+                if (!wp_proj_to_dir(&p, i, x + 0.5, y + 0.5, d, NULL))
+                    continue;
+                const float *v = wp_image_pixel(pl[i], x, y);
+                double len = sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);
+                double c = len > 0 ? (v[0] * d[0] + v[1] * d[1] + v[2] * d[2]) / len : -1;
+                double e[3] = {v[0] / len - d[0], v[1] / len - d[1], v[2] / len - d[2]};
+                double a = len > 0 ? 2 * asin(fmin(1.0, 0.5 * sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])))
+                                   : M_PI;
+                (void)c;
+                a *= 180 / M_PI;
+                if (a > worst) {
+                    worst = a;
+                    wx = x, wy = y, wpl = i;
+                }
+                count++;
+            }
+    printf("%s %dx%d planes %d: worst %.4f deg at plane %d (%d,%d) over %ld px\n",
+           p.cls->name, p.width, p.height, n, worst, wpl, wx, wy, count);
+    for (int i = 0; i < n; i++)
+        wp_image_destroy(pl[i]);
+    return worst > tol;
+}
+
+static int stats(const char *path)
+{
+    wp_image *img = load(path);
+    for (int c = 0; c < img->channels; c++) {
+        double s = 0, lo = INFINITY, hi = -INFINITY;
+        for (int y = 0; y < img->height; y++)
+            for (int x = 0; x < img->width; x++) {
+                double v = wp_image_pixel(img, x, y)[c];
+                s += v;
+                lo = fmin(lo, v);
+                hi = fmax(hi, v);
+            }
+        printf("channel %d mean %.6g min %.6g max %.6g\n", c,
+               s / ((double)img->width * img->height), lo, hi);
+    }
+    wp_image_destroy(img);
+    return 0;
+}
+
+/* For each face edge pixel, the difference to the pixel across the edge
+ * (found by direction, on the neighbouring face) against the difference to
+ * its neighbour inside the face; reports the worst ratio of the means. */
+static int seam(int argc, char **argv)
+{
+    wp_proj p;
+    wp_image *pl[6] = {0};
+    int n = load_planes(argv[2], NULL, &p, pl);
+    if (n != 6) {
+        fprintf(stderr, "wpcheck: %s is not a cube\n", argv[2]);
+        return 2;
+    }
+    int N = p.width, ch = pl[0]->channels < 3 ? pl[0]->channels : 3;
+    double across = 0, inside = 0;
+    long count = 0;
+    for (int f = 0; f < 6; f++)
+        for (int k = 0; k < N; k++)
+            for (int side = 0; side < 4; side++) {
+                int x = side == 0 ? 0 : side == 1 ? N - 1 : k;
+                int y = side == 2 ? 0 : side == 3 ? N - 1 : k;
+                int dx = side == 0 ? -1 : side == 1 ? 1 : 0;
+                int dy = side == 2 ? -1 : side == 3 ? 1 : 0;
+                double d[3], ox, oy;
+                int of;
+                wp_proj_to_dir(&p, f, x + 0.5 + dx, y + 0.5 + dy, d, NULL);
+                wp_proj_from_dir(&p, d, &of, &ox, &oy, NULL);
+                int ix = (int)floor(ox), iy = (int)floor(oy);
+                ix = ix < 0 ? 0 : ix >= N ? N - 1 : ix;
+                iy = iy < 0 ? 0 : iy >= N ? N - 1 : iy;
+                const float *a = wp_image_pixel(pl[f], x, y);
+                const float *b = wp_image_pixel(pl[of], ix, iy);
+                const float *c = wp_image_pixel(pl[f], x - dx, y - dy);
+                for (int q = 0; q < ch; q++) {
+                    across += fabs((double)a[q] - b[q]);
+                    inside += fabs((double)a[q] - c[q]);
+                }
+                count++;
+            }
+    double ratio = inside > 0 ? across / inside : (across > 0 ? INFINITY : 1);
+    printf("seam: mean across %.6g, inside %.6g, ratio %.3f\n", across / (double)count,
+           inside / (double)count, ratio);
+    for (int i = 0; i < 6; i++)
+        wp_image_destroy(pl[i]);
+    return argc > 3 && ratio > atof(argv[3]);
+}
+
+static int pixel(char **argv)
+{
+    wp_image *img = load(argv[2]);
+    int x = atoi(argv[3]), y = atoi(argv[4]);
+    if (x < 0 || y < 0 || x >= img->width || y >= img->height)
+        return 2;
+    const float *v = wp_image_pixel(img, x, y);
+    for (int c = 0; c < img->channels; c++)
+        printf("%s%.6g", c ? " " : "", v[c]);
+    printf("\n");
+    wp_image_destroy(img);
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc >= 5 && !strcmp(argv[1], "pixel"))
+        return pixel(argv);
+    if (argc >= 3 && !strcmp(argv[1], "info"))
+        return info(argv[2]);
+    if (argc >= 4 && (!strcmp(argv[1], "diff") || !strcmp(argv[1], "logdiff")))
+        return diff(argc, argv);
+    if (argc >= 4 && !strcmp(argv[1], "directions"))
+        return directions(argc, argv);
+    if (argc >= 3 && !strcmp(argv[1], "stats"))
+        return stats(argv[2]);
+    if (argc >= 3 && !strcmp(argv[1], "seam"))
+        return seam(argc, argv);
+    fprintf(stderr, "usage: wpcheck info|diff|directions|stats|seam FILE ...\n");
+    return 2;
+}
