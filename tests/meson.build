@@ -7,6 +7,7 @@ test_env.set('WORLDPROJ_BUILD', meson.project_build_root())
 test_env.set('WORLDPROJ_SOURCE', meson.project_source_root())
 
 unit_tests = {
+  'core' : files('test_core.c'),
   'proj' : files('test_proj.c'),
   'resample' : files('test_resample.c'),
   'layout' : files('test_layout.c'),
