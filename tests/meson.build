@@ -7,6 +7,7 @@ test_env.set('WORLDPROJ_BUILD', meson.project_build_root())
 test_env.set('WORLDPROJ_SOURCE', meson.project_source_root())
 
 unit_tests = {
+  'io' : files('test_io.c'),
 }
 
 foreach name, srcs : unit_tests

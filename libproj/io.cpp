@@ -1,0 +1,731 @@
+/* io.cpp — reading and writing images through OpenImageIO.
+ *
+ * Reading opens a file by name, or standard input read whole into memory
+ * and handed to OpenImageIO through an IOMemReader proxy, its format found
+ * from its magic number (a pipe has no name to guess from). The header is
+ * checked (size, channel count, and a claimed size absurd for the number
+ * of bytes) before any pixel memory is allocated, and every pixel is read
+ * as float; an error that OpenImageIO records while decoding (a truncated
+ * JPEG) makes the whole read fail.
+ *
+ * Writing always encodes into memory first when the format can (IOVecOutput
+ * proxy), then writes the bytes with write(2): to standard output, or to a
+ * unique temporary file beside the target that is fsync'ed and renamed over
+ * it, so that a failure never leaves a partial file and never touches an
+ * existing one. Formats without proxy support are written by OpenImageIO
+ * to the temporary name instead. Samples are clamped to the output type's
+ * largest finite value and NaN becomes 0 before conversion.
+ *
+ * Metadata: OpenImageIO reports the EXR `envmap` attribute as
+ * "textureformat" = "LatLong Environment" | "CubeFace Environment", and
+ * writes `envmap` when given that "textureformat"; this file translates
+ * that to and from meta "envmap" = "latlong" | "cube". "worldproj:*"
+ * attributes travel as strings. Nothing time-dependent is written, so the
+ * same image gives the same bytes.
+ *
+ * Alpha: in memory, colour is associated with (premultiplied by) alpha, as
+ * OpenImageIO and EXR keep it; OpenImageIO converts PNG's unassociated
+ * alpha both ways.
+ *
+ * Every exception stops at the C functions at the bottom.
+ */
+#include "wp_io.h"
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cfloat>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include <fcntl.h>
+#include <strings.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+using OIIO::ImageInput;
+using OIIO::ImageOutput;
+using OIIO::ImageSpec;
+using OIIO::TypeDesc;
+
+namespace {
+
+const unsigned long long default_max_pixels = 1ull << 31;
+const size_t default_max_stdin = (size_t)4 << 30;
+
+/* A header claiming more pixels than this per byte of a non-tiled file is
+ * refused: no real codec compresses that well (deflate stays near 1000:1,
+ * run-length schemes far below), so it can only be a lie meant to make us
+ * allocate. */
+const double max_pixels_per_byte = 1e6;
+
+bool is_stdio(const char *path)
+{
+    return std::strcmp(path, "-") == 0;
+}
+
+/* OpenImageIO keeps a per-thread error string for failed create(); read it
+ * (which clears it) so that a later call does not report a stale one. */
+std::string oiio_global_error()
+{
+    std::string e = OIIO::geterror();
+    return e.empty() ? std::string("unknown error") : e;
+}
+
+/* OpenImageIO messages sometimes span lines; a wp_error is one line. */
+std::string one_line(std::string s)
+{
+    while (!s.empty() && (s.back() == '\n' || s.back() == ' '))
+        s.pop_back();
+    std::replace(s.begin(), s.end(), '\n', ' ');
+    return s;
+}
+
+bool iequal(const char *a, const char *b)
+{
+    return strcasecmp(a, b) == 0;
+}
+
+/* ---- reading ---------------------------------------------------------- */
+
+wp_status read_fd_whole(int fd, size_t max, std::vector<unsigned char> &buf,
+                        const char *name, wp_error *err)
+{
+    size_t chunk = 1 << 16;
+    for (;;) {
+        if (buf.size() > max)
+            return wp_error_set(err, WP_ERR_DATA,
+                                "%s: input is larger than %zu bytes", name,
+                                max);
+        size_t old = buf.size();
+        buf.resize(old + chunk);
+        ssize_t n = ::read(fd, buf.data() + old, chunk);
+        if (n < 0) {
+            buf.resize(old);
+            if (errno == EINTR)
+                continue;
+            return wp_error_set(err, WP_ERR_IO, "%s: %s", name,
+                                std::strerror(errno));
+        }
+        buf.resize(old + (size_t)n);
+        if (n == 0)
+            break;
+        if (chunk < ((size_t)1 << 24))
+            chunk *= 2;
+    }
+    if (buf.size() > max)
+        return wp_error_set(err, WP_ERR_DATA,
+                            "%s: input is larger than %zu bytes", name, max);
+    return WP_OK;
+}
+
+/* The OpenImageIO format name for a buffer's magic number, or NULL. */
+const char *sniff_format(const unsigned char *b, size_t n)
+{
+    auto starts = [&](const char *magic, size_t len) {
+        return n >= len && std::memcmp(b, magic, len) == 0;
+    };
+    if (starts("\x76\x2f\x31\x01", 4))
+        return "openexr";
+    if (starts("\x89PNG\r\n\x1a\n", 8))
+        return "png";
+    if (starts("\xff\xd8\xff", 3))
+        return "jpeg";
+    if (starts("II*\0", 4) || starts("MM\0*", 4))
+        return "tiff";
+    if (starts("#?RADIANCE", 10) || starts("#?RGBE", 6))
+        return "hdr";
+    if (starts("BM", 2))
+        return "bmp";
+    if (starts("GIF87a", 6) || starts("GIF89a", 6))
+        return "gif";
+    if (n >= 12 && std::memcmp(b, "RIFF", 4) == 0 &&
+        std::memcmp(b + 8, "WEBP", 4) == 0)
+        return "webp";
+    return nullptr;
+}
+
+wp_pixeltype type_from_oiio(TypeDesc t)
+{
+    switch (t.basetype) {
+    case TypeDesc::UINT8:
+    case TypeDesc::INT8: return WP_TYPE_UINT8;
+    case TypeDesc::UINT16:
+    case TypeDesc::INT16: return WP_TYPE_UINT16;
+    case TypeDesc::HALF: return WP_TYPE_HALF;
+    default: return WP_TYPE_FLOAT; /* float, double, 32-bit integers */
+    }
+}
+
+/* OpenImageIO's colour space names to ours: the linear ones all become
+ * "linear", OpenImageIO's "GammaCorrected2.2" becomes "gamma22". */
+std::string colorspace_from_oiio(const std::string &cs, wp_pixeltype t)
+{
+    if (cs.empty())
+        return (t == WP_TYPE_UINT8 || t == WP_TYPE_UINT16) ? "sRGB" : "linear";
+    if (iequal(cs.c_str(), "linear") || iequal(cs.c_str(), "scene_linear"))
+        return "linear";
+    if (iequal(cs.c_str(), "GammaCorrected2.2"))
+        return "gamma22";
+    return cs;
+}
+
+std::string colorspace_to_oiio(const char *cs)
+{
+    if (iequal(cs, "linear") || iequal(cs, "scene_linear"))
+        return "Linear";
+    if (iequal(cs, "gamma22"))
+        return "GammaCorrected2.2";
+    return cs;
+}
+
+/* Checks a header before allocating; file_bytes is 0 when unknown. */
+wp_status check_spec(const ImageSpec &spec, unsigned long long max_pixels,
+                     unsigned long long file_bytes, const char *name,
+                     wp_error *err)
+{
+    if (spec.width <= 0 || spec.height <= 0 || spec.depth <= 0)
+        return wp_error_set(err, WP_ERR_DATA, "%s: image size %d×%d is empty",
+                            name, spec.width, spec.height);
+    if (spec.depth > 1)
+        return wp_error_set(err, WP_ERR_DATA,
+                            "%s: volume images (depth %d) are not supported",
+                            name, spec.depth);
+    if (spec.nchannels < 1 || spec.nchannels > WP_MAX_CHANNELS)
+        return wp_error_set(err, WP_ERR_DATA,
+                            "%s: %d channels (1 to %d are supported)", name,
+                            spec.nchannels, WP_MAX_CHANNELS);
+    unsigned long long pixels =
+        (unsigned long long)spec.width * (unsigned long long)spec.height;
+    if (pixels > max_pixels)
+        return wp_error_set(err, WP_ERR_DATA,
+                            "%s: image size %d×%d exceeds the limit of %llu "
+                            "pixels",
+                            name, spec.width, spec.height, max_pixels);
+    if (file_bytes > 0 && spec.tile_width == 0 &&
+        (double)pixels > max_pixels_per_byte * (double)file_bytes)
+        return wp_error_set(err, WP_ERR_DATA,
+                            "%s: header claims %d×%d pixels in a file of only "
+                            "%llu bytes",
+                            name, spec.width, spec.height, file_bytes);
+    return WP_OK;
+}
+
+wp_status meta_from_spec(wp_image *img, const ImageSpec &spec,
+                         const char *name, wp_error *err)
+{
+    std::string tf = spec.get_string_attribute("textureformat");
+    const char *envmap = nullptr;
+    if (iequal(tf.c_str(), "LatLong Environment"))
+        envmap = "latlong";
+    else if (iequal(tf.c_str(), "CubeFace Environment"))
+        envmap = "cube";
+    wp_status s;
+    if (envmap && (s = wp_meta_set(&img->meta, "envmap", envmap, err)) != WP_OK)
+        return wp_error_prefix(err, name);
+    for (const auto &p : spec.extra_attribs) {
+        const std::string &n = p.name().string();
+        if (n.compare(0, 10, "worldproj:") != 0)
+            continue;
+        std::string v = p.get_string();
+        if ((s = wp_meta_set(&img->meta, n.c_str(), v.c_str(), err)) != WP_OK)
+            return wp_error_prefix(err, name);
+    }
+    return WP_OK;
+}
+
+/* Opens, checks and reads the first subimage of an opened-to-be input. */
+wp_status read_input(wp_image **out, ImageInput &in, const std::string &oname,
+                     const ImageSpec &config, unsigned long long max_pixels,
+                     unsigned long long file_bytes, const char *name,
+                     wp_error *err)
+{
+    ImageSpec spec;
+    if (!in.open(oname, spec, config)) {
+        std::string e = one_line(in.geterror());
+        return wp_error_set(err, WP_ERR_DATA, "%s: %s", name,
+                            e.empty() ? "not an image file OIIO can read"
+                                      : e.c_str());
+    }
+    wp_status s = check_spec(spec, max_pixels, file_bytes, name, err);
+    if (s != WP_OK)
+        return s;
+    wp_image *img = nullptr;
+    s = wp_image_create(&img, spec.width, spec.height, spec.nchannels, err);
+    if (s != WP_OK)
+        return wp_error_prefix(err, name);
+    bool ok = in.read_image(0, 0, 0, spec.nchannels, TypeDesc::FLOAT, img->data);
+    std::string e = one_line(in.geterror());
+    in.close();
+    if (!ok || !e.empty()) {
+        wp_image_destroy(img);
+        return wp_error_set(err, WP_ERR_DATA, "%s: damaged image data: %s",
+                            name, e.empty() ? "read failed" : e.c_str());
+    }
+    img->type = type_from_oiio(spec.format);
+    img->alpha = spec.alpha_channel >= 0 && spec.alpha_channel < spec.nchannels
+                     ? spec.alpha_channel
+                     : -1;
+    for (int c = 0; c < spec.nchannels && c < (int)spec.channelnames.size();
+         c++)
+        if (!spec.channelnames[c].empty())
+            std::snprintf(img->chname[c], WP_CHANNEL_NAME_SIZE, "%s",
+                          spec.channelnames[c].c_str());
+    std::string cs = colorspace_from_oiio(
+        spec.get_string_attribute("oiio:ColorSpace"), img->type);
+    std::snprintf(img->colorspace, sizeof img->colorspace, "%s", cs.c_str());
+    if ((s = meta_from_spec(img, spec, name, err)) != WP_OK) {
+        wp_image_destroy(img);
+        return s;
+    }
+    *out = img;
+    return WP_OK;
+}
+
+wp_status read_stdin(wp_image **out, const wp_read_options &opt,
+                     wp_error *err)
+{
+    const char *name = "<stdin>";
+    std::vector<unsigned char> buf;
+    wp_status s = read_fd_whole(0, opt.max_stdin_bytes, buf, name, err);
+    if (s != WP_OK)
+        return s;
+    if (buf.empty())
+        return wp_error_set(err, WP_ERR_DATA, "%s: no input", name);
+    const char *fmt = sniff_format(buf.data(), buf.size());
+    if (!fmt)
+        return wp_error_set(err, WP_ERR_DATA,
+                            "%s: not an image file OIIO can read", name);
+    OIIO::Filesystem::IOMemReader proxy(buf.data(), buf.size());
+    ImageSpec config;
+    void *pp = &proxy;
+    config.attribute("oiio:ioproxy", TypeDesc::PTR, &pp);
+    auto in = ImageInput::create(fmt, false, &config, &proxy);
+    if (!in) {
+        std::string e = one_line(oiio_global_error());
+        return wp_error_set(err, WP_ERR_DATA, "%s: %s data: %s", name, fmt,
+                            e.c_str());
+    }
+    if (!in->supports("ioproxy"))
+        return wp_error_set(err, WP_ERR_DATA,
+                            "%s: %s data cannot be read from a pipe", name,
+                            fmt);
+    return read_input(out, *in, std::string("stdin.") + fmt, config,
+                      opt.max_pixels, buf.size(), name, err);
+}
+
+wp_status read_file(wp_image **out, const char *path,
+                    const wp_read_options &opt, wp_error *err)
+{
+    struct stat st;
+    if (::stat(path, &st) != 0)
+        return wp_error_set(err, WP_ERR_NOINPUT, "%s: %s", path,
+                            std::strerror(errno));
+    if (S_ISDIR(st.st_mode))
+        return wp_error_set(err, WP_ERR_NOINPUT, "%s: %s", path,
+                            std::strerror(EISDIR));
+    int fd = ::open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0)
+        return wp_error_set(err, WP_ERR_NOINPUT, "%s: %s", path,
+                            std::strerror(errno));
+    ::close(fd);
+    ImageSpec config;
+    auto in = ImageInput::create(path, false, &config);
+    if (!in) {
+        oiio_global_error();
+        return wp_error_set(err, WP_ERR_DATA,
+                            "%s: not an image file OIIO can read", path);
+    }
+    unsigned long long bytes = S_ISREG(st.st_mode) ? (unsigned long long)st.st_size : 0;
+    return read_input(out, *in, path, config, opt.max_pixels, bytes, path,
+                      err);
+}
+
+/* ---- writing ---------------------------------------------------------- */
+
+/* Writes all of buf to fd, retrying short writes. */
+int write_all(int fd, const unsigned char *buf, size_t n)
+{
+    while (n > 0) {
+        ssize_t w = ::write(fd, buf, n);
+        if (w < 0) {
+            if (errno == EINTR)
+                continue;
+            return -1;
+        }
+        if (w == 0) {
+            errno = EIO;
+            return -1;
+        }
+        buf += w;
+        n -= (size_t)w;
+    }
+    return 0;
+}
+
+/* The pixel type a format gets for a requested type: the request when it
+ * can hold it, else the nearest it can. */
+TypeDesc choose_type(const char *format, wp_pixeltype want)
+{
+    std::string f = format;
+    if (f == "openexr")
+        return want == WP_TYPE_UINT8 || want == WP_TYPE_HALF ? TypeDesc::HALF
+                                                             : TypeDesc::FLOAT;
+    if (f == "png")
+        return want == WP_TYPE_UINT8 ? TypeDesc::UINT8 : TypeDesc::UINT16;
+    if (f == "jpeg")
+        return TypeDesc::UINT8;
+    if (f == "hdr")
+        return TypeDesc::FLOAT;
+    if (f == "tiff" && want == WP_TYPE_HALF)
+        return TypeDesc::FLOAT; /* OIIO writes half TIFF only on request */
+    switch (want) {
+    case WP_TYPE_UINT8: return TypeDesc::UINT8;
+    case WP_TYPE_UINT16: return TypeDesc::UINT16;
+    case WP_TYPE_HALF: return TypeDesc::HALF;
+    default: return TypeDesc::FLOAT;
+    }
+}
+
+/* A packed copy of the pixels, finite and within the output type's range
+ * (integer types are clamped to [0, 1] by OpenImageIO's conversion). */
+std::vector<float> finite_pixels(const wp_image *img, TypeDesc type)
+{
+    float lim = type.basetype == TypeDesc::HALF ? 65504.0f : FLT_MAX;
+    size_t row = (size_t)img->width * (size_t)img->channels;
+    std::vector<float> px(row * (size_t)img->height);
+    for (int y = 0; y < img->height; y++) {
+        const float *src = wp_image_pixel(img, 0, y);
+        float *dst = px.data() + row * (size_t)y;
+        for (size_t i = 0; i < row; i++) {
+            float v = src[i];
+            dst[i] = std::isnan(v) ? 0.0f : std::min(lim, std::max(-lim, v));
+        }
+    }
+    return px;
+}
+
+ImageSpec output_spec(const wp_image *img, const char *format, TypeDesc type,
+                      const wp_write_options &opt, bool pipe)
+{
+    ImageSpec spec(img->width, img->height, img->channels, type);
+    spec.channelnames.clear();
+    for (int c = 0; c < img->channels; c++)
+        spec.channelnames.emplace_back(img->chname[c]);
+    spec.alpha_channel = img->alpha;
+    bool exr = std::strcmp(format, "openexr") == 0;
+    if (exr)
+        spec.attribute("compression",
+                       opt.compression ? opt.compression : pipe ? "none" : "zip");
+    else if (opt.compression)
+        spec.attribute("compression", opt.compression);
+    /* The EXR and TIFF writers stamp the time unless given a DateTime: an
+     * empty one keeps the bytes reproducible (TIFF then has no DateTime
+     * tag, EXR an empty capDate). */
+    spec.attribute("DateTime", "");
+    spec.attribute("oiio:ColorSpace", colorspace_to_oiio(img->colorspace));
+    const char *envmap = wp_meta_get(&img->meta, "envmap");
+    if (envmap && std::strcmp(envmap, "latlong") == 0)
+        spec.attribute("textureformat", "LatLong Environment");
+    else if (envmap && std::strcmp(envmap, "cube") == 0)
+        spec.attribute("textureformat", "CubeFace Environment");
+    for (int i = 0; i < img->meta.count; i++)
+        if (std::strncmp(img->meta.attr[i].name, "worldproj:", 10) == 0)
+            spec.attribute(img->meta.attr[i].name, img->meta.attr[i].value);
+    return spec;
+}
+
+/* Formats whose writers work through an IOVecOutput proxy in OpenImageIO
+ * 2.4 (its TIFF writer, for one, produces broken files that way). */
+bool proxy_works(const char *format)
+{
+    static const char *const ok[] = {"openexr", "png", "jpeg", "hdr"};
+    for (const char *f : ok)
+        if (std::strcmp(format, f) == 0)
+            return true;
+    return false;
+}
+
+/* The JPEG writer silently keeps only 3 of any number of channels: refuse
+ * rather than lose data, except for RGBA, whose alpha JPEG conventionally
+ * drops. */
+wp_status check_channels(const wp_image *img, const char *format,
+                         const char *name, wp_error *err)
+{
+    if (std::strcmp(format, "jpeg") == 0 && img->channels != 1 &&
+        img->channels != 3 && !(img->channels == 4 && img->alpha == 3))
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: JPEG holds 1 or 3 channels, not %d", name,
+                            img->channels);
+    return WP_OK;
+}
+
+/* Encodes img with out: into the proxy out was given, or by name. */
+wp_status encode(ImageOutput &out, const std::string &oname,
+                 const ImageSpec &spec, const std::vector<float> &px,
+                 const char *name, wp_error *err)
+{
+    if (!out.open(oname, spec)) {
+        std::string e = one_line(out.geterror());
+        return wp_error_set(err, WP_ERR_CANTCREATE, "%s: %s", name,
+                            e.empty() ? "cannot create image" : e.c_str());
+    }
+    /* Only a false return counts: OpenImageIO 2.4's TIFF writer with
+     * libtiff 4.5 records "failed TIFFWriteCustomDirectory() of the Exif
+     * data" for files that are complete and correct. */
+    bool ok = out.write_image(TypeDesc::FLOAT, px.data());
+    ok = out.close() && ok;
+    std::string e = one_line(out.geterror());
+    if (!ok)
+        return wp_error_set(err, WP_ERR_IO, "%s: %s", name,
+                            e.empty() ? "writing the image failed" : e.c_str());
+    return WP_OK;
+}
+
+wp_status write_stdout(const wp_image *img, const wp_write_options &opt,
+                       wp_error *err)
+{
+    const char *name = "<stdout>";
+    if (!opt.allow_terminal && ::isatty(1))
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: refusing to write binary image data to a "
+                            "terminal",
+                            name);
+    const char *fmt = opt.format ? opt.format : "openexr";
+    OIIO::Filesystem::IOVecOutput vec;
+    auto out = ImageOutput::create(fmt, &vec);
+    if (!out) {
+        oiio_global_error();
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: OIIO cannot write format '%s'", name, fmt);
+    }
+    if (!out->supports("ioproxy") || !proxy_works(out->format_name()))
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: %s cannot be written to a pipe", name,
+                            out->format_name());
+    wp_status s = check_channels(img, out->format_name(), name, err);
+    if (s != WP_OK)
+        return s;
+    wp_pixeltype want = opt.type ? opt.type : img->type;
+    TypeDesc type = choose_type(out->format_name(), want);
+    ImageSpec spec = output_spec(img, out->format_name(), type, opt, true);
+    s = encode(*out, std::string("stdout.") + out->format_name(), spec,
+               finite_pixels(img, type), name, err);
+    out.reset();
+    if (s != WP_OK)
+        return s;
+    std::fflush(stdout);
+    const std::vector<unsigned char> &bytes = vec.buffer();
+    if (write_all(1, bytes.data(), bytes.size()) != 0)
+        return wp_error_set(err, WP_ERR_IO, "%s: write failed: %s", name,
+                            std::strerror(errno));
+    return WP_OK;
+}
+
+/* The mode a newly created file gets: 0666 less the umask, read without
+ * changing it (umask(2) cannot be read without setting it). */
+mode_t new_file_mode()
+{
+    mode_t mask = 022;
+    if (FILE *f = std::fopen("/proc/self/status", "re")) {
+        char line[128];
+        while (std::fgets(line, sizeof line, f)) {
+            unsigned m;
+            if (std::sscanf(line, "Umask: %o", &m) == 1) {
+                mask = (mode_t)m;
+                break;
+            }
+        }
+        std::fclose(f);
+    }
+    return 0666 & ~mask;
+}
+
+wp_status write_file(const wp_image *img, const char *path,
+                     const wp_write_options &opt, wp_error *err)
+{
+    struct stat st;
+    bool exists = ::stat(path, &st) == 0;
+    if (exists && S_ISDIR(st.st_mode))
+        return wp_error_set(err, WP_ERR_CANTCREATE, "%s: %s", path,
+                            std::strerror(EISDIR));
+    if (exists && !S_ISREG(st.st_mode))
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: not a regular file", path);
+
+    std::string p = path;
+    size_t slash = p.rfind('/');
+    std::string dir = slash == std::string::npos ? "" : p.substr(0, slash + 1);
+    std::string base = slash == std::string::npos ? p : p.substr(slash + 1);
+    if (base.empty())
+        return wp_error_set(err, WP_ERR_CANTCREATE, "%s: %s", path,
+                            std::strerror(EISDIR));
+    size_t dot = base.rfind('.');
+    std::string ext = dot == std::string::npos || dot == 0 ? "" : base.substr(dot);
+
+    OIIO::Filesystem::IOVecOutput vec;
+    auto out = ImageOutput::create(opt.format ? std::string(opt.format) : p);
+    if (!out) {
+        oiio_global_error();
+        if (opt.format)
+            return wp_error_set(err, WP_ERR_CANTCREATE,
+                                "%s: OIIO cannot write format '%s'", path,
+                                opt.format);
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: OIIO cannot write files of this kind", path);
+    }
+    wp_status s = check_channels(img, out->format_name(), path, err);
+    if (s != WP_OK)
+        return s;
+    bool use_proxy =
+        out->supports("ioproxy") && proxy_works(out->format_name()) &&
+        out->set_ioproxy(&vec);
+    wp_pixeltype want = opt.type ? opt.type : img->type;
+    TypeDesc type = choose_type(out->format_name(), want);
+    ImageSpec spec = output_spec(img, out->format_name(), type, opt, false);
+
+    std::string tmpl = dir + "." + base + ".XXXXXX" + ext;
+    std::vector<char> tmp(tmpl.begin(), tmpl.end());
+    tmp.push_back('\0');
+    int fd = ::mkstemps(tmp.data(), (int)ext.size());
+    if (fd < 0)
+        return wp_error_set(err, WP_ERR_CANTCREATE, "%s: %s", path,
+                            std::strerror(errno));
+    const char *tname = tmp.data();
+    auto fail = [&](wp_status s) {
+        if (fd >= 0)
+            ::close(fd);
+        ::unlink(tname);
+        return s;
+    };
+
+    s = encode(*out, tname, spec, finite_pixels(img, type), path, err);
+    out.reset();
+    if (s != WP_OK)
+        return fail(s);
+    if (use_proxy) {
+        const std::vector<unsigned char> &bytes = vec.buffer();
+        if (write_all(fd, bytes.data(), bytes.size()) != 0)
+            return fail(wp_error_set(err, WP_ERR_IO, "%s: write failed: %s",
+                                     path, std::strerror(errno)));
+    }
+    if (::fchmod(fd, exists ? (st.st_mode & 07777) : new_file_mode()) != 0 ||
+        ::fsync(fd) != 0)
+        return fail(wp_error_set(err, WP_ERR_IO, "%s: %s", path,
+                                 std::strerror(errno)));
+    int rc = ::close(fd);
+    fd = -1;
+    if (rc != 0)
+        return fail(wp_error_set(err, WP_ERR_IO, "%s: %s", path,
+                                 std::strerror(errno)));
+    if (::rename(tname, path) != 0)
+        return fail(wp_error_set(err, WP_ERR_IO, "%s: %s", path,
+                                 std::strerror(errno)));
+    /* Make the rename durable too; a failure here loses nothing written. */
+    int dfd = ::open(dir.empty() ? "." : dir.c_str(),
+                     O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dfd >= 0) {
+        (void)::fsync(dfd);
+        ::close(dfd);
+    }
+    return WP_OK;
+}
+
+wp_status check_image(const wp_image *img, wp_error *err)
+{
+    if (!img || !img->data || img->width <= 0 || img->height <= 0 ||
+        img->channels <= 0 || img->channels > WP_MAX_CHANNELS ||
+        img->stride < (size_t)img->width * (size_t)img->channels)
+        return wp_error_set(err, WP_ERR_USAGE, "invalid image to write");
+    return WP_OK;
+}
+
+} // namespace
+
+extern "C" {
+
+void wp_read_options_init(wp_read_options *opt)
+{
+    opt->max_pixels = default_max_pixels;
+    opt->max_stdin_bytes = default_max_stdin;
+}
+
+void wp_write_options_init(wp_write_options *opt)
+{
+    opt->type = WP_TYPE_UNKNOWN;
+    opt->format = nullptr;
+    opt->compression = nullptr;
+    opt->allow_terminal = false;
+}
+
+wp_status wp_image_read(wp_image **out, const char *path,
+                        const wp_read_options *opt, wp_error *err)
+{
+    *out = nullptr;
+    const char *name = is_stdio(path) ? "<stdin>" : path;
+    try {
+        wp_read_options o;
+        wp_read_options_init(&o);
+        if (opt) {
+            if (opt->max_pixels)
+                o.max_pixels = opt->max_pixels;
+            if (opt->max_stdin_bytes)
+                o.max_stdin_bytes = opt->max_stdin_bytes;
+        }
+        return is_stdio(path) ? read_stdin(out, o, err)
+                              : read_file(out, path, o, err);
+    } catch (const std::bad_alloc &) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
+    } catch (const std::exception &e) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: %s", name, e.what());
+    } catch (...) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: unknown exception",
+                            name);
+    }
+}
+
+wp_status wp_image_write(const wp_image *img, const char *path,
+                         const wp_write_options *opt, wp_error *err)
+{
+    const char *name = is_stdio(path) ? "<stdout>" : path;
+    try {
+        wp_write_options o;
+        wp_write_options_init(&o);
+        if (opt)
+            o = *opt;
+        wp_status s = check_image(img, err);
+        if (s != WP_OK)
+            return wp_error_prefix(err, name);
+        return is_stdio(path) ? write_stdout(img, o, err)
+                              : write_file(img, path, o, err);
+    } catch (const std::bad_alloc &) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
+    } catch (const std::exception &e) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: %s", name, e.what());
+    } catch (...) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: unknown exception",
+                            name);
+    }
+}
+
+bool wp_io_can_write(const char *path)
+{
+    try {
+        auto out = ImageOutput::create(path);
+        if (!out) {
+            OIIO::geterror();
+            return false;
+        }
+        return true;
+    } catch (...) {
+        return false;
+    }
+}
+
+} // extern "C"
