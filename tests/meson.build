@@ -8,6 +8,7 @@ test_env.set('WORLDPROJ_SOURCE', meson.project_source_root())
 
 unit_tests = {
   'io' : files('test_io.c'),
+  'color' : files('test_color.c'),
 }
 
 foreach name, srcs : unit_tests

@@ -1,0 +1,352 @@
+/* color.cpp — colour conversion through OpenColorIO.
+ *
+ * A wp_color holds one OpenColorIO configuration: the caller's file, $OCIO,
+ * or the small one written out below as YAML. Colour space names are looked
+ * up the way OpenColorIO does (case-insensitively, roles and aliases
+ * included), and "linear", "Linear" and "scene_linear" — the names
+ * OpenImageIO gives float files — always mean the configuration's
+ * scene_linear role, so that a file's reported space works with any
+ * configuration.
+ *
+ * Converting an image runs a CPU processor over it a row at a time. The
+ * colour channels are those other than alpha: three or more of them, the
+ * first three are converted as RGB and any further ones are left as they
+ * are (they are not colour in any sense the configuration knows); one or
+ * two of them, each is converted as a grey (R = G = B) and takes the
+ * result's first channel. Colour in memory is associated with alpha, so it
+ * is divided by a positive alpha before conversion and multiplied by it
+ * after; alpha itself is never changed. Data spaces ("raw", isdata) are
+ * never converted: an image in one stays as it is, and converting to one
+ * only relabels it.
+ */
+#include "wp_color.h"
+
+#include <OpenColorIO/OpenColorIO.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <strings.h>
+#include <sys/stat.h>
+
+namespace OCIO = OCIO_NAMESPACE;
+
+struct wp_color {
+    OCIO::ConstConfigRcPtr config;
+    std::string linear_name;
+    std::string source; /* file name, for messages */
+};
+
+namespace {
+
+/* The built-in configuration. The reference is scene-linear with Rec.709
+ * primaries; each other space says how to get to it (decode). sRGB's
+ * piecewise curve is OpenColorIO's ExponentWithLinearTransform with
+ * gamma 2.4 and offset 0.055, BT.709's the same shape with 1/0.45 and
+ * 0.099; forward is the decoding direction. OpenColorIO derives the linear
+ * segment from the power segment so that they join smoothly, which for
+ * BT.709 means a slope of 4.514 where the standard rounds to 4.5 (under
+ * 6e-5 apart, near black only). */
+const char builtin_config[] = R"(ocio_profile_version: 2
+
+search_path: ""
+strictparsing: true
+luma: [0.2126, 0.7152, 0.0722]
+
+roles:
+  default: raw
+  reference: linear
+  scene_linear: linear
+  data: raw
+  color_picking: sRGB
+  texture_paint: sRGB
+  matte_paint: sRGB
+
+file_rules:
+  - !<Rule> {name: Default, colorspace: default}
+
+displays:
+  sRGB:
+    - !<View> {name: sRGB, colorspace: sRGB}
+    - !<View> {name: Raw, colorspace: raw}
+
+active_displays: []
+active_views: []
+
+colorspaces:
+  - !<ColorSpace>
+    name: linear
+    family: ""
+    description: scene-linear light, Rec.709 primaries (the working space)
+    bitdepth: 32f
+    isdata: false
+    allocation: lg2
+    allocationvars: [-15, 6]
+
+  - !<ColorSpace>
+    name: sRGB
+    family: ""
+    description: the sRGB transfer function (IEC 61966-2-1), Rec.709 primaries
+    bitdepth: 32f
+    isdata: false
+    allocation: uniform
+    to_scene_reference: !<ExponentWithLinearTransform> {gamma: 2.4, offset: 0.055, direction: forward}
+
+  - !<ColorSpace>
+    name: rec709
+    family: ""
+    description: the BT.709 camera transfer function (OETF), Rec.709 primaries
+    bitdepth: 32f
+    isdata: false
+    allocation: uniform
+    to_scene_reference: !<ExponentWithLinearTransform> {gamma: 2.2222222222222222, offset: 0.099, direction: forward}
+
+  - !<ColorSpace>
+    name: gamma22
+    family: ""
+    description: a pure 2.2 power function, Rec.709 primaries
+    bitdepth: 32f
+    isdata: false
+    allocation: uniform
+    to_scene_reference: !<ExponentTransform> {value: [2.2, 2.2, 2.2, 1], direction: forward}
+
+  - !<ColorSpace>
+    name: raw
+    family: ""
+    description: data, never converted
+    bitdepth: 32f
+    isdata: true
+    allocation: uniform
+)";
+
+const char builtin_name[] = "built-in colour configuration";
+
+std::string one_line(std::string s)
+{
+    for (char &ch : s)
+        if (ch == '\n')
+            ch = ' ';
+    while (!s.empty() && s.back() == ' ')
+        s.pop_back();
+    return s;
+}
+
+bool is_linear_alias(const char *name)
+{
+    return strcasecmp(name, "linear") == 0 ||
+           strcasecmp(name, "scene_linear") == 0;
+}
+
+/* The configuration's colour space for a name, or NULL. */
+OCIO::ConstColorSpaceRcPtr lookup(const wp_color *c, const char *name)
+{
+    if (is_linear_alias(name))
+        return c->config->getColorSpace(c->linear_name.c_str());
+    return c->config->getColorSpace(name);
+}
+
+wp_status create(wp_color **out, const char *config_path, wp_error *err)
+{
+    const char *path = config_path;
+    if (!path) {
+        const char *env = std::getenv("OCIO");
+        if (env && *env)
+            path = env;
+    }
+    std::unique_ptr<wp_color> c(new wp_color);
+    try {
+        if (path) {
+            struct stat st;
+            if (::stat(path, &st) != 0) {
+                int e = errno;
+                return wp_error_set(err, WP_ERR_CONFIG, "%s: %s", path,
+                                    std::strerror(e));
+            }
+            c->source = path;
+            c->config = OCIO::Config::CreateFromFile(path);
+        } else {
+            c->source = builtin_name;
+            std::istringstream is(builtin_config);
+            c->config = OCIO::Config::CreateFromStream(is);
+        }
+        c->config->validate();
+    } catch (const OCIO::Exception &e) {
+        wp_status s = wp_error_set(err, WP_ERR_CONFIG, "%s: %s",
+                                   c->source.c_str(),
+                                   one_line(e.what()).c_str());
+        return s;
+    }
+    OCIO::ConstColorSpaceRcPtr lin =
+        c->config->getColorSpace(OCIO::ROLE_SCENE_LINEAR);
+    if (!lin)
+        lin = c->config->getColorSpace(OCIO::ROLE_REFERENCE);
+    if (!lin) {
+        wp_status s = wp_error_set(err, WP_ERR_CONFIG,
+                                   "%s: no scene_linear role",
+                                   c->source.c_str());
+        return s;
+    }
+    c->linear_name = lin->getName();
+    *out = c.release();
+    return WP_OK;
+}
+
+/* Channels to convert, and how: rgb = the first three of `idx` as RGB,
+ * else each of `idx` as a grey. */
+struct channel_plan {
+    std::vector<int> idx;
+    bool rgb;
+};
+
+channel_plan plan_channels(const wp_image *img)
+{
+    channel_plan p;
+    for (int ch = 0; ch < img->channels; ch++)
+        if (ch != img->alpha)
+            p.idx.push_back(ch);
+    p.rgb = p.idx.size() >= 3;
+    if (p.rgb)
+        p.idx.resize(3);
+    return p;
+}
+
+void convert_pixels(const OCIO::ConstCPUProcessorRcPtr &cpu, wp_image *img)
+{
+    channel_plan plan = plan_channels(img);
+    if (plan.idx.empty())
+        return;
+    size_t w = (size_t)img->width;
+    std::vector<float> rgb(w * 3);
+    size_t passes = plan.rgb ? 1 : plan.idx.size();
+    for (int y = 0; y < img->height; y++) {
+        for (size_t pass = 0; pass < passes; pass++) {
+            for (size_t x = 0; x < w; x++) {
+                const float *px = wp_image_pixel(img, (int)x, y);
+                float a = img->alpha >= 0 ? px[img->alpha] : 1.0f;
+                float k = a > 0.0f ? 1.0f / a : 1.0f;
+                for (int i = 0; i < 3; i++)
+                    rgb[x * 3 + (size_t)i] =
+                        px[plan.idx[plan.rgb ? (size_t)i : pass]] * k;
+            }
+            OCIO::PackedImageDesc desc(rgb.data(), (long)w, 1, 3);
+            cpu->apply(desc);
+            for (size_t x = 0; x < w; x++) {
+                float *px = wp_image_pixel(img, (int)x, y);
+                float a = img->alpha >= 0 ? px[img->alpha] : 1.0f;
+                float k = a > 0.0f ? a : 1.0f;
+                if (plan.rgb)
+                    for (int i = 0; i < 3; i++)
+                        px[plan.idx[(size_t)i]] = rgb[x * 3 + (size_t)i] * k;
+                else
+                    px[plan.idx[pass]] = rgb[x * 3] * k;
+            }
+        }
+    }
+}
+
+void set_space(wp_image *img, const char *to)
+{
+    std::snprintf(img->colorspace, sizeof img->colorspace, "%s", to);
+}
+
+wp_status convert(const wp_color *c, wp_image *img, const char *to,
+                  wp_error *err)
+{
+    if (std::strlen(to) >= sizeof img->colorspace)
+        return wp_error_set(err, WP_ERR_CONFIG,
+                            "colour space name '%s' is too long", to);
+    if (strcasecmp(img->colorspace, to) == 0) {
+        set_space(img, to);
+        return WP_OK;
+    }
+    OCIO::ConstColorSpaceRcPtr src = lookup(c, img->colorspace);
+    if (!src)
+        return wp_error_set(err, WP_ERR_CONFIG, "unknown colour space '%s'",
+                            img->colorspace);
+    OCIO::ConstColorSpaceRcPtr dst = lookup(c, to);
+    if (!dst)
+        return wp_error_set(err, WP_ERR_CONFIG, "unknown colour space '%s'",
+                            to);
+    if (src->isData())
+        return WP_OK; /* data stays data, and says so */
+    if (dst->isData() || std::strcmp(src->getName(), dst->getName()) == 0) {
+        set_space(img, to);
+        return WP_OK;
+    }
+    OCIO::ConstProcessorRcPtr proc = c->config->getProcessor(src, dst);
+    convert_pixels(proc->getDefaultCPUProcessor(), img);
+    set_space(img, to);
+    return WP_OK;
+}
+
+} // namespace
+
+extern "C" {
+
+wp_status wp_color_create(wp_color **out, const char *config_path,
+                          wp_error *err)
+{
+    *out = nullptr;
+    try {
+        return create(out, config_path, err);
+    } catch (const std::bad_alloc &) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
+    } catch (const std::exception &e) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s", e.what());
+    } catch (...) {
+        return wp_error_set(err, WP_ERR_INTERNAL,
+                            "unknown exception loading a colour configuration");
+    }
+}
+
+void wp_color_destroy(wp_color *c)
+{
+    delete c;
+}
+
+const char *wp_color_linear_name(const wp_color *c)
+{
+    return c->linear_name.c_str();
+}
+
+wp_status wp_color_check(const wp_color *c, const char *space, wp_error *err)
+{
+    try {
+        if (!lookup(c, space))
+            return wp_error_set(err, WP_ERR_CONFIG,
+                                "unknown colour space '%s'", space);
+        return WP_OK;
+    } catch (const std::exception &e) {
+        return wp_error_set(err, WP_ERR_CONFIG, "%s: %s", c->source.c_str(),
+                            one_line(e.what()).c_str());
+    } catch (...) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "unknown exception");
+    }
+}
+
+wp_status wp_color_convert(const wp_color *c, wp_image *img, const char *to,
+                           wp_error *err)
+{
+    try {
+        return convert(c, img, to, err);
+    } catch (const OCIO::Exception &e) {
+        return wp_error_set(err, WP_ERR_CONFIG, "%s: %s to %s: %s",
+                            c->source.c_str(), img->colorspace, to,
+                            one_line(e.what()).c_str());
+    } catch (const std::bad_alloc &) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
+    } catch (const std::exception &e) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s", e.what());
+    } catch (...) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "unknown exception");
+    }
+}
+
+} // extern "C"

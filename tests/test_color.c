@@ -1,0 +1,347 @@
+/* test_color.c — unit tests of the colour module with real OpenColorIO.
+ *
+ * The built-in configuration is checked against the transfer functions'
+ * published values (sRGB's IEC 61966-2-1 curve, BT.709's OETF, a 2.2
+ * power), round trips through every space, alpha and extra channels left
+ * alone, associated alpha honoured, names resolved the way OpenImageIO
+ * reports them, and configuration errors: an unknown space, a missing or
+ * broken $OCIO, and a user configuration's scene_linear role.
+ */
+#include "wp_color.h"
+
+#include <string.h>
+#include <unistd.h>
+
+#include "check.h"
+
+/* sRGB decoding, from the standard's formula. */
+static double srgb_to_linear(double v)
+{
+    return v <= 0.04045 ? v / 12.92 : pow((v + 0.055) / 1.055, 2.4);
+}
+
+/* BT.709 OETF inverted. */
+static double rec709_to_linear(double v)
+{
+    return v < 0.081 ? v / 4.5 : pow((v + 0.099) / 1.099, 1 / 0.45);
+}
+
+static wp_image *ramp(int w, int ch, const char *space)
+{
+    wp_image *img = NULL;
+    wp_error err;
+    if (wp_image_create(&img, w, 1, ch, &err) != WP_OK)
+        return NULL;
+    for (int x = 0; x < w; x++)
+        for (int c = 0; c < ch; c++)
+            wp_image_pixel(img, x, 0)[c] =
+                (float)fmod((double)x / (w - 1) + 0.13 * c, 1.0000001);
+    snprintf(img->colorspace, sizeof img->colorspace, "%s", space);
+    return img;
+}
+
+static void test_known_values(wp_color *col)
+{
+    wp_error err;
+    static const float in[] = {0.0f, 0.04045f, 0.5f, 1.0f, 0.25f, 0.75f};
+    static const double srgb_expect[] = {0.0, 0.0031308, 0.214041, 1.0};
+    wp_image *img = NULL;
+    wp_image_create(&img, 6, 1, 3, &err);
+    for (int x = 0; x < 6; x++)
+        for (int c = 0; c < 3; c++)
+            wp_image_pixel(img, x, 0)[c] = in[x];
+    snprintf(img->colorspace, sizeof img->colorspace, "sRGB");
+    CHECK(wp_color_convert(col, img, "linear", &err) == WP_OK, "%s", err.msg);
+    CHECK(strcmp(img->colorspace, "linear") == 0, "colour space now %s",
+          img->colorspace);
+    for (int x = 0; x < 6; x++)
+        for (int c = 0; c < 3; c++) {
+            double want = x < 4 ? srgb_expect[x] : srgb_to_linear(in[x]);
+            char what[64];
+            snprintf(what, sizeof what, "sRGB %g channel %d", in[x], c);
+            CHECK_NEAR(wp_image_pixel(img, x, 0)[c], want, 2e-6, what);
+        }
+    wp_image_destroy(img);
+
+    /* rec709 and gamma22 against their formulas, on a ramp. */
+    static const char *const spaces[2] = {"rec709", "gamma22"};
+    for (int s = 0; s < 2; s++) {
+        wp_image *r = ramp(101, 1, spaces[s]);
+        wp_image *orig = NULL;
+        wp_image_clone(&orig, r, &err);
+        CHECK(wp_color_convert(col, r, "linear", &err) == WP_OK, "%s",
+              err.msg);
+        for (int x = 0; x < 101; x++) {
+            double v = wp_image_pixel(orig, x, 0)[0];
+            double want = s == 0 ? rec709_to_linear(v) : pow(v, 2.2);
+            char what[64];
+            snprintf(what, sizeof what, "%s %g", spaces[s], v);
+            /* OpenColorIO joins BT.709's curve to its linear part where
+             * both meet smoothly (slope 4.514 rather than the standard's
+             * rounded 4.5): under 6e-5 apart, at the foot only. */
+            CHECK_NEAR(wp_image_pixel(r, x, 0)[0], want,
+                       s == 0 && v < 0.09 ? 6e-5 : 2e-5, what);
+        }
+        wp_image_destroy(r);
+        wp_image_destroy(orig);
+    }
+}
+
+static void test_round_trips(wp_color *col)
+{
+    wp_error err;
+    static const char *const spaces[] = {"sRGB", "rec709", "gamma22"};
+    for (int s = 0; s < 3; s++) {
+        wp_image *img = ramp(257, 3, spaces[s]);
+        wp_image *orig = NULL;
+        wp_image_clone(&orig, img, &err);
+        CHECK(wp_color_convert(col, img, "linear", &err) == WP_OK, "%s",
+              err.msg);
+        double moved = 0;
+        for (int x = 0; x < 257; x++)
+            moved = fmax(moved, fabs(wp_image_pixel(img, x, 0)[1] -
+                                     wp_image_pixel(orig, x, 0)[1]));
+        CHECK(moved > 0.05, "%s to linear changed nothing", spaces[s]);
+        CHECK(wp_color_convert(col, img, spaces[s], &err) == WP_OK, "%s",
+              err.msg);
+        CHECK(strcmp(img->colorspace, spaces[s]) == 0, "space %s",
+              img->colorspace);
+        double d = 0;
+        for (int x = 0; x < 257; x++)
+            for (int c = 0; c < 3; c++)
+                d = fmax(d, fabs(wp_image_pixel(img, x, 0)[c] -
+                                 wp_image_pixel(orig, x, 0)[c]));
+        CHECK(d <= 1e-5, "%s → linear → %s: max error %g", spaces[s],
+              spaces[s], d);
+        wp_image_destroy(img);
+        wp_image_destroy(orig);
+    }
+    /* sRGB → gamma22 directly equals going through linear. */
+    wp_image *a = ramp(64, 3, "sRGB"), *b = NULL;
+    wp_image_clone(&b, a, &err);
+    wp_color_convert(col, a, "gamma22", &err);
+    wp_color_convert(col, b, "linear", &err);
+    wp_color_convert(col, b, "gamma22", &err);
+    double d = 0;
+    for (int x = 0; x < 64; x++)
+        d = fmax(d, fabs(wp_image_pixel(a, x, 0)[0] - wp_image_pixel(b, x, 0)[0]));
+    CHECK(d <= 1e-5, "sRGB → gamma22 directly vs via linear: %g", d);
+    wp_image_destroy(a);
+    wp_image_destroy(b);
+}
+
+static void test_channels(wp_color *col)
+{
+    wp_error err;
+    /* RGBA: alpha untouched; colour associated with alpha. */
+    wp_image *img = NULL;
+    wp_image_create(&img, 3, 1, 4, &err);
+    static const float alpha[3] = {1.0f, 0.5f, 0.0f};
+    for (int x = 0; x < 3; x++) {
+        float *p = wp_image_pixel(img, x, 0);
+        p[3] = alpha[x];
+        for (int c = 0; c < 3; c++)
+            p[c] = 0.5f * alpha[x];
+    }
+    snprintf(img->colorspace, sizeof img->colorspace, "sRGB");
+    CHECK(wp_color_convert(col, img, "linear", &err) == WP_OK, "%s", err.msg);
+    for (int x = 0; x < 3; x++) {
+        float *p = wp_image_pixel(img, x, 0);
+        CHECK(p[3] == alpha[x], "alpha %g became %g", alpha[x], p[3]);
+        CHECK_NEAR(p[0], 0.214041 * alpha[x], 2e-6, "associated colour");
+    }
+    wp_image_destroy(img);
+
+    /* One channel (grey), and seven channels: first three converted, the
+     * alpha and the rest untouched. */
+    img = ramp(16, 1, "sRGB");
+    wp_image *orig = NULL;
+    wp_image_clone(&orig, img, &err);
+    CHECK(wp_color_convert(col, img, "linear", &err) == WP_OK, "%s", err.msg);
+    for (int x = 0; x < 16; x++)
+        CHECK_NEAR(wp_image_pixel(img, x, 0)[0],
+                   srgb_to_linear(wp_image_pixel(orig, x, 0)[0]), 2e-6,
+                   "grey");
+    wp_image_destroy(img);
+    wp_image_destroy(orig);
+
+    img = ramp(16, 7, "sRGB");
+    img->alpha = 1;
+    wp_image_clone(&orig, img, &err);
+    CHECK(wp_color_convert(col, img, "linear", &err) == WP_OK, "%s", err.msg);
+    static const int rgb[3] = {0, 2, 3};
+    for (int x = 0; x < 16; x++) {
+        const float *p = wp_image_pixel(img, x, 0);
+        const float *q = wp_image_pixel(orig, x, 0);
+        float a = q[1];
+        for (int i = 0; i < 3; i++) {
+            double want = a > 0 ? srgb_to_linear(q[rgb[i]] / a) * a
+                                : srgb_to_linear(q[rgb[i]]);
+            CHECK_NEAR(p[rgb[i]], want, 1e-5, "7 channels, colour");
+        }
+        CHECK(p[1] == q[1] && p[4] == q[4] && p[5] == q[5] && p[6] == q[6],
+              "7 channels: alpha or extra channels changed at %d", x);
+    }
+    wp_image_destroy(img);
+    wp_image_destroy(orig);
+}
+
+static void test_names(wp_color *col)
+{
+    wp_error err;
+    CHECK(strcmp(wp_color_linear_name(col), "linear") == 0,
+          "built-in linear name %s", wp_color_linear_name(col));
+    static const char *const ok[] = {"linear", "Linear", "scene_linear",
+                                     "sRGB", "srgb", "SRGB", "rec709",
+                                     "gamma22", "raw", "RAW"};
+    for (size_t i = 0; i < sizeof ok / sizeof ok[0]; i++)
+        CHECK(wp_color_check(col, ok[i], &err) == WP_OK, "'%s': %s", ok[i],
+              err.msg);
+    wp_status s = wp_color_check(col, "no-such-space", &err);
+    CHECK(s == WP_ERR_CONFIG && strstr(err.msg, "unknown colour space "
+                                                "'no-such-space'"),
+          "unknown space: %d %s", s, err.msg);
+
+    /* OpenImageIO's "Linear" converts like "linear", in any case. */
+    wp_image *a = ramp(8, 3, "Linear"), *b = ramp(8, 3, "linear");
+    CHECK(wp_color_convert(col, a, "srgb", &err) == WP_OK, "%s", err.msg);
+    CHECK(wp_color_convert(col, b, "sRGB", &err) == WP_OK, "%s", err.msg);
+    CHECK(memcmp(a->data, b->data, 8 * 3 * sizeof(float)) == 0,
+          "'Linear' and 'linear' convert differently");
+    /* Same space: nothing changes. */
+    wp_image *c = ramp(8, 3, "sRGB"), *d = ramp(8, 3, "sRGB");
+    CHECK(wp_color_convert(col, c, "SRGB", &err) == WP_OK, "%s", err.msg);
+    CHECK(memcmp(c->data, d->data, 8 * 3 * sizeof(float)) == 0,
+          "sRGB to SRGB changed pixels");
+    /* Raw is never converted. */
+    wp_image *r = ramp(8, 3, "raw");
+    CHECK(wp_color_convert(col, r, "sRGB", &err) == WP_OK, "%s", err.msg);
+    CHECK(memcmp(r->data, d->data, 8 * 3 * sizeof(float)) == 0 &&
+              strcmp(r->colorspace, "raw") == 0,
+          "raw data converted (now %s)", r->colorspace);
+    CHECK(wp_color_convert(col, c, "raw", &err) == WP_OK, "%s", err.msg);
+    CHECK(memcmp(c->data, d->data, 8 * 3 * sizeof(float)) == 0 &&
+              strcmp(c->colorspace, "raw") == 0,
+          "sRGB to raw converted pixels");
+    /* An unknown source space. */
+    wp_image *u = ramp(8, 3, "mystery");
+    s = wp_color_convert(col, u, "linear", &err);
+    CHECK(s == WP_ERR_CONFIG && strstr(err.msg, "mystery"),
+          "unknown source: %d %s", s, err.msg);
+    wp_image_destroy(a);
+    wp_image_destroy(b);
+    wp_image_destroy(c);
+    wp_image_destroy(d);
+    wp_image_destroy(r);
+    wp_image_destroy(u);
+}
+
+static int write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    if (!f)
+        return -1;
+    fputs(text, f);
+    return fclose(f);
+}
+
+static void test_configs(void)
+{
+    wp_error err;
+    wp_color *col = NULL;
+    char dir[] = "test_color.XXXXXX";
+    if (!mkdtemp(dir)) {
+        CHECK(0, "mkdtemp");
+        return;
+    }
+    char bad[64], missing[64], user[64];
+    snprintf(bad, sizeof bad, "%s/bad.ocio", dir);
+    snprintf(missing, sizeof missing, "%s/missing.ocio", dir);
+    snprintf(user, sizeof user, "%s/user.ocio", dir);
+    write_text(bad, "ocio_profile_version: 2\nroles: [this is: not a config\n");
+    write_text(user,
+               "ocio_profile_version: 2\n"
+               "roles:\n"
+               "  default: lin_ap1\n"
+               "  reference: lin_ap1\n"
+               "  scene_linear: lin_ap1\n"
+               "file_rules:\n"
+               "  - !<Rule> {name: Default, colorspace: default}\n"
+               "displays:\n"
+               "  d:\n"
+               "    - !<View> {name: v, colorspace: lin_ap1}\n"
+               "colorspaces:\n"
+               "  - !<ColorSpace>\n"
+               "    name: lin_ap1\n"
+               "    isdata: false\n"
+               "  - !<ColorSpace>\n"
+               "    name: twice\n"
+               "    isdata: false\n"
+               "    to_scene_reference: !<MatrixTransform> "
+               "{matrix: [2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 1]}\n");
+
+    /* $OCIO naming a broken file, a missing file, a good one. */
+    setenv("OCIO", bad, 1);
+    wp_status s = wp_color_create(&col, NULL, &err);
+    CHECK(s == WP_ERR_CONFIG && strstr(err.msg, bad),
+          "broken $OCIO: %d %s", s, err.msg);
+    CHECK(col == NULL, "broken config gave a handle");
+    setenv("OCIO", missing, 1);
+    s = wp_color_create(&col, NULL, &err);
+    CHECK(s == WP_ERR_CONFIG && strstr(err.msg, missing),
+          "missing $OCIO: %d %s", s, err.msg);
+    setenv("OCIO", user, 1);
+    s = wp_color_create(&col, NULL, &err);
+    CHECK(s == WP_OK, "user $OCIO: %s", err.msg);
+    if (s == WP_OK) {
+        CHECK(strcmp(wp_color_linear_name(col), "lin_ap1") == 0,
+              "user linear name %s", wp_color_linear_name(col));
+        CHECK(wp_color_check(col, "sRGB", &err) == WP_ERR_CONFIG,
+              "sRGB in a config without it");
+        /* "Linear" from OpenImageIO means the user's scene_linear. */
+        wp_image *img = ramp(4, 3, "twice");
+        float v = img->data[5];
+        CHECK(wp_color_convert(col, img, "Linear", &err) == WP_OK, "%s",
+              err.msg);
+        CHECK_NEAR(img->data[5], 2 * v, 1e-6, "user matrix to Linear");
+        wp_image_destroy(img);
+    }
+    wp_color_destroy(col);
+    col = NULL;
+
+    /* An empty $OCIO means the built-in config; an explicit path wins. */
+    setenv("OCIO", "", 1);
+    s = wp_color_create(&col, NULL, &err);
+    CHECK(s == WP_OK && strcmp(wp_color_linear_name(col), "linear") == 0,
+          "empty $OCIO: %s", err.msg);
+    wp_color_destroy(col);
+    col = NULL;
+    setenv("OCIO", user, 1);
+    s = wp_color_create(&col, bad, &err);
+    CHECK(s == WP_ERR_CONFIG && strstr(err.msg, bad),
+          "explicit broken path: %d %s", s, err.msg);
+    wp_color_destroy(col);
+    unsetenv("OCIO");
+
+    unlink(bad);
+    unlink(user);
+    rmdir(dir);
+}
+
+int main(void)
+{
+    unsetenv("OCIO");
+    wp_color *col = NULL;
+    wp_error err;
+    wp_status s = wp_color_create(&col, NULL, &err);
+    CHECK(s == WP_OK, "built-in config: %s", err.msg);
+    if (s == WP_OK) {
+        test_known_values(col);
+        test_round_trips(col);
+        test_channels(col);
+        test_names(col);
+    }
+    wp_color_destroy(col);
+    test_configs();
+    return check_finish("test_color");
+}
