@@ -20,8 +20,10 @@
  * "textureformat" = "LatLong Environment" | "CubeFace Environment", and
  * writes `envmap` when given that "textureformat"; this file translates
  * that to and from meta "envmap" = "latlong" | "cube". "worldproj:*"
- * attributes travel as strings. Nothing time-dependent is written, so the
- * same image gives the same bytes.
+ * attributes travel as strings (EXR keeps them; other formats as far as
+ * OpenImageIO's writers do, TIFF keeps "textureformat" but not them).
+ * Nothing time-dependent is written (an empty DateTime stops the EXR and
+ * TIFF writers stamping the time), so the same image gives the same bytes.
  *
  * Alpha: in memory, colour is associated with (premultiplied by) alpha, as
  * OpenImageIO and EXR keep it; OpenImageIO converts PNG's unassociated
