@@ -11,6 +11,8 @@ unit_tests = {
   'proj' : files('test_proj.c'),
   'resample' : files('test_resample.c'),
   'layout' : files('test_layout.c'),
+  'io' : files('test_io.c'),
+  'color' : files('test_color.c'),
 }
 
 foreach name, srcs : unit_tests
