@@ -716,6 +716,22 @@ wp_status wp_image_write(const wp_image *img, const char *path,
     }
 }
 
+wp_pixeltype wp_io_output_type(const char *path, const char *format,
+                               wp_pixeltype requested)
+{
+    try {
+        const char *what = format ? format : (is_stdio(path) ? "openexr" : path);
+        auto out = ImageOutput::create(what);
+        if (!out) {
+            OIIO::geterror();
+            return requested ? requested : WP_TYPE_FLOAT;
+        }
+        return type_from_oiio(choose_type(out->format_name(), requested));
+    } catch (...) {
+        return requested ? requested : WP_TYPE_FLOAT;
+    }
+}
+
 bool wp_io_can_write(const char *path)
 {
     try {

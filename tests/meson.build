@@ -40,5 +40,5 @@ cli_tests = ['geometry', 'pipes', 'errors', 'manpages', 'colour', 'realdata', 'v
 foreach name : cli_tests
   test('cli-' + name, find_program('bash'), args : [files('cli' / name + '.sh')],
        env : test_env, suite : 'cli', timeout : 600,
-       depends : [wpcheck] + tools.values())
+       depends : [wpcheck] + tools)
 endforeach

@@ -31,10 +31,10 @@ static char scratch[64];
 
 static const char *tpath(const char *name)
 {
-    static char buf[8][256];
+    static char buf[8][sizeof scratch + 256];
     static int next;
     char *p = buf[next++ % 8];
-    snprintf(p, 256, "%s/%s", scratch, name);
+    snprintf(p, sizeof buf[0], "%s/%.255s", scratch, name);
     return p;
 }
 

@@ -229,7 +229,7 @@ static void rotations(void)
               "rotation case %zu: got (%g %g %g)", i, o[0], o[1], o[2]);
     }
     wp_rotation_from_ypr(R, 0, 0, 0);
-    CHECK(wp_rotation_is_identity(R), "zero rotation is the identity");
+    CHECK(wp_rotation_is_identity((const double(*)[3])R), "zero rotation is the identity");
 }
 
 int main(void)

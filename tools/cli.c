@@ -476,7 +476,10 @@ static wp_status write_one(const cli_opts *o, const wp_color *color,
     wo.format = o->format;
     wo.compression = o->compression;
     wp_pixeltype t = wp_io_output_type(path, o->format, o->type ? o->type : img->type);
+    char src_cs_buf[WP_META_VALUE_SIZE] = "";
     const char *src_cs = wp_meta_get(&img->meta, "worldproj:source-colorspace");
+    if (src_cs) /* copied: removing the attribute moves the list */
+        src_cs = strcpy(src_cs_buf, src_cs);
     const char *lin = wp_color_linear_name(color);
     const char *target = o->cs_out;
     if (!target && is_integer(t))

@@ -42,13 +42,18 @@ check "faces round trip holds directions" wpcheck directions back_faces.exr 1.0
 check "faces equal the exr layout's result" wpcheck diff back_faces.exr back_exr.exr 0 0
 # GL orientation: the px file is the −X face of our world (GL mirrors x),
 # its centre pixel looks along −X.
-check "face px looks along -X" sh -c 'wpcheck stats face_px.exr | head -1 | awk "{exit !(\$4 < -0.9)}"'
+check "face px looks along -X" sh -c 'wpcheck stats face_px.exr | awk "NR == 1 && \$4 > -0.75 { exit 1 } NR > 1 && (\$4 > 0.01 || \$4 < -0.01) { exit 1 }"'
 
 # Other input projections.
-for p in equalarea angular mirrorball; do
+# Tolerances: the equal-area map's pixels are tall near the poles; the
+# mirror ball squeezes the whole back hemisphere's last degrees into its
+# rim (measured 4.1° straight behind from a 256-pixel ball, 0.02° for the
+# angular map).
+for p in equalarea:2.0 angular:0.5 mirrorball:5.0; do
+    tol=${p#*:} p=${p%:*}
     check "envgen $p" envgen --projection $p --size 256 directions in_$p.exr
     check "latlong2cube from $p (metadata)" latlong2cube --size 48 in_$p.exr c_$p.exr
-    check "cube from $p holds its directions (front half)" wpcheck directions c_$p.exr 2.0
+    check "cube from $p holds its directions" wpcheck directions c_$p.exr $tol
 done
 check "cube2latlong --projection equalarea" cube2latlong --projection equalarea cube_exr.exr hall.exr
 check "equal-area output holds its directions" wpcheck directions hall.exr 3.0

@@ -26,7 +26,8 @@ for l in 6x1 1x6 3x2; do
     check "v360 e→c$l" ff pano.png "v360=e:c$l:interp=cubic:$size" ff_$l.png
     check "latlong2cube --layout $l" latlong2cube --layout $l --size 256 --filter bicubic pano.png our_$l.png
     check "our $l cube matches v360's" wpcheck diff our_$l.png ff_$l.png 0.03
-    check "cube2latlong of v360's $l" cube2latlong --size 512 --filter bicubic ff_$l.png back_$l.png
+    # FFmpeg writes no metadata; 1:6 alone would mean OpenEXR's strip.
+    check "cube2latlong of v360's $l" cube2latlong --layout $l --size 512 --filter bicubic ff_$l.png back_$l.png
     check "…gives the panorama back" wpcheck diff back_$l.png pano.png 0.04
     check "v360 c$l→e of our cube" ff our_$l.png "v360=c$l:e:interp=cubic:w=1024:h=512" ffback_$l.png
     check "…gives the panorama back" wpcheck diff ffback_$l.png pano.png 0.04
