@@ -11,7 +11,7 @@
 #include <string.h>
 
 static const char *const names[WP_FILTER_COUNT] = {
-    "nearest", "bilinear", "bicubic", "supersample",
+    "nearest", "bilinear", "bicubic", "supersample", "ewa",
 };
 
 const char *wp_filter_name(wp_filter f)

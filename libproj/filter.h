@@ -8,10 +8,56 @@
 
 #include "wp_resample.h"
 
-#define WP__BORDER 4 /* border width of every padded plane */
+#define WP__BORDER 4 /* border width of a padded plane without a pyramid */
 
 void wp__filter_nearest(const wp_plane *p, double x, double y, float *out);
 void wp__filter_bilinear(const wp_plane *p, double x, double y, float *out);
 void wp__filter_bicubic(const wp_plane *p, double x, double y, float *out);
+
+/* Planes (source.c). plane_alloc gives an uninitialised padded plane;
+ * fill_border fills plane pl's border from the interiors of all of
+ * `planes` (laid out as proj, at proj's size) by proj's border rule. */
+wp_status wp__plane_alloc(wp_plane *p, int width, int height, int channels,
+                          int border, wp_error *err);
+void wp__fill_border(const wp_proj *proj, wp_plane planes[], int pl);
+
+/* The mip pyramid and EWA (pyramid.c, ewa.c). */
+#define WP__EWA_BORDER 40      /* border of every level once a pyramid exists */
+#define WP__EWA_MAX_LEVELS 32
+#define WP__EWA_TABLE 256      /* weight table entries over Q ∈ [0, 1) */
+#define WP__EWA_ALPHA 2.0      /* weight = exp(−α Q) */
+#define WP__EWA_MAX_ECC 16.0   /* major / minor axis of J's ellipse */
+#define WP__EWA_MINOR 1.0      /* semi-minor axis (texels) at level ⌊lod⌋ */
+
+typedef struct wp__pyramid {
+    int levels;                       /* level 0 is src->plane */
+    int width[WP__EWA_MAX_LEVELS], height[WP__EWA_MAX_LEVELS];
+    double sx[WP__EWA_MAX_LEVELS], sy[WP__EWA_MAX_LEVELS]; /* size / level 0's */
+    wp_plane level[WP__EWA_MAX_LEVELS][6]; /* [0] unused: src->plane */
+    float weight[WP__EWA_TABLE + 1];
+} wp__pyramid;
+
+/* What EWA makes of a Jacobian (exposed for the tests). The ellipse is
+ * J's image of the unit pixel circle after the eccentricity clamp, in
+ * level-0 texels (the reconstruction term is added per level). */
+typedef struct wp__ewa_setup {
+    double major, minor;  /* semi-axes */
+    double angle;         /* of the major axis from +x, radians (−π/2, π/2] */
+    double lod;           /* log2(minor / WP__EWA_MINOR) */
+    int level[2];         /* levels filtered */
+    float blend;          /* weight of level[1]; 0 when one level */
+    double gxx, gxy, gyy; /* the clamped J·Jᵀ */
+} wp__ewa_setup;
+
+/* false for a NULL, non-finite or degenerate J (then bilinear is used). */
+bool wp__ewa_setup_of(const wp_source *src, const double J[2][2],
+                      wp__ewa_setup *s);
+/* EWA over one level with covariance V (texels of that level; pᵀV⁻¹p ≤ 1
+ * is the support). Writes p->channels floats. */
+void wp__ewa_level(const wp_plane *p, const float *table, double x, double y,
+                   double vxx, double vxy, double vyy, float *out);
+void wp__pyramid_destroy(wp__pyramid *pyr);
+void wp__filter_ewa(const wp_source *src, int plane, double x, double y,
+                    const double J[2][2], float *out);
 
 #endif

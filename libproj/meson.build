@@ -25,6 +25,8 @@ libproj_sources = files(
   'layout.c',
   'source.c',
   'filter.c',
+  'pyramid.c',
+  'ewa.c',
   'resample.c',
   'scene.c',
   'envmap.c',

@@ -7,7 +7,9 @@
  * Supersampling takes n × n samples on a regular grid inside the output
  * pixel (each one bilinear in the input) and averages them, counting
  * samples without a direction as zero so that a projection's rim is
- * antialiased.
+ * antialiased. Only EWA needs a footprint: for it alone the engine asks
+ * both projections for their Jacobians and chains them through the
+ * rotation, J = ∂(x,y)/∂dir · R · ∂dir/∂(x,y), all on the stack.
  */
 #include "filter.h"
 
@@ -54,11 +56,64 @@ static void sample_dir(const job *jb, const double d[3], float *out)
     wp_source_sample(src, jb->opt->filter, pl, x, y, NULL, out);
 }
 
+/* sample_dir with the output pixel's Jacobian Jt = ∂d/∂(x, y). */
+static void sample_dir_ewa(const job *jb, const double d[3],
+                           const double Jt[3][2], float *out)
+{
+    const wp_source *src = jb->src;
+    double q[3], RJ[3][2];
+    if (jb->rotate) {
+        const double(*R)[3] = jb->opt->rotation;
+        for (int i = 0; i < 3; i++) {
+            q[i] = R[i][0] * d[0] + R[i][1] * d[1] + R[i][2] * d[2];
+            for (int k = 0; k < 2; k++)
+                RJ[i][k] = R[i][0] * Jt[0][k] + R[i][1] * Jt[1][k] +
+                           R[i][2] * Jt[2][k];
+        }
+    } else {
+        memcpy(q, d, sizeof q);
+        memcpy(RJ, Jt, sizeof RJ);
+    }
+    if (src->fn) {
+        src->fn(src->fn_user, q, out);
+        return;
+    }
+    int pl;
+    double x, y, Jf[2][3], J[2][2];
+    if (!wp_proj_from_dir(&src->proj, q, &pl, &x, &y, Jf)) {
+        memset(out, 0, sizeof(float) * (size_t)src->channels);
+        return;
+    }
+    for (int i = 0; i < 2; i++)
+        for (int k = 0; k < 2; k++)
+            J[i][k] = Jf[i][0] * RJ[0][k] + Jf[i][1] * RJ[1][k] + Jf[i][2] * RJ[2][k];
+    wp__filter_ewa(src, pl, x, y, (const double(*)[2])J, out);
+}
+
+static void do_row_ewa(const job *jb, int plane, int y)
+{
+    const wp_proj *dst = jb->dst;
+    int ch = jb->src->channels, w = dst->width;
+    float *row = wp_image_pixel(jb->out[plane], 0, y);
+    double d[3], Jt[3][2];
+    for (int x = 0; x < w; x++) {
+        float *o = row + (size_t)x * (size_t)ch;
+        if (wp_proj_to_dir(dst, plane, x + 0.5, y + 0.5, d, Jt))
+            sample_dir_ewa(jb, d, (const double(*)[2])Jt, o);
+        else
+            memset(o, 0, sizeof(float) * (size_t)ch);
+    }
+}
+
 static void do_row(const job *jb, int plane, int y)
 {
     const wp_proj *dst = jb->dst;
     int ch = jb->src->channels, w = dst->width;
     float *row = wp_image_pixel(jb->out[plane], 0, y);
+    if (jb->opt->filter == WP_FILTER_EWA) {
+        do_row_ewa(jb, plane, y);
+        return;
+    }
     bool ss = jb->opt->filter == WP_FILTER_SUPERSAMPLE;
     int n = ss ? (jb->opt->supersample > 0 ? jb->opt->supersample : 4) : 1;
     float acc[WP_MAX_CHANNELS], val[WP_MAX_CHANNELS];
@@ -142,6 +197,10 @@ wp_status wp_resample(const wp_source *src, const wp_proj *dst,
                                 src->channels);
     if ((unsigned)opt->filter >= WP_FILTER_COUNT)
         return wp_error_set(err, WP_ERR_USAGE, "unknown filter %d", opt->filter);
+    if (opt->filter == WP_FILTER_EWA && src->planes && !src->pyramid)
+        return wp_error_set(err, WP_ERR_USAGE,
+                            "the ewa filter needs the input's mip pyramid "
+                            "(wp_source_build_pyramid)");
     job jb = {
         .src = src, .dst = dst, .out = out, .opt = opt,
         .rotate = !wp_rotation_is_identity(opt->rotation),

@@ -6,7 +6,9 @@
  * edge) is projected back into the input, which finds the neighbouring
  * cube face or the pixel across a latitude-longitude map's pole or seam,
  * and is read there with bilinear interpolation. Other projections repeat
- * their edge pixels. Filters then never test bounds or know of seams.
+ * their edge pixels. Filters then never test bounds or know of seams. The
+ * same fill serves every level of a mip pyramid (pyramid.c): projections
+ * are resolution-independent, so a level is the projection at its size.
  */
 #include "filter.h"
 
@@ -14,8 +16,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Bilinear read of an unpadded image, clamped to its edges. */
-static void read_clamped(const wp_image *img, double x, double y, float *out)
+static inline const float *px(const wp_plane *p, int x, int y)
+{
+    return p->origin + (ptrdiff_t)y * (ptrdiff_t)p->stride +
+           (ptrdiff_t)x * p->channels;
+}
+
+/* Bilinear read of a plane's interior, clamped to its edges. */
+static void read_clamped(const wp_plane *img, double x, double y, float *out)
 {
     double fx = x - 0.5, fy = y - 0.5;
     int w = img->width, h = img->height, ch = img->channels;
@@ -26,40 +34,60 @@ static void read_clamped(const wp_image *img, double x, double y, float *out)
         xs[k] = xs[k] < 0 ? 0 : (xs[k] >= w ? w - 1 : xs[k]);
         ys[k] = ys[k] < 0 ? 0 : (ys[k] >= h ? h - 1 : ys[k]);
     }
-    const float *p00 = wp_image_pixel(img, xs[0], ys[0]);
-    const float *p10 = wp_image_pixel(img, xs[1], ys[0]);
-    const float *p01 = wp_image_pixel(img, xs[0], ys[1]);
-    const float *p11 = wp_image_pixel(img, xs[1], ys[1]);
+    const float *p00 = px(img, xs[0], ys[0]);
+    const float *p10 = px(img, xs[1], ys[0]);
+    const float *p01 = px(img, xs[0], ys[1]);
+    const float *p11 = px(img, xs[1], ys[1]);
     for (int c = 0; c < ch; c++)
         out[c] = (float)((1 - tx) * (1 - ty) * p00[c] + tx * (1 - ty) * p10[c] +
                          (1 - tx) * ty * p01[c] + tx * ty * p11[c]);
 }
 
-static void fill_border(wp_source *src, int pl, wp_image *const images[])
+void wp__fill_border(const wp_proj *proj, wp_plane planes[], int pl)
 {
-    wp_plane *p = &src->plane[pl];
+    wp_plane *p = &planes[pl];
     int b = p->border, w = p->width, h = p->height, ch = p->channels;
     for (int y = -b; y < h + b; y++) {
         for (int x = -b; x < w + b; x++) {
             if (x >= 0 && x < w && y >= 0 && y < h) {
+                x = w - 1; /* skip the interior */
                 continue;
             }
             float *dst = p->origin + (ptrdiff_t)y * (ptrdiff_t)p->stride +
                          (ptrdiff_t)x * ch;
             double d[3], sx, sy;
             int sp;
-            if (src->proj.cls->border == WP_BORDER_GEOMETRIC &&
-                wp_proj_to_dir(&src->proj, pl, x + 0.5, y + 0.5, d, NULL) &&
-                wp_proj_from_dir(&src->proj, d, &sp, &sx, &sy, NULL)) {
-                read_clamped(images[sp], sx, sy, dst);
+            if (proj->cls->border == WP_BORDER_GEOMETRIC &&
+                wp_proj_to_dir(proj, pl, x + 0.5, y + 0.5, d, NULL) &&
+                wp_proj_from_dir(proj, d, &sp, &sx, &sy, NULL)) {
+                read_clamped(&planes[sp], sx, sy, dst);
             } else {
                 int cx = x < 0 ? 0 : (x >= w ? w - 1 : x);
                 int cy = y < 0 ? 0 : (y >= h ? h - 1 : y);
-                memcpy(dst, wp_image_pixel(images[pl], cx, cy),
-                       sizeof(float) * (size_t)ch);
+                memcpy(dst, px(p, cx, cy), sizeof(float) * (size_t)ch);
             }
         }
     }
+}
+
+wp_status wp__plane_alloc(wp_plane *p, int width, int height, int channels,
+                          int border, wp_error *err)
+{
+    memset(p, 0, sizeof *p);
+    size_t pw = (size_t)width + 2 * (size_t)border;
+    size_t ph = (size_t)height + 2 * (size_t)border;
+    size_t n;
+    if (wp_size_mul3(&n, pw, ph, (size_t)channels) ||
+        wp_size_mul(&n, n, sizeof(float)) || !(p->mem = malloc(n)))
+        return wp_error_set(err, WP_ERR_INTERNAL,
+                            "out of memory for a %zu×%zu input plane", pw, ph);
+    p->width = width;
+    p->height = height;
+    p->channels = channels;
+    p->border = border;
+    p->stride = pw * (size_t)channels;
+    p->origin = p->mem + (size_t)border * p->stride + (size_t)border * (size_t)channels;
+    return WP_OK;
 }
 
 wp_status wp_source_create(wp_source **out, const wp_proj *proj,
@@ -86,29 +114,19 @@ wp_status wp_source_create(wp_source **out, const wp_proj *proj,
     src->channels = ch;
     for (int i = 0; i < planes; i++) {
         wp_plane *p = &src->plane[i];
-        int b = WP__BORDER;
-        size_t pw = (size_t)proj->width + 2 * (size_t)b;
-        size_t ph = (size_t)proj->height + 2 * (size_t)b;
-        size_t n;
-        if (wp_size_mul3(&n, pw, ph, (size_t)ch) ||
-            wp_size_mul(&n, n, sizeof(float)) || !(p->mem = malloc(n))) {
+        wp_status s = wp__plane_alloc(p, proj->width, proj->height, ch,
+                                      WP__BORDER, err);
+        if (s != WP_OK) {
             wp_source_destroy(src);
-            return wp_error_set(err, WP_ERR_INTERNAL,
-                                "out of memory for a %zu×%zu input plane", pw, ph);
+            return s;
         }
-        p->width = proj->width;
-        p->height = proj->height;
-        p->channels = ch;
-        p->border = b;
-        p->stride = pw * (size_t)ch;
-        p->origin = p->mem + (size_t)b * p->stride + (size_t)b * (size_t)ch;
         for (int y = 0; y < p->height; y++)
             memcpy(p->origin + (size_t)y * p->stride,
                    wp_image_pixel(images[i], 0, y),
                    sizeof(float) * (size_t)p->width * (size_t)ch);
     }
     for (int i = 0; i < planes; i++)
-        fill_border(src, i, images);
+        wp__fill_border(&src->proj, src->plane, i);
     *out = src;
     return WP_OK;
 }
@@ -136,13 +154,13 @@ void wp_source_destroy(wp_source *src)
         return;
     for (int i = 0; i < 6; i++)
         free(src->plane[i].mem);
+    wp__pyramid_destroy(src->pyramid);
     free(src);
 }
 
 void wp_source_sample(const wp_source *src, wp_filter filter, int plane,
                       double x, double y, const double J[2][2], float *out)
 {
-    (void)J;
     const wp_plane *p = &src->plane[plane];
     switch (filter) {
     case WP_FILTER_NEAREST:
@@ -150,6 +168,9 @@ void wp_source_sample(const wp_source *src, wp_filter filter, int plane,
         break;
     case WP_FILTER_BICUBIC:
         wp__filter_bicubic(p, x, y, out);
+        break;
+    case WP_FILTER_EWA:
+        wp__filter_ewa(src, plane, x, y, J, out);
         break;
     case WP_FILTER_BILINEAR:
     case WP_FILTER_SUPERSAMPLE:

@@ -15,6 +15,29 @@
  * Threads split the output into fixed bands of rows; each pixel depends
  * only on its own position, so the result is identical for any thread
  * count.
+ *
+ * The EWA filter (Greene & Heckbert 1986; Heckbert 1989). The output
+ * pixel's prefilter is a circular Gaussian of σ = ½ output pixel, cut off
+ * at radius 1 (weight e⁻²); the input's reconstruction filter is a
+ * Gaussian of σ = ½ texel. Mapped through the 2×2 Jacobian J of output →
+ * input, their convolution is the Gaussian exp(−2 pᵀV⁻¹p) over the input
+ * offset p, with V = J·Jᵀ + I (in texels), cut off at pᵀV⁻¹p = 1: the
+ * image of the unit pixel circle, widened so that it never shrinks below
+ * one texel. Weights come from a 256-entry table indexed by Q = pᵀV⁻¹p
+ * (evaluated incrementally along each row of the ellipse) and are
+ * normalised by their sum, so constants stay exactly constant.
+ *
+ * Cost is bounded three ways. The ellipse's eccentricity is clamped to
+ * 16 (the minor axis is lengthened). For large footprints EWA runs in a
+ * mip pyramid (wp_source_build_pyramid): with b the semi-minor axis of
+ * J's ellipse in level-0 texels, lod = log2 b; level L = ⌊lod⌋ then sees
+ * a semi-minor axis of 1 … 2 texels, and the result blends EWA at L and
+ * L + 1 by lod − L (Williams' trilinear scheme: the paper's "hybrid"
+ * filter). Magnifications and 1:1 conversions (lod ≤ 0) use level 0
+ * alone. Every level is a padded plane whose border, filled from the
+ * sphere at that level, is wider than any ellipse the selection can give,
+ * so footprints cross seams, poles and cube edges without seeing them.
+ * Degenerate or non-finite Jacobians fall back to bilinear.
  */
 #ifndef WP_RESAMPLE_H
 #define WP_RESAMPLE_H
@@ -33,6 +56,7 @@ typedef enum wp_filter {
     WP_FILTER_BILINEAR,
     WP_FILTER_BICUBIC,     /* Catmull-Rom (a = −½) */
     WP_FILTER_SUPERSAMPLE, /* n × n bilinear samples over the output pixel */
+    WP_FILTER_EWA,         /* elliptical weighted average in a mip pyramid */
     WP_FILTER_COUNT
 } wp_filter;
 
@@ -55,15 +79,18 @@ typedef struct wp_plane {
 typedef void (*wp_direction_fn)(const void *user, const double dir[3],
                                 float *out);
 
+struct wp__pyramid; /* private to libproj */
+
 /* An input prepared for sampling: a projection with padded planes, or a
  * function of direction (an analytic environment: planes == 0). */
 typedef struct wp_source {
     wp_proj proj;
     int planes;
     int channels;
-    wp_plane plane[6];
+    wp_plane plane[6];  /* level 0 of the pyramid */
     wp_direction_fn fn;
     const void *fn_user;
+    struct wp__pyramid *pyramid; /* NULL until wp_source_build_pyramid */
 } wp_source;
 
 /* Builds a source from one image per plane (1, or 6 cube faces in
@@ -78,11 +105,55 @@ wp_status wp_source_create_fn(wp_source **out, int channels, wp_direction_fn fn,
                               const void *user, wp_error *err);
 void wp_source_destroy(wp_source *src);
 
+/* Prepares src for WP_FILTER_EWA: builds each plane's mip pyramid and the
+ * weight table. Call it once after wp_source_create, before sampling from
+ * any thread; bilinear-only users skip it and pay nothing. Calling it
+ * again does nothing; function sources need no pyramid (it is a no-op).
+ *
+ * Levels halve by area-weighted box reduction down to 1 × 1: a level of
+ * w × h becomes ⌈w/2⌉ × ⌈h/2⌉, each coarse texel the mean of the fine
+ * area it covers (a 2 × 2 box for even sizes, a 3-tap kernel with
+ * fractional weights for odd ones), so 1000 × 500 gives 500 × 250,
+ * 250 × 125, 125 × 63, 63 × 32, …, and each level is the same
+ * projection at its own size. Every level, level 0 included, is then
+ * re-padded with a border of 40 texels filled geometrically from that
+ * level (across a latitude-longitude map's seam and poles, from the
+ * neighbouring cube faces), which holds every ellipse the level selection
+ * allows. Memory: about 4/3 of the planes, plus the wider borders. */
+wp_status wp_source_build_pyramid(wp_source *src, wp_error *err);
+
 /* The filtered value at a position of a plane (not for function sources). J is the 2×2 Jacobian of
  * the output → input mapping at that point (input pixels per output pixel;
- * NULL where unknown). Writes src->channels floats. */
+ * NULL where unknown): J[i][k] = ∂(x, y)ᵢ/∂(output x, y)ₖ. Writes
+ * src->channels floats. WP_FILTER_EWA without a pyramid, or with J NULL or
+ * degenerate, gives bilinear; WP_FILTER_SUPERSAMPLE gives bilinear (the
+ * engine does the supersampling). */
 void wp_source_sample(const wp_source *src, wp_filter filter, int plane,
                       double x, double y, const double J[2][2], float *out);
+
+/* The filtered value over a footprint given in direction space, for
+ * callers that make their own pixels (perspective backgrounds, Omnimax
+ * frames, reflection cones). dir is the footprint's centre (any length);
+ * du and dv are the derivatives of the unit direction across the caller's
+ * pixel (∂dir/∂x, ∂dir/∂y, as wp_proj to_dir's Jacobian gives them). They
+ * are mapped through the input projection's from_dir Jacobian into the
+ * input plane, and filtered there as the engine filters a pixel: with EWA
+ * the weight falls as a Gaussian from dir to e⁻² at dir ± du, dir ± dv
+ * (σ = ½ pixel) and is zero beyond. Other filters ignore du, dv and sample
+ * at dir (supersample as bilinear). Function sources are evaluated at dir.
+ * Returns false, writing zeros, when the input does not cover dir. Safe
+ * to call from several threads once the source is built. */
+bool wp_source_sample_footprint(const wp_source *src, wp_filter filter,
+                                const double dir[3], const double du[3],
+                                const double dv[3], float *out);
+
+/* The same for a circular cone of half-angle `half_angle` radians around
+ * dir: the footprint with du, dv = tan(half_angle) times two orthogonal
+ * unit tangents, so that with EWA the weight falls as a Gaussian of
+ * σ = half_angle / 2 to e⁻² at the cone's edge. Half-angles above 85° are
+ * taken as 85° (a tangent plane cannot hold a wider cone). */
+bool wp_source_sample_cone(const wp_source *src, wp_filter filter,
+                           const double dir[3], double half_angle, float *out);
 
 typedef void (*wp_progress_fn)(void *user, double fraction);
 
@@ -101,7 +172,10 @@ void wp_resample_options_init(wp_resample_options *opt);
 /* Fills each out[i] (one image per plane of dst, already created with the
  * plane size of dst and src->channels channels) from src. Output pixels
  * without a direction, and those whose direction the input does not
- * cover, are set to zero in every channel. */
+ * cover, are set to zero in every channel. WP_FILTER_EWA on an image
+ * source needs wp_source_build_pyramid first (WP_ERR_USAGE otherwise);
+ * the engine then computes each pixel's Jacobian from both projections'
+ * analytic Jacobians and the rotation, J = ∂(x,y)/∂dir · R · ∂dir/∂(x,y). */
 wp_status wp_resample(const wp_source *src, const wp_proj *dst,
                       wp_image *const out[], const wp_resample_options *opt,
                       wp_error *err);

@@ -207,6 +207,7 @@ static void constant(void)
         }
         wp_source *src;
         wp_source_create(&src, &in, ip, &err);
+        CHECK(wp_source_build_pyramid(src, &err) == WP_OK, "pyramid: %s", err.msg);
         for (const wp_proj_class *const *b = wp_proj_all(); *b; b++) {
             wp_proj out;
             (*b)->default_size(16, &w, &h);

@@ -1,0 +1,251 @@
+/* ewa.c — the elliptical weighted average filter (Greene & Heckbert 1986;
+ * Heckbert, "Fundamentals of Texture Mapping and Image Warping", 1989),
+ * run in a mip pyramid: the paper's "hybrid" filter. Semantics are in
+ * wp_resample.h.
+ *
+ * Per pixel: G = J·Jᵀ is the ellipse of the unit pixel circle in level-0
+ * texels; its minor axis is lengthened to at least 1/16 of the major, and
+ * the semi-minor axis b picks lod = log2 b. At a level with scale S (its
+ * size over level 0's) the filter's covariance is V = S·G·S + I, the
+ * identity being the reconstruction Gaussian of that level's texels.
+ *
+ * Per level: the conic Q(u, v) = pᵀV⁻¹p, scaled so that the support
+ * Q < 1 becomes Q < 256, is walked row by row over the ellipse's exact
+ * extent in each row (the roots of the conic in u), Q itself by forward
+ * differences (two additions a texel), the weight read from the table at
+ * ⌊Q⌋. Sums are kept in double, so constants come out constant to the
+ * last float bit or so.
+ *
+ * The selection bounds every ellipse at a level: at ⌊lod⌋ the semi-minor
+ * axis of S·G·S is below 2 texels, so with the clamp the semi-major axis
+ * of V is below √(32² + 1) ≈ 32 texels, inside the WP__EWA_BORDER of 40.
+ * Only at the coarsest level, where lod runs out of levels, can an ellipse
+ * be larger; it is then shrunk to fit the border, which at that level
+ * (a few texels for the whole sphere) changes nothing visible.
+ */
+#include "filter.h"
+
+#include <math.h>
+#include <string.h>
+
+static inline const float *px(const wp_plane *p, int x, int y)
+{
+    return p->origin + (ptrdiff_t)y * (ptrdiff_t)p->stride +
+           (ptrdiff_t)x * p->channels;
+}
+
+bool wp__ewa_setup_of(const wp_source *src, const double J[2][2],
+                      wp__ewa_setup *s)
+{
+    if (!J)
+        return false;
+    double a = J[0][0] * J[0][0] + J[0][1] * J[0][1];
+    double b = J[0][0] * J[1][0] + J[0][1] * J[1][1];
+    double c = J[1][0] * J[1][0] + J[1][1] * J[1][1];
+    if (!isfinite(a) || !isfinite(b) || !isfinite(c) || !isfinite(a + c))
+        return false;
+    double m = 0.5 * (a + c), d = hypot(0.5 * (a - c), b);
+    double l1 = m + d, l2 = fmax(m - d, 0.0);
+    /* Unit eigenvector of l1: the better conditioned of the two rows. */
+    double ex = 1, ey = 0;
+    if (d > 0) {
+        double p0 = b, p1 = l1 - a, q0 = l1 - c, q1 = b;
+        if (p0 * p0 + p1 * p1 >= q0 * q0 + q1 * q1) {
+            ex = p0, ey = p1;
+        } else {
+            ex = q0, ey = q1;
+        }
+        double n = hypot(ex, ey);
+        ex /= n, ey /= n;
+    }
+    if (ex < 0 || (ex == 0 && ey < 0))
+        ex = -ex, ey = -ey;
+    double l2c = fmax(l2, l1 / (WP__EWA_MAX_ECC * WP__EWA_MAX_ECC));
+    double dl = l2c - l2; /* added along the minor axis (−ey, ex) */
+    s->gxx = a + dl * ey * ey;
+    s->gxy = b - dl * ex * ey;
+    s->gyy = c + dl * ex * ex;
+    s->major = sqrt(l1);
+    s->minor = sqrt(l2c);
+    s->angle = atan2(ey, ex);
+    s->lod = s->minor > 0 ? log2(s->minor / WP__EWA_MINOR) : -HUGE_VAL;
+    int levels = src->pyramid ? src->pyramid->levels : 1;
+    s->level[0] = s->level[1] = 0;
+    s->blend = 0;
+    if (s->lod > 0 && levels > 1) {
+        double fl = floor(s->lod);
+        if (fl >= levels - 1) {
+            s->level[0] = s->level[1] = levels - 1;
+        } else {
+            s->level[0] = (int)fl;
+            s->level[1] = (int)fl + 1;
+            s->blend = (float)(s->lod - fl);
+        }
+    }
+    return true;
+}
+
+/* One texel row: acc += Σ w·texel over n texels from row, Q stepping by
+ * forward differences. ch is a constant where this is inlined for the
+ * common channel counts. */
+static inline void row_sum(const float *restrict row, int n, int ch,
+                           const float *restrict table, float q, float dq,
+                           float ddq, double *restrict acc, double *wsum)
+{
+    double ws = 0;
+    for (int i = 0; i < n; i++, row += ch) {
+        int k = (int)q;
+        k = k < 0 ? 0 : (k > WP__EWA_TABLE ? WP__EWA_TABLE : k);
+        double w = table[k];
+        ws += w;
+        for (int c = 0; c < ch; c++)
+            acc[c] += w * row[c];
+        q += dq;
+        dq += ddq;
+    }
+    *wsum += ws;
+}
+
+void wp__ewa_level(const wp_plane *p, const float *table, double x, double y,
+                   double vxx, double vxy, double vyy, float *out)
+{
+    int ch = p->channels, bd = p->border;
+    double det = vxx * vyy - vxy * vxy;
+    if (!(det > 0)) {
+        wp__filter_bilinear(p, x, y, out);
+        return;
+    }
+    const double N = WP__EWA_TABLE;
+    double A = vyy / det * N, B = -2 * vxy / det * N, C = vxx / det * N;
+    double ry = sqrt(vyy);
+    double fj0 = ceil(y - 0.5 - ry), fj1 = floor(y - 0.5 + ry);
+    int j0 = fj0 < -bd ? -bd : (int)fmin(fj0, p->height + bd);
+    int j1 = fj1 > p->height + bd - 1 ? p->height + bd - 1 : (int)fmax(fj1, -bd - 1.0);
+    double acc[WP_MAX_CHANNELS] = {0};
+    double wsum = 0;
+    for (int j = j0; j <= j1; j++) {
+        double v = j + 0.5 - y;
+        double disc = B * B * v * v - 4 * A * (C * v * v - N);
+        if (disc <= 0)
+            continue;
+        double sq = sqrt(disc);
+        double u0 = (-B * v - sq) / (2 * A), u1 = (-B * v + sq) / (2 * A);
+        double fi0 = ceil(x + u0 - 0.5), fi1 = floor(x + u1 - 0.5);
+        int i0 = fi0 < -bd ? -bd : (int)fmin(fi0, p->width + bd);
+        int i1 = fi1 > p->width + bd - 1 ? p->width + bd - 1 : (int)fmax(fi1, -bd - 1.0);
+        if (i0 > i1)
+            continue;
+        double u = i0 + 0.5 - x;
+        float q = (float)(A * u * u + B * v * u + C * v * v);
+        float dq = (float)(A * (2 * u + 1) + B * v);
+        float ddq = (float)(2 * A);
+        const float *row = px(p, i0, j);
+        int n = i1 - i0 + 1;
+        switch (ch) {
+        case 1:
+            row_sum(row, n, 1, table, q, dq, ddq, acc, &wsum);
+            break;
+        case 3:
+            row_sum(row, n, 3, table, q, dq, ddq, acc, &wsum);
+            break;
+        case 4:
+            row_sum(row, n, 4, table, q, dq, ddq, acc, &wsum);
+            break;
+        default:
+            row_sum(row, n, ch, table, q, dq, ddq, acc, &wsum);
+            break;
+        }
+    }
+    if (!(wsum > 0)) {
+        wp__filter_bilinear(p, x, y, out);
+        return;
+    }
+    double inv = 1.0 / wsum;
+    for (int c = 0; c < ch; c++)
+        out[c] = (float)(acc[c] * inv);
+}
+
+void wp__filter_ewa(const wp_source *src, int plane, double x, double y,
+                    const double J[2][2], float *out)
+{
+    const wp__pyramid *pyr = src->pyramid;
+    wp__ewa_setup s;
+    if (!pyr || !isfinite(x) || !isfinite(y) || !wp__ewa_setup_of(src, J, &s)) {
+        wp__filter_bilinear(&src->plane[plane], x, y, out);
+        return;
+    }
+    int ch = src->channels;
+    int nl = s.blend > 0 ? 2 : 1;
+    float tmp[WP_MAX_CHANNELS];
+    for (int k = 0; k < nl; k++) {
+        int L = s.level[k];
+        const wp_plane *p = L == 0 ? &src->plane[plane] : &pyr->level[L][plane];
+        double sx = pyr->sx[L], sy = pyr->sy[L];
+        double vxx = s.gxx * sx * sx + 1, vxy = s.gxy * sx * sy;
+        double vyy = s.gyy * sy * sy + 1;
+        double amax = p->border - 2.0;
+        double lmax = 0.5 * (vxx + vyy) + hypot(0.5 * (vxx - vyy), vxy);
+        if (lmax > amax * amax) {
+            double f = amax * amax / lmax;
+            vxx *= f, vxy *= f, vyy *= f;
+        }
+        wp__ewa_level(p, pyr->weight, x * sx, y * sy, vxx, vxy, vyy,
+                      k == 0 ? out : tmp);
+    }
+    if (nl == 2) {
+        float t = s.blend;
+        for (int c = 0; c < ch; c++)
+            out[c] = (1 - t) * out[c] + t * tmp[c];
+    }
+}
+
+bool wp_source_sample_footprint(const wp_source *src, wp_filter filter,
+                                const double dir[3], const double du[3],
+                                const double dv[3], float *out)
+{
+    if (src->fn) {
+        src->fn(src->fn_user, dir, out);
+        return true;
+    }
+    int pl;
+    double x, y, Jf[2][3];
+    if (!wp_proj_from_dir(&src->proj, dir, &pl, &x, &y, Jf)) {
+        memset(out, 0, sizeof(float) * (size_t)src->channels);
+        return false;
+    }
+    /* du, dv are derivatives of the unit direction; Jf is for dir as
+     * given, and scales as 1/|dir|. */
+    double n = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+    double J[2][2];
+    for (int i = 0; i < 2; i++) {
+        J[i][0] = n * (Jf[i][0] * du[0] + Jf[i][1] * du[1] + Jf[i][2] * du[2]);
+        J[i][1] = n * (Jf[i][0] * dv[0] + Jf[i][1] * dv[1] + Jf[i][2] * dv[2]);
+    }
+    wp_source_sample(src, filter, pl, x, y, (const double(*)[2])J, out);
+    return true;
+}
+
+bool wp_source_sample_cone(const wp_source *src, wp_filter filter,
+                           const double dir[3], double half_angle, float *out)
+{
+    double n = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+    double d[3] = {dir[0] / n, dir[1] / n, dir[2] / n};
+    /* A unit tangent: d × the axis least aligned with d. */
+    double ax[3] = {0, 0, 0};
+    double a0 = fabs(d[0]), a1 = fabs(d[1]), a2 = fabs(d[2]);
+    ax[a0 <= a1 && a0 <= a2 ? 0 : (a1 <= a2 ? 1 : 2)] = 1;
+    double t1[3] = {d[1] * ax[2] - d[2] * ax[1], d[2] * ax[0] - d[0] * ax[2],
+                    d[0] * ax[1] - d[1] * ax[0]};
+    double l = sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2]);
+    double r = tan(fmin(fmax(half_angle, 0.0), 85.0 * M_PI / 180.0));
+    for (int i = 0; i < 3; i++)
+        t1[i] /= l;
+    double t2[3] = {d[1] * t1[2] - d[2] * t1[1], d[2] * t1[0] - d[0] * t1[2],
+                    d[0] * t1[1] - d[1] * t1[0]};
+    double du[3], dv[3];
+    for (int i = 0; i < 3; i++) {
+        du[i] = r * t1[i];
+        dv[i] = r * t2[i];
+    }
+    return wp_source_sample_footprint(src, filter, d, du, dv, out);
+}

@@ -1,0 +1,172 @@
+/* pyramid.c — mip pyramids of a source's planes, for the EWA filter.
+ *
+ * Each level halves the one above by area-weighted box reduction: a plane
+ * of w texels becomes ⌈w/2⌉, coarse texel i covers the fine interval
+ * [i·s, (i + 1)·s) with s = w / ⌈w/2⌉ ≤ 2, and is the mean of the fine
+ * texels over it, each weighted by its overlap. For an even size this is
+ * the 2 × 2 box; for an odd one a 3-tap kernel with fractional weights,
+ * which keeps the mean of the plane exactly. Rows and columns are reduced
+ * separably, down to 1 × 1.
+ *
+ * A level is the same projection at its own size (projections are
+ * resolution-independent), so its borders are filled by source.c's
+ * geometric fill with a projection of the level's size, after all planes
+ * of the level exist: a cube face's border at every level comes from the
+ * neighbouring faces at that level. Every level, level 0 included (it is
+ * re-padded), gets a border of WP__EWA_BORDER texels, wider than any
+ * ellipse ewa.c selects for a level.
+ */
+#include "filter.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static inline float *px(const wp_plane *p, int x, int y)
+{
+    return p->origin + (ptrdiff_t)y * (ptrdiff_t)p->stride +
+           (ptrdiff_t)x * p->channels;
+}
+
+/* Taps of coarse texel i: fine texels first … first + n − 1 with weights
+ * w (summing to 1). At most 3 taps since s ≤ 2. */
+static int taps(int fine, int coarse, int i, int *first, double w[3])
+{
+    double s = (double)fine / coarse;
+    double a = i * s, b = (i + 1) * s;
+    int k0 = (int)floor(a), k1 = (int)ceil(b) - 1;
+    if (k1 >= fine)
+        k1 = fine - 1;
+    int n = 0;
+    for (int k = k0; k <= k1 && n < 3; k++, n++) {
+        double lo = fmax(a, k), hi = fmin(b, k + 1.0);
+        w[n] = (hi - lo) / s;
+    }
+    *first = k0;
+    return n;
+}
+
+/* dst (interior) = box reduction of src's interior. tmp holds
+ * dst->width × src->height × channels doubles. */
+static void reduce(const wp_plane *src, wp_plane *dst, double *tmp)
+{
+    int ch = src->channels, fw = src->width, fh = src->height;
+    int cw = dst->width, chh = dst->height;
+    for (int y = 0; y < fh; y++) {
+        const float *row = px(src, 0, y);
+        double *t = tmp + (size_t)y * (size_t)cw * (size_t)ch;
+        for (int i = 0; i < cw; i++) {
+            int k0;
+            double w[3];
+            int n = taps(fw, cw, i, &k0, w);
+            for (int c = 0; c < ch; c++) {
+                double acc = 0;
+                for (int k = 0; k < n; k++)
+                    acc += w[k] * row[(size_t)(k0 + k) * (size_t)ch + (size_t)c];
+                t[(size_t)i * (size_t)ch + (size_t)c] = acc;
+            }
+        }
+    }
+    size_t rowlen = (size_t)cw * (size_t)ch;
+    for (int j = 0; j < chh; j++) {
+        int k0;
+        double w[3];
+        int n = taps(fh, chh, j, &k0, w);
+        float *o = px(dst, 0, j);
+        for (size_t e = 0; e < rowlen; e++) {
+            double acc = 0;
+            for (int k = 0; k < n; k++)
+                acc += w[k] * tmp[(size_t)(k0 + k) * rowlen + e];
+            o[e] = (float)acc;
+        }
+    }
+}
+
+/* Replaces a plane by a copy with a wider border (the interior kept). */
+static wp_status repad(wp_plane *p, int border, wp_error *err)
+{
+    wp_plane q;
+    wp_status s = wp__plane_alloc(&q, p->width, p->height, p->channels, border, err);
+    if (s != WP_OK)
+        return s;
+    for (int y = 0; y < p->height; y++)
+        memcpy(px(&q, 0, y), px(p, 0, y),
+               sizeof(float) * (size_t)p->width * (size_t)p->channels);
+    free(p->mem);
+    *p = q;
+    return WP_OK;
+}
+
+void wp__pyramid_destroy(wp__pyramid *pyr)
+{
+    if (!pyr)
+        return;
+    for (int l = 1; l < pyr->levels; l++)
+        for (int i = 0; i < 6; i++)
+            free(pyr->level[l][i].mem);
+    free(pyr);
+}
+
+wp_status wp_source_build_pyramid(wp_source *src, wp_error *err)
+{
+    if (src->pyramid || src->planes == 0)
+        return WP_OK;
+    wp__pyramid *pyr = calloc(1, sizeof *pyr);
+    if (!pyr)
+        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
+    for (int k = 0; k <= WP__EWA_TABLE; k++)
+        pyr->weight[k] = (float)exp(-WP__EWA_ALPHA * k / WP__EWA_TABLE);
+    int np = src->planes, ch = src->channels;
+    int w = src->proj.width, h = src->proj.height;
+    pyr->levels = 1;
+    pyr->width[0] = w;
+    pyr->height[0] = h;
+    pyr->sx[0] = pyr->sy[0] = 1;
+    wp_status s = WP_OK;
+    double *tmp = NULL;
+    while ((w > 1 || h > 1) && pyr->levels < WP__EWA_MAX_LEVELS) {
+        int l = pyr->levels;
+        int cw = (w + 1) / 2, chh = (h + 1) / 2;
+        size_t n;
+        if (wp_size_mul3(&n, (size_t)cw, (size_t)h, (size_t)ch) ||
+            wp_size_mul(&n, n, sizeof(double)) || !(tmp = malloc(n))) {
+            s = wp_error_set(err, WP_ERR_INTERNAL, "out of memory for a pyramid");
+            break;
+        }
+        pyr->levels++; /* so that a failure frees what exists */
+        pyr->width[l] = cw;
+        pyr->height[l] = chh;
+        pyr->sx[l] = (double)cw / src->proj.width;
+        pyr->sy[l] = (double)chh / src->proj.height;
+        for (int i = 0; i < np && s == WP_OK; i++) {
+            s = wp__plane_alloc(&pyr->level[l][i], cw, chh, ch, WP__EWA_BORDER, err);
+            if (s == WP_OK)
+                reduce(l == 1 ? &src->plane[i] : &pyr->level[l - 1][i],
+                       &pyr->level[l][i], tmp);
+        }
+        free(tmp);
+        tmp = NULL;
+        if (s != WP_OK)
+            break;
+        wp_proj lp = src->proj;
+        lp.width = cw;
+        lp.height = chh;
+        for (int i = 0; i < np; i++)
+            wp__fill_border(&lp, pyr->level[l], i);
+        w = cw;
+        h = chh;
+    }
+    /* Level 0 last, as the reduction read only its interior. Its borders
+     * are refilled even after a failure, since some planes may be
+     * re-padded already. */
+    for (int i = 0; i < np && s == WP_OK; i++)
+        s = repad(&src->plane[i], WP__EWA_BORDER, err);
+    for (int i = 0; i < np; i++)
+        wp__fill_border(&src->proj, src->plane, i);
+    if (s != WP_OK) {
+        wp__pyramid_destroy(pyr);
+        return s;
+    }
+    src->pyramid = pyr;
+    return WP_OK;
+}
