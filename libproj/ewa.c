@@ -44,7 +44,10 @@ bool wp__ewa_setup_of(const wp_source *src, const double J[2][2],
     double c = J[1][0] * J[1][0] + J[1][1] * J[1][1];
     if (!isfinite(a) || !isfinite(b) || !isfinite(c) || !isfinite(a + c))
         return false;
-    double m = 0.5 * (a + c), d = hypot(0.5 * (a - c), b);
+    double h = 0.5 * (a - c);
+    double m = 0.5 * (a + c), d = sqrt(h * h + b * b);
+    if (!isfinite(d))
+        return false;
     double l1 = m + d, l2 = fmax(m - d, 0.0);
     /* Unit eigenvector of l1: the better conditioned of the two rows. */
     double ex = 1, ey = 0;
@@ -55,7 +58,7 @@ bool wp__ewa_setup_of(const wp_source *src, const double J[2][2],
         } else {
             ex = q0, ey = q1;
         }
-        double n = hypot(ex, ey);
+        double n = sqrt(ex * ex + ey * ey);
         ex /= n, ey /= n;
     }
     if (ex < 0 || (ex == 0 && ey < 0))
@@ -68,11 +71,15 @@ bool wp__ewa_setup_of(const wp_source *src, const double J[2][2],
     s->major = sqrt(l1);
     s->minor = sqrt(l2c);
     s->angle = atan2(ey, ex);
-    s->lod = s->minor > 0 ? log2(s->minor / WP__EWA_MINOR) : -HUGE_VAL;
     int levels = src->pyramid ? src->pyramid->levels : 1;
     s->level[0] = s->level[1] = 0;
     s->blend = 0;
-    if (s->lod > 0 && levels > 1) {
+    if (l2c <= WP__EWA_MINOR * WP__EWA_MINOR) {
+        s->lod = 0; /* level 0 alone, lod ≤ 0 not worked out */
+        return true;
+    }
+    s->lod = 0.5 * log2(l2c) - log2(WP__EWA_MINOR);
+    if (levels > 1) {
         double fl = floor(s->lod);
         if (fl >= levels - 1) {
             s->level[0] = s->level[1] = levels - 1;
@@ -106,39 +113,61 @@ static inline void row_sum(const float *restrict row, int n, int ch,
     *wsum += ws;
 }
 
+/* floor and ceil for values well inside the int range. */
+static inline int ifloor(double v)
+{
+    int i = (int)v;
+    return i - (v < i);
+}
+static inline int iceil(double v)
+{
+    int i = (int)v;
+    return i + (v > i);
+}
+
 void wp__ewa_level(const wp_plane *p, const float *table, double x, double y,
                    double vxx, double vxy, double vyy, float *out)
 {
     int ch = p->channels, bd = p->border;
     double det = vxx * vyy - vxy * vxy;
-    if (!(det > 0)) {
+    /* Positions beyond the padded area are clamped to it (a border holds
+     * every ellipse of a position inside the plane; this keeps a wild
+     * one safe). */
+    x = fmin(fmax(x, -bd), p->width + bd);
+    y = fmin(fmax(y, -bd), p->height + bd);
+    if (!(det > 0) || !(vyy > 0)) {
         wp__filter_bilinear(p, x, y, out);
         return;
     }
     const double N = WP__EWA_TABLE;
     double A = vyy / det * N, B = -2 * vxy / det * N, C = vxx / det * N;
+    /* In row v the support is A u² + B v u + C v² < N: u = (−Bv ± √D)/2A
+     * with D = (B² − 4AC) v² + 4AN. */
+    double K = B * B - 4 * A * C, AN4 = 4 * A * N, inv2A = 0.5 / A;
     double ry = sqrt(vyy);
-    double fj0 = ceil(y - 0.5 - ry), fj1 = floor(y - 0.5 + ry);
-    int j0 = fj0 < -bd ? -bd : (int)fmin(fj0, p->height + bd);
-    int j1 = fj1 > p->height + bd - 1 ? p->height + bd - 1 : (int)fmax(fj1, -bd - 1.0);
-    double acc[WP_MAX_CHANNELS] = {0};
+    int j0 = iceil(y - 0.5 - ry), j1 = ifloor(y - 0.5 + ry);
+    j0 = j0 < -bd ? -bd : j0;
+    j1 = j1 > p->height + bd - 1 ? p->height + bd - 1 : j1;
+    int ilo = -bd, ihi = p->width + bd - 1;
+    double acc[WP_MAX_CHANNELS];
+    for (int c = 0; c < ch; c++)
+        acc[c] = 0;
     double wsum = 0;
+    float ddq = (float)(2 * A);
     for (int j = j0; j <= j1; j++) {
         double v = j + 0.5 - y;
-        double disc = B * B * v * v - 4 * A * (C * v * v - N);
-        if (disc <= 0)
+        double D = K * v * v + AN4;
+        if (D <= 0)
             continue;
-        double sq = sqrt(disc);
-        double u0 = (-B * v - sq) / (2 * A), u1 = (-B * v + sq) / (2 * A);
-        double fi0 = ceil(x + u0 - 0.5), fi1 = floor(x + u1 - 0.5);
-        int i0 = fi0 < -bd ? -bd : (int)fmin(fi0, p->width + bd);
-        int i1 = fi1 > p->width + bd - 1 ? p->width + bd - 1 : (int)fmax(fi1, -bd - 1.0);
+        double sq = sqrt(D), c0 = x - 0.5 - B * v * inv2A;
+        int i0 = iceil(c0 - sq * inv2A), i1 = ifloor(c0 + sq * inv2A);
+        i0 = i0 < ilo ? ilo : i0;
+        i1 = i1 > ihi ? ihi : i1;
         if (i0 > i1)
             continue;
         double u = i0 + 0.5 - x;
-        float q = (float)(A * u * u + B * v * u + C * v * v);
+        float q = (float)((A * u + B * v) * u + C * v * v);
         float dq = (float)(A * (2 * u + 1) + B * v);
-        float ddq = (float)(2 * A);
         const float *row = px(p, i0, j);
         int n = i1 - i0 + 1;
         switch (ch) {
@@ -184,7 +213,8 @@ void wp__filter_ewa(const wp_source *src, int plane, double x, double y,
         double vxx = s.gxx * sx * sx + 1, vxy = s.gxy * sx * sy;
         double vyy = s.gyy * sy * sy + 1;
         double amax = p->border - 2.0;
-        double lmax = 0.5 * (vxx + vyy) + hypot(0.5 * (vxx - vyy), vxy);
+        double hd = 0.5 * (vxx - vyy);
+        double lmax = 0.5 * (vxx + vyy) + sqrt(hd * hd + vxy * vxy);
         if (lmax > amax * amax) {
             double f = amax * amax / lmax;
             vxx *= f, vxy *= f, vyy *= f;

@@ -43,7 +43,7 @@ typedef struct wp__pyramid {
 typedef struct wp__ewa_setup {
     double major, minor;  /* semi-axes */
     double angle;         /* of the major axis from +x, radians (−π/2, π/2] */
-    double lod;           /* log2(minor / WP__EWA_MINOR) */
+    double lod;           /* log2(minor / WP__EWA_MINOR); 0 when ≤ 0 */
     int level[2];         /* levels filtered */
     float blend;          /* weight of level[1]; 0 when one level */
     double gxx, gxy, gyy; /* the clamped J·Jᵀ */

@@ -46,37 +46,43 @@ static int taps(int fine, int coarse, int i, int *first, double w[3])
     return n;
 }
 
+typedef struct tap3 {
+    int first, n;
+    double w[3];
+} tap3;
+
 /* dst (interior) = box reduction of src's interior. tmp holds
- * dst->width × src->height × channels doubles. */
-static void reduce(const wp_plane *src, wp_plane *dst, double *tmp)
+ * dst->width × src->height × channels floats, tx dst->width taps. */
+static void reduce(const wp_plane *src, wp_plane *dst, float *tmp, tap3 *tx)
 {
     int ch = src->channels, fw = src->width, fh = src->height;
     int cw = dst->width, chh = dst->height;
+    for (int i = 0; i < cw; i++)
+        tx[i].n = taps(fw, cw, i, &tx[i].first, tx[i].w);
     for (int y = 0; y < fh; y++) {
         const float *row = px(src, 0, y);
-        double *t = tmp + (size_t)y * (size_t)cw * (size_t)ch;
+        float *t = tmp + (size_t)y * (size_t)cw * (size_t)ch;
         for (int i = 0; i < cw; i++) {
-            int k0;
-            double w[3];
-            int n = taps(fw, cw, i, &k0, w);
+            const tap3 *tp = &tx[i];
+            const float *r = row + (size_t)tp->first * (size_t)ch;
             for (int c = 0; c < ch; c++) {
                 double acc = 0;
-                for (int k = 0; k < n; k++)
-                    acc += w[k] * row[(size_t)(k0 + k) * (size_t)ch + (size_t)c];
-                t[(size_t)i * (size_t)ch + (size_t)c] = acc;
+                for (int k = 0; k < tp->n; k++)
+                    acc += tp->w[k] * r[(size_t)k * (size_t)ch + (size_t)c];
+                t[(size_t)i * (size_t)ch + (size_t)c] = (float)acc;
             }
         }
     }
     size_t rowlen = (size_t)cw * (size_t)ch;
     for (int j = 0; j < chh; j++) {
-        int k0;
-        double w[3];
-        int n = taps(fh, chh, j, &k0, w);
+        tap3 ty;
+        ty.n = taps(fh, chh, j, &ty.first, ty.w);
         float *o = px(dst, 0, j);
+        const float *t0 = tmp + (size_t)ty.first * rowlen;
         for (size_t e = 0; e < rowlen; e++) {
             double acc = 0;
-            for (int k = 0; k < n; k++)
-                acc += w[k] * tmp[(size_t)(k0 + k) * rowlen + e];
+            for (int k = 0; k < ty.n; k++)
+                acc += ty.w[k] * t0[(size_t)k * rowlen + e];
             o[e] = (float)acc;
         }
     }
@@ -123,13 +129,16 @@ wp_status wp_source_build_pyramid(wp_source *src, wp_error *err)
     pyr->height[0] = h;
     pyr->sx[0] = pyr->sy[0] = 1;
     wp_status s = WP_OK;
-    double *tmp = NULL;
+    float *tmp = NULL;
+    tap3 *tx = NULL;
     while ((w > 1 || h > 1) && pyr->levels < WP__EWA_MAX_LEVELS) {
         int l = pyr->levels;
         int cw = (w + 1) / 2, chh = (h + 1) / 2;
         size_t n;
         if (wp_size_mul3(&n, (size_t)cw, (size_t)h, (size_t)ch) ||
-            wp_size_mul(&n, n, sizeof(double)) || !(tmp = malloc(n))) {
+            wp_size_mul(&n, n, sizeof(float)) || !(tmp = malloc(n)) ||
+            !(tx = malloc(sizeof(tap3) * (size_t)cw))) {
+            free(tmp);
             s = wp_error_set(err, WP_ERR_INTERNAL, "out of memory for a pyramid");
             break;
         }
@@ -142,10 +151,12 @@ wp_status wp_source_build_pyramid(wp_source *src, wp_error *err)
             s = wp__plane_alloc(&pyr->level[l][i], cw, chh, ch, WP__EWA_BORDER, err);
             if (s == WP_OK)
                 reduce(l == 1 ? &src->plane[i] : &pyr->level[l - 1][i],
-                       &pyr->level[l][i], tmp);
+                       &pyr->level[l][i], tmp, tx);
         }
         free(tmp);
+        free(tx);
         tmp = NULL;
+        tx = NULL;
         if (s != WP_OK)
             break;
         wp_proj lp = src->proj;

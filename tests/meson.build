@@ -10,6 +10,7 @@ unit_tests = {
   'proj' : files('test_proj.c'),
   'resample' : files('test_resample.c'),
   'layout' : files('test_layout.c'),
+  'ewa' : files('test_ewa.c'),
 }
 
 foreach name, srcs : unit_tests
@@ -29,3 +30,8 @@ test('layout-ffmpeg',
   executable('test_layout_ffmpeg', 'test_layout_ffmpeg.c',
              dependencies : [worldproj_dep]),
   env : test_env, suite : 'unit', timeout : 300)
+
+# Not tests: `meson test -C build --benchmark`, or run the programs.
+ewa_speed = executable('ewa_speed', 'bench/ewa_speed.c',
+                       dependencies : [worldproj_dep])
+benchmark('ewa-speed', ewa_speed, suite : 'bench', timeout : 600)

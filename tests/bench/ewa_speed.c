@@ -1,0 +1,133 @@
+/* ewa_speed.c — the EWA filter's cost against bilinear on the
+ * conversions that matter: a 4096 × 2048 latitude-longitude map to cube
+ * faces of 1024 (about 1:1 at the horizon) and 256 (4:1 minification),
+ * and back. Prints wall-clock seconds per conversion, best of a few runs.
+ * Not a test: `meson test -C build --benchmark` or run it directly, with
+ * an optional thread count (default 1, so numbers compare across
+ * machines) and an optional latlong height (default 2048).
+ */
+#include "wp_resample.h"
+#include "wp_scene.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static wp_status die(const wp_error *err)
+{
+    fprintf(stderr, "ewa_speed: %s\n", err->msg);
+    exit(1);
+}
+
+/* Best of `runs` conversions of src into dst with filter f, seconds. */
+static double timed(const wp_source *src, const wp_proj *dst, wp_filter f,
+                    int threads, int runs)
+{
+    wp_error err;
+    wp_image *out[6] = {0};
+    for (int i = 0; i < dst->cls->planes; i++)
+        if (wp_image_create(&out[i], dst->width, dst->height, src->channels, &err))
+            die(&err);
+    wp_resample_options o;
+    wp_resample_options_init(&o);
+    o.filter = f;
+    o.threads = threads;
+    double best = 1e30;
+    for (int r = 0; r < runs; r++) {
+        double t0 = now();
+        if (wp_resample(src, dst, out, &o, &err) != WP_OK)
+            die(&err);
+        double t = now() - t0;
+        best = t < best ? t : best;
+    }
+    for (int i = 0; i < dst->cls->planes; i++)
+        wp_image_destroy(out[i]);
+    return best;
+}
+
+static void compare(const char *what, const wp_source *src, const wp_proj *dst,
+                    int threads)
+{
+    double b = timed(src, dst, WP_FILTER_BILINEAR, threads, 3);
+    double e = timed(src, dst, WP_FILTER_EWA, threads, 3);
+    printf("%-34s bilinear %7.3f s   ewa %7.3f s   ratio %.2f\n", what, b, e, e / b);
+}
+
+int main(int argc, char **argv)
+{
+    int threads = argc > 1 ? atoi(argv[1]) : 1;
+    int H = argc > 2 ? atoi(argv[2]) : 2048;
+    wp_error err;
+    wp_scene sky;
+    wp_scene_init(&sky, WP_SCENE_SKY);
+    wp_source *fn;
+    if (wp_source_create_fn(&fn, 3, wp_scene_eval, &sky, &err))
+        die(&err);
+
+    wp_proj ll;
+    if (wp_proj_init(&ll, &wp_proj_latlong, 2 * H, H, &err))
+        die(&err);
+    wp_image *img[1];
+    if (wp_image_create(&img[0], 2 * H, H, 3, &err))
+        die(&err);
+    wp_resample_options o;
+    wp_resample_options_init(&o);
+    o.filter = WP_FILTER_NEAREST;
+    if (wp_resample(fn, &ll, img, &o, &err))
+        die(&err);
+    wp_source *src;
+    double t0 = now();
+    if (wp_source_create(&src, &ll, img, &err))
+        die(&err);
+    double t1 = now();
+    if (wp_source_build_pyramid(src, &err))
+        die(&err);
+    double t2 = now();
+    printf("latlong %d×%d, %d thread(s): source %.3f s, pyramid %.3f s\n", 2 * H, H,
+           threads, t1 - t0, t2 - t1);
+
+    char what[64];
+    int sizes[2] = {H / 2, H / 8};
+    for (int k = 0; k < 2; k++) {
+        wp_proj cube;
+        wp_proj_init(&cube, &wp_proj_cube, sizes[k], sizes[k], &err);
+        snprintf(what, sizeof what, "latlong → cube 6×%d²", sizes[k]);
+        compare(what, src, &cube, threads);
+    }
+
+    /* And back: a cube of 1024 to latlongs of 4096 and 1024. */
+    wp_proj cube;
+    wp_proj_init(&cube, &wp_proj_cube, H / 2, H / 2, &err);
+    wp_image *faces[6];
+    for (int i = 0; i < 6; i++)
+        if (wp_image_create(&faces[i], H / 2, H / 2, 3, &err))
+            die(&err);
+    if (wp_resample(fn, &cube, faces, &o, &err))
+        die(&err);
+    wp_source *csrc;
+    if (wp_source_create(&csrc, &cube, faces, &err) ||
+        wp_source_build_pyramid(csrc, &err))
+        die(&err);
+    int lh[2] = {H, H / 4};
+    for (int k = 0; k < 2; k++) {
+        wp_proj out;
+        wp_proj_init(&out, &wp_proj_latlong, 2 * lh[k], lh[k], &err);
+        snprintf(what, sizeof what, "cube 6×%d² → latlong %d×%d", H / 2, 2 * lh[k], lh[k]);
+        compare(what, csrc, &out, threads);
+    }
+
+    wp_source_destroy(csrc);
+    for (int i = 0; i < 6; i++)
+        wp_image_destroy(faces[i]);
+    wp_source_destroy(src);
+    wp_image_destroy(img[0]);
+    wp_source_destroy(fn);
+    return 0;
+}

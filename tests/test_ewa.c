@@ -1,0 +1,824 @@
+/* test_ewa.c — the EWA filter and its mip pyramids.
+ *
+ * White-box checks of the ellipse a Jacobian gives, the weight table and
+ * the level selection (through the private filter.h); then through the
+ * engine: constants stay constant for every projection pair with
+ * rotation and minification; solid-angle-weighted mean radiance is
+ * preserved; a checkerboard far finer than the output comes out flat grey
+ * where bilinear does not; no seam at cube edges, a latlong's seam column
+ * or its poles; direction-encoded maps keep their geometry; and the cone
+ * API on known cases.
+ */
+#include "check.h"
+#include "filter.h"
+#include "wp_resample.h"
+#include "wp_scene.h"
+
+#include <math.h>
+#include <string.h>
+
+/* ---- helpers ---- */
+
+typedef struct field {
+    int kind; /* 0 smooth, 1 directions, 2 step (y > 0), 3 checks */
+    double freq;
+} field;
+
+static void field_eval(const void *user, const double d[3], float *out)
+{
+    const field *f = user;
+    switch (f->kind) {
+    case 0: {
+        double k = f->freq;
+        double v = 1.0 + 0.5 * d[0] + 0.3 * d[1] * d[2] +
+                   0.25 * sin(k * d[0] + 1.0) * cos(k * 0.7 * d[1] - 0.3) +
+                   0.2 * cos(k * 1.3 * d[2] + 0.5 * d[0]);
+        out[0] = (float)v;
+        out[1] = (float)(2.0 - 0.5 * d[1]);
+        out[2] = (float)(1.0 + 0.4 * sin(k * (d[0] + d[2])));
+        break;
+    }
+    case 1:
+        out[0] = (float)d[0], out[1] = (float)d[1], out[2] = (float)d[2];
+        break;
+    case 2:
+        out[0] = out[1] = out[2] = d[1] > 0 ? 1.0f : 0.0f;
+        break;
+    default:
+        out[0] = out[1] = out[2] = 0;
+    }
+}
+
+/* Renders a function into planes of p with supersample n. */
+static void render(const wp_proj *p, wp_direction_fn fn, const void *user,
+                   int n, wp_image *planes[])
+{
+    wp_error err;
+    wp_source *src;
+    wp_source_create_fn(&src, 3, fn, user, &err);
+    for (int i = 0; i < p->cls->planes; i++)
+        wp_image_create(&planes[i], p->width, p->height, 3, &err);
+    wp_resample_options o;
+    wp_resample_options_init(&o);
+    o.filter = n > 1 ? WP_FILTER_SUPERSAMPLE : WP_FILTER_NEAREST;
+    o.supersample = n;
+    wp_resample(src, p, planes, &o, &err);
+    wp_source_destroy(src);
+}
+
+static wp_source *make_source(const wp_proj *p, wp_image *planes[])
+{
+    wp_error err;
+    wp_source *src = NULL;
+    CHECK(wp_source_create(&src, p, planes, &err) == WP_OK, "source: %s", err.msg);
+    CHECK(wp_source_build_pyramid(src, &err) == WP_OK, "pyramid: %s", err.msg);
+    return src;
+}
+
+static void convert(const wp_source *src, const wp_proj *dst, wp_filter f,
+                    const double ypr[3], wp_image *out[])
+{
+    wp_error err;
+    for (int i = 0; i < dst->cls->planes; i++)
+        wp_image_create(&out[i], dst->width, dst->height, src->channels, &err);
+    wp_resample_options o;
+    wp_resample_options_init(&o);
+    o.filter = f;
+    if (ypr)
+        wp_rotation_from_ypr(o.rotation, ypr[0], ypr[1], ypr[2]);
+    CHECK(wp_resample(src, dst, out, &o, &err) == WP_OK, "resample: %s", err.msg);
+}
+
+static void destroy(const wp_proj *p, wp_image *planes[])
+{
+    for (int i = 0; i < p->cls->planes; i++) {
+        wp_image_destroy(planes[i]);
+        planes[i] = NULL;
+    }
+}
+
+static void init(wp_proj *p, const wp_proj_class *c, int size)
+{
+    int w, h;
+    wp_error err;
+    c->default_size(size, &w, &h);
+    wp_proj_init(p, c, w, h, &err);
+}
+
+/* ---- the ellipse, the table, the levels ---- */
+
+static void ellipse(void)
+{
+    wp_proj p;
+    init(&p, &wp_proj_latlong, 512); /* 1024 × 512: levels to 1 × 1 */
+    wp_image *pl[1];
+    field f = {0, 3};
+    render(&p, field_eval, &f, 1, pl);
+    wp_source *src = make_source(&p, pl);
+    CHECK(src->pyramid->levels == 11, "1024×512 has %d levels", src->pyramid->levels);
+    CHECK(src->pyramid->width[3] == 128 && src->pyramid->height[3] == 64 &&
+              src->pyramid->width[10] == 1 && src->pyramid->height[10] == 1,
+          "level sizes");
+
+    /* J = R(θ)·diag(3, 1): axes 3 and 1, major along θ, area π·|det J|. */
+    double th = 30 * M_PI / 180, c = cos(th), s = sin(th);
+    double J[2][2] = {{3 * c, -s}, {3 * s, c}};
+    wp__ewa_setup e;
+    CHECK(wp__ewa_setup_of(src, (const double(*)[2])J, &e), "setup");
+    CHECK_NEAR(e.major, 3, 1e-12, "major axis");
+    CHECK_NEAR(e.minor, 1, 1e-12, "minor axis");
+    CHECK_NEAR(e.angle, th, 1e-12, "orientation");
+    CHECK_NEAR(M_PI * e.major * e.minor, M_PI * 3, 1e-9, "area");
+    CHECK(e.level[0] == 0 && e.blend < 1e-6, "a minor axis of 1 texel stays on level 0");
+
+    /* A vertical major axis, and the eccentricity clamp lengthening the
+     * minor axis to 1/16 of the major. */
+    double Jv[2][2] = {{0.5, 0}, {0, 64}};
+    wp__ewa_setup_of(src, (const double(*)[2])Jv, &e);
+    CHECK_NEAR(e.major, 64, 1e-12, "vertical major");
+    CHECK_NEAR(fabs(e.angle), M_PI / 2, 1e-12, "vertical orientation");
+    CHECK_NEAR(e.minor, 4, 1e-12, "clamped minor (64 / 16)");
+    CHECK(e.level[0] == 2 && e.level[1] == 3 && e.blend == 0,
+          "minor 4 → levels 2, 3 with blend 0: %d %d %g", e.level[0], e.level[1], e.blend);
+
+    /* Level selection: lod = log2(minor). */
+    struct { double k; int l0, l1; double t; } cases[] = {
+        {0.5, 0, 0, 0}, {1.0, 0, 0, 0}, {4, 2, 3, 0}, {6, 2, 3, 0.5849625},
+        {1.5, 0, 1, 0.5849625}, {700, 9, 10, 0.4512111}, {1e6, 10, 10, 0},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        double Jk[2][2] = {{cases[k].k, 0}, {0, cases[k].k}};
+        wp__ewa_setup_of(src, (const double(*)[2])Jk, &e);
+        CHECK(e.level[0] == cases[k].l0 && e.level[1] == cases[k].l1 &&
+                  fabs(e.blend - cases[k].t) < 1e-6,
+              "J = %g·I: levels %d %d blend %g, expected %d %d %g", cases[k].k,
+              e.level[0], e.level[1], e.blend, cases[k].l0, cases[k].l1, cases[k].t);
+    }
+
+    /* Non-finite Jacobians are refused (bilinear is used). */
+    double Jn[2][2] = {{NAN, 0}, {0, 1}}, Ji[2][2] = {{INFINITY, 0}, {0, 1}};
+    CHECK(!wp__ewa_setup_of(src, (const double(*)[2])Jn, &e), "NaN J accepted");
+    CHECK(!wp__ewa_setup_of(src, (const double(*)[2])Ji, &e), "infinite J accepted");
+    CHECK(!wp__ewa_setup_of(src, NULL, &e), "NULL J accepted");
+    float a[3], b[3];
+    wp_source_sample(src, WP_FILTER_EWA, 0, 100.3, 50.7, (const double(*)[2])Jn, a);
+    wp_source_sample(src, WP_FILTER_BILINEAR, 0, 100.3, 50.7, NULL, b);
+    CHECK(!memcmp(a, b, sizeof a), "NaN J does not fall back to bilinear");
+
+    /* The table: 1 at the centre, e⁻² at the edge, strictly decreasing. */
+    const float *w = src->pyramid->weight;
+    int mono = 1;
+    for (int k = 1; k <= WP__EWA_TABLE; k++)
+        mono &= w[k] < w[k - 1];
+    CHECK(mono, "weight table not strictly decreasing");
+    CHECK_NEAR(w[0], 1, 1e-7, "weight at the centre");
+    CHECK_NEAR(w[WP__EWA_TABLE], exp(-2.0), 1e-7, "weight at the edge");
+    wp_source_destroy(src);
+    wp_image_destroy(pl[0]);
+}
+
+/* Weights over a grid are symmetric: on a plane holding each texel's own
+ * centre, EWA at a centre or a midpoint returns that position (up to the
+ * table's quantisation of Q, 1/256 of the support, which rounding in the
+ * forward differences can tip either way: a few thousandths of a texel),
+ * and anywhere else nearly so. */
+static void symmetry(void)
+{
+    wp_plane p;
+    wp_error err;
+    wp__plane_alloc(&p, 64, 64, 2, WP__EWA_BORDER, &err);
+    for (int y = -p.border; y < p.height + p.border; y++)
+        for (int x = -p.border; x < p.width + p.border; x++) {
+            float *v = p.origin + (ptrdiff_t)y * (ptrdiff_t)p.stride + 2 * x;
+            v[0] = (float)(x + 0.5), v[1] = (float)(y + 0.5);
+        }
+    float table[WP__EWA_TABLE + 1];
+    for (int k = 0; k <= WP__EWA_TABLE; k++)
+        table[k] = (float)exp(-WP__EWA_ALPHA * k / WP__EWA_TABLE);
+    double V[][3] = {{2, 0, 2}, {5, 1.5, 2}, {40, -10, 6}, {1, 0, 1}, {300, 60, 20}};
+    double pos[][2] = {{20.5, 30.5}, {21, 30.5}, {21, 31}, {20.5, 31}};
+    double worst_sym = 0, worst_any = 0;
+    for (size_t k = 0; k < sizeof V / sizeof V[0]; k++) {
+        for (size_t q = 0; q < sizeof pos / sizeof pos[0]; q++) {
+            float o[2];
+            wp__ewa_level(&p, table, pos[q][0], pos[q][1], V[k][0], V[k][1], V[k][2], o);
+            worst_sym = fmax(worst_sym, hypot(o[0] - pos[q][0], o[1] - pos[q][1]));
+        }
+        for (int q = 0; q < 50; q++) {
+            double x = 20 + 0.0371 * q, y = 30 + 0.0193 * q;
+            float o[2];
+            wp__ewa_level(&p, table, x, y, V[k][0], V[k][1], V[k][2], o);
+            worst_any = fmax(worst_any, hypot(o[0] - x, o[1] - y));
+        }
+    }
+    CHECK(worst_sym < 5e-3, "weights not symmetric: centroid off by %.3g texels", worst_sym);
+    CHECK(worst_any < 0.15, "centroid off by %.3g texels", worst_any);
+    free(p.mem);
+}
+
+/* ---- through the engine ---- */
+
+/* A constant stays constant (relative 1e-6) for every pair, rotated, at
+ * 1:1-ish and at strong minification. */
+static void constant(void)
+{
+    double ypr[3] = {10, 20, 30};
+    for (const wp_proj_class *const *a = wp_proj_all(); *a; a++) {
+        wp_proj in;
+        init(&in, *a, 48);
+        wp_image *ip[6];
+        wp_error err;
+        for (int i = 0; i < (*a)->planes; i++) {
+            wp_image_create(&ip[i], in.width, in.height, 4, &err);
+            for (int y = 0; y < in.height; y++)
+                for (int x = 0; x < in.width; x++) {
+                    float *v = wp_image_pixel(ip[i], x, y);
+                    v[0] = 0.25f, v[1] = 3.0f, v[2] = 1000.0f, v[3] = 1.0f;
+                }
+        }
+        wp_source *src = make_source(&in, ip);
+        for (const wp_proj_class *const *b = wp_proj_all(); *b; b++)
+            for (int size = 6; size <= 48; size *= 8) {
+                wp_proj out;
+                init(&out, *b, size);
+                wp_image *op[6];
+                convert(src, &out, WP_FILTER_EWA, ypr, op);
+                double worst = 0;
+                for (int i = 0; i < out.cls->planes; i++)
+                    for (int y = 0; y < out.height; y++)
+                        for (int x = 0; x < out.width; x++) {
+                            double d[3];
+                            if (!wp_proj_to_dir(&out, i, x + 0.5, y + 0.5, d, NULL))
+                                continue;
+                            const float *v = wp_image_pixel(op[i], x, y);
+                            worst = fmax(worst, fabs(v[0] / 0.25 - 1));
+                            worst = fmax(worst, fabs(v[1] / 3.0 - 1));
+                            worst = fmax(worst, fabs(v[2] / 1000.0 - 1));
+                            worst = fmax(worst, fabs(v[3] - 1));
+                        }
+                CHECK(worst < 1e-6, "constant %s → %s (%d, rotated) varies by %.3g",
+                      (*a)->name, (*b)->name, size, worst);
+                destroy(&out, op);
+            }
+        wp_source_destroy(src);
+        destroy(&in, ip);
+    }
+}
+
+/* Mean radiance weighted by solid angle (|∂d/∂x × ∂d/∂y| per pixel). */
+static void weighted_mean(const wp_proj *p, wp_image *const planes[], double m[3])
+{
+    double s = 0;
+    m[0] = m[1] = m[2] = 0;
+    for (int i = 0; i < p->cls->planes; i++)
+        for (int y = 0; y < p->height; y++)
+            for (int x = 0; x < p->width; x++) {
+                double d[3], J[3][2];
+                if (!wp_proj_to_dir(p, i, x + 0.5, y + 0.5, d, J))
+                    continue;
+                double cx = J[1][0] * J[2][1] - J[2][0] * J[1][1];
+                double cy = J[2][0] * J[0][1] - J[0][0] * J[2][1];
+                double cz = J[0][0] * J[1][1] - J[1][0] * J[0][1];
+                double om = sqrt(cx * cx + cy * cy + cz * cz);
+                const float *v = wp_image_pixel(planes[i], x, y);
+                for (int c = 0; c < 3; c++)
+                    m[c] += om * v[c];
+                s += om;
+            }
+    for (int c = 0; c < 3; c++)
+        m[c] /= s;
+}
+
+static void energy(void)
+{
+    wp_scene sky;
+    wp_scene_init(&sky, WP_SCENE_SKY);
+    wp_scene_set_sun(&sky, 135, 30);
+    sky.sun_radius = 3; /* a sun of a few texels, so that both maps hold it */
+    sky.sun_radiance = 200;
+    field smooth = {0, 6};
+    struct { const char *name; wp_direction_fn fn; const void *user; double tol; } envs[] = {
+        {"smooth field", field_eval, &smooth, 2e-3},
+        {"sky", wp_scene_eval, &sky, 1e-2},
+    };
+    for (size_t e = 0; e < sizeof envs / sizeof envs[0]; e++) {
+        wp_proj ll, cube;
+        init(&ll, &wp_proj_latlong, 256);
+        init(&cube, &wp_proj_cube, 128);
+        wp_image *lp[1], *cp[6];
+        render(&ll, envs[e].fn, envs[e].user, 4, lp);
+        render(&cube, envs[e].fn, envs[e].user, 4, cp);
+        wp_source *ls = make_source(&ll, lp), *cs = make_source(&cube, cp);
+        double m_ll[3], m_cube[3];
+        weighted_mean(&ll, lp, m_ll);
+        weighted_mean(&cube, cp, m_cube);
+        int sizes[2] = {128, 32};
+        for (int k = 0; k < 2; k++) {
+            wp_proj oc, ol;
+            init(&oc, &wp_proj_cube, sizes[k]);
+            init(&ol, &wp_proj_latlong, 2 * sizes[k]);
+            wp_image *oc_p[6], *ol_p[1];
+            convert(ls, &oc, WP_FILTER_EWA, NULL, oc_p);
+            convert(cs, &ol, WP_FILTER_EWA, NULL, ol_p);
+            double m1[3], m2[3];
+            weighted_mean(&oc, oc_p, m1);
+            weighted_mean(&ol, ol_p, m2);
+            double e1 = 0, e2 = 0;
+            for (int c = 0; c < 3; c++) {
+                e1 = fmax(e1, fabs(m1[c] / m_ll[c] - 1));
+                e2 = fmax(e2, fabs(m2[c] / m_cube[c] - 1));
+            }
+            printf("energy %s: latlong → cube %d: %.2e, cube → latlong %d: %.2e\n",
+                   envs[e].name, sizes[k], e1, 4 * sizes[k], e2);
+            CHECK(e1 < envs[e].tol, "%s latlong → cube %d: mean off by %.3g", envs[e].name,
+                  sizes[k], e1);
+            CHECK(e2 < envs[e].tol, "%s cube → latlong %d: mean off by %.3g", envs[e].name,
+                  4 * sizes[k], e2);
+            destroy(&oc, oc_p);
+            destroy(&ol, ol_p);
+        }
+        wp_source_destroy(ls);
+        wp_source_destroy(cs);
+        destroy(&ll, lp);
+        destroy(&cube, cp);
+    }
+}
+
+/* Largest |v − 0.5| over a cube's pixels (channel 0), and the mean. */
+static double spread(const wp_proj *p, wp_image *const planes[], double *mean)
+{
+    double worst = 0, s = 0;
+    long n = 0;
+    for (int i = 0; i < 6; i++)
+        for (int y = 0; y < p->height; y++)
+            for (int x = 0; x < p->width; x++) {
+                double v = wp_image_pixel(planes[i], x, y)[0];
+                worst = fmax(worst, fabs(v - 0.5));
+                s += v;
+                n++;
+            }
+    *mean = s / (double)n;
+    return worst;
+}
+
+/* Checks of 1 and 3 texels in a 1024 × 512 latlong, shrunk 4:1 onto cube
+ * faces of 64 (the map's own cube has faces of 256). */
+static void checkerboard(void)
+{
+    int periods[2] = {1, 3};
+    /* Checks of 3 have a period of 1.5 output pixels at the faces'
+     * centres, but 2.6 near their corners (faces' corner pixels are
+     * smaller), where a faint pattern is real detail, not aliasing. */
+    double tol[2] = {0.01, 0.1};
+    for (int k = 0; k < 2; k++) {
+        wp_proj ll;
+        init(&ll, &wp_proj_latlong, 512);
+        wp_image *lp[1];
+        wp_error err;
+        wp_image_create(&lp[0], ll.width, ll.height, 3, &err);
+        for (int y = 0; y < ll.height; y++)
+            for (int x = 0; x < ll.width; x++) {
+                float v = ((x / periods[k] + y / periods[k]) & 1) ? 1.0f : 0.0f;
+                float *o = wp_image_pixel(lp[0], x, y);
+                o[0] = o[1] = o[2] = v;
+            }
+        wp_source *src = make_source(&ll, lp);
+        wp_proj cube;
+        init(&cube, &wp_proj_cube, 64);
+        wp_image *ce[6], *cb[6];
+        convert(src, &cube, WP_FILTER_EWA, NULL, ce);
+        convert(src, &cube, WP_FILTER_BILINEAR, NULL, cb);
+        double me, mb;
+        double se = spread(&cube, ce, &me), sb = spread(&cube, cb, &mb);
+        printf("checks of %d: spread |v − ½| ewa %.4f (mean %.4f), bilinear %.4f (mean %.4f)\n",
+               periods[k], se, me, sb, mb);
+        CHECK(se < tol[k], "checks of %d through EWA: spread %.3g", periods[k], se);
+        CHECK(fabs(me - 0.5) < 0.01, "checks of %d through EWA: mean %.4f", periods[k], me);
+        CHECK(sb > 0.3, "checks of %d through bilinear: spread only %.3g (test cannot "
+                        "discriminate)", periods[k], sb);
+        destroy(&cube, ce);
+        destroy(&cube, cb);
+        wp_source_destroy(src);
+        wp_image_destroy(lp[0]);
+    }
+}
+
+/* The pixel across the edge of plane pl from (x, y), one pixel in
+ * direction (dx, dy), found through the direction of its centre. */
+static const float *across(const wp_proj *p, wp_image *const planes[], int pl,
+                           int x, int y, int dx, int dy)
+{
+    double d[3], sx, sy;
+    int sp;
+    wp_proj_to_dir(p, pl, x + dx + 0.5, y + dy + 0.5, d, NULL);
+    wp_proj_from_dir(p, d, &sp, &sx, &sy, NULL);
+    int ix = (int)floor(sx), iy = (int)floor(sy);
+    ix = ix < 0 ? 0 : (ix >= p->width ? p->width - 1 : ix);
+    iy = iy < 0 ? 0 : (iy >= p->height ? p->height - 1 : iy);
+    return wp_image_pixel(planes[sp], ix, iy);
+}
+
+static double vdiff(const float *a, const float *b)
+{
+    double m = 0;
+    for (int c = 0; c < 3; c++)
+        m = fmax(m, fabs((double)a[c] - b[c]));
+    return m;
+}
+
+/* Interior neighbour differences (max, over pairs wholly inside a plane)
+ * and differences across a cube's edges. */
+static void cube_diffs(const wp_proj *p, wp_image *const planes[], double *inner,
+                       double *edge)
+{
+    int n = p->width;
+    *inner = *edge = 0;
+    for (int f = 0; f < 6; f++)
+        for (int y = 0; y < n; y++)
+            for (int x = 0; x < n; x++) {
+                const float *v = wp_image_pixel(planes[f], x, y);
+                if (x + 1 < n)
+                    *inner = fmax(*inner, vdiff(v, wp_image_pixel(planes[f], x + 1, y)));
+                if (y + 1 < n)
+                    *inner = fmax(*inner, vdiff(v, wp_image_pixel(planes[f], x, y + 1)));
+                if (x == 0)
+                    *edge = fmax(*edge, vdiff(v, across(p, planes, f, x, y, -1, 0)));
+                if (x == n - 1)
+                    *edge = fmax(*edge, vdiff(v, across(p, planes, f, x, y, 1, 0)));
+                if (y == 0)
+                    *edge = fmax(*edge, vdiff(v, across(p, planes, f, x, y, 0, -1)));
+                if (y == n - 1)
+                    *edge = fmax(*edge, vdiff(v, across(p, planes, f, x, y, 0, 1)));
+            }
+}
+
+/* The same for a latlong: its seam column and across each pole. */
+static double pole_diff;
+static void latlong_diffs(const wp_proj *p, wp_image *const planes[], double *inner,
+                          double *edge)
+{
+    int w = p->width, h = p->height;
+    *inner = *edge = 0;
+    pole_diff = 0;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            const float *v = wp_image_pixel(planes[0], x, y);
+            if (x + 1 < w)
+                *inner = fmax(*inner, vdiff(v, wp_image_pixel(planes[0], x + 1, y)));
+            if (y + 1 < h)
+                *inner = fmax(*inner, vdiff(v, wp_image_pixel(planes[0], x, y + 1)));
+            if (x == 0)
+                *edge = fmax(*edge, vdiff(v, wp_image_pixel(planes[0], w - 1, y)));
+            if (y == 0 || y == h - 1)
+                pole_diff = fmax(pole_diff, vdiff(v, wp_image_pixel(planes[0], (x + w / 2) % w, y)));
+        }
+}
+
+/* Largest error against the truth (the field supersampled straight into
+ * the output) over pixels near the input's seams and elsewhere. */
+static void seams(void)
+{
+    field f = {0, 3}, fine = {0, 9};
+    wp_proj cin, lin;
+    init(&cin, &wp_proj_cube, 96);
+    init(&lin, &wp_proj_latlong, 192);
+    wp_image *cp[6], *lp[1];
+    render(&cin, field_eval, &f, 4, cp);
+    render(&lin, field_eval, &f, 4, lp);
+    wp_source *cs = make_source(&cin, cp), *ls = make_source(&lin, lp);
+    wp_image *cp9[6], *lp9[1];
+    render(&cin, field_eval, &fine, 4, cp9);
+    render(&lin, field_eval, &fine, 4, lp9);
+    wp_source *cs9 = make_source(&cin, cp9), *ls9 = make_source(&lin, lp9);
+    const wp_source *srcs9[2] = {cs9, ls9};
+    const wp_source *srcs[2] = {cs, ls};
+    const char *names[2] = {"cube 96", "latlong 384×192"};
+    double rot[2][3] = {{0, 0, 0}, {30, 20, 10}};
+    int sizes[] = {96, 48, 24, 12, 6};
+    for (int s = 0; s < 2; s++)
+        for (int r = 0; r < 2; r++)
+            for (size_t k = 0; k < sizeof sizes / sizeof sizes[0]; k++) {
+                wp_proj oc, ol;
+                init(&oc, &wp_proj_cube, sizes[k]);
+                init(&ol, &wp_proj_latlong, sizes[k]);
+                wp_image *oc_p[6], *ol_p[1];
+                convert(srcs[s], &oc, WP_FILTER_EWA, rot[r], oc_p);
+                convert(srcs[s], &ol, WP_FILTER_EWA, rot[r], ol_p);
+                double ci, ce, li, le;
+                cube_diffs(&oc, oc_p, &ci, &ce);
+                latlong_diffs(&ol, ol_p, &li, &le);
+                double lp = pole_diff;
+                wp_image *bl_p[1];
+                convert(srcs[s], &ol, WP_FILTER_BILINEAR, rot[r], bl_p);
+                double bi, be;
+                latlong_diffs(&ol, bl_p, &bi, &be);
+                if (k == 0 || k == 3)
+                    printf("seams %s rot %d → %d: cube edge %.4f inner %.4f; latlong seam "
+                           "%.4f pole %.4f inner %.4f (bilinear: pole %.4f inner %.4f)\n",
+                           names[s], r, sizes[k], ce, ci, le, lp, li, pole_diff, bi);
+                destroy(&ol, bl_p);
+                CHECK(ce <= ci, "%s (rotation %d) → cube %d: edge difference %.4g > "
+                      "interior %.4g", names[s], r, sizes[k], ce, ci);
+                /* A latlong of 12 × 6 has pixels of 30°: the field is not
+                 * smooth at that scale. */
+                if (sizes[k] >= 12) {
+                    CHECK(le <= li, "%s (rotation %d) → latlong %d: seam difference %.4g "
+                          "> interior %.4g", names[s], r, 2 * sizes[k], le, li);
+                    /* Across a pole is one pixel height, as between vertical
+                     * neighbours: equal differences are expected. */
+                    CHECK(lp <= 1.05 * li, "%s (rotation %d) → latlong %d: pole difference %.4g "
+                          "> interior %.4g", names[s], r, 2 * sizes[k], lp, li);
+                }
+                destroy(&oc, oc_p);
+                destroy(&ol, ol_p);
+            }
+
+    /* Against the truth, on a livelier field: pixels whose footprint
+     * crosses an input seam are no worse than the others. Minify 4:1 so
+     * that pyramid borders are read; rotate so that the input's seams
+     * cross output planes. For the latlong, "near" is its seam column
+     * below 60° of latitude (nearer the poles the footprints are wider,
+     * hence blurrier, everywhere; the poles are checked above). */
+    for (int s = 0; s < 2; s++) {
+        wp_proj out;
+        init(&out, &wp_proj_cube, 24);
+        wp_image *op[6], *tp[6];
+        double ypr[3] = {30, 20, 10};
+        convert(srcs9[s], &out, WP_FILTER_EWA, ypr, op);
+        render(&out, field_eval, &fine, 1, tp); /* unrotated truth: rotate below */
+        double R[3][3];
+        wp_rotation_from_ypr(R, ypr[0], ypr[1], ypr[2]);
+        double near = 0, far = 0;
+        for (int i = 0; i < 6; i++)
+            for (int y = 0; y < out.height; y++)
+                for (int x = 0; x < out.width; x++) {
+                    double d[3], q[3], sx, sy;
+                    int sp;
+                    wp_proj_to_dir(&out, i, x + 0.5, y + 0.5, d, NULL);
+                    for (int a = 0; a < 3; a++)
+                        q[a] = R[a][0] * d[0] + R[a][1] * d[1] + R[a][2] * d[2];
+                    float t[3];
+                    field_eval(&fine, q, t);
+                    const wp_proj *ip = s == 0 ? &cin : &lin;
+                    wp_proj_from_dir(ip, q, &sp, &sx, &sy, NULL);
+                    /* Within 12 input texels (a footprint) of a seam. */
+                    double m = fmin(fmin(sx, ip->width - sx), fmin(sy, ip->height - sy));
+                    if (s == 1) {
+                        if (fabs(q[1]) > sin(M_PI / 3))
+                            continue;
+                        m = fmin(sx, ip->width - sx);
+                    }
+                    double e = vdiff(wp_image_pixel(op[i], x, y), t);
+                    if (m < 12)
+                        near = fmax(near, e);
+                    else
+                        far = fmax(far, e);
+                }
+        printf("seams %s → cube 24 rotated: error near input seams %.4f, elsewhere %.4f\n",
+               names[s], near, far);
+        CHECK(near <= 1.25 * far, "%s: error near seams %.4g vs %.4g elsewhere", names[s],
+              near, far);
+        destroy(&out, op);
+        destroy(&out, tp);
+    }
+    wp_source_destroy(cs);
+    wp_source_destroy(ls);
+    wp_source_destroy(cs9);
+    wp_source_destroy(ls9);
+    destroy(&cin, cp);
+    destroy(&lin, lp);
+    destroy(&cin, cp9);
+    destroy(&lin, lp9);
+}
+
+/* Angular spacing of an input's pixels near d (radians), as test_resample
+ * judges geometry. */
+static double input_px(const wp_proj *in, const double d[3])
+{
+    const wp_proj_class *c = in->cls;
+    double w = in->width, h = in->height;
+    double cl = sqrt(fmax(0.0, 1 - d[1] * d[1]));
+    if (c == &wp_proj_latlong)
+        return M_PI / h;
+    if (c == &wp_proj_equalarea)
+        return fmax(2 * M_PI / w * cl, fmin(2 / (h * fmax(cl, 1e-9)), 2 / sqrt(h)));
+    if (c == &wp_proj_cube)
+        return 2 / w;
+    if (c == &wp_proj_angular)
+        return 2 * M_PI / w;
+    return 2 / (0.5 * w * sqrt(fmax(1e-9, 0.5 * (1 + d[2]))));
+}
+
+/* Direction-encoded maps keep their geometry through EWA, every pair.
+ * Errors are judged in pixels of the coarser of input and output where
+ * they happen: EWA averages over the output pixel's footprint, and the
+ * mean direction over a footprint that the projections bend (a disc
+ * map's rim, a latlong's poles) sits off its centre by a fraction of the
+ * footprint. */
+static void geometry(void)
+{
+    field dirs = {1, 0};
+    for (const wp_proj_class *const *a = wp_proj_all(); *a; a++) {
+        wp_proj in;
+        init(&in, *a, 96);
+        wp_image *ip[6];
+        render(&in, field_eval, &dirs, 1, ip);
+        wp_source *src = make_source(&in, ip);
+        for (const wp_proj_class *const *b = wp_proj_all(); *b; b++) {
+            wp_proj out;
+            init(&out, *b, 40);
+            wp_image *op[6];
+            convert(src, &out, WP_FILTER_EWA, NULL, op);
+            double worst = 0;
+            int n = 0;
+            for (int pl = 0; pl < out.cls->planes; pl++)
+                for (int y = 0; y < out.height; y++)
+                    for (int x = 0; x < out.width; x++) {
+                        double d[3];
+                        if (!wp_proj_to_dir(&out, pl, x + 0.5, y + 0.5, d, NULL))
+                            continue;
+                        if (in.cls->border == WP_BORDER_CLAMP && d[2] < -0.85)
+                            continue;
+                        const float *v = wp_image_pixel(op[pl], x, y);
+                        double m = sqrt((double)v[0] * v[0] + (double)v[1] * v[1] +
+                                        (double)v[2] * v[2]);
+                        double c[3] = {v[0] / m - d[0], v[1] / m - d[1], v[2] / m - d[2]};
+                        double e = 2 * asin(fmin(1.0, 0.5 * sqrt(c[0] * c[0] + c[1] * c[1] +
+                                                                 c[2] * c[2])));
+                        if (!(e == e))
+                            e = M_PI;
+                        double J[3][2];
+                        wp_proj_to_dir(&out, pl, x + 0.5, y + 0.5, d, J);
+                        double ox = sqrt(J[0][0] * J[0][0] + J[1][0] * J[1][0] + J[2][0] * J[2][0]);
+                        double oy = sqrt(J[0][1] * J[0][1] + J[1][1] * J[1][1] + J[2][1] * J[2][1]);
+                        worst = fmax(worst, e / fmax(input_px(&in, d), fmax(ox, oy)));
+                        n++;
+                    }
+            /* Equal-area maps squeeze latitude toward their poles, where
+             * footprints become long and are widened by the eccentricity
+             * clamp: 0.5 there, 0.35 elsewhere. */
+            double tol = in.cls == &wp_proj_equalarea ? 0.5 : 0.35;
+            CHECK(worst <= tol && n > 0, "%s → %s (ewa): worst %.3g pixels",
+                  (*a)->name, (*b)->name, worst);
+            destroy(&out, op);
+        }
+        wp_source_destroy(src);
+        destroy(&in, ip);
+    }
+}
+
+/* The cone API: a constant, a step across the horizon, and the mean
+ * direction of a direction-encoded map (on the axis, and shortened as the
+ * cone's Gaussian says). */
+static void cone(void)
+{
+    wp_proj ll;
+    init(&ll, &wp_proj_latlong, 256);
+    field step = {2, 0}, dirs = {1, 0};
+    wp_image *sp[1], *dp[1];
+    render(&ll, field_eval, &step, 8, sp);
+    render(&ll, field_eval, &dirs, 1, dp);
+    wp_source *ss = make_source(&ll, sp), *ds = make_source(&ll, dp);
+    float v[3];
+    double th = 10 * M_PI / 180;
+    double horizon[3] = {0.6, 0, -0.8}, up[3] = {0, 1, 1}, down[3] = {1, -1, 0};
+    CHECK(wp_source_sample_cone(ss, WP_FILTER_EWA, horizon, th, v), "cone covered");
+    CHECK_NEAR(v[0], 0.5, 0.02, "step at the horizon");
+    wp_source_sample_cone(ss, WP_FILTER_EWA, up, th, v);
+    CHECK_NEAR(v[0], 1, 1e-3, "step 45° up, cone of 10°");
+    wp_source_sample_cone(ss, WP_FILTER_EWA, down, th, v);
+    CHECK_NEAR(v[0], 0, 1e-3, "step 45° down, cone of 10°");
+
+    /* Mean direction of a direction-encoded map, on a latlong and on a
+     * cube: along the axis; |mean| = E[cos φ] under the cone's weight
+     * exp(−2 tan²φ / tan²θ), φ ≤ θ. The pyramid's reconstruction Gaussian
+     * (½ texel of the level) and its box filters widen the cone: at a
+     * level's semi-minor axis of ½ … 2 texels its variance grows 1.25 … 5
+     * times, so 1 − |mean| comes out 1 … 3.5 × the ideal. One Jacobian
+     * cannot follow a latlong's bending over a wide cone (the paper's
+     * argument for the cube), so there the axis is only checked for
+     * cones up to 10°, and not for cones around a pole (axis 1), which
+     * are no ellipse in a latlong at all. The mean sits off the axis by
+     * up to about a tenth of the cone: the linearised footprint is
+     * centred on the axis's image while the true conic is not, and at the
+     * coarser level of a blend the support is small enough (about a
+     * texel) for a Gaussian's centroid on a grid to move by a tenth of a
+     * texel. */
+    wp_proj cube;
+    init(&cube, &wp_proj_cube, 128);
+    wp_image *cp[6];
+    render(&cube, field_eval, &dirs, 1, cp);
+    wp_source *cds = make_source(&cube, cp);
+    const wp_source *dsrc[2] = {ds, cds};
+    double axes[][3] = {{0.3, 0.4, 0.866}, {0.02, 1, 0.01}, {-1, 0.1, 0}, {0.2, -0.9, 0.3},
+                        {0.7, 0.7, 0.1}};
+    double angles[] = {2, 10, 30};
+    double lo = 1e9, hi = 0;
+    for (int q = 0; q < 2; q++)
+        for (size_t k = 0; k < sizeof axes / sizeof axes[0]; k++)
+            for (size_t a = 0; a < sizeof angles / sizeof angles[0]; a++) {
+                double t = angles[a] * M_PI / 180;
+                wp_source_sample_cone(dsrc[q], WP_FILTER_EWA, axes[k], t, v);
+                double n = sqrt(axes[k][0] * axes[k][0] + axes[k][1] * axes[k][1] +
+                                axes[k][2] * axes[k][2]);
+                double m = sqrt((double)v[0] * v[0] + (double)v[1] * v[1] +
+                                (double)v[2] * v[2]);
+                double dot = (v[0] * axes[k][0] + v[1] * axes[k][1] + v[2] * axes[k][2]) /
+                             (n * m);
+                double off = acos(fmin(1.0, dot));
+                double sw = 0, sc = 0, tt = tan(t);
+                for (int i = 0; i < 4000; i++) {
+                    double phi = (i + 0.5) / 4000 * t, tp = tan(phi);
+                    double w = exp(-2 * tp * tp / (tt * tt)) * sin(phi);
+                    sw += w;
+                    sc += w * cos(phi);
+                }
+                double ideal = 1 - sc / sw, got = 1 - m;
+                if (q == 0 && k == 1)
+                    continue;
+                lo = fmin(lo, got / ideal);
+                hi = fmax(hi, got / ideal);
+                if (q == 1 || angles[a] <= 10)
+                    CHECK(off < 0.12 * t, "%s cone %g° at axis %zu: mean %.3g° off the axis",
+                          q ? "cube" : "latlong", angles[a], k, off * 180 / M_PI);
+                CHECK(got > 0.9 * ideal && got < 3.5 * ideal,
+                      "%s cone %g° at axis %zu: 1 − |mean| = %.3g, Gaussian cone %.3g",
+                      q ? "cube" : "latlong", angles[a], k, got, ideal);
+            }
+    printf("cone: 1 − |mean direction| is %.2f … %.2f × the ideal Gaussian cone's\n", lo, hi);
+    wp_source_destroy(cds);
+    destroy(&cube, cp);
+    /* A function source is evaluated at the axis. */
+    wp_source *fs;
+    wp_error err;
+    wp_source_create_fn(&fs, 3, field_eval, &dirs, &err);
+    wp_source_sample_cone(fs, WP_FILTER_EWA, up, th, v);
+    CHECK(fabs(v[1] - M_SQRT1_2) < 1e-6, "function source cone: %g", v[1]);
+    /* EWA without a pyramid is refused by the engine. */
+    wp_source *np;
+    wp_source_create(&np, &ll, dp, &err);
+    wp_image *op[1];
+    wp_image_create(&op[0], 8, 4, 3, &err);
+    wp_proj small;
+    init(&small, &wp_proj_latlong, 4);
+    wp_resample_options o;
+    wp_resample_options_init(&o);
+    o.filter = WP_FILTER_EWA;
+    CHECK(wp_resample(np, &small, op, &o, &err) == WP_ERR_USAGE, "EWA without a pyramid");
+    CHECK(wp_filter_parse("ewa") == WP_FILTER_EWA &&
+              !strcmp(wp_filter_name(WP_FILTER_EWA), "ewa"), "the filter's name");
+    wp_image_destroy(op[0]);
+    wp_source_destroy(np);
+    wp_source_destroy(fs);
+    wp_source_destroy(ss);
+    wp_source_destroy(ds);
+    wp_image_destroy(sp[0]);
+    wp_image_destroy(dp[0]);
+}
+
+/* Identical output for 1 and 3 threads. */
+static void threads(void)
+{
+    field f = {0, 5};
+    wp_proj in, out;
+    init(&in, &wp_proj_latlong, 128);
+    init(&out, &wp_proj_cube, 37);
+    wp_image *ip[1];
+    render(&in, field_eval, &f, 1, ip);
+    wp_source *src = make_source(&in, ip);
+    wp_image *a[6], *b[6];
+    wp_error err;
+    for (int t = 1; t <= 3; t += 2) {
+        wp_image **dst = t == 1 ? a : b;
+        for (int i = 0; i < 6; i++)
+            wp_image_create(&dst[i], 37, 37, 3, &err);
+        wp_resample_options o;
+        wp_resample_options_init(&o);
+        o.filter = WP_FILTER_EWA;
+        o.threads = t;
+        wp_rotation_from_ypr(o.rotation, 10, 20, 30);
+        wp_resample(src, &out, dst, &o, &err);
+    }
+    int same = 1;
+    for (int i = 0; i < 6; i++)
+        same &= !memcmp(a[i]->data, b[i]->data, 37 * 37 * 3 * sizeof(float));
+    CHECK(same, "EWA: 3 threads give other pixels than 1");
+    destroy(&out, a);
+    destroy(&out, b);
+    wp_source_destroy(src);
+    wp_image_destroy(ip[0]);
+}
+
+int main(void)
+{
+    ellipse();
+    symmetry();
+    constant();
+    energy();
+    checkerboard();
+    seams();
+    geometry();
+    cone();
+    threads();
+    return check_finish("ewa");
+}
