@@ -13,6 +13,7 @@ unit_tests = {
   'layout' : files('test_layout.c'),
   'io' : files('test_io.c'),
   'color' : files('test_color.c'),
+  'ewa' : files('test_ewa.c'),
 }
 
 foreach name, srcs : unit_tests
@@ -42,3 +43,8 @@ foreach name : cli_tests
        env : test_env, suite : 'cli', timeout : 600,
        depends : [wpcheck] + tools)
 endforeach
+
+# Not tests: `meson test -C build --benchmark`, or run the programs.
+ewa_speed = executable('ewa_speed', 'bench/ewa_speed.c',
+                       dependencies : [worldproj_dep])
+benchmark('ewa-speed', ewa_speed, suite : 'bench', timeout : 600)
