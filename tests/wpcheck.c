@@ -7,6 +7,8 @@
  *   wpcheck directions FILE MAX_DEG [LAYOUT]
  *                                        worst angle between each pixel's
  *                                        value and its own direction
+ *                                        (WPCHECK_SKIP_BACK=DEG: not within
+ *                                        DEG of straight behind, −Z)
  *   wpcheck stats FILE                   per-channel mean, min, max
  *   wpcheck pixel FILE X Y               one pixel's values
  *   wpcheck seam FILE [RATIO]            cube: worst difference across a
@@ -126,6 +128,8 @@ static int directions(int argc, char **argv)
     wp_image *pl[6] = {0};
     int n = load_planes(argv[2], argc > 4 ? argv[4] : NULL, &p, pl);
     double tol = atof(argv[3]), worst = 0;
+    const char *sb = getenv("WPCHECK_SKIP_BACK");
+    double skip_cos = sb ? cos(atof(sb) * M_PI / 180) : 2;
     int wx = 0, wy = 0, wpl = 0;
     long count = 0;
     for (int i = 0; i < n; i++)
@@ -133,6 +137,8 @@ static int directions(int argc, char **argv)
             for (int x = 0; x < p.width; x++) {
                 double d[3];
                 if (!wp_proj_to_dir(&p, i, x + 0.5, y + 0.5, d, NULL))
+                    continue;
+                if (-d[2] > skip_cos)
                     continue;
                 const float *v = wp_image_pixel(pl[i], x, y);
                 double len = sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);

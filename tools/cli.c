@@ -23,7 +23,8 @@ static const cli_option shared_options[] = {
      "output size: cube face edge, latlong height (width twice it), or "
      "WIDTHxHEIGHT; default keeps the input's angular resolution"},
     {OPT_FILTER, "filter", 'f', "NAME",
-     "nearest, bilinear, bicubic or supersample (default bilinear)"},
+     "ewa (elliptical weighted average over the pixel's footprint, in a mip "
+     "pyramid; the default), nearest, bilinear, bicubic or supersample"},
     {OPT_SUPERSAMPLE, "supersample", 0, "N",
      "samples per pixel side for the supersample filter (default 4)"},
     {OPT_LAYOUT, "layout", 'l', "NAME",
@@ -217,8 +218,8 @@ static void apply(const cli_tool *t, cli_opts *o, const cli_option *opt,
     case OPT_SIZE: parse_size(v, o); return;
     case OPT_FILTER:
         if ((o->filter = wp_filter_parse(v)) < 0)
-            cli_usage_error("--filter: unknown filter '%s' (nearest, bilinear, "
-                            "bicubic, supersample)", v);
+            cli_usage_error("--filter: unknown filter '%s' (ewa, nearest, "
+                            "bilinear, bicubic, supersample)", v);
         return;
     case OPT_SUPERSAMPLE: o->supersample = parse_int("supersample", v, 1, 64); return;
     case OPT_LAYOUT:
@@ -258,7 +259,7 @@ void cli_parse(const cli_tool *t, int argc, char **argv, cli_opts *o)
     cli_progname = t->name;
     memset(o, 0, sizeof *o);
     o->filter = t->default_filter ? wp_filter_parse(t->default_filter)
-                                  : WP_FILTER_BILINEAR;
+                                  : WP_FILTER_EWA;
     o->supersample = 4;
     wp_rotation_identity(o->rotation);
     const cli_option *list[64];
@@ -376,6 +377,18 @@ const wp_layout *cli_layout(const cli_opts *o, wp_layout *storage)
         return storage;
     }
     return o->layout ? wp_layout_find(o->layout) : NULL;
+}
+
+wp_status cli_source(const cli_opts *o, wp_image *const images[], int count,
+                     const wp_envmap_kind *kind, wp_source **src, wp_error *err)
+{
+    wp_status s = wp_envmap_source(src, images, count, kind, err);
+    if (s == WP_OK && o->filter == WP_FILTER_EWA &&
+        (s = wp_source_build_pyramid(*src, err)) != WP_OK) {
+        wp_source_destroy(*src);
+        *src = NULL;
+    }
+    return s;
 }
 
 bool cli_is_template(const char *path)

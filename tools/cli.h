@@ -50,7 +50,7 @@ typedef struct cli_tool {
     const int *shared;    /* shared option ids, 0-terminated */
     const cli_option *own;/* the tool's options, {0}-terminated; may be NULL */
     int positional;       /* number of positional arguments required */
-    const char *default_filter; /* NULL: bilinear */
+    const char *default_filter; /* NULL: ewa */
     /* Called for the tool's own options; returns false (after printing
      * with cli_usage_error) for a bad value. */
     bool (*handle)(void *ctx, int id, const char *value);
@@ -112,6 +112,11 @@ wp_status cli_read(const cli_opts *o, const wp_color *color, const char *path,
  * output colour space when the file's type is an integer one. */
 wp_status cli_write(const cli_opts *o, const wp_color *color, const char *path,
                     wp_image *const images[], int count, wp_error *err);
+
+/* A source from the input images (wp_envmap_source), with the mip pyramid
+ * the EWA filter reads when that is the filter. */
+wp_status cli_source(const cli_opts *o, wp_image *const images[], int count,
+                     const wp_envmap_kind *kind, wp_source **src, wp_error *err);
 
 /* Loads the colour configuration and checks --colorspace-in/-out. */
 wp_status cli_color(const cli_opts *o, wp_color **color, wp_error *err);

@@ -90,7 +90,7 @@ int main(int argc, char **argv)
     wp_envmap_kind kind;
     if (wp_envmap_identify(inputs[0], context.in_projection, L, &wp_proj_cube,
                            &kind, &err) != WP_OK ||
-        wp_envmap_source(&src, inputs, nin, &kind, &err) != WP_OK)
+        cli_source(&o, inputs, nin, &kind, &src, &err) != WP_OK)
         cli_fail((wp_error_prefix(&err, strcmp(in, "-") ? in : "<stdin>"), &err));
 
     int w, h;

@@ -70,7 +70,7 @@ int main(int argc, char **argv)
     const wp_layout *in_layout = nin == 6 ? wp_layout_find("faces") : NULL;
     if (wp_envmap_identify(inputs[0], o.projection, in_layout, &wp_proj_latlong,
                            &kind, &err) != WP_OK ||
-        wp_envmap_source(&src, inputs, nin, &kind, &err) != WP_OK)
+        cli_source(&o, inputs, nin, &kind, &src, &err) != WP_OK)
         cli_fail((wp_error_prefix(&err, strcmp(in, "-") ? in : "<stdin>"), &err));
 
     int w, h;

@@ -57,11 +57,15 @@ check "no seams at face edges" wpcheck seam bridge.exr 3.0
 check "Bridge faces → latlong" cube2latlong "$D/humus_bridge2/%s.jpg" bridge_ll.png
 
 # Round trips of the HDR panoramas (latlong → cube at a quarter of the
-# width → latlong), bilinear: log2 RMSE measured 0.017 (venice), 0.048
-# (studio), 0.024 (pisa), 0.088 (uffizi), 0.046 (wells).
+# width → latlong). log2 RMSE measured, bilinear: 0.017 (venice), 0.048
+# (studio), 0.024 (pisa), 0.088 (uffizi), 0.046 (wells); EWA, which
+# filters each pass over the pixel's footprint, blurs more at 1:1: uffizi
+# 0.144.
 for f in polyhaven/venice_sunset_1k polyhaven/studio_small_03_1k ict_probulator/pisa ict_probulator/uffizi ict_probulator/wells; do
     n=$(basename $f)
-    check "$n round trip" sh -c "latlong2cube '$D/$f.hdr' - | cube2latlong - rt_$n.exr"
-    check "$n round trip error" wpcheck logdiff rt_$n.exr "$D/$f.hdr" 0.1
+    check "$n round trip, bilinear" sh -c "latlong2cube -f bilinear '$D/$f.hdr' - | cube2latlong -f bilinear - rt_$n.exr"
+    check "$n round trip error, bilinear" wpcheck logdiff rt_$n.exr "$D/$f.hdr" 0.1
+    check "$n round trip, EWA" sh -c "latlong2cube '$D/$f.hdr' - | cube2latlong - rte_$n.exr"
+    check "$n round trip error, EWA" wpcheck logdiff rte_$n.exr "$D/$f.hdr" 0.17
 done
 finish
