@@ -7,6 +7,7 @@
  * are used.
  */
 #include "azimuthal.h"
+#include "wp_proj.h"
 
 #include <math.h>
 
@@ -116,4 +117,34 @@ void wp__ab_to_disc(int w, int h, double a, double b, double *x, double *y,
     *x = 0.5 * w + a * R;
     *y = 0.5 * h - b * R;
     *scale = R;
+}
+
+bool wp__disc_to_dir(const wp__radial *law, const wp__frame *fr, const wp_proj *p,
+                     double x, double y, double d[3], double J[3][2])
+{
+    double a, b, s, Jab[3][2];
+    wp__disc_to_ab(p->width, p->height, x, y, &a, &b, &s);
+    if (!wp__azimuthal_to_dir(law, fr, a, b, d, J ? Jab : NULL))
+        return false;
+    if (J)
+        for (int i = 0; i < 3; i++) {
+            J[i][0] = Jab[i][0] * s;
+            J[i][1] = -Jab[i][1] * s;
+        }
+    return true;
+}
+
+bool wp__disc_from_dir(const wp__radial *law, const wp__frame *fr, const wp_proj *p,
+                       const double d[3], double *x, double *y, double J[2][3])
+{
+    double a, b, s, Jab[2][3];
+    if (!wp__azimuthal_from_dir(law, fr, d, &a, &b, J ? Jab : NULL))
+        return false;
+    wp__ab_to_disc(p->width, p->height, a, b, x, y, &s);
+    if (J)
+        for (int i = 0; i < 3; i++) {
+            J[0][i] = Jab[0][i] * s;
+            J[1][i] = -Jab[1][i] * s;
+        }
+    return true;
 }

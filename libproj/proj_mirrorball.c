@@ -43,33 +43,14 @@ static bool to_dir(const wp_proj *p, int plane, double x, double y,
                    double d[3], double J[3][2])
 {
     (void)plane;
-    double a, b, s, Jab[3][2];
-    wp__disc_to_ab(p->width, p->height, x, y, &a, &b, &s);
-    if (!wp__azimuthal_to_dir(&law, &wp__frame_front, a, b, d, J ? Jab : NULL))
-        return false;
-    if (J)
-        for (int i = 0; i < 3; i++) {
-            J[i][0] = Jab[i][0] * s;
-            J[i][1] = -Jab[i][1] * s;
-        }
-    return true;
+    return wp__disc_to_dir(&law, &wp__frame_front, p, x, y, d, J);
 }
 
 static bool from_dir(const wp_proj *p, const double d[3], int *plane,
                      double *x, double *y, double J[2][3])
 {
-    double a, b, s, Jab[2][3];
-    if (!wp__azimuthal_from_dir(&law, &wp__frame_front, d, &a, &b,
-                                J ? Jab : NULL))
-        return false;
     *plane = 0;
-    wp__ab_to_disc(p->width, p->height, a, b, x, y, &s);
-    if (J)
-        for (int i = 0; i < 3; i++) {
-            J[0][i] = Jab[0][i] * s;
-            J[1][i] = -Jab[1][i] * s;
-        }
-    return true;
+    return wp__disc_from_dir(&law, &wp__frame_front, p, d, x, y, J);
 }
 
 const wp_proj_class wp_proj_mirrorball = {

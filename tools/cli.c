@@ -391,6 +391,49 @@ wp_status cli_source(const cli_opts *o, wp_image *const images[], int count,
     return s;
 }
 
+int cli_convert(const cli_opts *o, const cli_conversion *c, const char *in,
+                const char *outp)
+{
+    wp_error err = {0};
+    wp_color *color = NULL;
+    wp_image *inputs[6] = {0}, *outputs[6] = {0};
+    int nin = 0, nout = 0;
+    wp_source *src = NULL;
+    wp_envmap_kind kind;
+    if (c->out_cls->planes == 6 && o->size_h && o->size_h != o->size_w)
+        cli_usage_error("--size: cube faces are square (got %dx%d)", o->size_w, o->size_h);
+    if (cli_color(o, &color, &err) != WP_OK ||
+        cli_read(o, color, in, inputs, &nin, &err) != WP_OK)
+        cli_fail(&err);
+    const wp_layout *in_layout = nin == 6 ? wp_layout_find("faces") : c->in_layout;
+    if (wp_envmap_identify(inputs[0], c->in_projection, in_layout, c->in_fallback, &kind,
+                           &err) != WP_OK ||
+        cli_source(o, inputs, nin, &kind, &src, &err) != WP_OK)
+        cli_fail((wp_error_prefix(&err, strcmp(in, "-") ? in : "<stdin>"), &err));
+    int w, h;
+    wp_envmap_default_size(src, c->out_cls, o->size_w, &w, &h);
+    if (o->size_h) {
+        w = o->size_w;
+        h = o->size_h;
+    }
+    wp_proj dst;
+    wp_resample_options ro;
+    cli_resample_options(o, &ro);
+    if (wp_proj_init(&dst, c->out_cls, w, h, &err) != WP_OK ||
+        wp_envmap_render(src, &dst, c->out_layout, inputs[0], &ro, outputs, &nout, &err) != WP_OK)
+        cli_fail(&err);
+    cli_progress_done();
+    if (cli_write(o, color, outp, outputs, nout, &err) != WP_OK)
+        cli_fail(&err);
+    for (int i = 0; i < 6; i++) {
+        wp_image_destroy(inputs[i]);
+        wp_image_destroy(outputs[i]);
+    }
+    wp_source_destroy(src);
+    wp_color_destroy(color);
+    return 0;
+}
+
 bool cli_is_template(const char *path)
 {
     return strstr(path, "%s") != NULL;

@@ -118,6 +118,25 @@ wp_status cli_write(const cli_opts *o, const wp_color *color, const char *path,
 wp_status cli_source(const cli_opts *o, wp_image *const images[], int count,
                      const wp_envmap_kind *kind, wp_source **src, wp_error *err);
 
+/* A conversion from one world projection to another: what the tool knows
+ * beyond the command line. */
+typedef struct cli_conversion {
+    const wp_proj_class *in_fallback; /* the input's projection when its
+                                         metadata says nothing */
+    const char *in_projection;        /* named by the user, or NULL */
+    const wp_layout *in_layout;       /* named by the user, or NULL */
+    const wp_proj_class *out_cls;
+    const wp_layout *out_layout;      /* for a cube output */
+} cli_conversion;
+
+/* Reads INPUT, converts it and writes OUTPUT, as every conversion tool
+ * does: colour set-up, reading into linear light, identification, the
+ * source (with its pyramid for EWA), the output size (--size, else the
+ * input's angular resolution), resampling with progress, writing. Exits
+ * through cli_fail on any error; returns 0. */
+int cli_convert(const cli_opts *o, const cli_conversion *c, const char *in,
+                const char *out);
+
 /* Loads the colour configuration and checks --colorspace-in/-out. */
 wp_status cli_color(const cli_opts *o, wp_color **color, wp_error *err);
 

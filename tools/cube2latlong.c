@@ -1,12 +1,10 @@
 /* cube2latlong — a cube map in any layout (or any other world projection)
  * to a latitude-longitude panorama or Hall's equal-area map.
  *
- * Parse, read into linear light, identify the layout, resample through the
- * library's one engine, write.
+ * Parse and hand the conversion to cli_convert: the input's layout comes
+ * from its metadata or proportions unless --layout names it.
  */
 #include "cli.h"
-
-#include <string.h>
 
 static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_PROJECTION,
                              OPT_LAYOUT, OPT_FACE_ORDER, OPT_FACE_ROTATION,
@@ -71,48 +69,11 @@ int main(int argc, char **argv)
 {
     cli_opts o;
     cli_parse(&tool, argc, argv, &o);
-    const char *in = o.pos[0], *outp = o.pos[1];
-    wp_error err = {0};
-    wp_color *color = NULL;
-    wp_image *inputs[6] = {0}, *outputs[6] = {0};
-    int nin = 0, nout = 0;
-    wp_source *src = NULL;
     wp_layout custom;
-    const wp_layout *L = cli_layout(&o, &custom);
-    const wp_proj_class *cls =
-        context.out_projection ? wp_proj_find(context.out_projection) : &wp_proj_latlong;
-
-    if (cli_color(&o, &color, &err) != WP_OK ||
-        cli_read(&o, color, in, inputs, &nin, &err) != WP_OK)
-        cli_fail(&err);
-    if (nin == 6)
-        L = wp_layout_find("faces");
-    wp_envmap_kind kind;
-    if (wp_envmap_identify(inputs[0], context.in_projection, L, &wp_proj_cube,
-                           &kind, &err) != WP_OK ||
-        cli_source(&o, inputs, nin, &kind, &src, &err) != WP_OK)
-        cli_fail((wp_error_prefix(&err, strcmp(in, "-") ? in : "<stdin>"), &err));
-
-    int w, h;
-    wp_envmap_default_size(src, cls, o.size_w, &w, &h);
-    if (o.size_h) {
-        w = o.size_w;
-        h = o.size_h;
-    }
-    wp_proj dst;
-    wp_resample_options ro;
-    cli_resample_options(&o, &ro);
-    if (wp_proj_init(&dst, cls, w, h, &err) != WP_OK ||
-        wp_envmap_render(src, &dst, NULL, inputs[0], &ro, outputs, &nout, &err) != WP_OK)
-        cli_fail(&err);
-    cli_progress_done();
-    if (cli_write(&o, color, outp, outputs, nout, &err) != WP_OK)
-        cli_fail(&err);
-    for (int i = 0; i < 6; i++) {
-        wp_image_destroy(inputs[i]);
-        wp_image_destroy(outputs[i]);
-    }
-    wp_source_destroy(src);
-    wp_color_destroy(color);
-    return 0;
+    cli_conversion c = {.in_fallback = &wp_proj_cube,
+                        .in_projection = context.in_projection,
+                        .in_layout = cli_layout(&o, &custom),
+                        .out_cls = context.out_projection ? wp_proj_find(context.out_projection)
+                                                          : &wp_proj_latlong};
+    return cli_convert(&o, &c, o.pos[0], o.pos[1]);
 }

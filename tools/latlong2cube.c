@@ -2,12 +2,10 @@
  * equal-area map, Debevec's angular map, a mirror ball, or a cube in
  * another layout) to a cube map in any layout.
  *
- * Parse, read into linear light, identify, resample through the library's
- * one engine, write. Everything else is in the library and tools/cli.c.
+ * Parse, choose the output layout, and hand the conversion to cli_convert;
+ * everything else is in the library and tools/cli.c.
  */
 #include "cli.h"
-
-#include <string.h>
 
 static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_PROJECTION,
                              OPT_LAYOUT, OPT_FACE_ORDER, OPT_FACE_ROTATION,
@@ -50,47 +48,13 @@ int main(int argc, char **argv)
 {
     cli_opts o;
     cli_parse(&tool, argc, argv, &o);
-    const char *in = o.pos[0], *outp = o.pos[1];
-    wp_error err = {0};
-    wp_color *color = NULL;
-    wp_image *inputs[6] = {0}, *outputs[6] = {0};
-    int nin = 0, nout = 0;
-    wp_source *src = NULL;
     wp_layout custom;
     const wp_layout *L = cli_layout(&o, &custom);
-    if (!L && cli_is_template(outp))
-        L = wp_layout_find("faces");
     if (!L)
-        L = wp_layout_find("exr");
-
-    if (cli_color(&o, &color, &err) != WP_OK ||
-        cli_read(&o, color, in, inputs, &nin, &err) != WP_OK)
-        cli_fail(&err);
-    wp_envmap_kind kind;
-    const wp_layout *in_layout = nin == 6 ? wp_layout_find("faces") : NULL;
-    if (wp_envmap_identify(inputs[0], o.projection, in_layout, &wp_proj_latlong,
-                           &kind, &err) != WP_OK ||
-        cli_source(&o, inputs, nin, &kind, &src, &err) != WP_OK)
-        cli_fail((wp_error_prefix(&err, strcmp(in, "-") ? in : "<stdin>"), &err));
-
-    int w, h;
-    wp_envmap_default_size(src, &wp_proj_cube, o.size_w, &w, &h);
-    if (o.size_h && o.size_h != o.size_w)
-        cli_usage_error("--size: cube faces are square (got %dx%d)", o.size_w, o.size_h);
-    wp_proj dst;
-    wp_resample_options ro;
-    cli_resample_options(&o, &ro);
-    if (wp_proj_init(&dst, &wp_proj_cube, w, h, &err) != WP_OK ||
-        wp_envmap_render(src, &dst, L, inputs[0], &ro, outputs, &nout, &err) != WP_OK)
-        cli_fail(&err);
-    cli_progress_done();
-    if (cli_write(&o, color, outp, outputs, nout, &err) != WP_OK)
-        cli_fail(&err);
-    for (int i = 0; i < 6; i++) {
-        wp_image_destroy(inputs[i]);
-        wp_image_destroy(outputs[i]);
-    }
-    wp_source_destroy(src);
-    wp_color_destroy(color);
-    return 0;
+        L = wp_layout_find(cli_is_template(o.pos[1]) ? "faces" : "exr");
+    cli_conversion c = {.in_fallback = &wp_proj_latlong,
+                        .in_projection = o.projection,
+                        .out_cls = &wp_proj_cube,
+                        .out_layout = L};
+    return cli_convert(&o, &c, o.pos[0], o.pos[1]);
 }
