@@ -639,6 +639,20 @@ wp_status write_file(const wp_image *img, const char *path,
     return WP_OK;
 }
 
+/* Runs f, turning any C++ exception into a status at the C boundary. */
+template <class F> wp_status guarded(const char *name, wp_error *err, F f)
+{
+    try {
+        return f();
+    } catch (const std::bad_alloc &) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
+    } catch (const std::exception &e) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: %s", name, e.what());
+    } catch (...) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: unknown exception", name);
+    }
+}
+
 wp_status check_image(const wp_image *img, wp_error *err)
 {
     if (!img || !img->data || img->width <= 0 || img->height <= 0 ||
@@ -671,7 +685,7 @@ wp_status wp_image_read(wp_image **out, const char *path,
 {
     *out = nullptr;
     const char *name = is_stdio(path) ? "<stdin>" : path;
-    try {
+    return guarded(name, err, [&]() -> wp_status {
         wp_read_options o;
         wp_read_options_init(&o);
         if (opt) {
@@ -682,21 +696,14 @@ wp_status wp_image_read(wp_image **out, const char *path,
         }
         return is_stdio(path) ? read_stdin(out, o, err)
                               : read_file(out, path, o, err);
-    } catch (const std::bad_alloc &) {
-        return wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
-    } catch (const std::exception &e) {
-        return wp_error_set(err, WP_ERR_INTERNAL, "%s: %s", name, e.what());
-    } catch (...) {
-        return wp_error_set(err, WP_ERR_INTERNAL, "%s: unknown exception",
-                            name);
-    }
+    });
 }
 
 wp_status wp_image_write(const wp_image *img, const char *path,
                          const wp_write_options *opt, wp_error *err)
 {
     const char *name = is_stdio(path) ? "<stdout>" : path;
-    try {
+    return guarded(name, err, [&]() -> wp_status {
         wp_write_options o;
         wp_write_options_init(&o);
         if (opt)
@@ -706,14 +713,7 @@ wp_status wp_image_write(const wp_image *img, const char *path,
             return wp_error_prefix(err, name);
         return is_stdio(path) ? write_stdout(img, o, err)
                               : write_file(img, path, o, err);
-    } catch (const std::bad_alloc &) {
-        return wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
-    } catch (const std::exception &e) {
-        return wp_error_set(err, WP_ERR_INTERNAL, "%s: %s", name, e.what());
-    } catch (...) {
-        return wp_error_set(err, WP_ERR_INTERNAL, "%s: unknown exception",
-                            name);
-    }
+    });
 }
 
 wp_pixeltype wp_io_output_type(const char *path, const char *format,
