@@ -11,7 +11,7 @@
 #include <string.h>
 
 static const char *const names[WP_SCENE_COUNT] = {"grid", "sky", "gradient",
-                                                  "directions"};
+                                                  "directions", "detail"};
 
 const char *wp_scene_name(wp_scene_kind k)
 {
@@ -173,6 +173,68 @@ static void sky(const wp_scene *s, const double d[3], float *rgb)
     rgb[2] = (float)(((1 - t) * 1.00 + t * 0.95) * glow);
 }
 
+/* The detail scene's suns: unit directions (normalised at use) on a cube
+ * edge (+X/+Z), a cube corner, the latlong seam (−Z), the north pole and
+ * the horizon between faces' centres and edges. */
+static const double detail_sun[5][3] = {
+    {1, 0, 1}, {1, 1, 1}, {0.02, 0.1, -1}, {0.01, 1, 0.02}, {-0.4, 0.0, 1},
+};
+#define DETAIL_SUN_COS 0.99999048 /* cos 0.25° */
+#define DETAIL_SUN 100.0f
+#define DETAIL_CHECK 0.3          /* degrees */
+
+static void detail(const double d[3], float *rgb)
+{
+    for (int k = 0; k < 5; k++) {
+        const double *s = detail_sun[k];
+        double n = sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+        if ((d[0] * s[0] + d[1] * s[1] + d[2] * s[2]) / n >= DETAIL_SUN_COS) {
+            rgb[0] = DETAIL_SUN;
+            rgb[1] = 0.9f * DETAIL_SUN;
+            rgb[2] = 0.8f * DETAIL_SUN;
+            return;
+        }
+    }
+    double lat = asin(fmax(-1.0, fmin(1.0, d[1]))) * 180 / M_PI;
+    double lon = atan2(d[0], d[2]) * 180 / M_PI;
+    /* Lines first: 0.1° wide (across, so longitude lines narrow in
+     * longitude by cos lat), stopped short of the poles. */
+    double dlat = fabs(lat / 10 - floor(lat / 10 + 0.5)) * 10;
+    double dlon = fabs(lon / 10 - floor(lon / 10 + 0.5)) * 10 * cos(lat * M_PI / 180);
+    if (dlat < 0.05 || (fabs(lat) < 80 && dlon < 0.05)) {
+        rgb[0] = rgb[1] = rgb[2] = 1.5f;
+        return;
+    }
+    /* Checks: in latitude and longitude near the horizon; in each pole's
+     * gnomonic plane (tangent units per 0.3°) beyond 60°. */
+    long ci, cj;
+    if (fabs(lat) < 60) {
+        ci = (long)floor(lon / DETAIL_CHECK);
+        cj = (long)floor(lat / DETAIL_CHECK);
+    } else {
+        double t = DETAIL_CHECK * M_PI / 180, ay = fabs(d[1]);
+        ci = (long)floor(d[0] / ay / t);
+        cj = (long)floor(d[2] / ay / t);
+    }
+    double check = ((ci + cj) & 1) ? 1.0 : 0.45;
+    /* The sky: pale at the horizon, blue at the zenith, brown below. */
+    double r, g, b;
+    if (d[1] >= 0) {
+        double t = sqrt(d[1]);
+        r = (1 - t) * 0.95 + t * 0.25;
+        g = (1 - t) * 0.95 + t * 0.45;
+        b = (1 - t) * 1.00 + t * 0.95;
+    } else {
+        double t = fmin(1.0, -d[1] / 0.35);
+        r = 0.60 - 0.30 * t;
+        g = 0.50 - 0.28 * t;
+        b = 0.40 - 0.24 * t;
+    }
+    rgb[0] = (float)(r * check);
+    rgb[1] = (float)(g * check);
+    rgb[2] = (float)(b * check);
+}
+
 void wp_scene_eval(const void *scene, const double dir[3], float *rgb)
 {
     const wp_scene *s = scene;
@@ -187,6 +249,9 @@ void wp_scene_eval(const void *scene, const double dir[3], float *rgb)
         break;
     case WP_SCENE_GRADIENT:
         wp_gradient_eval(s, asin(fmax(-1.0, fmin(1.0, d[1]))) * 180 / M_PI, rgb);
+        break;
+    case WP_SCENE_DETAIL:
+        detail(d, rgb);
         break;
     case WP_SCENE_DIRECTIONS:
     default:

@@ -12,6 +12,15 @@
  *               (the paper's "cheap chrome")
  *   directions  each direction's own (x, y, z) as its colour (geometry
  *               tests: every pixel says where it looks)
+ *   detail      fine detail for filtering benchmarks: a smooth sky
+ *               (0.2 … 1) carrying a direction-space checkerboard of
+ *               0.3° checks (in latitude and longitude within 60° of the
+ *               horizon, in the gnomonic plane of each pole beyond),
+ *               latitude and longitude lines every 10°, 0.1° wide, and
+ *               five small suns (radius 0.25°, radiance 100) on a cube
+ *               edge, a cube corner, the latlong seam, a pole and the
+ *               horizon. Its peak is 100, so a linear scale fits it in
+ *               16-bit integers without losing the sky.
  */
 #ifndef WP_SCENE_H
 #define WP_SCENE_H
@@ -27,6 +36,7 @@ typedef enum wp_scene_kind {
     WP_SCENE_SKY,
     WP_SCENE_GRADIENT,
     WP_SCENE_DIRECTIONS,
+    WP_SCENE_DETAIL,
     WP_SCENE_COUNT
 } wp_scene_kind;
 

@@ -117,6 +117,31 @@ static void scenes(void)
     double bg[3] = {0.3, 0.2, 1};
     wp_scene_eval(&s, bg, v);
     CHECK(v[2] > v[0], "+Z region is blue");
+    /* Detail: a sun on the cube corner, a line on the equator, checks of
+     * 0.3° alternating, and nothing above the suns' 100. */
+    wp_scene_init(&s, WP_SCENE_DETAIL);
+    double corner[3] = {1, 1, 1};
+    wp_scene_eval(&s, corner, v);
+    CHECK(v[0] == 100, "detail: a sun on the cube corner");
+    double eq[3] = {sin(0.2), 0, cos(0.2)};
+    wp_scene_eval(&s, eq, v);
+    CHECK(v[0] == 1.5f && v[2] == 1.5f, "detail: the equator is a line");
+    float a[3], b[3];
+    double la = 5.15 * M_PI / 180, l0 = 3.15 * M_PI / 180, l1 = 3.45 * M_PI / 180;
+    double c0[3] = {sin(l0) * cos(la), sin(la), cos(l0) * cos(la)};
+    double c1[3] = {sin(l1) * cos(la), sin(la), cos(l1) * cos(la)};
+    wp_scene_eval(&s, c0, a);
+    wp_scene_eval(&s, c1, b);
+    CHECK(fabs(fmax(a[1], b[1]) * 0.45 - fmin(a[1], b[1])) < 1e-3,
+          "detail: neighbouring checks differ by 0.45 (%g %g)", a[1], b[1]);
+    float peak = 0;
+    for (int i = 0; i < 2000; i++) {
+        double t = i * 0.61803, z = 1 - 2 * (i + 0.5) / 2000, r = sqrt(1 - z * z);
+        double q[3] = {r * cos(t * 2 * M_PI), z, r * sin(t * 2 * M_PI)};
+        wp_scene_eval(&s, q, v);
+        peak = fmaxf(peak, fmaxf(v[0], fmaxf(v[1], v[2])));
+    }
+    CHECK(peak <= 100, "detail: peak radiance 100");
 }
 
 static void envmap(void)

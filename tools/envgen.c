@@ -77,6 +77,8 @@ static const cli_tool tool = {
                "  sky         analytic daylight sky with a small, very bright sun\n"
                "  gradient    elevation colour gradient (Greene's \"cheap chrome\")\n"
                "  directions  each pixel's colour is its own direction (x, y, z)\n"
+               "  detail      filtering benchmark: 0.3-degree checks on a smooth sky,\n"
+               "              thin lines every 10 degrees, five small suns of radiance 100\n"
                "OUTPUT may be '-' for standard output (EXR), or contain %s for six\n"
                "face files. The default size is a 1024x512 latlong or 512 faces.\n",
     .shared = shared,
