@@ -173,13 +173,15 @@ static void sky(const wp_scene *s, const double d[3], float *rgb)
     rgb[2] = (float)(((1 - t) * 1.00 + t * 0.95) * glow);
 }
 
-/* The detail scene's suns: unit directions (normalised at use) on a cube
- * edge (+X/+Z), a cube corner, the latlong seam (−Z), the north pole and
- * the horizon between faces' centres and edges. */
+/* The detail scene's suns (directions, normalised at use), each about 1°
+ * from a place where filters meet a seam, so that their footprints cross
+ * it without the sun itself lying in a seam's measuring band: the +X/+Z
+ * cube edge, the cube corner +X+Y+Z, the latlong seam (−Z), the north
+ * pole; and one on the horizon away from every edge. */
 static const double detail_sun[5][3] = {
-    {1, 0, 1}, {1, 1, 1}, {0.02, 0.1, -1}, {0.01, 1, 0.02}, {-0.4, 0.0, 1},
+    {1, 0, 0.96}, {1, 0.97, 0.94}, {0.02, 0.1, -1}, {0.01, 1, 0.02}, {-0.4, 0.0, 1},
 };
-#define DETAIL_SUN_COS 0.99999048 /* cos 0.25° */
+#define DETAIL_SUN_COS 0.99999048 /* cos 0.25°: the suns' radius */
 #define DETAIL_SUN 100.0f
 #define DETAIL_CHECK 0.3          /* degrees */
 

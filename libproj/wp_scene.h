@@ -17,9 +17,9 @@
  *               0.3° checks (in latitude and longitude within 60° of the
  *               horizon, in the gnomonic plane of each pole beyond),
  *               latitude and longitude lines every 10°, 0.1° wide, and
- *               five small suns (radius 0.25°, radiance 100) on a cube
- *               edge, a cube corner, the latlong seam, a pole and the
- *               horizon. Its peak is 100, so a linear scale fits it in
+ *               five small suns (radius 0.25°, radiance 100) about 1°
+ *               from a cube edge, a cube corner, the latlong seam and a
+ *               pole, and one on the horizon. Its peak is 100, so a linear scale fits it in
  *               16-bit integers without losing the sky.
  */
 #ifndef WP_SCENE_H

@@ -120,9 +120,9 @@ static void scenes(void)
     /* Detail: a sun on the cube corner, a line on the equator, checks of
      * 0.3° alternating, and nothing above the suns' 100. */
     wp_scene_init(&s, WP_SCENE_DETAIL);
-    double corner[3] = {1, 1, 1};
+    double corner[3] = {1, 0.97, 0.94};
     wp_scene_eval(&s, corner, v);
-    CHECK(v[0] == 100, "detail: a sun on the cube corner");
+    CHECK(v[0] == 100, "detail: a sun near the cube corner");
     double eq[3] = {sin(0.2), 0, cos(0.2)};
     wp_scene_eval(&s, eq, v);
     CHECK(v[0] == 1.5f && v[2] == 1.5f, "detail: the equator is a line");
