@@ -48,3 +48,7 @@ endforeach
 ewa_speed = executable('ewa_speed', 'bench/ewa_speed.c',
                        dependencies : [worldproj_dep])
 benchmark('ewa-speed', ewa_speed, suite : 'bench', timeout : 600)
+
+# The accuracy benchmark's measuring instrument (tests/bench/accuracy.sh).
+accuracy = executable('accuracy', 'bench/accuracy.c',
+                      dependencies : [worldproj_dep])
