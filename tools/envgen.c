@@ -95,7 +95,7 @@ int main(int argc, char **argv)
     cli_parse(&tool, argc, argv, &o);
     int k = wp_scene_parse(o.pos[0]);
     if (k < 0)
-        cli_usage_error("unknown scene '%s' (grid, sky, gradient, directions)", o.pos[0]);
+        cli_usage_error("unknown scene '%s' (grid, sky, gradient, directions, detail)", o.pos[0]);
     scene.kind = (wp_scene_kind)k;
     const char *outp = o.pos[1];
     if (o.filter != WP_FILTER_SUPERSAMPLE && o.filter != WP_FILTER_NEAREST)
