@@ -9,6 +9,8 @@ libproj_headers = files(
   'wp_color.h',
   'wp_scene.h',
   'wp_envmap.h',
+  'wp_convolve.h',
+  'wp_sh.h',
 )
 
 libproj_sources = files(
@@ -32,6 +34,8 @@ libproj_sources = files(
   'envmap.c',
   'io.cpp',
   'color.cpp',
+  'convolve.c',
+  'sh.c',
 )
 
 libworldproj = both_libraries('worldproj', libproj_sources,

@@ -11,6 +11,8 @@
 #include "wp_proj.h"
 #include "wp_resample.h"
 #include "wp_scene.h"
+#include "wp_convolve.h"
+#include "wp_sh.h"
 
 #define WORLDPROJ_VERSION "0.1.0"
 

@@ -1,0 +1,336 @@
+/* convolve.c — texel lists, the exact cosine convolution, glossy lobes and
+ * their filtered importance sampling (see wp_convolve.h).
+ *
+ * The exact sums are plain loops over every texel: cost is texels ×
+ * outputs, which is why diffusemap reduces its input to a small cube first
+ * (the result is low-frequency) and why the lobe sum is only a reference.
+ * The fast path samples each lobe at a fixed set of directions — polar
+ * angles from the lobe's inverse distribution at stratified
+ * u = (i + ½)/count, azimuths stepped by the golden angle, so the set is
+ * deterministic and evenly spread — and reads each through an EWA cone
+ * whose solid angle is the sample's share of the lobe, 1/(count · pdf)
+ * (Křivánek & Colbert's filtered importance sampling): wide lobes read
+ * coarse pyramid levels, narrow ones fine levels, so a few dozen samples
+ * leave no visible noise.
+ */
+#include "wp_convolve.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void texel_from(const wp_proj *proj, int plane, int x, int y,
+                       double d[3], double *omega, bool *ok)
+{
+    double J[3][2];
+    *ok = wp_proj_to_dir(proj, plane, x + 0.5, y + 0.5, d, J);
+    if (!*ok)
+        return;
+    double cx = J[1][0] * J[2][1] - J[2][0] * J[1][1];
+    double cy = J[2][0] * J[0][1] - J[0][0] * J[2][1];
+    double cz = J[0][0] * J[1][1] - J[1][0] * J[0][1];
+    *omega = sqrt(cx * cx + cy * cy + cz * cz);
+    *ok = isfinite(*omega) && *omega > 0;
+}
+
+/* Planes given as (data, stride in floats) over proj. */
+static wp_status from_planes(wp_texels **out, const wp_proj *proj, int planes,
+                             int channels, const float *const data[],
+                             const size_t stride[], wp_error *err)
+{
+    *out = NULL;
+    size_t n, nd, nv;
+    if (wp_size_mul3(&n, (size_t)proj->width, (size_t)proj->height, (size_t)planes) ||
+        wp_size_mul3(&nd, n, 3, sizeof(float)) ||
+        wp_size_mul3(&nv, n, (size_t)channels, sizeof(float)))
+        return wp_error_set(err, WP_ERR_DATA, "environment too large");
+    wp_texels *t = calloc(1, sizeof *t);
+    if (t) {
+        t->dir = malloc(nd);
+        t->weight = malloc(n * sizeof(float));
+        t->value = malloc(nv);
+    }
+    if (!t || !t->dir || !t->weight || !t->value) {
+        wp_texels_destroy(t);
+        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory for %zu texels", n);
+    }
+    t->channels = channels;
+    size_t k = 0;
+    for (int p = 0; p < planes; p++)
+        for (int y = 0; y < proj->height; y++)
+            for (int x = 0; x < proj->width; x++) {
+                double d[3], om;
+                bool ok;
+                texel_from(proj, p, x, y, d, &om, &ok);
+                if (!ok)
+                    continue;
+                const float *v = data[p] + (size_t)y * stride[p] + (size_t)x * (size_t)channels;
+                for (int i = 0; i < 3; i++)
+                    t->dir[3 * k + i] = (float)d[i];
+                t->weight[k] = (float)om;
+                memcpy(t->value + k * (size_t)channels, v, sizeof(float) * (size_t)channels);
+                k++;
+            }
+    t->count = k;
+    *out = t;
+    return WP_OK;
+}
+
+wp_status wp_texels_create(wp_texels **out, const wp_source *src, wp_error *err)
+{
+    if (src->planes == 0)
+        return wp_error_set(err, WP_ERR_USAGE, "a texel list needs an image source");
+    const float *data[6];
+    size_t stride[6];
+    for (int p = 0; p < src->planes; p++) {
+        data[p] = src->plane[p].origin;
+        stride[p] = src->plane[p].stride;
+    }
+    return from_planes(out, &src->proj, src->planes, src->channels, data, stride, err);
+}
+
+wp_status wp_texels_create_reduced(wp_texels **out, wp_source *src, int face,
+                                   int threads, wp_error *err)
+{
+    *out = NULL;
+    wp_proj cube;
+    wp_image *img[6] = {0};
+    wp_status s = wp_proj_init(&cube, &wp_proj_cube, face, face, err);
+    if (s == WP_OK)
+        s = wp_source_build_pyramid(src, err);
+    for (int f = 0; f < 6 && s == WP_OK; f++)
+        s = wp_image_create(&img[f], face, face, src->channels, err);
+    if (s == WP_OK) {
+        wp_resample_options ro;
+        wp_resample_options_init(&ro);
+        ro.filter = src->fn ? WP_FILTER_SUPERSAMPLE : WP_FILTER_EWA;
+        ro.threads = threads;
+        s = wp_resample(src, &cube, img, &ro, err);
+    }
+    if (s == WP_OK) {
+        const float *data[6];
+        size_t stride[6];
+        for (int f = 0; f < 6; f++) {
+            data[f] = img[f]->data;
+            stride[f] = img[f]->stride;
+        }
+        s = from_planes(out, &cube, 6, src->channels, data, stride, err);
+    }
+    for (int f = 0; f < 6; f++)
+        wp_image_destroy(img[f]);
+    return s;
+}
+
+void wp_texels_destroy(wp_texels *t)
+{
+    if (!t)
+        return;
+    free(t->dir);
+    free(t->weight);
+    free(t->value);
+    free(t);
+}
+
+#define MAXC WP_MAX_CHANNELS
+
+void wp_convolve_diffuse(const wp_texels *t, const double n[3], float *out)
+{
+    double acc[MAXC] = {0};
+    const int C = t->channels;
+    for (size_t k = 0; k < t->count; k++) {
+        const float *d = t->dir + 3 * k;
+        double c = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
+        if (c <= 0)
+            continue;
+        double w = c * t->weight[k];
+        const float *v = t->value + k * (size_t)C;
+        for (int i = 0; i < C; i++)
+            acc[i] += w * v[i];
+    }
+    for (int i = 0; i < C; i++)
+        out[i] = (float)(acc[i] / M_PI);
+}
+
+static double ggx_alpha(const wp_lobe *lobe)
+{
+    double r = lobe->param < 0 ? 0 : lobe->param > 1 ? 1 : lobe->param;
+    return r * r;
+}
+
+static double ggx_d(double a2, double ch2)
+{
+    double q = ch2 * (a2 - 1) + 1;
+    return a2 / (M_PI * q * q);
+}
+
+double wp_lobe_weight(const wp_lobe *lobe, double c)
+{
+    if (c <= 0)
+        return 0;
+    if (c > 1)
+        c = 1;
+    if (lobe->kind == WP_LOBE_PHONG)
+        return lobe->param <= 0 ? 1 : pow(c, lobe->param);
+    double a = ggx_alpha(lobe);
+    if (a == 0)
+        return c >= 1 ? INFINITY : 0;
+    return ggx_d(a * a, (1 + c) / 2) * c;
+}
+
+double wp_lobe_width(const wp_lobe *lobe)
+{
+    if (lobe->kind == WP_LOBE_PHONG) {
+        if (lobe->param <= 2.0 / 40) /* exp(-2/s) is 0: the hemisphere */
+            return M_PI / 2;
+        return acos(exp(-2.0 / lobe->param));
+    }
+    double a2 = ggx_alpha(lobe) * ggx_alpha(lobe);
+    if (a2 * exp(1.0) >= 1)
+        return M_PI / 2;
+    double ch2 = (1 - a2 * exp(1.0)) / (1 - a2);
+    double th = 2 * acos(sqrt(ch2));
+    return th > M_PI / 2 ? M_PI / 2 : th;
+}
+
+void wp_convolve_lobe(const wp_texels *t, const wp_lobe *lobe,
+                      const double axis[3], float *out)
+{
+    double acc[MAXC] = {0}, wsum = 0, best = -2;
+    size_t nearest = 0;
+    const int C = t->channels;
+    for (size_t k = 0; k < t->count; k++) {
+        const float *d = t->dir + 3 * k;
+        double c = axis[0] * d[0] + axis[1] * d[1] + axis[2] * d[2];
+        if (c > best) {
+            best = c;
+            nearest = k;
+        }
+        double w = wp_lobe_weight(lobe, c);
+        if (!(w > 0) || !isfinite(w))
+            continue;
+        w *= t->weight[k];
+        wsum += w;
+        const float *v = t->value + k * (size_t)C;
+        for (int i = 0; i < C; i++)
+            acc[i] += w * v[i];
+    }
+    if (!(wsum > 0)) {
+        if (t->count)
+            memcpy(out, t->value + nearest * (size_t)C, sizeof(float) * (size_t)C);
+        else
+            memset(out, 0, sizeof(float) * (size_t)C);
+        return;
+    }
+    for (int i = 0; i < C; i++)
+        out[i] = (float)(acc[i] / wsum);
+}
+
+void wp_lobe_frame(const double a[3], double t[3], double b[3])
+{
+    /* t = normalize(Y × a): continuous except at the poles ±Y. */
+    double tx = a[2], tz = -a[0];
+    double len = sqrt(tx * tx + tz * tz);
+    if (len < 1e-12) {
+        t[0] = 1, t[1] = 0, t[2] = 0;
+    } else {
+        t[0] = tx / len, t[1] = 0, t[2] = tz / len;
+    }
+    b[0] = a[1] * t[2] - a[2] * t[1];
+    b[1] = a[2] * t[0] - a[0] * t[2];
+    b[2] = a[0] * t[1] - a[1] * t[0];
+}
+
+wp_status wp_lobe_samples_create(wp_lobe_samples **out, const wp_lobe *lobe,
+                                 int count, double min_half_angle, wp_error *err)
+{
+    *out = NULL;
+    if (count < 1 || count > 1 << 16)
+        return wp_error_set(err, WP_ERR_USAGE, "sample count %d out of range", count);
+    if (wp_lobe_width(lobe) <= min_half_angle)
+        count = 1;
+    wp_lobe_samples *s = calloc(1, sizeof *s);
+    if (s) {
+        s->dir = calloc((size_t)count, sizeof *s->dir);
+        s->weight = calloc((size_t)count, sizeof *s->weight);
+        s->half_angle = calloc((size_t)count, sizeof *s->half_angle);
+    }
+    if (!s || !s->dir || !s->weight || !s->half_angle) {
+        wp_lobe_samples_destroy(s);
+        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
+    }
+    s->count = count;
+    if (count == 1) {
+        s->dir[0][2] = 1;
+        s->weight[0] = 1;
+        s->half_angle[0] = min_half_angle;
+        *out = s;
+        return WP_OK;
+    }
+    const double golden = 0.6180339887498949;
+    double wsum = 0;
+    double a2 = ggx_alpha(lobe) * ggx_alpha(lobe);
+    for (int i = 0; i < count; i++) {
+        double u = (i + 0.5) / count;
+        double phi = 2 * M_PI * fmod(i * golden, 1.0);
+        double ct, pdf, w;
+        if (lobe->kind == WP_LOBE_PHONG) {
+            double sp = lobe->param > 0 ? lobe->param : 0;
+            ct = pow(u, 1 / (sp + 1));
+            pdf = (sp + 1) / (2 * M_PI) * pow(ct, sp);
+            w = 1;
+        } else {
+            double ch2 = (1 - u) / (1 + (a2 - 1) * u);
+            ct = 2 * ch2 - 1;
+            pdf = ggx_d(a2, ch2) / 4;
+            w = ct > 0 ? ct : 0;
+        }
+        double st = sqrt(fmax(0, 1 - ct * ct));
+        s->dir[i][0] = st * cos(phi);
+        s->dir[i][1] = st * sin(phi);
+        s->dir[i][2] = ct;
+        s->weight[i] = w;
+        wsum += w;
+        /* A Gaussian cone (σ = half/2) covers 2πσ² = π half²/2. */
+        double omega = 1 / (count * pdf);
+        double half = sqrt(2 * omega / M_PI);
+        if (!(half >= min_half_angle))
+            half = min_half_angle;
+        s->half_angle[i] = half > 1.4 ? 1.4 : half;
+    }
+    for (int i = 0; i < count; i++)
+        s->weight[i] /= wsum;
+    *out = s;
+    return WP_OK;
+}
+
+void wp_lobe_samples_destroy(wp_lobe_samples *s)
+{
+    if (!s)
+        return;
+    free(s->dir);
+    free(s->weight);
+    free(s->half_angle);
+    free(s);
+}
+
+void wp_lobe_samples_filter(const wp_lobe_samples *s, const wp_source *src,
+                            const double axis[3], float *out)
+{
+    double t[3], b[3], acc[MAXC] = {0};
+    float v[MAXC];
+    const int C = src->channels;
+    wp_lobe_frame(axis, t, b);
+    for (int i = 0; i < s->count; i++) {
+        if (s->weight[i] == 0)
+            continue;
+        const double *l = s->dir[i];
+        double d[3];
+        for (int k = 0; k < 3; k++)
+            d[k] = l[0] * t[k] + l[1] * b[k] + l[2] * axis[k];
+        wp_source_sample_cone(src, WP_FILTER_EWA, d, s->half_angle[i], v);
+        for (int c = 0; c < C; c++)
+            acc[c] += s->weight[i] * v[c];
+    }
+    for (int c = 0; c < C; c++)
+        out[c] = (float)acc[c];
+}
