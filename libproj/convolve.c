@@ -151,6 +151,17 @@ void wp_convolve_diffuse(const wp_texels *t, const double n[3], float *out)
         out[i] = (float)(acc[i] / M_PI);
 }
 
+static void diffuse_fn(const void *user, const double d[3], float *out)
+{
+    wp_convolve_diffuse(user, d, out);
+}
+
+wp_status wp_convolve_diffuse_source(wp_source **out, const wp_texels *t,
+                                     wp_error *err)
+{
+    return wp_source_create_fn(out, t->channels, diffuse_fn, t, err);
+}
+
 static double ggx_alpha(const wp_lobe *lobe)
 {
     double r = lobe->param < 0 ? 0 : lobe->param > 1 ? 1 : lobe->param;

@@ -123,6 +123,16 @@ void wp_sh_radiance(const wp_sh *sh, const double dir[3], float *out)
     eval(sh, dir, false, out);
 }
 
+static void diffuse_fn(const void *user, const double d[3], float *out)
+{
+    wp_sh_diffuse(user, d, out);
+}
+
+wp_status wp_sh_diffuse_source(wp_source **out, const wp_sh *sh, wp_error *err)
+{
+    return wp_source_create_fn(out, sh->channels, diffuse_fn, sh, err);
+}
+
 /* A growing string. */
 typedef struct buf {
     char *s;

@@ -61,6 +61,11 @@ void wp_texels_destroy(wp_texels *t);
 /* D(n) = E(n)/π by the exact sum over the texels. n is unit. */
 void wp_convolve_diffuse(const wp_texels *t, const double n[3], float *out);
 
+/* A function source whose value at n is D(n) by the exact sum (t must
+ * outlive it): diffuse maps in any projection through the engine. */
+wp_status wp_convolve_diffuse_source(wp_source **out, const wp_texels *t,
+                                     wp_error *err);
+
 typedef enum wp_lobe_kind { WP_LOBE_PHONG, WP_LOBE_GGX } wp_lobe_kind;
 
 typedef struct wp_lobe {

@@ -69,6 +69,11 @@ void wp_sh_diffuse(const wp_sh *sh, const double n[3], float *out);
 /* The radiance L(ω) the coefficients represent (a truncated series). */
 void wp_sh_radiance(const wp_sh *sh, const double dir[3], float *out);
 
+/* A function source (wp_source_create_fn) whose value at a direction n is
+ * D(n) from the coefficients: render it into any projection with the
+ * engine. sh must outlive the source. */
+wp_status wp_sh_diffuse_source(wp_source **out, const wp_sh *sh, wp_error *err);
+
 /* The coefficients as JSON (a malloc'd string the caller frees):
  * {"order", "quantity": "radiance", "frame", "channels", "coefficients":
  * [[c0, c1, ...] per coefficient], "irradiance": A_l·L_lm, "cosine_factors"

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Lighting tools: diffusemap (diffuse maps and SH coefficients) and mipcube
+# (prefiltered cubes). Constants must stay constant, SH and the exact
+# convolution must agree on smooth skies, the JSON must parse, and the
+# real probe must give the published coefficients.
+. "$(dirname "$0")/lib.sh"
+
+check "constant environment" oiiotool --pattern constant:color=0.5,0.25,2 256x128 3 -d float -o const.exr
+check "diffusemap of a constant" diffusemap const.exr dconst.exr
+check "default size 64x32 latlong" sh -c 'wpcheck info dconst.exr | grep -q "size 64x32" && wpcheck info dconst.exr | grep -q "meta envmap=latlong"'
+check "a constant's diffuse map is the constant" sh -c 'wpcheck stats dconst.exr | awk "
+    NR == 1 && (\$6 < 0.499 || \$8 > 0.501) { exit 1 }
+    NR == 3 && (\$6 < 1.996 || \$8 > 2.004) { exit 1 }"'
+check "exact diffusemap of a constant" diffusemap --method exact const.exr econst.exr
+check "exact: the constant too" wpcheck diff dconst.exr econst.exr 0.003 0.006
+check "JSON coefficients" diffusemap const.exr coeffs.json
+check "JSON parses: order 2, nine coefficients, L00 = 0.5 sqrt(4 pi)" python3 -c '
+import json, math
+j = json.load(open("coeffs.json"))
+assert j["order"] == 2 and j["quantity"] == "radiance", j
+c = j["coefficients"]
+assert len(c) == 9 and all(len(r) == 3 for r in c)
+assert abs(c[0][0] - 0.5 * math.sqrt(4 * math.pi)) < 2e-3, c[0]
+assert all(abs(v) < 2e-3 for r in c[1:] for v in r), c
+assert abs(j["cosine_factors"][2] - math.pi / 4) < 1e-9
+assert abs(j["irradiance"][0][0] - math.pi * c[0][0]) < 1e-6
+'
+check "--coeffs to standard output" sh -c 'diffusemap --order 3 --coeffs - const.exr d3.exr | python3 -c "import json,sys; assert len(json.load(sys.stdin)[\"coefficients\"]) == 16"'
+
+# A smooth sky: order 2 against the exact convolution.
+check "sky" envgen --size 128 sky sky.exr
+check "sky diffuse, SH" diffusemap sky.exr dsky.exr
+check "sky diffuse, exact" diffusemap --method exact sky.exr esky.exr
+check "SH order 2 within a few percent of exact on a sky" wpcheck logdiff dsky.exr esky.exr 0.05
+check "order 6 closer still" sh -c 'diffusemap --order 6 sky.exr dsky6.exr && wpcheck logdiff dsky6.exr esky.exr 0.03'
+check "cube output" diffusemap --projection cube --layout 3x2 sky.exr dcube.exr
+check "cube is 3x2 of 16-pixel faces" sh -c 'wpcheck info dcube.exr | grep -q "size 48x32"'
+check "cube back to latlong agrees" sh -c 'cube2latlong --size 32 dcube.exr dcube_ll.exr && wpcheck logdiff dcube_ll.exr dsky.exr 0.01'
+check "pipes" sh -c 'envgen --size 64 sky - | diffusemap - - | wpcheck info - | grep -q "size 64x32"'
+
+TOOL=diffusemap expect_status 64 "bad method" diffusemap --method fast sky.exr x.exr
+TOOL=diffusemap expect_status 64 "bad order" diffusemap --order 9 sky.exr x.exr
+TOOL=diffusemap expect_status 66 "missing input" diffusemap nothing.exr x.exr
+check "no output after a failure" test ! -e x.exr
+
+if [ -d "$DATA" ]; then
+    # Published "Eucalyptus Grove" (Ramamoorthi & Hanrahan 2001) from
+    # Debevec's probe / 10, in their frame (x = -X: flip L11, L2-2, L21).
+    check "rnl_probe coefficients" diffusemap --input-projection angular "$DATA/debevec/rnl_probe.hdr" rnl.json
+    check "rnl_probe / 10 matches the published table within 0.02" python3 -c '
+import json
+t = [(.38,.43,.45), (.29,.36,.41), (.04,.03,.01), (-.10,-.10,-.09), (-.06,-.06,-.04),
+     (.01,-.01,-.05), (-.09,-.13,-.15), (-.06,-.05,-.04), (.02,.00,-.05)]
+flip = [1, 1, 1, -1, -1, 1, 1, -1, 1]
+c = json.load(open("rnl.json"))["coefficients"]
+worst = max(abs(c[i][k] / 10 * flip[i] - t[i][k]) for i in range(9) for k in range(3))
+assert worst < 0.02, worst
+'
+else
+    echo "SKIP: rnl_probe check (test images not found)"
+fi
+finish

@@ -1,0 +1,236 @@
+/* diffusemap — the diffuse illumination map of a world projection: for
+ * every normal n, D(n) = E(n)/π, the irradiance over π, which is the
+ * outgoing radiance of a white Lambertian surface (Greene's diffuse map).
+ * By spherical harmonics (Ramamoorthi & Hanrahan's irradiance formula, the
+ * default) or by the exact cosine convolution over a reduced copy of the
+ * input; written in any projection, and the SH coefficients as JSON.
+ *
+ * Parse, read, identify, project (or reduce), render a function source
+ * through the engine, write. The mathematics is in libproj/sh.c and
+ * convolve.c.
+ */
+#include "cli.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+static const int shared[] = {OPT_SIZE, OPT_PROJECTION, OPT_LAYOUT, OPT_FACE_ORDER,
+                             OPT_FACE_ROTATION, OPT_ROTATE, OPT_TYPE,
+                             OPT_COMPRESSION, OPT_FORMAT, OPT_CS_IN, OPT_CS_OUT,
+                             OPT_THREADS, OPT_QUIET, OPT_HELP, OPT_VERSION, 0};
+
+enum { OPT_INPUT_PROJECTION = OPT_TOOL_BASE, OPT_METHOD, OPT_ORDER, OPT_COEFFS,
+       OPT_EXACT_SIZE };
+
+static const cli_option own[] = {
+    {OPT_SIZE, "size", 's', "N|WxH",
+     "output size: latlong height (width twice it), cube face edge, or "
+     "WIDTHxHEIGHT (default 32: a 64x32 latlong, 16-pixel cube faces)"},
+    {OPT_PROJECTION, "projection", 'p', "NAME",
+     "output projection: latlong (default), equalarea, cube, angular or "
+     "mirrorball"},
+    {OPT_LAYOUT, "layout", 'l', "NAME",
+     "output cube layout: exr (default), 6x1, 1x6, 3x2, vcross, hcross, faces"},
+    {OPT_INPUT_PROJECTION, "input-projection", 0, "NAME",
+     "input projection: latlong, equalarea, cube, angular or mirrorball "
+     "(default: from the file's metadata, else latlong)"},
+    {OPT_METHOD, "method", 'm', "NAME",
+     "sh (spherical harmonics, the default) or exact (the cosine "
+     "convolution itself, for reference)"},
+    {OPT_ORDER, "order", 0, "N", "SH order, 0 to 8 (default 2: nine coefficients)"},
+    {OPT_COEFFS, "coeffs", 0, "FILE",
+     "also write the SH radiance coefficients as JSON ('-' for standard output)"},
+    {OPT_EXACT_SIZE, "exact-size", 0, "N",
+     "exact method: convolve a cube of N-pixel faces made from the input "
+     "(default 64; 0: every input texel)"},
+    {0, NULL, 0, NULL, NULL},
+};
+
+typedef struct ctx {
+    const char *in_projection, *out_projection, *coeffs;
+    bool exact;
+    int order, exact_size;
+} ctx;
+
+static ctx context = {.order = 2, .exact_size = 64};
+
+static int whole(const char *name, const char *v, int lo, int hi)
+{
+    char *end;
+    errno = 0;
+    long x = strtol(v, &end, 10);
+    if (errno || end == v || *end || x < lo || x > hi)
+        cli_usage_error("--%s: '%s' is not a whole number from %d to %d", name, v, lo, hi);
+    return (int)x;
+}
+
+static bool handle(void *user, int id, const char *v)
+{
+    ctx *c = user;
+    switch (id) {
+    case OPT_PROJECTION:
+    case OPT_INPUT_PROJECTION:
+        if (!wp_proj_find(v))
+            cli_usage_error("--%sprojection: unknown projection '%s' (latlong, "
+                            "equalarea, cube, angular, mirrorball)",
+                            id == OPT_PROJECTION ? "" : "input-", v);
+        *(id == OPT_PROJECTION ? &c->out_projection : &c->in_projection) = v;
+        return true;
+    case OPT_METHOD:
+        if (strcmp(v, "sh") && strcmp(v, "exact"))
+            cli_usage_error("--method: '%s' is not sh or exact", v);
+        c->exact = !strcmp(v, "exact");
+        return true;
+    case OPT_ORDER: c->order = whole("order", v, 0, WP_SH_MAX_ORDER); return true;
+    case OPT_COEFFS: c->coeffs = v; return true;
+    case OPT_EXACT_SIZE: c->exact_size = whole("exact-size", v, 0, 4096); return true;
+    }
+    return false;
+}
+
+static const cli_tool tool = {
+    .name = "diffusemap",
+    .summary = "Make the diffuse illumination map of a world projection (and its "
+               "spherical-harmonic coefficients).",
+    .usage = "[options] INPUT OUTPUT",
+    .details = "Each output pixel holds D(n) = E(n)/pi for the normal n of its centre:\n"
+               "the irradiance over pi, i.e. the radiance a white Lambertian surface\n"
+               "facing n reflects. A constant environment of radiance L gives L.\n"
+               "An OUTPUT ending in .json writes only the coefficients. INPUT and\n"
+               "OUTPUT may be '-' (EXR on standard output).\n",
+    .shared = shared,
+    .own = own,
+    .positional = 2,
+    .handle = handle,
+    .ctx = &context,
+};
+
+static bool is_json(const char *path)
+{
+    size_t n = strlen(path);
+    return n > 5 && !strcmp(path + n - 5, ".json");
+}
+
+/* Writes text to path (or standard output) through a temporary name. */
+static wp_status write_text(const char *path, const char *text, wp_error *err)
+{
+    size_t n = strlen(text);
+    if (!strcmp(path, "-")) {
+        if (fwrite(text, 1, n, stdout) != n || fflush(stdout) != 0)
+            return wp_error_set(err, WP_ERR_IO, "<stdout>: %s", strerror(errno));
+        return WP_OK;
+    }
+    char tmp[4096];
+    if (snprintf(tmp, sizeof tmp, "%s.tmpXXXXXX", path) >= (int)sizeof tmp)
+        return wp_error_set(err, WP_ERR_USAGE, "%s: name too long", path);
+    int fd = mkstemp(tmp);
+    if (fd < 0)
+        return wp_error_set(err, WP_ERR_CANTCREATE, "%s: %s", path, strerror(errno));
+    FILE *f = fdopen(fd, "w");
+    bool ok = f && fwrite(text, 1, n, f) == n;
+    ok = f && fclose(f) == 0 && ok;
+    if (!ok || rename(tmp, path) != 0) {
+        int e = errno;
+        unlink(tmp);
+        return wp_error_set(err, WP_ERR_IO, "%s: %s", path, strerror(e));
+    }
+    return WP_OK;
+}
+
+int main(int argc, char **argv)
+{
+    cli_opts o;
+    cli_parse(&tool, argc, argv, &o);
+    const char *in = o.pos[0], *outp = o.pos[1];
+    const char *inname = strcmp(in, "-") ? in : "<stdin>";
+    wp_error err = {0};
+    wp_color *color = NULL;
+    wp_image *inputs[6] = {0}, *outputs[6] = {0};
+    int nin = 0, nout = 0;
+    wp_source *src = NULL, *diffuse = NULL;
+    wp_texels *texels = NULL;
+    static wp_sh sh;
+    wp_layout custom;
+    const wp_layout *L = cli_layout(&o, &custom);
+    if (!L)
+        L = wp_layout_find(cli_is_template(outp) ? "faces" : "exr");
+    const wp_proj_class *cls =
+        context.out_projection ? wp_proj_find(context.out_projection) : &wp_proj_latlong;
+    if (context.coeffs && !strcmp(context.coeffs, "-") && !strcmp(outp, "-"))
+        cli_usage_error("--coeffs and OUTPUT cannot both be standard output");
+
+    if (cli_color(&o, &color, &err) != WP_OK ||
+        cli_read(&o, color, in, inputs, &nin, &err) != WP_OK)
+        cli_fail(&err);
+    wp_envmap_kind kind;
+    if (wp_envmap_identify(inputs[0], context.in_projection,
+                           nin == 6 ? wp_layout_find("faces") : NULL,
+                           &wp_proj_latlong, &kind, &err) != WP_OK ||
+        wp_envmap_source(&src, inputs, nin, &kind, &err) != WP_OK)
+        cli_fail((wp_error_prefix(&err, inname), &err));
+
+    bool exact = context.exact && !is_json(outp);
+    wp_status s = exact && context.exact_size > 0
+                      ? wp_texels_create_reduced(&texels, src, context.exact_size,
+                                                 o.threads, &err)
+                      : wp_texels_create(&texels, src, &err);
+    if (s == WP_OK && (!exact || context.coeffs || is_json(outp)))
+        s = wp_sh_project(texels, context.order, &sh, &err);
+    if (s != WP_OK)
+        cli_fail((wp_error_prefix(&err, inname), &err));
+    if (context.coeffs || is_json(outp)) {
+        const char *names[WP_MAX_CHANNELS];
+        for (int c = 0; c < inputs[0]->channels; c++)
+            names[c] = inputs[0]->chname[c];
+        char *json = NULL;
+        if (wp_sh_to_json(&sh, names, &json, &err) != WP_OK ||
+            write_text(is_json(outp) ? outp : context.coeffs, json, &err) != WP_OK)
+            cli_fail(&err);
+        free(json);
+    }
+    if (!is_json(outp)) {
+        int w, h;
+        int dflt = cls == &wp_proj_cube ? 16 : 32;
+        wp_envmap_default_size(NULL, cls, o.size_w ? o.size_w : dflt, &w, &h);
+        if (o.size_h) {
+            w = o.size_w;
+            h = o.size_h;
+        }
+        if (cls == &wp_proj_cube && w != h)
+            cli_usage_error("--size: cube faces are square (got %dx%d)", w, h);
+        wp_proj dst;
+        wp_resample_options ro;
+        cli_resample_options(&o, &ro);
+        ro.filter = WP_FILTER_BILINEAR; /* the value at each pixel's centre */
+        s = exact ? wp_convolve_diffuse_source(&diffuse, texels, &err)
+                  : wp_sh_diffuse_source(&diffuse, &sh, &err);
+        if (s != WP_OK || wp_proj_init(&dst, cls, w, h, &err) != WP_OK ||
+            wp_envmap_render(diffuse, &dst, L, inputs[0], &ro, outputs, &nout, &err) != WP_OK)
+            cli_fail(&err);
+        cli_progress_done();
+        char what[128];
+        if (exact)
+            snprintf(what, sizeof what, "E/pi, exact cosine convolution (%d-pixel cube)",
+                     context.exact_size);
+        else
+            snprintf(what, sizeof what, "E/pi, spherical harmonics of order %d",
+                     context.order);
+        for (int i = 0; i < nout; i++)
+            if (wp_meta_set(&outputs[i]->meta, "worldproj:diffuse", what, &err) != WP_OK)
+                cli_fail(&err);
+        if (cli_write(&o, color, outp, outputs, nout, &err) != WP_OK)
+            cli_fail(&err);
+    }
+    for (int i = 0; i < 6; i++) {
+        wp_image_destroy(inputs[i]);
+        wp_image_destroy(outputs[i]);
+    }
+    wp_texels_destroy(texels);
+    wp_source_destroy(diffuse);
+    wp_source_destroy(src);
+    wp_color_destroy(color);
+    return 0;
+}
