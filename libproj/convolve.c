@@ -257,7 +257,7 @@ wp_status wp_lobe_samples_create(wp_lobe_samples **out, const wp_lobe *lobe,
     *out = NULL;
     if (count < 1 || count > 1 << 16)
         return wp_error_set(err, WP_ERR_USAGE, "sample count %d out of range", count);
-    if (wp_lobe_width(lobe) <= min_half_angle)
+    if (wp_lobe_width(lobe) <= min_half_angle / 2)
         count = 1;
     wp_lobe_samples *s = calloc(1, sizeof *s);
     if (s) {
@@ -306,7 +306,7 @@ wp_status wp_lobe_samples_create(wp_lobe_samples **out, const wp_lobe *lobe,
         double half = sqrt(2 * omega / M_PI);
         if (!(half >= min_half_angle))
             half = min_half_angle;
-        s->half_angle[i] = half > 1.4 ? 1.4 : half;
+        s->half_angle[i] = half > 0.5 ? 0.5 : half; /* tangent-plane cones */
     }
     for (int i = 0; i < count; i++)
         s->weight[i] /= wsum;

@@ -747,3 +747,140 @@ bool wp_io_can_write(const char *path)
 }
 
 } // extern "C"
+
+/* The tiled, mip-mapped writer: each level is opened as a MIP level of the
+ * first (OpenImageIO's AppendMIPLevel) in 64 × 64 tiles. OpenEXR's
+ * mip-mapped files hold every level down to 1 × 1 (sizes rounded down);
+ * levels past those the caller gives are 2 × 2 box reductions of the last
+ * one. A cube ("envmap" = "cube") gets the N × N display window that
+ * OpenImageIO's texture system expects of an N × 6N strip. */
+namespace {
+
+wp_status reduce_level(const wp_image *a, wp_image **out, wp_error *err)
+{
+    int w = std::max(1, a->width / 2), h = std::max(1, a->height / 2);
+    wp_status s = wp_image_create_like(out, a, w, h, err);
+    if (s != WP_OK)
+        return s;
+    const int C = a->channels;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            int x0 = std::min(2 * x, a->width - 1), x1 = std::min(2 * x + 1, a->width - 1);
+            int y0 = std::min(2 * y, a->height - 1), y1 = std::min(2 * y + 1, a->height - 1);
+            float *o = wp_image_pixel(*out, x, y);
+            for (int c = 0; c < C; c++)
+                o[c] = 0.25f * (wp_image_pixel(a, x0, y0)[c] + wp_image_pixel(a, x1, y0)[c] +
+                                wp_image_pixel(a, x0, y1)[c] + wp_image_pixel(a, x1, y1)[c]);
+        }
+    return WP_OK;
+}
+
+wp_status write_mipmap(wp_image *const levels[], int n, const char *path,
+                       const wp_write_options &opt, wp_error *err)
+{
+    auto out = ImageOutput::create(opt.format ? std::string(opt.format) : std::string(path));
+    if (!out) {
+        oiio_global_error();
+        return wp_error_set(err, WP_ERR_CANTCREATE, "%s: OIIO cannot write files of this kind", path);
+    }
+    if (!out->supports("mipmap") || !out->supports("tiles"))
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: %s files cannot hold tiled mip-maps (use .exr or .tif)",
+                            path, out->format_name());
+    std::vector<wp_image *> all(levels, levels + n), owned;
+    while (all.back()->width > 1 || all.back()->height > 1) {
+        wp_image *r = nullptr;
+        wp_status s = reduce_level(all.back(), &r, err);
+        if (s != WP_OK) {
+            for (wp_image *o : owned)
+                wp_image_destroy(o);
+            return s;
+        }
+        owned.push_back(r);
+        all.push_back(r);
+    }
+    auto cleanup = [&]() {
+        for (wp_image *o : owned)
+            wp_image_destroy(o);
+    };
+
+    std::string p = path;
+    size_t slash = p.rfind('/');
+    std::string dir = slash == std::string::npos ? "" : p.substr(0, slash + 1);
+    std::string base = slash == std::string::npos ? p : p.substr(slash + 1);
+    size_t dot = base.rfind('.');
+    std::string ext = dot == std::string::npos || dot == 0 ? "" : base.substr(dot);
+    std::string tmpl = dir + "." + base + ".XXXXXX" + ext;
+    std::vector<char> tmp(tmpl.begin(), tmpl.end());
+    tmp.push_back('\0');
+    int fd = ::mkstemps(tmp.data(), (int)ext.size());
+    if (fd < 0) {
+        cleanup();
+        return wp_error_set(err, WP_ERR_CANTCREATE, "%s: %s", path, std::strerror(errno));
+    }
+    ::close(fd);
+    const char *tname = tmp.data();
+    wp_pixeltype want = opt.type ? opt.type : levels[0]->type;
+    TypeDesc type = choose_type(out->format_name(), want);
+    bool cube = false;
+    if (const char *e = wp_meta_get(&levels[0]->meta, "envmap"))
+        cube = std::strcmp(e, "cube") == 0;
+    wp_status s = WP_OK;
+    for (size_t i = 0; i < all.size() && s == WP_OK; i++) {
+        ImageSpec spec = output_spec(levels[0], out->format_name(), type, opt, false);
+        spec.width = spec.full_width = all[i]->width;
+        spec.height = spec.full_height = all[i]->height;
+        if (cube)
+            spec.full_height = spec.full_width;
+        spec.tile_width = spec.tile_height = 64;
+        spec.tile_depth = 1;
+        bool ok = out->open(tname, spec, i ? ImageOutput::AppendMIPLevel : ImageOutput::Create);
+        ok = ok && out->write_image(TypeDesc::FLOAT, finite_pixels(all[i], type).data());
+        if (!ok) {
+            std::string e = one_line(out->geterror());
+            s = wp_error_set(err, WP_ERR_IO, "%s: %s", path,
+                             e.empty() ? "writing the mip-map failed" : e.c_str());
+        }
+    }
+    if (!out->close() && s == WP_OK)
+        s = wp_error_set(err, WP_ERR_IO, "%s: %s", path, one_line(out->geterror()).c_str());
+    out.reset();
+    cleanup();
+    if (s == WP_OK && (::chmod(tname, new_file_mode()) != 0 || ::rename(tname, path) != 0))
+        s = wp_error_set(err, WP_ERR_IO, "%s: %s", path, std::strerror(errno));
+    if (s != WP_OK)
+        ::unlink(tname);
+    return s;
+}
+
+} // namespace
+
+extern "C" wp_status wp_image_write_mipmap(wp_image *const levels[], int n,
+                                           const char *path,
+                                           const wp_write_options *opt,
+                                           wp_error *err)
+{
+    const char *name = is_stdio(path) ? "<stdout>" : path;
+    try {
+        wp_write_options o;
+        wp_write_options_init(&o);
+        if (opt)
+            o = *opt;
+        if (n < 1)
+            return wp_error_set(err, WP_ERR_USAGE, "%s: no levels to write", name);
+        for (int i = 0; i < n; i++)
+            if (check_image(levels[i], err) != WP_OK)
+                return wp_error_prefix(err, name);
+        if (is_stdio(path))
+            return wp_error_set(err, WP_ERR_CANTCREATE,
+                                "%s: a tiled mip-mapped file cannot be written to a pipe "
+                                "(use --levels-template or a file name)", name);
+        return write_mipmap(levels, n, path, o, err);
+    } catch (const std::bad_alloc &) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
+    } catch (const std::exception &e) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: %s", name, e.what());
+    } catch (...) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: unknown exception", name);
+    }
+}

@@ -11,6 +11,7 @@ libproj_headers = files(
   'wp_envmap.h',
   'wp_convolve.h',
   'wp_sh.h',
+  'wp_prefilter.h',
 )
 
 libproj_sources = files(
@@ -36,6 +37,7 @@ libproj_sources = files(
   'color.cpp',
   'convolve.c',
   'sh.c',
+  'prefilter.c',
 )
 
 libworldproj = both_libraries('worldproj', libproj_sources,

@@ -13,6 +13,7 @@
 #include "wp_scene.h"
 #include "wp_convolve.h"
 #include "wp_sh.h"
+#include "wp_prefilter.h"
 
 #define WORLDPROJ_VERSION "0.1.0"
 

@@ -92,8 +92,8 @@ void wp_convolve_lobe(const wp_texels *t, const wp_lobe *lobe,
  * share of solid angle, 1/(count · pdf), but never below min_half_angle).
  * Each sample reads the source through wp_source_sample_cone (EWA in the
  * pyramid), so the sum is a filtered estimate with no aliasing, and it is
- * seamless because lookups are by direction. A lobe narrower than
- * min_half_angle gets one sample on the axis. */
+ * seamless because lookups are by direction. A lobe narrower than half
+ * of min_half_angle gets one sample on the axis. */
 typedef struct wp_lobe_samples {
     int count;
     double (*dir)[3];

@@ -56,6 +56,17 @@ void wp_write_options_init(wp_write_options *opt);
 wp_status wp_image_write(const wp_image *img, const char *path,
                          const wp_write_options *opt, wp_error *err);
 
+/* Writes levels[0 … n−1] (each half the size of the one before, rounded
+ * down) as one tiled (64 × 64), mip-mapped file (EXR, TIFF), as
+ * OpenImageIO's texture system reads them. OpenEXR's mip-maps go down to
+ * 1 × 1: levels past the n given are 2 × 2 box reductions of the last.
+ * When levels[0] has "envmap" = "cube" (an N × 6N strip) the file gets the
+ * `envmap` cube attribute ("textureformat" "CubeFace Environment") and an
+ * N × N display window. Files only (WP_ERR_CANTCREATE for "-"); written
+ * to a temporary name and renamed when complete. */
+wp_status wp_image_write_mipmap(wp_image *const levels[], int n, const char *path,
+                                const wp_write_options *opt, wp_error *err);
+
 /* The pixel type a file of this name (or of `format`, if not NULL) will
  * hold when `requested` is asked for: the nearest the format allows
  * (uint8 for JPEG, float for Radiance HDR, half for integers in EXR, ...).

@@ -1,1 +1,1 @@
-install_man('latlong2cube.1', 'cube2latlong.1', 'envgen.1', 'diffusemap.1')
+install_man('latlong2cube.1', 'cube2latlong.1', 'envgen.1', 'diffusemap.1', 'mipcube.1')

@@ -15,6 +15,7 @@ unit_tests = {
   'color' : files('test_color.c'),
   'ewa' : files('test_ewa.c'),
   'sh' : files('test_sh.c'),
+  'prefilter' : files('test_prefilter.c'),
 }
 
 foreach name, srcs : unit_tests

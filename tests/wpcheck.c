@@ -13,6 +13,10 @@
  *   wpcheck pixel FILE X Y               one pixel's values
  *   wpcheck seam FILE [RATIO]            cube: worst difference across a
  *                                        face edge vs inside faces
+ *   wpcheck spheremean FILE              per-channel mean over the sphere,
+ *                                        each pixel weighted by its solid
+ *                                        angle (energy of a world projection)
+ *   wpcheck halve A B [MAX_ABS]          B is the 2×2 box reduction of A
  *
  * It reads files through the library (the real I/O path) and interprets
  * them as the tools do (metadata, proportions), so a test asks "does this
@@ -226,6 +230,57 @@ static int seam(int argc, char **argv)
     return argc > 3 && ratio > atof(argv[3]);
 }
 
+static int spheremean(const char *path)
+{
+    wp_proj p;
+    wp_image *pl[6] = {0};
+    int n = load_planes(path, NULL, &p, pl);
+    double sum[WP_MAX_CHANNELS] = {0}, area = 0;
+    for (int f = 0; f < n; f++)
+        for (int y = 0; y < p.height; y++)
+            for (int x = 0; x < p.width; x++) {
+                double d[3], J[3][2];
+                if (!wp_proj_to_dir(&p, f, x + 0.5, y + 0.5, d, J))
+                    continue;
+                double c0 = J[1][0] * J[2][1] - J[2][0] * J[1][1];
+                double c1 = J[2][0] * J[0][1] - J[0][0] * J[2][1];
+                double c2 = J[0][0] * J[1][1] - J[1][0] * J[0][1];
+                double w = sqrt(c0 * c0 + c1 * c1 + c2 * c2);
+                area += w;
+                const float *v = wp_image_pixel(pl[f], x, y);
+                for (int c = 0; c < pl[f]->channels; c++)
+                    sum[c] += w * v[c];
+            }
+    for (int c = 0; c < pl[0]->channels; c++)
+        printf("channel %d spheremean %.9g\n", c, sum[c] / area);
+    for (int i = 0; i < 6; i++)
+        wp_image_destroy(pl[i]);
+    return 0;
+}
+
+static int halve(int argc, char **argv)
+{
+    wp_image *a = load(argv[2]), *b = load(argv[3]);
+    double tol = argc > 4 ? atof(argv[4]) : 1e-3, worst = 0;
+    if (b->width * 2 != a->width || b->height * 2 != a->height || a->channels != b->channels) {
+        fprintf(stderr, "wpcheck: %s is not half of %s\n", argv[3], argv[2]);
+        return 1;
+    }
+    for (int y = 0; y < b->height; y++)
+        for (int x = 0; x < b->width; x++)
+            for (int c = 0; c < b->channels; c++) {
+                double m = 0.25 * (wp_image_pixel(a, 2 * x, 2 * y)[c] +
+                                   wp_image_pixel(a, 2 * x + 1, 2 * y)[c] +
+                                   wp_image_pixel(a, 2 * x, 2 * y + 1)[c] +
+                                   wp_image_pixel(a, 2 * x + 1, 2 * y + 1)[c]);
+                worst = fmax(worst, fabs(m - wp_image_pixel(b, x, y)[c]));
+            }
+    printf("halve: max |box - B| %.6g\n", worst);
+    wp_image_destroy(a);
+    wp_image_destroy(b);
+    return worst > tol;
+}
+
 static int pixel(char **argv)
 {
     wp_image *img = load(argv[2]);
@@ -254,6 +309,10 @@ int main(int argc, char **argv)
         return stats(argv[2]);
     if (argc >= 3 && !strcmp(argv[1], "seam"))
         return seam(argc, argv);
-    fprintf(stderr, "usage: wpcheck info|diff|directions|stats|seam FILE ...\n");
+    if (argc >= 3 && !strcmp(argv[1], "spheremean"))
+        return spheremean(argv[2]);
+    if (argc >= 4 && !strcmp(argv[1], "halve"))
+        return halve(argc, argv);
+    fprintf(stderr, "usage: wpcheck info|diff|directions|stats|seam|spheremean|halve FILE ...\n");
     return 2;
 }

@@ -43,6 +43,39 @@ TOOL=diffusemap expect_status 64 "bad order" diffusemap --order 9 sky.exr x.exr
 TOOL=diffusemap expect_status 66 "missing input" diffusemap nothing.exr x.exr
 check "no output after a failure" test ! -e x.exr
 
+# mipcube: a tiled, mip-mapped EXR cube; box levels are 2x2 reductions;
+# lobe levels keep energy and have no seams.
+check "mipcube ggx" mipcube --size 32 --levels-template g_%d.exr sky.exr g.exr
+check "tiled, mip-mapped, envmap cube" sh -c 'oiiotool --info -v g.exr > g_info.txt &&
+    grep -q "MIP-map levels: 32x192 16x96 8x48 4x24 2x12 1x6 1x3 1x1" g_info.txt &&
+    grep -q "tile size: 64 x 64" g_info.txt &&
+    grep -q "textureformat: \"CubeFace Environment\"" g_info.txt'
+check "the library reads it as a cube" sh -c 'wpcheck info g.exr | grep -q "meta envmap=cube"'
+for l in 0 1 2 3 4 5; do
+    check "ggx level $l exists" test -s g_$l.exr
+done
+check "level files carry their roughness" sh -c 'wpcheck info g_3.exr | grep -q "meta worldproj:roughness=0.6"'
+want=$(wpcheck spheremean sky.exr | awk 'NR == 1 { print $4 }')
+for l in 1 2 3 4; do
+    check "ggx level $l keeps energy (2%)" sh -c "wpcheck spheremean g_$l.exr | awk 'NR == 1 { r = \$4 / $want; exit !(r > 0.98 && r < 1.02) }'"
+    check "ggx level $l has no seams" wpcheck seam g_$l.exr 1.0
+done
+check "mipcube phong" mipcube --kind phong --size 32 --levels-template p_%d.exr sky.exr p.exr
+for l in 1 2 3; do
+    check "phong level $l keeps energy (2%)" sh -c "wpcheck spheremean p_$l.exr | awk 'NR == 1 { r = \$4 / $want; exit !(r > 0.98 && r < 1.02) }'"
+    check "phong level $l has no seams" wpcheck seam p_$l.exr 1.0
+done
+check "mipcube box" mipcube --kind box --size 32 --type float --levels-template b_%d.exr sky.exr b.exr
+for l in 0 1 2 3 4; do
+    check "box level $((l + 1)) is the 2x2 reduction of level $l" wpcheck halve b_$l.exr b_$((l + 1)).exr 1e-4
+done
+check "box level 0 is the plain conversion" sh -c 'latlong2cube --size 32 --type float sky.exr b_ref.exr && wpcheck diff b_0.exr b_ref.exr 1e-5 1e-4'
+check "level files in another layout" sh -c 'mipcube --size 16 --layout 3x2 --levels-template c_%d.exr sky.exr c.exr && wpcheck info c_1.exr | grep -q "size 24x16"'
+TOOL=mipcube expect_status 64 "size not a power of two" mipcube --size 48 sky.exr y.exr
+TOOL=mipcube expect_status 64 "bad kind" mipcube --kind blur sky.exr y.exr
+TOOL=mipcube expect_status 73 "no mip-maps in PNG" mipcube --size 16 sky.exr y.png
+check "no output after a failure" test ! -e y.png
+
 if [ -d "$DATA" ]; then
     # Published "Eucalyptus Grove" (Ramamoorthi & Hanrahan 2001) from
     # Debevec's probe / 10, in their frame (x = -X: flip L11, L2-2, L21).

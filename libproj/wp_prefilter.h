@@ -1,0 +1,75 @@
+/* wp_prefilter.h — prefiltered cubes: six mip-map pyramids, each level a
+ * cube of half the face of the one before (N, N/2, …, 1), for specular
+ * lookups by reflection direction (Greene's prefiltered maps).
+ *
+ *   box    Greene's plain mip-maps: level 0 is the input resampled with
+ *          EWA, each further level the 2 × 2 box reduction of the one
+ *          above, face by face (faces of even size reduce without ever
+ *          mixing faces, so there is nothing to seam).
+ *   phong  level L holds the input convolved with the cosine-power lobe
+ *          max(0, r·ω)^s with s = N_L², N_L the level's face: the lobe's
+ *          width (≈ 1/√s rad) is then about one texel of its level, so
+ *          every level is as sharp as its resolution allows (the 1-pixel
+ *          level is the s = 1 cosine lobe).
+ *   ggx    level L holds the GGX lobe of roughness L/(levels − 1), α =
+ *          roughness² (the perceptual roughness of UE4/Karis, glTF and
+ *          Filament, linear in the level; level 0 is a mirror). Tools
+ *          disagree here: cmft and AMD's CubeMapGen map glossiness to a
+ *          cosine power per level instead, and some engines put
+ *          roughness = (L/(levels − 1))² or stop the chain early.
+ *
+ * Lobes are filtered on the sphere by filtered importance sampling
+ * (wp_convolve.h): each output texel reads a fixed set of lobe directions
+ * through EWA cones in the input's own mip pyramid, so each level is
+ * seamless across face edges (lookups are by direction) and a constant
+ * stays constant (the weights sum to 1).
+ */
+#ifndef WP_PREFILTER_H
+#define WP_PREFILTER_H
+
+#include "wp_convolve.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum wp_prefilter_kind {
+    WP_PREFILTER_BOX,
+    WP_PREFILTER_PHONG,
+    WP_PREFILTER_GGX
+} wp_prefilter_kind;
+
+/* Returns -1 for an unknown name ("box", "phong", "ggx"). */
+int wp_prefilter_parse(const char *name);
+const char *wp_prefilter_name(wp_prefilter_kind k);
+
+typedef struct wp_prefilter_options {
+    wp_prefilter_kind kind;
+    int face;     /* level 0's face edge: a power of two */
+    int levels;   /* 0: all, down to 1 × 1 (log2 face + 1) */
+    int samples;  /* lobe samples per texel (default 128) */
+    int threads;  /* 0: one per core */
+    wp_progress_fn progress; /* may be NULL */
+    void *progress_user;
+} wp_prefilter_options;
+
+void wp_prefilter_options_init(wp_prefilter_options *opt);
+
+/* The number of levels of a face (log2 face + 1), or 0 if face is not a
+ * power of two. */
+int wp_prefilter_level_count(int face);
+
+/* The lobe of level `level` of `levels` for a face of `face` (not for
+ * box). */
+wp_lobe wp_prefilter_lobe(wp_prefilter_kind kind, int level, int levels, int face);
+
+/* Fills out[L * 6 + f] with face f (ImfEnvmap order and orientation) of
+ * level L, for L < *levels (set here). Builds src's pyramid if it has
+ * none. */
+wp_status wp_prefilter_cube(wp_source *src, const wp_prefilter_options *opt,
+                            wp_image **out, int *levels, wp_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
