@@ -50,3 +50,6 @@ endforeach
 ewa_speed = executable('ewa_speed', 'bench/ewa_speed.c',
                        dependencies : [worldproj_dep])
 benchmark('ewa-speed', ewa_speed, suite : 'bench', timeout : 600)
+bench_lighting = executable('bench_lighting', 'bench/lighting.c',
+                            dependencies : [worldproj_dep])
+benchmark('lighting', bench_lighting, env : test_env, suite : 'bench', timeout : 1800)
