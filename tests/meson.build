@@ -14,6 +14,8 @@ unit_tests = {
   'io' : files('test_io.c'),
   'color' : files('test_color.c'),
   'ewa' : files('test_ewa.c'),
+  'sh' : files('test_sh.c'),
+  'prefilter' : files('test_prefilter.c'),
 }
 
 foreach name, srcs : unit_tests
@@ -37,7 +39,7 @@ test('layout-ffmpeg',
 # The CLI tests' measuring instrument, and the CLI and pipeline tests:
 # real processes, real files, real pipes. Each script is one test.
 wpcheck = executable('wpcheck', 'wpcheck.c', dependencies : [worldproj_dep])
-cli_tests = ['geometry', 'pipes', 'errors', 'manpages', 'colour', 'realdata', 'v360']
+cli_tests = ['geometry', 'pipes', 'errors', 'manpages', 'colour', 'realdata', 'v360', 'lighting']
 foreach name : cli_tests
   test('cli-' + name, find_program('bash'), args : [files('cli' / name + '.sh')],
        env : test_env, suite : 'cli', timeout : 600,
@@ -52,3 +54,7 @@ benchmark('ewa-speed', ewa_speed, suite : 'bench', timeout : 600)
 # The accuracy benchmark's measuring instrument (tests/bench/accuracy.sh).
 accuracy = executable('accuracy', 'bench/accuracy.c',
                       dependencies : [worldproj_dep])
+
+bench_lighting = executable('bench_lighting', 'bench/lighting.c',
+                            dependencies : [worldproj_dep])
+benchmark('lighting', bench_lighting, env : test_env, suite : 'bench', timeout : 1800)
