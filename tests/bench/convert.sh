@@ -16,7 +16,7 @@
 # by ours. Prints a Markdown table; redirect it to keep it.
 set -eu
 src=$(cd "$(dirname "$0")/../.." && pwd)
-build=${1:-$src/build}
+build=$(cd "${1:-$src/build}" && pwd)
 runs=${2:-3}
 T=$build/tools
 data=${WORLDPROJ_DATA:-$src/../shared/data}
