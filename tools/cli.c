@@ -168,7 +168,7 @@ static void help(const cli_tool *t)
            "74 I/O error, 78 colour configuration error.\n");
 }
 
-static int parse_int(const char *name, const char *v, int lo, int hi)
+int cli_parse_int(const char *name, const char *v, int lo, int hi)
 {
     char *end;
     errno = 0;
@@ -221,7 +221,7 @@ static void apply(const cli_tool *t, cli_opts *o, const cli_option *opt,
             cli_usage_error("--filter: unknown filter '%s' (ewa, nearest, "
                             "bilinear, bicubic, supersample)", v);
         return;
-    case OPT_SUPERSAMPLE: o->supersample = parse_int("supersample", v, 1, 64); return;
+    case OPT_SUPERSAMPLE: o->supersample = cli_parse_int("supersample", v, 1, 64); return;
     case OPT_LAYOUT:
         if (!wp_layout_find(v))
             cli_usage_error("--layout: unknown layout '%s' (exr, 6x1, 1x6, 3x2, "
@@ -239,7 +239,7 @@ static void apply(const cli_tool *t, cli_opts *o, const cli_option *opt,
     case OPT_FORMAT: o->format = v; return;
     case OPT_CS_IN: o->cs_in = v; return;
     case OPT_CS_OUT: o->cs_out = v; return;
-    case OPT_THREADS: o->threads = parse_int("threads", v, 1, 256); return;
+    case OPT_THREADS: o->threads = cli_parse_int("threads", v, 1, 256); return;
     case OPT_QUIET: o->quiet = true; return;
     case OPT_HELP: help(t); exit(0);
     case OPT_VERSION: printf("%s (worldproj) %s\n", t->name, WORLDPROJ_VERSION); exit(0);
@@ -391,25 +391,35 @@ wp_status cli_source(const cli_opts *o, wp_image *const images[], int count,
     return s;
 }
 
+wp_source *cli_load(const cli_opts *o, const char *in, const char *projection,
+                    const wp_layout *layout, const wp_proj_class *fallback,
+                    wp_color **color, wp_image *images[6])
+{
+    wp_error err = {0};
+    wp_source *src = NULL;
+    wp_envmap_kind kind;
+    int n = 0;
+    if (cli_color(o, color, &err) != WP_OK || cli_read(o, *color, in, images, &n, &err) != WP_OK)
+        cli_fail(&err);
+    if (n == 6)
+        layout = wp_layout_find("faces");
+    if (wp_envmap_identify(images[0], projection, layout, fallback, &kind, &err) != WP_OK ||
+        cli_source(o, images, n, &kind, &src, &err) != WP_OK)
+        cli_fail((wp_error_prefix(&err, strcmp(in, "-") ? in : "<stdin>"), &err));
+    return src;
+}
+
 int cli_convert(const cli_opts *o, const cli_conversion *c, const char *in,
                 const char *outp)
 {
     wp_error err = {0};
     wp_color *color = NULL;
     wp_image *inputs[6] = {0}, *outputs[6] = {0};
-    int nin = 0, nout = 0;
-    wp_source *src = NULL;
-    wp_envmap_kind kind;
+    int nout = 0;
     if (c->out_cls->planes == 6 && o->size_h && o->size_h != o->size_w)
         cli_usage_error("--size: cube faces are square (got %dx%d)", o->size_w, o->size_h);
-    if (cli_color(o, &color, &err) != WP_OK ||
-        cli_read(o, color, in, inputs, &nin, &err) != WP_OK)
-        cli_fail(&err);
-    const wp_layout *in_layout = nin == 6 ? wp_layout_find("faces") : c->in_layout;
-    if (wp_envmap_identify(inputs[0], c->in_projection, in_layout, c->in_fallback, &kind,
-                           &err) != WP_OK ||
-        cli_source(o, inputs, nin, &kind, &src, &err) != WP_OK)
-        cli_fail((wp_error_prefix(&err, strcmp(in, "-") ? in : "<stdin>"), &err));
+    wp_source *src = cli_load(o, in, c->in_projection, c->in_layout, c->in_fallback, &color,
+                              inputs);
     int w, h;
     wp_envmap_default_size(src, c->out_cls, o->size_w, &w, &h);
     if (o->size_h) {

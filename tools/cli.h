@@ -118,6 +118,19 @@ wp_status cli_write(const cli_opts *o, const wp_color *color, const char *path,
 wp_status cli_source(const cli_opts *o, wp_image *const images[], int count,
                      const wp_envmap_kind *kind, wp_source **src, wp_error *err);
 
+/* Reads INPUT and makes a source of it: the colour configuration (into
+ * *color), reading into linear light (images[], 1 or 6), identification
+ * (`projection` and `layout` when the user named them, else the file's
+ * metadata or proportions, else `fallback`), and the source with its mip
+ * pyramid when the filter is EWA. Exits through cli_fail on any error;
+ * the caller frees *color, images[] and the source. */
+wp_source *cli_load(const cli_opts *o, const char *in, const char *projection,
+                    const wp_layout *layout, const wp_proj_class *fallback,
+                    wp_color **color, wp_image *images[6]);
+
+/* A whole number option value from lo to hi, else a usage error. */
+int cli_parse_int(const char *name, const char *value, int lo, int hi);
+
 /* A conversion from one world projection to another: what the tool knows
  * beyond the command line. */
 typedef struct cli_conversion {

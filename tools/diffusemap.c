@@ -57,16 +57,6 @@ typedef struct ctx {
 
 static ctx context = {.order = 2, .exact_size = 64};
 
-static int whole(const char *name, const char *v, int lo, int hi)
-{
-    char *end;
-    errno = 0;
-    long x = strtol(v, &end, 10);
-    if (errno || end == v || *end || x < lo || x > hi)
-        cli_usage_error("--%s: '%s' is not a whole number from %d to %d", name, v, lo, hi);
-    return (int)x;
-}
-
 static bool handle(void *user, int id, const char *v)
 {
     ctx *c = user;
@@ -84,9 +74,9 @@ static bool handle(void *user, int id, const char *v)
             cli_usage_error("--method: '%s' is not sh or exact", v);
         c->exact = !strcmp(v, "exact");
         return true;
-    case OPT_ORDER: c->order = whole("order", v, 0, WP_SH_MAX_ORDER); return true;
+    case OPT_ORDER: c->order = cli_parse_int("order", v, 0, WP_SH_MAX_ORDER); return true;
     case OPT_COEFFS: c->coeffs = v; return true;
-    case OPT_EXACT_SIZE: c->exact_size = whole("exact-size", v, 0, 4096); return true;
+    case OPT_EXACT_SIZE: c->exact_size = cli_parse_int("exact-size", v, 0, 4096); return true;
     }
     return false;
 }
@@ -149,7 +139,7 @@ int main(int argc, char **argv)
     wp_error err = {0};
     wp_color *color = NULL;
     wp_image *inputs[6] = {0}, *outputs[6] = {0};
-    int nin = 0, nout = 0;
+    int nout = 0;
     wp_source *src = NULL, *diffuse = NULL;
     wp_texels *texels = NULL;
     static wp_sh sh;
@@ -162,15 +152,7 @@ int main(int argc, char **argv)
     if (context.coeffs && !strcmp(context.coeffs, "-") && !strcmp(outp, "-"))
         cli_usage_error("--coeffs and OUTPUT cannot both be standard output");
 
-    if (cli_color(&o, &color, &err) != WP_OK ||
-        cli_read(&o, color, in, inputs, &nin, &err) != WP_OK)
-        cli_fail(&err);
-    wp_envmap_kind kind;
-    if (wp_envmap_identify(inputs[0], context.in_projection,
-                           nin == 6 ? wp_layout_find("faces") : NULL,
-                           &wp_proj_latlong, &kind, &err) != WP_OK ||
-        wp_envmap_source(&src, inputs, nin, &kind, &err) != WP_OK)
-        cli_fail((wp_error_prefix(&err, inname), &err));
+    src = cli_load(&o, in, context.in_projection, NULL, &wp_proj_latlong, &color, inputs);
 
     bool exact = context.exact && !is_json(outp);
     wp_status s = exact && context.exact_size > 0

@@ -47,16 +47,6 @@ typedef struct ctx {
 
 static ctx context;
 
-static int whole(const char *name, const char *v, int lo, int hi)
-{
-    char *end;
-    errno = 0;
-    long x = strtol(v, &end, 10);
-    if (errno || end == v || *end || x < lo || x > hi)
-        cli_usage_error("--%s: '%s' is not a whole number from %d to %d", name, v, lo, hi);
-    return (int)x;
-}
-
 static bool handle(void *user, int id, const char *v)
 {
     ctx *c = user;
@@ -73,8 +63,8 @@ static bool handle(void *user, int id, const char *v)
         c->pf.kind = (wp_prefilter_kind)k;
         return true;
     }
-    case OPT_LEVELS: c->pf.levels = whole("levels", v, 1, 32); return true;
-    case OPT_SAMPLES: c->pf.samples = whole("samples", v, 1, 4096); return true;
+    case OPT_LEVELS: c->pf.levels = cli_parse_int("levels", v, 1, 32); return true;
+    case OPT_SAMPLES: c->pf.samples = cli_parse_int("samples", v, 1, 4096); return true;
     case OPT_LEVELS_TEMPLATE: {
         const char *p = strchr(v, '%');
         if (!p || p[1] != 'd' || strchr(p + 1, '%'))
@@ -110,7 +100,7 @@ int main(int argc, char **argv)
     wp_error err = {0};
     wp_color *color = NULL;
     wp_image *inputs[6] = {0}, *faces[6 * 32] = {0}, *joined[32] = {0};
-    int nin = 0, levels = 0;
+    int levels = 0;
     wp_source *src = NULL;
     wp_layout custom;
     const wp_layout *L = cli_layout(&o, &custom);
@@ -125,15 +115,7 @@ int main(int argc, char **argv)
     if (o.size_w && !wp_prefilter_level_count(o.size_w))
         cli_usage_error("--size: %d is not a power of two", o.size_w);
 
-    if (cli_color(&o, &color, &err) != WP_OK ||
-        cli_read(&o, color, in, inputs, &nin, &err) != WP_OK)
-        cli_fail(&err);
-    wp_envmap_kind kind;
-    if (wp_envmap_identify(inputs[0], context.in_projection,
-                           nin == 6 ? wp_layout_find("faces") : NULL,
-                           &wp_proj_latlong, &kind, &err) != WP_OK ||
-        wp_envmap_source(&src, inputs, nin, &kind, &err) != WP_OK)
-        cli_fail((wp_error_prefix(&err, strcmp(in, "-") ? in : "<stdin>"), &err));
+    src = cli_load(&o, in, context.in_projection, NULL, &wp_proj_latlong, &color, inputs);
 
     int w = o.size_w, h;
     if (!w) {
