@@ -9,6 +9,7 @@ libproj_headers = files(
   'wp_color.h',
   'wp_scene.h',
   'wp_envmap.h',
+  'wp_fisheye.h',
 )
 
 libproj_sources = files(
@@ -22,6 +23,15 @@ libproj_sources = files(
   'proj_cube.c',
   'proj_angular.c',
   'proj_mirrorball.c',
+  'proj_halfcube.c',
+  'fisheye.c',
+  'proj_fisheye_equidistant.c',
+  'proj_fisheye_equisolid.c',
+  'proj_fisheye_orthographic.c',
+  'proj_fisheye_stereographic.c',
+  'proj_fisheye_polynomial.c',
+  'circle.c',
+  'photo.c',
   'layout.c',
   'source.c',
   'filter.c',

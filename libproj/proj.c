@@ -8,7 +8,11 @@
 
 static const wp_proj_class *const all[] = {
     &wp_proj_latlong, &wp_proj_equalarea, &wp_proj_cube,
-    &wp_proj_angular, &wp_proj_mirrorball, NULL,
+    &wp_proj_angular, &wp_proj_mirrorball,
+    &wp_proj_halfcube,
+    &wp_proj_equidistant, &wp_proj_equisolid, &wp_proj_orthographic,
+    &wp_proj_stereographic, &wp_proj_polynomial,
+    NULL,
 };
 
 const wp_proj_class *const *wp_proj_all(void) { return all; }

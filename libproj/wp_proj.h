@@ -66,6 +66,12 @@ typedef struct wp_proj_class {
     const char *description; /* one line for --help */
     int planes;              /* 1, or 6 for the cube */
     wp_border border;
+    /* Total solid angle of the valid pixels with default parameters, in
+     * steradians; 0 means the whole sphere (4π). A projection that covers
+     * less (the half cube: 2π; a 180° fisheye: 2π) has regions without a
+     * direction, and inputs in it get an alpha channel saying where
+     * (wp_envmap_source). */
+    double solid_angle;
     /* Natural size of a plane for an output size request: fills *w, *h from
      * a single "size" (the height of a latlong, the face of a cube, ...). */
     void (*default_size)(int size, int *w, int *h);
@@ -89,6 +95,13 @@ extern const wp_proj_class wp_proj_equalarea; /* proj_equalarea.c: Hall's */
 extern const wp_proj_class wp_proj_cube;      /* proj_cube.c */
 extern const wp_proj_class wp_proj_angular;   /* proj_angular.c: Debevec's light probe */
 extern const wp_proj_class wp_proj_mirrorball;/* proj_mirrorball.c */
+extern const wp_proj_class wp_proj_halfcube;  /* proj_halfcube.c: sky models */
+/* Fisheye lenses (wp_fisheye.h has their parameters). */
+extern const wp_proj_class wp_proj_equidistant;   /* proj_fisheye_equidistant.c */
+extern const wp_proj_class wp_proj_equisolid;     /* proj_fisheye_equisolid.c */
+extern const wp_proj_class wp_proj_orthographic;  /* proj_fisheye_orthographic.c */
+extern const wp_proj_class wp_proj_stereographic; /* proj_fisheye_stereographic.c */
+extern const wp_proj_class wp_proj_polynomial;    /* proj_fisheye_polynomial.c */
 
 const wp_proj_class *wp_proj_find(const char *name);
 /* NULL-terminated list of every class, for help texts and tests. */

@@ -250,6 +250,16 @@ static void constant(void)
                             double d[3];
                             if (!wp_proj_to_dir(&out, i, x + 0.5, y + 0.5, d, NULL))
                                 continue;
+                            /* Projections that do not cover the sphere
+                             * (the half cube, fisheyes) leave the rest
+                             * zero. */
+                            double R[3][3], q[3], ix, iy;
+                            int ipl;
+                            wp_rotation_from_ypr(R, ypr[0], ypr[1], ypr[2]);
+                            for (int k = 0; k < 3; k++)
+                                q[k] = R[k][0] * d[0] + R[k][1] * d[1] + R[k][2] * d[2];
+                            if (!wp_proj_from_dir(&in, q, &ipl, &ix, &iy, NULL))
+                                continue;
                             const float *v = wp_image_pixel(op[i], x, y);
                             worst = fmax(worst, fabs(v[0] / 0.25 - 1));
                             worst = fmax(worst, fabs(v[1] / 3.0 - 1));
@@ -591,6 +601,24 @@ static void seams(void)
     destroy(&lin, lp9);
 }
 
+/* Whether an input covers d with room for a filter: the half cube and the
+ * fisheyes cover part of the sphere, and within a couple of pixels of
+ * their edge (the horizon, the image circle) there is nothing to
+ * interpolate with. */
+static bool covered(const wp_proj *in, const double d[3])
+{
+    double x, y, e[3];
+    int pl;
+    if (!wp_proj_from_dir(in, d, &pl, &x, &y, NULL))
+        return false;
+    if (in->cls->solid_angle <= 0)
+        return true;
+    for (int k = 0; k < 4; k++)
+        if (!wp_proj_to_dir(in, pl, x + (k & 1 ? 2 : -2), y + (k & 2 ? 2 : -2), e, NULL))
+            return false;
+    return true;
+}
+
 /* Angular spacing of an input's pixels near d (radians), as test_resample
  * judges geometry. */
 static double input_px(const wp_proj *in, const double d[3])
@@ -606,6 +634,22 @@ static double input_px(const wp_proj *in, const double d[3])
         return 2 / w;
     if (c == &wp_proj_angular)
         return 2 * M_PI / w;
+    if (c != &wp_proj_mirrorball) {
+        /* Any other projection (half cube, fisheyes): the coarser spacing
+         * of its pixels at d, from from_dir's Jacobian (1/σ_min). */
+        double x, y, K[2][3];
+        int pl;
+        if (!wp_proj_from_dir(in, d, &pl, &x, &y, K))
+            return 1;
+        double a = 0, b = 0, e = 0;
+        for (int k = 0; k < 3; k++) {
+            a += K[0][k] * K[0][k];
+            b += K[0][k] * K[1][k];
+            e += K[1][k] * K[1][k];
+        }
+        double lmin = 0.5 * (a + e) - sqrt(0.25 * (a - e) * (a - e) + b * b);
+        return 1 / sqrt(fmax(lmin, 1e-18));
+    }
     return 2 / (0.5 * w * sqrt(fmax(1e-9, 0.5 * (1 + d[2]))));
 }
 
@@ -639,6 +683,9 @@ static void geometry(void)
                             continue;
                         if (in.cls->border == WP_BORDER_CLAMP && d[2] < -0.85)
                             continue;
+                        /* The half cube and fisheyes leave the rest zero. */
+                        if (!covered(&in, d))
+                            continue;
                         const float *v = wp_image_pixel(op[pl], x, y);
                         double m = sqrt((double)v[0] * v[0] + (double)v[1] * v[1] +
                                         (double)v[2] * v[2]);
@@ -657,7 +704,9 @@ static void geometry(void)
             /* Equal-area maps squeeze latitude toward their poles, where
              * footprints become long and are widened by the eccentricity
              * clamp: 0.5 there, 0.35 elsewhere. */
-            double tol = in.cls == &wp_proj_equalarea ? 0.5 : 0.35;
+            /* The orthographic fisheye squeezes its rim the same way. */
+            double tol = in.cls == &wp_proj_equalarea || out.cls == &wp_proj_orthographic
+                             ? 0.5 : 0.35;
             CHECK(worst <= tol && n > 0, "%s → %s (ewa): worst %.3g pixels",
                   (*a)->name, (*b)->name, worst);
             destroy(&out, op);

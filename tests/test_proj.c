@@ -3,7 +3,9 @@
  *
  * For each projection: pixel → direction → pixel returns to the start;
  * directions are unit length; both Jacobians agree with finite
- * differences; the solid angle of all valid pixels sums to 4π.
+ * differences; the solid angle of all valid pixels sums to what the class
+ * says it covers (solid_angle: 4π when 0, 2π for the half cube and a 180°
+ * fisheye), counting each direction once (at the pixel from_dir gives).
  */
 #include "check.h"
 #include "wp_proj.h"
@@ -56,7 +58,9 @@ static void round_trip(const wp_proj_class *cls)
         if (e > 1e-7) {
             double d2[3];
             wp_proj_to_dir(&p, pl2, x2, y2, d2, NULL);
-            double ang = acos(fmin(1.0, d[0] * d2[0] + d[1] * d2[1] + d[2] * d2[2]));
+            double ang = 2 * asin(fmin(1.0, 0.5 * sqrt((d[0] - d2[0]) * (d[0] - d2[0]) +
+                                                       (d[1] - d2[1]) * (d[1] - d2[1]) +
+                                                       (d[2] - d2[2]) * (d[2] - d2[2]))));
             if (ang > 1e-9)
                 bad++;
         }
@@ -143,7 +147,14 @@ static void solid_angle(const wp_proj_class *cls)
         for (int y = 0; y < h * sub; y++)
             for (int x = 0; x < w * sub; x++) {
                 double d[3], J[3][2];
-                if (!wp_proj_to_dir(&p, pl, (x + 0.5) / sub, (y + 0.5) / sub, d, J))
+                double px = (x + 0.5) / sub, py = (y + 0.5) / sub, qx, qy;
+                int qp;
+                if (!wp_proj_to_dir(&p, pl, px, py, d, J))
+                    continue;
+                /* Pixels repeating a direction owned elsewhere (the half
+                 * cube's corners) are not coverage. */
+                if (!wp_proj_from_dir(&p, d, &qp, &qx, &qy, NULL) || qp != pl ||
+                    hypot(qx - px, qy - py) > 1e-6)
                     continue;
                 double c[3] = {J[1][0] * J[2][1] - J[2][0] * J[1][1],
                                J[2][0] * J[0][1] - J[0][0] * J[2][1],
@@ -152,9 +163,12 @@ static void solid_angle(const wp_proj_class *cls)
             }
     /* The mirror ball's area element grows without bound at the rim, and
      * the angular map's disc edge is cut by the pixel grid. */
-    double tol = cls == &wp_proj_mirrorball ? 0.05 : (cls->planes == 6 || cls->border == WP_BORDER_GEOMETRIC) ? 1e-4 : 0.01;
-    CHECK(fabs(total / (4 * M_PI) - 1) < tol, "%s: total solid angle %.6f × 4π",
-          cls->name, total / (4 * M_PI));
+    double want = cls->solid_angle > 0 ? cls->solid_angle : 4 * M_PI;
+    /* The orthographic fisheye's area element, like the mirror ball's,
+     * grows without bound at its rim. */
+    double tol = cls == &wp_proj_mirrorball || cls == &wp_proj_orthographic ? 0.05 : (cls->planes == 6 || cls->border == WP_BORDER_GEOMETRIC) ? 1e-4 : 0.01;
+    CHECK(fabs(total / want - 1) < tol, "%s: total solid angle %.6f × 4π (expected %.6f)",
+          cls->name, total / (4 * M_PI), want / (4 * M_PI));
 }
 
 static void expect_dir(const wp_proj_class *cls, int w, int h, int plane,

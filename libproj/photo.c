@@ -1,0 +1,151 @@
+/* photo.c — what photographs need before they are projections: the EXIF
+ * orientation (OpenImageIO reports it as "Orientation" but leaves the
+ * pixels as stored), and an alpha channel saying where a map that does not
+ * cover the sphere has directions (see wp_fisheye.h).
+ *
+ * The EXIF reader walks the JPEG's markers to the first APP1 "Exif"
+ * segment and reads tag 0x0112 of its first IFD, in either byte order; it
+ * reads at most the file's first 256 KiB and gives 1 for anything it does
+ * not understand.
+ */
+#include "wp_fisheye.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+wp_status wp_image_add_coverage_alpha(wp_image *img, const wp_proj *p,
+                                      wp_error *err)
+{
+    if (img->alpha >= 0)
+        return WP_OK;
+    int c = img->channels, c1 = c + 1;
+    if (c1 > WP_MAX_CHANNELS)
+        return wp_error_set(err, WP_ERR_DATA, "too many channels to add alpha");
+    size_t n;
+    if (wp_size_mul3(&n, (size_t)img->width, (size_t)img->height, (size_t)c1) ||
+        wp_size_mul(&n, n, sizeof(float)))
+        return wp_error_set(err, WP_ERR_INTERNAL, "image too large");
+    float *data = malloc(n);
+    if (!data)
+        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory adding alpha");
+    for (int y = 0; y < img->height; y++)
+        for (int x = 0; x < img->width; x++) {
+            const float *s = wp_image_pixel(img, x, y);
+            float *d = data + ((size_t)y * (size_t)img->width + (size_t)x) * (size_t)c1;
+            double dir[3];
+            int inside = wp_proj_to_dir(p, 0, x + 0.5, y + 0.5, dir, NULL);
+            for (int k = 0; k < c; k++)
+                d[k] = inside ? s[k] : 0.0f;
+            d[c] = inside ? 1.0f : 0.0f;
+        }
+    free(img->data);
+    img->data = data;
+    img->channels = c1;
+    img->stride = (size_t)img->width * (size_t)c1;
+    img->alpha = c;
+    snprintf(img->chname[c], sizeof img->chname[c], "A");
+    return WP_OK;
+}
+
+static unsigned rd16(const unsigned char *p, int le)
+{
+    return le ? (unsigned)(p[0] | p[1] << 8) : (unsigned)(p[0] << 8 | p[1]);
+}
+
+static unsigned long rd32(const unsigned char *p, int le)
+{
+    return le ? (unsigned long)p[0] | (unsigned long)p[1] << 8 |
+                    (unsigned long)p[2] << 16 | (unsigned long)p[3] << 24
+              : (unsigned long)p[3] | (unsigned long)p[2] << 8 |
+                    (unsigned long)p[1] << 16 | (unsigned long)p[0] << 24;
+}
+
+static int exif_tiff(const unsigned char *t, size_t len)
+{
+    if (len < 8)
+        return 1;
+    int le = t[0] == 'I' && t[1] == 'I';
+    if (!le && !(t[0] == 'M' && t[1] == 'M'))
+        return 1;
+    unsigned long ifd = rd32(t + 4, le);
+    if (ifd + 2 > len)
+        return 1;
+    unsigned count = rd16(t + ifd, le);
+    for (unsigned i = 0; i < count; i++) {
+        size_t e = ifd + 2 + 12 * (size_t)i;
+        if (e + 12 > len)
+            return 1;
+        if (rd16(t + e, le) == 0x0112 && rd16(t + e + 2, le) == 3) {
+            unsigned o = rd16(t + e + 8, le);
+            return o >= 1 && o <= 8 ? (int)o : 1;
+        }
+    }
+    return 1;
+}
+
+int wp_exif_orientation(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 1;
+    enum { MAX = 256 * 1024 };
+    unsigned char *b = malloc(MAX);
+    size_t n = b ? fread(b, 1, MAX, f) : 0;
+    fclose(f);
+    int o = 1;
+    if (n >= 4 && b[0] == 0xFF && b[1] == 0xD8) {
+        size_t i = 2;
+        while (i + 4 <= n && b[i] == 0xFF) {
+            unsigned m = b[i + 1];
+            size_t seg = (size_t)b[i + 2] << 8 | b[i + 3];
+            if (m == 0xDA || m == 0xD9 || seg < 2)
+                break;
+            if (m == 0xE1 && i + 4 + seg - 2 <= n && seg >= 8 &&
+                memcmp(b + i + 4, "Exif\0\0", 6) == 0) {
+                o = exif_tiff(b + i + 10, seg - 8);
+                break;
+            }
+            i += 2 + seg;
+        }
+    }
+    free(b);
+    return o;
+}
+
+wp_status wp_image_reorient(wp_image *img, int o, wp_error *err)
+{
+    if (o <= 1 || o > 8)
+        return WP_OK;
+    int w = img->width, h = img->height, c = img->channels;
+    bool swap = o >= 5;
+    int W = swap ? h : w, H = swap ? w : h;
+    wp_image *out;
+    wp_status s = wp_image_create_like(&out, img, W, H, err);
+    if (s != WP_OK)
+        return s;
+    for (int Y = 0; Y < H; Y++)
+        for (int X = 0; X < W; X++) {
+            int x, y;
+            switch (o) {
+            case 2: x = w - 1 - X, y = Y; break;
+            case 3: x = w - 1 - X, y = h - 1 - Y; break;
+            case 4: x = X, y = h - 1 - Y; break;
+            case 5: x = Y, y = X; break;
+            case 6: x = Y, y = h - 1 - X; break;
+            case 7: x = w - 1 - Y, y = h - 1 - X; break;
+            default: x = w - 1 - Y, y = X; break; /* 8 */
+            }
+            memcpy(wp_image_pixel(out, X, Y), wp_image_pixel(img, x, y),
+                   sizeof(float) * (size_t)c);
+        }
+    /* Swap the pixel storage, keep everything else. */
+    float *t = img->data;
+    img->data = out->data;
+    out->data = t;
+    img->width = W;
+    img->height = H;
+    img->stride = out->stride;
+    wp_image_destroy(out);
+    return WP_OK;
+}

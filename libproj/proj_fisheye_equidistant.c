@@ -1,0 +1,53 @@
+/* proj_fisheye_equidistant.c — the equidistant (f-θ) fisheye lens: the distance from the
+ * image circle's centre is proportional to the angle from the optical
+ * axis, ρ = R·θ/θmax. Most sky cameras and dome masters are close to it.
+ *
+ * Parameters (wp_fisheye.h): param[0], [1] centre x, y (pixels); [2] image
+ * circle radius (pixels; ≤ 0: centred, half the shorter side); [3] field
+ * of view (degrees; ≤ 0: 180); [4] north, the azimuth of the image's up
+ * direction (degrees). The optical axis is the zenith (+Y); outside the
+ * circle, and beyond the field, there is no direction.
+ */
+#include "fisheye.h"
+
+#include <math.h>
+
+static double g(const wp_proj *p, double th, double *dg)
+{
+    (void)p;
+    *dg = 1;
+    return th;
+}
+
+static double ginv(const wp_proj *p, double u, double *dth)
+{
+    (void)p;
+    *dth = 1;
+    return u;
+}
+
+const wp__lens wp__lens_equidistant = {g, ginv, 360, false};
+
+static bool to_dir(const wp_proj *p, int plane, double x, double y,
+                   double d[3], double J[3][2])
+{
+    (void)plane;
+    return wp__fisheye_to_dir(&wp__lens_equidistant, p, x, y, d, J);
+}
+
+static bool from_dir(const wp_proj *p, const double d[3], int *plane,
+                     double *x, double *y, double J[2][3])
+{
+    return wp__fisheye_from_dir(&wp__lens_equidistant, p, d, plane, x, y, J);
+}
+
+const wp_proj_class wp_proj_equidistant = {
+    .name = "equidistant",
+    .description = "fisheye, equidistant (f-θ): radius ∝ angle from the axis",
+    .planes = 1,
+    .border = WP_BORDER_CLAMP,
+    .solid_angle = 2 * M_PI, /* at the default 180° */
+    .default_size = wp__fisheye_default_size,
+    .to_dir = to_dir,
+    .from_dir = from_dir,
+};

@@ -1,0 +1,109 @@
+/* wp_fisheye.h — circular fisheye images: lens parameters, finding the
+ * image circle, photographs' orientation, and alpha for maps that do not
+ * cover the sphere.
+ *
+ * Lens models are projections (wp_proj.h: equidistant, equisolid,
+ * orthographic, stereographic, polynomial), one file each over the shared
+ * disc geometry. A point at distance ρ pixels from the circle's centre, in
+ * the image direction ψ, shows the direction at angle θ from the optical
+ * axis given by the lens law:
+ *
+ *     equidistant    ρ = R · θ / θmax            (f-θ)
+ *     equisolid      ρ = R · sin(θ/2) / sin(θmax/2)
+ *     orthographic   ρ = R · sin θ / sin θmax     (θ ≤ 90°)
+ *     stereographic  ρ = R · tan(θ/2) / tan(θmax/2)
+ *     polynomial     ρ = c1·θ + c2·θ² + … + cn·θⁿ (θ in radians, ρ in
+ *                    pixels: a calibration's coefficients, R unused)
+ *
+ * with θmax = fov / 2 and R the image circle's radius in pixels. Images are
+ * seen from inside the world, never mirrored. The optical axis is the
+ * zenith (+Y), as for a sky photograph; `north` is the azimuth (from north,
+ * +Z, through east, −X) of the image's up direction. With north = 0 the
+ * image's top is north and its left is east, as on a sky chart; azimuth
+ * runs counter-clockwise in the image. A dome master in fulldome
+ * orientation (front at the bottom, right on the right) is north = 180.
+ *
+ * Parameters live in wp_proj.param[] at the indices below; wp_proj_init
+ * leaves them zero, which means: the circle centred in the image with a
+ * radius of half the shorter side, a 180° field, north 0 and, for the
+ * polynomial, the equidistant law. Centre and radius are in pixels of the
+ * plane they were given for (the border rule is clamping, so mip levels
+ * never evaluate them).
+ */
+#ifndef WP_FISHEYE_H
+#define WP_FISHEYE_H
+
+#include <stdbool.h>
+
+#include "wp_image.h"
+#include "wp_proj.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+enum {
+    WP_FISHEYE_CX = 0,     /* centre, pixels from the left edge */
+    WP_FISHEYE_CY = 1,     /* centre, pixels from the top edge */
+    WP_FISHEYE_RADIUS = 2, /* image circle radius (pixels); ≤ 0: defaults */
+    WP_FISHEYE_FOV = 3,    /* field of view, degrees; ≤ 0: 180 */
+    WP_FISHEYE_NORTH = 4,  /* azimuth of the image's up direction, degrees */
+    WP_FISHEYE_NCOEF = 5,  /* polynomial: number of coefficients (0 … 10) */
+    WP_FISHEYE_COEF = 6    /* polynomial: c1 … c10 at 6 … 15 */
+};
+#define WP_FISHEYE_MAX_COEF 10
+
+typedef struct wp_fisheye {
+    double cx, cy, radius; /* radius ≤ 0: centred, half the shorter side */
+    double fov;            /* degrees; ≤ 0: 180 */
+    double north;          /* degrees */
+    int ncoef;
+    double coef[WP_FISHEYE_MAX_COEF];
+} wp_fisheye;
+
+/* True for the lens classes. */
+bool wp_fisheye_is(const wp_proj_class *cls);
+
+/* Stores f in p's parameters (p initialised with a lens class). Checks
+ * them: a positive radius, a field from 1° to 360° (orthographic: up to
+ * 180°), a polynomial whose radius grows over the whole field. */
+wp_status wp_fisheye_set(wp_proj *p, const wp_fisheye *f, wp_error *err);
+/* Reads them back with the defaults resolved (radius: for the polynomial,
+ * ρ(θmax)). */
+void wp_fisheye_get(const wp_proj *p, wp_fisheye *f);
+
+/* Finds the image circle of a circular fisheye: the bright disc in a dark
+ * surround. The surround's level and noise are taken from the image's
+ * corners (which must be outside the circle); every row is scanned from
+ * each end and every column from top and bottom for the first run of
+ * pixels clearly brighter than the surround, the edge is placed where the
+ * brightness crosses half-way to the level just inside, and a circle is
+ * fitted to those points, iteratively dropping points far from it (a sun,
+ * a bright sky or flare touching the rim, trees, dust). Edges on the
+ * frame's own border are not the circle's and are ignored, so circles cut
+ * by the frame are found as well. Vignetting only lowers the level inside.
+ * Fills the centre (pixels, area convention) and radius; *rms gets the
+ * fit's RMS residual in pixels (may be NULL). WP_ERR_DATA when there is no
+ * dark surround or too few edge points. */
+wp_status wp_fisheye_find_circle(const wp_image *img, double *cx, double *cy,
+                                 double *radius, double *rms, wp_error *err);
+
+/* Adds an alpha channel to img in place (when it has none): 1 where p (of
+ * img's size) has a direction at the pixel's centre, 0 elsewhere, with the
+ * colour there set to 0 (colour is premultiplied), so that what is
+ * rendered from it carries alpha 0 where nothing was seen. No-op when img
+ * already has alpha. */
+wp_status wp_image_add_coverage_alpha(wp_image *img, const wp_proj *p,
+                                      wp_error *err);
+
+/* The EXIF orientation (1 … 8) of a JPEG file, 1 when it has none or is
+ * not a JPEG. OpenImageIO reports it on read as "Orientation" but does not
+ * apply it; wp_image_reorient does. */
+int wp_exif_orientation(const char *path);
+/* Turns img (in place) so that orientation `o` (EXIF 1 … 8) becomes 1. */
+wp_status wp_image_reorient(wp_image *img, int o, wp_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
