@@ -4,8 +4,16 @@
  * source is built; outputs are rendered plane by plane and then joined
  * into the requested layout. The projection is written into metadata so
  * that the next tool in a pipeline needs no options.
+ *
+ * An input in a projection that does not cover the sphere (the half cube,
+ * a fisheye: solid_angle > 0) and has no alpha gets one, in place, before
+ * its source is made (wp_image_add_coverage_alpha: 1 where the projection
+ * has a direction, 0 elsewhere), so that every output rendered from it
+ * says with alpha 0 where nothing was seen, and a rendered half cube or
+ * cube is premultiplied like any other image with alpha.
  */
 #include "wp_envmap.h"
+#include "wp_fisheye.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -68,6 +76,9 @@ wp_status wp_envmap_source(wp_source **out, wp_image *const images[],
             return s;
         if ((s = wp_proj_init(&proj, cls, img->width, img->height, err)) != WP_OK)
             return s;
+        if (cls->solid_angle > 0 &&
+            (s = wp_image_add_coverage_alpha(images[0], &proj, err)) != WP_OK)
+            return s;
         return wp_source_create(out, &proj, images, err);
     }
     wp_image *faces[6] = {0};
@@ -116,12 +127,19 @@ void wp_envmap_default_size(const wp_source *src, const wp_proj_class *cls,
             const wp_proj *p = &src->proj;
             if (p->cls->planes == 6)
                 deg_per_px = 90.0 / p->width;
+            else if (p->cls == &wp_proj_halfcube)
+                deg_per_px = 180.0 / p->width;
+            else if (wp_fisheye_is(p->cls)) {
+                wp_fisheye f;
+                wp_fisheye_get(p, &f);
+                deg_per_px = f.fov / (2 * f.radius);
+            }
             else if (p->cls == &wp_proj_latlong || p->cls == &wp_proj_equalarea)
                 deg_per_px = 180.0 / p->height;
             else
                 deg_per_px = 360.0 / (p->width < p->height ? p->width : p->height);
         }
-        double span = cls->planes == 6 ? 90.0
+        double span = cls->planes == 6 || cls == &wp_proj_halfcube ? 90.0
                       : (cls == &wp_proj_latlong || cls == &wp_proj_equalarea) ? 180.0
                                                                                : 360.0;
         size = (int)lround(span / deg_per_px);

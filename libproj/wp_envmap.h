@@ -32,7 +32,9 @@ wp_status wp_envmap_identify(const wp_image *img, const char *projection,
 
 /* A source from the images of an input: one image, or for the `faces`
  * layout six (in face order +X −X +Y −Y +Z −Z, each as its file holds it).
- * Checks the shape (a latlong far from 2:1, faces not square, ...). */
+ * Checks the shape (a latlong far from 2:1, faces not square, ...). An
+ * image in a projection that does not cover the sphere (the half cube, a
+ * fisheye) gets an alpha channel in place if it has none (see envmap.c). */
 wp_status wp_envmap_source(wp_source **out, wp_image *const images[],
                            int count, const wp_envmap_kind *kind,
                            wp_error *err);

@@ -8,7 +8,11 @@
  *                                        worst angle between each pixel's
  *                                        value and its own direction
  *                                        (WPCHECK_SKIP_BACK=DEG: not within
- *                                        DEG of straight behind, −Z)
+ *                                        DEG of straight behind, −Z;
+ *                                        WPCHECK_SKIP_BELOW=DEG: not below
+ *                                        that elevation; pixels with alpha
+ *                                        under ½, nothing seen, are skipped
+ *                                        and counted)
  *   wpcheck stats FILE                   per-channel mean, min, max
  *   wpcheck pixel FILE X Y               one pixel's values
  *   wpcheck seam FILE [RATIO]            cube: worst difference across a
@@ -130,6 +134,9 @@ static int directions(int argc, char **argv)
     double tol = atof(argv[3]), worst = 0;
     const char *sb = getenv("WPCHECK_SKIP_BACK");
     double skip_cos = sb ? cos(atof(sb) * M_PI / 180) : 2;
+    const char *sl = getenv("WPCHECK_SKIP_BELOW");
+    double skip_below = sl ? sin(atof(sl) * M_PI / 180) : -2;
+    long unseen = 0;
     int wx = 0, wy = 0, wpl = 0;
     long count = 0;
     for (int i = 0; i < n; i++)
@@ -138,9 +145,13 @@ static int directions(int argc, char **argv)
                 double d[3];
                 if (!wp_proj_to_dir(&p, i, x + 0.5, y + 0.5, d, NULL))
                     continue;
-                if (-d[2] > skip_cos)
+                if (-d[2] > skip_cos || d[1] < skip_below)
                     continue;
                 const float *v = wp_image_pixel(pl[i], x, y);
+                if (pl[i]->alpha >= 0 && v[pl[i]->alpha] < 0.5f) {
+                    unseen++;
+                    continue;
+                }
                 double len = sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);
                 double c = len > 0 ? (v[0] * d[0] + v[1] * d[1] + v[2] * d[2]) / len : -1;
                 double e[3] = {v[0] / len - d[0], v[1] / len - d[1], v[2] / len - d[2]};
@@ -154,8 +165,9 @@ static int directions(int argc, char **argv)
                 }
                 count++;
             }
-    printf("%s %dx%d planes %d: worst %.4f deg at plane %d (%d,%d) over %ld px\n",
+    printf("%s %dx%d planes %d: worst %.4f deg at plane %d (%d,%d) over %ld px",
            p.cls->name, p.width, p.height, n, worst, wpl, wx, wy, count);
+    printf(unseen ? " (%ld with alpha < 0.5 skipped)\n" : "\n", unseen);
     for (int i = 0; i < n; i++)
         wp_image_destroy(pl[i]);
     return worst > tol;

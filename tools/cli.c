@@ -262,15 +262,21 @@ void cli_parse(const cli_tool *t, int argc, char **argv, cli_opts *o)
                                   : WP_FILTER_EWA;
     o->supersample = 4;
     wp_rotation_identity(o->rotation);
+    static char *none[1];
+    o->args = argc > 0 ? calloc((size_t)argc, sizeof *o->args) : NULL;
+    if (!o->args)
+        o->args = none;
     const cli_option *list[64];
     int n = collect(t, list, 64);
     bool options_done = false;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (options_done || a[0] != '-' || a[1] == '\0') {
-            if (o->npos == 4)
+            if (o->npos == 4 && t->positional >= 0)
                 cli_usage_error("too many arguments ('%s')", a);
-            o->pos[o->npos++] = a;
+            if (o->npos < 4)
+                o->pos[o->npos] = a;
+            o->args[o->npos++] = argv[i];
             continue;
         }
         if (strcmp(a, "--") == 0) {
@@ -311,7 +317,9 @@ void cli_parse(const cli_tool *t, int argc, char **argv, cli_opts *o)
         }
         apply(t, o, opt, value);
     }
-    if (o->npos != t->positional)
+    if (t->positional < 0 && o->npos < 1)
+        cli_usage_error("expected at least one argument (%s)", t->usage);
+    if (t->positional >= 0 && o->npos != t->positional)
         cli_usage_error("expected %d argument%s (%s), got %d", t->positional,
                         t->positional == 1 ? "" : "s", t->usage, o->npos);
     signal(SIGPIPE, SIG_IGN); /* a closed pipe is reported as an error */

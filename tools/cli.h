@@ -49,7 +49,8 @@ typedef struct cli_tool {
     const char *details;  /* paragraphs after the options, may be NULL */
     const int *shared;    /* shared option ids, 0-terminated */
     const cli_option *own;/* the tool's options, {0}-terminated; may be NULL */
-    int positional;       /* number of positional arguments required */
+    int positional;       /* number of positional arguments required;
+                             -1: one or more (all in cli_opts.args) */
     const char *default_filter; /* NULL: ewa */
     /* Called for the tool's own options; returns false (after printing
      * with cli_usage_error) for a bad value. */
@@ -72,6 +73,7 @@ typedef struct cli_opts {
     bool quiet;
     const char *pos[4];
     int npos;
+    char **args;  /* every positional argument, in order (npos of them) */
 } cli_opts;
 
 extern const char *cli_progname;

@@ -1,7 +1,7 @@
 cli_lib = static_library('wpcli', 'cli.c', dependencies : [worldproj_dep])
 cli_dep = declare_dependency(link_with : cli_lib, dependencies : [worldproj_dep])
 
-tool_names = ['latlong2cube', 'cube2latlong', 'envgen']
+tool_names = ['latlong2cube', 'cube2latlong', 'envgen', 'fisheye2halfcube']
 tools = []
 foreach t : tool_names
   tools += executable(t, t + '.c', dependencies : [cli_dep], install : true)
