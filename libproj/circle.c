@@ -16,6 +16,13 @@
  * distances, each round dropping points more than 3 robust σ (at least
  * ½ pixel) from the circle: the dark trees, the sun's flare or a bright
  * rim that moved some edges in or out are a minority the fit ignores.
+ * That circle is then refined along 1440 rays from its centre: on each, the
+ * outermost place where brightness falls outward at least half as steeply
+ * as anywhere on the ray, since a lens housing or a dome's reflection may
+ * glow softly round the image circle (the skycam photograph has such a
+ * halo out to 1.3 radii) while the circle's own edge is sharp; the same
+ * circle with the most of those points within 1.5 px (RANSAC over
+ * triples) is refitted on them.
  */
 #include "wp_fisheye.h"
 
@@ -137,6 +144,63 @@ static void fit_geometric(const pt *p, const bool *use, size_t n, double c[3])
     }
 }
 
+static float bilinear(const float *L, int w, int h, double x, double y)
+{
+    double fx = x - 0.5, fy = y - 0.5;
+    int x0 = (int)floor(fx), y0 = (int)floor(fy);
+    if (x0 < 0 || y0 < 0 || x0 + 1 >= w || y0 + 1 >= h)
+        return NAN;
+    double tx = fx - x0, ty = fy - y0;
+    const float *q = L + (size_t)y0 * w + x0;
+    return (float)((1 - tx) * (1 - ty) * q[0] + tx * (1 - ty) * q[1] +
+                   (1 - tx) * ty * q[w] + tx * ty * q[w + 1]);
+}
+
+/* Along rays from circle c, from outside in, the first strong fall of
+ * brightness (at least half the ray's strongest), located to a fraction
+ * of a step by a parabola through the peak. Rays that leave the frame
+ * before the circle are skipped. */
+static size_t refine_points(const float *L, int w, int h, const double c[3], pt *out,
+                            size_t max)
+{
+    enum { RAYS = 1440, MAXS = 4096 };
+    const double step = 0.5;
+    double r0 = c[2] * 1.1 + 4, r1 = c[2] * 0.6;
+    int ns = (int)((r0 - r1) / step) + 1;
+    if (ns > MAXS)
+        ns = MAXS;
+    float prof[MAXS], grad[MAXS];
+    size_t n = 0;
+    for (int k = 0; k < RAYS && n < max; k++) {
+        double a = 2 * M_PI * k / RAYS, ux = cos(a), uy = sin(a);
+        bool ok = true;
+        for (int i = 0; i < ns && ok; i++) {
+            double rr = r0 - i * step;
+            prof[i] = bilinear(L, w, h, c[0] + rr * ux, c[1] + rr * uy);
+            ok = isfinite(prof[i]);
+        }
+        if (!ok)
+            continue;
+        float best = 0;
+        for (int i = 2; i < ns - 2; i++) {
+            /* brightness rising inward = falling outward */
+            grad[i] = (prof[i + 1] + prof[i + 2]) - (prof[i - 1] + prof[i - 2]);
+            best = fmaxf(best, grad[i]);
+        }
+        if (!(best > 0))
+            continue;
+        for (int i = 3; i < ns - 3; i++)
+            if (grad[i] >= 0.5f * best && grad[i] >= grad[i - 1] && grad[i] >= grad[i + 1]) {
+                double y0 = grad[i - 1], y1 = grad[i], y2 = grad[i + 1];
+                double den = y0 - 2 * y1 + y2, off = den < 0 ? 0.5 * (y0 - y2) / den : 0;
+                double rr = r0 - (i + off) * step;
+                out[n++] = (pt){c[0] + rr * ux, c[1] + rr * uy};
+                break;
+            }
+    }
+    return n;
+}
+
 wp_status wp_fisheye_find_circle(const wp_image *img, double *cx, double *cy,
                                  double *radius, double *rms, wp_error *err)
 {
@@ -155,8 +219,9 @@ wp_status wp_fisheye_find_circle(const wp_image *img, double *cx, double *cy,
         patch = 2;
     size_t ncorner = 4 * (size_t)patch * (size_t)patch;
     float *tmp = malloc((npx > ncorner ? npx : ncorner) * sizeof *tmp);
-    pt *p = malloc(2 * ((size_t)w + (size_t)h) * sizeof *p);
-    bool *use = malloc(2 * ((size_t)w + (size_t)h) * sizeof *use);
+    size_t npts = 2 * ((size_t)w + (size_t)h) + 1440;
+    pt *p = malloc(npts * sizeof *p);
+    bool *use = malloc(npts * sizeof *use);
     wp_status s = WP_OK;
     if (!L || !tmp || !p || !use) {
         s = wp_error_set(err, WP_ERR_INTERNAL, "out of memory finding the image circle");
@@ -248,6 +313,62 @@ wp_status wp_fisheye_find_circle(const wp_image *img, double *cx, double *cy,
         if (kept < 20) {
             s = wp_error_set(err, WP_ERR_DATA, "no image circle: the edges fit no circle");
             goto done;
+        }
+    }
+    /* Refine: the sharpest fall of brightness along rays from that circle
+     * (a lens housing or a dome's reflection can glow round the image
+     * circle, softly; the circle's own edge is sharp). */
+    n = refine_points(L, w, h, c, p, npts);
+    if (n >= 40) {
+        /* RANSAC: the circle through three points that most others lie
+         * within 1.5 px of (deterministic sampling), then the robust fit
+         * on its inliers. */
+        unsigned seed = 2463534242u;
+        size_t best = 0;
+        double cb[3] = {c[0], c[1], c[2]};
+        for (int it = 0; it < 600; it++) {
+            size_t ix[3];
+            for (int q = 0; q < 3; q++) {
+                seed ^= seed << 13, seed ^= seed >> 17, seed ^= seed << 5;
+                ix[q] = seed % n;
+            }
+            double ax = p[ix[0]].x, ay = p[ix[0]].y, bx = p[ix[1]].x, by = p[ix[1]].y;
+            double qx = p[ix[2]].x, qy = p[ix[2]].y;
+            double d = 2 * (ax * (by - qy) + bx * (qy - ay) + qx * (ay - by));
+            if (fabs(d) < 1e-9)
+                continue;
+            double a2 = ax * ax + ay * ay, b2 = bx * bx + by * by, q2 = qx * qx + qy * qy;
+            double ux = (a2 * (by - qy) + b2 * (qy - ay) + q2 * (ay - by)) / d;
+            double uy = (a2 * (qx - bx) + b2 * (ax - qx) + q2 * (bx - ax)) / d;
+            double ur = hypot(ax - ux, ay - uy);
+            if (!(ur > 0.5 * c[2] && ur < 1.5 * c[2]))
+                continue;
+            size_t in = 0;
+            for (size_t i = 0; i < n; i++)
+                in += fabs(hypot(p[i].x - ux, p[i].y - uy) - ur) < 1.5;
+            if (in > best) {
+                best = in;
+                cb[0] = ux, cb[1] = uy, cb[2] = ur;
+            }
+        }
+        if (best >= 20) {
+            for (int round = 0; round < 4; round++) {
+                double cut = round == 0 ? 1.5 : fmax(3 * sd, 0.5);
+                size_t kept = 0;
+                for (size_t i = 0; i < n; i++) {
+                    use[i] = fabs(hypot(p[i].x - cb[0], p[i].y - cb[1]) - cb[2]) <= cut;
+                    kept += use[i];
+                }
+                if (kept < 20)
+                    break;
+                fit_geometric(p, use, n, cb);
+                size_t kk = 0;
+                for (size_t i = 0; i < n; i++)
+                    if (use[i])
+                        tmp[kk++] = fabsf((float)(hypot(p[i].x - cb[0], p[i].y - cb[1]) - cb[2]));
+                sd = 1.4826 * median(tmp, kk);
+            }
+            memcpy(c, cb, sizeof cb);
         }
     }
     double se = 0;

@@ -14,6 +14,7 @@ unit_tests = {
   'io' : files('test_io.c'),
   'color' : files('test_color.c'),
   'ewa' : files('test_ewa.c'),
+  'fisheye' : files('test_fisheye.c'),
 }
 
 foreach name, srcs : unit_tests

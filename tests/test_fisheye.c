@@ -1,0 +1,338 @@
+/* test_fisheye.c — the sky frame of the lens projections and the half
+ * cube (DESIGN.md "Half cube", "Fisheye images"), image circle detection
+ * on synthetic images of known circle, EXIF reorientation, and the
+ * geometry measured against a real camera's per-pixel calibration
+ * (../shared/data/skycam, via $WORLDPROJ_DATA; skipped when absent).
+ */
+#include "check.h"
+#include "wp_fisheye.h"
+#include "wp_io.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void expect(const wp_proj *p, double x, double y, double ex, double ey,
+                   double ez, const char *what)
+{
+    double d[3], n = sqrt(ex * ex + ey * ey + ez * ez);
+    bool ok = wp_proj_to_dir(p, 0, x, y, d, NULL);
+    CHECK(ok && fabs(d[0] - ex / n) < 1e-9 && fabs(d[1] - ey / n) < 1e-9 &&
+              fabs(d[2] - ez / n) < 1e-9,
+          "%s %s: got (%.6f %.6f %.6f)", p->cls->name, what, d[0], d[1], d[2]);
+}
+
+static void frames(void)
+{
+    wp_proj p;
+    wp_error err;
+    /* Half cube 8×8 (N = 4): centre the zenith, top north (+Z), left east
+     * (−X), right +X, bottom −Z; the outer square the horizon. */
+    wp_proj_init(&p, &wp_proj_halfcube, 8, 8, &err);
+    expect(&p, 4, 4, 0, 1, 0, "centre");
+    expect(&p, 4, 2, 0, 1, 1, "+Y face top edge");
+    expect(&p, 6, 4, 1, 1, 0, "+Y face right edge");
+    expect(&p, 4, 0, 0, 0, 1, "top: north horizon");
+    expect(&p, 0, 4, -1, 0, 0, "left: east horizon");
+    expect(&p, 8, 4, 1, 0, 0, "right: west horizon");
+    expect(&p, 4, 8, 0, 0, -1, "bottom: south horizon");
+    expect(&p, 5, 1, 0.5, 0.5, 1, "north strip, right of centre, half way up");
+    double d[3];
+    CHECK(!wp_proj_to_dir(&p, 0, 4, -0.5, d, NULL), "half cube: nothing beyond the horizon");
+    int pl;
+    double x, y;
+    double below[3] = {0.3, -0.1, 0.9};
+    CHECK(!wp_proj_from_dir(&p, below, &pl, &x, &y, NULL), "half cube: nothing below the horizon");
+
+    /* Every lens: the centre is the zenith; with north 0 the image's top
+     * is north (+Z) and its left east (−X); north 90 puts east at the top;
+     * the circle's edge is the horizon at fov 180. */
+    for (const wp_proj_class *const *c = wp_proj_all(); *c; c++) {
+        if (!wp_fisheye_is(*c))
+            continue;
+        wp_proj_init(&p, *c, 20, 10, &err);
+        wp_fisheye f = {.cx = 12, .cy = 4, .radius = 3, .fov = 180};
+        if (*c == &wp_proj_polynomial) {
+            f.ncoef = 2;
+            f.coef[0] = 3 / (M_PI / 2) * 0.8;
+            f.coef[1] = 3 / (M_PI / 2 * M_PI / 2) * 0.2;
+        }
+        CHECK(wp_fisheye_set(&p, &f, &err) == WP_OK, "%s: set: %s", (*c)->name, err.msg);
+        expect(&p, 12, 4, 0, 1, 0, "centre");
+        expect(&p, 12, 1, 0, 0, 1, "top edge: north horizon");
+        expect(&p, 9, 4, -1, 0, 0, "left edge: east horizon");
+        expect(&p, 15, 4, 1, 0, 0, "right edge: west horizon");
+        expect(&p, 12, 7, 0, 0, -1, "bottom edge: south horizon");
+        CHECK(!wp_proj_to_dir(&p, 0, 12, 0.5, d, NULL), "%s: outside the circle", (*c)->name);
+        f.north = 90;
+        wp_fisheye_set(&p, &f, &err);
+        expect(&p, 12, 1, -1, 0, 0, "north 90: top edge east");
+        expect(&p, 15, 4, 0, 0, 1, "north 90: right edge north");
+    }
+    /* Equidistant: angle proportional to radius; a 120° field. */
+    wp_proj_init(&p, &wp_proj_equidistant, 100, 100, &err);
+    wp_fisheye f = {.cx = 50, .cy = 50, .radius = 40, .fov = 120};
+    wp_fisheye_set(&p, &f, &err);
+    expect(&p, 50, 30, 0, cos(M_PI / 6), sin(M_PI / 6), "fov 120: half radius is 30°");
+    CHECK(!wp_proj_to_dir(&p, 0, 50, 9.5, d, NULL), "fov 120: beyond the circle");
+    f.fov = 200;
+    CHECK(wp_fisheye_set(&p, &f, &err) == WP_OK, "fov 200");
+    expect(&p, 50, 10, 0, -sin(M_PI / 18), cos(M_PI / 18), "fov 200: the rim is 10° below");
+    wp_proj_init(&p, &wp_proj_orthographic, 10, 10, &err);
+    CHECK(wp_fisheye_set(&p, &f, &err) == WP_ERR_USAGE, "orthographic refuses 200°");
+    wp_proj_init(&p, &wp_proj_polynomial, 10, 10, &err);
+    wp_fisheye bad = {.cx = 5, .cy = 5, .radius = 1, .fov = 180, .ncoef = 2, .coef = {1, -1}};
+    CHECK(wp_fisheye_set(&p, &bad, &err) == WP_ERR_USAGE, "a polynomial that turns back is refused");
+}
+
+static unsigned rng = 12345;
+static double urand(void)
+{
+    rng = rng * 1103515245u + 12345u;
+    return ((rng >> 8) & 0xffffff) / 16777216.0;
+}
+
+/* A synthetic sky photograph: a disc of centre (cx, cy), radius r in a
+ * w × h dark frame, antialiased by 4×4 supersampling, with vignetting,
+ * dark trees round part of the horizon, a sun on the rim (its glare
+ * reaching past the circle) and noise. */
+static wp_image *synthetic(int w, int h, double cx, double cy, double r, double noise,
+                           bool sun)
+{
+    wp_image *img;
+    wp_error err;
+    wp_image_create(&img, w, h, 3, &err);
+    double sx = cx + r * cos(0.7), sy = cy - r * sin(0.7);
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            double cover = 0, sky = 0;
+            for (int j = 0; j < 4; j++)
+                for (int i = 0; i < 4; i++) {
+                    double px = x + (i + 0.5) / 4, py = y + (j + 0.5) / 4;
+                    double rr = hypot(px - cx, py - cy) / r;
+                    if (rr <= 1) {
+                        cover += 1.0 / 16;
+                        double v = 0.9 * (1 - 0.6 * rr * rr); /* vignetting */
+                        double az = atan2(py - cy, px - cx);
+                        if (rr > 0.93 && az > 1.0 && az < 2.2)
+                            v = 0.04; /* trees */
+                        sky += v / 16;
+                    }
+                }
+            double glare = sun ? 3.0 * exp(-hypot(x + 0.5 - sx, y + 0.5 - sy) / (0.04 * r)) : 0;
+            float *p = wp_image_pixel(img, x, y);
+            for (int c = 0; c < 3; c++)
+                p[c] = (float)(sky + glare + 0.01 + noise * (urand() - 0.5) * 3.46);
+            (void)cover;
+        }
+    return img;
+}
+
+static void circles(void)
+{
+    struct {
+        int w, h;
+        double cx, cy, r, noise;
+        bool sun;
+        const char *what;
+    } cases[] = {
+        {400, 400, 200, 200, 180, 0, false, "centred"},
+        {640, 400, 290.3, 214.7, 170.2, 0, false, "off-centre, non-square"},
+        {500, 420, 260.5, 200.25, 150.6, 0.01, false, "noisy"},
+        {500, 420, 240.5, 215.75, 190.4, 0.01, true, "sun and glare on the rim, trees"},
+        {300, 500, 150.2, 260.8, 140.1, 0.02, true, "portrait, very noisy"},
+        {700, 400, 330.4, 200.0, 230.0, 0.005, true, "circle cut by the frame"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        wp_image *img = synthetic(cases[i].w, cases[i].h, cases[i].cx, cases[i].cy,
+                                  cases[i].r, cases[i].noise, cases[i].sun);
+        double cx, cy, r, rms;
+        wp_error err = {0};
+        wp_status s = wp_fisheye_find_circle(img, &cx, &cy, &r, &rms, &err);
+        double e = fmax(hypot(cx - cases[i].cx, cy - cases[i].cy), fabs(r - cases[i].r));
+        CHECK(s == WP_OK && e < 0.3,
+              "circle %s: found (%.2f, %.2f) r %.2f, true (%.2f, %.2f) r %.2f: %s",
+              cases[i].what, cx, cy, r, cases[i].cx, cases[i].cy, cases[i].r, err.msg);
+        printf("circle %-34s error %.3f px (fit rms %.3f px)\n", cases[i].what, e, rms);
+        wp_image_destroy(img);
+    }
+    /* No dark surround: refused, not guessed. */
+    wp_image *flat;
+    wp_error err = {0};
+    wp_image_create(&flat, 100, 80, 3, &err);
+    for (int y = 0; y < 80; y++)
+        for (int x = 0; x < 100; x++)
+            for (int c = 0; c < 3; c++)
+                wp_image_pixel(flat, x, y)[c] = (float)(0.5 + 0.01 * (urand() - 0.5));
+    double cx, cy, r;
+    CHECK(wp_fisheye_find_circle(flat, &cx, &cy, &r, NULL, &err) == WP_ERR_DATA,
+          "a frame without a dark surround is refused");
+    wp_image_destroy(flat);
+}
+
+static void reorient(void)
+{
+    /* A 3×2 image with distinct values, turned by each EXIF orientation:
+     * the value at display (0, 0) and the display size. */
+    static const struct { int o, w, h; float tl; } cases[] = {
+        {1, 3, 2, 0}, {2, 3, 2, 2}, {3, 3, 2, 5}, {4, 3, 2, 3},
+        {5, 2, 3, 0}, {6, 2, 3, 3}, {7, 2, 3, 5}, {8, 2, 3, 2},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        wp_image *img;
+        wp_error err;
+        wp_image_create(&img, 3, 2, 1, &err);
+        for (int k = 0; k < 6; k++)
+            img->data[k] = (float)k;
+        CHECK(wp_image_reorient(img, cases[i].o, &err) == WP_OK, "reorient %d", cases[i].o);
+        CHECK(img->width == cases[i].w && img->height == cases[i].h &&
+                  wp_image_pixel(img, 0, 0)[0] == cases[i].tl,
+              "orientation %d: %dx%d, top left %g", cases[i].o, img->width, img->height,
+              wp_image_pixel(img, 0, 0)[0]);
+        wp_image_destroy(img);
+    }
+}
+
+static int cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static wp_image *load(const char *dir, const char *name)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/skycam/%s", dir, name);
+    wp_image *img = NULL;
+    wp_read_options ro;
+    wp_read_options_init(&ro);
+    wp_error err;
+    if (wp_image_read(&img, path, &ro, &err) != WP_OK) {
+        CHECK(false, "%s", err.msg);
+        return NULL;
+    }
+    return img;
+}
+
+static void measure(const wp_proj *p, const wp_image *zen, const wp_image *azi,
+                    const char *what, double max_med, double max_p95)
+{
+    int w = zen->width, h = zen->height;
+    wp_fisheye fe;
+    wp_fisheye_get(p, &fe);
+    size_t cap = (size_t)(w / 2 + 1) * (size_t)(h / 2 + 1), n = 0;
+    double *e = malloc(cap * sizeof *e);
+    for (int y = 0; y < h; y += 2)
+        for (int x = 0; x < w; x += 2) {
+            double rz = zen->data[(size_t)y * zen->stride + x] * 65535.0;
+            double ra = azi->data[(size_t)y * azi->stride + x] * 65535.0;
+            if (rz > 65000 || ra > 65000)
+                continue;
+            double z = rz * 90 / 64000 * M_PI / 180, A = ra * 360 / 64000 * M_PI / 180;
+            double t[3] = {-sin(z) * sin(A), cos(z), sin(z) * cos(A)}, d[3];
+            if (!wp_proj_to_dir(p, 0, x + 0.5, y + 0.5, d, NULL))
+                continue;
+            double c[3] = {d[0] - t[0], d[1] - t[1], d[2] - t[2]};
+            e[n++] = 2 * asin(fmin(1.0, 0.5 * sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]))) *
+                     180 / M_PI;
+        }
+    qsort(e, n, sizeof *e, cmp);
+    double med = n ? e[n / 2] : 99, p95 = n ? e[(size_t)(0.95 * (double)(n - 1))] : 99;
+    printf("skycam: equidistant, %s (fov %.2f°, north %.2f°): error median %.3f°, "
+           "95th percentile %.3f°, max %.3f° over %zu calibrated pixels\n",
+           what, fe.fov, fe.north, med, p95, n ? e[n - 1] : 0, n);
+    CHECK(n > 100000 && med < max_med && p95 < max_p95,
+          "skycam geometry (%s): median %.3f°, p95 %.3f°", what, med, p95);
+    free(e);
+}
+
+/* The geometry against the camera's calibration: zenith and azimuth of
+ * every calibrated pixel (raw 65535 = outside) against the direction our
+ * equidistant lens gives it, with the circle found in the photograph, a
+ * 180° field, and the best north. */
+static void skycam(void)
+{
+    const char *dir = getenv("WORLDPROJ_DATA");
+    char buf[4096];
+    if (!dir) {
+        const char *src = getenv("WORLDPROJ_SOURCE");
+        snprintf(buf, sizeof buf, "%s/../shared/data", src ? src : ".");
+        dir = buf;
+    }
+    char probe[4200];
+    snprintf(probe, sizeof probe, "%s/skycam/zenith_visible.jp2", dir);
+    FILE *f = fopen(probe, "rb");
+    if (!f) {
+        check_skip("skycam: the shared test images are not there ($WORLDPROJ_DATA)");
+        return;
+    }
+    fclose(f);
+    wp_image *photo = load(dir, "image_20250706152130.jpg");
+    wp_image *zen = load(dir, "zenith_visible.jp2"), *azi = load(dir, "azimuth_visible.jp2");
+    if (!photo || !zen || !azi)
+        return;
+    double cx, cy, r, rms;
+    wp_error err = {0};
+    CHECK(wp_fisheye_find_circle(photo, &cx, &cy, &r, &rms, &err) == WP_OK, "skycam circle: %s",
+          err.msg);
+    printf("skycam: image circle centre (%.2f, %.2f) radius %.2f px (fit rms %.2f px)\n", cx,
+           cy, r, rms);
+    CHECK(fabs(cx - 1210) < 15 && fabs(cy - 1032) < 15 && fabs(r - 826) < 20,
+          "skycam circle near the calibration's (1210, 1032) r 826");
+    int w = zen->width, h = zen->height;
+    /* The best north: the circular mean of true − ours (at north 0). */
+    wp_proj p;
+    wp_proj_init(&p, &wp_proj_equidistant, w, h, &err);
+    wp_fisheye fe = {.cx = cx, .cy = cy, .radius = r, .fov = 180};
+    wp_fisheye_set(&p, &fe, &err);
+    double sc = 0, ss = 0;
+    for (int y = 0; y < h; y += 8)
+        for (int x = 0; x < w; x += 8) {
+            double rz = zen->data[(size_t)y * zen->stride + x] * 65535.0;
+            double ra = azi->data[(size_t)y * azi->stride + x] * 65535.0;
+            double d[3];
+            if (rz > 65000 || ra > 65000 || rz * 90 / 64000 < 10 ||
+                !wp_proj_to_dir(&p, 0, x + 0.5, y + 0.5, d, NULL))
+                continue;
+            double ours = atan2(-d[0], d[2]), truth = ra * 360 / 64000 * M_PI / 180;
+            sc += cos(truth - ours);
+            ss += sin(truth - ours);
+        }
+    fe.north = atan2(ss, sc) * 180 / M_PI;
+    if (fe.north < 0)
+        fe.north += 360;
+    wp_fisheye_set(&p, &fe, &err);
+    CHECK(fabs(fe.north - 135) < 5, "skycam north %.1f, MANIFEST says ≈135", fe.north);
+    measure(&p, zen, azi, "found circle, fov 180", 1.0, 2.0);
+    /* The best equidistant lens for this camera: the scale (degrees per
+     * pixel of radius) fitted to the calibration, ρ = k·θ by least
+     * squares, with the found centre; the field at the circle follows. */
+    double sxy = 0, sxx = 0;
+    for (int y = 0; y < h; y += 4)
+        for (int x = 0; x < w; x += 4) {
+            double rz = zen->data[(size_t)y * zen->stride + x] * 65535.0;
+            if (rz > 65000)
+                continue;
+            double th = rz * 90 / 64000, rho = hypot(x + 0.5 - cx, y + 0.5 - cy);
+            sxy += rho * th;
+            sxx += th * th;
+        }
+    double k = sxy / sxx;
+    fe.fov = 2 * r / k;
+    wp_fisheye_set(&p, &fe, &err);
+    printf("skycam: fitted scale %.3f px/deg, so the circle's field is %.2f°\n", k, fe.fov);
+    CHECK(fabs(k - 9.2) < 0.2, "skycam scale %.3f px/deg, MANIFEST says ≈9.2", k);
+    measure(&p, zen, azi, "found circle, fitted scale", 0.5, 1.0);
+    wp_image_destroy(photo);
+    wp_image_destroy(zen);
+    wp_image_destroy(azi);
+}
+
+int main(void)
+{
+    frames();
+    circles();
+    reorient();
+    skycam();
+    return check_finish("fisheye");
+}
