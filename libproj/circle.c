@@ -1,7 +1,9 @@
 /* circle.c — finding a circular fisheye's image circle (see
  * wp_fisheye_find_circle in wp_fisheye.h).
  *
- * Three steps. The surround: brightness (the mean of the colour channels)
+ * Three steps, on brightness encoded perceptually (an image in linear
+ * light, by its colour space's name, is raised to the power 1/2.2), so
+ * that a photograph gives the same circle linearised or not. The surround: brightness (the mean of the colour channels)
  * in the four corner patches gives its level (median) and noise (MAD);
  * a pixel is "lit" when it is clearly above both, by 6 noise σ and by 2 %
  * of the contrast to the image's bright pixels, and an edge needs a run of
@@ -227,6 +229,10 @@ wp_status wp_fisheye_find_circle(const wp_image *img, double *cx, double *cy,
         s = wp_error_set(err, WP_ERR_INTERNAL, "out of memory finding the image circle");
         goto done;
     }
+    bool encode = false;
+    for (const char *c = img->colorspace; *c && !encode; c++)
+        encode = (c[0] == 'l' || c[0] == 'L') && (c[1] == 'i' || c[1] == 'I') &&
+                 (c[2] == 'n' || c[2] == 'N');
     for (int y = 0; y < h; y++)
         for (int x = 0; x < w; x++) {
             const float *v = wp_image_pixel(img, x, y);
@@ -237,7 +243,10 @@ wp_status wp_fisheye_find_circle(const wp_image *img, double *cx, double *cy,
                     sum += isfinite(v[k]) ? v[k] : 0;
                     used++;
                 }
-            L[(size_t)y * w + x] = sum / (float)used;
+            float v0 = sum / (float)used;
+            /* Edges are judged on a perceptual scale, whatever the image
+             * is held in: linear light is encoded with a 1/2.2 power. */
+            L[(size_t)y * w + x] = encode ? powf(fmaxf(v0, 0.0f), 1 / 2.2f) : v0;
         }
     size_t m = 0;
     for (int q = 0; q < 4; q++)

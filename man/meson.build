@@ -1,1 +1,1 @@
-install_man('latlong2cube.1', 'cube2latlong.1', 'envgen.1')
+install_man('latlong2cube.1', 'cube2latlong.1', 'envgen.1', 'fisheye2halfcube.1')

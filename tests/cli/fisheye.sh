@@ -1,0 +1,118 @@
+#!/usr/bin/env bash
+# fisheye2halfcube: direction-encoded fisheyes of every lens onto the half
+# cube, cubes and panoramas (their pixels must hold their own directions),
+# the ground, the pipe into cube2latlong, the image circle, real photographs
+# (skycam, a dome master), and batches (threads, GNU parallel, a corrupt
+# file among good ones).
+. "$(dirname "$0")/lib.sh"
+
+# Every lens, from a direction-encoded fisheye envgen writes (the lens is in
+# its metadata). Tolerances: the fisheye's rim pixels average directions
+# across the circle's edge; the orthographic lens squeezes its last degrees
+# into its rim, so it is judged above 5° of elevation.
+for lens in equidistant:0.6 equisolid:0.6 stereographic:0.6 orthographic:1.5; do
+    tol=${lens#*:} lens=${lens%:*}
+    check "envgen $lens fisheye" envgen --projection $lens --size 256 directions fe_$lens.exr
+    check "$lens: the fisheye holds its directions" env WPCHECK_SKIP_BELOW=5 wpcheck directions fe_$lens.exr 0.3
+    check "fisheye2halfcube $lens" fisheye2halfcube fe_$lens.exr hc_$lens.exr
+    check "$lens: the half cube holds its directions" env WPCHECK_SKIP_BELOW=5 wpcheck directions hc_$lens.exr $tol
+done
+check "half cube is tagged" sh -c 'wpcheck info hc_equidistant.exr | grep -q "meta worldproj:projection=halfcube"'
+check "half cube of a 256 px 180° fisheye is 256×256" sh -c 'wpcheck info hc_equidistant.exr | grep -q "size 256x256"'
+# The frame, pixel by pixel: the zenith in the middle, north (+Z) at the
+# top, east (−X) on the left.
+check "half cube centre is the zenith" sh -c 'wpcheck pixel hc_equidistant.exr 128 128 | awk "{exit !(\$2 > 0.99)}"'
+check "half cube top is north" sh -c 'wpcheck pixel hc_equidistant.exr 128 2 | awk "{exit !(\$3 > 0.99)}"'
+check "half cube left is east (-X)" sh -c 'wpcheck pixel hc_equidistant.exr 2 128 | awk "{exit !(\$1 < -0.99)}"'
+# --lens given against the file's own lens: the geometry must be wrong.
+checks=$((checks + 1))
+fisheye2halfcube --lens stereographic fe_equidistant.exr wrong.exr >/dev/null 2>&1
+if wpcheck directions wrong.exr 2 >/dev/null; then fail "a wrong lens model goes unnoticed"; fi
+
+# The polynomial lens with the equidistant law's coefficient reproduces it.
+check "polynomial lens" fisheye2halfcube --lens polynomial --coefficients $(awk 'BEGIN{printf "%.10f", 128/(3.14159265358979/2)}') --center 128,128 fe_equidistant.exr hc_poly.exr
+check "polynomial = equidistant" wpcheck diff hc_poly.exr hc_equidistant.exr 1e-4
+# North: --north 90 on an image whose up is east gives back the frame.
+check "north 90 from a turned fisheye" sh -c 'fisheye2halfcube --north 90 --center 128,128 --radius 128 fe_equidistant.exr n90.exr && wpcheck pixel n90.exr 128 2 | awk "{exit !(\$1 > 0.99)}"'
+
+# Full cubes and panoramas: alpha 0 below the horizon, directions above.
+check "cube output" fisheye2halfcube --layout 3x2 --size 64 fe_equidistant.exr cube.exr
+check "cube holds its directions where seen" wpcheck directions cube.exr 0.6
+check "cube: half of it unseen" sh -c 'wpcheck stats cube.exr | awk "NR == 4 {exit !(\$4 > 0.45 && \$4 < 0.55)}"'
+check "pipe into cube2latlong" sh -c 'fisheye2halfcube fe_equidistant.exr - | cube2latlong - pano.exr'
+check "panorama from the half cube holds its directions where seen" wpcheck directions pano.exr 0.8
+check "panorama has alpha 0 below the horizon" sh -c 'wpcheck pixel pano.exr 100 200 | awk "{exit !(\$4 == 0)}"'
+check "panorama has alpha 1 above" sh -c 'wpcheck pixel pano.exr 100 50 | awk "{exit !(\$4 > 0.999)}"'
+check "ground black" sh -c 'fisheye2halfcube --ground black -p latlong --size 64 fe_equidistant.exr - | wpcheck pixel - 10 50 | awk "{exit !(\$1 == 0 && \$4 == 1)}"'
+check "ground colour" sh -c 'fisheye2halfcube --ground "colour 0.2,0.3,0.4" -p latlong --size 64 fe_equidistant.exr - | wpcheck pixel - 10 50 | awk "{exit !(\$3 > 0.399 && \$3 < 0.401 && \$4 == 1)}"'
+# Mirror: row 50 of 64 (below) shows what row 13 (its reflection) shows.
+check "ground mirror reflects the sky" sh -c 'fisheye2halfcube --ground mirror -p latlong --size 64 fe_equidistant.exr m.exr && a=$(wpcheck pixel m.exr 10 50) && b=$(wpcheck pixel m.exr 10 13) && echo $a $b | awk "{exit !(\$2 > 0.7 && \$4 == 1 && \$1 == \$5 && \$2 == \$6)}"'
+expect_status 64 "ground on a half cube" fisheye2halfcube --ground black -p halfcube fe_equidistant.exr x.exr
+expect_status 64 "a bad lens" fisheye2halfcube --lens fish fe_equidistant.exr x.exr
+expect_status 64 "polynomial without coefficients" fisheye2halfcube --lens polynomial fe_equidistant.exr x.exr
+
+# The image circle of a photograph: off-centre, in a wider frame. Made by
+# placing an equidistant fisheye into a larger dark frame with oiiotool.
+if command -v oiiotool >/dev/null 2>&1; then
+    check "envgen sky fisheye" envgen --projection equidistant --size 200 sky fe_sky.exr
+    check "off-centre circle in a 360×260 frame" oiiotool fe_sky.exr --ch R,G,B --cut 360x260-130-40 --eraseattrib "worldproj:.*" -d uint8 -o frame.png
+    # Within 0.3 px: the 8-bit edge, encoded, leans outward by a fifth of a pixel.
+    check "the circle is found" sh -c 'fisheye2halfcube -v frame.png found.exr 2> v.txt && sed -n "s/.*centre (\([0-9.]*\), \([0-9.]*\)) radius \([0-9.]*\) px (found.*/\1 \2 \3/p" v.txt | awk "{exit !(\$1 > 229.8 && \$1 < 230.2 && \$2 > 139.8 && \$2 < 140.2 && \$3 > 99.7 && \$3 < 100.3)}" || { cat v.txt; false; }'
+    check "and gives the same half cube as the given circle" sh -c 'fisheye2halfcube --center 230,140 --radius 100 frame.png given.exr && wpcheck diff found.exr given.exr 0.03'
+    # EXIF orientation 6 (turn 90° clockwise to display): OpenImageIO
+    # reports it and leaves the pixels; the tool turns them, so the circle
+    # at (230, 140) of the stored 360×260 is at (120, 230) of a 260×360.
+    check "EXIF orientation 6" oiiotool frame.png --attrib:type=int Orientation 6 -o o6.jpg
+    check "EXIF orientation is applied" sh -c 'fisheye2halfcube -v o6.jpg o6.exr 2> o6.txt && sed -n "s/.*: \([0-9]*\)×\([0-9]*\), image circle centre (\([0-9.]*\), \([0-9.]*\)).*/\1 \2 \3 \4/p" o6.txt | awk "{exit !(\$1 == 260 && \$2 == 360 && \$3 > 119.7 && \$3 < 120.3 && \$4 > 229.7 && \$4 < 230.3)}" || { cat o6.txt; false; }'
+    check "a grey frame" oiiotool --pattern constant:color=0.5,0.5,0.5 64x64 3 -d uint8 -o grey.png
+    expect_status 65 "no dark surround: no circle" fisheye2halfcube grey.png x.exr
+fi
+
+# Batches: threads, a corrupt file among good ones, GNU parallel.
+mkdir -p in out
+for i in 1 2 3; do cp fe_equidistant.exr in/sky$i.exr; done
+printf 'not an image at all' > in/sky0.exr
+checks=$((checks + 1))
+fisheye2halfcube -q -j 4 -o 'out/{name}_{n}.exr' in > batch.out 2> batch.err
+st=$?
+[ $st -ne 0 ] || fail "batch with a corrupt file exits 0"
+grep -q "in/sky0.exr" batch.err || { fail "batch does not name the corrupt file"; cat batch.err; }
+grep -q "1 of 4 files failed" batch.err || { fail "batch does not count the failure"; cat batch.err; }
+for i in 1 2 3; do
+    n=$((i + 1))
+    check "batch wrote sky$i" wpcheck directions out/sky${i}_$n.exr 0.6
+done
+check "batch wrote nothing for the corrupt file" sh -c '! ls out | grep -q sky0'
+check "batch of files named one by one" fisheye2halfcube -q -o 'out/{n}.exr' in/sky1.exr in/sky2.exr
+check "…numbered" test -s out/2.exr
+expect_status 64 "batch template without {name} or {n}" fisheye2halfcube -o out/x.exr in/sky1.exr in/sky2.exr
+if command -v parallel >/dev/null 2>&1; then
+    check "GNU parallel batch" sh -c 'ls in/sky[123].exr | parallel --will-cite -j 3 fisheye2halfcube -q -j 1 {} out/{/.}_p.exr'
+    for i in 1 2 3; do
+        check "parallel wrote sky$i" wpcheck diff out/sky${i}_p.exr hc_equidistant.exr 0 0
+    done
+    checks=$((checks + 1))
+    if ls in/sky*.exr | parallel --will-cite fisheye2halfcube -q {} out/{/.}_q.exr 2>/dev/null; then
+        fail "GNU parallel batch with a corrupt file exits 0"
+    fi
+fi
+
+# Real photographs.
+if [ -d "$DATA" ]; then
+    if [ -f "$DATA/skycam/image_20250706152130.jpg" ]; then
+        check "skycam photograph" sh -c "fisheye2halfcube -v --north 135 --size 256 '$DATA/skycam/image_20250706152130.jpg' sky_half.png 2> sky.txt"
+        check "skycam circle near (1210, 1032), r ≈ 830" sh -c 'sed -n "s/.*centre (\([0-9.]*\), \([0-9.]*\)) radius \([0-9.]*\).*/\1 \2 \3/p" sky.txt | awk "{exit !(\$1 > 1195 && \$1 < 1225 && \$2 > 1017 && \$2 < 1047 && \$3 > 815 && \$3 < 845)}"'
+        check "skycam half cube is 512×512 uint8 sRGB" sh -c 'wpcheck info sky_half.png | grep -q "size 512x512"'
+    else
+        echo "SKIP: skycam photograph not in $DATA"
+    fi
+    if [ -f "$DATA/domemaster3d/fulldome_2K.jpg" ]; then
+        check "dome master converts" fisheye2halfcube -v --north 180 --size 256 "$DATA/domemaster3d/fulldome_2K.jpg" dome.exr
+        check "dome master as a panorama" fisheye2halfcube --north 180 -p latlong --size 128 "$DATA/domemaster3d/fulldome_2K.jpg" dome_ll.exr
+    else
+        echo "SKIP: dome master not in $DATA"
+    fi
+else
+    echo "SKIP: test images not found (\$WORLDPROJ_DATA)"
+fi
+finish
