@@ -16,6 +16,7 @@ unit_tests = {
   'ewa' : files('test_ewa.c'),
   'sh' : files('test_sh.c'),
   'prefilter' : files('test_prefilter.c'),
+  'fisheye' : files('test_fisheye.c'),
 }
 
 foreach name, srcs : unit_tests
@@ -39,7 +40,7 @@ test('layout-ffmpeg',
 # The CLI tests' measuring instrument, and the CLI and pipeline tests:
 # real processes, real files, real pipes. Each script is one test.
 wpcheck = executable('wpcheck', 'wpcheck.c', dependencies : [worldproj_dep])
-cli_tests = ['geometry', 'pipes', 'errors', 'manpages', 'colour', 'realdata', 'v360', 'lighting']
+cli_tests = ['geometry', 'pipes', 'errors', 'manpages', 'colour', 'realdata', 'v360', 'lighting', 'fisheye']
 foreach name : cli_tests
   test('cli-' + name, find_program('bash'), args : [files('cli' / name + '.sh')],
        env : test_env, suite : 'cli', timeout : 600,
