@@ -2,7 +2,7 @@
 # Conversion speed, side by side in one run: worldproj's latlong2cube and
 # cube2latlong against FFmpeg's v360 and Hugin's nona on the same files.
 #
-#   tests/bench/convert.sh [BUILD_DIR] [RUNS]
+#   tests/bench/convert.sh [BUILD_DIR] [RUNS]    (SIZES="4096 8192" by default)
 #
 # Cases: a 4096×2048 panorama → six 1024² faces (6×1 strip) and back, and
 # 8192×4096 → 2048² faces. The input is ../shared/data/pannellum's
@@ -32,7 +32,8 @@ else
     oiiotool p4096.png -o p4096.jpg
     what="envgen grid"
 fi
-oiiotool p4096.jpg --resize 8192x4096 -o p8192.jpg
+sizes=${SIZES:-4096 8192}
+case " $sizes " in *" 8192 "*) oiiotool p4096.jpg --resize 8192x4096 -o p8192.jpg ;; esac
 
 # time_cmd NAME COMMAND... → "wall cpu maxrss_kb" of the median run
 measure() {
@@ -71,20 +72,22 @@ echo "Input: $what; $(nproc) cores; $runs runs each, median shown."
 echo
 echo "| case | program | wall s | CPU s | peak MiB | time / ours |"
 echo "|---|---|---|---|---|---|"
-for n in 4096 8192; do
+for n in $sizes; do
     w=$n h=$((n / 2)) face=$((n / 4))
     c="latlong $w×$h → 6×${face}² (6x1 PNG)"
-    ours=$(measure "$T/latlong2cube" --quiet --layout 6x1 --size $face p$n.jpg ours.png)
+    ours=$(measure "$T/latlong2cube" --quiet --filter bilinear --layout 6x1 --size $face p$n.jpg ours.png)
     ow=${ours%% *}
     row "$c" "latlong2cube bilinear" "$ours" "$ow"
+    row "$c" "latlong2cube ewa (default)" "$(measure "$T/latlong2cube" --quiet --layout 6x1 --size $face p$n.jpg ours.png)" "$ow"
     row "$c" "latlong2cube bicubic" "$(measure "$T/latlong2cube" --quiet --filter bicubic --layout 6x1 --size $face p$n.jpg ours.png)" "$ow"
     row "$c" "ffmpeg v360 bilinear" "$(measure ffmpeg -v error -y -i p$n.jpg -vf v360=e:c6x1:interp=linear:w=$((6 * face)):h=$face ff.png)" "$ow"
     row "$c" "ffmpeg v360 bicubic" "$(measure ffmpeg -v error -y -i p$n.jpg -vf v360=e:c6x1:interp=cubic:w=$((6 * face)):h=$face ff.png)" "$ow"
     row "$c" "nona (6 runs)" "$(measure bash -c "nona_faces p$n.jpg $w $h $face")" "$ow"
     "$T/latlong2cube" --quiet --layout 6x1 --size $face p$n.jpg cube$n.png
     c="6×${face}² (6x1 PNG) → latlong $w×$h"
-    ours=$(measure "$T/cube2latlong" --quiet --size ${w}x$h cube$n.png back.png)
+    ours=$(measure "$T/cube2latlong" --quiet --filter bilinear --size ${w}x$h cube$n.png back.png)
     ow=${ours%% *}
     row "$c" "cube2latlong bilinear" "$ours" "$ow"
+    row "$c" "cube2latlong ewa (default)" "$(measure "$T/cube2latlong" --quiet --size ${w}x$h cube$n.png back.png)" "$ow"
     row "$c" "ffmpeg v360 bilinear" "$(measure ffmpeg -v error -y -i cube$n.png -vf v360=c6x1:e:interp=linear:w=$w:h=$h ff.png)" "$ow"
 done
