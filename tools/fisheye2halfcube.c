@@ -14,6 +14,7 @@
 #include "wp_fisheye.h"
 
 #include <dirent.h>
+#include <errno.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdio.h>
@@ -82,7 +83,8 @@ static const cli_option own[] = {
      "default), black, colour R,G,B (linear) or mirror (the sky reflected)"},
     {OPT_OUTPUT, "output", 'o', "TEMPLATE",
      "batch: convert every INPUT (files or directories) to TEMPLATE, where "
-     "{name} is the input's name without extension and {n} its number"},
+     "{name} is the input's name without extension and {n} its number; a "
+     "directory (existing, or a name ending in /) means DIR/{name}.exr"},
     {OPT_VERBOSE, "verbose", 'v', NULL, "report each image circle and file"},
     {0, NULL, 0, NULL, NULL},
 };
@@ -482,6 +484,20 @@ static int run_batch(void)
     if (n == 0) {
         fprintf(stderr, "%s: no input images found\n", cli_progname);
         return 66;
+    }
+    static char dir_template[4096];
+    size_t len = strlen(opt.output);
+    struct stat st;
+    if (len && (opt.output[len - 1] == '/' ||
+                (stat(opt.output, &st) == 0 && S_ISDIR(st.st_mode)))) {
+        if (mkdir(opt.output, 0777) != 0 && errno != EEXIST) {
+            fprintf(stderr, "%s: %s: %s\n", cli_progname, opt.output, strerror(errno));
+            return 73;
+        }
+        if (snprintf(dir_template, sizeof dir_template, "%s%s{name}.exr", opt.output,
+                     opt.output[len - 1] == '/' ? "" : "/") >= (int)sizeof dir_template)
+            cli_usage_error("-o: '%s' is too long", opt.output);
+        opt.output = dir_template;
     }
     if (n > 1 && !strstr(opt.output, "{name}") && !strstr(opt.output, "{n}"))
         cli_usage_error("-o: '%s' needs {name} or {n} for %d inputs", opt.output, n);

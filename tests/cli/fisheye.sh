@@ -115,4 +115,23 @@ if [ -d "$DATA" ]; then
 else
     echo "SKIP: test images not found (\$WORLDPROJ_DATA)"
 fi
+# Tilt correction: a camera pitched 10° (or rolled 8°) off the zenith,
+# made by envgen with that rotation, comes back level with the inverse
+# --rotate. Measured: worst 1.0° (rim pixels; the part of the sky the tilted
+# camera missed has alpha 0 and is not judged); uncorrected, 10.5° and 8.5°.
+for r in 0,10,0:0,-10,0 0,0,8:0,0,-8; do
+    tilt=${r%:*} inv=${r#*:}
+    check "envgen fisheye of a camera turned $tilt" envgen --projection equidistant --rotate $tilt --size 256 directions tilt.exr
+    check "fisheye2halfcube --rotate $inv" fisheye2halfcube --rotate $inv --size 64 tilt.exr level.exr
+    check "the corrected half cube holds its directions" wpcheck directions level.exr 1.5
+    fisheye2halfcube --size 64 tilt.exr unlevel.exr >/dev/null 2>&1
+    checks=$((checks + 1))
+    if wpcheck directions unlevel.exr 3 >/dev/null; then fail "a tilt of $tilt goes unnoticed without --rotate"; fi
+done
+# -o naming a directory: created, one EXR per input named after it.
+mkdir -p dirin
+check "photos for a directory batch" envgen --projection equidistant --size 64 sky dirin/one.exr
+check "second photo" envgen --projection equidistant --size 64 gradient dirin/two.exr
+check "batch from a directory into a new directory" fisheye2halfcube -o newdir/ dirin
+check "…writes newdir/one.exr and newdir/two.exr" test -s newdir/one.exr -a -s newdir/two.exr
 finish
