@@ -148,3 +148,17 @@ bool wp__disc_from_dir(const wp__radial *law, const wp__frame *fr, const wp_proj
         }
     return true;
 }
+
+bool wp__disc_class_to_dir(const wp_proj *p, int plane, double x, double y, double d[3],
+                           double J[3][2])
+{
+    (void)plane;
+    return wp__disc_to_dir(p->cls->law, &wp__frame_front, p, x, y, d, J);
+}
+
+bool wp__disc_class_from_dir(const wp_proj *p, const double d[3], int *plane, double *x,
+                             double *y, double J[2][3])
+{
+    *plane = 0;
+    return wp__disc_from_dir(p->cls->law, &wp__frame_front, p, d, x, y, J);
+}

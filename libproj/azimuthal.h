@@ -49,9 +49,15 @@ void wp__ab_to_disc(int w, int h, double a, double b, double *x, double *y,
                     double *scale);
 
 /* to_dir and from_dir of a projection whose plane holds one centred disc
- * (radius half the shorter side) under a radial law and frame: the whole
- * of proj_angular.c's and proj_mirrorball.c's geometry. */
+ * (radius half the shorter side) under a radial law and frame; the
+ * _class forms take the law from the class (its `law`, a wp__radial) and
+ * look straight ahead (wp__frame_front): the whole of proj_angular.c's
+ * and proj_mirrorball.c's geometry. */
 struct wp_proj;
+bool wp__disc_class_to_dir(const struct wp_proj *p, int plane, double x, double y,
+                           double dir[3], double J[3][2]);
+bool wp__disc_class_from_dir(const struct wp_proj *p, const double d[3], int *plane,
+                             double *x, double *y, double J[2][3]);
 bool wp__disc_to_dir(const wp__radial *law, const wp__frame *fr,
                      const struct wp_proj *p, double x, double y, double dir[3],
                      double J[3][2]);

@@ -189,24 +189,20 @@ void wp_fisheye_get(const wp_proj *p, wp_fisheye *f)
         f->coef[i] = p->param[WP_FISHEYE_COEF + i];
 }
 
-/* Each lens file defines its law. */
-extern const wp__lens wp__lens_equidistant, wp__lens_equisolid,
-    wp__lens_orthographic, wp__lens_stereographic, wp__lens_polynomial;
+bool wp__fisheye_class_to_dir(const wp_proj *p, int plane, double x, double y,
+                              double d[3], double J[3][2])
+{
+    (void)plane;
+    return wp__fisheye_to_dir(p->cls->law, p, x, y, d, J);
+}
+
+bool wp__fisheye_class_from_dir(const wp_proj *p, const double d[3], int *plane,
+                                double *x, double *y, double J[2][3])
+{
+    return wp__fisheye_from_dir(p->cls->law, p, d, plane, x, y, J);
+}
 
 const wp__lens *wp__fisheye_lens(const wp_proj_class *cls)
 {
-    static const struct {
-        const wp_proj_class *cls;
-        const wp__lens *lens;
-    } table[] = {
-        {&wp_proj_equidistant, &wp__lens_equidistant},
-        {&wp_proj_equisolid, &wp__lens_equisolid},
-        {&wp_proj_orthographic, &wp__lens_orthographic},
-        {&wp_proj_stereographic, &wp__lens_stereographic},
-        {&wp_proj_polynomial, &wp__lens_polynomial},
-    };
-    for (size_t i = 0; i < sizeof table / sizeof table[0]; i++)
-        if (table[i].cls == cls)
-            return table[i].lens;
-    return NULL;
+    return cls->to_dir == wp__fisheye_class_to_dir ? cls->law : NULL;
 }

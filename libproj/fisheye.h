@@ -25,6 +25,11 @@ bool wp__fisheye_to_dir(const wp__lens *lens, const wp_proj *p, double x,
 bool wp__fisheye_from_dir(const wp__lens *lens, const wp_proj *p,
                           const double d[3], int *plane, double *x, double *y,
                           double J[2][3]);
+/* to_dir and from_dir of every lens class: the lens is the class's law. */
+bool wp__fisheye_class_to_dir(const wp_proj *p, int plane, double x, double y,
+                              double d[3], double J[3][2]);
+bool wp__fisheye_class_from_dir(const wp_proj *p, const double d[3], int *plane,
+                                double *x, double *y, double J[2][3]);
 void wp__fisheye_default_size(int size, int *w, int *h);
 /* The lens of a class (NULL for other classes). */
 const wp__lens *wp__fisheye_lens(const wp_proj_class *cls);

@@ -34,26 +34,13 @@ static void default_size(int size, int *w, int *h)
     *h = size;
 }
 
-static bool to_dir(const wp_proj *p, int plane, double x, double y,
-                   double d[3], double J[3][2])
-{
-    (void)plane;
-    return wp__disc_to_dir(&law, &wp__frame_front, p, x, y, d, J);
-}
-
-static bool from_dir(const wp_proj *p, const double d[3], int *plane,
-                     double *x, double *y, double J[2][3])
-{
-    *plane = 0;
-    return wp__disc_from_dir(&law, &wp__frame_front, p, d, x, y, J);
-}
-
 const wp_proj_class wp_proj_angular = {
     .name = "angular",
     .description = "Debevec's angular map (light probe): whole sphere in a disc, radius ∝ angle",
     .planes = 1,
     .border = WP_BORDER_CLAMP,
     .default_size = default_size,
-    .to_dir = to_dir,
-    .from_dir = from_dir,
+    .to_dir = wp__disc_class_to_dir,
+    .from_dir = wp__disc_class_from_dir,
+    .law = &law,
 };

@@ -59,20 +59,7 @@ static double ginv(const wp_proj *p, double u, double *dth)
     return th;
 }
 
-const wp__lens wp__lens_polynomial = {g, ginv, 360, true};
-
-static bool to_dir(const wp_proj *p, int plane, double x, double y,
-                   double d[3], double J[3][2])
-{
-    (void)plane;
-    return wp__fisheye_to_dir(&wp__lens_polynomial, p, x, y, d, J);
-}
-
-static bool from_dir(const wp_proj *p, const double d[3], int *plane,
-                     double *x, double *y, double J[2][3])
-{
-    return wp__fisheye_from_dir(&wp__lens_polynomial, p, d, plane, x, y, J);
-}
+static const wp__lens lens = {g, ginv, 360, true};
 
 const wp_proj_class wp_proj_polynomial = {
     .name = "polynomial",
@@ -81,6 +68,7 @@ const wp_proj_class wp_proj_polynomial = {
     .border = WP_BORDER_CLAMP,
     .solid_angle = 2 * M_PI, /* at the default 180° */
     .default_size = wp__fisheye_default_size,
-    .to_dir = to_dir,
-    .from_dir = from_dir,
+    .to_dir = wp__fisheye_class_to_dir,
+    .from_dir = wp__fisheye_class_from_dir,
+    .law = &lens,
 };

@@ -79,6 +79,9 @@ typedef struct wp_proj_class {
                    double dir[3], double J[3][2]);
     bool (*from_dir)(const wp_proj *p, const double dir[3], int *plane,
                      double *x, double *y, double J[2][3]);
+    /* Private data of a family of projections that share to_dir and
+     * from_dir (a fisheye lens's radial law); NULL for the others. */
+    const void *law;
 } wp_proj_class;
 
 /* A projection bound to a plane size and its parameters. Plain data: copy
