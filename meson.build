@@ -12,6 +12,12 @@ oiio_dep = dependency('OpenImageIO', version : '>= 2.4')
 ocio_dep = dependency('OpenColorIO', version : '>= 2.1')
 
 add_project_arguments('-D_XOPEN_SOURCE=700', language : 'c')
+# Nothing reads errno after a math call or tests floating-point exception
+# flags; without these the compiler does not vectorise loops over sqrt or
+# with comparisons (the engine's rows, libproj/resample.c). Results are
+# unchanged: both only let the compiler drop side effects nobody reads.
+add_project_arguments('-fno-math-errno', '-fno-trapping-math',
+                      language : ['c', 'cpp'])
 # -Dfuzz=true: coverage for libFuzzer in everything the targets reach.
 if get_option('fuzz')
   add_project_arguments('-fsanitize=fuzzer-no-link', language : ['c', 'cpp'])

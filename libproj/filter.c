@@ -73,24 +73,99 @@ static inline void blend(const float *r0, const float *r1, int ch, float tx,
         out[c] = w00 * r0[c] + w10 * r0[c + ch] + w01 * r1[c] + w11 * r1[c + ch];
 }
 
-void wp__filter_bilinear(const wp_plane *p, double x, double y, float *out)
+static inline void bilinear(const wp_plane *p, int ch, double x, double y,
+                            float *out)
 {
-    int b = p->border, ch = p->channels;
+    int b = p->border;
     double fx = x - 0.5, fy = y - 0.5;
     int ix = ifloor(fx, -b, p->width + b - 2);
     int iy = ifloor(fy, -b, p->height + b - 2);
     float tx = clamp01(fx - ix), ty = clamp01(fy - iy);
     const float *r0 = at(p, ix, iy), *r1 = r0 + p->stride;
-    switch (ch) {
+    blend(r0, r1, ch, tx, ty, out);
+}
+
+void wp__filter_bilinear(const wp_plane *p, double x, double y, float *out)
+{
+    switch (p->channels) {
     case 3:
-        blend(r0, r1, 3, tx, ty, out);
+        bilinear(p, 3, x, y, out);
         break;
     case 4:
-        blend(r0, r1, 4, tx, ty, out);
+        bilinear(p, 4, x, y, out);
         break;
     default:
-        blend(r0, r1, ch, tx, ty, out);
+        bilinear(p, p->channels, x, y, out);
         break;
+    }
+}
+
+/* The row loop, with the channel count as a constant the compiler sees:
+ * first, in a loop that vectorises, every sample's top-left texel and
+ * fractions (clamped as ifloor does: a NaN lands on the border's corner),
+ * then the reads. The planes of a source share size and border. */
+#define ROW_BATCH 256
+
+static inline void bilinear_row(const wp_plane planes[], int ch, int n,
+                                const int *pl, const double *x, const double *y,
+                                const unsigned char *valid, float *out,
+                                ptrdiff_t step)
+{
+    int b = planes[0].border;
+    double lox = -b, loy = -b;
+    int hix = planes[0].width + b - 2, hiy = planes[0].height + b - 2;
+    double topx = hix + 1.0, topy = hiy + 1.0;
+    int ix[ROW_BATCH], iy[ROW_BATCH];
+    float tx[ROW_BATCH], ty[ROW_BATCH];
+    for (int i0 = 0; i0 < n; i0 += ROW_BATCH) {
+        int m = n - i0 < ROW_BATCH ? n - i0 : ROW_BATCH;
+        for (int i = 0; i < m; i++) {
+            double fx = x[i0 + i] - 0.5, fy = y[i0 + i] - 0.5;
+            fx = fx > lox ? fx : lox; /* false for NaN */
+            fy = fy > loy ? fy : loy;
+            fx = fx < topx ? fx : topx;
+            fy = fy < topy ? fy : topy;
+            int jx = (int)(fx + b) - b, jy = (int)(fy + b) - b; /* ⌊⌋: fx + b ≥ 0 */
+            jx = jx < hix ? jx : hix;
+            jy = jy < hiy ? jy : hiy;
+            ix[i] = jx;
+            iy[i] = jy;
+            tx[i] = (float)(fx - jx);
+            ty[i] = (float)(fy - jy);
+        }
+        for (int i = 0; i < m; i++, out += step) {
+            if (!valid[i0 + i]) {
+                memset(out, 0, sizeof(float) * (size_t)ch);
+                continue;
+            }
+            const wp_plane *p = &planes[pl[i0 + i]];
+            const float *r0 = at(p, ix[i], iy[i]), *r1 = r0 + p->stride;
+            blend(r0, r1, ch, tx[i], ty[i], out);
+        }
+    }
+}
+
+void wp__filter_row(const wp_plane planes[], wp_filter f, int n, const int *pl,
+                    const double *x, const double *y, const unsigned char *valid,
+                    float *out, ptrdiff_t step)
+{
+    int ch = planes[0].channels;
+    if (f == WP_FILTER_BILINEAR || f == WP_FILTER_SUPERSAMPLE) {
+        if (ch == 3)
+            bilinear_row(planes, 3, n, pl, x, y, valid, out, step);
+        else if (ch == 4)
+            bilinear_row(planes, 4, n, pl, x, y, valid, out, step);
+        else
+            bilinear_row(planes, ch, n, pl, x, y, valid, out, step);
+        return;
+    }
+    for (int i = 0; i < n; i++, out += step) {
+        if (!valid[i])
+            memset(out, 0, sizeof(float) * (size_t)ch);
+        else if (f == WP_FILTER_NEAREST)
+            wp__filter_nearest(&planes[pl[i]], x[i], y[i], out);
+        else
+            wp__filter_bicubic(&planes[pl[i]], x[i], y[i], out);
     }
 }
 

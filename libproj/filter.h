@@ -13,6 +13,12 @@
 void wp__filter_nearest(const wp_plane *p, double x, double y, float *out);
 void wp__filter_bilinear(const wp_plane *p, double x, double y, float *out);
 void wp__filter_bicubic(const wp_plane *p, double x, double y, float *out);
+/* A row of reads by filter f (nearest, bilinear, bicubic; supersample reads
+ * bilinearly): out + i·step floats gets plane pl[i]'s value at (x[i], y[i]),
+ * or zeros where valid[i] is 0. */
+void wp__filter_row(const wp_plane planes[], wp_filter f, int n, const int *pl,
+                    const double *x, const double *y, const unsigned char *valid,
+                    float *out, ptrdiff_t step);
 
 /* Where the engine writes plane pl's pixel (x, y): base + x·dx + y·dy
  * floats, channels consecutive. A plain image has dx = channels and

@@ -7,6 +7,7 @@
  * edge extends the face's plane, which is how borders are copied from the
  * neighbouring faces.
  */
+#include "fastmath.h"
 #include "wp_proj.h"
 
 #include <math.h>
@@ -55,7 +56,7 @@ static bool to_dir(const wp_proj *p, int plane, double x, double y,
     return true;
 }
 
-int wp__cube_face_of(const double d[3])
+static inline int face_of(const double d[3])
 {
     double ax = fabs(d[0]), ay = fabs(d[1]), az = fabs(d[2]);
     if (ax >= ay && ax >= az)
@@ -64,6 +65,8 @@ int wp__cube_face_of(const double d[3])
         return d[1] >= 0 ? 2 : 3;
     return d[2] >= 0 ? 4 : 5;
 }
+
+int wp__cube_face_of(const double d[3]) { return face_of(d); }
 
 static bool from_dir(const wp_proj *p, const double d[3], int *plane,
                      double *x, double *y, double J[2][3])
@@ -87,6 +90,45 @@ static bool from_dir(const wp_proj *p, const double d[3], int *plane,
     return true;
 }
 
+WP__ROW_CLONES static void to_dir_row(const wp_proj *p, int plane, double x0, double step,
+                       double y, int n, double *dx, double *dy, double *dz,
+                       unsigned char *valid)
+{
+    const double(*b)[3] = basis[plane];
+    double su = 2.0 / p->width, v = y * (2.0 / p->height) - 1.0;
+    double r[3]; /* F + v·V, the row's fixed part */
+    for (int k = 0; k < 3; k++)
+        r[k] = b[0][k] + v * b[2][k];
+    for (int i = 0; i < n; i++) {
+        double u = (x0 + i * step) * su - 1.0;
+        double q0 = r[0] + u * b[1][0], q1 = r[1] + u * b[1][1],
+               q2 = r[2] + u * b[1][2];
+        double inv = 1.0 / sqrt(q0 * q0 + q1 * q1 + q2 * q2);
+        dx[i] = q0 * inv;
+        dy[i] = q1 * inv;
+        dz[i] = q2 * inv;
+        valid[i] = 1;
+    }
+}
+
+static void from_dir_row(const wp_proj *p, int n, const double *dx,
+                         const double *dy, const double *dz, int *plane,
+                         double *x, double *y, unsigned char *valid)
+{
+    double hx = 0.5 * p->width, hy = 0.5 * p->height;
+    for (int i = 0; i < n; i++) {
+        const double d[3] = {dx[i], dy[i], dz[i]};
+        int f = face_of(d);
+        const double(*b)[3] = basis[f];
+        double ma = dot(d, b[0]);
+        double inv = ma > 0 ? 1.0 / ma : 0; /* 0 only for the zero vector */
+        plane[i] = f;
+        x[i] = (dot(d, b[1]) * inv + 1.0) * hx;
+        y[i] = (dot(d, b[2]) * inv + 1.0) * hy;
+        valid[i] = ma > 0;
+    }
+}
+
 const wp_proj_class wp_proj_cube = {
     .name = "cube",
     .description = "cube map: six 90-degree faces (layout chosen with --layout)",
@@ -95,4 +137,6 @@ const wp_proj_class wp_proj_cube = {
     .default_size = default_size,
     .to_dir = to_dir,
     .from_dir = from_dir,
+    .to_dir_row = to_dir_row,
+    .from_dir_row = from_dir_row,
 };

@@ -6,10 +6,16 @@
  * around the seam, past the top or bottom edge over the pole (cos lat
  * becomes negative, which lands on the meridian opposite), which is what
  * fills a latlong's borders without a special case.
+ *
+ * The row forms serve the engine's inner loop: along a row the latitude
+ * is fixed, and the longitude's sine and cosine step by a rotation, exact
+ * again every ROW_RESTART pixels (the drift in between is ~1e-15); the
+ * inverse uses the branch-free arctangent of fastmath.h, as from_dir does.
  */
+#include "fastmath.h"
 #include "wp_proj.h"
 
-#include <math.h>
+#include <string.h>
 
 static void default_size(int size, int *w, int *h)
 {
@@ -39,18 +45,64 @@ static bool to_dir(const wp_proj *p, int plane, double x, double y,
     return true;
 }
 
+#define ROW_RESTART 32
+
+static void to_dir_row(const wp_proj *p, int plane, double x0, double step,
+                       double y, int n, double *dx, double *dy, double *dz,
+                       unsigned char *valid)
+{
+    (void)plane;
+    double lat = M_PI * (0.5 - y / p->height);
+    double sp = sin(lat), cp = cos(lat);
+    double k = -2.0 * M_PI / p->width, dl = k * step;
+    double sd = sin(dl), cd = cos(dl);
+    for (int i0 = 0; i0 < n; i0 += ROW_RESTART) {
+        double lon = M_PI + k * (x0 + i0 * step);
+        double sl = sin(lon), cl = cos(lon);
+        int i1 = i0 + ROW_RESTART < n ? i0 + ROW_RESTART : n;
+        for (int i = i0; i < i1; i++) {
+            dx[i] = sl * cp;
+            dy[i] = sp;
+            dz[i] = cl * cp;
+            valid[i] = 1;
+            double s2 = sl * cd + cl * sd;
+            cl = cl * cd - sl * sd;
+            sl = s2;
+        }
+    }
+}
+
+/* The position of a direction; the core of from_dir and from_dir_row. */
+static inline void position(double w, double h, double d0, double d1, double d2,
+                            double *x, double *y)
+{
+    double r = sqrt(d0 * d0 + d2 * d2);
+    double lon = wp__atan2(d0, d2);
+    lon = r > 0 ? lon : 0; /* any would do at a pole; this is +0 */
+    double lat = wp__atan2(d1, r);
+    double px = 0.5 * w * (1.0 - lon * (1 / M_PI));
+    *x = px >= w ? px - w : px; /* lon = −π exactly: the left edge's column */
+    *y = h * (0.5 - lat * (1 / M_PI));
+}
+
+WP__ROW_CLONES static void from_dir_row(const wp_proj *p, int n, const double *dx,
+                         const double *dy, const double *dz, int *plane,
+                         double *x, double *y, unsigned char *valid)
+{
+    double w = p->width, h = p->height;
+    for (int i = 0; i < n; i++)
+        position(w, h, dx[i], dy[i], dz[i], &x[i], &y[i]);
+    memset(plane, 0, sizeof(int) * (size_t)n);
+    memset(valid, 1, (size_t)n);
+}
+
 static bool from_dir(const wp_proj *p, const double d[3], int *plane,
                      double *x, double *y, double J[2][3])
 {
     double r2 = d[0] * d[0] + d[2] * d[2];
     double r = sqrt(r2);
-    double lon = (r2 == 0) ? 0 : atan2(d[0], d[2]);
-    double lat = atan2(d[1], r);
     *plane = 0;
-    *x = 0.5 * p->width * (1.0 - lon / M_PI);
-    *y = p->height * (0.5 - lat / M_PI);
-    if (*x >= p->width) /* lon = −π exactly: the left edge's column */
-        *x -= p->width;
+    position(p->width, p->height, d[0], d[1], d[2], x, y);
     if (J) {
         /* Near the poles the longitude derivative grows without bound;
          * bound it at a tenth of a pixel's latitude so footprints stay
@@ -76,4 +128,6 @@ const wp_proj_class wp_proj_latlong = {
     .default_size = default_size,
     .to_dir = to_dir,
     .from_dir = from_dir,
+    .to_dir_row = to_dir_row,
+    .from_dir_row = from_dir_row,
 };

@@ -4,10 +4,15 @@
  * chunks from an atomic counter; each pixel depends only on its own
  * position, so the image is the same for any number of threads. The
  * calling thread works too, and is the only one that reports progress.
- * Supersampling takes n × n samples on a regular grid inside the output
- * pixel (each one bilinear in the input) and averages them, counting
- * samples without a direction as zero so that a projection's rim is
- * antialiased. Only EWA needs a footprint: for it alone the engine asks
+ * A row is worked in batches: the output projection gives the directions
+ * of a run of positions (wp_proj_to_dir_row), the rotation turns them, the
+ * input projection finds their positions (wp_proj_from_dir_row) and one
+ * filter loop reads them (wp__filter_row), so no inner loop calls through a
+ * pointer or branches on the projection or filter. Supersampling takes
+ * n × n samples on a regular grid inside the output pixel (each one
+ * bilinear in the input) and averages them, counting samples without a
+ * direction as zero so that a projection's rim is antialiased. Only EWA
+ * needs a footprint: for it alone the engine asks
  * both projections for their Jacobians and chains them through the
  * rotation, J = ∂(x,y)/∂dir · R · ∂dir/∂(x,y), all on the stack.
  */
@@ -32,31 +37,8 @@ typedef struct job {
     atomic_long rows_done;
 } job;
 
-static void sample_dir(const job *jb, const double d[3], float *out)
-{
-    const wp_source *src = jb->src;
-    double r[3];
-    const double *q = d;
-    if (jb->rotate) {
-        const double(*R)[3] = jb->opt->rotation;
-        for (int i = 0; i < 3; i++)
-            r[i] = R[i][0] * d[0] + R[i][1] * d[1] + R[i][2] * d[2];
-        q = r;
-    }
-    if (src->fn) {
-        src->fn(src->fn_user, q, out);
-        return;
-    }
-    int pl;
-    double x, y;
-    if (!wp_proj_from_dir(&src->proj, q, &pl, &x, &y, NULL)) {
-        memset(out, 0, sizeof(float) * (size_t)src->channels);
-        return;
-    }
-    wp_source_sample(src, jb->opt->filter, pl, x, y, NULL, out);
-}
-
-/* sample_dir with the output pixel's Jacobian Jt = ∂d/∂(x, y). */
+/* The direction d of an output pixel with its Jacobian Jt = ∂d/∂(x, y),
+ * filtered by EWA. */
 static void sample_dir_ewa(const job *jb, const double d[3],
                            const double Jt[3][2], float *out)
 {
@@ -106,7 +88,53 @@ static void do_row_ewa(const job *jb, int plane, int y)
     }
 }
 
-static void do_row(const job *jb, int plane, int y)
+/* A row's directions, rotated and projected into the input: the engine's
+ * inner loop, in batches of at most TRACE samples so that everything
+ * stays on the stack and in the cache. */
+#define TRACE 1024
+
+typedef struct trace {
+    double dx[TRACE], dy[TRACE], dz[TRACE], sx[TRACE], sy[TRACE];
+    int pl[TRACE];
+    unsigned char ok[TRACE], ok2[TRACE];
+} trace;
+
+/* Samples (x0 + i·step, y) of the output's plane, i < n ≤ TRACE, read
+ * from the input into out + i·ostep floats (zeros without a direction). */
+static void trace_row(const job *jb, trace *t, int plane, double x0, double step,
+                      double y, int n, float *out, ptrdiff_t ostep)
+{
+    const wp_source *src = jb->src;
+    wp_proj_to_dir_row(jb->dst, plane, x0, step, y, n, t->dx, t->dy, t->dz, t->ok);
+    if (jb->rotate) {
+        const double(*R)[3] = jb->opt->rotation;
+        for (int i = 0; i < n; i++) {
+            double a = t->dx[i], b = t->dy[i], c = t->dz[i];
+            t->dx[i] = R[0][0] * a + R[0][1] * b + R[0][2] * c;
+            t->dy[i] = R[1][0] * a + R[1][1] * b + R[1][2] * c;
+            t->dz[i] = R[2][0] * a + R[2][1] * b + R[2][2] * c;
+        }
+    }
+    if (src->fn) {
+        for (int i = 0; i < n; i++) {
+            float *o = out + (ptrdiff_t)i * ostep;
+            const double d[3] = {t->dx[i], t->dy[i], t->dz[i]};
+            if (t->ok[i])
+                src->fn(src->fn_user, d, o);
+            else
+                memset(o, 0, sizeof(float) * (size_t)src->channels);
+        }
+        return;
+    }
+    wp_proj_from_dir_row(&src->proj, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy,
+                         t->ok2);
+    for (int i = 0; i < n; i++)
+        t->ok[i] &= t->ok2[i];
+    wp__filter_row(src->plane, jb->opt->filter, n, t->pl, t->sx, t->sy, t->ok, out,
+                   ostep);
+}
+
+static void do_row(const job *jb, trace *t, int plane, int y)
 {
     const wp_proj *dst = jb->dst;
     int ch = jb->src->channels, w = dst->width;
@@ -116,47 +144,52 @@ static void do_row(const job *jb, int plane, int y)
         do_row_ewa(jb, plane, y);
         return;
     }
-    bool ss = jb->opt->filter == WP_FILTER_SUPERSAMPLE;
-    int n = ss ? (jb->opt->supersample > 0 ? jb->opt->supersample : 4) : 1;
-    float acc[WP_MAX_CHANNELS], val[WP_MAX_CHANNELS];
-    double d[3];
-    for (int x = 0; x < w; x++) {
-        float *o = row + (ptrdiff_t)x * m->dx;
-        if (n == 1) {
-            if (wp_proj_to_dir(dst, plane, x + 0.5, y + 0.5, d, NULL))
-                sample_dir(jb, d, o);
-            else
-                memset(o, 0, sizeof(float) * (size_t)ch);
-            continue;
+    if (jb->opt->filter != WP_FILTER_SUPERSAMPLE) {
+        for (int x0 = 0; x0 < w; x0 += TRACE) {
+            int n = w - x0 < TRACE ? w - x0 : TRACE;
+            trace_row(jb, t, plane, x0 + 0.5, 1.0, y + 0.5, n,
+                      row + (ptrdiff_t)x0 * m->dx, m->dx);
         }
-        memset(acc, 0, sizeof(float) * (size_t)ch);
+        return;
+    }
+    /* Supersampling: n × n samples on a regular grid inside each pixel,
+     * one sub-row of the segment's pixels at a time. */
+    int n = jb->opt->supersample > 0 ? jb->opt->supersample : 4;
+    enum { BUDGET = 4 * TRACE }; /* floats of samples, and of sums */
+    int seg = BUDGET / (n * ch);
+    seg = seg > TRACE / n ? TRACE / n : (seg < 1 ? 1 : seg);
+    float val[BUDGET], acc[BUDGET];
+    float inv = 1.0f / (float)(n * n);
+    for (int x0 = 0; x0 < w; x0 += seg) {
+        int np = w - x0 < seg ? w - x0 : seg;
+        memset(acc, 0, sizeof(float) * (size_t)(np * ch));
         for (int j = 0; j < n; j++) {
-            double sy = y + (j + 0.5) / n;
-            for (int i = 0; i < n; i++) {
-                double sx = x + (i + 0.5) / n;
-                if (!wp_proj_to_dir(dst, plane, sx, sy, d, NULL))
-                    continue;
-                sample_dir(jb, d, val);
-                for (int c = 0; c < ch; c++)
-                    acc[c] += val[c];
-            }
+            trace_row(jb, t, plane, x0 + 0.5 / n, 1.0 / n, y + (j + 0.5) / n, np * n,
+                      val, ch);
+            for (int p = 0; p < np; p++)
+                for (int i = 0; i < n; i++)
+                    for (int c = 0; c < ch; c++)
+                        acc[p * ch + c] += val[(p * n + i) * ch + c];
         }
-        float inv = 1.0f / (float)(n * n);
-        for (int c = 0; c < ch; c++)
-            o[c] = acc[c] * inv;
+        for (int p = 0; p < np; p++) {
+            float *o = row + (ptrdiff_t)(x0 + p) * m->dx;
+            for (int c = 0; c < ch; c++)
+                o[c] = acc[p * ch + c] * inv;
+        }
     }
 }
 
 static void work(job *jb, bool report)
 {
     int h = jb->dst->height;
+    trace t;
     for (;;) {
         long r0 = atomic_fetch_add(&jb->next_row, CHUNK_ROWS);
         if (r0 >= jb->total_rows)
             break;
         long r1 = r0 + CHUNK_ROWS < jb->total_rows ? r0 + CHUNK_ROWS : jb->total_rows;
         for (long r = r0; r < r1; r++)
-            do_row(jb, (int)(r / h), (int)(r % h));
+            do_row(jb, &t, (int)(r / h), (int)(r % h));
         long done = atomic_fetch_add(&jb->rows_done, r1 - r0) + (r1 - r0);
         if (report && jb->opt->progress)
             jb->opt->progress(jb->opt->progress_user,

@@ -5,9 +5,13 @@
  * directions are unit length; both Jacobians agree with finite
  * differences; the solid angle of all valid pixels sums to what the class
  * says it covers (solid_angle: 4π when 0, 2π for the half cube and a 180°
- * fisheye), counting each direction once (at the pixel from_dir gives).
+ * fisheye), counting each direction once (at the pixel from_dir gives);
+ * the batch forms (to_dir_row, from_dir_row) agree with the scalar ones,
+ * beyond the planes' edges too. The fast arctangent the row forms use is
+ * checked against libm's atan2 over every octant and the signed zeros.
  */
 #include "check.h"
+#include "fastmath.h"
 #include "wp_proj.h"
 
 #include <math.h>
@@ -267,12 +271,97 @@ static void rotations(void)
     CHECK(wp_rotation_is_identity((const double(*)[3])R), "zero rotation is the identity");
 }
 
+/* Rows of positions (with a step that is not a whole pixel, from beyond
+ * the left edge to beyond the right), and the directions of a sphere's
+ * worth of random vectors of any length, through both forms. */
+static void rows(const wp_proj_class *cls)
+{
+    wp_proj p;
+    init(&p, cls);
+    enum { N = 300 };
+    double dx[N], dy[N], dz[N], x[N], y[N];
+    int pl[N];
+    unsigned char ok[N];
+    double worst_d = 0, worst_x = 0;
+    int mismatched = 0;
+    for (int plane = 0; plane < cls->planes; plane++)
+        for (double yy = -2.25; yy < p.height + 2; yy += p.height / 7.0) {
+            double x0 = -3.1, step = (p.width + 6.0) / N;
+            wp_proj_to_dir_row(&p, plane, x0, step, yy, N, dx, dy, dz, ok);
+            for (int i = 0; i < N; i++) {
+                double d[3];
+                bool v = wp_proj_to_dir(&p, plane, x0 + i * step, yy, d, NULL);
+                if (v != (ok[i] != 0)) {
+                    mismatched++;
+                    continue;
+                }
+                if (v) {
+                    double e = fmax(fabs(d[0] - dx[i]), fmax(fabs(d[1] - dy[i]), fabs(d[2] - dz[i])));
+                    worst_d = fmax(worst_d, e);
+                }
+            }
+        }
+    unsigned seed = 7;
+    for (int i = 0; i < N; i++) {
+        double s = 0.01 + 3 * urand(&seed);
+        dx[i] = s * (2 * urand(&seed) - 1);
+        dy[i] = s * (2 * urand(&seed) - 1);
+        dz[i] = s * (2 * urand(&seed) - 1);
+    }
+    dx[0] = dz[0] = 0, dy[0] = 1;  /* the poles */
+    dx[1] = dz[1] = 0, dy[1] = -2;
+    dx[2] = 1, dy[2] = dz[2] = 0;  /* axes, and the seam from both sides */
+    dx[3] = -0.0, dy[3] = 0, dz[3] = -1;
+    dx[4] = 0.0, dy[4] = 0, dz[4] = -1;
+    wp_proj_from_dir_row(&p, N, dx, dy, dz, pl, x, y, ok);
+    for (int i = 0; i < N; i++) {
+        const double d[3] = {dx[i], dy[i], dz[i]};
+        int q;
+        double qx, qy;
+        bool v = wp_proj_from_dir(&p, d, &q, &qx, &qy, NULL);
+        if (v != (ok[i] != 0) || (v && q != pl[i])) {
+            mismatched++;
+            continue;
+        }
+        if (v)
+            worst_x = fmax(worst_x, fmax(fabs(qx - x[i]), fabs(qy - y[i])));
+    }
+    CHECK(mismatched == 0, "%s: %d row results differ in validity or plane", cls->name,
+          mismatched);
+    CHECK(worst_d < 1e-12, "%s: to_dir_row off by %.3g", cls->name, worst_d);
+    CHECK(worst_x < 1e-9, "%s: from_dir_row off by %.3g px", cls->name, worst_x);
+}
+
+static void fast_atan2(void)
+{
+    unsigned seed = 3;
+    double worst = 0;
+    for (int i = 0; i < 2000000; i++) {
+        double a = 2 * urand(&seed) - 1, b = 2 * urand(&seed) - 1;
+        if (i % 5 == 0)
+            a *= 1e-7; /* near the axes */
+        if (i % 7 == 0)
+            b *= 1e-7;
+        worst = fmax(worst, fabs(wp__atan2(a, b) - atan2(a, b)));
+    }
+    CHECK(worst < 1.5e-9, "fast atan2 off by %.3g rad", worst);
+    const double z[][2] = {{0.0, -1}, {-0.0, -1}, {1, 0}, {-1, 0}, {0.0, 0.0},
+                           {0.0, 1}, {-0.0, 1}, {1, -1}, {-1, -1}};
+    for (size_t i = 0; i < sizeof z / sizeof z[0]; i++) {
+        double f = wp__atan2(z[i][0], z[i][1]), l = atan2(z[i][0], z[i][1]);
+        CHECK(fabs(f - l) < 1e-9 && signbit(f) == signbit(l),
+              "fast atan2(%g, %g) = %.17g, libm %.17g", z[i][0], z[i][1], f, l);
+    }
+}
+
 int main(void)
 {
+    fast_atan2();
     for (const wp_proj_class *const *c = wp_proj_all(); *c; c++) {
         round_trip(*c);
         jacobians(*c);
         solid_angle(*c);
+        rows(*c);
         CHECK(wp_proj_find((*c)->name) == *c, "lookup of %s", (*c)->name);
     }
     CHECK(wp_proj_find("nonesuch") == NULL, "unknown projection");
