@@ -492,6 +492,17 @@ wp_source *cli_load(const cli_opts *o, const char *in, const char *projection,
     if (wp_envmap_identify(images[0], projection, layout, fallback, &kind, &err) != WP_OK ||
         cli_source(o, images, n, &kind, &src, &err) != WP_OK)
         cli_fail((wp_error_prefix(&err, strcmp(in, "-") ? in : "<stdin>"), &err));
+    /* From here on the images serve only as metadata (channel names, type,
+     * colour space, attributes): keep that in 1 × 1 copies and free their
+     * pixels now, before the output is allocated. The source holds its own
+     * planes (taken over or, for a cube split from one image, copied). */
+    for (int i = 0; i < n; i++) {
+        wp_image *meta;
+        if (wp_image_create_like(&meta, images[i], 1, 1, &err) != WP_OK)
+            cli_fail(&err);
+        wp_image_destroy(images[i]);
+        images[i] = meta;
+    }
     return src;
 }
 
