@@ -9,7 +9,8 @@
  * direction of each border pixel's centre (the projection extended past the
  * edge) is projected back into the input, which finds the neighbouring
  * cube face or the pixel across a latitude-longitude map's pole or seam,
- * and is read there with bilinear interpolation. Other projections repeat
+ * and is read there with bilinear interpolation (a run of pixels at a time,
+ * through the projections' row forms). Other projections repeat
  * their edge pixels. Filters then never test bounds or know of seams. The
  * same fill serves every level of a mip pyramid (pyramid.c): projections
  * are resolution-independent, so a level is the projection at its size.
@@ -47,29 +48,49 @@ static void read_clamped(const wp_plane *img, double x, double y, float *out)
                          (1 - tx) * ty * p01[c] + tx * ty * p11[c]);
 }
 
-void wp__fill_border(const wp_proj *proj, wp_plane planes[], int pl)
+/* The border pixels of row y in [x0, x1), filled a run at a time through
+ * the projections' row forms. */
+static void fill_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int x0,
+                     int x1)
 {
+    enum { RUN = 256 };
     wp_plane *p = &planes[pl];
-    int b = p->border, w = p->width, h = p->height, ch = p->channels;
-    for (int y = -b; y < h + b; y++) {
-        for (int x = -b; x < w + b; x++) {
-            if (x >= 0 && x < w && y >= 0 && y < h) {
-                x = w - 1; /* skip the interior */
-                continue;
-            }
+    int w = p->width, h = p->height, ch = p->channels;
+    double dx[RUN], dy[RUN], dz[RUN], sx[RUN], sy[RUN];
+    int sp[RUN];
+    unsigned char ok[RUN], ok2[RUN];
+    for (int a = x0; a < x1; a += RUN) {
+        int n = x1 - a < RUN ? x1 - a : RUN;
+        bool geometric = proj->cls->border == WP_BORDER_GEOMETRIC;
+        if (geometric) {
+            wp_proj_to_dir_row(proj, pl, a + 0.5, 1.0, y + 0.5, n, dx, dy, dz, ok);
+            wp_proj_from_dir_row(proj, n, dx, dy, dz, sp, sx, sy, ok2);
+        }
+        for (int i = 0; i < n; i++) {
+            int x = a + i;
             float *dst = p->origin + (ptrdiff_t)y * (ptrdiff_t)p->stride +
                          (ptrdiff_t)x * ch;
-            double d[3], sx, sy;
-            int sp;
-            if (proj->cls->border == WP_BORDER_GEOMETRIC &&
-                wp_proj_to_dir(proj, pl, x + 0.5, y + 0.5, d, NULL) &&
-                wp_proj_from_dir(proj, d, &sp, &sx, &sy, NULL)) {
-                read_clamped(&planes[sp], sx, sy, dst);
+            if (geometric && ok[i] && ok2[i]) {
+                read_clamped(&planes[sp[i]], sx[i], sy[i], dst);
             } else {
                 int cx = x < 0 ? 0 : (x >= w ? w - 1 : x);
                 int cy = y < 0 ? 0 : (y >= h ? h - 1 : y);
                 memcpy(dst, px(p, cx, cy), sizeof(float) * (size_t)ch);
             }
+        }
+    }
+}
+
+void wp__fill_border(const wp_proj *proj, wp_plane planes[], int pl)
+{
+    wp_plane *p = &planes[pl];
+    int b = p->border, w = p->width, h = p->height;
+    for (int y = -b; y < h + b; y++) {
+        if (y < 0 || y >= h) {
+            fill_run(proj, planes, pl, y, -b, w + b);
+        } else {
+            fill_run(proj, planes, pl, y, -b, 0);
+            fill_run(proj, planes, pl, y, w, w + b);
         }
     }
 }

@@ -11,6 +11,11 @@
 # same 8-bit JPEG and writes an 8-bit PNG (nona writes TIFF: it has no PNG
 # writer), so that all pay the same decode and encode. nona renders one
 # perspective view per run; its time is the sum of six runs, one per face.
+# A third case per size is the pipe format: a linear half-float EXR
+# (made from the JPEG) to an EXR strip, ours against v360 (which writes
+# float EXR). After the table, each case's ratios against issue 8's
+# targets: the fastest peer over ours bilinear, and the fastest peer's
+# bilinear over our default (EWA).
 # Reports the median wall time of RUNS runs (default 3), CPU time (user +
 # system) and peak memory of the median run, and each peer's time divided
 # by ours. Prints a Markdown table; redirect it to keep it.
@@ -68,6 +73,19 @@ row() { # CASE PROGRAM "wall cpu rss" OURS_WALL
     printf '| %s | %s | %.2f | %.2f | %d | %s |\n' "$1" "$2" "$3" "$4" $(($5 / 1024)) "$ratio"
 }
 
+# The issue's targets, per case, from the walls kept in summary.txt:
+# ours bilinear ≥ 4 × faster than the fastest peer (any interpolator), and
+# ours with the default EWA faster than every peer's bilinear.
+: > "$work/summary.txt"
+keep() { echo "$1|$2|${3%% *}" >> "$work/summary.txt"; } # CASE KIND WALL...
+peer() { # CASE PROGRAM KIND COMMAND...
+    local c=$1 p=$2 k=$3 r
+    shift 3
+    r=$(measure "$@")
+    keep "$c" "$k" "$r"
+    row "$c" "$p" "$r" "$ow"
+}
+
 echo "Input: $what; $(nproc) cores; $runs runs each, median shown."
 echo
 echo "| case | program | wall s | CPU s | peak MiB | time / ours |"
@@ -77,17 +95,43 @@ for n in $sizes; do
     c="latlong $w×$h → 6×${face}² (6x1 PNG)"
     ours=$(measure "$T/latlong2cube" --quiet --filter bilinear --layout 6x1 --size $face p$n.jpg ours.png)
     ow=${ours%% *}
+    keep "$c" ours-bilinear "$ours"
     row "$c" "latlong2cube bilinear" "$ours" "$ow"
-    row "$c" "latlong2cube ewa (default)" "$(measure "$T/latlong2cube" --quiet --layout 6x1 --size $face p$n.jpg ours.png)" "$ow"
-    row "$c" "latlong2cube bicubic" "$(measure "$T/latlong2cube" --quiet --filter bicubic --layout 6x1 --size $face p$n.jpg ours.png)" "$ow"
-    row "$c" "ffmpeg v360 bilinear" "$(measure ffmpeg -v error -y -i p$n.jpg -vf v360=e:c6x1:interp=linear:w=$((6 * face)):h=$face ff.png)" "$ow"
-    row "$c" "ffmpeg v360 bicubic" "$(measure ffmpeg -v error -y -i p$n.jpg -vf v360=e:c6x1:interp=cubic:w=$((6 * face)):h=$face ff.png)" "$ow"
-    row "$c" "nona (6 runs)" "$(measure bash -c "nona_faces p$n.jpg $w $h $face")" "$ow"
+    peer "$c" "latlong2cube ewa (default)" ours-ewa "$T/latlong2cube" --quiet --layout 6x1 --size $face p$n.jpg ours.png
+    peer "$c" "latlong2cube bicubic" ours-other "$T/latlong2cube" --quiet --filter bicubic --layout 6x1 --size $face p$n.jpg ours.png
+    peer "$c" "ffmpeg v360 bilinear" peer-bilinear ffmpeg -v error -y -i p$n.jpg -vf v360=e:c6x1:interp=linear:w=$((6 * face)):h=$face ff.png
+    peer "$c" "ffmpeg v360 bicubic" peer-other ffmpeg -v error -y -i p$n.jpg -vf v360=e:c6x1:interp=cubic:w=$((6 * face)):h=$face ff.png
+    peer "$c" "nona bilinear (6 runs)" peer-bilinear bash -c "nona_faces p$n.jpg $w $h $face"
     "$T/latlong2cube" --quiet --layout 6x1 --size $face p$n.jpg cube$n.png
     c="6×${face}² (6x1 PNG) → latlong $w×$h"
     ours=$(measure "$T/cube2latlong" --quiet --filter bilinear --size ${w}x$h cube$n.png back.png)
     ow=${ours%% *}
+    keep "$c" ours-bilinear "$ours"
     row "$c" "cube2latlong bilinear" "$ours" "$ow"
-    row "$c" "cube2latlong ewa (default)" "$(measure "$T/cube2latlong" --quiet --size ${w}x$h cube$n.png back.png)" "$ow"
-    row "$c" "ffmpeg v360 bilinear" "$(measure ffmpeg -v error -y -i cube$n.png -vf v360=c6x1:e:interp=linear:w=$w:h=$h ff.png)" "$ow"
+    peer "$c" "cube2latlong ewa (default)" ours-ewa "$T/cube2latlong" --quiet --size ${w}x$h cube$n.png back.png
+    peer "$c" "ffmpeg v360 bilinear" peer-bilinear ffmpeg -v error -y -i cube$n.png -vf v360=c6x1:e:interp=linear:w=$w:h=$h ff.png
+    # The pipe format: linear half-float EXR in and out (v360 writes float).
+    [ -f p$n.exr ] || oiiotool p$n.jpg --colorconvert sRGB linear -d half -o p$n.exr
+    c="latlong $w×$h → 6×${face}² (EXR half, zip)"
+    ours=$(measure "$T/latlong2cube" --quiet --filter bilinear --layout 6x1 --size $face p$n.exr ours.exr)
+    ow=${ours%% *}
+    keep "$c" ours-bilinear "$ours"
+    row "$c" "latlong2cube bilinear" "$ours" "$ow"
+    peer "$c" "latlong2cube ewa (default)" ours-ewa "$T/latlong2cube" --quiet --layout 6x1 --size $face p$n.exr ours.exr
+    peer "$c" "ffmpeg v360 bilinear" peer-bilinear ffmpeg -v error -y -i p$n.exr -vf v360=e:c6x1:interp=linear:w=$((6 * face)):h=$face -c:v exr ff.exr
 done
+echo
+echo "Against the targets (walls of this run):"
+echo
+awk -F'|' '
+    { c[$1] = 1; if (!($1 in order)) { order[$1] = ++n; name[n] = $1 } }
+    $2 == "ours-bilinear" { ob[$1] = $3 }
+    $2 == "ours-ewa" { oe[$1] = $3 }
+    $2 ~ /^peer/ { if (!($1 in fast) || $3 < fast[$1]) fast[$1] = $3 }
+    $2 == "peer-bilinear" { if (!($1 in fastb) || $3 < fastb[$1]) fastb[$1] = $3 }
+    END {
+        for (i = 1; i <= n; i++) {
+            k = name[i]
+            printf "- %s: fastest peer / ours bilinear = %.2f (target ≥ 4); fastest peer bilinear / ours ewa = %.2f (target > 1)\n", k, fast[k] / ob[k], fastb[k] / oe[k]
+        }
+    }' "$work/summary.txt"
