@@ -24,6 +24,7 @@
 #include <OpenColorIO/OpenColorIO.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cmath>
@@ -271,6 +272,83 @@ bool from_table(const code_table &t, float *rgb, size_t n, bool grey)
     return true;
 }
 
+/* Any other value (a rendered image, to be encoded for its file) goes
+ * through a table of the processor's results at 1024 points per octave
+ * over [2^-24, 2^12), read with linear interpolation between neighbours:
+ * within an octave the points are evenly spaced, so the float's exponent
+ * and top ten mantissa bits are the index and the other thirteen the
+ * fraction. For sRGB's curve that is within 1e-6 of the processor (its
+ * kink at the toe is the worst place), far below a 16-bit code; powf per
+ * sample was a quarter of an 8-bit output's conversion time. Used under
+ * the same no-crosstalk rule as the code table; a row with a value outside
+ * the range (negative, tiny, huge, NaN) goes through the processor; +0 has
+ * its own entry. */
+struct curve_table {
+    bool ok = false;
+    std::vector<float> lut; /* 3 per point */
+    float zero[3] = {0, 0, 0}; /* the processor's value for +0 */
+};
+
+constexpr int curve_lo = 127 - 24, curve_hi = 127 + 12; /* biased exponents */
+constexpr unsigned curve_points = (unsigned)(curve_hi - curve_lo) * 1024u + 1u;
+
+static inline uint32_t float_bits(float v)
+{
+    uint32_t b;
+    std::memcpy(&b, &v, sizeof b);
+    return b;
+}
+
+curve_table make_curve(const OCIO::ConstProcessorRcPtr &proc,
+                       const OCIO::ConstCPUProcessorRcPtr &cpu, const wp_image *img,
+                       bool rgb)
+{
+    curve_table t;
+    if ((rgb && proc->hasChannelCrosstalk()) ||
+        (size_t)img->width * (size_t)img->height < (size_t)curve_points * 4)
+        return t;
+    t.lut.resize((size_t)curve_points * 3);
+    for (unsigned i = 0; i < curve_points; i++) {
+        uint32_t b = ((uint32_t)curve_lo << 23) + (i << 13);
+        float v;
+        std::memcpy(&v, &b, sizeof v);
+        for (int c = 0; c < 3; c++)
+            t.lut[(size_t)i * 3 + (size_t)c] = v;
+    }
+    OCIO::PackedImageDesc desc(t.lut.data(), (long)curve_points, 1, 3);
+    cpu->apply(desc);
+    OCIO::PackedImageDesc zdesc(t.zero, 1, 1, 3);
+    cpu->apply(zdesc);
+    t.ok = true;
+    return t;
+}
+
+bool from_curve(const curve_table &t, float *rgb, size_t n, bool grey)
+{
+    if (!t.ok)
+        return false;
+    const uint32_t lo = (uint32_t)curve_lo << 23, hi = (uint32_t)curve_hi << 23;
+    for (size_t j = 0; j < n * 3; j += grey ? 3 : 1) {
+        uint32_t b = float_bits(rgb[j]); /* negatives and NaNs are ≥ hi */
+        if ((b < lo && b != 0) || b >= hi)
+            return false;
+    }
+    for (size_t j = 0; j < n * 3; j++) {
+        if (grey && j % 3)
+            continue;
+        uint32_t bits = float_bits(rgb[j]);
+        if (bits == 0) {
+            rgb[j] = t.zero[grey ? 0 : j % 3];
+            continue;
+        }
+        uint32_t b = bits - lo;
+        size_t k = (size_t)(b >> 13) * 3 + (grey ? 0 : j % 3);
+        float f = (float)(b & 0x1fffu) * (1.0f / 8192.0f);
+        rgb[j] = t.lut[k] + f * (t.lut[k + 3] - t.lut[k]);
+    }
+    return true;
+}
+
 void convert_pixels(const OCIO::ConstProcessorRcPtr &proc, wp_image *img)
 {
     channel_plan plan = plan_channels(img);
@@ -278,6 +356,7 @@ void convert_pixels(const OCIO::ConstProcessorRcPtr &proc, wp_image *img)
         return;
     OCIO::ConstCPUProcessorRcPtr cpu = proc->getDefaultCPUProcessor();
     code_table table = make_table(proc, cpu, img, plan.rgb);
+    curve_table curve = make_curve(proc, cpu, img, plan.rgb);
     size_t w = (size_t)img->width;
     std::vector<float> rgb(w * 3);
     size_t passes = plan.rgb ? 1 : plan.idx.size();
@@ -291,7 +370,8 @@ void convert_pixels(const OCIO::ConstProcessorRcPtr &proc, wp_image *img)
                     rgb[x * 3 + (size_t)i] =
                         px[plan.idx[plan.rgb ? (size_t)i : pass]] * k;
             }
-            if (!from_table(table, rgb.data(), w, !plan.rgb)) {
+            if (!from_table(table, rgb.data(), w, !plan.rgb) &&
+                !from_curve(curve, rgb.data(), w, !plan.rgb)) {
                 OCIO::PackedImageDesc desc(rgb.data(), (long)w, 1, 3);
                 cpu->apply(desc);
             }

@@ -365,6 +365,54 @@ static void test_code_table(wp_color *col)
     }
 }
 
+/* Rendered values (not code values) of a large image go through the
+ * curve table: over its whole range, with zeros, and with a row holding a
+ * negative value (which the processor takes instead), the result is the
+ * processor's own (each row converted alone, too small an image for the
+ * table) to 1e-6. */
+static void test_curve_table(wp_color *col)
+{
+    wp_error err;
+    for (int ch = 1; ch <= 3; ch += 2) {
+        int w = 1024, h = 160;
+        wp_image *img = NULL, *row = NULL;
+        wp_image_create(&img, w, h, ch, &err);
+        wp_image_create(&row, w, 1, ch, &err);
+        unsigned seed = 5;
+        for (int y = 0; y < h; y++)
+            for (int x = 0; x < w; x++)
+                for (int c = 0; c < ch; c++) {
+                    seed = seed * 1103515245u + 12345u;
+                    double u = ((seed >> 8) & 0xffffff) / 16777216.0;
+                    float v = (float)exp2(-24 + 36 * u);
+                    if ((x + c) % 97 == 0)
+                        v = 0;
+                    if (y == 3 && x == 5)
+                        v = -0.25f;
+                    wp_image_pixel(img, x, y)[c] = v;
+                }
+        wp_image *orig = NULL;
+        wp_image_clone(&orig, img, &err);
+        CHECK(wp_color_convert(col, img, "sRGB", &err) == WP_OK, "%s", err.msg);
+        double worst = 0;
+        for (int y = 0; y < h; y++) {
+            memcpy(wp_image_pixel(row, 0, 0), wp_image_pixel(orig, 0, y),
+                   sizeof(float) * (size_t)(w * ch));
+            snprintf(row->colorspace, sizeof row->colorspace, "linear");
+            wp_color_convert(col, row, "sRGB", &err);
+            for (int x = 0; x < w * ch; x++) {
+                double want = wp_image_pixel(row, 0, 0)[x];
+                double d = fabs(wp_image_pixel(img, 0, y)[x] - want) / fmax(1, fabs(want));
+                worst = d > worst ? d : worst;
+            }
+        }
+        CHECK(worst <= 1e-6, "linear → sRGB, %d channels: worst error %g", ch, worst);
+        wp_image_destroy(img);
+        wp_image_destroy(row);
+        wp_image_destroy(orig);
+    }
+}
+
 int main(void)
 {
     unsetenv("OCIO");
@@ -378,6 +426,7 @@ int main(void)
         test_channels(col);
         test_names(col);
         test_code_table(col);
+        test_curve_table(col);
     }
     wp_color_destroy(col);
     test_configs();
