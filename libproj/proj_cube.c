@@ -33,6 +33,17 @@ static void default_size(int size, int *w, int *h)
     *h = size;
 }
 
+/* d = q/|q|: ∂d = (I − d dᵀ) ∂q / |q|, with ∂q/∂x = su·U. */
+static inline void to_jacobian(const double b[3][3], const double d[3], double inv,
+                               double su, double sv, double J[3][2])
+{
+    double du = dot(d, b[1]), dv = dot(d, b[2]);
+    for (int i = 0; i < 3; i++) {
+        J[i][0] = (b[1][i] - d[i] * du) * inv * su;
+        J[i][1] = (b[2][i] - d[i] * dv) * inv * sv;
+    }
+}
+
 static bool to_dir(const wp_proj *p, int plane, double x, double y,
                    double d[3], double J[3][2])
 {
@@ -45,14 +56,8 @@ static bool to_dir(const wp_proj *p, int plane, double x, double y,
     double inv = 1.0 / sqrt(dot(q, q));
     for (int i = 0; i < 3; i++)
         d[i] = q[i] * inv;
-    if (J) {
-        /* d = q/|q|: ∂d = (I − d dᵀ) ∂q / |q|, with ∂q/∂x = su·U. */
-        double du = dot(d, b[1]), dv = dot(d, b[2]);
-        for (int i = 0; i < 3; i++) {
-            J[i][0] = (b[1][i] - d[i] * du) * inv * su;
-            J[i][1] = (b[2][i] - d[i] * dv) * inv * sv;
-        }
-    }
+    if (J)
+        to_jacobian(b, d, inv, su, sv, J);
     return true;
 }
 
@@ -92,10 +97,10 @@ static bool from_dir(const wp_proj *p, const double d[3], int *plane,
 
 WP__ROW_CLONES static void to_dir_row(const wp_proj *p, int plane, double x0, double step,
                        double y, int n, double *dx, double *dy, double *dz,
-                       unsigned char *valid)
+                       unsigned char *valid, double (*J)[3][2])
 {
     const double(*b)[3] = basis[plane];
-    double su = 2.0 / p->width, v = y * (2.0 / p->height) - 1.0;
+    double su = 2.0 / p->width, sv = 2.0 / p->height, v = y * sv - 1.0;
     double r[3]; /* F + v·V, the row's fixed part */
     for (int k = 0; k < 3; k++)
         r[k] = b[0][k] + v * b[2][k];
@@ -109,11 +114,19 @@ WP__ROW_CLONES static void to_dir_row(const wp_proj *p, int plane, double x0, do
         dz[i] = q2 * inv;
         valid[i] = 1;
     }
+    for (int i = 0; J && i < n; i++) {
+        const double d[3] = {dx[i], dy[i], dz[i]};
+        double u = (x0 + i * step) * su - 1.0;
+        double q0 = r[0] + u * b[1][0], q1 = r[1] + u * b[1][1],
+               q2 = r[2] + u * b[1][2];
+        to_jacobian(b, d, 1.0 / sqrt(q0 * q0 + q1 * q1 + q2 * q2), su, sv, J[i]);
+    }
 }
 
 static void from_dir_row(const wp_proj *p, int n, const double *dx,
                          const double *dy, const double *dz, int *plane,
-                         double *x, double *y, unsigned char *valid)
+                         double *x, double *y, unsigned char *valid,
+                         double (*J)[2][3])
 {
     double hx = 0.5 * p->width, hy = 0.5 * p->height;
     for (int i = 0; i < n; i++) {
@@ -122,10 +135,16 @@ static void from_dir_row(const wp_proj *p, int n, const double *dx,
         const double(*b)[3] = basis[f];
         double ma = dot(d, b[0]);
         double inv = ma > 0 ? 1.0 / ma : 0; /* 0 only for the zero vector */
+        double u = dot(d, b[1]) * inv, v = dot(d, b[2]) * inv;
         plane[i] = f;
-        x[i] = (dot(d, b[1]) * inv + 1.0) * hx;
-        y[i] = (dot(d, b[2]) * inv + 1.0) * hy;
+        x[i] = (u + 1.0) * hx;
+        y[i] = (v + 1.0) * hy;
         valid[i] = ma > 0;
+        if (J)
+            for (int k = 0; k < 3; k++) {
+                J[i][0][k] = hx * (b[1][k] - u * b[0][k]) * inv;
+                J[i][1][k] = hy * (b[2][k] - v * b[0][k]) * inv;
+            }
     }
 }
 

@@ -23,6 +23,19 @@ static void default_size(int size, int *w, int *h)
     *h = size;
 }
 
+/* ∂dir/∂(x, y) from the sines and cosines of longitude and latitude. */
+static inline void to_jacobian(const wp_proj *p, double sl, double cl, double sp,
+                               double cp, double J[3][2])
+{
+    double dlon = -2.0 * M_PI / p->width, dlat = -M_PI / p->height;
+    J[0][0] = cl * cp * dlon;
+    J[1][0] = 0;
+    J[2][0] = -sl * cp * dlon;
+    J[0][1] = -sl * sp * dlat;
+    J[1][1] = cp * dlat;
+    J[2][1] = -cl * sp * dlat;
+}
+
 static bool to_dir(const wp_proj *p, int plane, double x, double y,
                    double d[3], double J[3][2])
 {
@@ -33,15 +46,8 @@ static bool to_dir(const wp_proj *p, int plane, double x, double y,
     d[0] = sl * cp;
     d[1] = sp;
     d[2] = cl * cp;
-    if (J) {
-        double dlon = -2.0 * M_PI / p->width, dlat = -M_PI / p->height;
-        J[0][0] = cl * cp * dlon;
-        J[1][0] = 0;
-        J[2][0] = -sl * cp * dlon;
-        J[0][1] = -sl * sp * dlat;
-        J[1][1] = cp * dlat;
-        J[2][1] = -cl * sp * dlat;
-    }
+    if (J)
+        to_jacobian(p, sl, cl, sp, cp, J);
     return true;
 }
 
@@ -49,7 +55,7 @@ static bool to_dir(const wp_proj *p, int plane, double x, double y,
 
 static void to_dir_row(const wp_proj *p, int plane, double x0, double step,
                        double y, int n, double *dx, double *dy, double *dz,
-                       unsigned char *valid)
+                       unsigned char *valid, double (*J)[3][2])
 {
     (void)plane;
     double lat = M_PI * (0.5 - y / p->height);
@@ -65,6 +71,8 @@ static void to_dir_row(const wp_proj *p, int plane, double x0, double step,
             dy[i] = sp;
             dz[i] = cl * cp;
             valid[i] = 1;
+            if (J)
+                to_jacobian(p, sl, cl, sp, cp, J[i]);
             double s2 = sl * cd + cl * sd;
             cl = cl * cd - sl * sd;
             sl = s2;
@@ -85,38 +93,48 @@ static inline void position(double w, double h, double d0, double d1, double d2,
     *y = h * (0.5 - lat * (1 / M_PI));
 }
 
+/* ∂(x, y)/∂dir. Near the poles the longitude derivative grows without
+ * bound; bound it at a tenth of a pixel's latitude so footprints stay
+ * finite (they then cover the whole polar row, as they should). */
+static inline void from_jacobian(const wp_proj *p, const double d[3], double J[2][3])
+{
+    double r2 = d[0] * d[0] + d[2] * d[2];
+    double r = sqrt(r2);
+    double n2 = r2 + d[1] * d[1];
+    double rr = fmax(r, sqrt(n2) * M_PI / (10.0 * p->height));
+    double gx = -0.5 * p->width / M_PI, gy = -p->height / M_PI;
+    J[0][0] = gx * d[2] / (rr * rr);
+    J[0][1] = 0;
+    J[0][2] = gx * -d[0] / (rr * rr);
+    J[1][0] = gy * (-d[0] * d[1] / (rr * n2));
+    J[1][1] = gy * (r / n2);
+    J[1][2] = gy * (-d[2] * d[1] / (rr * n2));
+}
+
 WP__ROW_CLONES static void from_dir_row(const wp_proj *p, int n, const double *dx,
                          const double *dy, const double *dz, int *plane,
-                         double *x, double *y, unsigned char *valid)
+                         double *x, double *y, unsigned char *valid,
+                         double (*J)[2][3])
 {
+    if (n <= 0)
+        return;
     double w = p->width, h = p->height;
     for (int i = 0; i < n; i++)
         position(w, h, dx[i], dy[i], dz[i], &x[i], &y[i]);
     memset(plane, 0, sizeof(int) * (size_t)n);
     memset(valid, 1, (size_t)n);
+    if (J)
+        for (int i = 0; i < n; i++)
+            from_jacobian(p, (const double[3]){dx[i], dy[i], dz[i]}, J[i]);
 }
 
 static bool from_dir(const wp_proj *p, const double d[3], int *plane,
                      double *x, double *y, double J[2][3])
 {
-    double r2 = d[0] * d[0] + d[2] * d[2];
-    double r = sqrt(r2);
     *plane = 0;
     position(p->width, p->height, d[0], d[1], d[2], x, y);
-    if (J) {
-        /* Near the poles the longitude derivative grows without bound;
-         * bound it at a tenth of a pixel's latitude so footprints stay
-         * finite (they then cover the whole polar row, as they should). */
-        double n2 = r2 + d[1] * d[1];
-        double rr = fmax(r, sqrt(n2) * M_PI / (10.0 * p->height));
-        double gx = -0.5 * p->width / M_PI, gy = -p->height / M_PI;
-        J[0][0] = gx * d[2] / (rr * rr);
-        J[0][1] = 0;
-        J[0][2] = gx * -d[0] / (rr * rr);
-        J[1][0] = gy * (-d[0] * d[1] / (rr * n2));
-        J[1][1] = gy * (r / n2);
-        J[1][2] = gy * (-d[2] * d[1] / (rr * n2));
-    }
+    if (J)
+        from_jacobian(p, d, J);
     return true;
 }
 

@@ -37,67 +37,67 @@ typedef struct job {
     atomic_long rows_done;
 } job;
 
-/* The direction d of an output pixel with its Jacobian Jt = ∂d/∂(x, y),
- * filtered by EWA. */
-static void sample_dir_ewa(const job *jb, const double d[3],
-                           const double Jt[3][2], float *out)
-{
-    const wp_source *src = jb->src;
-    double q[3], RJ[3][2];
-    if (jb->rotate) {
-        const double(*R)[3] = jb->opt->rotation;
-        for (int i = 0; i < 3; i++) {
-            q[i] = R[i][0] * d[0] + R[i][1] * d[1] + R[i][2] * d[2];
-            for (int k = 0; k < 2; k++)
-                RJ[i][k] = R[i][0] * Jt[0][k] + R[i][1] * Jt[1][k] +
-                           R[i][2] * Jt[2][k];
-        }
-    } else {
-        memcpy(q, d, sizeof q);
-        memcpy(RJ, Jt, sizeof RJ);
-    }
-    if (src->fn) {
-        src->fn(src->fn_user, q, out);
-        return;
-    }
-    int pl;
-    double x, y, Jf[2][3], J[2][2];
-    if (!wp_proj_from_dir(&src->proj, q, &pl, &x, &y, Jf)) {
-        memset(out, 0, sizeof(float) * (size_t)src->channels);
-        return;
-    }
-    for (int i = 0; i < 2; i++)
-        for (int k = 0; k < 2; k++)
-            J[i][k] = Jf[i][0] * RJ[0][k] + Jf[i][1] * RJ[1][k] + Jf[i][2] * RJ[2][k];
-    wp__filter_ewa(src, pl, x, y, (const double(*)[2])J, out);
-}
-
-static void do_row_ewa(const job *jb, int plane, int y)
-{
-    const wp_proj *dst = jb->dst;
-    int ch = jb->src->channels, w = dst->width;
-    const wp__out_map *m = &jb->map[plane];
-    float *row = m->base + (ptrdiff_t)y * m->dy;
-    double d[3], Jt[3][2];
-    for (int x = 0; x < w; x++) {
-        float *o = row + (ptrdiff_t)x * m->dx;
-        if (wp_proj_to_dir(dst, plane, x + 0.5, y + 0.5, d, Jt))
-            sample_dir_ewa(jb, d, (const double(*)[2])Jt, o);
-        else
-            memset(o, 0, sizeof(float) * (size_t)ch);
-    }
-}
-
 /* A row's directions, rotated and projected into the input: the engine's
  * inner loop, in batches of at most TRACE samples so that everything
  * stays on the stack and in the cache. */
 #define TRACE 1024
+#define EWA_TRACE 256
 
 typedef struct trace {
     double dx[TRACE], dy[TRACE], dz[TRACE], sx[TRACE], sy[TRACE];
     int pl[TRACE];
     unsigned char ok[TRACE], ok2[TRACE];
+    double Jt[EWA_TRACE][3][2], Jf[EWA_TRACE][2][3]; /* EWA's Jacobians */
 } trace;
+
+/* EWA: the row's directions with their Jacobians Jt = ∂d/∂(x, y), turned
+ * by the rotation and chained with the input's, J = ∂(x,y)/∂dir · R · Jt,
+ * for each output pixel's footprint. */
+static void do_row_ewa(const job *jb, trace *t, int plane, int y)
+{
+    const wp_source *src = jb->src;
+    int ch = src->channels, w = jb->dst->width;
+    const wp__out_map *m = &jb->map[plane];
+    float *row = m->base + (ptrdiff_t)y * m->dy;
+    const double(*R)[3] = jb->opt->rotation;
+    for (int x0 = 0; x0 < w; x0 += EWA_TRACE) {
+        int n = w - x0 < EWA_TRACE ? w - x0 : EWA_TRACE;
+        wp_proj_to_dir_row(jb->dst, plane, x0 + 0.5, 1.0, y + 0.5, n, t->dx, t->dy,
+                           t->dz, t->ok, t->Jt);
+        for (int i = 0; jb->rotate && i < n; i++) {
+            double a = t->dx[i], b = t->dy[i], c = t->dz[i], J[3][2];
+            t->dx[i] = R[0][0] * a + R[0][1] * b + R[0][2] * c;
+            t->dy[i] = R[1][0] * a + R[1][1] * b + R[1][2] * c;
+            t->dz[i] = R[2][0] * a + R[2][1] * b + R[2][2] * c;
+            for (int r = 0; r < 3; r++)
+                for (int k = 0; k < 2; k++)
+                    J[r][k] = R[r][0] * t->Jt[i][0][k] + R[r][1] * t->Jt[i][1][k] +
+                              R[r][2] * t->Jt[i][2][k];
+            memcpy(t->Jt[i], J, sizeof J);
+        }
+        if (!src->fn)
+            wp_proj_from_dir_row(&src->proj, n, t->dx, t->dy, t->dz, t->pl, t->sx,
+                                 t->sy, t->ok2, t->Jf);
+        for (int i = 0; i < n; i++) {
+            float *o = row + (ptrdiff_t)(x0 + i) * m->dx;
+            if (t->ok[i] && src->fn) {
+                src->fn(src->fn_user, (const double[3]){t->dx[i], t->dy[i], t->dz[i]}, o);
+                continue;
+            }
+            if (!t->ok[i] || !t->ok2[i]) {
+                memset(o, 0, sizeof(float) * (size_t)ch);
+                continue;
+            }
+            double J[2][2];
+            for (int r = 0; r < 2; r++)
+                for (int k = 0; k < 2; k++)
+                    J[r][k] = t->Jf[i][r][0] * t->Jt[i][0][k] +
+                              t->Jf[i][r][1] * t->Jt[i][1][k] +
+                              t->Jf[i][r][2] * t->Jt[i][2][k];
+            wp__filter_ewa(src, t->pl[i], t->sx[i], t->sy[i], (const double(*)[2])J, o);
+        }
+    }
+}
 
 /* Samples (x0 + i·step, y) of the output's plane, i < n ≤ TRACE, read
  * from the input into out + i·ostep floats (zeros without a direction). */
@@ -105,7 +105,8 @@ static void trace_row(const job *jb, trace *t, int plane, double x0, double step
                       double y, int n, float *out, ptrdiff_t ostep)
 {
     const wp_source *src = jb->src;
-    wp_proj_to_dir_row(jb->dst, plane, x0, step, y, n, t->dx, t->dy, t->dz, t->ok);
+    wp_proj_to_dir_row(jb->dst, plane, x0, step, y, n, t->dx, t->dy, t->dz, t->ok,
+                       NULL);
     if (jb->rotate) {
         const double(*R)[3] = jb->opt->rotation;
         for (int i = 0; i < n; i++) {
@@ -127,7 +128,7 @@ static void trace_row(const job *jb, trace *t, int plane, double x0, double step
         return;
     }
     wp_proj_from_dir_row(&src->proj, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy,
-                         t->ok2);
+                         t->ok2, NULL);
     for (int i = 0; i < n; i++)
         t->ok[i] &= t->ok2[i];
     wp__filter_row(src->plane, jb->opt->filter, n, t->pl, t->sx, t->sy, t->ok, out,
@@ -141,7 +142,7 @@ static void do_row(const job *jb, trace *t, int plane, int y)
     const wp__out_map *m = &jb->map[plane];
     float *row = m->base + (ptrdiff_t)y * m->dy;
     if (jb->opt->filter == WP_FILTER_EWA) {
-        do_row_ewa(jb, plane, y);
+        do_row_ewa(jb, t, plane, y);
         return;
     }
     if (jb->opt->filter != WP_FILTER_SUPERSAMPLE) {

@@ -63,8 +63,8 @@ static void fill_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int 
         int n = x1 - a < RUN ? x1 - a : RUN;
         bool geometric = proj->cls->border == WP_BORDER_GEOMETRIC;
         if (geometric) {
-            wp_proj_to_dir_row(proj, pl, a + 0.5, 1.0, y + 0.5, n, dx, dy, dz, ok);
-            wp_proj_from_dir_row(proj, n, dx, dy, dz, sp, sx, sy, ok2);
+            wp_proj_to_dir_row(proj, pl, a + 0.5, 1.0, y + 0.5, n, dx, dy, dz, ok, NULL);
+            wp_proj_from_dir_row(proj, n, dx, dy, dz, sp, sx, sy, ok2, NULL);
         }
         for (int i = 0; i < n; i++) {
             int x = a + i;

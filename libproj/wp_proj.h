@@ -81,15 +81,17 @@ typedef struct wp_proj_class {
                      double *x, double *y, double J[2][3]);
     /* Optional batch forms, for the engine's inner loop (NULL: the scalar
      * ones, called per element): to_dir_row maps positions (x0 + i·step,
-     * y) of plane for i < n, from_dir_row n directions; both without
-     * Jacobians, writing valid[i] = whether element i has a result. They
-     * agree with to_dir and from_dir to rounding. Arrays may not overlap. */
+     * y) of plane for i < n, from_dir_row n directions, writing valid[i] =
+     * whether element i has a result, and each one's Jacobian into J[i]
+     * when J is not NULL. They agree with to_dir and from_dir to rounding.
+     * Arrays may not overlap. */
     void (*to_dir_row)(const wp_proj *p, int plane, double x0, double step,
                        double y, int n, double *dx, double *dy, double *dz,
-                       unsigned char *valid);
+                       unsigned char *valid, double (*J)[3][2]);
     void (*from_dir_row)(const wp_proj *p, int n, const double *dx,
                          const double *dy, const double *dz, int *plane,
-                         double *x, double *y, unsigned char *valid);
+                         double *x, double *y, unsigned char *valid,
+                         double (*J)[2][3]);
     /* Private data of a family of projections that share to_dir and
      * from_dir (a fisheye lens's radial law); NULL for the others. */
     const void *law;
@@ -145,10 +147,11 @@ static inline bool wp_proj_from_dir(const wp_proj *p, const double dir[3],
 /* The batch forms above, falling back on the scalar ones (proj.c). */
 void wp_proj_to_dir_row(const wp_proj *p, int plane, double x0, double step,
                         double y, int n, double *dx, double *dy, double *dz,
-                        unsigned char *valid);
+                        unsigned char *valid, double (*J)[3][2]);
 void wp_proj_from_dir_row(const wp_proj *p, int n, const double *dx,
                           const double *dy, const double *dz, int *plane,
-                          double *x, double *y, unsigned char *valid);
+                          double *x, double *y, unsigned char *valid,
+                          double (*J)[2][3]);
 
 /* Rotations. wp_rotation_from_ypr fills R from yaw, pitch, roll in degrees:
  * the orientation of the output's view within the input's world. Yaw > 0

@@ -282,15 +282,16 @@ static void rows(const wp_proj_class *cls)
     double dx[N], dy[N], dz[N], x[N], y[N];
     int pl[N];
     unsigned char ok[N];
-    double worst_d = 0, worst_x = 0;
+    static double Jt[N][3][2], Jf[N][2][3];
+    double worst_d = 0, worst_x = 0, worst_j = 0;
     int mismatched = 0;
     for (int plane = 0; plane < cls->planes; plane++)
         for (double yy = -2.25; yy < p.height + 2; yy += p.height / 7.0) {
             double x0 = -3.1, step = (p.width + 6.0) / N;
-            wp_proj_to_dir_row(&p, plane, x0, step, yy, N, dx, dy, dz, ok);
+            wp_proj_to_dir_row(&p, plane, x0, step, yy, N, dx, dy, dz, ok, Jt);
             for (int i = 0; i < N; i++) {
-                double d[3];
-                bool v = wp_proj_to_dir(&p, plane, x0 + i * step, yy, d, NULL);
+                double d[3], J[3][2];
+                bool v = wp_proj_to_dir(&p, plane, x0 + i * step, yy, d, J);
                 if (v != (ok[i] != 0)) {
                     mismatched++;
                     continue;
@@ -298,6 +299,10 @@ static void rows(const wp_proj_class *cls)
                 if (v) {
                     double e = fmax(fabs(d[0] - dx[i]), fmax(fabs(d[1] - dy[i]), fabs(d[2] - dz[i])));
                     worst_d = fmax(worst_d, e);
+                    for (int r = 0; r < 3; r++)
+                        for (int k = 0; k < 2; k++)
+                            worst_j = fmax(worst_j, fabs(J[r][k] - Jt[i][r][k]) /
+                                                        (1e-3 + fabs(J[r][k])));
                 }
             }
         }
@@ -313,23 +318,29 @@ static void rows(const wp_proj_class *cls)
     dx[2] = 1, dy[2] = dz[2] = 0;  /* axes, and the seam from both sides */
     dx[3] = -0.0, dy[3] = 0, dz[3] = -1;
     dx[4] = 0.0, dy[4] = 0, dz[4] = -1;
-    wp_proj_from_dir_row(&p, N, dx, dy, dz, pl, x, y, ok);
+    wp_proj_from_dir_row(&p, N, dx, dy, dz, pl, x, y, ok, Jf);
     for (int i = 0; i < N; i++) {
         const double d[3] = {dx[i], dy[i], dz[i]};
         int q;
-        double qx, qy;
-        bool v = wp_proj_from_dir(&p, d, &q, &qx, &qy, NULL);
+        double qx, qy, J[2][3];
+        bool v = wp_proj_from_dir(&p, d, &q, &qx, &qy, J);
         if (v != (ok[i] != 0) || (v && q != pl[i])) {
             mismatched++;
             continue;
         }
-        if (v)
+        if (v) {
             worst_x = fmax(worst_x, fmax(fabs(qx - x[i]), fabs(qy - y[i])));
+            for (int r = 0; r < 2; r++)
+                for (int k = 0; k < 3; k++)
+                    worst_j = fmax(worst_j, fabs(J[r][k] - Jf[i][r][k]) /
+                                                (1e-3 + fabs(J[r][k])));
+        }
     }
     CHECK(mismatched == 0, "%s: %d row results differ in validity or plane", cls->name,
           mismatched);
     CHECK(worst_d < 1e-12, "%s: to_dir_row off by %.3g", cls->name, worst_d);
     CHECK(worst_x < 1e-9, "%s: from_dir_row off by %.3g px", cls->name, worst_x);
+    CHECK(worst_j < 1e-9, "%s: row Jacobians off by %.3g (relative)", cls->name, worst_j);
 }
 
 static void fast_atan2(void)
