@@ -78,6 +78,14 @@ row() { # CASE PROGRAM "wall cpu rss" OURS_WALL
 # ours with the default EWA faster than every peer's bilinear.
 : > "$work/summary.txt"
 keep() { echo "$1|$2|${3%% *}" >> "$work/summary.txt"; } # CASE KIND WALL...
+base() { # CASE PROGRAM COMMAND...: ours bilinear, the case's yardstick (sets ow)
+    local c=$1 p=$2 r
+    shift 2
+    r=$(measure "$@")
+    ow=${r%% *}
+    keep "$c" ours-bilinear "$r"
+    row "$c" "$p" "$r" "$ow"
+}
 peer() { # CASE PROGRAM KIND COMMAND...
     local c=$1 p=$2 k=$3 r
     shift 3
@@ -93,10 +101,7 @@ echo "|---|---|---|---|---|---|"
 for n in $sizes; do
     w=$n h=$((n / 2)) face=$((n / 4))
     c="latlong $w×$h → 6×${face}² (6x1 PNG)"
-    ours=$(measure "$T/latlong2cube" --quiet --filter bilinear --layout 6x1 --size $face p$n.jpg ours.png)
-    ow=${ours%% *}
-    keep "$c" ours-bilinear "$ours"
-    row "$c" "latlong2cube bilinear" "$ours" "$ow"
+    base "$c" "latlong2cube bilinear" "$T/latlong2cube" --quiet --filter bilinear --layout 6x1 --size $face p$n.jpg ours.png
     peer "$c" "latlong2cube ewa (default)" ours-ewa "$T/latlong2cube" --quiet --layout 6x1 --size $face p$n.jpg ours.png
     peer "$c" "latlong2cube bicubic" ours-other "$T/latlong2cube" --quiet --filter bicubic --layout 6x1 --size $face p$n.jpg ours.png
     peer "$c" "ffmpeg v360 bilinear" peer-bilinear ffmpeg -v error -y -i p$n.jpg -vf v360=e:c6x1:interp=linear:w=$((6 * face)):h=$face ff.png
@@ -104,19 +109,13 @@ for n in $sizes; do
     peer "$c" "nona bilinear (6 runs)" peer-bilinear bash -c "nona_faces p$n.jpg $w $h $face"
     "$T/latlong2cube" --quiet --layout 6x1 --size $face p$n.jpg cube$n.png
     c="6×${face}² (6x1 PNG) → latlong $w×$h"
-    ours=$(measure "$T/cube2latlong" --quiet --filter bilinear --size ${w}x$h cube$n.png back.png)
-    ow=${ours%% *}
-    keep "$c" ours-bilinear "$ours"
-    row "$c" "cube2latlong bilinear" "$ours" "$ow"
+    base "$c" "cube2latlong bilinear" "$T/cube2latlong" --quiet --filter bilinear --size ${w}x$h cube$n.png back.png
     peer "$c" "cube2latlong ewa (default)" ours-ewa "$T/cube2latlong" --quiet --size ${w}x$h cube$n.png back.png
     peer "$c" "ffmpeg v360 bilinear" peer-bilinear ffmpeg -v error -y -i cube$n.png -vf v360=c6x1:e:interp=linear:w=$w:h=$h ff.png
     # The pipe format: linear half-float EXR in and out (v360 writes float).
     [ -f p$n.exr ] || oiiotool p$n.jpg --colorconvert sRGB linear -d half -o p$n.exr
     c="latlong $w×$h → 6×${face}² (EXR half, zip)"
-    ours=$(measure "$T/latlong2cube" --quiet --filter bilinear --layout 6x1 --size $face p$n.exr ours.exr)
-    ow=${ours%% *}
-    keep "$c" ours-bilinear "$ours"
-    row "$c" "latlong2cube bilinear" "$ours" "$ow"
+    base "$c" "latlong2cube bilinear" "$T/latlong2cube" --quiet --filter bilinear --layout 6x1 --size $face p$n.exr ours.exr
     peer "$c" "latlong2cube ewa (default)" ours-ewa "$T/latlong2cube" --quiet --layout 6x1 --size $face p$n.exr ours.exr
     peer "$c" "ffmpeg v360 bilinear" peer-bilinear ffmpeg -v error -y -i p$n.exr -vf v360=e:c6x1:interp=linear:w=$((6 * face)):h=$face -c:v exr ff.exr
 done
