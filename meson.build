@@ -8,6 +8,7 @@ project('worldproj', 'c', 'cpp',
 cc = meson.get_compiler('c')
 m_dep = cc.find_library('m', required : false)
 thread_dep = dependency('threads')
+dl_dep = dependency('dl')
 oiio_dep = dependency('OpenImageIO', version : '>= 2.4')
 ocio_dep = dependency('OpenColorIO', version : '>= 2.1')
 

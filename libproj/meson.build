@@ -47,6 +47,8 @@ libproj_sources = files(
   'scene.c',
   'envmap.c',
   'io.cpp',
+  'io_common.c',
+  'io_module.c',
   'color.cpp',
   'convolve.c',
   'sh.c',
@@ -55,8 +57,12 @@ libproj_sources = files(
   'frames.c',
 )
 
+# OpenImageIO is not linked: formats the built-in codecs do not handle go
+# to the module below, loaded on first use (io_module.c finds it).
+module_dir = get_option('prefix') / get_option('libdir') / 'worldproj'
 libworldproj = both_libraries('worldproj', libproj_sources,
-  dependencies : [oiio_dep, ocio_dep, thread_dep, m_dep],
+  c_args : ['-DWP_MODULE_DIR="' + module_dir + '"'],
+  dependencies : [ocio_dep, thread_dep, m_dep, dl_dep],
   version : meson.project_version(),
   gnu_symbol_visibility : 'default',
   install : true)
@@ -64,7 +70,17 @@ libworldproj = both_libraries('worldproj', libproj_sources,
 libproj_inc = include_directories('.')
 worldproj_dep = declare_dependency(link_with : libworldproj.get_static_lib(),
   include_directories : libproj_inc,
-  dependencies : [oiio_dep, ocio_dep, thread_dep, m_dep])
+  dependencies : [ocio_dep, thread_dep, m_dep, dl_dep])
+
+# The OpenImageIO backend, with its own copies of the few state-free
+# helpers it uses.
+oiio_module = shared_module('worldproj-oiio', 'io_oiio.cpp',
+  objects : libworldproj.get_shared_lib().extract_objects('error.c', 'image.c', 'io_common.c'),
+  name_prefix : '',
+  dependencies : [oiio_dep, m_dep],
+  gnu_symbol_visibility : 'hidden',
+  install : true,
+  install_dir : module_dir)
 
 install_headers(libproj_headers, subdir : 'worldproj')
 

@@ -5,6 +5,8 @@
 test_env = environment()
 test_env.set('WORLDPROJ_BUILD', meson.project_build_root())
 test_env.set('WORLDPROJ_SOURCE', meson.project_source_root())
+# Every program may load the OpenImageIO module (from the build tree).
+tools += [oiio_module]
 
 unit_tests = {
   'core' : files('test_core.c'),

@@ -1,0 +1,78 @@
+/* io_private.h — private to the I/O module (io.cpp, io_common.c and the
+ * loadable OpenImageIO backend io_oiio.cpp); not installed.
+ *
+ * The OpenImageIO backend is a separate shared object, loaded with dlopen
+ * the first time a format that the built-in codecs do not handle is read
+ * or written: linking OpenImageIO (and the hundreds of libraries it
+ * brings) into every program made each start-up cost 0.4 s of dynamic
+ * loading. The module exports one symbol, wp__oiio_module, returning the
+ * table below; the table's abi field must equal WP__OIIO_ABI, so that a
+ * module from another build is refused rather than called wrongly.
+ */
+#ifndef WP_IO_PRIVATE_H
+#define WP_IO_PRIVATE_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "wp_io.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define WP__OIIO_ABI 1
+#define WP__OIIO_MODULE_SYMBOL "wp__oiio_module"
+
+typedef struct wp__oiio_api {
+    int abi; /* WP__OIIO_ABI */
+    /* Reads the first subimage of a file (path) or of size bytes at data
+     * in format (an OpenImageIO format name), with the header checks of
+     * wp__io_check_header; file_bytes is 0 when unknown. */
+    wp_status (*read)(wp_image **out, const char *path, const unsigned char *data,
+                      size_t size, const char *format, const wp_read_options *opt,
+                      unsigned long long file_bytes, const char *name, wp_error *err);
+    /* Encodes img in the format named by what (a format or a file name):
+     * into memory and then to fd when the format's writer can, else by
+     * name into tname (NULL for a pipe, where that is an error). */
+    wp_status (*encode)(const wp_image *img, const char *what,
+                        const wp_write_options *opt, bool pipe, int fd,
+                        const char *tname, const char *name, wp_error *err);
+    /* Writes levels[0 … n−1] (down to 1 × 1) as a tiled mip-map to tname. */
+    wp_status (*write_mipmap)(wp_image *const levels[], size_t n, const char *what,
+                              const char *tname, const wp_write_options *opt,
+                              const char *name, wp_error *err);
+    /* UNKNOWN when OpenImageIO cannot write what. */
+    wp_pixeltype (*output_type)(const char *what, wp_pixeltype requested);
+} wp__oiio_api;
+
+/* The loaded module's table, or NULL with a message naming the module
+ * file(s) tried in err (status WP_ERR_CONFIG), prefixed by name. The
+ * module is found through $WORLDPROJ_OIIO_MODULE (a file), beside the
+ * running program or in the build tree's libproj/ next to it, and in the
+ * installed module directory. */
+const wp__oiio_api *wp__oiio(const char *name, wp_error *err);
+
+/* Header checks made before any pixel memory is allocated: size, depth,
+ * channel count against opt's limits, and (when file_bytes is known and
+ * the file is not tiled) a claimed pixel count beyond max_per_byte pixels
+ * a byte of file. */
+wp_status wp__io_check_header(int width, int height, int depth, int channels,
+                              bool tiled, double max_per_byte,
+                              unsigned long long file_bytes,
+                              const wp_read_options *opt, const char *name,
+                              wp_error *err);
+
+/* n samples clamped into dst: NaN becomes 0, the rest within ±lim. */
+void wp__clamp_finite(float *dst, const float *src, size_t n, float lim);
+
+/* Writes all of buf to fd, retrying short writes; -1 with errno set. */
+int wp__write_all(int fd, const void *buf, size_t n);
+
+/* The mode a newly created file gets: 0666 less the umask. */
+unsigned wp__new_file_mode(void);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
