@@ -10,6 +10,7 @@ m_dep = cc.find_library('m', required : false)
 thread_dep = dependency('threads')
 dl_dep = dependency('dl')
 oiio_dep = dependency('OpenImageIO', version : '>= 2.4')
+openexr_dep = dependency('OpenEXR', version : '>= 3.1')
 ocio_dep = dependency('OpenColorIO', version : '>= 2.1')
 
 add_project_arguments('-D_XOPEN_SOURCE=700', language : 'c')

@@ -20,12 +20,15 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <string>
 #include <vector>
 
 #include <fcntl.h>
+#include <strings.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -43,36 +46,38 @@ bool is_stdio(const char *path)
 
 /* ---- reading ---------------------------------------------------------- */
 
-wp_status read_fd_whole(int fd, size_t max, std::vector<unsigned char> &buf,
-                        const char *name, wp_error *err)
+/* The whole buffer's bytes, freed with it. */
+struct Bytes : wp__bytes {
+    Bytes() : wp__bytes{nullptr, 0, 0} {}
+    ~Bytes() { std::free(data); }
+    Bytes(const Bytes &) = delete;
+    Bytes &operator=(const Bytes &) = delete;
+};
+
+wp_status read_fd_whole(int fd, size_t max, Bytes &buf, const char *name, wp_error *err)
 {
     /* Grow geometrically and read into the free space: a pipe gives at
-     * most 64 KiB a read, and resizing (zero-filling) a big chunk for each
-     * made a 150 MB pipe take minutes. */
-    size_t used = buf.size();
+     * most 64 KiB a read. */
     for (;;) {
-        if (used > max) {
-            buf.resize(used);
+        if (buf.size > max)
             return wp_error_set(err, WP_ERR_DATA,
                                 "%s: input is larger than %zu bytes", name,
                                 max);
-        }
-        if (buf.size() - used < ((size_t)1 << 16))
-            buf.resize(std::max(buf.size() * 2, used + ((size_t)1 << 20)));
-        ssize_t n = ::read(fd, buf.data() + used, buf.size() - used);
+        if (buf.cap - buf.size < ((size_t)1 << 16) &&
+            wp__bytes_reserve(&buf, buf.size + ((size_t)1 << 16)) != 0)
+            return wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
+        ssize_t n = ::read(fd, buf.data + buf.size, buf.cap - buf.size);
         if (n < 0) {
             if (errno == EINTR)
                 continue;
-            buf.resize(used);
             return wp_error_set(err, WP_ERR_IO, "%s: %s", name,
                                 std::strerror(errno));
         }
         if (n == 0)
             break;
-        used += (size_t)n;
+        buf.size += (size_t)n;
     }
-    buf.resize(used);
-    if (buf.size() > max)
+    if (buf.size > max)
         return wp_error_set(err, WP_ERR_DATA,
                             "%s: input is larger than %zu bytes", name, max);
     return WP_OK;
@@ -189,6 +194,8 @@ wp_status read_memory(wp_image **out, const unsigned char *data, size_t size,
     wp_status s = check_exr_header(data, size, size, name, err);
     if (s != WP_OK)
         return s;
+    if (std::strcmp(fmt, "openexr") == 0)
+        return wp__exr_read(out, data, size, &opt, name, err);
     const wp__oiio_api *oiio = wp__oiio(name, err);
     if (!oiio)
         return WP_ERR_CONFIG;
@@ -199,11 +206,11 @@ wp_status read_stdin(wp_image **out, const wp_read_options &opt,
                      wp_error *err)
 {
     const char *name = "<stdin>";
-    std::vector<unsigned char> buf;
+    Bytes buf;
     wp_status s = read_fd_whole(0, opt.max_stdin_bytes, buf, name, err);
     if (s != WP_OK)
         return s;
-    return read_memory(out, buf.data(), buf.size(), opt, name, err);
+    return read_memory(out, buf.data, buf.size, opt, name, err);
 }
 
 wp_status read_file(wp_image **out, const char *path,
@@ -230,6 +237,19 @@ wp_status read_file(wp_image **out, const char *path,
             return s;
         }
     }
+    /* Formats read directly are read from the mapped file. */
+    const char *fmt = got > 0 ? sniff_format(head, (size_t)got) : nullptr;
+    if (fmt && std::strcmp(fmt, "openexr") == 0) {
+        void *m = ::mmap(nullptr, (size_t)st.st_size, PROT_READ, MAP_PRIVATE, fd, 0);
+        ::close(fd);
+        if (m == MAP_FAILED)
+            return wp_error_set(err, WP_ERR_NOINPUT, "%s: %s", path, std::strerror(errno));
+        ::madvise(m, (size_t)st.st_size, MADV_SEQUENTIAL);
+        wp_status s = wp__exr_read(out, static_cast<const unsigned char *>(m),
+                                   (size_t)st.st_size, &opt, path, err);
+        ::munmap(m, (size_t)st.st_size);
+        return s;
+    }
     ::close(fd);
     const wp__oiio_api *oiio = wp__oiio(path, err);
     if (!oiio)
@@ -239,6 +259,16 @@ wp_status read_file(wp_image **out, const char *path,
 }
 
 /* ---- writing ---------------------------------------------------------- */
+
+/* True when format (if not NULL), else path's extension, names OpenEXR. */
+bool is_exr(const char *format, const char *path)
+{
+    if (format)
+        return strcasecmp(format, "exr") == 0 || strcasecmp(format, "openexr") == 0;
+    const char *slash = std::strrchr(path, '/');
+    const char *dot = std::strrchr(slash ? slash + 1 : path, '.');
+    return dot && strcasecmp(dot, ".exr") == 0;
+}
 
 wp_status write_stdout(const wp_image *img, const wp_write_options &opt,
                        wp_error *err)
@@ -251,6 +281,8 @@ wp_status write_stdout(const wp_image *img, const wp_write_options &opt,
                             name);
     const char *fmt = opt.format ? opt.format : "openexr";
     std::fflush(stdout);
+    if (is_exr(fmt, nullptr))
+        return wp__exr_write(img, &opt, true, 1, name, err);
     const wp__oiio_api *oiio = wp__oiio(name, err);
     if (!oiio)
         return WP_ERR_CONFIG;
@@ -351,26 +383,16 @@ wp_status write_file(const wp_image *img, const char *path,
     wp_status s = tmp.create(path, err);
     if (s != WP_OK)
         return s;
+    if (is_exr(opt.format, path)) {
+        s = wp__exr_write(img, &opt, false, tmp.fd(), path, err);
+        return s != WP_OK ? s : tmp.commit(err);
+    }
     const wp__oiio_api *oiio = wp__oiio(path, err);
     if (!oiio)
         return WP_ERR_CONFIG;
     s = oiio->encode(img, opt.format ? opt.format : path, &opt, false, tmp.fd(),
                      tmp.name(), path, err);
     return s != WP_OK ? s : tmp.commit(err);
-}
-
-/* Runs f, turning any C++ exception into a status at the C boundary. */
-template <class F> wp_status guarded(const char *name, wp_error *err, F f)
-{
-    try {
-        return f();
-    } catch (const std::bad_alloc &) {
-        return wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
-    } catch (const std::exception &e) {
-        return wp_error_set(err, WP_ERR_INTERNAL, "%s: %s", name, e.what());
-    } catch (...) {
-        return wp_error_set(err, WP_ERR_INTERNAL, "%s: unknown exception", name);
-    }
 }
 
 wp_status check_image(const wp_image *img, wp_error *err)
@@ -427,7 +449,7 @@ wp_status wp_image_read(wp_image **out, const char *path,
 {
     *out = nullptr;
     const char *name = is_stdio(path) ? "<stdin>" : path;
-    return guarded(name, err, [&]() -> wp_status {
+    return wp__guarded(name, err, [&]() -> wp_status {
         wp_read_options o = read_options(opt);
         return is_stdio(path) ? read_stdin(out, o, err)
                               : read_file(out, path, o, err);
@@ -441,7 +463,7 @@ wp_status wp_image_read_memory(wp_image **out, const void *data, size_t size,
     *out = nullptr;
     if (!name)
         name = "<memory>";
-    return guarded(name, err, [&]() -> wp_status {
+    return wp__guarded(name, err, [&]() -> wp_status {
         return read_memory(out, static_cast<const unsigned char *>(data), size,
                            read_options(opt), name, err);
     });
@@ -451,7 +473,7 @@ wp_status wp_image_write(const wp_image *img, const char *path,
                          const wp_write_options *opt, wp_error *err)
 {
     const char *name = is_stdio(path) ? "<stdout>" : path;
-    return guarded(name, err, [&]() -> wp_status {
+    return wp__guarded(name, err, [&]() -> wp_status {
         wp_write_options o;
         wp_write_options_init(&o);
         if (opt)
@@ -468,6 +490,8 @@ wp_pixeltype wp_io_output_type(const char *path, const char *format,
                                wp_pixeltype requested)
 {
     const char *what = format ? format : (is_stdio(path) ? "openexr" : path);
+    if (is_exr(format, what))
+        return wp__exr_type(requested);
     wp_pixeltype t = WP_TYPE_UNKNOWN;
     if (const wp__oiio_api *oiio = wp__oiio(what, nullptr))
         t = oiio->output_type(what, requested);
@@ -476,6 +500,8 @@ wp_pixeltype wp_io_output_type(const char *path, const char *format,
 
 bool wp_io_can_write(const char *path)
 {
+    if (is_exr(nullptr, path))
+        return true;
     const wp__oiio_api *oiio = wp__oiio(path, nullptr);
     return oiio && oiio->output_type(path, WP_TYPE_FLOAT) != WP_TYPE_UNKNOWN;
 }
@@ -529,6 +555,10 @@ wp_status write_mipmap(wp_image *const levels[], int n, const char *path,
     wp_status s = tmp.create(path, err);
     if (s != WP_OK)
         return s;
+    if (is_exr(opt.format, path)) {
+        s = wp__exr_write_mipmap(all.data(), all.size(), &opt, tmp.fd(), path, err);
+        return s != WP_OK ? s : tmp.commit(err);
+    }
     const wp__oiio_api *oiio = wp__oiio(path, err);
     if (!oiio)
         return WP_ERR_CONFIG;
@@ -545,7 +575,7 @@ extern "C" wp_status wp_image_write_mipmap(wp_image *const levels[], int n,
                                            wp_error *err)
 {
     const char *name = is_stdio(path) ? "<stdout>" : path;
-    try {
+    return wp__guarded(name, err, [&]() -> wp_status {
         wp_write_options o;
         wp_write_options_init(&o);
         if (opt)
@@ -560,11 +590,5 @@ extern "C" wp_status wp_image_write_mipmap(wp_image *const levels[], int n,
                                 "%s: a tiled mip-mapped file cannot be written to a pipe "
                                 "(use --levels-template or a file name)", name);
         return write_mipmap(levels, n, path, o, err);
-    } catch (const std::bad_alloc &) {
-        return wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
-    } catch (const std::exception &e) {
-        return wp_error_set(err, WP_ERR_INTERNAL, "%s: %s", name, e.what());
-    } catch (...) {
-        return wp_error_set(err, WP_ERR_INTERNAL, "%s: unknown exception", name);
-    }
+    });
 }

@@ -8,6 +8,8 @@
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 #include <unistd.h>
 
 wp_status wp__io_check_header(int width, int height, int depth, int channels,
@@ -54,6 +56,21 @@ void wp__clamp_finite(float *dst, const float *src, size_t n, float lim)
     }
 }
 
+int wp__bytes_reserve(wp__bytes *b, size_t need)
+{
+    if (need <= b->cap)
+        return 0;
+    size_t cap = b->cap * 2 > need ? b->cap * 2 : need;
+    if (cap < ((size_t)1 << 20))
+        cap = (size_t)1 << 20;
+    unsigned char *p = realloc(b->data, cap);
+    if (!p)
+        return -1;
+    b->data = p;
+    b->cap = cap;
+    return 0;
+}
+
 int wp__write_all(int fd, const void *buf, size_t n)
 {
     const unsigned char *p = buf;
@@ -72,6 +89,20 @@ int wp__write_all(int fd, const void *buf, size_t n)
         n -= (size_t)w;
     }
     return 0;
+}
+
+wp_status wp__write_failed(wp_error *err, const char *name, int e)
+{
+    wp_error_set(err, WP_ERR_IO, "%s: write failed: %s", name, strerror(e));
+    if (err)
+        err->sys_errno = e;
+    return WP_ERR_IO;
+}
+
+wp_status wp__write_bytes(int fd, const void *buf, size_t n, const char *name,
+                          wp_error *err)
+{
+    return wp__write_all(fd, buf, n) == 0 ? WP_OK : wp__write_failed(err, name, errno);
 }
 
 /* umask(2) cannot be read without setting it (racy in a threaded

@@ -501,14 +501,7 @@ wp_status encode_to(const wp_image *img, const char *what, const wp_write_option
     if (s != WP_OK || !use_proxy)
         return s;
     const std::vector<unsigned char> &bytes = vec.buffer();
-    if (wp__write_all(fd, bytes.data(), bytes.size()) != 0) {
-        int e = errno;
-        wp_error_set(err, WP_ERR_IO, "%s: write failed: %s", name, std::strerror(e));
-        if (err)
-            err->sys_errno = e;
-        return WP_ERR_IO;
-    }
-    return WP_OK;
+    return wp__write_bytes(fd, bytes.data(), bytes.size(), name, err);
 }
 
 /* Each level is opened as a MIP level of the first (AppendMIPLevel) in
@@ -553,20 +546,6 @@ wp_status mipmap_to(wp_image *const all[], size_t n, const char *what, const cha
     return s;
 }
 
-/* Runs f, turning any C++ exception into a status at the C boundary. */
-template <class F> wp_status guarded(const char *name, wp_error *err, F f)
-{
-    try {
-        return f();
-    } catch (const std::bad_alloc &) {
-        return wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
-    } catch (const std::exception &e) {
-        return wp_error_set(err, WP_ERR_INTERNAL, "%s: %s", name, e.what());
-    } catch (...) {
-        return wp_error_set(err, WP_ERR_INTERNAL, "%s: unknown exception", name);
-    }
-}
-
 /* ---- the module's table ----------------------------------------------- */
 
 wp_status api_read(wp_image **out, const char *path, const unsigned char *data,
@@ -574,7 +553,7 @@ wp_status api_read(wp_image **out, const char *path, const unsigned char *data,
                    unsigned long long file_bytes, const char *name, wp_error *err)
 {
     *out = nullptr;
-    return guarded(name, err, [&]() -> wp_status {
+    return wp__guarded(name, err, [&]() -> wp_status {
         return data ? read_memory(out, data, size, format, *opt, name, err)
                     : read_file(out, path, *opt, file_bytes, err);
     });
@@ -584,7 +563,7 @@ wp_status api_encode(const wp_image *img, const char *what, const wp_write_optio
                      bool pipe, int fd, const char *tname, const char *name,
                      wp_error *err)
 {
-    return guarded(name, err, [&]() -> wp_status {
+    return wp__guarded(name, err, [&]() -> wp_status {
         return encode_to(img, what, *opt, pipe, fd, tname, name, err);
     });
 }
@@ -593,7 +572,7 @@ wp_status api_mipmap(wp_image *const levels[], size_t n, const char *what,
                      const char *tname, const wp_write_options *opt, const char *name,
                      wp_error *err)
 {
-    return guarded(name, err, [&]() -> wp_status {
+    return wp__guarded(name, err, [&]() -> wp_status {
         return mipmap_to(levels, n, what, tname, *opt, name, err);
     });
 }

@@ -53,6 +53,20 @@ typedef struct wp__oiio_api {
  * installed module directory. */
 const wp__oiio_api *wp__oiio(const char *name, wp_error *err);
 
+/* OpenEXR, read and written directly (io_exr.cpp). Reading takes the whole
+ * file in memory; writing goes to fd (a file, seekable) or, for a pipe,
+ * into memory and then to fd once complete. */
+wp_status wp__exr_read(wp_image **out, const unsigned char *data, size_t size,
+                       const wp_read_options *opt, const char *name, wp_error *err);
+wp_status wp__exr_write(const wp_image *img, const wp_write_options *opt, bool pipe,
+                        int fd, const char *name, wp_error *err);
+/* levels[0 … n−1] down to 1 × 1, tiled 64 × 64, to a file. */
+wp_status wp__exr_write_mipmap(wp_image *const levels[], size_t n,
+                               const wp_write_options *opt, int fd, const char *name,
+                               wp_error *err);
+/* The pixel type an EXR gets for a requested one: half or float. */
+wp_pixeltype wp__exr_type(wp_pixeltype want);
+
 /* Header checks made before any pixel memory is allocated: size, depth,
  * channel count against opt's limits, and (when file_bytes is known and
  * the file is not tiled) a claimed pixel count beyond max_per_byte pixels
@@ -66,13 +80,51 @@ wp_status wp__io_check_header(int width, int height, int depth, int channels,
 /* n samples clamped into dst: NaN becomes 0, the rest within ±lim. */
 void wp__clamp_finite(float *dst, const float *src, size_t n, float lim);
 
+/* A growable byte buffer (free(data) releases it). It grows with
+ * realloc, which moves large blocks by remapping their pages rather than
+ * copying them (a pipe's whole image passes through one). */
+typedef struct wp__bytes {
+    unsigned char *data;
+    size_t size, cap;
+} wp__bytes;
+
+/* Room for at least `need` bytes (growing geometrically); -1 when memory
+ * is exhausted. */
+int wp__bytes_reserve(wp__bytes *b, size_t need);
+
 /* Writes all of buf to fd, retrying short writes; -1 with errno set. */
 int wp__write_all(int fd, const void *buf, size_t n);
+
+/* Writes all of buf to fd or records the failure ("NAME: write failed:
+ * ...", WP_ERR_IO, err->sys_errno set, so that a tool can end quietly on
+ * EPIPE). */
+wp_status wp__write_bytes(int fd, const void *buf, size_t n, const char *name,
+                          wp_error *err);
+
+/* Records a write failure of errno value e as wp__write_bytes does. */
+wp_status wp__write_failed(wp_error *err, const char *name, int e);
 
 /* The mode a newly created file gets: 0666 less the umask. */
 unsigned wp__new_file_mode(void);
 
 #ifdef __cplusplus
+}
+
+#include <exception>
+#include <new>
+
+/* Runs f, turning any C++ exception into a status at the C boundary. */
+template <class F> wp_status wp__guarded(const char *name, wp_error *err, F f)
+{
+    try {
+        return f();
+    } catch (const std::bad_alloc &) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
+    } catch (const std::exception &e) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: %s", name, e.what());
+    } catch (...) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: unknown exception", name);
+    }
 }
 #endif
 #endif

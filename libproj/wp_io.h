@@ -1,13 +1,16 @@
-/* wp_io.h — reading and writing image files (OpenImageIO behind a C
- * interface; the implementation, io.cpp, is one of the tree's two C++
- * files and stops every exception at this boundary).
+/* wp_io.h — reading and writing image files. OpenEXR is read and written
+ * directly (the OpenEXR library); every other format goes through
+ * OpenImageIO, in a module loaded on first use (worldproj-oiio.so, found
+ * through $WORLDPROJ_OIIO_MODULE, beside the program or library, or in
+ * the installed module directory; WP_ERR_CONFIG when it cannot be
+ * loaded). The implementation stops every C++ exception at this boundary.
  *
  * "-" names standard input or output: input is read whole (with a size
- * bound) into memory and opened through OpenImageIO's IO proxy, its format
- * sniffed from its bytes; output is encoded into memory and written only
- * once encoding has succeeded. Files are written to a unique temporary name
- * in the target's directory, flushed, and renamed over the target only when
- * complete, so a failure never leaves a partial or damaged file.
+ * bound) into memory, its format sniffed from its bytes; output is encoded
+ * into memory and written only once encoding has succeeded. Files are
+ * written to a unique temporary name in the target's directory, flushed,
+ * and renamed over the target only when complete, so a failure never
+ * leaves a partial or damaged file.
  *
  * Metadata: the EXR `envmap` attribute maps to "envmap" = "latlong" |
  * "cube"; attributes named "worldproj:*" are carried as strings both ways.
@@ -54,7 +57,7 @@ wp_status wp_image_read_memory(wp_image **out, const void *data, size_t size,
 typedef struct wp_write_options {
     wp_pixeltype type;       /* UNKNOWN: follow img->type (float if unknown too) */
     const char *format;      /* for "-" or to override the extension ("exr", "png", ...); NULL: from the name, EXR for "-" */
-    const char *compression; /* EXR: "zip", "piz", "none", ...; NULL: "zip" (files), "none" (pipes) */
+    const char *compression; /* EXR: "none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab" (another is WP_ERR_USAGE); NULL: "zip" (files), "none" (pipes) */
     bool allow_terminal;     /* false: refuse to write binary to a terminal */
     /* Called with the name of the temporary file as soon as it exists and
      * with NULL once it has been renamed or removed, so that a tool's
@@ -91,7 +94,8 @@ wp_status wp_image_write_mipmap(wp_image *const levels[], int n, const char *pat
 wp_pixeltype wp_io_output_type(const char *path, const char *format,
                                wp_pixeltype requested);
 
-/* True if OpenImageIO can write files with this name's extension. */
+/* True if files with this name's extension can be written (all but EXR
+ * ask the OpenImageIO module, loading it). */
 bool wp_io_can_write(const char *path);
 
 #ifdef __cplusplus

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# module.sh — OpenImageIO is a module loaded on demand: no program links
+# it, OpenEXR files and pipes work without it, and a format that needs it
+# fails cleanly (status 78, one line naming the file and the module, no
+# output) when it cannot be loaded.
+. "$(dirname "$0")/lib.sh"
+
+if command -v readelf >/dev/null; then
+    for t in latlong2cube cube2latlong envgen mipcube; do
+        checks=$((checks + 1))
+        if readelf -d "$B/tools/$t" | grep NEEDED | grep -qi openimageio; then
+            fail "$t links OpenImageIO"
+        fi
+    done
+fi
+
+export WORLDPROJ_OIIO_MODULE=$WORK/no-such-module.so
+check "EXR written without the module" envgen -q --size 16 --projection cube directions cube.exr
+check "EXR pipe without the module" sh -c \
+    'envgen -q --size 16 --projection cube directions - | cube2latlong -q - - | latlong2cube -q - back.exr'
+# Two resamplings of 16-pixel faces: corner pixels within 2 degrees.
+check "EXR round trip keeps directions" wpcheck directions back.exr 2
+check "mip-mapped EXR without the module" mipcube -q --size 8 cube.exr mip.exr
+expect_status 78 "PNG output needs the module" cube2latlong -q cube.exr out.png
+check "message names the file and the module" sh -c \
+    'grep -q "^cube2latlong: out.png: .*OpenImageIO module.*no-such-module.so" .stderr'
+check "no partial output" sh -c '! ls -a | grep -q "out\.png"'
+unset WORLDPROJ_OIIO_MODULE
+check "PNG written with the module" cube2latlong -q cube.exr ll.png
+WORLDPROJ_OIIO_MODULE=$WORK/no-such-module.so expect_status 78 "PNG input needs the module" \
+    latlong2cube -q ll.png c.exr
+check "no output" test ! -e c.exr
+
+# A tiled header claiming 1×1 tiles over 60000×30000 pixels in a file of
+# a few hundred bytes: OpenEXR would allocate a 14 GB tile offset table
+# before reading a pixel; refused as damaged data instead.
+python3 - <<'PY'
+import struct
+def attr(name, type, data):
+    return name.encode() + b"\0" + type.encode() + b"\0" + struct.pack("<i", len(data)) + data
+ch = b"".join(c.encode() + b"\0" + struct.pack("<iBBBBii", 1, 0, 0, 0, 0, 1, 1) for c in "BGR") + b"\0"
+box = struct.pack("<iiii", 0, 0, 59999, 29999)
+h = (attr("channels", "chlist", ch) + attr("compression", "compression", b"\3") +
+     attr("dataWindow", "box2i", box) + attr("displayWindow", "box2i", box) +
+     attr("lineOrder", "lineOrder", b"\0") + attr("pixelAspectRatio", "float", struct.pack("<f", 1)) +
+     attr("screenWindowCenter", "v2f", struct.pack("<ff", 0, 0)) +
+     attr("screenWindowWidth", "float", struct.pack("<f", 1)) +
+     attr("tiles", "tiledesc", struct.pack("<IIB", 1, 1, 0)) + b"\0")
+open("forged_tiles.exr", "wb").write(b"\x76\x2f\x31\x01" + struct.pack("<I", 2 | 0x200) + h + bytes(64))
+PY
+expect_status 65 "tiled EXR claiming 1.8e9 tiles in a small file" latlong2cube -q forged_tiles.exr o.exr
+check "refused for its tile count" grep -q "tiles in a file of only" .stderr
+finish
