@@ -3,12 +3,37 @@
  * An image is one allocation of width × height × channels floats (the
  * size checked for overflow), rows packed (stride = width × channels),
  * or for a padded image the same with a border of room on every side.
+ *
+ * Large images (4 MiB and more) are 2 MiB-aligned and marked for
+ * transparent huge pages: filling a fresh image otherwise takes a page
+ * fault every 4 KiB, and on a virtual machine the faults cost more than
+ * the decoding. The memory is still released with free().
  */
+#define _DEFAULT_SOURCE /* madvise */
 #include "wp_image.h"
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
+
+#define HUGE_PAGE ((size_t)2 << 20)
+
+/* n zero bytes; huge-page aligned when large. */
+static void *alloc_pixels(size_t n)
+{
+    if (n < 2 * HUGE_PAGE)
+        return calloc(1, n);
+    size_t rounded = (n + HUGE_PAGE - 1) & ~(HUGE_PAGE - 1);
+    void *p = NULL;
+    if (rounded < n || posix_memalign(&p, HUGE_PAGE, rounded) != 0)
+        return NULL;
+#ifdef MADV_HUGEPAGE
+    (void)madvise(p, rounded, MADV_HUGEPAGE);
+#endif
+    memset(p, 0, n);
+    return p;
+}
 
 static void default_names(wp_image *img)
 {
@@ -49,7 +74,7 @@ wp_status wp_image_create_padded(wp_image **out, int width, int height,
     wp_image *img = calloc(1, sizeof *img);
     if (!img)
         return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
-    img->mem = calloc(1, n);
+    img->mem = alloc_pixels(n);
     if (!img->mem) {
         free(img);
         return wp_error_set(err, WP_ERR_INTERNAL,
