@@ -418,6 +418,34 @@ static void test_metadata(void)
     unsigned char comp = 0xff;
     CHECK(exr_attr(path, "compression", type, &comp, 1) == 1 && comp == 4,
           "piz.exr: compression %d (4 is piz)", comp);
+    /* Every compression OpenEXR has, by its number in the file, read
+     * back exactly (the lossy ones within half's precision). */
+    static const char *const comps[] = {"none", "rle", "zips", "zip", "piz",
+                                        "pxr24", "b44", "b44a", "dwaa", "dwab"};
+    wp_image *smooth = make_smooth(64, 48, 3);
+    for (int i = 0; i < 10; i++) {
+        char name[32];
+        snprintf(name, sizeof name, "comp_%s.exr", comps[i]);
+        path = tpath(name);
+        wo.compression = comps[i];
+        wo.type = WP_TYPE_HALF;
+        CHECK(wp_image_write(smooth, path, &wo, &err) == WP_OK, "%s: %s", name, err.msg);
+        comp = 0xff;
+        CHECK(exr_attr(path, "compression", type, &comp, 1) == 1 && comp == i,
+              "%s: compression %d, expected %d", name, comp, i);
+        wp_image *back = NULL;
+        CHECK(wp_image_read(&back, path, NULL, &err) == WP_OK, "%s: %s", name, err.msg);
+        double d = back ? max_diff(smooth, back, 1) : 1;
+        CHECK(d <= (i >= 5 ? 0.05 : 1e-3), "%s: relative difference %g", name, d);
+        wp_image_destroy(back);
+    }
+    wp_image_destroy(smooth);
+    /* An unknown name is the caller's mistake, and leaves no file. */
+    wo.compression = "lzw";
+    path = tpath("comp_lzw.exr");
+    CHECK(wp_image_write(img, path, &wo, &err) == WP_ERR_USAGE, "compression lzw accepted");
+    CHECK(!exists(path) && count_prefixed(".comp_lzw") == 0, "comp_lzw.exr left behind");
+    wo.type = WP_TYPE_UNKNOWN;
     /* Format from options, not the name. */
     wo.compression = NULL;
     wo.format = "png";
