@@ -8,7 +8,9 @@ project('worldproj', 'c', 'cpp',
 cc = meson.get_compiler('c')
 m_dep = cc.find_library('m', required : false)
 thread_dep = dependency('threads')
+dl_dep = dependency('dl')
 oiio_dep = dependency('OpenImageIO', version : '>= 2.4')
+openexr_dep = dependency('OpenEXR', version : '>= 3.1')
 ocio_dep = dependency('OpenColorIO', version : '>= 2.1')
 
 add_project_arguments('-D_XOPEN_SOURCE=700', language : 'c')

@@ -5,6 +5,8 @@
 test_env = environment()
 test_env.set('WORLDPROJ_BUILD', meson.project_build_root())
 test_env.set('WORLDPROJ_SOURCE', meson.project_source_root())
+# Every program may load the OpenImageIO module (from the build tree).
+tools += [oiio_module]
 
 unit_tests = {
   'core' : files('test_core.c'),
@@ -42,7 +44,7 @@ test('layout-ffmpeg',
 # The CLI tests' measuring instrument, and the CLI and pipeline tests:
 # real processes, real files, real pipes. Each script is one test.
 wpcheck = executable('wpcheck', 'wpcheck.c', dependencies : [worldproj_dep])
-cli_tests = ['geometry', 'pipes', 'errors', 'manpages', 'colour', 'realdata', 'v360', 'lighting', 'fisheye', 'shade']
+cli_tests = ['geometry', 'pipes', 'module', 'errors', 'manpages', 'colour', 'realdata', 'v360', 'lighting', 'fisheye', 'shade']
 foreach name : cli_tests
   test('cli-' + name, find_program('bash'), args : [files('cli' / name + '.sh')],
        env : test_env, suite : 'cli', timeout : 600,
