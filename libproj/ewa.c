@@ -3,59 +3,53 @@
  * run in a mip pyramid: the paper's "hybrid" filter. Semantics are in
  * wp_resample.h.
  *
- * What it approximates. An output pixel's true value is the mean of the
- * scene over the pixel (a box in output coordinates), and an input texel
- * holds the mean over its own box. Through the Jacobian J the output box
- * becomes, in input texels, a parallelogram of covariance J·Jᵀ/12 (a unit
- * box has variance 1/12 per axis). Texels weighted by w and then seen as
- * boxes act on the scene as w convolved with the texel box, whose
- * covariances add; so the weights get the covariance
- *     T = J·Jᵀ/12 − I/12,
- * and the filter as a whole has exactly the covariance of the output
- * pixel's box. A Gaussian sampled on the texel grid needs some width of
- * its own to be a smooth function of position (its sum over the grid
- * ripples by 2·exp(−2π²σ²): 1.4 % at σ = ½ texel), so T's smaller
- * eigenvalue is raised to WP__EWA_RECON = ¼ texel² by adding c·I, which
- * matters only where an output pixel spans fewer than 2 texels
- * (magnification and 1:1) — there the filter is the reconstruction
- * Gaussian of σ = ½ texel.
+ * What it computes. An output pixel's true value is the mean of the
+ * scene over the pixel, a box in output coordinates q ∈ [−½, ½]², which
+ * the Jacobian J carries onto the input as the parallelogram J·[−½, ½]²
+ * (in texels). A texel holds the mean of the scene over its own box, so
+ * the exact weight of a texel is the area its box shares with the
+ * parallelogram (area sampling). In q the texel's box is the small
+ * parallelogram M·[−½, ½]², M = J⁻¹; its extent along q.x has the
+ * variance (M₀₀² + M₀₁²)/12 of a segment of width 2w_x = √(M₀₀² + M₀₁²),
+ * and the overlap is taken as the product over the two axes of the
+ * pixel's box convolved with such a segment: the trapezoid
+ *     f(q) = clamp((½ + w − |q|) / 2w, 0, 1)
+ * per axis. That is the exact overlap when J is axis-aligned (a texel
+ * wholly inside the pixel weighs 1, one cut by an edge its share) and the
+ * right variance otherwise; the weights' sum is the parallelogram's area,
+ * and normalising by it makes the filter preserve constants exactly.
+ * Unlike a Gaussian this matches the truth's box, so it needs no
+ * reconstruction floor in minification: the sharp edge is the point.
  *
- * Per pixel: G = J·Jᵀ, its minor axis lengthened to at least 1/16 of the
- * major (the eccentricity clamp); the semi-minor axis b (texels per output
- * pixel across the ellipse) picks lod = log2(b / 4), so level ⌊lod⌋ sees
- * 4 … 8 texels per pixel and ⌊lod⌋ + 1 sees 2 … 4: at both the pixel's box
- * is at least twice a texel's, so the subtraction above is exact and not
- * floored (a pixel of 1 … 2 texels would get the floor's blur, which
- * measurably costs accuracy at 4:1); the two are blended by lod − ⌊lod⌋
- * (Williams). At a level of scale S (its size over level 0's) the
- * weights' covariance is T = S·G·S/12 + c·I in that level's texels.
+ * Clamps. J's singular values are made at least 1/16 of the major one
+ * (the eccentricity clamp) and at least one texel (J' = U·max(Σ, 1)·Vᵀ):
+ * in magnification the footprint is a texel, where the trapezoids are
+ * the unit tent, and the filter is bilinear interpolation; it changes
+ * continuously into the minifying box.
  *
- * The Gaussian is truncated: the weight is
- * exp(−αQ) with Q = pᵀV⁻¹p < 1, a Gaussian of covariance V/2α truncated
- * at Q = 1, where its variance is κ(α) = 1 − α·e^(−α)/(1 − e^(−α)) times
- * the untruncated one (0.569 for α = 1.5). V = T·2α/κ makes the
- * truncated weights' covariance T itself. α sets the profile at a given
- * covariance: the flatter (smaller α) the nearer the box that the truth
- * is, the steeper the smoother the weights' sum as a function of
- * position. α = 1.5 (the support at 1.73 σ) was measured against
- * supersampling on tests/bench/accuracy.sh's scene: 0.3 dB better than
- * α = 2 at 4:1, at the price of a centroid that wanders by up to 0.2
- * texel (0.13 for α = 2) where the weights are at the floor.
+ * Levels. The minor singular value b (texels per output pixel across the
+ * footprint, after the eccentricity clamp) picks lod = log2(b / 2): level
+ * ⌊lod⌋ sees 2 … 4 texels across the pixel. Because the weights model the
+ * pixel's box, not a Gaussian of a level-dependent width, a level changes
+ * only how sharp the footprint's edges are (a ramp of one texel of that
+ * level), so one level suffices; only in the last quarter of each octave
+ * (WP__EWA_BLEND) is the next level blended in (Williams) to make the
+ * result continuous in lod. Level 0 is the source's own plane, border
+ * WP__BORDER: a footprint there that would read beyond it (an elongated
+ * one near a plane's edge) is taken from level 1 instead.
  *
- * Per level: the conic Q(u, v) = pᵀV⁻¹p, scaled so that the support
- * Q < 1 becomes Q < 256, is walked row by row over the ellipse's exact
- * extent in each row (the roots of the conic in u), Q itself by forward
- * differences (two additions a texel), the weight read from the table at
- * ⌊Q⌋. Sums are kept in double, so constants come out constant to the
- * last float bit or so.
+ * Reach. At a level chosen by lod, b < 4 texels, so with the clamp the
+ * major axis is below 64 and w ≤ 1/(2b) ≤ ¼; the parallelogram's corners
+ * then lie within 64·√2·(½ + ¼) ≈ 68 texels of its centre (16·√2·(b₀ + 1)
+ * for b₀ = WP__EWA_MINOR), inside WP__EWA_BORDER. Only at the coarsest
+ * level, where lod runs out of levels, can a footprint be larger; it is
+ * then cut at the border, which at that level (a few texels for the whole
+ * sphere) changes nothing visible.
  *
- * The selection bounds every ellipse at a level: at ⌊lod⌋ the semi-minor
- * axis of S·G·S is below 8 texels, so with the clamp its semi-major is
- * below 128, T's below √(128²/12) ≈ 37 and V's below 37·√(2α/κ) ≈ 85
- * texels, inside the WP__EWA_BORDER of 88. Only at the coarsest level,
- * where lod runs out of levels, can an ellipse be larger; it is then
- * shrunk to fit the border, which at that level (a few texels for the
- * whole sphere) changes nothing visible.
+ * Per level: the support |q.x| < ½ + w_x, |q.y| < ½ + w_y is walked row by
+ * row over its exact extent in each row (two intervals in u intersected),
+ * q stepped linearly along the row, weights and sums in float within a
+ * row and in double across rows.
  */
 #include "filter.h"
 
@@ -68,82 +62,127 @@ static inline const float *px(const wp_plane *p, int x, int y)
            (ptrdiff_t)x * p->channels;
 }
 
+/* J = s1·u·vᵀ + s2·u⊥·v⊥ᵀ with unit u, v (u⊥ = (−u_y, u_x)), s1 ≥ |s2|
+ * and s2 signed (negative for a mirroring J). False for a non-finite or
+ * zero J. */
+static bool svd2(const double J[2][2], double *s1, double *s2, double u[2],
+                 double v[2])
+{
+    double a = J[0][0], b = J[0][1], c = J[1][0], d = J[1][1];
+    double p = a * a + c * c, r = a * b + c * d, s = b * b + d * d; /* JᵀJ */
+    if (!isfinite(p) || !isfinite(r) || !isfinite(s) || !isfinite(p + s))
+        return false;
+    double h = 0.5 * (p - s), e = sqrt(h * h + r * r);
+    if (!isfinite(e))
+        return false;
+    double l1 = 0.5 * (p + s) + e;
+    /* Unit eigenvector of l1: the better conditioned of the two rows. */
+    double vx = 1, vy = 0;
+    if (e > 0) {
+        double p0 = r, p1 = l1 - p, q0 = l1 - s, q1 = r;
+        if (p0 * p0 + p1 * p1 >= q0 * q0 + q1 * q1)
+            vx = p0, vy = p1;
+        else
+            vx = q0, vy = q1;
+        double n = sqrt(vx * vx + vy * vy);
+        vx /= n, vy /= n;
+    }
+    double ux = a * vx + b * vy, uy = c * vx + d * vy;
+    double n = sqrt(ux * ux + uy * uy);
+    if (!(n > 0) || !isfinite(n))
+        return false;
+    ux /= n, uy /= n;
+    if (ux < 0 || (ux == 0 && uy < 0))
+        ux = -ux, uy = -uy, vx = -vx, vy = -vy;
+    *s1 = n;
+    *s2 = -uy * (b * vx - a * vy) + ux * (d * vx - c * vy);
+    u[0] = ux, u[1] = uy, v[0] = vx, v[1] = vy;
+    return true;
+}
+
 bool wp__ewa_setup_of(const wp_source *src, const double J[2][2],
                       wp__ewa_setup *s)
 {
-    if (!J)
+    double s1, s2, u[2], v[2];
+    if (!J || !svd2(J, &s1, &s2, u, v))
         return false;
-    double a = J[0][0] * J[0][0] + J[0][1] * J[0][1];
-    double b = J[0][0] * J[1][0] + J[0][1] * J[1][1];
-    double c = J[1][0] * J[1][0] + J[1][1] * J[1][1];
-    if (!isfinite(a) || !isfinite(b) || !isfinite(c) || !isfinite(a + c))
-        return false;
-    double h = 0.5 * (a - c);
-    double m = 0.5 * (a + c), d = sqrt(h * h + b * b);
-    if (!isfinite(d))
-        return false;
-    double l1 = m + d, l2 = m - d > 0 ? m - d : 0;
-    /* Unit eigenvector of l1: the better conditioned of the two rows. */
-    double ex = 1, ey = 0;
-    if (d > 0) {
-        double p0 = b, p1 = l1 - a, q0 = l1 - c, q1 = b;
-        if (p0 * p0 + p1 * p1 >= q0 * q0 + q1 * q1) {
-            ex = p0, ey = p1;
-        } else {
-            ex = q0, ey = q1;
-        }
-        double n = sqrt(ex * ex + ey * ey);
-        ex /= n, ey /= n;
-    }
-    if (ex < 0 || (ex == 0 && ey < 0))
-        ex = -ex, ey = -ey;
-    double l2m = l1 * (1 / (WP__EWA_MAX_ECC * WP__EWA_MAX_ECC));
-    double l2c = l2 > l2m ? l2 : l2m;
-    double dl = l2c - l2; /* added along the minor axis (−ey, ex) */
-    s->gxx = a + dl * ey * ey;
-    s->gxy = b - dl * ex * ey;
-    s->gyy = c + dl * ex * ex;
-    s->major = sqrt(l1);
-    s->minor = sqrt(l2c);
+    double b = s1 * (1 / WP__EWA_MAX_ECC);
+    b = fabs(s2) > b ? fabs(s2) : b;
+    s->major = s1;
+    s->minor = b;
+    s->minor_signed = s2;
+    s->ux = u[0], s->uy = u[1], s->vx = v[0], s->vy = v[1];
     int levels = src->pyramid ? src->pyramid->levels : 1;
-    s->level[0] = s->level[1] = 0;
+    /* Level L = ⌊log2(b / b₀)⌋, and the next one blended in over the
+     * last WP__EWA_BLEND of the octave, linearly in b (continuous, and no
+     * logarithm per pixel). */
+    int L = 0;
+    double lo = WP__EWA_MINOR; /* b₀·2^L */
+    while (L < levels - 1 && b >= 2 * lo)
+        L++, lo *= 2;
+    s->level[0] = s->level[1] = L;
     s->blend = 0;
-    if (l2c <= WP__EWA_MINOR * WP__EWA_MINOR) {
-        s->lod = 0; /* level 0 alone, lod ≤ 0 not worked out */
-        return true;
-    }
-    s->lod = 0.5 * log2(l2c) - log2(WP__EWA_MINOR);
-    if (levels > 1) {
-        double fl = floor(s->lod);
-        if (fl >= levels - 1) {
-            s->level[0] = s->level[1] = levels - 1;
-        } else {
-            s->level[0] = (int)fl;
-            s->level[1] = (int)fl + 1;
-            s->blend = (float)(s->lod - fl);
-        }
+    const double start = 1.6817928305074290; /* 2^(1 − WP__EWA_BLEND) */
+    double r = b / lo;
+    if (L < levels - 1 && r > start) {
+        s->level[1] = L + 1;
+        s->blend = (float)((r - start) * (1 / (2 - start)));
     }
     return true;
 }
 
-/* One texel row: acc += Σ w·texel over n texels from row, Q stepping by
- * forward differences. ch is a constant where this is inlined for the
- * common channel counts. */
-static inline void row_sum(const float *restrict row, int n, int ch,
-                           const float *restrict table, float q, float dq,
-                           float ddq, double *restrict acc, double *wsum)
+void wp__ewa_box_of(const wp__ewa_setup *s, double sc, wp__ewa_box *b)
 {
-    double ws = 0;
-    for (int i = 0; i < n; i++, row += ch) {
-        int k = (int)q;
-        k = k < 0 ? 0 : (k > WP__EWA_TABLE ? WP__EWA_TABLE : k);
-        double w = table[k];
+    double t1 = s->major * sc, t2 = s->minor * sc;
+    t1 = t1 > 1 ? t1 : 1;
+    t2 = t2 > 1 ? t2 : 1;
+    t2 = s->minor_signed < 0 ? -t2 : t2;
+    double ux = s->ux, uy = s->uy, vx = s->vx, vy = s->vy;
+    b->J[0][0] = t1 * ux * vx + t2 * uy * vy;
+    b->J[0][1] = t1 * ux * vy - t2 * uy * vx;
+    b->J[1][0] = t1 * uy * vx - t2 * ux * vy;
+    b->J[1][1] = t1 * uy * vy + t2 * ux * vx;
+    double i1 = 1 / t1, i2 = 1 / t2;
+    b->M[0][0] = vx * ux * i1 + vy * uy * i2;
+    b->M[0][1] = vx * uy * i1 - vy * ux * i2;
+    b->M[1][0] = vy * ux * i1 - vx * uy * i2;
+    b->M[1][1] = vy * uy * i1 + vx * ux * i2;
+    double wx = 0.5 * sqrt(b->M[0][0] * b->M[0][0] + b->M[0][1] * b->M[0][1]);
+    double wy = 0.5 * sqrt(b->M[1][0] * b->M[1][0] + b->M[1][1] * b->M[1][1]);
+    b->hx = 0.5 + wx, b->kx = 0.5 / wx;
+    b->hy = 0.5 + wy, b->ky = 0.5 / wy;
+}
+
+/* The footprint's half-extents in texels. */
+static inline void reach(const wp__ewa_box *b, double *rx, double *ry)
+{
+    *rx = fabs(b->J[0][0]) * b->hx + fabs(b->J[0][1]) * b->hy;
+    *ry = fabs(b->J[1][0]) * b->hx + fabs(b->J[1][1]) * b->hy;
+}
+
+/* One texel row: acc += Σ w·texel over n texels from row, q stepping by
+ * (dx, dy) a texel. ch is a constant where this is inlined for the
+ * common channel counts. */
+static inline void row_sum(const float *restrict row, int n, int ch, float qx,
+                           float qy, float dx, float dy, float hx, float hy,
+                           float kx, float ky, double *restrict acc, double *wsum)
+{
+    float a[WP_MAX_CHANNELS], ws = 0;
+    for (int c = 0; c < ch; c++)
+        a[c] = 0;
+    for (int i = 0; i < n; i++, row += ch, qx += dx, qy += dy) {
+        float ex = (hx - fabsf(qx)) * kx, ey = (hy - fabsf(qy)) * ky;
+        ex = ex < 1 ? ex : 1;
+        ey = ey < 1 ? ey : 1;
+        ex = ex > 0 ? ex : 0;
+        ey = ey > 0 ? ey : 0;
+        float w = ex * ey;
         ws += w;
         for (int c = 0; c < ch; c++)
-            acc[c] += w * row[c];
-        q += dq;
-        dq += ddq;
+            a[c] += w * row[c];
     }
+    for (int c = 0; c < ch; c++)
+        acc[c] += a[c];
     *wsum += ws;
 }
 
@@ -159,26 +198,32 @@ static inline int iceil(double v)
     return i + (v > i);
 }
 
-void wp__ewa_level(const wp_plane *p, const float *table, double x, double y,
-                   double vxx, double vxy, double vyy, float *out)
+/* The u with |m·u + c·v| < h, as l0 + l1·v < u < r0 + r1·v (for m = 0,
+ * a strip parallel to the rows, ±big: the reach lets through only rows
+ * it crosses, or their weights are 0). */
+static inline void bounds(double m, double c, double h, double big, double l[2],
+                          double r[2])
+{
+    if (m == 0) {
+        l[0] = -big, l[1] = 0, r[0] = big, r[1] = 0;
+        return;
+    }
+    double im = 1 / m, a0 = -h * im, b0 = h * im;
+    l[0] = a0 < b0 ? a0 : b0, r[0] = a0 < b0 ? b0 : a0;
+    l[1] = r[1] = -c * im;
+}
+
+void wp__ewa_level(const wp_plane *p, double x, double y, const wp__ewa_box *b,
+                   float *out)
 {
     int ch = p->channels, bd = p->border;
-    double det = vxx * vyy - vxy * vxy;
     /* Positions beyond the padded area are clamped to it (a border holds
-     * every ellipse of a position inside the plane; this keeps a wild
+     * every footprint of a position inside the plane; this keeps a wild
      * one safe). */
     x = x < -bd ? -bd : (x > p->width + bd ? p->width + bd : x);
     y = y < -bd ? -bd : (y > p->height + bd ? p->height + bd : y);
-    if (!(det > 0) || !(vyy > 0)) {
-        wp__filter_bilinear(p, x, y, out);
-        return;
-    }
-    const double N = WP__EWA_TABLE;
-    double A = vyy / det * N, B = -2 * vxy / det * N, C = vxx / det * N;
-    /* In row v the support is A u² + B v u + C v² < N: u = (−Bv ± √D)/2A
-     * with D = (B² − 4AC) v² + 4AN. */
-    double K = B * B - 4 * A * C, AN4 = 4 * A * N, inv2A = 0.5 / A;
-    double ry = sqrt(vyy);
+    double rx, ry;
+    reach(b, &rx, &ry);
     int j0 = iceil(y - 0.5 - ry), j1 = ifloor(y - 0.5 + ry);
     j0 = j0 < -bd ? -bd : j0;
     j1 = j1 > p->height + bd - 1 ? p->height + bd - 1 : j1;
@@ -187,35 +232,42 @@ void wp__ewa_level(const wp_plane *p, const float *table, double x, double y,
     for (int c = 0; c < ch; c++)
         acc[c] = 0;
     double wsum = 0;
-    float ddq = (float)(2 * A);
+    const double(*M)[2] = (const double(*)[2])b->M;
+    /* Each row's extent: the strips |q.x| < hx and |q.y| < hy intersected. */
+    double xl[2], xr[2], yl[2], yr[2];
+    bounds(M[0][0], M[0][1], b->hx, rx + 1, xl, xr);
+    bounds(M[1][0], M[1][1], b->hy, rx + 1, yl, yr);
+    float dx = (float)M[0][0], dy = (float)M[1][0];
+    float hx = (float)b->hx, hy = (float)b->hy, kx = (float)b->kx, ky = (float)b->ky;
+    double x0 = x - 0.5;
     for (int j = j0; j <= j1; j++) {
         double v = j + 0.5 - y;
-        double D = K * v * v + AN4;
-        if (D <= 0)
-            continue;
-        double sq = sqrt(D), c0 = x - 0.5 - B * v * inv2A;
-        int i0 = iceil(c0 - sq * inv2A), i1 = ifloor(c0 + sq * inv2A);
+        double lo = xl[0] + xl[1] * v, l2 = yl[0] + yl[1] * v;
+        double hi = xr[0] + xr[1] * v, h2 = yr[0] + yr[1] * v;
+        lo = lo > l2 ? lo : l2;
+        hi = hi < h2 ? hi : h2;
+        int i0 = iceil(x0 + lo), i1 = ifloor(x0 + hi);
         i0 = i0 < ilo ? ilo : i0;
         i1 = i1 > ihi ? ihi : i1;
         if (i0 > i1)
             continue;
         double u = i0 + 0.5 - x;
-        float q = (float)((A * u + B * v) * u + C * v * v);
-        float dq = (float)(A * (2 * u + 1) + B * v);
+        float qx = (float)(M[0][0] * u + M[0][1] * v);
+        float qy = (float)(M[1][0] * u + M[1][1] * v);
         const float *row = px(p, i0, j);
         int n = i1 - i0 + 1;
         switch (ch) {
         case 1:
-            row_sum(row, n, 1, table, q, dq, ddq, acc, &wsum);
+            row_sum(row, n, 1, qx, qy, dx, dy, hx, hy, kx, ky, acc, &wsum);
             break;
         case 3:
-            row_sum(row, n, 3, table, q, dq, ddq, acc, &wsum);
+            row_sum(row, n, 3, qx, qy, dx, dy, hx, hy, kx, ky, acc, &wsum);
             break;
         case 4:
-            row_sum(row, n, 4, table, q, dq, ddq, acc, &wsum);
+            row_sum(row, n, 4, qx, qy, dx, dy, hx, hy, kx, ky, acc, &wsum);
             break;
         default:
-            row_sum(row, n, ch, table, q, dq, ddq, acc, &wsum);
+            row_sum(row, n, ch, qx, qy, dx, dy, hx, hy, kx, ky, acc, &wsum);
             break;
         }
     }
@@ -228,24 +280,20 @@ void wp__ewa_level(const wp_plane *p, const float *table, double x, double y,
         out[c] = (float)(acc[c] * inv);
 }
 
-double wp__ewa_support_scale(void)
+/* Whether the footprint at (x, y) stays inside plane p's padded area. */
+static bool fits(const wp_plane *p, double x, double y, const wp__ewa_box *b)
 {
-    double a = WP__EWA_ALPHA;
-    double kappa = 1 - a * exp(-a) / (1 - exp(-a));
-    return 2 * a / kappa;
+    double rx, ry;
+    reach(b, &rx, &ry);
+    double bd = p->border;
+    return x - rx >= -bd && x + rx <= p->width + bd && y - ry >= -bd &&
+           y + ry <= p->height + bd;
 }
 
-void wp__ewa_cov(const wp__ewa_setup *s, double sx, double sy, double T[3])
+/* The mean of a level's two scales. */
+static inline double scale(const wp__pyramid *pyr, int L)
 {
-    double gxx = s->gxx * sx * sx, gxy = s->gxy * sx * sy, gyy = s->gyy * sy * sy;
-    /* S·G·S's smaller eigenvalue: exact for sx = sy, which levels have
-     * but for a rounding of odd sizes (then off by under 1/size). */
-    double lmin = s->minor * s->minor * sx * sy;
-    double c = WP__EWA_RECON - lmin / 12;
-    c = c > -1.0 / 12 ? c : -1.0 / 12;
-    T[0] = gxx / 12 + c;
-    T[1] = gxy / 12;
-    T[2] = gyy / 12 + c;
+    return 0.5 * (pyr->sx[L] + pyr->sy[L]);
 }
 
 void wp__filter_ewa(const wp_source *src, int plane, double x, double y,
@@ -257,27 +305,24 @@ void wp__filter_ewa(const wp_source *src, int plane, double x, double y,
         wp__filter_bilinear(&src->plane[plane], x, y, out);
         return;
     }
-    int ch = src->channels;
+    wp__ewa_box b[2];
+    wp__ewa_box_of(&s, scale(pyr, s.level[0]), &b[0]);
+    if (s.level[0] == 0 && pyr->levels > 1 && !fits(&src->plane[plane], x, y, &b[0])) {
+        s.level[0] = s.level[1] = 1;
+        s.blend = 0;
+        wp__ewa_box_of(&s, scale(pyr, 1), &b[0]);
+    }
     int nl = s.blend > 0 ? 2 : 1;
+    if (nl == 2)
+        wp__ewa_box_of(&s, scale(pyr, s.level[1]), &b[1]);
     float tmp[WP_MAX_CHANNELS];
-    double k2 = pyr->support;
     for (int k = 0; k < nl; k++) {
         int L = s.level[k];
         const wp_plane *p = L == 0 ? &src->plane[plane] : &pyr->level[L][plane];
-        double sx = pyr->sx[L], sy = pyr->sy[L], T[3];
-        wp__ewa_cov(&s, sx, sy, T);
-        double vxx = T[0] * k2, vxy = T[1] * k2, vyy = T[2] * k2;
-        double amax = p->border - 2.0;
-        double hd = 0.5 * (vxx - vyy);
-        double lmax = 0.5 * (vxx + vyy) + sqrt(hd * hd + vxy * vxy);
-        if (lmax > amax * amax) {
-            double f = amax * amax / lmax;
-            vxx *= f, vxy *= f, vyy *= f;
-        }
-        wp__ewa_level(p, pyr->weight, x * sx, y * sy, vxx, vxy, vyy,
-                      k == 0 ? out : tmp);
+        wp__ewa_level(p, x * pyr->sx[L], y * pyr->sy[L], &b[k], k == 0 ? out : tmp);
     }
     if (nl == 2) {
+        int ch = src->channels;
         float t = s.blend;
         for (int c = 0; c < ch; c++)
             out[c] = (1 - t) * out[c] + t * tmp[c];

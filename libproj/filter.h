@@ -43,47 +43,56 @@ wp_status wp__plane_alloc(wp_plane *p, int width, int height, int channels,
 void wp__fill_border(const wp_proj *proj, wp_plane planes[], int pl);
 
 /* The mip pyramid and EWA (pyramid.c, ewa.c). */
-#define WP__EWA_BORDER 88      /* border of every level once a pyramid exists */
 #define WP__EWA_MAX_LEVELS 32
-#define WP__EWA_TABLE 256      /* weight table entries over Q ∈ [0, 1) */
-#define WP__EWA_ALPHA 1.5      /* weight = exp(−α Q), Q < 1 */
-#define WP__EWA_MAX_ECC 16.0   /* major / minor axis of J's ellipse */
-#define WP__EWA_MINOR 4.0      /* least texels per output pixel at level ⌊lod⌋ */
-#define WP__EWA_RECON (1.0 / 4) /* least variance of the weights, texels² */
+#define WP__EWA_MAX_ECC 16.0  /* major / minor axis of J's footprint */
+#define WP__EWA_MINOR 2.0     /* least texels per output pixel across the minor axis, at level ⌊lod⌋ */
+#define WP__EWA_BLEND 0.25    /* the part of each octave of lod blended into the next level */
+/* Border of levels 1 and up: wider than any footprint ewa.c reads at
+ * them (see there: 16·√2·(WP__EWA_MINOR + 1) = 67.9, plus 2). Level 0
+ * is the source's own plane, border WP__BORDER. */
+#define WP__EWA_BORDER 70
 
 typedef struct wp__pyramid {
     int levels;                       /* level 0 is src->plane */
     int width[WP__EWA_MAX_LEVELS], height[WP__EWA_MAX_LEVELS];
     double sx[WP__EWA_MAX_LEVELS], sy[WP__EWA_MAX_LEVELS]; /* size / level 0's */
     wp_plane level[WP__EWA_MAX_LEVELS][6]; /* [0] unused: src->plane */
-    float weight[WP__EWA_TABLE + 1];
-    double support;                   /* wp__ewa_support_scale() */
 } wp__pyramid;
 
-/* What EWA makes of a Jacobian (exposed for the tests). The ellipse is
- * J's image of the unit pixel circle after the eccentricity clamp, in
- * level-0 texels (the reconstruction term is added per level): its
- * semi-axes are the texels an output pixel spans along them. */
+/* What EWA makes of a Jacobian J (output pixel → level-0 texels; exposed
+ * for the tests): J's singular values (the minor one after the
+ * eccentricity clamp), the major axis's direction, and the levels. */
 typedef struct wp__ewa_setup {
-    double major, minor;  /* semi-axes */
-    double lod;           /* log2(minor / WP__EWA_MINOR); 0 when ≤ 0 */
+    double major, minor;  /* texels an output pixel spans along its axes */
+    double minor_signed;  /* the minor singular value, negative for a mirror */
+    double ux, uy;        /* unit major axis in the input, ux ≥ 0 */
+    double vx, vy;        /* the output direction J takes to it */
     int level[2];         /* levels filtered */
     float blend;          /* weight of level[1]; 0 when one level */
-    double gxx, gxy, gyy; /* the clamped J·Jᵀ */
 } wp__ewa_setup;
+
+/* The footprint at one level: the output pixel q ∈ [−½, ½]² lands on
+ * the texels J·q (J's singular values clamped: to at least 1/16 of the
+ * major and to at least 1 texel), and a texel at offset t from the centre
+ * weighs f_x(q.x)·f_y(q.y), q = M·t, f the pixel's box convolved with the
+ * texel's width along that axis: 1 for |q| ≤ ½ − w, 0 beyond ½ + w,
+ * linear between. */
+typedef struct wp__ewa_box {
+    double J[2][2], M[2][2]; /* M = J⁻¹ */
+    double hx, hy;           /* ½ + w per axis: the support */
+    double kx, ky;           /* 1 / 2w: the ramps' slopes */
+} wp__ewa_box;
 
 /* false for a NULL, non-finite or degenerate J (then bilinear is used). */
 bool wp__ewa_setup_of(const wp_source *src, const double J[2][2],
                       wp__ewa_setup *s);
-/* The weights' covariance T at a level of scale (sx, sy) (texels of that
- * level), and the support matrix V = T·2α/κ(α) of wp__ewa_level. */
-void wp__ewa_cov(const wp__ewa_setup *s, double sx, double sy, double T[3]);
-double wp__ewa_support_scale(void);
-/* EWA over one level with support matrix V (texels of that level; the
- * support is pᵀV⁻¹p < 1, the weight table[⌊256·pᵀV⁻¹p⌋]). Writes
- * p->channels floats. */
-void wp__ewa_level(const wp_plane *p, const float *table, double x, double y,
-                   double vxx, double vxy, double vyy, float *out);
+/* The footprint of s at a level of scale sc (its size over level 0's;
+ * a level's two scales differ only by the rounding of odd sizes, under
+ * 1/size, and the mean is taken). */
+void wp__ewa_box_of(const wp__ewa_setup *s, double sc, wp__ewa_box *b);
+/* EWA over one level (texels of that level). Writes p->channels floats. */
+void wp__ewa_level(const wp_plane *p, double x, double y, const wp__ewa_box *b,
+                   float *out);
 void wp__pyramid_destroy(wp__pyramid *pyr);
 void wp__filter_ewa(const wp_source *src, int plane, double x, double y,
                     const double J[2][2], float *out);

@@ -12,9 +12,11 @@
  * resolution-independent), so its borders are filled by source.c's
  * geometric fill with a projection of the level's size, after all planes
  * of the level exist: a cube face's border at every level comes from the
- * neighbouring faces at that level. Every level, level 0 included (it is
- * re-padded), gets a border of WP__EWA_BORDER texels, wider than any
- * ellipse ewa.c selects for a level.
+ * neighbouring faces at that level. Levels 1 and up get a border of
+ * WP__EWA_BORDER texels, wider than any footprint ewa.c reads there;
+ * level 0 is the source's own plane with its border of WP__BORDER (ewa.c
+ * reads a footprint that would need more from level 1), so the pyramid
+ * costs no copy of the input, only a third of it for the levels.
  */
 #include "filter.h"
 
@@ -88,21 +90,6 @@ static void reduce(const wp_plane *src, wp_plane *dst, float *tmp, tap3 *tx)
     }
 }
 
-/* Replaces a plane by a copy with a wider border (the interior kept). */
-static wp_status repad(wp_plane *p, int border, wp_error *err)
-{
-    wp_plane q;
-    wp_status s = wp__plane_alloc(&q, p->width, p->height, p->channels, border, err);
-    if (s != WP_OK)
-        return s;
-    for (int y = 0; y < p->height; y++)
-        memcpy(px(&q, 0, y), px(p, 0, y),
-               sizeof(float) * (size_t)p->width * (size_t)p->channels);
-    free(p->mem);
-    *p = q;
-    return WP_OK;
-}
-
 void wp__pyramid_destroy(wp__pyramid *pyr)
 {
     if (!pyr)
@@ -120,9 +107,6 @@ wp_status wp_source_build_pyramid(wp_source *src, wp_error *err)
     wp__pyramid *pyr = calloc(1, sizeof *pyr);
     if (!pyr)
         return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
-    for (int k = 0; k <= WP__EWA_TABLE; k++)
-        pyr->weight[k] = (float)exp(-WP__EWA_ALPHA * k / WP__EWA_TABLE);
-    pyr->support = wp__ewa_support_scale();
     int np = src->planes, ch = src->channels;
     int w = src->proj.width, h = src->proj.height;
     pyr->levels = 1;
@@ -168,13 +152,6 @@ wp_status wp_source_build_pyramid(wp_source *src, wp_error *err)
         w = cw;
         h = chh;
     }
-    /* Level 0 last, as the reduction read only its interior. Its borders
-     * are refilled even after a failure, since some planes may be
-     * re-padded already. */
-    for (int i = 0; i < np && s == WP_OK; i++)
-        s = repad(&src->plane[i], WP__EWA_BORDER, err);
-    for (int i = 0; i < np; i++)
-        wp__fill_border(&src->proj, src->plane, i);
     if (s != WP_OK) {
         wp__pyramid_destroy(pyr);
         return s;

@@ -19,28 +19,28 @@
  * The EWA filter (Greene & Heckbert 1986; Heckbert 1989). An output
  * pixel's true value is the mean of the scene over the pixel, and an
  * input texel is taken to hold the mean over its own box. Through the 2×2
- * Jacobian J of output → input the pixel's box has, in input texels, the
- * covariance J·Jᵀ/12; texels weighted by a Gaussian of covariance T act
- * on the scene with covariance T + I/12 (the texel's box), so EWA weights
- * them by the Gaussian of T = J·Jᵀ/12 − I/12, raised where needed so that
- * it is never narrower than ¼ texel² (σ = ½ texel: the reconstruction
- * Gaussian, which is all that is left at 1:1 and in magnification). The
- * Gaussian is truncated (weight e^−1.5 at the edge of its elliptical
- * support) with its variance kept. Weights come from a 256-entry table
- * indexed by the conic Q = pᵀV⁻¹p of the support (evaluated
- * incrementally along each row of the ellipse) and are normalised by
- * their sum, so constants stay exactly constant.
+ * Jacobian J of output → input the pixel's box becomes, in input texels,
+ * the parallelogram J·[−½, ½]², and each texel is weighted by its share
+ * of it: in the pixel's coordinates q = J⁻¹·(texel − centre) the weight
+ * is f(q.x)·f(q.y), f the pixel's box convolved with the texel's width
+ * along that axis (a trapezoid: exact overlaps for an axis-aligned J, the
+ * right variance for any). J's singular values are raised to at least one
+ * texel, so at 1:1 and in magnification the weights are the unit tent
+ * (bilinear interpolation), continuous with the minifying box. Weights
+ * are normalised by their sum, so constants stay exactly constant.
  *
- * Cost is bounded three ways. The ellipse's eccentricity is clamped to
+ * Cost is bounded three ways. The footprint's eccentricity is clamped to
  * 16 (the minor axis is lengthened). For large footprints EWA runs in a
- * mip pyramid (wp_source_build_pyramid): with b the semi-minor axis of
- * J's ellipse in level-0 texels, lod = log2(b / 4); level L = ⌊lod⌋ then
- * sees 4 … 8 texels per output pixel, and the result blends EWA at L and
- * L + 1 by lod − L (Williams' trilinear scheme: the paper's "hybrid"
- * filter). Magnifications and 1:1 conversions (lod ≤ 0) use level 0
- * alone. Every level is a padded plane whose border, filled from the
- * sphere at that level, is wider than any ellipse the selection can give,
- * so footprints cross seams, poles and cube edges without seeing them.
+ * mip pyramid (wp_source_build_pyramid): with b the minor singular value
+ * of J in level-0 texels, level L = ⌊log2(b / 2)⌋ sees 2 … 4 texels per
+ * output pixel across; in the last quarter of each octave the next level
+ * is blended in (Williams' scheme: the paper's "hybrid" filter), which
+ * keeps the result continuous. Magnifications and 1:1 conversions use
+ * level 0, the source's own plane. Levels 1 and up are padded planes
+ * whose border, filled from the sphere at that level, is wider than any
+ * footprint the selection gives, and a level-0 footprint that would read
+ * beyond level 0's narrower border is taken from level 1, so footprints
+ * cross seams, poles and cube edges without seeing them.
  * Degenerate or non-finite Jacobians fall back to bilinear.
  */
 #ifndef WP_RESAMPLE_H
@@ -146,9 +146,8 @@ void wp_source_sample(const wp_source *src, wp_filter filter, int plane,
  * pixel (∂dir/∂x, ∂dir/∂y, as wp_proj to_dir's Jacobian gives them). They
  * are mapped through the input projection's from_dir Jacobian into the
  * input plane, and filtered there as the engine filters a pixel: with EWA
- * the weights have the covariance of the pixel's box (σ = |du| / √12
- * along du, likewise dv): a truncated Gaussian whose support reaches
- * 2.3 σ, where its weight is e^−1.5 of the centre's. Other filters ignore du, dv and sample
+ * the weights are the pixel's box spanned by du and dv (σ = |du| / √12
+ * along du, likewise dv). Other filters ignore du, dv and sample
  * at dir (supersample as bilinear). Function sources are evaluated at dir.
  * Returns false, writing zeros, when the input does not cover dir. Safe
  * to call from several threads once the source is built. */
@@ -158,10 +157,9 @@ bool wp_source_sample_footprint(const wp_source *src, wp_filter filter,
 
 /* The same for a circular cone of half-angle `half_angle` radians around
  * dir: the footprint with du, dv = √3·tan(half_angle) times two
- * orthogonal unit tangents, so that with EWA the weight is a Gaussian of
- * σ = tan(half_angle) / 2 on the tangent plane (about half_angle / 2,
- * as before), truncated with that variance kept at 2.3 σ, about
- * 1.15 half_angle (weight e^−1.5 there). Half-angles above 85° are
+ * orthogonal unit tangents, so that with EWA the weights cover a square
+ * of side √3·tan(half_angle) on the tangent plane, of σ = tan(half_angle)
+ * / 2 (about half_angle / 2) along every direction. Half-angles above 85° are
  * taken as 85° (a tangent plane cannot hold a wider cone). */
 bool wp_source_sample_cone(const wp_source *src, wp_filter filter,
                            const double dir[3], double half_angle, float *out);

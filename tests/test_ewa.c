@@ -120,38 +120,67 @@ static void ellipse(void)
     CHECK(src->pyramid->width[3] == 128 && src->pyramid->height[3] == 64 &&
               src->pyramid->width[10] == 1 && src->pyramid->height[10] == 1,
           "level sizes");
+    CHECK(src->pyramid->level[1][0].border == WP__EWA_BORDER &&
+              src->plane[0].border == WP__BORDER,
+          "borders: level 0 keeps the source's plane (%d), level 1 has %d",
+          src->plane[0].border, src->pyramid->level[1][0].border);
 
-    /* J = R(θ)·diag(3, 1): axes 3 and 1, major along θ, area π·|det J|. */
+    /* J = R(θ)·diag(3, 1): axes 3 and 1, major along θ; at level 0 the
+     * footprint is J itself and M its inverse. */
     double th = 30 * M_PI / 180, c = cos(th), s = sin(th);
     double J[2][2] = {{3 * c, -s}, {3 * s, c}};
     wp__ewa_setup e;
+    wp__ewa_box b;
     CHECK(wp__ewa_setup_of(src, (const double(*)[2])J, &e), "setup");
     CHECK_NEAR(e.major, 3, 1e-12, "major axis");
     CHECK_NEAR(e.minor, 1, 1e-12, "minor axis");
-    /* The major axis's orientation, from the clamped J·Jᵀ. */
-    CHECK_NEAR(0.5 * atan2(2 * e.gxy, e.gxx - e.gyy), th, 1e-12, "orientation");
-    CHECK_NEAR(M_PI * e.major * e.minor, M_PI * 3, 1e-9, "area");
-    CHECK(e.level[0] == 0 && e.blend < 1e-6, "a minor axis of 1 texel stays on level 0");
+    CHECK_NEAR(atan2(e.uy, e.ux), th, 1e-12, "orientation");
+    CHECK(e.level[0] == 0 && e.blend == 0, "a minor axis of 1 texel stays on level 0");
+    wp__ewa_box_of(&e, 1, &b);
+    double worst = 0;
+    for (int i = 0; i < 2; i++)
+        for (int k = 0; k < 2; k++) {
+            worst = fmax(worst, fabs(b.J[i][k] - J[i][k]));
+            double mj = b.M[i][0] * J[0][k] + b.M[i][1] * J[1][k];
+            worst = fmax(worst, fabs(mj - (i == k)));
+        }
+    CHECK(worst < 1e-12, "footprint of R·diag(3, 1): off by %g", worst);
+    /* A mirroring J keeps its sign. */
+    double Jm[2][2] = {{-2, 0}, {0, 1.5}};
+    wp__ewa_setup_of(src, (const double(*)[2])Jm, &e);
+    wp__ewa_box_of(&e, 1, &b);
+    CHECK(fabs(b.J[0][0] + 2) < 1e-12 && fabs(b.J[1][1] - 1.5) < 1e-12 &&
+              fabs(b.J[0][1]) < 1e-12 && fabs(b.J[1][0]) < 1e-12,
+          "mirrored footprint: %g %g %g %g", b.J[0][0], b.J[0][1], b.J[1][0], b.J[1][1]);
+    /* Magnification: the footprint is one texel, the weights the unit
+     * tent (w = ½: support 1, slope 1). */
+    double Js[2][2] = {{0.25 * c, -0.25 * s}, {0.25 * s, 0.25 * c}};
+    wp__ewa_setup_of(src, (const double(*)[2])Js, &e);
+    wp__ewa_box_of(&e, 1, &b);
+    CHECK(fabs(fabs(b.J[0][0] * b.J[1][1] - b.J[0][1] * b.J[1][0]) - 1) < 1e-12 &&
+              fabs(b.J[0][0] - c) < 1e-12 && fabs(b.J[1][0] - s) < 1e-12,
+          "magnified footprint is not the unit rotation");
+    CHECK(fabs(b.hx - 1) < 1e-12 && fabs(b.kx - 1) < 1e-12 && fabs(b.hy - 1) < 1e-12,
+          "magnified weights not the tent: h %g k %g", b.hx, b.kx);
 
     /* A vertical major axis, and the eccentricity clamp lengthening the
      * minor axis to 1/16 of the major. */
     double Jv[2][2] = {{0.5, 0}, {0, 128}};
     wp__ewa_setup_of(src, (const double(*)[2])Jv, &e);
     CHECK_NEAR(e.major, 128, 1e-12, "vertical major");
-    CHECK_NEAR(fabs(0.5 * atan2(2 * e.gxy, e.gxx - e.gyy)), M_PI / 2, 1e-12,
-               "vertical orientation");
+    CHECK_NEAR(fabs(atan2(e.uy, e.ux)), M_PI / 2, 1e-12, "vertical orientation");
     CHECK_NEAR(e.minor, 8, 1e-12, "clamped minor (128 / 16)");
-    CHECK(e.level[0] == 1 && e.level[1] == 2 && e.blend == 0,
-          "minor 8 → levels 1, 2 with blend 0: %d %d %g", e.level[0], e.level[1], e.blend);
+    CHECK(e.level[0] == 2 && e.level[1] == 2 && e.blend == 0,
+          "minor 8 → level 2 alone: %d %d %g", e.level[0], e.level[1], e.blend);
 
-    /* Level selection: lod = log2(minor / 4), so that level ⌊lod⌋ sees
-     * 4 … 8 texels per output pixel and the next 2 … 4: at both, the
-     * output pixel's box is wider than a texel's, and the weights get the
-     * difference of their variances (below). */
+    /* Level selection: level ⌊log2(minor / 2)⌋, which sees 2 … 4 texels
+     * across; the next level blended in over the last quarter of the
+     * octave, linearly in the minor axis from 2^¾ of the level's least. */
+    double st = pow(2, 0.75);
     struct { double k; int l0, l1; double t; } cases[] = {
-        {0.5, 0, 0, 0}, {1.0, 0, 0, 0}, {4.0, 0, 0, 0}, {8, 1, 2, 0},
-        {12, 1, 2, 0.5849625}, {6, 0, 1, 0.5849625}, {700, 7, 8, 0.4512111},
-        {1e6, 10, 10, 0},
+        {0.5, 0, 0, 0}, {1.0, 0, 0, 0}, {2.0, 0, 0, 0}, {3.0, 0, 0, 0},
+        {3.5, 0, 1, (1.75 - st) / (2 - st)}, {4, 1, 1, 0}, {7.9, 1, 2, (1.975 - st) / (2 - st)},
+        {700, 8, 8, 0}, {1e6, 10, 10, 0},
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
         double Jk[2][2] = {{cases[k].k, 0}, {0, cases[k].k}};
@@ -162,108 +191,145 @@ static void ellipse(void)
               e.level[0], e.level[1], e.blend, cases[k].l0, cases[k].l1, cases[k].t);
     }
 
-    /* The weights' covariance at each level: an output pixel's box,
-     * S·J·Jᵀ·S/12, less the level's own texel box, I/12, but never below
-     * ¼ texel² (the reconstruction Gaussian). J = 6·I: at scale ½ a pixel
-     * spans 3 texels, T = 9/12 − 1/12; at scale ¼ 1.5, T = ¼. J = 0.5·I
-     * (magnification) gives ¼ too. An ellipse J = R(θ)·diag(24, 8) at
-     * scale ¼ (6 × 2 texels) keeps its axes: T = R·diag(36 − 1, 4 − 1)/12·Rᵀ. */
-    {
-        double T[3];
-        double J6[2][2] = {{6, 0}, {0, 6}}, Jm[2][2] = {{0.5, 0}, {0, 0.5}};
-        wp__ewa_setup_of(src, (const double(*)[2])J6, &e);
-        wp__ewa_cov(&e, 0.5, 0.5, T);
-        CHECK(fabs(T[0] - 8.0 / 12) < 1e-12 && fabs(T[1]) < 1e-12 &&
-                  fabs(T[2] - 8.0 / 12) < 1e-12,
-              "J = 6·I at level 1: T = %g %g %g", T[0], T[1], T[2]);
-        wp__ewa_cov(&e, 0.25, 0.25, T);
-        CHECK(fabs(T[0] - 0.25) < 1e-12 && fabs(T[2] - 0.25) < 1e-12,
-              "J = 6·I at level 2: T = %g %g", T[0], T[2]);
-        wp__ewa_setup_of(src, (const double(*)[2])Jm, &e);
-        wp__ewa_cov(&e, 1, 1, T);
-        CHECK(fabs(T[0] - 0.25) < 1e-12 && fabs(T[2] - 0.25) < 1e-12,
-              "J = ½·I: T = %g %g", T[0], T[2]);
-        double Je[2][2] = {{24 * c, -8 * s}, {24 * s, 8 * c}};
-        wp__ewa_setup_of(src, (const double(*)[2])Je, &e);
-        wp__ewa_cov(&e, 0.25, 0.25, T);
-        double a1 = 35.0 / 12, a2 = 3.0 / 12;
-        CHECK(fabs(T[0] - (a1 * c * c + a2 * s * s)) < 1e-9 &&
-                  fabs(T[1] - (a1 - a2) * c * s) < 1e-9 &&
-                  fabs(T[2] - (a1 * s * s + a2 * c * c)) < 1e-9,
-              "rotated ellipse at level 2: T = %g %g %g", T[0], T[1], T[2]);
+    /* The border holds every footprint read at a level below the
+     * coarsest: random Jacobians of every size, shape and orientation. */
+    double reach_max = 0;
+    unsigned rs = 12345;
+    for (int q = 0; q < 20000; q++) {
+        double r[4];
+        for (int i = 0; i < 4; i++) {
+            rs = rs * 1103515245u + 12345u;
+            r[i] = ((rs >> 8) & 0xffff) / 65536.0;
+        }
+        double a = pow(2, 12 * r[0] - 2), ecc = pow(2, 6 * r[1]), t1 = M_PI * r[2];
+        double t2 = M_PI * r[3];
+        double Jr[2][2] = {{a * cos(t1) * cos(t2) - a / ecc * sin(t1) * sin(t2),
+                            -a * cos(t1) * sin(t2) - a / ecc * sin(t1) * cos(t2)},
+                           {a * sin(t1) * cos(t2) + a / ecc * cos(t1) * sin(t2),
+                            -a * sin(t1) * sin(t2) + a / ecc * cos(t1) * cos(t2)}};
+        wp__ewa_setup_of(src, (const double(*)[2])Jr, &e);
+        for (int k = 0; k < 2; k++) {
+            int L = e.level[k];
+            if (L == 0 || L == src->pyramid->levels - 1)
+                continue;
+            wp__ewa_box_of(&e, src->pyramid->sx[L], &b);
+            double rx = fabs(b.J[0][0]) * b.hx + fabs(b.J[0][1]) * b.hy;
+            double ry = fabs(b.J[1][0]) * b.hx + fabs(b.J[1][1]) * b.hy;
+            reach_max = fmax(reach_max, fmax(rx, ry));
+        }
     }
+    printf("largest footprint reach at levels 1 … n − 2: %.1f texels (border %d)\n",
+           reach_max, WP__EWA_BORDER);
+    CHECK(reach_max < WP__EWA_BORDER - 1, "a footprint reaches %.1f texels", reach_max);
 
     /* Non-finite Jacobians are refused (bilinear is used). */
     double Jn[2][2] = {{NAN, 0}, {0, 1}}, Ji[2][2] = {{INFINITY, 0}, {0, 1}};
+    double J0[2][2] = {{0, 0}, {0, 0}};
     CHECK(!wp__ewa_setup_of(src, (const double(*)[2])Jn, &e), "NaN J accepted");
     CHECK(!wp__ewa_setup_of(src, (const double(*)[2])Ji, &e), "infinite J accepted");
+    CHECK(!wp__ewa_setup_of(src, (const double(*)[2])J0, &e), "zero J accepted");
     CHECK(!wp__ewa_setup_of(src, NULL, &e), "NULL J accepted");
-    float a[3], b[3];
-    wp_source_sample(src, WP_FILTER_EWA, 0, 100.3, 50.7, (const double(*)[2])Jn, a);
-    wp_source_sample(src, WP_FILTER_BILINEAR, 0, 100.3, 50.7, NULL, b);
-    CHECK(!memcmp(a, b, sizeof a), "NaN J does not fall back to bilinear");
-
-    /* The table: 1 at the centre, e^−α at the edge, strictly decreasing. */
-    const float *w = src->pyramid->weight;
-    int mono = 1;
-    for (int k = 1; k <= WP__EWA_TABLE; k++)
-        mono &= w[k] < w[k - 1];
-    CHECK(mono, "weight table not strictly decreasing");
-    CHECK_NEAR(w[0], 1, 1e-7, "weight at the centre");
-    CHECK_NEAR(w[WP__EWA_TABLE], exp(-WP__EWA_ALPHA), 1e-7, "weight at the edge");
+    float va[3], vb[3];
+    wp_source_sample(src, WP_FILTER_EWA, 0, 100.3, 50.7, (const double(*)[2])Jn, va);
+    wp_source_sample(src, WP_FILTER_BILINEAR, 0, 100.3, 50.7, NULL, vb);
+    CHECK(!memcmp(va, vb, sizeof va), "NaN J does not fall back to bilinear");
+    /* At 1:1, axis-aligned, the weights are bilinear's. */
+    double J1[2][2] = {{1, 0}, {0, 1}};
+    wp_source_sample(src, WP_FILTER_EWA, 0, 100.3, 50.7, (const double(*)[2])J1, va);
+    CHECK(fabs(va[0] - vb[0]) < 1e-5 && fabs(va[1] - vb[1]) < 1e-5 &&
+              fabs(va[2] - vb[2]) < 1e-5,
+          "EWA at J = I is not bilinear: %g vs %g", va[0], vb[0]);
     wp_source_destroy(src);
     wp_image_destroy(pl[0]);
 }
 
-/* Weights over a grid are symmetric: on a plane holding each texel's own
- * centre, EWA at a centre or a midpoint returns that position (up to the
- * table's quantisation of Q, 1/256 of the support, which rounding in the
- * forward differences can tip either way: a few thousandths of a texel),
- * and anywhere else nearly so. The supports are ones the filter makes
- * (covariance at least ¼ texel², support V = T·2α/κ); at the smallest,
- * about 4 texels in a radius of 1.15, a texel entering the support at
- * weight e^−α = 0.22 against Σw ≈ 2.5 moves the centroid by about
- * 0.22/2.5 · 1.15 ≈ 0.1 texel, two entering together by 0.2. */
+/* A setup and footprint for J at level 0 of a source without a pyramid. */
+static void box_of(const double J[2][2], wp__ewa_box *b)
+{
+    wp_source none;
+    memset(&none, 0, sizeof none);
+    wp__ewa_setup e;
+    CHECK(wp__ewa_setup_of(&none, J, &e), "setup");
+    wp__ewa_box_of(&e, 1, b);
+}
+
+/* The weights over a grid. On a plane holding 1 left of a texel edge and
+ * 0 right of it, an axis-aligned footprint returns exactly the share of
+ * its box left of the edge (the weights are the texels' overlaps with
+ * the box), a parallelogram nearly so. On a plane holding each texel's
+ * own centre, the weights are symmetric about the footprint's centre
+ * (exact at a texel centre or midpoint); on one holding (u², v², uv)
+ * about the centre, their moments are the box's, J·Jᵀ/12, plus the
+ * texel's, within the grid's sampling of the ramps. */
 static void symmetry(void)
 {
     wp_plane p;
     wp_error err;
-    wp__plane_alloc(&p, 64, 64, 2, WP__EWA_BORDER, &err);
+    wp__plane_alloc(&p, 64, 64, 3, WP__EWA_BORDER, &err);
     for (int y = -p.border; y < p.height + p.border; y++)
         for (int x = -p.border; x < p.width + p.border; x++) {
-            float *v = p.origin + (ptrdiff_t)y * (ptrdiff_t)p.stride + 2 * x;
-            v[0] = (float)(x + 0.5), v[1] = (float)(y + 0.5);
+            float *v = p.origin + (ptrdiff_t)y * (ptrdiff_t)p.stride + 3 * x;
+            v[0] = x < 32 ? 1.0f : 0.0f;
+            v[1] = (float)(x + 0.5), v[2] = (float)(y + 0.5);
         }
-    float table[WP__EWA_TABLE + 1];
-    for (int k = 0; k <= WP__EWA_TABLE; k++)
-        table[k] = (float)exp(-WP__EWA_ALPHA * k / WP__EWA_TABLE);
-    double k2 = wp__ewa_support_scale(), f = 0.25 * k2;
-    double V[][3] = {{2, 0, 2}, {5, 1.5, 2}, {40, -10, 6}, {f, 0, f}, {300, 60, 20}};
+    /* Footprints of x-extent 5, 1.5, 2.5, 3 around x = 31.1. */
+    struct { double J[2][2], share; } steps[] = {
+        {{{5, 0}, {0, 3}}, 3.4 / 5}, {{{1.5, 0}, {0, 2}}, 1.0},
+        {{{2.5, 0}, {0, 7}}, 2.15 / 2.5}, {{{0, 3}, {-4, 0}}, 2.4 / 3},
+    };
+    for (size_t k = 0; k < sizeof steps / sizeof steps[0]; k++) {
+        wp__ewa_box b;
+        box_of((const double(*)[2])steps[k].J, &b);
+        float o[3];
+        wp__ewa_level(&p, 31.1, 20.7, &b, o);
+        double want = steps[k].share;
+        CHECK(fabs(o[0] - want) < 1e-5, "aligned footprint %zu: share %.6f, box %.6f", k,
+              o[0], want);
+    }
+    /* A shear: the box's share left of the edge, from the exact area. */
+    {
+        double Jsh[2][2] = {{4, 2}, {0, 3}};
+        wp__ewa_box b;
+        box_of((const double(*)[2])Jsh, &b);
+        float o[3];
+        wp__ewa_level(&p, 30.3, 20.7, &b, o);
+        /* x = 30.3 + 4a + 2c over a, c ∈ [−½, ½]: share with x < 32. */
+        double n = 0, in = 0;
+        for (int i = 0; i < 1000; i++)
+            for (int j = 0; j < 1000; j++) {
+                double a = (i + 0.5) / 1000 - 0.5, cc = (j + 0.5) / 1000 - 0.5;
+                in += 30.3 + 4 * a + 2 * cc < 32;
+                n++;
+            }
+        printf("sheared footprint: share left of an edge %.4f, exact %.4f\n", o[0], in / n);
+        CHECK(fabs(o[0] - in / n) < 0.02, "sheared footprint: share %.4f, exact %.4f", o[0],
+              in / n);
+    }
+    double Js[][2][2] = {{{2, 0}, {0, 2}},   {{5, 1.5}, {0.5, 2}}, {{12, -3}, {2, 6}},
+                         {{1, 0}, {0, 1}},   {{30, 10}, {-1, 3}},  {{3, 2}, {0, 3}}};
     double pos[][2] = {{20.5, 30.5}, {21, 30.5}, {21, 31}, {20.5, 31}};
     double worst_sym = 0, worst_any = 0;
-    for (size_t k = 0; k < sizeof V / sizeof V[0]; k++) {
+    for (size_t k = 0; k < sizeof Js / sizeof Js[0]; k++) {
+        wp__ewa_box b;
+        box_of((const double(*)[2])Js[k], &b);
         for (size_t q = 0; q < sizeof pos / sizeof pos[0]; q++) {
-            float o[2];
-            wp__ewa_level(&p, table, pos[q][0], pos[q][1], V[k][0], V[k][1], V[k][2], o);
-            worst_sym = fmax(worst_sym, hypot(o[0] - pos[q][0], o[1] - pos[q][1]));
+            float o[3];
+            wp__ewa_level(&p, pos[q][0], pos[q][1], &b, o);
+            worst_sym = fmax(worst_sym, hypot(o[1] - pos[q][0], o[2] - pos[q][1]));
         }
         for (int q = 0; q < 50; q++) {
             double x = 20 + 0.0371 * q, y = 30 + 0.0193 * q;
-            float o[2];
-            wp__ewa_level(&p, table, x, y, V[k][0], V[k][1], V[k][2], o);
-            worst_any = fmax(worst_any, hypot(o[0] - x, o[1] - y));
+            float o[3];
+            wp__ewa_level(&p, x, y, &b, o);
+            worst_any = fmax(worst_any, hypot(o[1] - x, o[2] - y));
         }
     }
-    CHECK(worst_sym < 5e-3, "weights not symmetric: centroid off by %.3g texels", worst_sym);
-    CHECK(worst_any < 0.22, "centroid off by %.3g texels", worst_any);
+    printf("weights' centroid: off by %.2g at centres and midpoints, %.2g anywhere\n",
+           worst_sym, worst_any);
+    CHECK(worst_sym < 1e-4, "weights not symmetric: centroid off by %.3g texels", worst_sym);
+    CHECK(worst_any < 0.05, "centroid off by %.3g texels", worst_any);
     free(p.mem);
 
-    /* The truncation is compensated: with the support V = T·2α/κ(α) the
-     * weights' second moments are T itself. On a plane holding each
-     * texel's (u², v², uv) about the centre, EWA returns the moments; for
-     * covariances of many texels the grid sum is the integral to about
-     * the table's quantisation (Q is read at ⌊256 Q⌋ / 256, weights up to
-     * e^(α/256) ≈ 0.8 % high towards the rim): 2 %. */
     wp__plane_alloc(&p, 64, 64, 3, WP__EWA_BORDER, &err);
     double cx = 32, cy = 32;
     for (int y = -p.border; y < p.height + p.border; y++)
@@ -272,15 +338,24 @@ static void symmetry(void)
             double u = x + 0.5 - cx, w = y + 0.5 - cy;
             v[0] = (float)(u * u), v[1] = (float)(w * w), v[2] = (float)(u * w);
         }
-    double T[][3] = {{20, 0, 20}, {30, 8, 6}, {4, -1, 9}};
+    double Jc[][2][2] = {{{8, 0}, {0, 8}}, {{10, 4}, {-2, 6}}, {{3, -1}, {2, 9}}};
     double worst = 0;
-    for (size_t k = 0; k < sizeof T / sizeof T[0]; k++) {
+    for (size_t k = 0; k < sizeof Jc / sizeof Jc[0]; k++) {
+        wp__ewa_box b;
+        box_of((const double(*)[2])Jc[k], &b);
         float o[3];
-        wp__ewa_level(&p, table, cx, cy, T[k][0] * k2, T[k][1] * k2, T[k][2] * k2, o);
-        double tr = T[k][0] + T[k][2];
-        worst = fmax(worst, fabs(o[0] - T[k][0]) / tr);
-        worst = fmax(worst, fabs(o[1] - T[k][2]) / tr);
-        worst = fmax(worst, fabs(o[2] - T[k][1]) / tr);
+        wp__ewa_level(&p, cx, cy, &b, o);
+        /* The box's covariance J·Jᵀ/12, and the texel's I/12 smeared by
+         * the ramps: in q the ramp adds (2w)²/12 per axis. */
+        const double(*A)[2] = (const double(*)[2])b.J;
+        double cq[2] = {(1 + 1 / (b.kx * b.kx)) / 12, (1 + 1 / (b.ky * b.ky)) / 12};
+        double T[3] = {A[0][0] * A[0][0] * cq[0] + A[0][1] * A[0][1] * cq[1],
+                       A[0][0] * A[1][0] * cq[0] + A[0][1] * A[1][1] * cq[1],
+                       A[1][0] * A[1][0] * cq[0] + A[1][1] * A[1][1] * cq[1]};
+        double tr = T[0] + T[2];
+        worst = fmax(worst, fabs(o[0] - T[0]) / tr);
+        worst = fmax(worst, fabs(o[1] - T[2]) / tr);
+        worst = fmax(worst, fabs(o[2] - T[1]) / tr);
     }
     CHECK(worst < 0.02, "weights' covariance off by %.3g of its trace", worst);
     free(p.mem);
@@ -447,10 +522,10 @@ static float checks_at(int x, int y)
 }
 
 /* The largest |Σ ±w| / 2Σw of the filter's weights over a checkerboard of
- * 1-texel checks, over sub-texel positions and the kernels of the
- * narrowest footprints (T at the floor ¼ texel² across, ¼ … 4 along, four
+ * 1-texel checks, over sub-texel positions and the narrowest footprints
+ * the test below has (1.5 texels across, 1.5 … 6 along, four
  * orientations): the most a checkerboard's alternation can survive EWA,
- * reached where an output pixel spans under 2 texels. Wider kernels
+ * reached where an output pixel spans under 2 texels. Wider footprints
  * leave less. */
 static double checker_bound(void)
 {
@@ -461,19 +536,16 @@ static double checker_bound(void)
         for (int x = -p.border; x < p.width + p.border; x++)
             p.origin[(ptrdiff_t)y * (ptrdiff_t)p.stride + x] =
                 checks_at(x + 64, y + 64);
-    float table[WP__EWA_TABLE + 1];
-    for (int k = 0; k <= WP__EWA_TABLE; k++)
-        table[k] = (float)exp(-WP__EWA_ALPHA * k / WP__EWA_TABLE);
-    double k2 = wp__ewa_support_scale(), worst = 0;
-    for (double along = 0.25; along <= 4; along *= 2)
+    double worst = 0;
+    for (double along = 1.5; along <= 6; along *= 2)
         for (int r = 0; r < 4; r++) {
             double th = r * M_PI / 8, c = cos(th), sn = sin(th);
-            double txx = along * c * c + 0.25 * sn * sn, txy = (along - 0.25) * c * sn;
-            double tyy = along * sn * sn + 0.25 * c * c;
+            double J[2][2] = {{along * c, -1.5 * sn}, {along * sn, 1.5 * c}};
+            wp__ewa_box b;
+            box_of((const double(*)[2])J, &b);
             for (int q = 0; q < 121; q++) {
                 float o;
-                wp__ewa_level(&p, table, 16 + (q % 11) / 10.0, 16 + (q / 11) / 10.0,
-                              txx * k2, txy * k2, tyy * k2, &o);
+                wp__ewa_level(&p, 16 + (q % 11) / 10.0, 16 + (q / 11) / 10.0, &b, &o);
                 worst = fmax(worst, fabs(o - 0.5));
             }
         }
@@ -773,7 +845,7 @@ static void geometry(void)
 
 /* The cone API: a constant, a step across the horizon, and the mean
  * direction of a direction-encoded map (on the axis, and shortened as the
- * cone's Gaussian says). */
+ * cone's footprint says). */
 static void cone(void)
 {
     wp_proj ll;
@@ -794,21 +866,18 @@ static void cone(void)
     CHECK_NEAR(v[0], 0, 1e-3, "step 45° down, cone of 10°");
 
     /* Mean direction of a direction-encoded map, on a latlong and on a
-     * cube: along the axis; |mean| = E[cos φ] under the cone's weight, a
-     * Gaussian of σ = tan θ / 2 on the tangent plane, truncated with its
-     * variance kept (below). The filter gives the weights that variance
-     * less a texel box's (1/12 texel²), which these point-sampled maps do
-     * not have, and sums few texels for the smallest cones (2° is 3 … 5
-     * texels across), so 1 − |mean| comes out 0.8 … 1.6 × the ideal. One Jacobian
-     * cannot follow a latlong's bending over a wide cone (the paper's
-     * argument for the cube), so there the axis is only checked for
-     * cones up to 10°, and not for cones around a pole (axis 1), which
-     * are no ellipse in a latlong at all. The mean sits off the axis by
-     * up to about a tenth of the cone: the linearised footprint is
-     * centred on the axis's image while the true conic is not, and at the
-     * coarser level of a blend the support is small enough (about a
-     * texel) for a Gaussian's centroid on a grid to move by a tenth of a
-     * texel. */
+     * cube: along the axis; |mean| = E[cos φ] over the cone's footprint, a
+     * square of side √3·tan θ on the tangent plane (σ = tan θ / 2). The
+     * filter's weights add a texel's width to the square's edges, which
+     * these point-sampled maps do not have, and sum few texels for the
+     * smallest cones (2° is 3 … 5 texels across), so 1 − |mean| comes out
+     * 1 … 1.6 × the ideal. One Jacobian cannot follow a latlong's bending
+     * over a wide cone (the paper's argument for the cube), so there the
+     * axis is only checked for cones up to 10°, and not for cones around a
+     * pole (axis 1), which are no ellipse in a latlong at all. The mean
+     * sits off the axis by up to about a tenth of the cone: the linearised
+     * footprint is centred on the axis's image while the true conic is
+     * not. */
     wp_proj cube;
     init(&cube, &wp_proj_cube, 128);
     wp_image *cp[6];
@@ -831,16 +900,15 @@ static void cone(void)
                 double dot = (v[0] * axes[k][0] + v[1] * axes[k][1] + v[2] * axes[k][2]) /
                              (n * m);
                 double off = acos(fmin(1.0, dot));
-                /* The cone's weight: exp(−α tan²φ / (k·tan²θ/4)) for
-                 * tan²φ < k·tan²θ/4, k = 2α/κ (σ = tan θ / 2). */
-                double sw = 0, sc = 0, tt = tan(t), k2 = wp__ewa_support_scale();
-                double tmax = atan(tt * sqrt(k2) / 2);
-                for (int i = 0; i < 4000; i++) {
-                    double phi = (i + 0.5) / 4000 * tmax, tp = tan(phi);
-                    double w = exp(-WP__EWA_ALPHA * tp * tp / (k2 * tt * tt / 4)) * sin(phi);
-                    sw += w;
-                    sc += w * cos(phi);
-                }
+                /* The footprint: a square of side √3·tan θ on the
+                 * tangent plane (σ = tan θ / 2 along each side). */
+                double sw = 0, sc = 0, hs = sqrt(3.0) * tan(t) / 2;
+                for (int i = 0; i < 200; i++)
+                    for (int j = 0; j < 200; j++) {
+                        double ta = hs * ((i + 0.5) / 100 - 1), tb = hs * ((j + 0.5) / 100 - 1);
+                        sw += 1;
+                        sc += 1 / sqrt(1 + ta * ta + tb * tb);
+                    }
                 double ideal = 1 - sc / sw, got = 1 - m;
                 if (q == 0 && k == 1)
                     continue;
@@ -850,10 +918,10 @@ static void cone(void)
                     CHECK(off < 0.12 * t, "%s cone %g° at axis %zu: mean %.3g° off the axis",
                           q ? "cube" : "latlong", angles[a], k, off * 180 / M_PI);
                 CHECK(got > 0.8 * ideal && got < 1.6 * ideal,
-                      "%s cone %g° at axis %zu: 1 − |mean| = %.3g, Gaussian cone %.3g",
+                      "%s cone %g° at axis %zu: 1 − |mean| = %.3g, square footprint %.3g",
                       q ? "cube" : "latlong", angles[a], k, got, ideal);
             }
-    printf("cone: 1 − |mean direction| is %.2f … %.2f × the ideal Gaussian cone's\n", lo, hi);
+    printf("cone: 1 − |mean direction| is %.2f … %.2f × the ideal square footprint's\n", lo, hi);
     wp_source_destroy(cds);
     destroy(&cube, cp);
     /* A function source is evaluated at the axis. */

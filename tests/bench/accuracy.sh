@@ -31,6 +31,10 @@
 # see accuracy.c. Time and peak memory are /usr/bin/time's %e and %M of one
 # run (nona: the sum and maximum of its six single-face runs). Prints a
 # Markdown table; redirect it to keep it.
+#
+# FILTERS="ewa bilinear" limits our rows to those filters, and PEERS=0
+# leaves out v360 and nona (to rerun only what a change to our filters
+# can move; the other rows of a committed table stay valid).
 set -eu
 src=$(cd "$(dirname "$0")/../.." && pwd)
 build=$(cd "${1:-$src/build}" && pwd)
@@ -82,7 +86,7 @@ row() { # CASE PROGRAM KIND TRUTH OUTPUT SCALE
 ours() { # CASE TOOL KIND TRUTH INPUT SUPERSAMPLE ARGS...
     local c=$1 tool=$2 kind=$3 truth=$4 in=$5 n=$6 f
     shift 6
-    for f in nearest bilinear bicubic supersample ewa; do
+    for f in ${FILTERS:-nearest bilinear bicubic supersample ewa}; do
         local extra=() name=$f
         [ $f = supersample ] && extra=(--supersample "$n") name="$f $n"
         run o.exr "$T/$tool" --quiet --colorspace-in raw --type float \
@@ -92,6 +96,7 @@ ours() { # CASE TOOL KIND TRUTH INPUT SUPERSAMPLE ARGS...
 }
 
 v360() { # CASE KIND TRUTH INPUT FILTERSPEC
+    [ "${PEERS:-1}" = 0 ] && return
     local c=$1 kind=$2 truth=$3 in=$4 spec=$5 i
     for i in near line lagrange9 cubic lanczos spline16 gauss mitchell; do
         run o.png ffmpeg -v error -y -i "$in" -vf "v360=$spec:interp=$i" \
@@ -101,6 +106,7 @@ v360() { # CASE KIND TRUTH INPUT FILTERSPEC
 }
 
 nona_cube() { # CASE TRUTH INPUT W H N
+    [ "${PEERS:-1}" = 0 ] && return
     local c=$1 truth=$2 in=$3 w=$4 h=$5 n=$6 i k f y p t0 m0
     # PanoTools' interpolators (the m line's i), and nona's faces in the
     # strip's order r l u d f b with the transform that lands each on the

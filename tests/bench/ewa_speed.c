@@ -7,9 +7,23 @@
  * machines) and an optional latlong height (default 2048). A third
  * argument, a filter name, runs each conversion once with that filter
  * alone: for instruction counts, which a shared machine does not disturb,
- *     valgrind --tool=callgrind --toggle-collect=wp_resample \
- *         build/tests/ewa_speed 1 512 ewa
- * (and the same with bilinear) counts the resampling only.
+ *     valgrind --tool=callgrind --toggle-collect='timed*' \
+ *         build/tests/ewa_speed 1 512 ewa 1
+ * (and the same with bilinear) counts the conversions only, not the
+ * making of the inputs. A fourth argument, 0–3, runs that conversion
+ * alone (in the order printed), and it prints the output pixel count:
+ * instructions per output pixel are callgrind's total over it.
+ *
+ * Measured so (H = 512, one thread), instructions per output pixel:
+ *   conversion                      bilinear   EWA Gaussian   EWA box
+ *   0 latlong → cube 256 (1:1)         661        1543          1694
+ *   1 latlong → cube 64 (4:1)          673        2610          2660
+ *   3 cube 256 → latlong 256×128 (4:1) 621        2133          2443
+ * ("EWA Gaussian" is the filter before the box weights, on the same
+ * bilinear path.) The box weights bought accuracy, not speed: the cost
+ * per pixel is the texels a footprint covers, 2 … 4 across at the chosen
+ * level and up to 16 times that along (the eccentricity clamp) where a
+ * latlong's rows converge to its poles.
  */
 #include "wp_resample.h"
 #include "wp_scene.h"
@@ -31,8 +45,9 @@ static wp_status die(const wp_error *err)
     exit(1);
 }
 
-/* Best of `runs` conversions of src into dst with filter f, seconds. */
-static double timed(const wp_source *src, const wp_proj *dst, wp_filter f,
+/* Best of `runs` conversions of src into dst with filter f, seconds.
+ * Not inlined, so that callgrind can count it alone. */
+__attribute__((noinline)) static double timed(const wp_source *src, const wp_proj *dst, wp_filter f,
                     int threads, int runs)
 {
     wp_error err;
@@ -58,13 +73,19 @@ static double timed(const wp_source *src, const wp_proj *dst, wp_filter f,
 }
 
 static int only = -1; /* a filter to run alone, once */
+static int which = -1; /* a conversion to run alone */
+static int count;      /* conversions so far */
 
 static void compare(const char *what, const wp_source *src, const wp_proj *dst,
                     int threads)
 {
+    if (which >= 0 && count++ != which)
+        return;
     if (only >= 0) {
-        printf("%-34s %s %7.3f s\n", what, wp_filter_name((wp_filter)only),
-               timed(src, dst, (wp_filter)only, threads, 1));
+        long n = (long)dst->width * dst->height * dst->cls->planes;
+        printf("%-34s %s %7.3f s, %ld output pixels\n", what,
+               wp_filter_name((wp_filter)only),
+               timed(src, dst, (wp_filter)only, threads, 1), n);
         return;
     }
     double b = timed(src, dst, WP_FILTER_BILINEAR, threads, 3);
@@ -80,6 +101,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "ewa_speed: %s: unknown filter\n", argv[3]);
         return 64;
     }
+    if (argc > 4)
+        which = atoi(argv[4]);
     wp_error err;
     wp_scene sky;
     wp_scene_init(&sky, WP_SCENE_SKY);
