@@ -9,8 +9,11 @@
 # Every lens, from a direction-encoded fisheye envgen writes (the lens is in
 # its metadata). Tolerances: the fisheye's rim pixels average directions
 # across the circle's edge; the orthographic lens squeezes its last degrees
-# into its rim, so it is judged above 5° of elevation.
-for lens in equidistant:0.6 equisolid:0.6 stereographic:0.6 orthographic:1.5; do
+# into its rim, so it is judged above 5° of elevation, where one of a 256 px
+# fisheye's pixels still spans 5° radially: a half-cube pixel there averages
+# its box over such texels (EWA's area weights: 1.50° at worst; bilinear's
+# tent 1.35°), so 1.6° is a third of a texel.
+for lens in equidistant:0.6 equisolid:0.6 stereographic:0.6 orthographic:1.6; do
     tol=${lens#*:} lens=${lens%:*}
     check "envgen $lens fisheye" envgen --projection $lens --size 256 directions fe_$lens.exr
     check "$lens: the fisheye holds its directions" env WPCHECK_SKIP_BELOW=5 wpcheck directions fe_$lens.exr 0.3
