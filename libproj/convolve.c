@@ -14,23 +14,25 @@
  * leave no visible noise.
  */
 #include "wp_convolve.h"
+#include "wp_envmap.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-static void texel_from(const wp_proj *proj, int plane, int x, int y,
-                       double d[3], double *omega, bool *ok)
+void wp_texel_row(const wp_proj *proj, int plane, int y, double *dir, double *omega)
 {
-    double J[3][2];
-    *ok = wp_proj_to_dir(proj, plane, x + 0.5, y + 0.5, d, J);
-    if (!*ok)
-        return;
-    double cx = J[1][0] * J[2][1] - J[2][0] * J[1][1];
-    double cy = J[2][0] * J[0][1] - J[0][0] * J[2][1];
-    double cz = J[0][0] * J[1][1] - J[1][0] * J[0][1];
-    *omega = sqrt(cx * cx + cy * cy + cz * cz);
-    *ok = isfinite(*omega) && *omega > 0;
+    for (int x = 0; x < proj->width; x++) {
+        double J[3][2], *d = dir + 3 * x;
+        omega[x] = 0;
+        if (!wp_proj_to_dir(proj, plane, x + 0.5, y + 0.5, d, J))
+            continue;
+        double cx = J[1][0] * J[2][1] - J[2][0] * J[1][1];
+        double cy = J[2][0] * J[0][1] - J[0][0] * J[2][1];
+        double cz = J[0][0] * J[1][1] - J[1][0] * J[0][1];
+        double om = sqrt(cx * cx + cy * cy + cz * cz);
+        omega[x] = isfinite(om) && om > 0 ? om : 0;
+    }
 }
 
 /* Planes given as (data, stride in floats) over proj. */
@@ -55,22 +57,28 @@ static wp_status from_planes(wp_texels **out, const wp_proj *proj, int planes,
         return wp_error_set(err, WP_ERR_INTERNAL, "out of memory for %zu texels", n);
     }
     t->channels = channels;
+    double *row = malloc(sizeof(double) * 4 * (size_t)proj->width);
+    if (!row) {
+        wp_texels_destroy(t);
+        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory for %zu texels", n);
+    }
+    double *om = row + 3 * (size_t)proj->width;
     size_t k = 0;
     for (int p = 0; p < planes; p++)
-        for (int y = 0; y < proj->height; y++)
+        for (int y = 0; y < proj->height; y++) {
+            wp_texel_row(proj, p, y, row, om);
             for (int x = 0; x < proj->width; x++) {
-                double d[3], om;
-                bool ok;
-                texel_from(proj, p, x, y, d, &om, &ok);
-                if (!ok)
+                if (!(om[x] > 0))
                     continue;
                 const float *v = data[p] + (size_t)y * stride[p] + (size_t)x * (size_t)channels;
                 for (int i = 0; i < 3; i++)
-                    t->dir[3 * k + i] = (float)d[i];
-                t->weight[k] = (float)om;
+                    t->dir[3 * k + i] = (float)row[3 * x + i];
+                t->weight[k] = (float)om[x];
                 memcpy(t->value + k * (size_t)channels, v, sizeof(float) * (size_t)channels);
                 k++;
             }
+        }
+    free(row);
     t->count = k;
     *out = t;
     return WP_OK;
@@ -89,6 +97,38 @@ wp_status wp_texels_create(wp_texels **out, const wp_source *src, wp_error *err)
     return from_planes(out, &src->proj, src->planes, src->channels, data, stride, err);
 }
 
+wp_status wp_cube_area_mean(const wp_source *src, int face, int threads,
+                            wp_image *out[6], wp_error *err)
+{
+    wp_proj cube;
+    for (int f = 0; f < 6; f++)
+        out[f] = NULL;
+    wp_status s = wp_proj_init(&cube, &wp_proj_cube, face, face, err);
+    for (int f = 0; f < 6 && s == WP_OK; f++)
+        s = wp_image_create(&out[f], face, face, src->channels, err);
+    if (s == WP_OK) {
+        /* A grid of bilinear samples at least as dense as the input's
+         * texels; bilinear alone (the input's own texels when the grids
+         * match) when the input is no finer. */
+        int natural = face, h;
+        if (!src->fn)
+            wp_envmap_default_size(src, &wp_proj_cube, 0, &natural, &h);
+        int n = (natural + face - 1) / face;
+        wp_resample_options ro;
+        wp_resample_options_init(&ro);
+        ro.filter = src->fn || n > 1 ? WP_FILTER_SUPERSAMPLE : WP_FILTER_BILINEAR;
+        ro.supersample = src->fn ? 4 : n > 16 ? 16 : n;
+        ro.threads = threads;
+        s = wp_resample(src, &cube, out, &ro, err);
+    }
+    if (s != WP_OK)
+        for (int f = 0; f < 6; f++) {
+            wp_image_destroy(out[f]);
+            out[f] = NULL;
+        }
+    return s;
+}
+
 wp_status wp_texels_create_reduced(wp_texels **out, wp_source *src, int face,
                                    int threads, wp_error *err)
 {
@@ -97,16 +137,7 @@ wp_status wp_texels_create_reduced(wp_texels **out, wp_source *src, int face,
     wp_image *img[6] = {0};
     wp_status s = wp_proj_init(&cube, &wp_proj_cube, face, face, err);
     if (s == WP_OK)
-        s = wp_source_build_pyramid(src, err);
-    for (int f = 0; f < 6 && s == WP_OK; f++)
-        s = wp_image_create(&img[f], face, face, src->channels, err);
-    if (s == WP_OK) {
-        wp_resample_options ro;
-        wp_resample_options_init(&ro);
-        ro.filter = src->fn ? WP_FILTER_SUPERSAMPLE : WP_FILTER_EWA;
-        ro.threads = threads;
-        s = wp_resample(src, &cube, img, &ro, err);
-    }
+        s = wp_cube_area_mean(src, face, threads, img, err);
     if (s == WP_OK) {
         const float *data[6];
         size_t stride[6];

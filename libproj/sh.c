@@ -22,8 +22,29 @@ static double factorial(int n)
     return f;
 }
 
-void wp_sh_basis(int order, const double d[3], double *Y)
+/* The constants of the basis, indexed l(l+1) + |m|: K_lm (√2 K_lm for
+ * m ≠ 0) and the recurrence's (2l − 1)/(l − m) and (l + m − 1)/(l − m). */
+typedef struct consts {
+    int order;
+    double K[WP_SH_MAX_COEFFS], a[WP_SH_MAX_COEFFS], b[WP_SH_MAX_COEFFS];
+} consts;
+
+static void consts_init(consts *k, int order)
 {
+    k->order = order;
+    for (int l = 0; l <= order; l++)
+        for (int m = 0; m <= l; m++) {
+            int i = l * (l + 1) + m;
+            k->K[i] = (m ? M_SQRT2 : 1) *
+                      sqrt((2 * l + 1) / (4 * M_PI) * factorial(l - m) / factorial(l + m));
+            k->a[i] = l > m ? (2.0 * l - 1) / (l - m) : 0;
+            k->b[i] = l > m ? (l + m - 1.0) / (l - m) : 0;
+        }
+}
+
+static void basis(const consts *k, const double d[3], double *Y)
+{
+    const int order = k->order;
     const double x = d[0], y = d[1], z = d[2];
     double re = 1, im = 0; /* (x + iy)^m */
     double pmm = 1;        /* P̃_m^m = (2m − 1)!! */
@@ -36,23 +57,31 @@ void wp_sh_basis(int order, const double d[3], double *Y)
         }
         double p_prev = 0, p = pmm;
         for (int l = m; l <= order; l++) {
+            const int i = l * (l + 1) + m;
             if (l == m + 1) {
                 p_prev = p;
                 p = z * (2 * m + 1) * pmm;
             } else if (l > m + 1) {
-                double pn = (z * (2 * l - 1) * p - (l + m - 1) * p_prev) / (l - m);
+                double pn = k->a[i] * z * p - k->b[i] * p_prev;
                 p_prev = p;
                 p = pn;
             }
-            double K = sqrt((2 * l + 1) / (4 * M_PI) * factorial(l - m) / factorial(l + m));
+            double kp = k->K[i] * p;
             if (m == 0) {
-                Y[l * (l + 1)] = K * p;
+                Y[i] = kp;
             } else {
-                Y[l * (l + 1) + m] = M_SQRT2 * K * p * re;
-                Y[l * (l + 1) - m] = M_SQRT2 * K * p * im;
+                Y[i] = kp * re;
+                Y[i - 2 * m] = kp * im;
             }
         }
     }
+}
+
+void wp_sh_basis(int order, const double d[3], double *Y)
+{
+    consts k;
+    consts_init(&k, order);
+    basis(&k, d, Y);
 }
 
 double wp_sh_cosine_factor(int l)
@@ -68,30 +97,85 @@ double wp_sh_cosine_factor(int l)
     return 2 * M_PI * sign / ((l + 2) * (l - 1)) * factorial(l) / (pow(2, l) * h * h);
 }
 
-wp_status wp_sh_project(const wp_texels *t, int order, wp_sh *sh, wp_error *err)
+static wp_status check(int order, int channels, wp_sh *sh, wp_error *err)
 {
     if (order < 0 || order > WP_SH_MAX_ORDER)
         return wp_error_set(err, WP_ERR_USAGE, "SH order %d out of range (0 to %d)",
                             order, WP_SH_MAX_ORDER);
-    if (t->channels > WP_SH_MAX_CHANNELS)
+    if (channels > WP_SH_MAX_CHANNELS)
         return wp_error_set(err, WP_ERR_USAGE, "%d channels: SH takes at most %d",
-                            t->channels, WP_SH_MAX_CHANNELS);
+                            channels, WP_SH_MAX_CHANNELS);
     memset(sh, 0, sizeof *sh);
     sh->order = order;
-    sh->channels = t->channels;
-    const int n = wp_sh_count(order), C = t->channels;
+    sh->channels = channels;
+    return WP_OK;
+}
+
+/* acc[c][i] += Y_i(d) · w · v[c] (channel-major, so that the loop over
+ * coefficients vectorises). */
+static void accumulate(const consts *k, const double d[3], double w, const float *v, int C,
+                       double (*acc)[WP_SH_MAX_COEFFS])
+{
     double Y[WP_SH_MAX_COEFFS];
-    for (size_t k = 0; k < t->count; k++) {
-        const double d[3] = {t->dir[3 * k], t->dir[3 * k + 1], t->dir[3 * k + 2]};
-        wp_sh_basis(order, d, Y);
-        const float *v = t->value + k * (size_t)C;
-        const double w = t->weight[k];
-        for (int i = 0; i < n; i++) {
-            double yw = Y[i] * w;
-            for (int c = 0; c < C; c++)
-                sh->c[i][c] += yw * v[c];
-        }
+    basis(k, d, Y);
+    const int n = wp_sh_count(k->order);
+    for (int c = 0; c < C; c++) {
+        const double wv = w * v[c];
+        for (int i = 0; i < n; i++)
+            acc[c][i] += Y[i] * wv;
     }
+}
+
+static void add_transposed(wp_sh *sh, double (*acc)[WP_SH_MAX_COEFFS])
+{
+    for (int i = 0; i < wp_sh_count(sh->order); i++)
+        for (int c = 0; c < sh->channels; c++)
+            sh->c[i][c] += acc[c][i];
+}
+
+wp_status wp_sh_project(const wp_texels *t, int order, wp_sh *sh, wp_error *err)
+{
+    wp_status s = check(order, t->channels, sh, err);
+    if (s != WP_OK)
+        return s;
+    consts k;
+    consts_init(&k, order);
+    double acc[WP_SH_MAX_CHANNELS][WP_SH_MAX_COEFFS] = {{0}};
+    for (size_t q = 0; q < t->count; q++) {
+        const double d[3] = {t->dir[3 * q], t->dir[3 * q + 1], t->dir[3 * q + 2]};
+        accumulate(&k, d, t->weight[q], t->value + q * (size_t)t->channels, t->channels, acc);
+    }
+    add_transposed(sh, acc);
+    return WP_OK;
+}
+
+wp_status wp_sh_project_source(const wp_source *src, int order, wp_sh *sh, wp_error *err)
+{
+    if (src->planes == 0)
+        return wp_error_set(err, WP_ERR_USAGE, "SH projection needs an image source");
+    wp_status s = check(order, src->channels, sh, err);
+    if (s != WP_OK)
+        return s;
+    const wp_proj *proj = &src->proj;
+    const int W = proj->width, C = src->channels;
+    consts k;
+    consts_init(&k, order);
+    double *dir = malloc(sizeof(double) * 4 * (size_t)W);
+    if (!dir)
+        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
+    double *om = dir + 3 * (size_t)W;
+    for (int p = 0; p < src->planes; p++)
+        for (int y = 0; y < proj->height; y++) {
+            /* Per-row partial sums keep the double sums' rounding small. */
+            double row[WP_SH_MAX_CHANNELS][WP_SH_MAX_COEFFS] = {{0}};
+            wp_texel_row(proj, p, y, dir, om);
+            const float *v = src->plane[p].origin + (size_t)y * src->plane[p].stride;
+            for (int x = 0; x < W; x++)
+                if (om[x] > 0)
+                    accumulate(&k, dir + 3 * x, om[x], v + (size_t)x * C, C, row);
+            add_transposed(sh, row);
+        }
+    free(dir);
     return WP_OK;
 }
 

@@ -49,11 +49,20 @@ typedef struct wp_texels {
     float *value;  /* channels per texel */
 } wp_texels;
 
+/* The directions (3 per texel) and solid angles of the texels of row y of
+ * a plane of proj; omega is 0 where a texel has no direction. */
+void wp_texel_row(const wp_proj *proj, int plane, int y, double *dir, double *omega);
+
 /* Every texel of an image source (not a function source). */
 wp_status wp_texels_create(wp_texels **out, const wp_source *src, wp_error *err);
-/* src resampled with EWA into a cube of face `face` first (a reduced copy:
- * for low-frequency results such as diffuse maps). Builds src's pyramid
- * if it has none. threads: 0 for one per core. */
+/* src as a cube of face `face` (out[6] created here), each texel the mean
+ * of src over its area: a grid of bilinear samples at least as dense as
+ * src's texels, or src's own texels where the grids match. No pyramid, no
+ * blur beyond the texel. threads: 0 for one per core. */
+wp_status wp_cube_area_mean(const wp_source *src, int face, int threads,
+                            wp_image *out[6], wp_error *err);
+/* The texels of wp_cube_area_mean(src, face) (for low-frequency results
+ * such as diffuse maps). */
 wp_status wp_texels_create_reduced(wp_texels **out, wp_source *src, int face,
                                    int threads, wp_error *err);
 void wp_texels_destroy(wp_texels *t);

@@ -62,6 +62,10 @@ typedef struct wp_sh {
 /* Σ over texels of L · Y_lm · solid angle. order 0 … WP_SH_MAX_ORDER,
  * at most WP_SH_MAX_CHANNELS channels. */
 wp_status wp_sh_project(const wp_texels *t, int order, wp_sh *sh, wp_error *err);
+/* The same from every texel of an image source, with no texel list (the
+ * fast path: one pass over the pixels). */
+wp_status wp_sh_project_source(const wp_source *src, int order, wp_sh *sh,
+                               wp_error *err);
 
 /* D(n) = E(n)/π from the coefficients, for a unit normal. */
 void wp_sh_diffuse(const wp_sh *sh, const double n[3], float *out);

@@ -95,10 +95,15 @@ static void constant_and_basis(void)
         src = make(128, &g);
         wp_texels_create(&t, src, &err);
         wp_sh_project(t, 4, &sh, &err);
+        static wp_sh direct;
+        CHECK(wp_sh_project_source(src, 4, &direct, &err) == WP_OK, "%s", err.msg);
         for (int j = 0; j < wp_sh_count(4); j++) {
             double e = fabs(sh.c[j][0] - (i == j));
             worst = e > worst ? e : worst;
             CHECK(e < 2e-3, "basis %d projects to %g at %d", i, sh.c[j][0], j);
+            CHECK(fabs(direct.c[j][0] - sh.c[j][0]) < 1e-6,
+                  "basis %d at %d: the source's sum %g, the texel list's %g", i, j,
+                  direct.c[j][0], sh.c[j][0]);
         }
         wp_texels_destroy(t);
         wp_source_destroy(src);

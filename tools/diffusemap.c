@@ -194,19 +194,24 @@ static void compute(const cli_opts *o, const char *in, frame_in *f, wp_sh *sh)
     wp_color *color = NULL;
     wp_image *inputs[6] = {0};
     wp_texels *texels = NULL;
-    wp_source *src = cli_load(o, in, context.in_projection, NULL, &wp_proj_latlong, &color,
+    /* No mip pyramid here: the SH sum reads every texel once, and the
+     * exact method's reduction builds the pyramid it needs. */
+    cli_opts lo = *o;
+    lo.filter = WP_FILTER_BILINEAR;
+    wp_source *src = cli_load(&lo, in, context.in_projection, NULL, &wp_proj_latlong, &color,
                               inputs);
     if (f->like && inputs[0]->channels != f->like->channels) {
         wp_error_set(&err, WP_ERR_DATA, "%s: %d channels, the first frame has %d", inname,
                      inputs[0]->channels, f->like->channels);
         cli_fail(&err);
     }
-    wp_status s = f->exact && context.exact_size > 0
-                      ? wp_texels_create_reduced(&texels, src, context.exact_size,
-                                                 o->threads, &err)
-                      : wp_texels_create(&texels, src, &err);
+    wp_status s = WP_OK;
+    if (f->exact)
+        s = context.exact_size > 0 ? wp_texels_create_reduced(&texels, src, context.exact_size,
+                                                              o->threads, &err)
+                                   : wp_texels_create(&texels, src, &err);
     if (s == WP_OK && f->need_sh)
-        s = wp_sh_project(texels, context.order, sh, &err);
+        s = wp_sh_project_source(src, context.order, sh, &err);
     if (s != WP_OK)
         cli_fail((wp_error_prefix(&err, inname), &err));
     wp_source_destroy(src);
@@ -220,9 +225,7 @@ static void compute(const cli_opts *o, const char *in, frame_in *f, wp_sh *sh)
         wp_image_destroy(inputs[i]);
     wp_color_destroy(color);
     wp_texels_destroy(f->texels);
-    f->texels = f->exact ? texels : NULL;
-    if (!f->exact)
-        wp_texels_destroy(texels);
+    f->texels = texels;
 }
 
 /* Writes one frame's outputs: the coefficients (JSON) and the map. */

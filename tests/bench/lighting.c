@@ -32,6 +32,13 @@ static double now(void)
     return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
+static double cpu(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
 static void dirs(double d[NDIR][3])
 {
     for (int i = 0; i < NDIR; i++) {
@@ -221,27 +228,31 @@ static void bench(int face)
         wp_sh sh;
         for (int order = 2; order <= 4; order += 2) {
             t0 = now();
-            wp_sh_project(all, order, &sh, &err);
-            double t = now() - t0 + t_list;
+            double c0 = cpu();
+            wp_sh_project_source(src, order, &sh, &err);
+            double t = now() - t0, tc = cpu() - c0;
             for (int i = 0; i < NDIR; i++)
                 wp_sh_diffuse(&sh, d[i], got + 3 * i);
             double m, w;
             errors(got, ref, &m, &w);
-            printf("  SH order %d                       %8.3f s   %7.3f%%  %7.3f%%\n", order, t,
-                   100 * m, 100 * w);
+            printf("  SH order %d                       %8.3f s   %7.3f%%  %7.3f%%  (CPU %.3f s)\n",
+                   order, t, 100 * m, 100 * w, tc);
         }
         for (int rf = 32; rf <= 128; rf *= 2) {
             t0 = now();
+            double c0 = cpu();
             wp_texels_create_reduced(&red, src, rf, 0, &err);
-            double t_red = now() - t0;
+            double t_red = now() - t0, c_red = cpu() - c0;
             t0 = now();
+            c0 = cpu();
             for (int i = 0; i < NDIR; i++)
                 wp_convolve_diffuse(red, d[i], got + 3 * i);
             double t_map = t_red + (now() - t0) * 2048 / NDIR;
+            double c_map = c_red + (cpu() - c0) * 2048 / NDIR;
             double m, w;
             errors(got, ref, &m, &w);
-            printf("  exact on a %3d-pixel cube        %8.3f s   %7.3f%%  %7.3f%%\n", rf, t_map,
-                   100 * m, 100 * w);
+            printf("  exact on a %3d-pixel cube        %8.3f s   %7.3f%%  %7.3f%%  (CPU %.3f s)\n",
+                   rf, t_map, 100 * m, 100 * w, c_map);
             wp_texels_destroy(red);
         }
     }
