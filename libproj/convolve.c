@@ -1,17 +1,10 @@
-/* convolve.c — texel lists, the exact cosine convolution, glossy lobes and
- * their filtered importance sampling (see wp_convolve.h).
+/* convolve.c — texel lists, the exact cosine convolution and glossy lobes
+ * (see wp_convolve.h).
  *
  * The exact sums are plain loops over every texel: cost is texels ×
  * outputs, which is why diffusemap reduces its input to a small cube first
- * (the result is low-frequency) and why the lobe sum is only a reference.
- * The fast path samples each lobe at a fixed set of directions — polar
- * angles from the lobe's inverse distribution at stratified
- * u = (i + ½)/count, azimuths stepped by the golden angle, so the set is
- * deterministic and evenly spread — and reads each through an EWA cone
- * whose solid angle is the sample's share of the lobe, 1/(count · pdf)
- * (Křivánek & Colbert's filtered importance sampling): wide lobes read
- * coarse pyramid levels, narrow ones fine levels, so a few dozen samples
- * leave no visible noise.
+ * (the result is low-frequency) and why the lobe sum here is only a
+ * reference (mipcube integrates lobes hierarchically: prefilter.c).
  */
 #include "wp_convolve.h"
 #include "wp_envmap.h"
@@ -280,99 +273,4 @@ void wp_lobe_frame(const double a[3], double t[3], double b[3])
     b[0] = a[1] * t[2] - a[2] * t[1];
     b[1] = a[2] * t[0] - a[0] * t[2];
     b[2] = a[0] * t[1] - a[1] * t[0];
-}
-
-wp_status wp_lobe_samples_create(wp_lobe_samples **out, const wp_lobe *lobe,
-                                 int count, double min_half_angle, wp_error *err)
-{
-    *out = NULL;
-    if (count < 1 || count > 1 << 16)
-        return wp_error_set(err, WP_ERR_USAGE, "sample count %d out of range", count);
-    if (wp_lobe_width(lobe) <= min_half_angle / 2)
-        count = 1;
-    wp_lobe_samples *s = calloc(1, sizeof *s);
-    if (s) {
-        s->dir = calloc((size_t)count, sizeof *s->dir);
-        s->weight = calloc((size_t)count, sizeof *s->weight);
-        s->half_angle = calloc((size_t)count, sizeof *s->half_angle);
-    }
-    if (!s || !s->dir || !s->weight || !s->half_angle) {
-        wp_lobe_samples_destroy(s);
-        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
-    }
-    s->count = count;
-    if (count == 1) {
-        s->dir[0][2] = 1;
-        s->weight[0] = 1;
-        s->half_angle[0] = min_half_angle;
-        *out = s;
-        return WP_OK;
-    }
-    const double golden = 0.6180339887498949;
-    double wsum = 0;
-    double a2 = ggx_alpha(lobe) * ggx_alpha(lobe);
-    for (int i = 0; i < count; i++) {
-        double u = (i + 0.5) / count;
-        double phi = 2 * M_PI * fmod(i * golden, 1.0);
-        double ct, pdf, w;
-        if (lobe->kind == WP_LOBE_PHONG) {
-            double sp = lobe->param > 0 ? lobe->param : 0;
-            ct = pow(u, 1 / (sp + 1));
-            pdf = (sp + 1) / (2 * M_PI) * pow(ct, sp);
-            w = 1;
-        } else {
-            double ch2 = (1 - u) / (1 + (a2 - 1) * u);
-            ct = 2 * ch2 - 1;
-            pdf = ggx_d(a2, ch2) / 4;
-            w = ct > 0 ? ct : 0;
-        }
-        double st = sqrt(fmax(0, 1 - ct * ct));
-        s->dir[i][0] = st * cos(phi);
-        s->dir[i][1] = st * sin(phi);
-        s->dir[i][2] = ct;
-        s->weight[i] = w;
-        wsum += w;
-        /* A Gaussian cone (σ = half/2) covers 2πσ² = π half²/2. */
-        double omega = 1 / (count * pdf);
-        double half = sqrt(2 * omega / M_PI);
-        if (!(half >= min_half_angle))
-            half = min_half_angle;
-        s->half_angle[i] = half > 0.5 ? 0.5 : half; /* tangent-plane cones */
-    }
-    for (int i = 0; i < count; i++)
-        s->weight[i] /= wsum;
-    *out = s;
-    return WP_OK;
-}
-
-void wp_lobe_samples_destroy(wp_lobe_samples *s)
-{
-    if (!s)
-        return;
-    free(s->dir);
-    free(s->weight);
-    free(s->half_angle);
-    free(s);
-}
-
-void wp_lobe_samples_filter(const wp_lobe_samples *s, const wp_source *src,
-                            const double axis[3], float *out)
-{
-    double t[3], b[3], acc[MAXC] = {0};
-    float v[MAXC];
-    const int C = src->channels;
-    wp_lobe_frame(axis, t, b);
-    for (int i = 0; i < s->count; i++) {
-        if (s->weight[i] == 0)
-            continue;
-        const double *l = s->dir[i];
-        double d[3];
-        for (int k = 0; k < 3; k++)
-            d[k] = l[0] * t[k] + l[1] * b[k] + l[2] * axis[k];
-        wp_source_sample_cone(src, WP_FILTER_EWA, d, s->half_angle[i], v);
-        for (int c = 0; c < C; c++)
-            acc[c] += s->weight[i] * v[c];
-    }
-    for (int c = 0; c < C; c++)
-        out[c] = (float)acc[c];
 }

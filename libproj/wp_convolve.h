@@ -1,7 +1,6 @@
 /* wp_convolve.h — convolutions on the sphere, done the slow and certain
  * way: the exact cosine convolution (diffuse illumination) and glossy lobes,
- * summed over texels with their true solid angles; and the fast filtered
- * importance sampling that mipcube uses for the same lobes.
+ * summed over texels with their true solid angles.
  *
  * A texel list is an environment as a set of (direction, solid angle,
  * value): every texel of an image source, its direction that of its centre
@@ -93,31 +92,6 @@ double wp_lobe_width(const wp_lobe *lobe);
  * the texels gives the nearest texel. */
 void wp_convolve_lobe(const wp_texels *t, const wp_lobe *lobe,
                       const double axis[3], float *out);
-
-/* Filtered importance sampling (the fast path): a fixed, deterministic
- * set of `count` directions drawn from the lobe (Hammersley points mapped
- * through the lobe's distribution, in the lobe's frame with +Z the axis),
- * each with a weight and the half-angle of the cone it stands for (from its
- * share of solid angle, 1/(count · pdf), but never below min_half_angle).
- * Each sample reads the source through wp_source_sample_cone (EWA in the
- * pyramid), so the sum is a filtered estimate with no aliasing, and it is
- * seamless because lookups are by direction. A lobe narrower than half
- * of min_half_angle gets one sample on the axis. */
-typedef struct wp_lobe_samples {
-    int count;
-    double (*dir)[3];
-    double *weight; /* normalised: they sum to 1 */
-    double *half_angle;
-} wp_lobe_samples;
-
-wp_status wp_lobe_samples_create(wp_lobe_samples **out, const wp_lobe *lobe,
-                                 int count, double min_half_angle,
-                                 wp_error *err);
-void wp_lobe_samples_destroy(wp_lobe_samples *s);
-
-/* The estimate around a unit axis from src (which must have its pyramid). */
-void wp_lobe_samples_filter(const wp_lobe_samples *s, const wp_source *src,
-                            const double axis[3], float *out);
 
 /* A frame (t, b, axis) for a unit axis: t = normalize(axis × ... ) chosen
  * so it only turns abruptly at the poles ±Y. */

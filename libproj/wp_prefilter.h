@@ -18,11 +18,15 @@
  *          cosine power per level instead, and some engines put
  *          roughness = (L/(levels − 1))² or stop the chain early.
  *
- * Lobes are filtered on the sphere by filtered importance sampling
- * (wp_convolve.h): each output texel reads a fixed set of lobe directions
- * through EWA cones in the input's own mip pyramid, so each level is
- * seamless across face edges (lookups are by direction) and a constant
- * stays constant (the weights sum to 1).
+ * Lobes are integrated on the sphere, deterministically, over a work cube
+ * of level 0's face made from the input (each texel its area mean): a
+ * walk down the work cube's own mip-map quadtree takes fine texels near
+ * the lobe's axis and coarser ones farther out, each evaluated at the
+ * centroid of its radiance (so a sun inside a coarse texel is placed
+ * right), and stops refining once texels are small against the lobe. The
+ * result is within about 1% of the integral over every texel at a cost of
+ * a few hundred texels per output texel; each level is seamless across
+ * face edges (lookups are by direction) and a constant stays constant.
  */
 #ifndef WP_PREFILTER_H
 #define WP_PREFILTER_H
@@ -47,7 +51,6 @@ typedef struct wp_prefilter_options {
     wp_prefilter_kind kind;
     int face;     /* level 0's face edge: a power of two */
     int levels;   /* 0: all, down to 1 × 1 (log2 face + 1) */
-    int samples;  /* lobe samples per texel (default 128) */
     int threads;  /* 0: one per core */
     double rotation[3][3]; /* output direction d reads the input at R·d
                               (default identity) */

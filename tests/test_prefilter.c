@@ -69,7 +69,7 @@ static double cube_mean(wp_image *const f[6], const wp_texels *ref, double *refm
     return m / a;
 }
 
-static void lobes(wp_prefilter_kind kind, int face, int samples)
+static void lobes(wp_prefilter_kind kind, int face)
 {
     wp_error err = {0};
     wp_source *src = sky(128);
@@ -79,15 +79,14 @@ static void lobes(wp_prefilter_kind kind, int face, int samples)
     wp_prefilter_options_init(&opt);
     opt.kind = kind;
     opt.face = face;
-    opt.samples = samples;
     wp_image *out[6 * 16] = {0};
     int levels = 0;
     double t0 = now();
     CHECK(wp_prefilter_cube(src, &opt, out, &levels, &err) == WP_OK, "%s", err.msg);
     double t1 = now();
-    printf("%s, %d faces from a 256x128 sky, %d samples: %.3f s; per level: rms "
+    printf("%s, %d faces from a 256x128 sky: %.3f s; per level: rms "
            "and max error vs brute force (of the mean, of the maximum), energy\n",
-           wp_prefilter_name(kind), face, samples, t1 - t0);
+           wp_prefilter_name(kind), face, t1 - t0);
     for (int L = 1; L < levels; L++) {
         wp_lobe lobe = wp_prefilter_lobe(kind, L, levels, face);
         wp_proj p;
@@ -115,10 +114,15 @@ static void lobes(wp_prefilter_kind kind, int face, int samples)
         printf("  level %d (%4d, %s %-8.4g) rms %.4f max %.4f energy %.4f\n", L,
                face >> L, kind == WP_PREFILTER_GGX ? "roughness" : "exponent",
                lobe.param, rms, emax / vmax, mean / refmean);
-        /* Measured: 64 samples 1-3.6%, 256 samples 0.7-1.8% (sampling
-         * noise around a sun 150 times brighter than the sky). */
-        double tol = samples >= 256 ? 0.025 : 0.05;
-        CHECK(rms < tol, "%s level %d: rms error %.4f", wp_prefilter_name(kind), L, rms);
+        /* Measured: rms 0.2-1.2% of the mean and max 0.2-1.0% of the
+         * maximum, except ggx level 1 of 64-pixel faces (rms 3.4%, max
+         * 1.4%), whose lobe spans three texels of this 256x128 input
+         * around a sun 150 times brighter than the sky: resolution, not
+         * the tree. (Filtered importance sampling, the method before,
+         * gave 1-3.6% rms with 64 samples, 0.7-1.8% with 256.) */
+        CHECK(rms < 0.04, "%s level %d: rms error %.4f", wp_prefilter_name(kind), L, rms);
+        CHECK(emax / vmax < 0.02, "%s level %d: max error %.4f of the maximum",
+              wp_prefilter_name(kind), L, emax / vmax);
         /* Energy from one value per texel: coarse levels sample a
          * smooth function at few points. */
         CHECK(fabs(mean / refmean - 1) < 0.02, "%s level %d: energy %.4f",
@@ -186,8 +190,8 @@ static void box_and_constant(void)
 int main(void)
 {
     box_and_constant();
-    lobes(WP_PREFILTER_PHONG, 16, 64);
-    lobes(WP_PREFILTER_GGX, 16, 64);
-    lobes(WP_PREFILTER_GGX, 16, 256);
+    lobes(WP_PREFILTER_PHONG, 16);
+    lobes(WP_PREFILTER_GGX, 16);
+    lobes(WP_PREFILTER_GGX, 64);
     return check_finish("prefilter");
 }

@@ -18,8 +18,7 @@ static const int shared[] = {OPT_SIZE, OPT_LAYOUT, OPT_FACE_ORDER, OPT_FACE_ROTA
                              OPT_ROTATE, OPT_TYPE, OPT_COMPRESSION, OPT_CS_IN, OPT_THREADS,
                              OPT_QUIET, OPT_HELP, OPT_VERSION, 0};
 
-enum { OPT_INPUT_PROJECTION = OPT_TOOL_BASE, OPT_KIND, OPT_LEVELS, OPT_SAMPLES,
-       OPT_LEVELS_TEMPLATE };
+enum { OPT_INPUT_PROJECTION = OPT_TOOL_BASE, OPT_KIND, OPT_LEVELS, OPT_LEVELS_TEMPLATE };
 
 static const cli_option own[] = {
     {OPT_SIZE, "size", 's', "N",
@@ -35,7 +34,6 @@ static const cli_option own[] = {
      "box (2x2 reductions), phong (cosine power N^2 at a level of N-pixel "
      "faces) or ggx (roughness level/(levels-1); the default)"},
     {OPT_LEVELS, "levels", 0, "N", "number of levels (default: all, down to 1x1 faces)"},
-    {OPT_SAMPLES, "samples", 0, "N", "lobe samples per texel, 1 to 4096 (default 128)"},
     {OPT_LEVELS_TEMPLATE, "levels-template", 0, "NAME",
      "also write each level to its own file, %d replaced by the level"},
     {0, NULL, 0, NULL, NULL},
@@ -65,7 +63,6 @@ static bool handle(void *user, int id, const char *v)
         return true;
     }
     case OPT_LEVELS: c->pf.levels = cli_parse_int("levels", v, 1, 32); return true;
-    case OPT_SAMPLES: c->pf.samples = cli_parse_int("samples", v, 1, 4096); return true;
     case OPT_LEVELS_TEMPLATE: {
         const char *p = strchr(v, '%');
         if (!p || p[1] != 'd' || strchr(p + 1, '%'))

@@ -1,16 +1,17 @@
 /* lighting.c — diffusemap's and mipcube's methods, timed and measured
  * against the brute-force integral over every input texel, for cube inputs
- * of 256- and 1024-pixel faces (made with EWA from Poly Haven's
+ * of 256- and 512-pixel faces by default (made with EWA from Poly Haven's
  * venice_sunset_1k.hdr when $WORLDPROJ_DATA has it, else from envgen's
  * sky). Errors are at 200 evenly spread directions (diffuse) or texel
  * centres (mipcube levels): mean |error| over the mean reference value, and
- * the worst |error| over the largest value.
+ * the worst |error| over the largest value. Times: wall clock and the
+ * process's CPU time (both threads), which is steadier on a shared machine.
  * envshade: the default sheet (five 128-pixel spheres) from the same cube,
  * timed, and its mirror sphere against 16 x 16 reflected rays per pixel
  * weighted as EWA's pixel footprint (a Gaussian of sigma 1/2 pixel). A
- * 1024-pixel input also gets a mipcube of 1024-pixel faces (32 samples;
- * errors at 50 texels per level).
- * Run: build/tests/bench_lighting [FACE ...]; not a test. PARTS (a
+ * 1024-pixel input also gets a mipcube of 1024-pixel faces (errors at 50
+ * texels per level).
+ * Run: build/tests/bench_lighting [FACE ...] (default 256 512); not a test. PARTS (a
  * variable of the environment: any of diffuse, mipcube, bigcube (the
  * 1024-pixel mipcube), envshade; default all) limits what runs.
  */
@@ -106,8 +107,7 @@ static bool part(const char *name)
 
 /* mipcube ggx of out_face-pixel faces against the brute force at up to
  * ndir texel centres per level. */
-static void mipcube_rows(const wp_source *src, const wp_texels *all, int out_face,
-                         int smin, int smax, int ndir)
+static void mipcube_rows(const wp_source *src, const wp_texels *all, int out_face, int ndir)
 {
     wp_error err = {0};
     static float ref[NDIR * 3], got[NDIR * 3];
@@ -118,12 +118,11 @@ static void mipcube_rows(const wp_source *src, const wp_texels *all, int out_fac
     int levels = 0;
     printf("mipcube ggx, %d-pixel faces       time        per level L: mean / worst err, %%\n",
            out_face);
-    for (int samples = smin; samples <= smax; samples *= 2) {
-        opt.samples = samples;
-        double t0 = now();
+    {
+        double t0 = now(), c0 = cpu();
         wp_prefilter_cube((wp_source *)src, &opt, lv, &levels, &err);
-        double t = now() - t0;
-        printf("  %3d samples                      %8.3f s  ", samples, t);
+        double t = now() - t0, tc = cpu() - c0;
+        printf("  tree walk              %8.3f s (CPU %.3f s) ", t, tc);
         for (int L = 1; L < levels; L++) {
             wp_lobe lobe = wp_prefilter_lobe(WP_PREFILTER_GGX, L, levels, out_face);
             /* At up to ndir texel centres of the level, spread evenly
@@ -145,7 +144,7 @@ static void mipcube_rows(const wp_source *src, const wp_texels *all, int out_fac
             }
             double m, w;
             errors(got, ref, &m, &w);
-            printf(" L%d %.1f/%.1f", L, 100 * m, 100 * w);
+            printf(" L%d %.2f/%.2f", L, 100 * m, 100 * w);
             fflush(stdout);
         }
         printf("\n");
@@ -257,7 +256,7 @@ static void bench(int face)
         }
     }
     if (part("mipcube")) {
-        mipcube_rows(src, all, 256, 32, 128, NDIR);
+        mipcube_rows(src, all, 256, NDIR);
         t0 = now();
         wp_lobe lobe = wp_prefilter_lobe(WP_PREFILTER_GGX, 4, 9, 256);
         for (int i = 0; i < NDIR; i++)
@@ -267,7 +266,7 @@ static void bench(int face)
                per, per * 6.0 * 256 * 256 * 4 / 3);
     }
     if (face >= 1024 && part("bigcube"))
-        mipcube_rows(src, all, 1024, 32, 32, 50);
+        mipcube_rows(src, all, 1024, 50);
     if (part("envshade"))
         envshade_rows(src, all);
     wp_texels_destroy(all);
@@ -283,7 +282,7 @@ int main(int argc, char **argv)
             bench(atoi(argv[i]));
     else {
         bench(256);
-        bench(1024);
+        bench(512);
     }
     return 0;
 }
