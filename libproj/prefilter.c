@@ -77,9 +77,10 @@ wp_lobe wp_prefilter_lobe(wp_prefilter_kind kind, int level, int levels, int fac
 enum { MAX_LEVELS = 16 };
 
 /* A node opens while K_NEAR·ρ exceeds its angle from the axis, and only
- * while K_WIDE·ρ exceeds the lobe's width (ρ: the level's texel radius). */
+ * while K_WIDE·ρ exceeds the lobe's width (ρ: the level's texel radius;
+ * twice K_WIDE for lobes wider than a radian). */
 #define K_NEAR 3.0
-#define K_WIDE 8.0
+#define K_WIDE 4.0
 
 typedef struct node {
     float g[3], omega, l[3], pad;
@@ -95,7 +96,6 @@ typedef struct lobe_tree {
     double a2;
     int leaf;    /* the finest level visited */
     int horizon; /* nodes across the horizon open down to this level */
-    const wp_source *work;
 } lobe_tree;
 
 static void tree_destroy(lobe_tree *t)
@@ -204,7 +204,11 @@ static void tree_set_lobe(lobe_tree *t, const wp_lobe *lobe)
     t->a2 = r * r * r * r;
     double width = wp_lobe_width(lobe);
     t->leaf = 0;
-    while (t->leaf < t->top && K_WIDE * t->rho[t->leaf] > width)
+    /* Wide lobes need finer texels against their width: their weight
+     * bends over the whole hemisphere (measured: level 6 of 9, worst error
+     * 1.8% with 4, 1.1% with 8). */
+    const double k = width > 1 ? 2 * K_WIDE : K_WIDE;
+    while (t->leaf < t->top && k * t->rho[t->leaf] > width)
         t->leaf++;
     /* A wide lobe still weighs the horizon, where the weight has a kink
      * (max(0, c)): nodes across it are refined three levels further. */
@@ -235,6 +239,11 @@ static void tree_eval(const void *user, const double d[3], float *out)
     const double a[3] = {d[0] / len, d[1] / len, d[2] / len};
     double acc[WP_MAX_CHANNELS] = {0}, wsum = 0;
     item stack[6 + 3 * MAX_LEVELS + 4];
+    struct nearest {
+        double c;
+        int s;
+        size_t i;
+    } near = {-2, 0, 0};
     int sp = 0;
     for (int f = 5; f >= 0; f--)
         stack[sp++] = (item){0, f, 0, 0};
@@ -251,6 +260,8 @@ static void tree_eval(const void *user, const double d[3], float *out)
                 stack[sp++] = (item){it.s + 1, it.f, 2 * it.x + q % 2, 2 * it.y + q / 2};
             continue;
         }
+        if (c > near.c)
+            near = (struct nearest){c, it.s, i};
         double wg = weight(t, c);
         wsum += wg * nd->omega;
         /* (a texel of the work cube is its own centroid) */
@@ -263,9 +274,11 @@ static void tree_eval(const void *user, const double d[3], float *out)
                 acc[k] += wl * ms[k];
         }
     }
-    if (!(wsum > 0)) { /* a lobe far narrower than the texels */
-        const double zero[3] = {0, 0, 0};
-        wp_source_sample_footprint(t->work, WP_FILTER_BILINEAR, a, zero, zero, out);
+    if (!(wsum > 0)) { /* a lobe far narrower than the texels: the nearest */
+        const float *ms = t->mass[near.s] + near.i * C;
+        const float om = t->n[near.s][near.i].omega;
+        for (int k = 0; k < C; k++)
+            out[k] = om > 0 ? ms[k] / om : 0;
         return;
     }
     for (int k = 0; k < C; k++)
@@ -308,7 +321,6 @@ wp_status wp_prefilter_cube(wp_source *src, const wp_prefilter_options *opt,
     lobe_tree tree;
     bool have_tree = false;
     wp_image *work[6] = {0};
-    wp_source *work_src = NULL;
     for (int L = 0; L < n && s == WP_OK; L++) {
         int face = opt->face >> L;
         for (int f = 0; f < 6 && s == WP_OK; f++)
@@ -334,18 +346,16 @@ wp_status wp_prefilter_cube(wp_source *src, const wp_prefilter_options *opt,
                     wp_envmap_default_size(src, &wp_proj_cube, 0, &natural, &h);
                 if (natural >= 2 * wf)
                     wf *= 2;
-                wp_proj wp;
                 s = wp_cube_area_mean(src, wf, opt->threads, work, err);
                 if (s == WP_OK)
-                    s = wp_proj_init(&wp, &wp_proj_cube, wf, wf, err);
-                if (s == WP_OK)
-                    s = wp_source_create(&work_src, &wp, work, err);
-                if (s == WP_OK)
                     s = tree_build(&tree, work, err);
+                for (int f = 0; f < 6; f++) {
+                    wp_image_destroy(work[f]);
+                    work[f] = NULL;
+                }
                 if (s != WP_OK)
                     break;
                 have_tree = true;
-                tree.work = work_src;
             }
             wp_lobe lobe = wp_prefilter_lobe(opt->kind, L, all, opt->face);
             tree_set_lobe(&tree, &lobe);
@@ -362,9 +372,6 @@ wp_status wp_prefilter_cube(wp_source *src, const wp_prefilter_options *opt,
     }
     if (have_tree)
         tree_destroy(&tree);
-    wp_source_destroy(work_src);
-    for (int f = 0; f < 6; f++)
-        wp_image_destroy(work[f]);
     if (s != WP_OK) {
         for (int i = 0; i < *levels * 6; i++) {
             wp_image_destroy(out[i]);

@@ -187,9 +187,37 @@ static void box_and_constant(void)
     wp_source_destroy(src);
 }
 
+/* The same result for any number of threads (the engine's fixed split). */
+static void threads_agree(void)
+{
+    wp_error err = {0};
+    wp_source *src = sky(64);
+    wp_prefilter_options opt;
+    wp_prefilter_options_init(&opt);
+    opt.face = 16;
+    wp_image *a[6 * 16] = {0}, *b[6 * 16] = {0};
+    int la = 0, lb = 0;
+    opt.threads = 1;
+    CHECK(wp_prefilter_cube(src, &opt, a, &la, &err) == WP_OK, "%s", err.msg);
+    opt.threads = 3;
+    CHECK(wp_prefilter_cube(src, &opt, b, &lb, &err) == WP_OK, "%s", err.msg);
+    CHECK(la == lb, "levels %d and %d", la, lb);
+    long differ = 0;
+    for (int i = 0; i < la * 6; i++) {
+        for (int j = 0; j < a[i]->height; j++)
+            differ += memcmp(wp_image_pixel(a[i], 0, j), wp_image_pixel(b[i], 0, j),
+                             sizeof(float) * 3 * (size_t)a[i]->width) != 0;
+        wp_image_destroy(a[i]);
+        wp_image_destroy(b[i]);
+    }
+    CHECK(differ == 0, "1 and 3 threads differ in %ld rows", differ);
+    wp_source_destroy(src);
+}
+
 int main(void)
 {
     box_and_constant();
+    threads_agree();
     lobes(WP_PREFILTER_PHONG, 16);
     lobes(WP_PREFILTER_GGX, 16);
     lobes(WP_PREFILTER_GGX, 64);
