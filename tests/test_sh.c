@@ -111,6 +111,44 @@ static void constant_and_basis(void)
     printf("single basis functions (order 4, 256x128): worst coefficient error %.2g\n", worst);
 }
 
+/* The exact method's reduced cube holds area means: from a cube of twice
+ * its face, exactly the 2x2 box means (no blur across texels). */
+static void reduced_is_area_mean(void)
+{
+    wp_error err = {0};
+    wp_proj p;
+    wp_proj_init(&p, &wp_proj_cube, 32, 32, &err);
+    wp_image *f[6] = {0};
+    unsigned r = 1;
+    for (int i = 0; i < 6; i++) {
+        wp_image_create(&f[i], 32, 32, 1, &err);
+        for (int j = 0; j < 32 * 32; j++) {
+            r = r * 1103515245u + 12345u;
+            wp_image_pixel(f[i], j % 32, j / 32)[0] = (float)((r >> 16) % 1000) / 100.0f;
+        }
+    }
+    wp_source *src = NULL;
+    CHECK(wp_source_create(&src, &p, f, &err) == WP_OK, "%s", err.msg);
+    wp_image *half[6] = {0};
+    CHECK(wp_cube_area_mean(src, 16, 1, half, &err) == WP_OK, "%s", err.msg);
+    double worst = 0;
+    for (int i = 0; i < 6; i++)
+        for (int y = 0; y < 16; y++)
+            for (int x = 0; x < 16; x++) {
+                double m = 0.25 * (wp_image_pixel(f[i], 2 * x, 2 * y)[0] +
+                                   wp_image_pixel(f[i], 2 * x + 1, 2 * y)[0] +
+                                   wp_image_pixel(f[i], 2 * x, 2 * y + 1)[0] +
+                                   wp_image_pixel(f[i], 2 * x + 1, 2 * y + 1)[0]);
+                worst = fmax(worst, fabs(m - wp_image_pixel(half[i], x, y)[0]));
+            }
+    CHECK(worst < 1e-5, "reduced cube: worst difference from the 2x2 means %g", worst);
+    for (int i = 0; i < 6; i++) {
+        wp_image_destroy(f[i]);
+        wp_image_destroy(half[i]);
+    }
+    wp_source_destroy(src);
+}
+
 static void small_light(void)
 {
     wp_error err = {0};
@@ -253,6 +291,7 @@ int main(void)
 {
     basis_formulas();
     constant_and_basis();
+    reduced_is_area_mean();
     small_light();
     const char *data = getenv("WORLDPROJ_DATA");
     char probe[4096];
