@@ -489,8 +489,11 @@ wp_status wp_image_write(const wp_image *img, const char *path,
 wp_pixeltype wp_io_output_type(const char *path, const char *format,
                                wp_pixeltype requested)
 {
-    const char *what = format ? format : (is_stdio(path) ? "openexr" : path);
-    if (is_exr(format, what))
+    /* "-" without a format is EXR: is_exr must see it as a format, not
+     * as a file name (that loaded the module for every pipe). */
+    const char *fmt = format ? format : (is_stdio(path) ? "openexr" : nullptr);
+    const char *what = fmt ? fmt : path;
+    if (is_exr(fmt, path))
         return wp__exr_type(requested);
     wp_pixeltype t = WP_TYPE_UNKNOWN;
     if (const wp__oiio_api *oiio = wp__oiio(what, nullptr))

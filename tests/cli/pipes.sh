@@ -9,6 +9,10 @@ check "file: cube2latlong" cube2latlong sky_cube.exr sky_back.exr
 check "pipe: envgen | latlong2cube | cube2latlong" \
     sh -c 'envgen --size 64 sky - | latlong2cube - - | cube2latlong - piped.exr'
 check "pipe gives the same pixels as files" wpcheck diff sky_back.exr piped.exr 0 0
+# EXR in and out of pipes is OpenEXR's alone: the OpenImageIO module (a
+# quarter of a second of loading) stays unloaded (ld.so names what it opens).
+check "EXR through a pipe never loads the OpenImageIO module" \
+    sh -c 'envgen --size 16 sky - 2>/dev/null | LD_DEBUG=files latlong2cube - - 2>ld.txt | cat >/dev/null && ! grep -q worldproj-oiio ld.txt' 
 check "pipe keeps the metadata (latlong)" sh -c 'wpcheck info piped.exr | grep -q "meta envmap=latlong"'
 check "a cube through a pipe keeps its layout" \
     sh -c 'latlong2cube --layout vcross sky.exr - | cube2latlong - vc.exr'
