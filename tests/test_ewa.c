@@ -12,10 +12,12 @@
 #include "check.h"
 #include "geometry_check.h"
 #include "filter.h"
+#include "wp_convolve.h"
 #include "wp_resample.h"
 #include "wp_scene.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* ---- helpers ---- */
@@ -420,28 +422,26 @@ static void constant(void)
     }
 }
 
-/* Mean radiance weighted by solid angle (|∂d/∂x × ∂d/∂y| per pixel). */
+/* Mean radiance weighted by solid angle (wp_texel_row's per pixel). */
 static void weighted_mean(const wp_proj *p, wp_image *const planes[], double m[3])
 {
-    double s = 0;
+    double s = 0, *dir = malloc(sizeof(double) * 3 * (size_t)p->width),
+           *om = malloc(sizeof(double) * (size_t)p->width);
     m[0] = m[1] = m[2] = 0;
     for (int i = 0; i < p->cls->planes; i++)
-        for (int y = 0; y < p->height; y++)
+        for (int y = 0; y < p->height; y++) {
+            wp_texel_row(p, i, y, dir, om);
             for (int x = 0; x < p->width; x++) {
-                double d[3], J[3][2];
-                if (!wp_proj_to_dir(p, i, x + 0.5, y + 0.5, d, J))
-                    continue;
-                double cx = J[1][0] * J[2][1] - J[2][0] * J[1][1];
-                double cy = J[2][0] * J[0][1] - J[0][0] * J[2][1];
-                double cz = J[0][0] * J[1][1] - J[1][0] * J[0][1];
-                double om = sqrt(cx * cx + cy * cy + cz * cz);
                 const float *v = wp_image_pixel(planes[i], x, y);
                 for (int c = 0; c < 3; c++)
-                    m[c] += om * v[c];
-                s += om;
+                    m[c] += om[x] * v[c];
+                s += om[x];
             }
+        }
     for (int c = 0; c < 3; c++)
         m[c] /= s;
+    free(dir);
+    free(om);
 }
 
 static void energy(void)
