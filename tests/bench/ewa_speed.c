@@ -25,6 +25,7 @@
  * level and up to 16 times that along (the eccentricity clamp) where a
  * latlong's rows converge to its poles.
  */
+#include "bench.h"
 #include "wp_resample.h"
 #include "wp_scene.h"
 
@@ -32,17 +33,9 @@
 #include <stdlib.h>
 #include <time.h>
 
-static double now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
 static wp_status die(const wp_error *err)
 {
-    fprintf(stderr, "ewa_speed: %s\n", err->msg);
-    exit(1);
+    bench_die("ewa_speed", err);
 }
 
 /* Best of `runs` conversions of src into dst with filter f, seconds.
@@ -61,10 +54,10 @@ __attribute__((noinline)) static double timed(const wp_source *src, const wp_pro
     o.threads = threads;
     double best = 1e30;
     for (int r = 0; r < runs; r++) {
-        double t0 = now();
+        double t0 = bench_now();
         if (wp_resample(src, dst, out, &o, &err) != WP_OK)
             die(&err);
-        double t = now() - t0;
+        double t = bench_now() - t0;
         best = t < best ? t : best;
     }
     for (int i = 0; i < dst->cls->planes; i++)
@@ -122,13 +115,13 @@ int main(int argc, char **argv)
     if (wp_resample(fn, &ll, img, &o, &err))
         die(&err);
     wp_source *src;
-    double t0 = now();
+    double t0 = bench_now();
     if (wp_source_create(&src, &ll, img, &err))
         die(&err);
-    double t1 = now();
+    double t1 = bench_now();
     if (wp_source_build_pyramid(src, &err))
         die(&err);
-    double t2 = now();
+    double t2 = bench_now();
     printf("latlong %d×%d, %d thread(s): source %.3f s, pyramid %.3f s\n", 2 * H, H,
            threads, t1 - t0, t2 - t1);
 

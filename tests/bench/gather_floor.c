@@ -18,6 +18,7 @@
  * Prints one line per measurement and the ratios the issue asks about:
  * engine / floor (target ≤ 3) and 1 thread / 2 threads (target ≥ 1.7).
  */
+#include "bench.h"
 #include "wp_resample.h"
 
 #include <math.h>
@@ -31,17 +32,9 @@
 #define FACE 1024
 #define CH 3
 
-static double now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
 static void die(const wp_error *err)
 {
-    fprintf(stderr, "gather_floor: %s\n", err->msg);
-    exit(1);
+    bench_die("gather_floor", err);
 }
 
 typedef struct tap {
@@ -73,10 +66,10 @@ static double time_engine(const wp_source *src, const wp_proj *dst, wp_image *ou
     o.threads = threads;
     double best = 1e30;
     for (int r = 0; r < runs; r++) {
-        double t0 = now();
+        double t0 = bench_now();
         if (wp_resample(src, dst, out, &o, &err) != WP_OK)
             die(&err);
-        double t = now() - t0;
+        double t = bench_now() - t0;
         best = t < best ? t : best;
     }
     return best;
@@ -124,9 +117,9 @@ int main(int argc, char **argv)
             }
     double floor_t = 1e30;
     for (int r = 0; r < runs; r++) {
-        double t0 = now();
+        double t0 = bench_now();
         gather(table, n, pl->origin, (ptrdiff_t)pl->stride, flat);
-        double t = now() - t0;
+        double t = bench_now() - t0;
         floor_t = t < floor_t ? t : floor_t;
     }
     /* The engine must agree with the floor, or the comparison means nothing. */

@@ -15,6 +15,7 @@
  * variable of the environment: any of diffuse, mipcube, bigcube (the
  * 1024-pixel mipcube), envshade; default all) limits what runs.
  */
+#include "bench.h"
 #include "worldproj.h"
 #include "../mirror_reference.h"
 
@@ -25,13 +26,6 @@
 #include <time.h>
 
 #define NDIR 200
-
-static double now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec + 1e-9 * t.tv_nsec;
-}
 
 static double cpu(void)
 {
@@ -119,9 +113,9 @@ static void mipcube_rows(const wp_source *src, const wp_texels *all, int out_fac
     printf("mipcube ggx, %d-pixel faces       time        per level L: mean / worst err, %%\n",
            out_face);
     {
-        double t0 = now(), c0 = cpu();
+        double t0 = bench_now(), c0 = cpu();
         wp_prefilter_cube((wp_source *)src, &opt, lv, &levels, &err);
-        double t = now() - t0, tc = cpu() - c0;
+        double t = bench_now() - t0, tc = cpu() - c0;
         printf("  tree walk              %8.3f s (CPU %.3f s) ", t, tc);
         for (int L = 1; L < levels; L++) {
             wp_lobe lobe = wp_prefilter_lobe(WP_PREFILTER_GGX, L, levels, out_face);
@@ -166,13 +160,13 @@ static void envshade_rows(wp_source *src, const wp_texels *all)
     wp_shade_options o;
     wp_shade_options_init(&o);
     wp_image *img = NULL;
-    double t0 = now();
+    double t0 = bench_now();
     wp_sh_project(all, 2, &sh, &err);
     wp_shade_diffuse_table(&D, &sh, 32, &err);
-    double t_d = now() - t0;
-    t0 = now();
+    double t_d = bench_now() - t0;
+    t0 = bench_now();
     wp_shade_render(D, src, sp, count, 3, &o, &img, &err);
-    double t_r = now() - t0;
+    double t_r = bench_now() - t0;
     printf("envshade (5 spheres of 128 pixels) time        mirror sphere vs 256 rays/pixel\n");
     double e[2] = {0, 0}, sum = 0, rho = o.radius_fraction * o.size / 2;
     wp_image *one = NULL;
@@ -212,24 +206,24 @@ static void bench(int face)
     dirs(d);
     wp_source *src = input(face);
     wp_texels *all = NULL, *red = NULL;
-    double t0 = now();
+    double t0 = bench_now();
     wp_texels_create(&all, src, &err);
-    double t_list = now() - t0;
+    double t_list = bench_now() - t0;
     static float ref[NDIR * 3], got[NDIR * 3];
     printf("\n== input cube of %d-pixel faces (%zu texels)\n", face, all->count);
     if (part("diffuse")) {
-        t0 = now();
+        t0 = bench_now();
         for (int i = 0; i < NDIR; i++)
             wp_convolve_diffuse(all, d[i], ref + 3 * i);
-        double t_brute = (now() - t0) * 2048 / NDIR; /* per 64x32 map */
+        double t_brute = (bench_now() - t0) * 2048 / NDIR; /* per 64x32 map */
         printf("diffusemap (64x32 map)             time        mean err  worst err\n");
         printf("  brute force, every texel         %8.3f s   (reference)\n", t_brute + t_list);
         wp_sh sh;
         for (int order = 2; order <= 4; order += 2) {
-            t0 = now();
+            t0 = bench_now();
             double c0 = cpu();
             wp_sh_project_source(src, order, &sh, &err);
-            double t = now() - t0, tc = cpu() - c0;
+            double t = bench_now() - t0, tc = cpu() - c0;
             for (int i = 0; i < NDIR; i++)
                 wp_sh_diffuse(&sh, d[i], got + 3 * i);
             double m, w;
@@ -238,15 +232,15 @@ static void bench(int face)
                    order, t, 100 * m, 100 * w, tc);
         }
         for (int rf = 32; rf <= 128; rf *= 2) {
-            t0 = now();
+            t0 = bench_now();
             double c0 = cpu();
             wp_texels_create_reduced(&red, src, rf, 0, &err);
-            double t_red = now() - t0, c_red = cpu() - c0;
-            t0 = now();
+            double t_red = bench_now() - t0, c_red = cpu() - c0;
+            t0 = bench_now();
             c0 = cpu();
             for (int i = 0; i < NDIR; i++)
                 wp_convolve_diffuse(red, d[i], got + 3 * i);
-            double t_map = t_red + (now() - t0) * 2048 / NDIR;
+            double t_map = t_red + (bench_now() - t0) * 2048 / NDIR;
             double c_map = c_red + (cpu() - c0) * 2048 / NDIR;
             double m, w;
             errors(got, ref, &m, &w);
@@ -257,11 +251,11 @@ static void bench(int face)
     }
     if (part("mipcube")) {
         mipcube_rows(src, all, 256, NDIR);
-        t0 = now();
+        t0 = bench_now();
         wp_lobe lobe = wp_prefilter_lobe(WP_PREFILTER_GGX, 4, 9, 256);
         for (int i = 0; i < NDIR; i++)
             wp_convolve_lobe(all, &lobe, d[i], ref + 3 * i);
-        double per = (now() - t0) / NDIR;
+        double per = (bench_now() - t0) / NDIR;
         printf("  brute force, every texel: %.2g s per output texel, %.0f s for the pyramid\n",
                per, per * 6.0 * 256 * 256 * 4 / 3);
     }

@@ -12,6 +12,7 @@
  * is to get right), and the wall time of each (noisy on a shared
  * machine; `valgrind --tool=callgrind` gives instruction counts).
  */
+#include "bench.h"
 #include "worldproj.h"
 
 #include <math.h>
@@ -19,13 +20,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-
-static double now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec + 1e-9 * t.tv_nsec;
-}
 
 static void stats(const wp_image *a, const wp_image *b, double *rmse, double *mx)
 {
@@ -86,11 +80,11 @@ int main(int argc, char **argv)
         wp_resample_options_init(&ro);
         ro.filter = WP_FILTER_EWA;
         memcpy(ro.rotation, R0, sizeof R0);
-        double t0 = now();
+        double t0 = bench_now();
         wp_resample(src, &cam, &still, &ro, &err);
-        double t1 = now();
+        double t1 = bench_now();
         wp_resample_motion(src, &cam, (const double(*)[3])R1, &blur, &ro, &err);
-        double t2 = now();
+        double t2 = bench_now();
         memset(avg->data, 0, sizeof(float) * avg->stride * (size_t)h);
         for (int k = 0; k < frames; k++) {
             wp_rotation_slerp(ro.rotation, (const double(*)[3])R0, (const double(*)[3])R1,
@@ -99,7 +93,7 @@ int main(int argc, char **argv)
             for (size_t i = 0; i < avg->stride * (size_t)h; i++)
                 avg->data[i] += one->data[i] / frames;
         }
-        double t3 = now(), e, mx, u, umx;
+        double t3 = bench_now(), e, mx, u, umx;
         stats(blur, avg, &e, &mx);
         stats(still, avg, &u, &umx);
         printf("| %s | %.5f | %.4f | %.4f | %.2f | %.2f | %.2f |\n", motion[m].name, e, mx, u,
