@@ -125,6 +125,13 @@ class FdOStream : public Imf::OStream {
     void seekp(uint64_t pos) override { pos_ = pos; }
     const wp__bytes &bytes() const { return buf_; }
     int error() const { return errno_; }
+    /* Room for n bytes in memory at once, so that the buffer is not
+     * copied as it grows (a guess: a failure here only means growing). */
+    void reserve(size_t n)
+    {
+        if (fd_ < 0)
+            (void)wp__bytes_reserve(&buf_, n);
+    }
 
   private:
     int fd_;
@@ -484,6 +491,11 @@ wp_status wp__exr_write(const wp_image *img, const wp_write_options *opt, bool p
         size_t band = std::max<size_t>(64, ((size_t)8 << 20) / (row * sizeof(float) + 1));
         band = std::min(band, (size_t)img->height);
         PackedRows buf(img, pixel_type(img, *opt), band);
+        /* A pipe's file is held in memory: its uncompressed size (the
+         * pixels, each row's 8-byte chunk header and offset, and room for
+         * the header) is an upper bound that saves the copies of growing. */
+        size_t sample = pixel_type(img, *opt) == Imf::HALF ? 2 : 4;
+        os.reserve((size_t)img->height * (row * sample + 16) + ((size_t)64 << 10));
         Imf::OutputFile of(os, h);
         for (int y0 = 0; y0 < img->height; y0 += (int)band) {
             int y1 = std::min(img->height, y0 + (int)band);
