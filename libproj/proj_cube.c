@@ -78,7 +78,7 @@ static bool from_dir(const wp_proj *p, const double d[3], int *plane,
 {
     if (d[0] == 0 && d[1] == 0 && d[2] == 0)
         return false;
-    int f = wp__cube_face_of(d);
+    int f = face_of(d);
     const double(*b)[3] = basis[f];
     double ma = dot(d, b[0]);
     double u = dot(d, b[1]) / ma, v = dot(d, b[2]) / ma;

@@ -50,40 +50,85 @@ typedef struct trace {
     double Jt[EWA_TRACE][3][2], Jf[EWA_TRACE][2][3]; /* EWA's Jacobians */
 } trace;
 
-/* EWA: the row's directions with their Jacobians Jt = ∂d/∂(x, y), turned
- * by the rotation and chained with the input's, J = ∂(x,y)/∂dir · R · Jt,
- * for each output pixel's footprint. */
+/* The directions of samples (x0 + i·step, y) of the output's plane,
+ * i < n, turned by the rotation; with jac, their Jacobians Jt = ∂d/∂(x, y)
+ * too, turned alike. */
+static void trace_dirs(const job *jb, trace *t, int plane, double x0, double step,
+                       double y, int n, bool jac)
+{
+    wp_proj_to_dir_row(jb->dst, plane, x0, step, y, n, t->dx, t->dy, t->dz, t->ok,
+                       jac ? t->Jt : NULL);
+    if (!jb->rotate)
+        return;
+    const double(*R)[3] = jb->opt->rotation;
+    for (int i = 0; i < n; i++) {
+        double a = t->dx[i], b = t->dy[i], c = t->dz[i], J[3][2];
+        t->dx[i] = R[0][0] * a + R[0][1] * b + R[0][2] * c;
+        t->dy[i] = R[1][0] * a + R[1][1] * b + R[1][2] * c;
+        t->dz[i] = R[2][0] * a + R[2][1] * b + R[2][2] * c;
+        if (!jac)
+            continue;
+        for (int r = 0; r < 3; r++)
+            for (int k = 0; k < 2; k++)
+                J[r][k] = R[r][0] * t->Jt[i][0][k] + R[r][1] * t->Jt[i][1][k] +
+                          R[r][2] * t->Jt[i][2][k];
+        memcpy(t->Jt[i], J, sizeof J);
+    }
+}
+
+/* A direction source's values for the traced directions, into out + i·ostep
+ * floats (zeros without a direction). */
+static void trace_fn(const wp_source *src, const trace *t, int n, float *out,
+                     ptrdiff_t ostep)
+{
+    for (int i = 0; i < n; i++) {
+        float *o = out + (ptrdiff_t)i * ostep;
+        if (t->ok[i])
+            src->fn(src->fn_user, (const double[3]){t->dx[i], t->dy[i], t->dz[i]}, o);
+        else
+            memset(o, 0, sizeof(float) * (size_t)src->channels);
+    }
+}
+
+/* Samples (x0 + i·step, y) of the output's plane, i < n ≤ TRACE, read
+ * from the input into out + i·ostep floats (zeros without a direction). */
+static void trace_row(const job *jb, trace *t, int plane, double x0, double step,
+                      double y, int n, float *out, ptrdiff_t ostep)
+{
+    const wp_source *src = jb->src;
+    trace_dirs(jb, t, plane, x0, step, y, n, false);
+    if (src->fn) {
+        trace_fn(src, t, n, out, ostep);
+        return;
+    }
+    wp_proj_from_dir_row(&src->proj, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy,
+                         t->ok2, NULL);
+    for (int i = 0; i < n; i++)
+        t->ok[i] &= t->ok2[i];
+    wp__filter_row(src->plane, jb->opt->filter, n, t->pl, t->sx, t->sy, t->ok, out,
+                   ostep);
+}
+
+/* EWA: each output pixel's footprint is the chain J = ∂(x,y)/∂dir · R · Jt
+ * of the traced Jacobians. */
 static void do_row_ewa(const job *jb, trace *t, int plane, int y)
 {
     const wp_source *src = jb->src;
     int ch = src->channels, w = jb->dst->width;
     const wp__out_map *m = &jb->map[plane];
     float *row = m->base + (ptrdiff_t)y * m->dy;
-    const double(*R)[3] = jb->opt->rotation;
     for (int x0 = 0; x0 < w; x0 += EWA_TRACE) {
         int n = w - x0 < EWA_TRACE ? w - x0 : EWA_TRACE;
-        wp_proj_to_dir_row(jb->dst, plane, x0 + 0.5, 1.0, y + 0.5, n, t->dx, t->dy,
-                           t->dz, t->ok, t->Jt);
-        for (int i = 0; jb->rotate && i < n; i++) {
-            double a = t->dx[i], b = t->dy[i], c = t->dz[i], J[3][2];
-            t->dx[i] = R[0][0] * a + R[0][1] * b + R[0][2] * c;
-            t->dy[i] = R[1][0] * a + R[1][1] * b + R[1][2] * c;
-            t->dz[i] = R[2][0] * a + R[2][1] * b + R[2][2] * c;
-            for (int r = 0; r < 3; r++)
-                for (int k = 0; k < 2; k++)
-                    J[r][k] = R[r][0] * t->Jt[i][0][k] + R[r][1] * t->Jt[i][1][k] +
-                              R[r][2] * t->Jt[i][2][k];
-            memcpy(t->Jt[i], J, sizeof J);
+        float *out = row + (ptrdiff_t)x0 * m->dx;
+        trace_dirs(jb, t, plane, x0 + 0.5, 1.0, y + 0.5, n, true);
+        if (src->fn) {
+            trace_fn(src, t, n, out, m->dx);
+            continue;
         }
-        if (!src->fn)
-            wp_proj_from_dir_row(&src->proj, n, t->dx, t->dy, t->dz, t->pl, t->sx,
-                                 t->sy, t->ok2, t->Jf);
+        wp_proj_from_dir_row(&src->proj, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy,
+                             t->ok2, t->Jf);
         for (int i = 0; i < n; i++) {
-            float *o = row + (ptrdiff_t)(x0 + i) * m->dx;
-            if (t->ok[i] && src->fn) {
-                src->fn(src->fn_user, (const double[3]){t->dx[i], t->dy[i], t->dz[i]}, o);
-                continue;
-            }
+            float *o = out + (ptrdiff_t)i * m->dx;
             if (!t->ok[i] || !t->ok2[i]) {
                 memset(o, 0, sizeof(float) * (size_t)ch);
                 continue;
@@ -97,42 +142,6 @@ static void do_row_ewa(const job *jb, trace *t, int plane, int y)
             wp__filter_ewa(src, t->pl[i], t->sx[i], t->sy[i], (const double(*)[2])J, o);
         }
     }
-}
-
-/* Samples (x0 + i·step, y) of the output's plane, i < n ≤ TRACE, read
- * from the input into out + i·ostep floats (zeros without a direction). */
-static void trace_row(const job *jb, trace *t, int plane, double x0, double step,
-                      double y, int n, float *out, ptrdiff_t ostep)
-{
-    const wp_source *src = jb->src;
-    wp_proj_to_dir_row(jb->dst, plane, x0, step, y, n, t->dx, t->dy, t->dz, t->ok,
-                       NULL);
-    if (jb->rotate) {
-        const double(*R)[3] = jb->opt->rotation;
-        for (int i = 0; i < n; i++) {
-            double a = t->dx[i], b = t->dy[i], c = t->dz[i];
-            t->dx[i] = R[0][0] * a + R[0][1] * b + R[0][2] * c;
-            t->dy[i] = R[1][0] * a + R[1][1] * b + R[1][2] * c;
-            t->dz[i] = R[2][0] * a + R[2][1] * b + R[2][2] * c;
-        }
-    }
-    if (src->fn) {
-        for (int i = 0; i < n; i++) {
-            float *o = out + (ptrdiff_t)i * ostep;
-            const double d[3] = {t->dx[i], t->dy[i], t->dz[i]};
-            if (t->ok[i])
-                src->fn(src->fn_user, d, o);
-            else
-                memset(o, 0, sizeof(float) * (size_t)src->channels);
-        }
-        return;
-    }
-    wp_proj_from_dir_row(&src->proj, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy,
-                         t->ok2, NULL);
-    for (int i = 0; i < n; i++)
-        t->ok[i] &= t->ok2[i];
-    wp__filter_row(src->plane, jb->opt->filter, n, t->pl, t->sx, t->sy, t->ok, out,
-                   ostep);
 }
 
 static void do_row(const job *jb, trace *t, int plane, int y)
