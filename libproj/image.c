@@ -4,14 +4,18 @@
  * size checked for overflow), rows packed (stride = width × channels),
  * or for a padded image the same with a border of room on every side.
  *
- * Large images (4 MiB and more) are 2 MiB-aligned and marked for
- * transparent huge pages: filling a fresh image otherwise takes a page
- * fault every 4 KiB, and on a virtual machine the faults cost more than
- * the decoding. The memory is still released with free().
+ * Large images (4 MiB and more) are marked for transparent huge pages:
+ * filling a fresh image otherwise takes a page fault every 4 KiB, and on a
+ * virtual machine the faults cost more than the decoding. They come from
+ * calloc, which leaves a block fresh from the kernel untouched (its pages
+ * are zero already), so that the pages are first touched, and zeroed by
+ * the kernel, by whoever fills them, in parallel where that is threaded,
+ * rather than by a serial memset here. The memory is released with free().
  */
 #define _DEFAULT_SOURCE /* madvise */
 #include "wp_image.h"
 
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -19,19 +23,19 @@
 
 #define HUGE_PAGE ((size_t)2 << 20)
 
-/* n zero bytes; huge-page aligned when large. */
+/* n zero bytes; the whole huge pages inside a large block marked for
+ * transparent huge pages before anything touches them. */
 static void *alloc_pixels(size_t n)
 {
-    if (n < 2 * HUGE_PAGE)
-        return calloc(1, n);
-    size_t rounded = (n + HUGE_PAGE - 1) & ~(HUGE_PAGE - 1);
-    void *p = NULL;
-    if (rounded < n || posix_memalign(&p, HUGE_PAGE, rounded) != 0)
-        return NULL;
+    void *p = calloc(1, n);
 #ifdef MADV_HUGEPAGE
-    (void)madvise(p, rounded, MADV_HUGEPAGE);
+    if (p && n >= 2 * HUGE_PAGE) {
+        uintptr_t a = ((uintptr_t)p + HUGE_PAGE - 1) & ~(uintptr_t)(HUGE_PAGE - 1);
+        uintptr_t b = ((uintptr_t)p + n) & ~(uintptr_t)(HUGE_PAGE - 1);
+        if (b > a)
+            (void)madvise((void *)a, b - a, MADV_HUGEPAGE);
+    }
 #endif
-    memset(p, 0, n);
     return p;
 }
 
