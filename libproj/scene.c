@@ -185,6 +185,19 @@ static const double detail_sun[5][3] = {
 #define DETAIL_SUN 100.0f
 #define DETAIL_CHECK 0.3          /* degrees */
 
+int wp_scene_detail_suns(double dirs[][3], int max, double *radius)
+{
+    int n = (int)(sizeof detail_sun / sizeof detail_sun[0]);
+    for (int k = 0; k < n && k < max; k++) {
+        const double *s = detail_sun[k];
+        double len = sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+        for (int i = 0; i < 3; i++)
+            dirs[k][i] = s[i] / len;
+    }
+    *radius = acos(DETAIL_SUN_COS);
+    return n;
+}
+
 static void detail(const double d[3], float *rgb)
 {
     for (int k = 0; k < 5; k++) {

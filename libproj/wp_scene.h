@@ -72,6 +72,11 @@ void wp_direction_from_azel(double dir[3], double azimuth, double elevation);
  * scene as its user pointer). */
 void wp_scene_eval(const void *scene, const double dir[3], float *rgb);
 
+/* The detail scene's small suns: up to max unit directions into dirs;
+ * returns how many there are and sets *radius to their angular radius in
+ * radians (for measurements that must tell a seam from a sun). */
+int wp_scene_detail_suns(double dirs[][3], int max, double *radius);
+
 /* The colour table's value at an elevation in degrees. */
 void wp_gradient_eval(const wp_scene *s, double elevation, float rgb[3]);
 

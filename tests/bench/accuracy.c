@@ -5,22 +5,41 @@
  *       strip of faces N wide). Prints, space-separated: RMSE and PSNR in
  *       linear light, RMSE and PSNR of the tone-mapped copies x / (1 + x),
  *       both with peak 1 (the sky's white), then the mean |error| of the
- *       tone-mapped copies in the seam band, in the interior, and in the
- *       pole rows. The seam band is 2 pixels along every face edge of a
- *       cube, against interior pixels of the same size: pixels shrink
- *       towards a face's edges (to 0.35 of the centre's solid angle at an
- *       edge's middle, 0.19 at a corner), so a box average there keeps
- *       more of the scene's detail and every filter errs more; the
- *       interior error is the mean over bins of r² = a² + b² (the face
- *       coordinates, which fix the pixel's size) weighted by the band's
- *       pixels in each bin (bins without interior pixels, the corners, are
- *       left out of both). Or the seam band is a latlong's 2 columns either side of
- *       the ±180° seam, which carries one of the scene's longitude lines:
- *       there the interior is the same 4-column band around each of the
- *       other 35 longitude lines (every 10°), so that like is compared
- *       with like. Both leave out the pole rows, a latlong's 2 top and 2
- *       bottom rows (−1 for a cube), kept apart because the pole holds the
- *       scene's finest detail.
+ *       tone-mapped copies in four bands and in the pole rows:
+ *         edge    pixels within 2 pixels of a cube edge: a cube output's
+ *                 face edges, or where a latlong output crosses the edges
+ *                 of the cube it was made from;
+ *         inside  the pixels 2 to 8 pixels from a cube edge, the band just
+ *                 inside the edge band: nearly the same size of pixel, the
+ *                 same part of the scene and the same scale of input texel,
+ *                 so that like is compared with like (a face's pixels
+ *                 shrink towards its edges, to 0.35 of the centre's solid
+ *                 angle at an edge's middle, and comparing them with the
+ *                 centre's mixed scales). It is 6 pixels wide because a
+ *                 filter's error, taken as a function of the distance to
+ *                 the edge, swings by ±20 % (bilinear) with a period of
+ *                 about 5 pixels where the output and input grids beat:
+ *                 a narrower band would measure where it falls in that
+ *                 swing, not the seam;
+ *         wrap    pixels within 2 pixels of the ±180° meridian, a latlong's
+ *                 left and right edges (the latlong input's, for a cube
+ *                 output);
+ *         like    pixels within 2 pixels of the 0° and ±90° meridians,
+ *                 which the cube's quarter-turn symmetry about +Y puts in
+ *                 the same place relative to the cube as the ±180° one,
+ *                 and which carry the same longitude line of the scene.
+ *       Distances are in output pixels, to first order (a function of
+ *       direction that is zero on the edges or the meridian, over its
+ *       gradient in pixel units). The bands leave out directions within
+ *       3° of the scene's suns (wp_scene_detail_suns) or of their images
+ *       under quarter turns about +Y (so that the four meridian bands lose
+ *       the same pixels), whose errors would
+ *       swamp the rest of whichever band holds them (they sit about 1° from
+ *       an edge and from the ±180° meridian, so as to fall in one band and
+ *       not its comparison), and the meridian bands leave out directions
+ *       within 10° of the poles, where meridians converge; a latlong's two
+ *       top and two bottom rows are kept apart as the pole rows (−1 for a
+ *       cube) because the pole holds the scene's finest detail.
  *   accuracy quantize IN OUT VMAX
  *       OUT = IN / VMAX in [0, 1], written as 16-bit integers (rounded).
  *   accuracy strip OUT N F0 T0 F1 T1 … F5 T5
@@ -34,6 +53,9 @@
 #include "wp_error.h"
 #include "wp_image.h"
 #include "wp_io.h"
+#include "wp_layout.h"
+#include "wp_proj.h"
+#include "wp_scene.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -68,6 +90,68 @@ static const float *pix(const wp_image *im, int x, int y)
     return im->data + (size_t)y * im->stride + (size_t)x * (size_t)im->channels;
 }
 
+/* Pixel (x, y)'s direction (unit) at a position inside it: a 6x1 strip
+ * of N-wide cells or a latlong W × H (DESIGN.md's conventions). */
+static void direction(bool cube, const wp_layout *L, int N, int W, int H,
+                      int cell, double x, double y, double d[3])
+{
+    if (cube) {
+        const wp_layout_cell *c = NULL;
+        for (int f = 0; f < 6; f++)
+            if (L->cell[f].col == cell)
+                c = &L->cell[f];
+        double u = 2 * (x - cell * N) / N - 1, v = 2 * y / N - 1;
+        double F[3] = {0, 0, 0};
+        F[c->face / 2] = c->face % 2 ? -1 : 1;
+        for (int i = 0; i < 3; i++)
+            d[i] = F[i] + u * c->U[i] + v * c->V[i];
+    } else {
+        double lon = M_PI * (1 - 2 * x / W), lat = M_PI * (0.5 - y / H);
+        d[0] = sin(lon) * cos(lat), d[1] = sin(lat), d[2] = cos(lon) * cos(lat);
+    }
+    double n = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    for (int i = 0; i < 3; i++)
+        d[i] /= n;
+}
+
+/* Zero on every cube edge, growing away from them: the largest component's
+ * magnitude less the next largest. */
+static double edge_fn(const double d[3])
+{
+    double a = fabs(d[0]), b = fabs(d[1]), c = fabs(d[2]);
+    double m = fmax(a, fmax(b, c)), s = a + b + c - m - fmin(a, fmin(b, c));
+    return m - s;
+}
+
+/* The distance in pixels from (x, y) to where fn(direction) = 0, to first
+ * order: |fn| over its gradient in pixel units, taken from differences a
+ * quarter pixel either way (the larger one-sided slope on each axis, so
+ * that a kink at the zero, as edge_fn has, is not taken for a flat). */
+static double pixels_to_zero(bool cube, const wp_layout *L, int N, int W, int H,
+                             int cell, double x, double y, double (*fn)(const double *),
+                             double *value)
+{
+    const double e = 0.25;
+    double d[3], f0, g2 = 0;
+    direction(cube, L, N, W, H, cell, x, y, d);
+    f0 = fn(d);
+    for (int axis = 0; axis < 2; axis++) {
+        double m = 0;
+        for (int s = -1; s <= 1; s += 2) {
+            direction(cube, L, N, W, H, cell, x + (axis ? 0 : s * e),
+                      y + (axis ? s * e : 0), d);
+            m = fmax(m, fabs(fn(d) - f0) / e);
+        }
+        g2 += m * m;
+    }
+    if (value)
+        *value = f0;
+    return g2 > 0 ? fabs(f0) / sqrt(g2) : 1e30;
+}
+
+static double meridian_x(const double *d) { return d[0]; } /* lon 0 and ±180° */
+static double meridian_z(const double *d) { return d[2]; } /* lon ±90° */
+
 static int compare(const char *kind, const char *tp, const char *sp, double scale)
 {
     wp_image *t = load(tp), *s = load(sp);
@@ -78,29 +162,16 @@ static int compare(const char *kind, const char *tp, const char *sp, double scal
     }
     bool cube = strcmp(kind, "cube") == 0;
     int N = H;
-    double se = 0, stm = 0, band = 0, inner = 0, pole = 0;
-    long nb = 0, ni = 0, np = 0;
-#define NBIN 40
-    double bsum[NBIN][2] = {{0}};
-    long bcnt[NBIN][2] = {{0}};
+    const wp_layout *L = wp_layout_find("6x1");
+    /* Sums and counts: 0 edge band, 1 just inside it, 2 the ±180° meridian,
+     * 3 the meridians at 0° and ±90°, 4 the pole rows. */
+    double sum[5] = {0};
+    long cnt[5] = {0};
+    double se = 0, stm = 0, sun[8][3], sun_r;
+    int suns = wp_scene_detail_suns(sun, 8, &sun_r);
+    const double near_sun = cos(3 * M_PI / 180);
     for (int y = 0; y < H; y++)
         for (int x = 0; x < W; x++) {
-            bool edge, polar = false, inband = true;
-            int bin = 0;
-            if (cube) {
-                int fx = x % N;
-                edge = fx < 2 || fx >= N - 2 || y < 2 || y >= N - 2;
-                double a = 2 * (fx + 0.5) / N - 1, b = 2 * (y + 0.5) / N - 1;
-                bin = (int)((a * a + b * b) / 2 * NBIN);
-                bin = bin >= NBIN ? NBIN - 1 : bin;
-            } else {
-                polar = y < 2 || y >= H - 2;
-                /* Longitude line k (every 10°) runs at x = k·W/36. */
-                double f = (x + 0.5) * 36.0 / W, k = floor(f + 0.5);
-                bool band = fabs(f - k) * W / 36.0 < 2;
-                edge = !polar && band && (k == 0 || k == 36);
-                inband = band;
-            }
             const float *a = pix(t, x, y), *b = pix(s, x, y);
             double ae = 0;
             for (int c = 0; c < 3; c++) {
@@ -110,25 +181,46 @@ static int compare(const char *kind, const char *tp, const char *sp, double scal
                 stm += (tu - tv) * (tu - tv);
                 ae += fabs(tu - tv);
             }
-            if (cube)
-                bsum[bin][edge] += ae / 3, bcnt[bin][edge]++;
-            else if (polar)
-                pole += ae / 3, np++;
-            else if (edge)
-                band += ae / 3, nb++;
-            else if (inband)
-                inner += ae / 3, ni++;
+            ae /= 3;
+            if (!cube && (y < 2 || y >= H - 2)) {
+                sum[4] += ae, cnt[4]++;
+                continue;
+            }
+            int cell = cube ? x / N : 0;
+            double px = x + 0.5, py = y + 0.5, d[3], v;
+            direction(cube, L, N, W, H, cell, px, py, d);
+            /* The mask is the same in all four quarter turns about +Y, so
+             * that every meridian band loses the same pixels. */
+            bool by_sun = false;
+            for (int q = 0; q < 4; q++) {
+                double r[3] = {d[0], d[1], d[2]};
+                for (int t = 0; t < q; t++) {
+                    double x0 = r[0];
+                    r[0] = r[2], r[2] = -x0;
+                }
+                for (int k = 0; k < suns; k++)
+                    by_sun |= r[0] * sun[k][0] + r[1] * sun[k][1] + r[2] * sun[k][2] > near_sun;
+            }
+            if (by_sun)
+                continue;
+            double de = pixels_to_zero(cube, L, N, W, H, cell, px, py, edge_fn, NULL);
+            if (de < 2)
+                sum[0] += ae, cnt[0]++;
+            else if (de < 8)
+                sum[1] += ae, cnt[1]++;
+            if (fabs(d[1]) > sin(80 * M_PI / 180))
+                continue; /* the meridians converge */
+            if (pixels_to_zero(cube, L, N, W, H, cell, px, py, meridian_x, &v) < 2)
+                sum[d[2] < 0 ? 2 : 3] += ae, cnt[d[2] < 0 ? 2 : 3]++;
+            else if (pixels_to_zero(cube, L, N, W, H, cell, px, py, meridian_z, &v) < 2)
+                sum[3] += ae, cnt[3]++;
         }
-    for (int k = 0; cube && k < NBIN; k++)
-        if (bcnt[k][0] > 0 && bcnt[k][1] > 0) {
-            band += bsum[k][1], nb += bcnt[k][1];
-            inner += bsum[k][0] / (double)bcnt[k][0] * (double)bcnt[k][1];
-            ni += bcnt[k][1];
-        }
+    double mean[5];
+    for (int k = 0; k < 5; k++)
+        mean[k] = cnt[k] ? sum[k] / (double)cnt[k] : -1.0;
     double n = 3.0 * W * H, r = sqrt(se / n), rt = sqrt(stm / n);
-    printf("%.5f %.2f %.5f %.2f %.5f %.5f %.5f\n", r, -20 * log10(r), rt,
-           -20 * log10(rt), band / (double)nb, inner / (double)ni,
-           np ? pole / (double)np : -1.0);
+    printf("%.5f %.2f %.5f %.2f %.5f %.5f %.5f %.5f %.5f\n", r, -20 * log10(r), rt,
+           -20 * log10(rt), mean[0], mean[1], mean[2], mean[3], mean[4]);
     wp_image_destroy(t);
     wp_image_destroy(s);
     return 0;

@@ -24,11 +24,14 @@
 # v360 writes 16-bit PNG (rgb48); nona writes 16-bit TIFF. Every output is
 # multiplied back by VMAX and compared with the float truth: RMSE and PSNR
 # (peak 1, the sky's white) in linear light and after tone-mapping
-# x / (1 + x), and the mean tone-mapped |error| in the seam band (2 pixels
-# along cube face edges, against interior pixels of the same size; the
-# latlong's ±180° columns, which hold one of the scene's longitude lines,
-# against the same bands around the other 35 lines; and the pole rows) —
-# see accuracy.c. Time and peak memory are /usr/bin/time's %e and %M of one
+# x / (1 + x), and the mean tone-mapped |error| along the cube's edges
+# (within 2 pixels of one: a cube output's face edges, a latlong output's
+# crossings of its input cube's edges) against the band just inside them
+# (2 to 8 pixels from an edge: about the same pixel size, scene and input
+# scale),
+# and along the ±180° meridian (a latlong's wrap-around) against the 0°
+# and ±90° meridians, which the cube's symmetry makes alike, and in the
+# pole rows — see accuracy.c. Time and peak memory are /usr/bin/time's %e and %M of one
 # run (nona: the sum and maximum of its six single-face runs). Prints a
 # Markdown table; redirect it to keep it.
 #
@@ -77,10 +80,11 @@ row() { # CASE PROGRAM KIND TRUTH OUTPUT SCALE
     m=$("$A" compare "$3" "$4" "$5" "$6")
     set -- "$1" "$2" $m
     awk -v c="$1" -v p="$2" -v r="$3" -v pl="$4" -v rt="$5" -v pt="$6" \
-        -v b="$7" -v i="$8" -v po="$9" -v tm="$tm" -v mem="$mem" 'BEGIN {
+        -v b="$7" -v i="$8" -v w="$9" -v l="${10}" -v po="${11}" \
+        -v tm="$tm" -v mem="$mem" 'BEGIN {
         pole = po < 0 ? "–" : sprintf("%.4f", po)
-        printf "| %s | %s | %.4f | %.2f | %.4f | %.2f | %.4f | %.4f | %.2f | %s | %.2f | %d |\n",
-               c, p, r, pl, rt, pt, b, i, b / i, pole, tm, mem }'
+        printf "| %s | %s | %.4f | %.2f | %.4f | %.2f | %.4f | %.4f | %.2f | %.2f | %s | %.2f | %d |\n",
+               c, p, r, pl, rt, pt, b, i, b / i, w / l, pole, tm, mem }'
 }
 
 ours() { # CASE TOOL KIND TRUTH INPUT SUPERSAMPLE ARGS...
@@ -137,8 +141,8 @@ PTO
 
 echo "Scene: envgen detail; inputs 16-bit (linear / $VMAX); $(nproc) cores; one run each."
 echo
-echo "| case | program | RMSE | PSNR dB | RMSE tm | PSNR tm dB | seam | interior | seam / int | poles | wall s | peak MiB |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| case | program | RMSE | PSNR dB | RMSE tm | PSNR tm dB | edge | inside | edge / inside | wrap / like | poles | wall s | peak MiB |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 # The 4:1 cases first: they hold the targets.
 for n in 256 1024; do
     truth=truth_c$n.exr
