@@ -26,51 +26,7 @@
 #include <unistd.h>
 
 #include "check.h"
-
-static char scratch[64];
-
-static const char *tpath(const char *name)
-{
-    static char buf[8][sizeof scratch + 256];
-    static int next;
-    char *p = buf[next++ % 8];
-    snprintf(p, sizeof buf[0], "%s/%.255s", scratch, name);
-    return p;
-}
-
-static unsigned char *slurp(const char *path, size_t *n)
-{
-    *n = 0;
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    size_t cap = 1 << 16, len = 0;
-    unsigned char *b = malloc(cap);
-    size_t r;
-    while (b && (r = fread(b + len, 1, cap - len, f)) > 0) {
-        len += r;
-        if (len == cap) {
-            unsigned char *nb = realloc(b, cap *= 2);
-            if (!nb) {
-                free(b);
-                b = NULL;
-            }
-            b = nb;
-        }
-    }
-    fclose(f);
-    *n = len;
-    return b;
-}
-
-static int spit(const char *path, const void *b, size_t n)
-{
-    FILE *f = fopen(path, "wb");
-    if (!f)
-        return -1;
-    int ok = fwrite(b, 1, n, f) == n;
-    return fclose(f) == 0 && ok ? 0 : -1;
-}
+#include "scratch.h"
 
 static int exists(const char *path)
 {
@@ -927,18 +883,6 @@ static void test_data(void)
     /* A real JPEG through standard input. */
     int rc = child_copy(path, NULL, "-", tpath("pano.exr"), NULL);
     CHECK(rc == 0, "examplepano.jpg on stdin: status %d", rc);
-}
-
-static void remove_scratch(void)
-{
-    DIR *d = opendir(scratch);
-    struct dirent *e;
-    while (d && (e = readdir(d)) != NULL)
-        if (strcmp(e->d_name, ".") && strcmp(e->d_name, ".."))
-            unlink(tpath(e->d_name));
-    if (d)
-        closedir(d);
-    rmdir(scratch);
 }
 
 /* The temporary file hook: called with a name that exists, then NULL. */
