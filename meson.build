@@ -11,6 +11,7 @@ thread_dep = dependency('threads')
 dl_dep = dependency('dl')
 oiio_dep = dependency('OpenImageIO', version : '>= 2.4')
 openexr_dep = dependency('OpenEXR', version : '>= 3.1')
+jpeg_dep = dependency('libjpeg')
 ocio_dep = dependency('OpenColorIO', version : '>= 2.1')
 
 add_project_arguments('-D_XOPEN_SOURCE=700', language : 'c')

@@ -196,6 +196,8 @@ wp_status read_memory(wp_image **out, const unsigned char *data, size_t size,
         return s;
     if (std::strcmp(fmt, "openexr") == 0)
         return wp__exr_read(out, data, size, &opt, name, err);
+    if (std::strcmp(fmt, "jpeg") == 0)
+        return wp__jpeg_read(out, data, size, &opt, name, err);
     const wp__oiio_api *oiio = wp__oiio(name, err);
     if (!oiio)
         return WP_ERR_CONFIG;
@@ -239,14 +241,16 @@ wp_status read_file(wp_image **out, const char *path,
     }
     /* Formats read directly are read from the mapped file. */
     const char *fmt = got > 0 ? sniff_format(head, (size_t)got) : nullptr;
-    if (fmt && std::strcmp(fmt, "openexr") == 0) {
+    bool jpeg = fmt && std::strcmp(fmt, "jpeg") == 0;
+    if (fmt && (std::strcmp(fmt, "openexr") == 0 || jpeg)) {
         void *m = ::mmap(nullptr, (size_t)st.st_size, PROT_READ, MAP_PRIVATE, fd, 0);
         ::close(fd);
         if (m == MAP_FAILED)
             return wp_error_set(err, WP_ERR_NOINPUT, "%s: %s", path, std::strerror(errno));
         ::madvise(m, (size_t)st.st_size, MADV_SEQUENTIAL);
-        wp_status s = wp__exr_read(out, static_cast<const unsigned char *>(m),
-                                   (size_t)st.st_size, &opt, path, err);
+        const unsigned char *b = static_cast<const unsigned char *>(m);
+        wp_status s = jpeg ? wp__jpeg_read(out, b, (size_t)st.st_size, &opt, path, err)
+                           : wp__exr_read(out, b, (size_t)st.st_size, &opt, path, err);
         ::munmap(m, (size_t)st.st_size);
         return s;
     }
@@ -260,14 +264,37 @@ wp_status read_file(wp_image **out, const char *path,
 
 /* ---- writing ---------------------------------------------------------- */
 
-/* True when format (if not NULL), else path's extension, names OpenEXR. */
+/* True when format (if not NULL), else path's extension, is one of names
+ * (NULL-terminated). */
+bool names_format(const char *format, const char *path, const char *const names[])
+{
+    const char *what = format;
+    if (!what) {
+        const char *slash = std::strrchr(path, '/');
+        const char *dot = std::strrchr(slash ? slash + 1 : path, '.');
+        if (!dot)
+            return false;
+        what = dot + 1;
+    }
+    for (; *names; names++)
+        if (strcasecmp(what, *names) == 0)
+            return true;
+    return false;
+}
+
+/* "openexr" is a format name, not an extension. */
 bool is_exr(const char *format, const char *path)
 {
-    if (format)
-        return strcasecmp(format, "exr") == 0 || strcasecmp(format, "openexr") == 0;
-    const char *slash = std::strrchr(path, '/');
-    const char *dot = std::strrchr(slash ? slash + 1 : path, '.');
-    return dot && strcasecmp(dot, ".exr") == 0;
+    static const char *const formats[] = {"exr", "openexr", nullptr};
+    static const char *const exts[] = {"exr", nullptr};
+    return names_format(format, path, format ? formats : exts);
+}
+
+/* The names OpenImageIO gives its JPEG writer, and its format name. */
+bool is_jpeg(const char *format, const char *path)
+{
+    static const char *const names[] = {"jpeg", "jpg", "jpe", "jif", "jfif", "jfi", nullptr};
+    return names_format(format, path, names);
 }
 
 wp_status write_stdout(const wp_image *img, const wp_write_options &opt,
@@ -283,6 +310,8 @@ wp_status write_stdout(const wp_image *img, const wp_write_options &opt,
     std::fflush(stdout);
     if (is_exr(fmt, nullptr))
         return wp__exr_write(img, &opt, true, 1, name, err);
+    if (is_jpeg(fmt, nullptr))
+        return wp__jpeg_write(img, &opt, true, 1, name, err);
     const wp__oiio_api *oiio = wp__oiio(name, err);
     if (!oiio)
         return WP_ERR_CONFIG;
@@ -385,6 +414,10 @@ wp_status write_file(const wp_image *img, const char *path,
         return s;
     if (is_exr(opt.format, path)) {
         s = wp__exr_write(img, &opt, false, tmp.fd(), path, err);
+        return s != WP_OK ? s : tmp.commit(err);
+    }
+    if (is_jpeg(opt.format, path)) {
+        s = wp__jpeg_write(img, &opt, false, tmp.fd(), path, err);
         return s != WP_OK ? s : tmp.commit(err);
     }
     const wp__oiio_api *oiio = wp__oiio(path, err);
@@ -495,6 +528,8 @@ wp_pixeltype wp_io_output_type(const char *path, const char *format,
     const char *what = fmt ? fmt : path;
     if (is_exr(fmt, path))
         return wp__exr_type(requested);
+    if (is_jpeg(fmt, path))
+        return WP_TYPE_UINT8;
     wp_pixeltype t = WP_TYPE_UNKNOWN;
     if (const wp__oiio_api *oiio = wp__oiio(what, nullptr))
         t = oiio->output_type(what, requested);
@@ -503,7 +538,7 @@ wp_pixeltype wp_io_output_type(const char *path, const char *format,
 
 bool wp_io_can_write(const char *path)
 {
-    if (is_exr(nullptr, path))
+    if (is_exr(nullptr, path) || is_jpeg(nullptr, path))
         return true;
     const wp__oiio_api *oiio = wp__oiio(path, nullptr);
     return oiio && oiio->output_type(path, WP_TYPE_FLOAT) != WP_TYPE_UNKNOWN;

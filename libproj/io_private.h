@@ -67,6 +67,15 @@ wp_status wp__exr_write_mipmap(wp_image *const levels[], size_t n,
 /* The pixel type an EXR gets for a requested one: half or float. */
 wp_pixeltype wp__exr_type(wp_pixeltype want);
 
+/* JPEG, read and written directly (io_jpeg.c) with the module's results:
+ * reading takes the whole file in memory and hands what it does not
+ * decode (CMYK, 12-bit) to the module; writing goes to fd as it is
+ * encoded or, for a pipe, into memory and then to fd once complete. */
+wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
+                        const wp_read_options *opt, const char *name, wp_error *err);
+wp_status wp__jpeg_write(const wp_image *img, const wp_write_options *opt, bool pipe,
+                         int fd, const char *name, wp_error *err);
+
 /* Header checks made before any pixel memory is allocated: size, depth,
  * channel count against opt's limits, and (when file_bytes is known and
  * the file is not tiled) a claimed pixel count beyond max_per_byte pixels

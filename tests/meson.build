@@ -21,6 +21,7 @@ unit_tests = {
   'fisheye' : files('test_fisheye.c'),
   'shade' : files('test_shade.c'),
   'frames' : files('test_frames.c'),
+  'jpeg' : files('test_jpeg.c'),
 }
 
 foreach name, srcs : unit_tests
