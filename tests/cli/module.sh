@@ -31,6 +31,18 @@ WORLDPROJ_OIIO_MODULE=$WORK/no-such-module.so expect_status 78 "PNG input needs 
     latlong2cube -q ll.png c.exr
 check "no output" test ! -e c.exr
 
+# JPEG is read and written directly (libproj/io_jpeg.c; tests/test_jpeg.c
+# compares it with the module): files and pipes work without the module.
+export WORLDPROJ_OIIO_MODULE=$WORK/no-such-module.so
+check "JPEG written without the module" cube2latlong -q cube.exr ll.jpg
+check "JPEG read without the module" latlong2cube -q ll.jpg c_jpg.exr
+check "JPEG pipe without the module" sh -c \
+    'cube2latlong -q --format jpeg cube.exr - | latlong2cube -q - c_pipe.exr'
+check "…the same image as through the file" cmp c_pipe.exr c_jpg.exr
+check "JPEG to JPEG without the module" latlong2cube -q --layout 3x2 ll.jpg c32.jpg
+check "…a 3x2 cube of 8-bit JPEG" sh -c 'wpcheck info c32.jpg | grep -qx "type uint8"'
+unset WORLDPROJ_OIIO_MODULE
+
 # A tiled header claiming 1×1 tiles over 60000×30000 pixels in a file of
 # a few hundred bytes: OpenEXR would allocate a 14 GB tile offset table
 # before reading a pixel; refused as damaged data instead.
