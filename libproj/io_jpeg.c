@@ -116,9 +116,11 @@ static wp_status read_with_module(wp_image **out, const unsigned char *data, siz
 }
 
 /* Decodes rows a few at a time into an 8-bit band and converts them into
- * the float image (lut: v → v/255, as the module converts). */
+ * the float image as the module converts, v · (1/255) in float: a loop
+ * the compiler vectorises (a 256-entry table cost 3 instructions a
+ * sample). */
 static void decode_rows(struct jpeg_decompress_struct *ci, wp_image *img,
-                        unsigned char *band, int band_rows, const float lut[256])
+                        unsigned char *band, int band_rows)
 {
     size_t row = (size_t)ci->output_width * (size_t)ci->output_components;
     JSAMPROW ptr[16];
@@ -131,7 +133,7 @@ static void decode_rows(struct jpeg_decompress_struct *ci, wp_image *img,
             float *dst = wp_image_pixel(img, 0, y0 + k);
             const unsigned char *src = ptr[k];
             for (size_t i = 0; i < row; i++)
-                dst[i] = lut[src[i]];
+                dst[i] = (float)src[i] * (1.0f / 255.0f);
         }
     }
 }
@@ -186,10 +188,7 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
          !(band = malloc(band_bytes))))
         s = wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
     if (s == WP_OK) {
-        float lut[256];
-        for (int v = 0; v < 256; v++)
-            lut[v] = (float)v * (1.0f / 255.0f);
-        decode_rows(&ci, img, band, band_rows, lut);
+        decode_rows(&ci, img, band, band_rows);
         if (q.mgr.num_warnings > 0)
             s = wp_error_set(err, WP_ERR_DATA, "%s: damaged image data: JPEG error: %s",
                              name, q.msg);
