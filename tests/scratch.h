@@ -1,5 +1,5 @@
-/* scratch.h — the unit tests' scratch directory and whole-file helpers
- * (private to tests/; test_io.c and test_jpeg.c share them).
+/* scratch.h — the unit tests' scratch directory, whole-file helpers and
+ * test images (private to tests/; test_io.c and test_jpeg.c share them).
  *
  * A test makes the directory with mkdtemp(scratch) (scratch holding a
  * template such as "test_io.XXXXXX"), names files in it with tpath(),
@@ -10,10 +10,13 @@
 #define WP_TESTS_SCRATCH_H
 
 #include <dirent.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+
+#include "wp_image.h"
 
 static char scratch[64];
 
@@ -72,6 +75,39 @@ static inline void remove_scratch(void)
     if (d)
         closedir(d);
     rmdir(scratch);
+}
+
+/* A test image; `levels` > 0 quantises samples to k/levels. */
+static inline wp_image *make_image(int w, int h, int ch, int levels)
+{
+    wp_image *img = NULL;
+    wp_error err;
+    if (wp_image_create(&img, w, h, ch, &err) != WP_OK)
+        return NULL;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++)
+            for (int c = 0; c < ch; c++) {
+                double v = 0.5 + 0.45 * sin(0.37 * x + 0.21 * y + 1.3 * c);
+                if (levels > 0)
+                    v = floor(v * levels + 0.5) / levels;
+                wp_image_pixel(img, x, y)[c] = (float)v;
+            }
+    return img;
+}
+
+/* A smooth image, for lossy formats. */
+static inline wp_image *make_smooth(int w, int h, int ch)
+{
+    wp_image *img = NULL;
+    wp_error err;
+    if (wp_image_create(&img, w, h, ch, &err) != WP_OK)
+        return NULL;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++)
+            for (int c = 0; c < ch; c++)
+                wp_image_pixel(img, x, y)[c] =
+                    (float)(0.2 + 0.6 * (x + y + 7 * c) / (w + h + 7.0 * ch));
+    return img;
 }
 
 #endif

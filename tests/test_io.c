@@ -48,24 +48,6 @@ static int count_prefixed(const char *prefix)
     return n;
 }
 
-/* A test image; `levels` > 0 quantises samples to k/levels. */
-static wp_image *make_image(int w, int h, int ch, int levels)
-{
-    wp_image *img = NULL;
-    wp_error err;
-    if (wp_image_create(&img, w, h, ch, &err) != WP_OK)
-        return NULL;
-    for (int y = 0; y < h; y++)
-        for (int x = 0; x < w; x++)
-            for (int c = 0; c < ch; c++) {
-                double v = 0.5 + 0.45 * sin(0.37 * x + 0.21 * y + 1.3 * c);
-                if (levels > 0)
-                    v = floor(v * levels + 0.5) / levels;
-                wp_image_pixel(img, x, y)[c] = (float)v;
-            }
-    return img;
-}
-
 /* Makes channel 3 an alpha of 1, 0.2 (51/255, 13107/65535) or 0, and
  * associates the colour with it, so that PNG's unassociated alpha can
  * hold the image exactly. */
@@ -79,21 +61,6 @@ static void premultiply(wp_image *img)
             for (int c = 0; c < 3; c++)
                 p[c] *= p[3];
         }
-}
-
-/* A smooth image, for lossy formats. */
-static wp_image *make_smooth(int w, int h, int ch)
-{
-    wp_image *img = NULL;
-    wp_error err;
-    if (wp_image_create(&img, w, h, ch, &err) != WP_OK)
-        return NULL;
-    for (int y = 0; y < h; y++)
-        for (int x = 0; x < w; x++)
-            for (int c = 0; c < ch; c++)
-                wp_image_pixel(img, x, y)[c] =
-                    (float)(0.2 + 0.6 * (x + y + 7 * c) / (w + h + 7.0 * ch));
-    return img;
 }
 
 static double max_diff(const wp_image *a, const wp_image *b, int relative)

@@ -349,25 +349,19 @@ static const char *compare_write_with(const wp_image *img, const char *base,
     return direct;
 }
 
-/* A w × h × ch sRGB image of waves of frequency f (radians a pixel). */
 static const char *compare_write(const wp_image *img, const char *base)
 {
     return compare_write_with(img, base, NULL);
 }
 
-static wp_image *pattern(int w, int h, int ch, double f)
+/* make_image or (smooth) make_smooth as an 8-bit sRGB image. */
+static wp_image *pattern(int w, int h, int ch, int smooth)
 {
-    wp_image *img = NULL;
-    wp_error err;
-    if (wp_image_create(&img, w, h, ch, &err) != WP_OK)
-        return NULL;
-    for (int y = 0; y < h; y++)
-        for (int x = 0; x < w; x++)
-            for (int c = 0; c < ch; c++)
-                wp_image_pixel(img, x, y)[c] =
-                    (float)(0.5 + 0.45 * sin(f * x + 0.6 * f * y + 1.3 * c));
-    snprintf(img->colorspace, sizeof img->colorspace, "sRGB");
-    img->type = WP_TYPE_UINT8;
+    wp_image *img = smooth ? make_smooth(w, h, ch) : make_image(w, h, ch, 0);
+    if (img) {
+        snprintf(img->colorspace, sizeof img->colorspace, "sRGB");
+        img->type = WP_TYPE_UINT8;
+    }
     return img;
 }
 
@@ -399,7 +393,7 @@ static void test_write(void)
 {
     static const int chans[] = {1, 3, 4};
     for (int i = 0; i < 3; i++) {
-        wp_image *img = pattern(67, 45, chans[i], 0.37);
+        wp_image *img = pattern(67, 45, chans[i], 0);
         if (!img)
             continue;
         if (chans[i] == 4)
@@ -414,16 +408,16 @@ static void test_write(void)
         compare_write(img, name);
         wp_image_destroy(img);
         /* Quality 98 of a smooth image, 4:2:0 chroma included: measured
-         * 0.0039 for gray, 0.026 for colour (its chroma subsampled). */
-        img = pattern(67, 45, chans[i], 0.05);
+         * 0.0045 for gray, 0.0085 and 0.0099 for colour. */
+        img = pattern(67, 45, chans[i], 1);
         snprintf(name, sizeof name, "smooth%d.jpg", chans[i]);
         double e = img ? readback_error(img, compare_write(img, name)) : 1;
-        CHECK(e < (chans[i] == 1 ? 0.006 : 0.035), "%s: read back %.4f from the image", name, e);
+        CHECK(e < (chans[i] == 1 ? 0.006 : 0.013), "%s: read back %.4f from the image", name, e);
         wp_image_destroy(img);
     }
     /* Samples where rounding matters: k/255 ± an ulp, (k + ½)/255 and its
      * neighbours, out of range, infinite and NaN. */
-    wp_image *img = pattern(256, 24, 3, 0.37);
+    wp_image *img = pattern(256, 24, 3, 0);
     if (img) {
         for (int y = 0; y < img->height; y++)
             for (int x = 0; x < 256; x++)
@@ -445,7 +439,7 @@ static void test_write(void)
         wp_image_destroy(img);
     }
     /* Gray rows through every value, at the rounding boundaries. */
-    img = pattern(510, 16, 1, 0.37);
+    img = pattern(510, 16, 1, 0);
     if (img) {
         for (int y = 0; y < img->height; y++)
             for (int x = 0; x < 510; x++)
@@ -459,7 +453,7 @@ static void test_write(void)
     static const char *const comps[] = {"jpeg:50", "JPEG:10", "jpeg:0", "jpeg:150",
                                         "jpeg:", "jpeg:x", "jpeg", "zip", "jpeg:75x",
                                         "jpeg:-5", "jpeg: 60"};
-    img = pattern(67, 45, 3, 0.37);
+    img = pattern(67, 45, 3, 0);
     for (size_t i = 0; img && i < sizeof comps / sizeof comps[0]; i++) {
         char name[64];
         snprintf(name, sizeof name, "compression%zu.jpg", i);
@@ -468,7 +462,7 @@ static void test_write(void)
     wp_image_destroy(img);
     /* What JPEG cannot hold is refused before anything is written. */
     wp_error err;
-    img = pattern(8, 8, 2, 0.37);
+    img = pattern(8, 8, 2, 0);
     CHECK(img && wp_image_write(img, tpath("two.jpg"), NULL, &err) == WP_ERR_CANTCREATE,
           "2 channels into JPEG");
     CHECK(access(tpath("two.jpg"), F_OK) != 0, "a refused JPEG left a file");
