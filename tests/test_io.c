@@ -26,51 +26,7 @@
 #include <unistd.h>
 
 #include "check.h"
-
-static char scratch[64];
-
-static const char *tpath(const char *name)
-{
-    static char buf[8][sizeof scratch + 256];
-    static int next;
-    char *p = buf[next++ % 8];
-    snprintf(p, sizeof buf[0], "%s/%.255s", scratch, name);
-    return p;
-}
-
-static unsigned char *slurp(const char *path, size_t *n)
-{
-    *n = 0;
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    size_t cap = 1 << 16, len = 0;
-    unsigned char *b = malloc(cap);
-    size_t r;
-    while (b && (r = fread(b + len, 1, cap - len, f)) > 0) {
-        len += r;
-        if (len == cap) {
-            unsigned char *nb = realloc(b, cap *= 2);
-            if (!nb) {
-                free(b);
-                b = NULL;
-            }
-            b = nb;
-        }
-    }
-    fclose(f);
-    *n = len;
-    return b;
-}
-
-static int spit(const char *path, const void *b, size_t n)
-{
-    FILE *f = fopen(path, "wb");
-    if (!f)
-        return -1;
-    int ok = fwrite(b, 1, n, f) == n;
-    return fclose(f) == 0 && ok ? 0 : -1;
-}
+#include "scratch.h"
 
 static int exists(const char *path)
 {
@@ -92,24 +48,6 @@ static int count_prefixed(const char *prefix)
     return n;
 }
 
-/* A test image; `levels` > 0 quantises samples to k/levels. */
-static wp_image *make_image(int w, int h, int ch, int levels)
-{
-    wp_image *img = NULL;
-    wp_error err;
-    if (wp_image_create(&img, w, h, ch, &err) != WP_OK)
-        return NULL;
-    for (int y = 0; y < h; y++)
-        for (int x = 0; x < w; x++)
-            for (int c = 0; c < ch; c++) {
-                double v = 0.5 + 0.45 * sin(0.37 * x + 0.21 * y + 1.3 * c);
-                if (levels > 0)
-                    v = floor(v * levels + 0.5) / levels;
-                wp_image_pixel(img, x, y)[c] = (float)v;
-            }
-    return img;
-}
-
 /* Makes channel 3 an alpha of 1, 0.2 (51/255, 13107/65535) or 0, and
  * associates the colour with it, so that PNG's unassociated alpha can
  * hold the image exactly. */
@@ -123,21 +61,6 @@ static void premultiply(wp_image *img)
             for (int c = 0; c < 3; c++)
                 p[c] *= p[3];
         }
-}
-
-/* A smooth image, for lossy formats. */
-static wp_image *make_smooth(int w, int h, int ch)
-{
-    wp_image *img = NULL;
-    wp_error err;
-    if (wp_image_create(&img, w, h, ch, &err) != WP_OK)
-        return NULL;
-    for (int y = 0; y < h; y++)
-        for (int x = 0; x < w; x++)
-            for (int c = 0; c < ch; c++)
-                wp_image_pixel(img, x, y)[c] =
-                    (float)(0.2 + 0.6 * (x + y + 7 * c) / (w + h + 7.0 * ch));
-    return img;
 }
 
 static double max_diff(const wp_image *a, const wp_image *b, int relative)
@@ -927,18 +850,6 @@ static void test_data(void)
     /* A real JPEG through standard input. */
     int rc = child_copy(path, NULL, "-", tpath("pano.exr"), NULL);
     CHECK(rc == 0, "examplepano.jpg on stdin: status %d", rc);
-}
-
-static void remove_scratch(void)
-{
-    DIR *d = opendir(scratch);
-    struct dirent *e;
-    while (d && (e = readdir(d)) != NULL)
-        if (strcmp(e->d_name, ".") && strcmp(e->d_name, ".."))
-            unlink(tpath(e->d_name));
-    if (d)
-        closedir(d);
-    rmdir(scratch);
 }
 
 /* The temporary file hook: called with a name that exists, then NULL. */
