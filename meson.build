@@ -12,6 +12,8 @@ dl_dep = dependency('dl')
 oiio_dep = dependency('OpenImageIO', version : '>= 2.4')
 openexr_dep = dependency('OpenEXR', version : '>= 3.1')
 ocio_dep = dependency('OpenColorIO', version : '>= 2.1')
+png_dep = dependency('libpng', version : '>= 1.6')
+zlib_dep = dependency('zlib')
 
 add_project_arguments('-D_XOPEN_SOURCE=700', language : 'c')
 # Nothing reads errno after a math call or tests floating-point exception

@@ -196,6 +196,8 @@ wp_status read_memory(wp_image **out, const unsigned char *data, size_t size,
         return s;
     if (std::strcmp(fmt, "openexr") == 0)
         return wp__exr_read(out, data, size, &opt, name, err);
+    if (std::strcmp(fmt, "png") == 0)
+        return wp__png_read(out, data, size, &opt, name, err);
     const wp__oiio_api *oiio = wp__oiio(name, err);
     if (!oiio)
         return WP_ERR_CONFIG;
@@ -239,14 +241,16 @@ wp_status read_file(wp_image **out, const char *path,
     }
     /* Formats read directly are read from the mapped file. */
     const char *fmt = got > 0 ? sniff_format(head, (size_t)got) : nullptr;
-    if (fmt && std::strcmp(fmt, "openexr") == 0) {
+    bool png = fmt && std::strcmp(fmt, "png") == 0;
+    if (fmt && (std::strcmp(fmt, "openexr") == 0 || png)) {
         void *m = ::mmap(nullptr, (size_t)st.st_size, PROT_READ, MAP_PRIVATE, fd, 0);
         ::close(fd);
         if (m == MAP_FAILED)
             return wp_error_set(err, WP_ERR_NOINPUT, "%s: %s", path, std::strerror(errno));
         ::madvise(m, (size_t)st.st_size, MADV_SEQUENTIAL);
-        wp_status s = wp__exr_read(out, static_cast<const unsigned char *>(m),
-                                   (size_t)st.st_size, &opt, path, err);
+        const unsigned char *b = static_cast<const unsigned char *>(m);
+        wp_status s = png ? wp__png_read(out, b, (size_t)st.st_size, &opt, path, err)
+                          : wp__exr_read(out, b, (size_t)st.st_size, &opt, path, err);
         ::munmap(m, (size_t)st.st_size);
         return s;
     }
@@ -270,6 +274,16 @@ bool is_exr(const char *format, const char *path)
     return dot && strcasecmp(dot, ".exr") == 0;
 }
 
+/* The same for PNG, written directly too. */
+bool is_png(const char *format, const char *path)
+{
+    if (format)
+        return strcasecmp(format, "png") == 0;
+    const char *slash = std::strrchr(path, '/');
+    const char *dot = std::strrchr(slash ? slash + 1 : path, '.');
+    return dot && strcasecmp(dot, ".png") == 0;
+}
+
 wp_status write_stdout(const wp_image *img, const wp_write_options &opt,
                        wp_error *err)
 {
@@ -283,6 +297,8 @@ wp_status write_stdout(const wp_image *img, const wp_write_options &opt,
     std::fflush(stdout);
     if (is_exr(fmt, nullptr))
         return wp__exr_write(img, &opt, true, 1, name, err);
+    if (is_png(fmt, nullptr))
+        return wp__png_write(img, &opt, 1, 0, name, err);
     const wp__oiio_api *oiio = wp__oiio(name, err);
     if (!oiio)
         return WP_ERR_CONFIG;
@@ -385,6 +401,10 @@ wp_status write_file(const wp_image *img, const char *path,
         return s;
     if (is_exr(opt.format, path)) {
         s = wp__exr_write(img, &opt, false, tmp.fd(), path, err);
+        return s != WP_OK ? s : tmp.commit(err);
+    }
+    if (is_png(opt.format, path)) {
+        s = wp__png_write(img, &opt, tmp.fd(), 0, path, err);
         return s != WP_OK ? s : tmp.commit(err);
     }
     const wp__oiio_api *oiio = wp__oiio(path, err);
@@ -495,6 +515,8 @@ wp_pixeltype wp_io_output_type(const char *path, const char *format,
     const char *what = fmt ? fmt : path;
     if (is_exr(fmt, path))
         return wp__exr_type(requested);
+    if (is_png(fmt, path))
+        return wp__png_type(requested);
     wp_pixeltype t = WP_TYPE_UNKNOWN;
     if (const wp__oiio_api *oiio = wp__oiio(what, nullptr))
         t = oiio->output_type(what, requested);
@@ -503,7 +525,7 @@ wp_pixeltype wp_io_output_type(const char *path, const char *format,
 
 bool wp_io_can_write(const char *path)
 {
-    if (is_exr(nullptr, path))
+    if (is_exr(nullptr, path) || is_png(nullptr, path))
         return true;
     const wp__oiio_api *oiio = wp__oiio(path, nullptr);
     return oiio && oiio->output_type(path, WP_TYPE_FLOAT) != WP_TYPE_UNKNOWN;

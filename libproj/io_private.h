@@ -67,6 +67,17 @@ wp_status wp__exr_write_mipmap(wp_image *const levels[], size_t n,
 /* The pixel type an EXR gets for a requested one: half or float. */
 wp_pixeltype wp__exr_type(wp_pixeltype want);
 
+/* PNG, read and written directly (io_png.c), giving what the module
+ * gives. Reading takes the whole file in memory; writing encodes
+ * everything (in parallel: threads 0 means one per online core) before
+ * writing the bytes to fd, a file or a pipe. */
+wp_status wp__png_read(wp_image **out, const unsigned char *data, size_t size,
+                       const wp_read_options *opt, const char *name, wp_error *err);
+wp_status wp__png_write(const wp_image *img, const wp_write_options *opt, int fd,
+                        int threads, const char *name, wp_error *err);
+/* The pixel type a PNG gets for a requested one: uint8 or uint16. */
+wp_pixeltype wp__png_type(wp_pixeltype want);
+
 /* Header checks made before any pixel memory is allocated: size, depth,
  * channel count against opt's limits, and (when file_bytes is known and
  * the file is not tiled) a claimed pixel count beyond max_per_byte pixels

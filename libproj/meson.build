@@ -49,6 +49,7 @@ libproj_sources = files(
   'io.cpp',
   'io_exr.cpp',
   'io_common.c',
+  'io_png.c',
   'io_module.c',
   'color.cpp',
   'convolve.c',
@@ -63,7 +64,7 @@ libproj_sources = files(
 module_dir = get_option('prefix') / get_option('libdir') / 'worldproj'
 libworldproj = both_libraries('worldproj', libproj_sources,
   c_args : ['-DWP_MODULE_DIR="' + module_dir + '"'],
-  dependencies : [openexr_dep, ocio_dep, thread_dep, m_dep, dl_dep],
+  dependencies : [openexr_dep, ocio_dep, png_dep, zlib_dep, thread_dep, m_dep, dl_dep],
   version : meson.project_version(),
   gnu_symbol_visibility : 'default',
   install : true)
@@ -71,7 +72,7 @@ libworldproj = both_libraries('worldproj', libproj_sources,
 libproj_inc = include_directories('.')
 worldproj_dep = declare_dependency(link_with : libworldproj.get_static_lib(),
   include_directories : libproj_inc,
-  dependencies : [openexr_dep, ocio_dep, thread_dep, m_dep, dl_dep])
+  dependencies : [openexr_dep, ocio_dep, png_dep, zlib_dep, thread_dep, m_dep, dl_dep])
 
 # The OpenImageIO backend, with its own copies of the few state-free
 # helpers it uses.

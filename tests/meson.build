@@ -41,6 +41,10 @@ test('layout-ffmpeg',
              dependencies : [worldproj_dep]),
   env : test_env, suite : 'unit', timeout : 300)
 
+# The direct PNG codec against the OpenImageIO module (loaded by the test).
+test('png', executable('test_png', 'test_png.c', dependencies : [worldproj_dep, png_dep, zlib_dep]),
+     env : test_env, suite : 'unit', timeout : 300, depends : [oiio_module])
+
 # The CLI tests' measuring instrument, and the CLI and pipeline tests:
 # real processes, real files, real pipes. Each script is one test.
 wpcheck = executable('wpcheck', 'wpcheck.c', dependencies : [worldproj_dep])
