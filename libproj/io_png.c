@@ -364,9 +364,14 @@ static unsigned sum_abs(const unsigned char *f, size_t n)
     return s;
 }
 
-static int paeth(int a, int b, int c)
+/* PNG's Paeth predictor, with p − a = b − c and so on written out so
+ * that the loop over a row vectorises. */
+static inline unsigned char paeth(unsigned char a, unsigned char b, unsigned char c)
 {
-    int p = a + b - c, pa = abs(p - a), pb = abs(p - b), pc = abs(p - c);
+    short pa = (short)(b - c), pb = (short)(a - c), pc = (short)(a + b - 2 * c);
+    pa = pa < 0 ? (short)-pa : pa;
+    pb = pb < 0 ? (short)-pb : pb;
+    pc = pc < 0 ? (short)-pc : pc;
     return pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
 }
 
@@ -374,28 +379,33 @@ static int paeth(int a, int b, int c)
  * dst[0 … n] with the filter byte first: each of PNG's five filters is
  * tried and the one with the least sum of absolute (signed) values kept,
  * the usual heuristic (libpng's). tmp holds 4 × n bytes. */
-static void filter_row(unsigned char *dst, const unsigned char *cur,
-                       const unsigned char *prev, size_t n, size_t bpp, unsigned char *tmp)
+static void filter_row(unsigned char *dst, const unsigned char *restrict cur,
+                       const unsigned char *restrict prev, size_t n, size_t bpp,
+                       unsigned char *restrict tmp)
 {
-    unsigned char *sub = tmp, *up = tmp + n, *avg = tmp + 2 * n, *pae = tmp + 3 * n;
+    unsigned char *restrict sub = tmp, *restrict up = tmp + n, *restrict avg = tmp + 2 * n,
+                            *restrict pae = tmp + 3 * n;
     for (size_t i = 0; i < bpp; i++) {
         sub[i] = cur[i];
-        up[i] = (unsigned char)(cur[i] - prev[i]);
         avg[i] = (unsigned char)(cur[i] - (prev[i] >> 1));
         pae[i] = (unsigned char)(cur[i] - prev[i]);
     }
-    for (size_t i = bpp; i < n; i++) {
-        sub[i] = (unsigned char)(cur[i] - cur[i - bpp]);
+    /* One loop a filter: each vectorises. */
+    for (size_t i = 0; i < n; i++)
         up[i] = (unsigned char)(cur[i] - prev[i]);
+    for (size_t i = bpp; i < n; i++)
+        sub[i] = (unsigned char)(cur[i] - cur[i - bpp]);
+    for (size_t i = bpp; i < n; i++)
         avg[i] = (unsigned char)(cur[i] - ((cur[i - bpp] + prev[i]) >> 1));
-    }
     for (size_t i = bpp; i < n; i++)
         pae[i] = (unsigned char)(cur[i] - paeth(cur[i - bpp], prev[i], prev[i - bpp]));
     const unsigned char *cand[5] = {cur, sub, up, avg, pae};
+    unsigned sums[5] = {sum_abs(cur, n), sum_abs(sub, n), sum_abs(up, n), sum_abs(avg, n),
+                        sum_abs(pae, n)};
     int best = 0;
-    unsigned least = sum_abs(cur, n);
+    unsigned least = sums[0];
     for (int k = 1; k < 5; k++) {
-        unsigned s = sum_abs(cand[k], n);
+        unsigned s = sums[k];
         if (s < least) {
             least = s;
             best = k;

@@ -84,4 +84,8 @@ benchmark('gather-floor', gather_floor, suite : 'bench', timeout : 600)
 bench_motionblur = executable('bench_motionblur', 'bench/motionblur.c',
                               dependencies : [worldproj_dep])
 benchmark('motionblur', bench_motionblur, suite : 'bench', timeout : 1800)
+# The direct PNG codec alone: encode with 1, 2, … threads and through the
+# module, decode both ways (tests/bench/png_speed.c).
+png_speed = executable('png_speed', 'bench/png_speed.c', dependencies : [worldproj_dep])
+benchmark('png-speed', png_speed, suite : 'bench', timeout : 600, depends : [oiio_module])
 subdir('fuzz')
