@@ -340,8 +340,10 @@ static void quantise_row(const encoder *e, int y, unsigned char *dst, unsigned *
                 float k = powf(fmax / (float)a, e->gamma);
                 for (int c = 0; c < ch; c++)
                     if (c != e->alpha) {
-                        unsigned f = (unsigned)((float)p[c] * k);
-                        p[c] = f < max ? f : max;
+                        /* clamped before the conversion, which overflows
+                         * for a large colour over a tiny alpha */
+                        float f = (float)p[c] * k;
+                        p[c] = f < fmax ? (unsigned)f : max;
                     }
             }
         }

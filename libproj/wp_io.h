@@ -1,5 +1,6 @@
 /* wp_io.h — reading and writing image files. OpenEXR is read and written
- * directly (the OpenEXR library); every other format goes through
+ * directly (the OpenEXR library), PNG too (libpng and zlib, giving what
+ * OpenImageIO gives, pixel for pixel); every other format goes through
  * OpenImageIO, in a module loaded on first use (worldproj-oiio.so, found
  * through $WORLDPROJ_OIIO_MODULE, beside the program or library, or in
  * the installed module directory; WP_ERR_CONFIG when it cannot be
@@ -95,7 +96,7 @@ wp_pixeltype wp_io_output_type(const char *path, const char *format,
                                wp_pixeltype requested);
 
 /* True if files with this name's extension can be written (all but EXR
- * ask the OpenImageIO module, loading it). */
+ * and PNG ask the OpenImageIO module, loading it). */
 bool wp_io_can_write(const char *path);
 
 #ifdef __cplusplus

@@ -42,8 +42,11 @@ test('layout-ffmpeg',
   env : test_env, suite : 'unit', timeout : 300)
 
 # The direct PNG codec against the OpenImageIO module (loaded by the test).
+# The module's reader allocates 64 MB a read (OpenImageIO's scanline
+# buffer), which meson's MALLOC_PERTURB_ would fill hundreds of times.
+png_env = environment({'MALLOC_PERTURB_' : '0'})
 test('png', executable('test_png', 'test_png.c', dependencies : [worldproj_dep, png_dep, zlib_dep]),
-     env : test_env, suite : 'unit', timeout : 300, depends : [oiio_module])
+     env : png_env, suite : 'unit', timeout : 300, depends : [oiio_module])
 
 # The CLI tests' measuring instrument, and the CLI and pipeline tests:
 # real processes, real files, real pipes. Each script is one test.

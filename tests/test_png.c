@@ -560,8 +560,8 @@ static void test_damaged(void)
     read_direct(&img, &bad, &e);
     CHECK(strstr(e.msg, "header claims 60000×30000 pixels"), "lying header: %s", e.msg);
     free(bad.data);
-    /* A zTXt of 64 MB of zeros in 64 KB: past libpng's chunk limit, dropped. */
-    size_t big = (size_t)64 << 20;
+    /* A zTXt of 16 MB of zeros in 16 KB: past libpng's 8 MB limit, dropped. */
+    size_t big = (size_t)16 << 20;
     unsigned char *zeros = calloc(1, big);
     uLongf zn = compressBound((uLong)big);
     unsigned char *z = malloc(zn + 16);
@@ -597,7 +597,7 @@ static void test_data(void)
         check_skip("OpenImageIO module not loaded: no real photographs compared");
         return;
     }
-    static const char *const photos[] = {"pannellum/examplepano.jpg", "humus_bridge2/posx.jpg"};
+    static const char *const photos[] = {"humus_bridge2/posx.jpg", "openexr/StageEnvCube.jpg"};
     int n = 0;
     for (size_t i = 0; i < sizeof photos / sizeof photos[0]; i++)
         for (int sixteen = 0; sixteen < 2; sixteen++) {
