@@ -198,6 +198,8 @@ wp_status read_memory(wp_image **out, const unsigned char *data, size_t size,
         return wp__exr_read(out, data, size, &opt, name, err);
     if (std::strcmp(fmt, "jpeg") == 0)
         return wp__jpeg_read(out, data, size, &opt, name, err);
+    if (std::strcmp(fmt, "png") == 0)
+        return wp__png_read(out, data, size, &opt, name, err);
     const wp__oiio_api *oiio = wp__oiio(name, err);
     if (!oiio)
         return WP_ERR_CONFIG;
@@ -242,15 +244,17 @@ wp_status read_file(wp_image **out, const char *path,
     /* Formats read directly are read from the mapped file. */
     const char *fmt = got > 0 ? sniff_format(head, (size_t)got) : nullptr;
     bool jpeg = fmt && std::strcmp(fmt, "jpeg") == 0;
-    if (fmt && (std::strcmp(fmt, "openexr") == 0 || jpeg)) {
+    bool png = fmt && std::strcmp(fmt, "png") == 0;
+    if (fmt && (std::strcmp(fmt, "openexr") == 0 || jpeg || png)) {
         void *m = ::mmap(nullptr, (size_t)st.st_size, PROT_READ, MAP_PRIVATE, fd, 0);
         ::close(fd);
         if (m == MAP_FAILED)
             return wp_error_set(err, WP_ERR_NOINPUT, "%s: %s", path, std::strerror(errno));
         ::madvise(m, (size_t)st.st_size, MADV_SEQUENTIAL);
         const unsigned char *b = static_cast<const unsigned char *>(m);
-        wp_status s = jpeg ? wp__jpeg_read(out, b, (size_t)st.st_size, &opt, path, err)
-                           : wp__exr_read(out, b, (size_t)st.st_size, &opt, path, err);
+        wp_status s = jpeg  ? wp__jpeg_read(out, b, (size_t)st.st_size, &opt, path, err)
+                      : png ? wp__png_read(out, b, (size_t)st.st_size, &opt, path, err)
+                            : wp__exr_read(out, b, (size_t)st.st_size, &opt, path, err);
         ::munmap(m, (size_t)st.st_size);
         return s;
     }
@@ -297,6 +301,13 @@ bool is_jpeg(const char *format, const char *path)
     return names_format(format, path, names);
 }
 
+/* The same for PNG, written directly too. */
+bool is_png(const char *format, const char *path)
+{
+    static const char *const names[] = {"png", nullptr};
+    return names_format(format, path, names);
+}
+
 wp_status write_stdout(const wp_image *img, const wp_write_options &opt,
                        wp_error *err)
 {
@@ -312,6 +323,8 @@ wp_status write_stdout(const wp_image *img, const wp_write_options &opt,
         return wp__exr_write(img, &opt, true, 1, name, err);
     if (is_jpeg(fmt, nullptr))
         return wp__jpeg_write(img, &opt, true, 1, name, err);
+    if (is_png(fmt, nullptr))
+        return wp__png_write(img, &opt, 1, 0, name, err);
     const wp__oiio_api *oiio = wp__oiio(name, err);
     if (!oiio)
         return WP_ERR_CONFIG;
@@ -418,6 +431,10 @@ wp_status write_file(const wp_image *img, const char *path,
     }
     if (is_jpeg(opt.format, path)) {
         s = wp__jpeg_write(img, &opt, false, tmp.fd(), path, err);
+        return s != WP_OK ? s : tmp.commit(err);
+    }
+    if (is_png(opt.format, path)) {
+        s = wp__png_write(img, &opt, tmp.fd(), 0, path, err);
         return s != WP_OK ? s : tmp.commit(err);
     }
     const wp__oiio_api *oiio = wp__oiio(path, err);
@@ -530,6 +547,8 @@ wp_pixeltype wp_io_output_type(const char *path, const char *format,
         return wp__exr_type(requested);
     if (is_jpeg(fmt, path))
         return WP_TYPE_UINT8;
+    if (is_png(fmt, path))
+        return wp__png_type(requested);
     wp_pixeltype t = WP_TYPE_UNKNOWN;
     if (const wp__oiio_api *oiio = wp__oiio(what, nullptr))
         t = oiio->output_type(what, requested);
@@ -538,7 +557,7 @@ wp_pixeltype wp_io_output_type(const char *path, const char *format,
 
 bool wp_io_can_write(const char *path)
 {
-    if (is_exr(nullptr, path) || is_jpeg(nullptr, path))
+    if (is_exr(nullptr, path) || is_jpeg(nullptr, path) || is_png(nullptr, path))
         return true;
     const wp__oiio_api *oiio = wp__oiio(path, nullptr);
     return oiio && oiio->output_type(path, WP_TYPE_FLOAT) != WP_TYPE_UNKNOWN;

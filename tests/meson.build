@@ -42,6 +42,13 @@ test('layout-ffmpeg',
              dependencies : [worldproj_dep]),
   env : test_env, suite : 'unit', timeout : 300)
 
+# The direct PNG codec against the OpenImageIO module (loaded by the test).
+# The module's reader allocates 64 MB a read (OpenImageIO's scanline
+# buffer), which meson's MALLOC_PERTURB_ would fill hundreds of times.
+png_env = environment({'MALLOC_PERTURB_' : '0'})
+test('png', executable('test_png', 'test_png.c', dependencies : [worldproj_dep, png_dep, zlib_dep]),
+     env : png_env, suite : 'unit', timeout : 300, depends : [oiio_module])
+
 # The CLI tests' measuring instrument, and the CLI and pipeline tests:
 # real processes, real files, real pipes. Each script is one test.
 wpcheck = executable('wpcheck', 'wpcheck.c', dependencies : [worldproj_dep])
@@ -81,4 +88,8 @@ benchmark('gather-floor', gather_floor, suite : 'bench', timeout : 600)
 bench_motionblur = executable('bench_motionblur', 'bench/motionblur.c',
                               dependencies : [worldproj_dep])
 benchmark('motionblur', bench_motionblur, suite : 'bench', timeout : 1800)
+# The direct PNG codec alone: encode with 1, 2, … threads and through the
+# module, decode both ways (tests/bench/png_speed.c).
+png_speed = executable('png_speed', 'bench/png_speed.c', dependencies : [worldproj_dep])
+benchmark('png-speed', png_speed, suite : 'bench', timeout : 600, depends : [oiio_module])
 subdir('fuzz')
