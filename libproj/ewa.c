@@ -46,144 +46,139 @@
  * then cut at the border, which at that level (a few texels for the whole
  * sphere) changes nothing visible.
  *
- * Per level: the support |q.x| < ½ + w_x, |q.y| < ½ + w_y is walked row by
- * row over its exact extent in each row (two intervals in u intersected),
- * q stepped linearly along the row, weights and sums in float within a
- * row and in double across rows.
+ * Cost. A row of output pixels is set up together, in loops over arrays
+ * that vectorise (the SVD, the level, each level's footprint). Per level
+ * the support |q.x| < ½ + w_x, |q.y| < ½ + w_y is walked row by row, in
+ * float and relative to the texel holding the centre: over the
+ * footprint's bounding box (the same columns in every row, q stepped by
+ * M's columns), or, for a footprint that is long and slanted (its box at
+ * least twice its support, wider than 8 texels), over each row's exact
+ * extent (the two strips' intervals intersected). On x86-64 processors
+ * with AVX2 and FMA (asked at run time) the walk takes 8 texels a vector
+ * for 1 to 4 channels: their q.x and q.y, the weights, spread over the
+ * channels' interleave by a permute, the texels read with masked loads
+ * never beyond the span; elsewhere, and for more channels, it is plain C
+ * of the same weights. Sums are in float.
  */
+#include "fastmath.h"
 #include "filter.h"
 
+#include <float.h>
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
-static inline const float *px(const wp_plane *p, int x, int y)
-{
-    return p->origin + (ptrdiff_t)y * (ptrdiff_t)p->stride +
-           (ptrdiff_t)x * p->channels;
-}
+#if defined(__GNUC__) && defined(__x86_64__)
+#define EWA_AVX2 1
+#include <immintrin.h>
+#else
+#define EWA_AVX2 0
+#endif
 
 /* J = s1·u·vᵀ + s2·u⊥·v⊥ᵀ with unit u, v (u⊥ = (−u_y, u_x)), s1 ≥ |s2|
- * and s2 signed (negative for a mirroring J). False for a non-finite or
- * zero J. */
-static bool svd2(const double J[2][2], double *s1, double *s2, double u[2],
-                 double v[2])
+ * and s2 signed (negative for a mirroring J); o = {s1, s2, ux, uy, vx,
+ * vy}, s1 = 0 for a non-finite or zero J. Branch-free, so that a loop of
+ * it vectorises. */
+static inline void svd2(double a, double b, double c, double d, double o[6])
 {
-    double a = J[0][0], b = J[0][1], c = J[1][0], d = J[1][1];
     double p = a * a + c * c, r = a * b + c * d, s = b * b + d * d; /* JᵀJ */
-    if (!isfinite(p) || !isfinite(r) || !isfinite(s) || !isfinite(p + s))
-        return false;
     double h = 0.5 * (p - s), e = sqrt(h * h + r * r);
-    if (!isfinite(e))
-        return false;
     double l1 = 0.5 * (p + s) + e;
-    /* Unit eigenvector of l1: the better conditioned of the two rows. */
-    double vx = 1, vy = 0;
-    if (e > 0) {
-        double p0 = r, p1 = l1 - p, q0 = l1 - s, q1 = r;
-        if (p0 * p0 + p1 * p1 >= q0 * q0 + q1 * q1)
-            vx = p0, vy = p1;
-        else
-            vx = q0, vy = q1;
-        double n = sqrt(vx * vx + vy * vy);
-        vx /= n, vy /= n;
-    }
+    /* Unit eigenvector of l1: the better conditioned of the two rows
+     * ((1, 0) when JᵀJ is a multiple of I). */
+    double p0 = r, p1 = l1 - p, q0 = l1 - s, q1 = r;
+    double np = p0 * p0 + p1 * p1, nq = q0 * q0 + q1 * q1;
+    bool first = np >= nq;
+    double vx = first ? p0 : q0, vy = first ? p1 : q1, nv = first ? np : nq;
+    double iv = 1 / sqrt(nv > 0 ? nv : 1);
+    vx = nv > 0 ? vx * iv : 1;
+    vy = nv > 0 ? vy * iv : 0;
     double ux = a * vx + b * vy, uy = c * vx + d * vy;
     double n = sqrt(ux * ux + uy * uy);
-    if (!(n > 0) || !isfinite(n))
-        return false;
-    ux /= n, uy /= n;
-    if (ux < 0 || (ux == 0 && uy < 0))
-        ux = -ux, uy = -uy, vx = -vx, vy = -vy;
-    *s1 = n;
-    *s2 = -uy * (b * vx - a * vy) + ux * (d * vx - c * vy);
-    u[0] = ux, u[1] = uy, v[0] = vx, v[1] = vy;
-    return true;
+    bool ok = n > 0 && n <= DBL_MAX && fabs(p + s) <= DBL_MAX && fabs(e) <= DBL_MAX;
+    double in = 1 / (ok ? n : 1);
+    ux *= in, uy *= in;
+    double f = ux < 0 || (ux == 0 && uy < 0) ? -1 : 1;
+    ux *= f, uy *= f, vx *= f, vy *= f;
+    o[0] = ok ? n : 0;
+    o[1] = -uy * (b * vx - a * vy) + ux * (d * vx - c * vy);
+    o[2] = ux, o[3] = uy, o[4] = vx, o[5] = vy;
+}
+
+/* The footprint at a level: a setup's axes scaled by sc and clamped to a
+ * texel (see wp__ewa_box): o = {J00, J01, J10, J11, M00, M01, M10, M11,
+ * hx, hy, kx, ky, rx, ry, area}, rx and ry the footprint's half-extents
+ * in texels and area its support's (in texels²). Branch-free too. */
+enum { BOX_N = 15 };
+static inline void box(double major, double minor, double minor_signed, double ux,
+                       double uy, double vx, double vy, double sc, double o[BOX_N])
+{
+    double t1 = major * sc, t2 = minor * sc;
+    t1 = t1 > 1 ? t1 : 1;
+    t2 = t2 > 1 ? t2 : 1;
+    double area = t1 * t2;
+    t2 = minor_signed < 0 ? -t2 : t2;
+    double J00 = t1 * ux * vx + t2 * uy * vy, J01 = t1 * ux * vy - t2 * uy * vx;
+    double J10 = t1 * uy * vx - t2 * ux * vy, J11 = t1 * uy * vy + t2 * ux * vx;
+    double i1 = 1 / t1, i2 = 1 / t2;
+    double M00 = vx * ux * i1 + vy * uy * i2, M01 = vx * uy * i1 - vy * ux * i2;
+    double M10 = vy * ux * i1 - vx * uy * i2, M11 = vy * uy * i1 + vx * ux * i2;
+    double wx = 0.5 * sqrt(M00 * M00 + M01 * M01);
+    double wy = 0.5 * sqrt(M10 * M10 + M11 * M11);
+    double hx = 0.5 + wx, hy = 0.5 + wy;
+    o[0] = J00, o[1] = J01, o[2] = J10, o[3] = J11;
+    o[4] = M00, o[5] = M01, o[6] = M10, o[7] = M11;
+    o[8] = hx, o[9] = hy, o[10] = 0.5 / wx, o[11] = 0.5 / wy;
+    o[12] = fabs(J00) * hx + fabs(J01) * hy;
+    o[13] = fabs(J10) * hx + fabs(J11) * hy;
+    o[14] = 4 * hx * hy * area;
+}
+
+/* Level L = ⌊log2(b / b₀)⌋ of at most `levels`, and the next one blended
+ * in over the last WP__EWA_BLEND of the octave, linearly in b
+ * (continuous, and no logarithm per pixel: the exponent's bits). */
+static inline int level_of(double b, int levels, float *blend)
+{
+    double q = b * (1 / WP__EWA_MINOR);
+    uint64_t bits;
+    memcpy(&bits, &q, sizeof bits);
+    int L = q >= 1 ? (int)(bits >> 52) - 1023 : 0;
+    L = L < levels - 1 ? L : levels - 1;
+    L = L > 0 ? L : 0;
+    const double start = 1.6817928305074290; /* 2^(1 − WP__EWA_BLEND) */
+    double r = q / (double)(1ull << L);
+    *blend = L < levels - 1 && r > start ? (float)((r - start) * (1 / (2 - start))) : 0;
+    return L;
 }
 
 bool wp__ewa_setup_of(const wp_source *src, const double J[2][2],
                       wp__ewa_setup *s)
 {
-    double s1, s2, u[2], v[2];
-    if (!J || !svd2(J, &s1, &s2, u, v))
+    double o[6];
+    if (!J)
         return false;
-    double b = s1 * (1 / WP__EWA_MAX_ECC);
-    b = fabs(s2) > b ? fabs(s2) : b;
-    s->major = s1;
-    s->minor = b;
-    s->minor_signed = s2;
-    s->ux = u[0], s->uy = u[1], s->vx = v[0], s->vy = v[1];
+    svd2(J[0][0], J[0][1], J[1][0], J[1][1], o);
+    if (!(o[0] > 0))
+        return false;
+    double b = o[0] * (1 / WP__EWA_MAX_ECC);
+    s->major = o[0];
+    s->minor = fabs(o[1]) > b ? fabs(o[1]) : b;
+    s->minor_signed = o[1];
+    s->ux = o[2], s->uy = o[3], s->vx = o[4], s->vy = o[5];
     int levels = src->pyramid ? src->pyramid->levels : 1;
-    /* Level L = ⌊log2(b / b₀)⌋, and the next one blended in over the
-     * last WP__EWA_BLEND of the octave, linearly in b (continuous, and no
-     * logarithm per pixel). */
-    int L = 0;
-    double lo = WP__EWA_MINOR; /* b₀·2^L */
-    while (L < levels - 1 && b >= 2 * lo)
-        L++, lo *= 2;
-    s->level[0] = s->level[1] = L;
-    s->blend = 0;
-    const double start = 1.6817928305074290; /* 2^(1 − WP__EWA_BLEND) */
-    double r = b / lo;
-    if (L < levels - 1 && r > start) {
-        s->level[1] = L + 1;
-        s->blend = (float)((r - start) * (1 / (2 - start)));
-    }
+    int L = level_of(s->minor, levels, &s->blend);
+    s->level[0] = L;
+    s->level[1] = s->blend > 0 ? L + 1 : L;
     return true;
 }
 
 void wp__ewa_box_of(const wp__ewa_setup *s, double sc, wp__ewa_box *b)
 {
-    double t1 = s->major * sc, t2 = s->minor * sc;
-    t1 = t1 > 1 ? t1 : 1;
-    t2 = t2 > 1 ? t2 : 1;
-    t2 = s->minor_signed < 0 ? -t2 : t2;
-    double ux = s->ux, uy = s->uy, vx = s->vx, vy = s->vy;
-    b->J[0][0] = t1 * ux * vx + t2 * uy * vy;
-    b->J[0][1] = t1 * ux * vy - t2 * uy * vx;
-    b->J[1][0] = t1 * uy * vx - t2 * ux * vy;
-    b->J[1][1] = t1 * uy * vy + t2 * ux * vx;
-    double i1 = 1 / t1, i2 = 1 / t2;
-    b->M[0][0] = vx * ux * i1 + vy * uy * i2;
-    b->M[0][1] = vx * uy * i1 - vy * ux * i2;
-    b->M[1][0] = vy * ux * i1 - vx * uy * i2;
-    b->M[1][1] = vy * uy * i1 + vx * ux * i2;
-    double wx = 0.5 * sqrt(b->M[0][0] * b->M[0][0] + b->M[0][1] * b->M[0][1]);
-    double wy = 0.5 * sqrt(b->M[1][0] * b->M[1][0] + b->M[1][1] * b->M[1][1]);
-    b->hx = 0.5 + wx, b->kx = 0.5 / wx;
-    b->hy = 0.5 + wy, b->ky = 0.5 / wy;
-}
-
-/* The footprint's half-extents in texels. */
-static inline void reach(const wp__ewa_box *b, double *rx, double *ry)
-{
-    *rx = fabs(b->J[0][0]) * b->hx + fabs(b->J[0][1]) * b->hy;
-    *ry = fabs(b->J[1][0]) * b->hx + fabs(b->J[1][1]) * b->hy;
-}
-
-/* One texel row: acc += Σ w·texel over n texels from row, q stepping by
- * (dx, dy) a texel. ch is a constant where this is inlined for the
- * common channel counts. */
-static inline void row_sum(const float *restrict row, int n, int ch, float qx,
-                           float qy, float dx, float dy, float hx, float hy,
-                           float kx, float ky, double *restrict acc, double *wsum)
-{
-    float a[WP_MAX_CHANNELS], ws = 0;
-    for (int c = 0; c < ch; c++)
-        a[c] = 0;
-    for (int i = 0; i < n; i++, row += ch, qx += dx, qy += dy) {
-        float ex = (hx - fabsf(qx)) * kx, ey = (hy - fabsf(qy)) * ky;
-        ex = ex < 1 ? ex : 1;
-        ey = ey < 1 ? ey : 1;
-        ex = ex > 0 ? ex : 0;
-        ey = ey > 0 ? ey : 0;
-        float w = ex * ey;
-        ws += w;
-        for (int c = 0; c < ch; c++)
-            a[c] += w * row[c];
-    }
-    for (int c = 0; c < ch; c++)
-        acc[c] += a[c];
-    *wsum += ws;
+    double o[BOX_N];
+    box(s->major, s->minor, s->minor_signed, s->ux, s->uy, s->vx, s->vy, sc, o);
+    memcpy(b->J, o, sizeof b->J);
+    memcpy(b->M, o + 4, sizeof b->M);
+    b->hx = o[8], b->hy = o[9], b->kx = o[10], b->ky = o[11];
 }
 
 /* floor and ceil for values well inside the int range. */
@@ -198,96 +193,339 @@ static inline int iceil(double v)
     return i + (v > i);
 }
 
-/* The u with |m·u + c·v| < h, as l0 + l1·v < u < r0 + r1·v (for m = 0,
- * a strip parallel to the rows, ±big: the reach lets through only rows
- * it crosses, or their weights are 0). */
-static inline void bounds(double m, double c, double h, double big, double l[2],
-                          double r[2])
+/* A level's walk, in float and relative to the texel (xi, yi) holding
+ * the centre, so that no coordinate is large. Rows dj0 … dj1 (v = dj + ½
+ * − fy), texels di (u = di + ½ − fx) of the box di0 … di0 + nx − 1, or
+ * with spans those with lo(v) ≤ di ≤ hi(v) inside it, lo(v) = max(lx −
+ * sx·v, ly − sy·v), hi(v) = min(hx − sx·v, hy − sy·v). A texel weighs
+ * clamp(hkx − |q.x|·kx, 0, 1)·clamp(hky − |q.y|·ky, 0, 1), q = M·(u, v). */
+typedef struct walk {
+    const float *base; /* texel (xi, yi) */
+    ptrdiff_t stride;
+    int dj0, dj1, di0, nx;
+    bool spans;
+    float u0, v0; /* u of di0, v of dj0 */
+    float m00, m01, m10, m11, hkx, kx, hky, ky;
+    float lx, hx, sx, ly, hy, sy, lo_min, hi_max; /* spans only */
+} walk;
+
+/* A strip |m·u + c·v| < h as bounds on di = u − u0 and its slope in v;
+ * one nearly parallel to the rows is left to the other strip (the rows
+ * it does not cross get weights of 0). Branch-free. */
+static inline void strip(double m, double c, double h, double u0, double big,
+                         double o[3])
 {
-    if (m == 0) {
-        l[0] = -big, l[1] = 0, r[0] = big, r[1] = 0;
+    bool flat = fabs(m) * big <= h;
+    double im = 1 / (flat ? 1 : m), a = fabs(h * im);
+    o[0] = flat ? -big : -a - u0;
+    o[1] = flat ? big : a - u0;
+    o[2] = flat ? 0 : c * im;
+}
+
+/* The walk's plan for footprint o (box's values o[0], o[os], …) at
+ * (x, y) in a plane of w × h texels and border bd, as numbers (so that a
+ * loop of it vectorises): q = {xi, yi, di0, nx, dj0, dj1, u0, v0, spans,
+ * lx, hx, sx, ly, hy, sy}; nx ≤ 0 or dj1 < dj0 when it covers no texel. */
+enum { PLAN_N = 15 };
+static inline void plan(double x, double y, double w, double h, double bd,
+                        const double *o, ptrdiff_t os, double q[PLAN_N])
+{
+    /* Positions beyond the padded area are clamped to it (a border holds
+     * every footprint of a position inside the plane; this keeps a wild
+     * one safe). */
+    x = x < -bd ? -bd : (x > w + bd ? w + bd : x);
+    y = y < -bd ? -bd : (y > h + bd ? h + bd : y);
+    double xi = floor(x), yi = floor(y);
+    double fx = x - xi, fy = y - yi, rx = o[12 * os], ry = o[13 * os];
+    double di0 = ceil(fx - 0.5 - rx), di1 = floor(fx - 0.5 + rx);
+    double dj0 = ceil(fy - 0.5 - ry), dj1 = floor(fy - 0.5 + ry);
+    di0 = di0 < -bd - xi ? -bd - xi : di0;
+    di1 = di1 > w + bd - 1 - xi ? w + bd - 1 - xi : di1;
+    dj0 = dj0 < -bd - yi ? -bd - yi : dj0;
+    dj1 = dj1 > h + bd - 1 - yi ? h + bd - 1 - yi : dj1;
+    q[0] = xi, q[1] = yi, q[2] = di0, q[3] = di1 - di0 + 1, q[4] = dj0, q[5] = dj1;
+    q[6] = di0 + 0.5 - fx, q[7] = dj0 + 0.5 - fy;
+    q[8] = q[3] > 8 && q[3] * (dj1 - dj0 + 1) > 2 * o[14 * os];
+    strip(o[4 * os], o[5 * os], o[8 * os], 0.5 - fx, rx + 2, q + 9);
+    strip(o[6 * os], o[7 * os], o[9 * os], 0.5 - fx, rx + 2, q + 12);
+}
+
+/* The walk over plane p of footprint o with plan q (q[0], q[qs], …);
+ * false when it covers no texel. */
+static inline bool walk_of(const wp_plane *p, const double *o, ptrdiff_t os,
+                           const double *q, ptrdiff_t qs, walk *w)
+{
+    w->nx = (int)q[3 * qs];
+    w->dj0 = (int)q[4 * qs], w->dj1 = (int)q[5 * qs];
+    if (w->nx <= 0 || w->dj1 < w->dj0)
+        return false;
+    int ch = p->channels;
+    w->base = p->origin + (ptrdiff_t)q[qs] * (ptrdiff_t)p->stride +
+              (ptrdiff_t)q[0] * ch;
+    w->stride = (ptrdiff_t)p->stride;
+    w->di0 = (int)q[2 * qs];
+    w->u0 = (float)q[6 * qs], w->v0 = (float)q[7 * qs];
+    w->m00 = (float)o[4 * os], w->m01 = (float)o[5 * os];
+    w->m10 = (float)o[6 * os], w->m11 = (float)o[7 * os];
+    w->kx = (float)o[10 * os], w->hkx = (float)(o[8 * os] * o[10 * os]);
+    w->ky = (float)o[11 * os], w->hky = (float)(o[9 * os] * o[11 * os]);
+    w->spans = q[8 * qs] != 0;
+    if (w->spans) {
+        w->lx = (float)q[9 * qs], w->hx = (float)q[10 * qs], w->sx = (float)q[11 * qs];
+        w->ly = (float)q[12 * qs], w->hy = (float)q[13 * qs], w->sy = (float)q[14 * qs];
+        w->lo_min = (float)w->di0, w->hi_max = (float)(w->di0 + w->nx - 1);
+    }
+    return true;
+}
+
+/* Row dj's texels: with spans, *di0 … *di1 and the first one's q;
+ * without, the box's. Returns the row's first texel. */
+static inline const float *row_of(const walk *w, int ch, int dj, float v, int *di0,
+                                  int *di1, float *qx, float *qy)
+{
+    float u = w->u0;
+    *di0 = w->di0, *di1 = w->di0 + w->nx - 1;
+    if (w->spans) {
+        float lo = w->lx - w->sx * v, l2 = w->ly - w->sy * v;
+        float hi = w->hx - w->sx * v, h2 = w->hy - w->sy * v;
+        lo = lo > l2 ? lo : l2;
+        hi = hi < h2 ? hi : h2;
+        lo = lo > w->lo_min ? lo : w->lo_min;
+        hi = hi < w->hi_max ? hi : w->hi_max;
+        *di0 = (int)ceilf(lo), *di1 = (int)floorf(hi);
+        u += (float)(*di0 - w->di0);
+    }
+    *qx = w->m00 * u + w->m01 * v;
+    *qy = w->m10 * u + w->m11 * v;
+    return w->base + dj * w->stride + (ptrdiff_t)*di0 * ch;
+}
+
+/* The walk in plain C, any channel count: sum[c] = Σ weight·texel,
+ * returns Σ weight. ch is a constant where this is inlined. */
+static inline float walk_c(const walk *w, int ch, float *restrict sum)
+{
+    float ws = 0;
+    for (int c = 0; c < ch; c++)
+        sum[c] = 0;
+    float v = w->v0;
+    for (int dj = w->dj0; dj <= w->dj1; dj++, v += 1) {
+        int i0, i1;
+        float qx, qy;
+        const float *row = row_of(w, ch, dj, v, &i0, &i1, &qx, &qy);
+        for (int i = i0; i <= i1; i++, row += ch, qx += w->m00, qy += w->m10) {
+            float ex = w->hkx - fabsf(qx) * w->kx, ey = w->hky - fabsf(qy) * w->ky;
+            ex = ex < 1 ? ex : 1;
+            ey = ey < 1 ? ey : 1;
+            ex = ex > 0 ? ex : 0;
+            ey = ey > 0 ? ey : 0;
+            float wt = ex * ey;
+            ws += wt;
+            for (int c = 0; c < ch; c++)
+                sum[c] += wt * row[c];
+        }
+    }
+    return ws;
+}
+
+static float walk_any(const walk *w, int ch, float *sum)
+{
+    return walk_c(w, ch, sum);
+}
+
+#if EWA_AVX2
+#define AVX2 __attribute__((target("avx2,fma")))
+
+/* −1 for 32 lanes, then 0: a load from mask32 + 32 − m has its first m
+ * lanes set. */
+static const int32_t mask32[64] = {
+    -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1,
+    -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1};
+
+/* The texel of each float of the k-th vector of 8 texels of ch channels:
+ * spread[ch − 1][k][lane] = (8k + lane) / ch. */
+static const int32_t spread[4][4][8] = {
+    {{0, 1, 2, 3, 4, 5, 6, 7}},
+    {{0, 0, 1, 1, 2, 2, 3, 3}, {4, 4, 5, 5, 6, 6, 7, 7}},
+    {{0, 0, 0, 1, 1, 1, 2, 2}, {2, 3, 3, 3, 4, 4, 4, 5}, {5, 5, 6, 6, 6, 7, 7, 7}},
+    {{0, 0, 0, 0, 1, 1, 1, 1}, {2, 2, 2, 2, 3, 3, 3, 3},
+     {4, 4, 4, 4, 5, 5, 5, 5}, {6, 6, 6, 6, 7, 7, 7, 7}},
+};
+
+typedef struct vk { /* a walk's constants as vectors */
+    __m256 kx, hkx, ky, hky, absm, zero, one;
+    __m256i idx[4];
+} vk;
+
+/* The first m ≤ 8 texels from row (q of the first in qx, qy lane 0 …):
+ * acc += weight·texel, ws += weight. The masks of m: wm for the weights,
+ * dm[k] for the k-th vector of texels. */
+typedef struct masks {
+    __m256 wm;
+    __m256i dm[4];
+} masks;
+
+AVX2 static inline void masks_of(int ch, int m, masks *M)
+{
+    M->wm = _mm256_loadu_ps((const float *)(mask32 + 32 - m));
+    for (int k = 0; k < ch; k++)
+        M->dm[k] = _mm256_loadu_si256((const __m256i *)(mask32 + 32 - m * ch + 8 * k));
+}
+
+AVX2 static inline void texels8(const vk *K, int ch, const float *row, __m256 qx,
+                                __m256 qy, const masks *M, __m256 *acc, __m256 *ws)
+{
+    __m256 ex = _mm256_fnmadd_ps(_mm256_and_ps(qx, K->absm), K->kx, K->hkx);
+    __m256 ey = _mm256_fnmadd_ps(_mm256_and_ps(qy, K->absm), K->ky, K->hky);
+    ex = _mm256_min_ps(_mm256_max_ps(ex, K->zero), K->one);
+    ey = _mm256_min_ps(_mm256_max_ps(ey, K->zero), K->one);
+    __m256 wt = _mm256_mul_ps(ex, ey);
+    if (M)
+        wt = _mm256_and_ps(wt, M->wm);
+    *ws = _mm256_add_ps(*ws, wt);
+    for (int k = 0; k < ch; k++) {
+        __m256 t = M ? _mm256_maskload_ps(row + 8 * k, M->dm[k]) : _mm256_loadu_ps(row + 8 * k);
+        acc[k] = _mm256_fmadd_ps(_mm256_permutevar8x32_ps(wt, K->idx[k]), t, acc[k]);
+    }
+}
+
+/* The walk 8 texels at a time, for ch ≤ 4 (a constant where inlined). */
+AVX2 static inline float walk_avx2(const walk *w, int ch, float *restrict sum)
+{
+    vk K;
+    K.kx = _mm256_set1_ps(w->kx), K.hkx = _mm256_set1_ps(w->hkx);
+    K.ky = _mm256_set1_ps(w->ky), K.hky = _mm256_set1_ps(w->hky);
+    K.absm = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+    K.zero = _mm256_setzero_ps(), K.one = _mm256_set1_ps(1);
+    const __m256 iota = _mm256_setr_ps(0, 1, 2, 3, 4, 5, 6, 7);
+    const __m256 dqx = _mm256_mul_ps(iota, _mm256_set1_ps(w->m00));
+    const __m256 dqy = _mm256_mul_ps(iota, _mm256_set1_ps(w->m10));
+    const __m256 sx = _mm256_set1_ps(8 * w->m00), sy = _mm256_set1_ps(8 * w->m10);
+    __m256 acc[4], ws = K.zero;
+    for (int k = 0; k < ch; k++) {
+        K.idx[k] = _mm256_loadu_si256((const __m256i *)spread[ch - 1][k]);
+        acc[k] = K.zero;
+    }
+    float v = w->v0;
+    if (!w->spans) {
+        /* The box: the same columns, masks and steps in every row. */
+        int nv = (w->nx + 7) / 8;
+        masks M;
+        masks_of(ch, w->nx - 8 * (nv - 1), &M);
+        float qx, qy;
+        int i0, i1;
+        const float *row = row_of(w, ch, w->dj0, v, &i0, &i1, &qx, &qy);
+        __m256 QX = _mm256_add_ps(_mm256_set1_ps(qx), dqx);
+        __m256 QY = _mm256_add_ps(_mm256_set1_ps(qy), dqy);
+        const __m256 rx = _mm256_set1_ps(w->m01), ry = _mm256_set1_ps(w->m11);
+        for (int dj = w->dj0; dj <= w->dj1; dj++) {
+            __m256 X = QX, Y = QY;
+            const float *r = row;
+            for (int k = 1; k < nv; k++, r += 8 * ch) {
+                texels8(&K, ch, r, X, Y, NULL, acc, &ws);
+                X = _mm256_add_ps(X, sx);
+                Y = _mm256_add_ps(Y, sy);
+            }
+            texels8(&K, ch, r, X, Y, &M, acc, &ws);
+            row += w->stride;
+            QX = _mm256_add_ps(QX, rx);
+            QY = _mm256_add_ps(QY, ry);
+        }
+    } else {
+        for (int dj = w->dj0; dj <= w->dj1; dj++, v += 1) {
+            int i0, i1;
+            float qx, qy;
+            const float *row = row_of(w, ch, dj, v, &i0, &i1, &qx, &qy);
+            __m256 X = _mm256_add_ps(_mm256_set1_ps(qx), dqx);
+            __m256 Y = _mm256_add_ps(_mm256_set1_ps(qy), dqy);
+            int n = i1 - i0 + 1;
+            for (; n > 8; n -= 8, row += 8 * ch) {
+                texels8(&K, ch, row, X, Y, NULL, acc, &ws);
+                X = _mm256_add_ps(X, sx);
+                Y = _mm256_add_ps(Y, sy);
+            }
+            if (n > 0) {
+                masks M;
+                masks_of(ch, n, &M);
+                texels8(&K, ch, row, X, Y, &M, acc, &ws);
+            }
+        }
+    }
+    float a[32], t[8];
+    for (int k = 0; k < ch; k++)
+        _mm256_storeu_ps(a + 8 * k, acc[k]);
+    _mm256_storeu_ps(t, ws);
+    for (int c = 0; c < ch; c++)
+        sum[c] = 0;
+    for (int i = 0; i < 8; i++)
+        for (int c = 0; c < ch; c++)
+            sum[c] += a[i * ch + c];
+    return ((t[0] + t[4]) + (t[1] + t[5])) + ((t[2] + t[6]) + (t[3] + t[7]));
+}
+
+AVX2 static float walk_avx2_1(const walk *w, float *s)
+{
+    return walk_avx2(w, 1, s);
+}
+AVX2 static float walk_avx2_2(const walk *w, float *s)
+{
+    return walk_avx2(w, 2, s);
+}
+AVX2 static float walk_avx2_3(const walk *w, float *s)
+{
+    return walk_avx2(w, 3, s);
+}
+AVX2 static float walk_avx2_4(const walk *w, float *s)
+{
+    return walk_avx2(w, 4, s);
+}
+#endif
+
+/* EWA over one level: plane p's footprint o with plan q at (x, y). */
+static void level(const wp_plane *p, double x, double y, const double *o,
+                  ptrdiff_t os, const double *q, ptrdiff_t qs, float *out)
+{
+    int ch = p->channels;
+    walk w;
+    float sum[WP_MAX_CHANNELS], ws = 0;
+    if (walk_of(p, o, os, q, qs, &w)) {
+#if EWA_AVX2
+        if (ch <= 4 && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
+            switch (ch) {
+            case 1: ws = walk_avx2_1(&w, sum); break;
+            case 2: ws = walk_avx2_2(&w, sum); break;
+            case 3: ws = walk_avx2_3(&w, sum); break;
+            default: ws = walk_avx2_4(&w, sum); break;
+            }
+        } else
+#endif
+        switch (ch) {
+        case 1: ws = walk_c(&w, 1, sum); break;
+        case 3: ws = walk_c(&w, 3, sum); break;
+        case 4: ws = walk_c(&w, 4, sum); break;
+        default: ws = walk_any(&w, ch, sum); break;
+        }
+    }
+    if (!(ws > 0)) {
+        wp__filter_bilinear(p, x, y, out);
         return;
     }
-    double im = 1 / m, a0 = -h * im, b0 = h * im;
-    l[0] = a0 < b0 ? a0 : b0, r[0] = a0 < b0 ? b0 : a0;
-    l[1] = r[1] = -c * im;
+    float inv = 1 / ws;
+    for (int c = 0; c < ch; c++)
+        out[c] = sum[c] * inv;
 }
 
 void wp__ewa_level(const wp_plane *p, double x, double y, const wp__ewa_box *b,
                    float *out)
 {
-    int ch = p->channels, bd = p->border;
-    /* Positions beyond the padded area are clamped to it (a border holds
-     * every footprint of a position inside the plane; this keeps a wild
-     * one safe). */
-    x = x < -bd ? -bd : (x > p->width + bd ? p->width + bd : x);
-    y = y < -bd ? -bd : (y > p->height + bd ? p->height + bd : y);
-    double rx, ry;
-    reach(b, &rx, &ry);
-    int j0 = iceil(y - 0.5 - ry), j1 = ifloor(y - 0.5 + ry);
-    j0 = j0 < -bd ? -bd : j0;
-    j1 = j1 > p->height + bd - 1 ? p->height + bd - 1 : j1;
-    int ilo = -bd, ihi = p->width + bd - 1;
-    double acc[WP_MAX_CHANNELS];
-    for (int c = 0; c < ch; c++)
-        acc[c] = 0;
-    double wsum = 0;
-    const double(*M)[2] = (const double(*)[2])b->M;
-    /* Each row's extent: the strips |q.x| < hx and |q.y| < hy intersected. */
-    double xl[2], xr[2], yl[2], yr[2];
-    bounds(M[0][0], M[0][1], b->hx, rx + 1, xl, xr);
-    bounds(M[1][0], M[1][1], b->hy, rx + 1, yl, yr);
-    float dx = (float)M[0][0], dy = (float)M[1][0];
-    float hx = (float)b->hx, hy = (float)b->hy, kx = (float)b->kx, ky = (float)b->ky;
-    double x0 = x - 0.5;
-    for (int j = j0; j <= j1; j++) {
-        double v = j + 0.5 - y;
-        double lo = xl[0] + xl[1] * v, l2 = yl[0] + yl[1] * v;
-        double hi = xr[0] + xr[1] * v, h2 = yr[0] + yr[1] * v;
-        lo = lo > l2 ? lo : l2;
-        hi = hi < h2 ? hi : h2;
-        int i0 = iceil(x0 + lo), i1 = ifloor(x0 + hi);
-        i0 = i0 < ilo ? ilo : i0;
-        i1 = i1 > ihi ? ihi : i1;
-        if (i0 > i1)
-            continue;
-        double u = i0 + 0.5 - x;
-        float qx = (float)(M[0][0] * u + M[0][1] * v);
-        float qy = (float)(M[1][0] * u + M[1][1] * v);
-        const float *row = px(p, i0, j);
-        int n = i1 - i0 + 1;
-        switch (ch) {
-        case 1:
-            row_sum(row, n, 1, qx, qy, dx, dy, hx, hy, kx, ky, acc, &wsum);
-            break;
-        case 3:
-            row_sum(row, n, 3, qx, qy, dx, dy, hx, hy, kx, ky, acc, &wsum);
-            break;
-        case 4:
-            row_sum(row, n, 4, qx, qy, dx, dy, hx, hy, kx, ky, acc, &wsum);
-            break;
-        default:
-            row_sum(row, n, ch, qx, qy, dx, dy, hx, hy, kx, ky, acc, &wsum);
-            break;
-        }
-    }
-    if (!(wsum > 0)) {
-        wp__filter_bilinear(p, x, y, out);
-        return;
-    }
-    double inv = 1.0 / wsum;
-    for (int c = 0; c < ch; c++)
-        out[c] = (float)(acc[c] * inv);
-}
-
-/* Whether the footprint at (x, y) stays inside plane p's padded area. */
-static bool fits(const wp_plane *p, double x, double y, const wp__ewa_box *b)
-{
-    double rx, ry;
-    reach(b, &rx, &ry);
-    double bd = p->border;
-    return x - rx >= -bd && x + rx <= p->width + bd && y - ry >= -bd &&
-           y + ry <= p->height + bd;
+    double o[BOX_N], q[PLAN_N];
+    memcpy(o, b->J, sizeof b->J);
+    memcpy(o + 4, b->M, sizeof b->M);
+    o[8] = b->hx, o[9] = b->hy, o[10] = b->kx, o[11] = b->ky;
+    o[12] = fabs(o[0]) * o[8] + fabs(o[1]) * o[9];
+    o[13] = fabs(o[2]) * o[8] + fabs(o[3]) * o[9];
+    o[14] = 4 * o[8] * o[9] * fabs(o[0] * o[3] - o[1] * o[2]);
+    plan(x, y, p->width, p->height, p->border, o, 1, q);
+    level(p, x, y, o, 1, q, 1, out);
 }
 
 /* The mean of a level's two scales. */
@@ -296,37 +534,150 @@ static inline double scale(const wp__pyramid *pyr, int L)
     return 0.5 * (pyr->sx[L] + pyr->sy[L]);
 }
 
+/* A batch of pixels' setups, as arrays: per pixel the SVD and minor
+ * axis; per pixel and pass (the level, and the next one blended in) the
+ * level's scale, position and plane size, the footprint and its walk's
+ * plan. */
+enum { BATCH = 64 };
+typedef struct batch {
+    double svd[6][BATCH], minor[BATCH];
+    double sc[2][BATCH], x[2][BATCH], y[2][BATCH], w[2][BATCH], h[2][BATCH],
+        bd[2][BATCH];
+    double box[2][BOX_N][BATCH], plan[2][PLAN_N][BATCH];
+    const wp_plane *p[2][BATCH];
+    float blend[BATCH];
+} batch;
+
+WP__ROW_CLONES static void svd_rows(batch *B, int n, const double (*J)[2][2])
+{
+    for (int i = 0; i < n; i++) {
+        double o[6];
+        svd2(J[i][0][0], J[i][0][1], J[i][1][0], J[i][1][1], o);
+        for (int k = 0; k < 6; k++)
+            B->svd[k][i] = o[k];
+        double b = o[0] * (1 / WP__EWA_MAX_ECC), a = fabs(o[1]);
+        B->minor[i] = a > b ? a : b;
+    }
+}
+
+/* Footprint and plan of pixel i's pass k. */
+static inline void foot(batch *B, int k, int i, double *o, ptrdiff_t os, double *q,
+                        ptrdiff_t qs)
+{
+    double bo[BOX_N], pq[PLAN_N];
+    box(B->svd[0][i], B->minor[i], B->svd[1][i], B->svd[2][i], B->svd[3][i],
+        B->svd[4][i], B->svd[5][i], B->sc[k][i], bo);
+    plan(B->x[k][i], B->y[k][i], B->w[k][i], B->h[k][i], B->bd[k][i], bo, 1, pq);
+    for (int j = 0; j < BOX_N; j++)
+        o[j * os] = bo[j];
+    for (int j = 0; j < PLAN_N; j++)
+        q[j * qs] = pq[j];
+}
+
+/* (k a constant for the vectoriser.) */
+static inline void foot_rows(batch *B, int n, int k)
+{
+    for (int i = 0; i < n; i++)
+        foot(B, k, i, &B->box[k][0][i], BATCH, &B->plan[k][0][i], BATCH);
+}
+WP__ROW_CLONES static void foot_rows0(batch *B, int n)
+{
+    foot_rows(B, n, 0);
+}
+WP__ROW_CLONES static void foot_rows1(batch *B, int n)
+{
+    foot_rows(B, n, 1);
+}
+
+/* Whether footprint o at (x, y) stays inside plane p's padded area. */
+static bool fits(const wp_plane *p, double x, double y, const double *o, ptrdiff_t os)
+{
+    double rx = o[12 * os], ry = o[13 * os], bd = p->border;
+    return x - rx >= -bd && x + rx <= p->width + bd && y - ry >= -bd &&
+           y + ry <= p->height + bd;
+}
+
+/* Pixel i's pass k at level L of plane pl. */
+static inline void pass(batch *B, const wp_source *src, int k, int i, int L, int pl,
+                        double x, double y)
+{
+    const wp__pyramid *pyr = src->pyramid;
+    const wp_plane *p = L == 0 ? &src->plane[pl] : &pyr->level[L][pl];
+    B->p[k][i] = p;
+    B->sc[k][i] = scale(pyr, L);
+    B->x[k][i] = x * pyr->sx[L], B->y[k][i] = y * pyr->sy[L];
+    B->w[k][i] = p->width, B->h[k][i] = p->height, B->bd[k][i] = p->border;
+}
+
+void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
+                 const double *y, const double (*J)[2][2], const unsigned char *ok,
+                 float *out, ptrdiff_t ostep)
+{
+    const wp__pyramid *pyr = src->pyramid;
+    int ch = src->channels;
+    if (!pyr) {
+        for (int i = 0; i < n; i++)
+            wp__filter_bilinear(&src->plane[pl[i]], x[i], y[i], out + (ptrdiff_t)i * ostep);
+        return;
+    }
+    batch B;
+    for (int i0 = 0; i0 < n; i0 += BATCH) {
+        int m = n - i0 < BATCH ? n - i0 : BATCH;
+        svd_rows(&B, m, J + i0);
+        for (int i = 0; i < m; i++) {
+            int k = i0 + i, L = level_of(B.minor[i], pyr->levels, &B.blend[i]);
+            double xk = isfinite(x[k]) ? x[k] : 0, yk = isfinite(y[k]) ? y[k] : 0;
+            pass(&B, src, 0, i, L, pl[k], xk, yk);
+            pass(&B, src, 1, i, L + (B.blend[i] > 0), pl[k], xk, yk);
+        }
+        foot_rows0(&B, m);
+        foot_rows1(&B, m);
+        for (int i = 0; i < m; i++) {
+            int k = i0 + i;
+            float *o = out + (ptrdiff_t)k * ostep;
+            if (ok && !ok[k]) {
+                memset(o, 0, sizeof(float) * (size_t)ch);
+                continue;
+            }
+            if (!(B.svd[0][i] > 0) || !isfinite(x[k]) || !isfinite(y[k])) {
+                wp__filter_bilinear(&src->plane[pl[k]], x[k], y[k], o);
+                continue;
+            }
+            const double *bx[2] = {&B.box[0][0][i], &B.box[1][0][i]};
+            const double *pq[2] = {&B.plan[0][0][i], &B.plan[1][0][i]};
+            ptrdiff_t os[2] = {BATCH, BATCH};
+            float t = B.blend[i];
+            double b1[BOX_N], q1[PLAN_N];
+            if (B.p[0][i] == &src->plane[pl[k]] && pyr->levels > 1 &&
+                !fits(B.p[0][i], x[k], y[k], bx[0], BATCH)) {
+                /* Level 0's border is narrow: such a footprint is read
+                 * from level 1. */
+                t = 0;
+                pass(&B, src, 0, i, 1, pl[k], x[k], y[k]);
+                foot(&B, 0, i, b1, 1, q1, 1);
+                bx[0] = b1, pq[0] = q1, os[0] = 1;
+            }
+            float tmp[WP_MAX_CHANNELS];
+            for (int l = 0; l < (t > 0 ? 2 : 1); l++)
+                level(B.p[l][i], B.x[l][i], B.y[l][i], bx[l], os[l], pq[l], os[l],
+                      l == 0 ? o : tmp);
+            if (t > 0)
+                for (int c = 0; c < ch; c++)
+                    o[c] = (1 - t) * o[c] + t * tmp[c];
+        }
+    }
+}
+
 void wp__filter_ewa(const wp_source *src, int plane, double x, double y,
                     const double J[2][2], float *out)
 {
-    const wp__pyramid *pyr = src->pyramid;
-    wp__ewa_setup s;
-    if (!pyr || !isfinite(x) || !isfinite(y) || !wp__ewa_setup_of(src, J, &s)) {
+    if (!J) {
         wp__filter_bilinear(&src->plane[plane], x, y, out);
         return;
     }
-    wp__ewa_box b[2];
-    wp__ewa_box_of(&s, scale(pyr, s.level[0]), &b[0]);
-    if (s.level[0] == 0 && pyr->levels > 1 && !fits(&src->plane[plane], x, y, &b[0])) {
-        s.level[0] = s.level[1] = 1;
-        s.blend = 0;
-        wp__ewa_box_of(&s, scale(pyr, 1), &b[0]);
-    }
-    int nl = s.blend > 0 ? 2 : 1;
-    if (nl == 2)
-        wp__ewa_box_of(&s, scale(pyr, s.level[1]), &b[1]);
-    float tmp[WP_MAX_CHANNELS];
-    for (int k = 0; k < nl; k++) {
-        int L = s.level[k];
-        const wp_plane *p = L == 0 ? &src->plane[plane] : &pyr->level[L][plane];
-        wp__ewa_level(p, x * pyr->sx[L], y * pyr->sy[L], &b[k], k == 0 ? out : tmp);
-    }
-    if (nl == 2) {
-        int ch = src->channels;
-        float t = s.blend;
-        for (int c = 0; c < ch; c++)
-            out[c] = (1 - t) * out[c] + t * tmp[c];
-    }
+    double Jc[1][2][2];
+    memcpy(Jc[0], J, sizeof Jc[0]);
+    wp__ewa_row(src, 1, &plane, &x, &y, (const double(*)[2][2])Jc, NULL, out, 0);
 }
 
 bool wp_source_sample_footprint(const wp_source *src, wp_filter filter,

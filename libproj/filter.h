@@ -102,5 +102,10 @@ void wp__ewa_level(const wp_plane *p, double x, double y, const wp__ewa_box *b,
 void wp__pyramid_destroy(wp__pyramid *pyr);
 void wp__filter_ewa(const wp_source *src, int plane, double x, double y,
                     const double J[2][2], float *out);
+/* EWA for a row of n pixels: out + i·ostep gets plane pl[i]'s value at
+ * (x[i], y[i]) for Jacobian J[i], or zeros where ok (if not NULL) is 0. */
+void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
+                 const double *y, const double (*J)[2][2], const unsigned char *ok,
+                 float *out, ptrdiff_t ostep);
 
 #endif

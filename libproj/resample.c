@@ -48,6 +48,7 @@ typedef struct trace {
     int pl[TRACE];
     unsigned char ok[TRACE], ok2[TRACE];
     double Jt[EWA_TRACE][3][2], Jf[EWA_TRACE][2][3]; /* EWA's Jacobians */
+    double J[EWA_TRACE][2][2];                       /* and their chain */
 } trace;
 
 /* The directions of samples (x0 + i·step, y) of the output's plane,
@@ -114,7 +115,7 @@ static void trace_row(const job *jb, trace *t, int plane, double x0, double step
 static void do_row_ewa(const job *jb, trace *t, int plane, int y)
 {
     const wp_source *src = jb->src;
-    int ch = src->channels, w = jb->dst->width;
+    int w = jb->dst->width;
     const wp__out_map *m = &jb->map[plane];
     float *row = m->base + (ptrdiff_t)y * m->dy;
     for (int x0 = 0; x0 < w; x0 += EWA_TRACE) {
@@ -128,19 +129,15 @@ static void do_row_ewa(const job *jb, trace *t, int plane, int y)
         wp_proj_from_dir_row(&src->proj, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy,
                              t->ok2, t->Jf);
         for (int i = 0; i < n; i++) {
-            float *o = out + (ptrdiff_t)i * m->dx;
-            if (!t->ok[i] || !t->ok2[i]) {
-                memset(o, 0, sizeof(float) * (size_t)ch);
-                continue;
-            }
-            double J[2][2];
+            t->ok[i] &= t->ok2[i];
             for (int r = 0; r < 2; r++)
                 for (int k = 0; k < 2; k++)
-                    J[r][k] = t->Jf[i][r][0] * t->Jt[i][0][k] +
-                              t->Jf[i][r][1] * t->Jt[i][1][k] +
-                              t->Jf[i][r][2] * t->Jt[i][2][k];
-            wp__filter_ewa(src, t->pl[i], t->sx[i], t->sy[i], (const double(*)[2])J, o);
+                    t->J[i][r][k] = t->Jf[i][r][0] * t->Jt[i][0][k] +
+                                    t->Jf[i][r][1] * t->Jt[i][1][k] +
+                                    t->Jf[i][r][2] * t->Jt[i][2][k];
         }
+        wp__ewa_row(src, n, t->pl, t->sx, t->sy, (const double(*)[2][2])t->J, t->ok,
+                    out, m->dx);
     }
 }
 

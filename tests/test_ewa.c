@@ -363,6 +363,116 @@ static void symmetry(void)
     free(p.mem);
 }
 
+/* Every channel count gives each channel the same value: the walk runs
+ * 8 texels a vector for 1 to 4 channels (where the processor has AVX2)
+ * and in plain C for more, so 7 channels check the others. Footprints
+ * small and large, axis-aligned and slanted (whose walk follows each
+ * row's span), near a plane's edge; and through the engine, with
+ * levels blended. */
+static float chan(int x, int y, int c)
+{
+    return (float)(2 + sin(0.31 * x + c) + cos(0.17 * y - 0.5 * c) + 0.1 * c);
+}
+
+static void chan_fn(const void *user, const double d[3], float *out)
+{
+    int ch = *(const int *)user;
+    for (int c = 0; c < ch; c++)
+        out[c] = (float)(1.5 + sin(9 * d[0] + c) * cos(7 * d[1] - c) + 0.3 * d[2] * c);
+}
+
+static void channels(void)
+{
+    enum { N = 7 };
+    static const int counts[] = {1, 2, 3, 4, 5, N};
+    double Js[][2][2] = {{{1, 0}, {0, 1}},   {{0.4, 0.1}, {-0.2, 0.7}}, {{2.5, 0.3}, {0.2, 2}},
+                         {{5, 1.5}, {0.5, 2}}, {{12, -3}, {2, 6}},      {{30, 10}, {-1, 3}},
+                         {{40, 38}, {38, 40}}, {{-30, 29}, {4, -3}},    {{0, 9}, {-11, 0}}};
+    double pos[][2] = {{20.3, 30.6}, {0.2, 63.9}, {63.5, 1.25}, {-3.7, 40.1}, {32, 32}};
+    wp_plane pl[sizeof counts / sizeof counts[0]];
+    wp_error err;
+    for (size_t n = 0; n < sizeof counts / sizeof counts[0]; n++) {
+        int ch = counts[n];
+        wp__plane_alloc(&pl[n], 64, 64, ch, WP__EWA_BORDER, &err);
+        for (int y = -pl[n].border; y < pl[n].height + pl[n].border; y++)
+            for (int x = -pl[n].border; x < pl[n].width + pl[n].border; x++)
+                for (int c = 0; c < ch; c++)
+                    pl[n].origin[(ptrdiff_t)y * (ptrdiff_t)pl[n].stride + x * ch + c] =
+                        chan(x, y, c);
+    }
+    double worst = 0;
+    for (size_t k = 0; k < sizeof Js / sizeof Js[0]; k++) {
+        wp__ewa_box b;
+        box_of((const double(*)[2])Js[k], &b);
+        for (size_t q = 0; q < sizeof pos / sizeof pos[0]; q++) {
+            float ref[N];
+            size_t last = sizeof counts / sizeof counts[0] - 1;
+            wp__ewa_level(&pl[last], pos[q][0], pos[q][1], &b, ref);
+            for (size_t n = 0; n < last; n++) {
+                float o[N];
+                wp__ewa_level(&pl[n], pos[q][0], pos[q][1], &b, o);
+                for (int c = 0; c < counts[n]; c++) {
+                    double d = fabs(o[c] - ref[c]) / fabs(ref[c]);
+                    worst = fmax(worst, d);
+                    CHECK(d < 1e-5, "%d channels, footprint %zu at (%g, %g): channel %d "
+                                    "%.7g, %d channels %.7g", counts[n], k, pos[q][0],
+                          pos[q][1], c, o[c], N, ref[c]);
+                }
+            }
+        }
+    }
+    printf("channel counts 1 … %d: largest relative difference %.2g\n", N, worst);
+    for (size_t n = 0; n < sizeof counts / sizeof counts[0]; n++)
+        free(pl[n].mem);
+
+    /* Through the engine: a latlong to cubes of 1:1 and 5:1, rotated. */
+    wp_proj in;
+    init(&in, &wp_proj_latlong, 80);
+    wp_source *srcs[sizeof counts / sizeof counts[0]];
+    wp_image *ips[sizeof counts / sizeof counts[0]][1];
+    for (size_t n = 0; n < sizeof counts / sizeof counts[0]; n++) {
+        wp_source *fn;
+        wp_source_create_fn(&fn, counts[n], chan_fn, &counts[n], &err);
+        wp_image_create(&ips[n][0], in.width, in.height, counts[n], &err);
+        wp_resample_options o;
+        wp_resample_options_init(&o);
+        o.filter = WP_FILTER_NEAREST;
+        wp_resample(fn, &in, ips[n], &o, &err);
+        wp_source_destroy(fn);
+        srcs[n] = make_source(&in, ips[n]);
+    }
+    double ypr[3] = {15, -30, 5};
+    for (int size = 8; size <= 40; size *= 5) {
+        wp_proj out;
+        init(&out, &wp_proj_cube, size);
+        wp_image *ref[6];
+        size_t last = sizeof counts / sizeof counts[0] - 1;
+        convert(srcs[last], &out, WP_FILTER_EWA, ypr, ref);
+        double w = 0;
+        for (size_t n = 0; n < last; n++) {
+            wp_image *op[6];
+            convert(srcs[n], &out, WP_FILTER_EWA, ypr, op);
+            for (int i = 0; i < 6; i++)
+                for (int y = 0; y < size; y++)
+                    for (int x = 0; x < size; x++) {
+                        const float *a = wp_image_pixel(op[i], x, y);
+                        const float *r = wp_image_pixel(ref[i], x, y);
+                        for (int c = 0; c < counts[n]; c++)
+                            w = fmax(w, fabs(a[c] - r[c]) / fmax(fabs(r[c]), 1));
+                    }
+            destroy(&out, op);
+        }
+        printf("channel counts through the engine, cube %d: largest relative difference "
+               "%.2g\n", size, w);
+        CHECK(w < 1e-5, "cube %d: channel counts differ by %.3g", size, w);
+        destroy(&out, ref);
+    }
+    for (size_t n = 0; n < sizeof counts / sizeof counts[0]; n++) {
+        wp_source_destroy(srcs[n]);
+        wp_image_destroy(ips[n][0]);
+    }
+}
+
 /* ---- through the engine ---- */
 
 /* A constant stays constant (relative 1e-6) for every pair, rotated, at
@@ -989,6 +1099,7 @@ int main(void)
 {
     ellipse();
     symmetry();
+    channels();
     constant();
     energy();
     checkerboard();
