@@ -462,21 +462,19 @@ AVX2 static inline float walk_avx2(const walk *w, int ch, float *restrict sum)
     return ((t[0] + t[4]) + (t[1] + t[5])) + ((t[2] + t[6]) + (t[3] + t[7]));
 }
 
-AVX2 static float walk_avx2_1(const walk *w, float *s)
+/* One level's walk with the walk's numbers in registers (see level). */
+AVX2 static float level_avx2(const wp_plane *p, const double *o, ptrdiff_t os,
+                             const double *q, ptrdiff_t qs, float *sum)
 {
-    return walk_avx2(w, 1, s);
-}
-AVX2 static float walk_avx2_2(const walk *w, float *s)
-{
-    return walk_avx2(w, 2, s);
-}
-AVX2 static float walk_avx2_3(const walk *w, float *s)
-{
-    return walk_avx2(w, 3, s);
-}
-AVX2 static float walk_avx2_4(const walk *w, float *s)
-{
-    return walk_avx2(w, 4, s);
+    walk w;
+    if (!walk_of(p, o, os, q, qs, &w))
+        return 0;
+    switch (p->channels) {
+    case 1: return walk_avx2(&w, 1, sum);
+    case 2: return walk_avx2(&w, 2, sum);
+    case 3: return walk_avx2(&w, 3, sum);
+    default: return walk_avx2(&w, 4, sum);
+    }
 }
 #endif
 
@@ -485,24 +483,21 @@ static void level(const wp_plane *p, double x, double y, const double *o,
                   ptrdiff_t os, const double *q, ptrdiff_t qs, float *out)
 {
     int ch = p->channels;
-    walk w;
     float sum[WP_MAX_CHANNELS], ws = 0;
-    if (walk_of(p, o, os, q, qs, &w)) {
 #if EWA_AVX2
-        if (ch <= 4 && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
-            switch (ch) {
-            case 1: ws = walk_avx2_1(&w, sum); break;
-            case 2: ws = walk_avx2_2(&w, sum); break;
-            case 3: ws = walk_avx2_3(&w, sum); break;
-            default: ws = walk_avx2_4(&w, sum); break;
-            }
-        } else
+    if (ch <= 4 && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
+        ws = level_avx2(p, o, os, q, qs, sum);
+    else
 #endif
-        switch (ch) {
-        case 1: ws = walk_c(&w, 1, sum); break;
-        case 3: ws = walk_c(&w, 3, sum); break;
-        case 4: ws = walk_c(&w, 4, sum); break;
-        default: ws = walk_any(&w, ch, sum); break;
+    {
+        walk w;
+        if (walk_of(p, o, os, q, qs, &w)) {
+            switch (ch) {
+            case 1: ws = walk_c(&w, 1, sum); break;
+            case 3: ws = walk_c(&w, 3, sum); break;
+            case 4: ws = walk_c(&w, 4, sum); break;
+            default: ws = walk_any(&w, ch, sum); break;
+            }
         }
     }
     if (!(ws > 0)) {
@@ -609,6 +604,14 @@ static inline void pass(batch *B, const wp_source *src, int k, int i, int L, int
     B->w[k][i] = p->width, B->h[k][i] = p->height, B->bd[k][i] = p->border;
 }
 
+/* Pixel i's pass 1 the same as its pass 0. */
+static inline void pass_copy(batch *B, int i)
+{
+    B->p[1][i] = B->p[0][i], B->sc[1][i] = B->sc[0][i];
+    B->x[1][i] = B->x[0][i], B->y[1][i] = B->y[0][i];
+    B->w[1][i] = B->w[0][i], B->h[1][i] = B->h[0][i], B->bd[1][i] = B->bd[0][i];
+}
+
 void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
                  const double *y, const double (*J)[2][2], const unsigned char *ok,
                  float *out, ptrdiff_t ostep)
@@ -624,14 +627,31 @@ void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
     for (int i0 = 0; i0 < n; i0 += BATCH) {
         int m = n - i0 < BATCH ? n - i0 : BATCH;
         svd_rows(&B, m, J + i0);
+        /* The second pass only where a level is blended in: for all
+         * pixels in a loop that vectorises (the others' a copy of their
+         * first), or for few of them alone. */
+        int blended[BATCH], nb = 0;
         for (int i = 0; i < m; i++) {
             int k = i0 + i, L = level_of(B.minor[i], pyr->levels, &B.blend[i]);
             double xk = isfinite(x[k]) ? x[k] : 0, yk = isfinite(y[k]) ? y[k] : 0;
             pass(&B, src, 0, i, L, pl[k], xk, yk);
-            pass(&B, src, 1, i, L + (B.blend[i] > 0), pl[k], xk, yk);
+            if (B.blend[i] > 0) {
+                pass(&B, src, 1, i, L + 1, pl[k], xk, yk);
+                blended[nb++] = i;
+            }
         }
         foot_rows0(&B, m);
-        foot_rows1(&B, m);
+        if (4 * nb > m) {
+            for (int i = 0; i < m; i++)
+                if (!(B.blend[i] > 0))
+                    pass_copy(&B, i);
+            foot_rows1(&B, m);
+        } else {
+            for (int j = 0; j < nb; j++) {
+                int i = blended[j];
+                foot(&B, 1, i, &B.box[1][0][i], BATCH, &B.plan[1][0][i], BATCH);
+            }
+        }
         for (int i = 0; i < m; i++) {
             int k = i0 + i;
             float *o = out + (ptrdiff_t)k * ostep;
