@@ -225,18 +225,21 @@ static inline void strip(double m, double c, double h, double u0, double big,
 /* The walk's plan for footprint o (box's values o[0], o[os], …) at
  * (x, y) in a plane of w × h texels and border bd, as numbers (so that a
  * loop of it vectorises): q = {xi, yi, di0, nx, dj0, dj1, u0, v0, spans,
- * lx, hx, sx, ly, hy, sy}; nx ≤ 0 or dj1 < dj0 when it covers no texel. */
-enum { PLAN_N = 15 };
+ * lx, hx, sx, ly, hy, sy, fits}; nx ≤ 0 or dj1 < dj0 when it covers no
+ * texel, fits 1 when the footprint stays inside the padded area. */
+enum { PLAN_N = 16 };
 static inline void plan(double x, double y, double w, double h, double bd,
                         const double *o, ptrdiff_t os, double q[PLAN_N])
 {
+    double rx = o[12 * os], ry = o[13 * os];
+    q[15] = x - rx >= -bd && x + rx <= w + bd && y - ry >= -bd && y + ry <= h + bd;
     /* Positions beyond the padded area are clamped to it (a border holds
      * every footprint of a position inside the plane; this keeps a wild
      * one safe). */
     x = x < -bd ? -bd : (x > w + bd ? w + bd : x);
     y = y < -bd ? -bd : (y > h + bd ? h + bd : y);
     double xi = floor(x), yi = floor(y);
-    double fx = x - xi, fy = y - yi, rx = o[12 * os], ry = o[13 * os];
+    double fx = x - xi, fy = y - yi;
     double di0 = ceil(fx - 0.5 - rx), di1 = floor(fx - 0.5 + rx);
     double dj0 = ceil(fy - 0.5 - ry), dj1 = floor(fy - 0.5 + ry);
     di0 = di0 < -bd - xi ? -bd - xi : di0;
@@ -584,14 +587,6 @@ WP__ROW_CLONES static void foot_rows1(batch *B, int n)
     foot_rows(B, n, 1);
 }
 
-/* Whether footprint o at (x, y) stays inside plane p's padded area. */
-static bool fits(const wp_plane *p, double x, double y, const double *o, ptrdiff_t os)
-{
-    double rx = o[12 * os], ry = o[13 * os], bd = p->border;
-    return x - rx >= -bd && x + rx <= p->width + bd && y - ry >= -bd &&
-           y + ry <= p->height + bd;
-}
-
 /* Pixel i's pass k at level L of plane pl. */
 static inline void pass(batch *B, const wp_source *src, int k, int i, int L, int pl,
                         double x, double y)
@@ -631,9 +626,11 @@ void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
          * pixels in a loop that vectorises (the others' a copy of their
          * first), or for few of them alone. */
         int blended[BATCH], nb = 0;
+        bool fin[BATCH];
         for (int i = 0; i < m; i++) {
             int k = i0 + i, L = level_of(B.minor[i], pyr->levels, &B.blend[i]);
-            double xk = isfinite(x[k]) ? x[k] : 0, yk = isfinite(y[k]) ? y[k] : 0;
+            fin[i] = isfinite(x[k]) && isfinite(y[k]) && B.svd[0][i] > 0;
+            double xk = fin[i] ? x[k] : 0, yk = fin[i] ? y[k] : 0;
             pass(&B, src, 0, i, L, pl[k], xk, yk);
             if (B.blend[i] > 0) {
                 pass(&B, src, 1, i, L + 1, pl[k], xk, yk);
@@ -659,7 +656,7 @@ void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
                 memset(o, 0, sizeof(float) * (size_t)ch);
                 continue;
             }
-            if (!(B.svd[0][i] > 0) || !isfinite(x[k]) || !isfinite(y[k])) {
+            if (!fin[i]) {
                 wp__filter_bilinear(&src->plane[pl[k]], x[k], y[k], o);
                 continue;
             }
@@ -669,7 +666,7 @@ void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
             float t = B.blend[i];
             double b1[BOX_N], q1[PLAN_N];
             if (B.p[0][i] == &src->plane[pl[k]] && pyr->levels > 1 &&
-                !fits(B.p[0][i], x[k], y[k], bx[0], BATCH)) {
+                !B.plan[0][15][i]) {
                 /* Level 0's border is narrow: such a footprint is read
                  * from level 1. */
                 t = 0;
