@@ -16,6 +16,7 @@
  * both projections for their Jacobians and chains them through the
  * rotation, J = ∂(x,y)/∂dir · R · ∂dir/∂(x,y), all on the stack.
  */
+#include "fastmath.h"
 #include "filter.h"
 
 #include <pthread.h>
@@ -110,6 +111,18 @@ static void trace_row(const job *jb, trace *t, int plane, double x0, double step
                    ostep);
 }
 
+/* J = Jf · Jt for n pixels. */
+WP__ROW_CLONES static void chain(int n, const double (*restrict Jf)[2][3],
+                                 const double (*restrict Jt)[3][2],
+                                 double (*restrict J)[2][2])
+{
+    for (int i = 0; i < n; i++)
+        for (int r = 0; r < 2; r++)
+            for (int k = 0; k < 2; k++)
+                J[i][r][k] = Jf[i][r][0] * Jt[i][0][k] + Jf[i][r][1] * Jt[i][1][k] +
+                             Jf[i][r][2] * Jt[i][2][k];
+}
+
 /* EWA: each output pixel's footprint is the chain J = ∂(x,y)/∂dir · R · Jt
  * of the traced Jacobians. */
 static void do_row_ewa(const job *jb, trace *t, int plane, int y)
@@ -128,14 +141,9 @@ static void do_row_ewa(const job *jb, trace *t, int plane, int y)
         }
         wp_proj_from_dir_row(&src->proj, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy,
                              t->ok2, t->Jf);
-        for (int i = 0; i < n; i++) {
+        for (int i = 0; i < n; i++)
             t->ok[i] &= t->ok2[i];
-            for (int r = 0; r < 2; r++)
-                for (int k = 0; k < 2; k++)
-                    t->J[i][r][k] = t->Jf[i][r][0] * t->Jt[i][0][k] +
-                                    t->Jf[i][r][1] * t->Jt[i][1][k] +
-                                    t->Jf[i][r][2] * t->Jt[i][2][k];
-        }
+        chain(n, (const double(*)[2][3])t->Jf, (const double(*)[3][2])t->Jt, t->J);
         wp__ewa_row(src, n, t->pl, t->sx, t->sy, (const double(*)[2][2])t->J, t->ok,
                     out, m->dx);
     }
