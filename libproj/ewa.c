@@ -338,12 +338,6 @@ static float walk_any(const walk *w, int ch, float *sum)
 #if EWA_AVX2
 #define AVX2 __attribute__((target("avx2,fma")))
 
-/* −1 for 32 lanes, then 0: a load from mask32 + 32 − m has its first m
- * lanes set. */
-static const int32_t mask32[64] = {
-    -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1,
-    -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1};
-
 /* The texel of each float of the k-th vector of 8 texels of ch channels:
  * spread[ch − 1][k][lane] = (8k + lane) / ch. */
 static const int32_t spread[4][4][8] = {
@@ -369,9 +363,11 @@ typedef struct masks {
 
 AVX2 static inline void masks_of(int ch, int m, masks *M)
 {
-    M->wm = _mm256_loadu_ps((const float *)(mask32 + 32 - m));
+    const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    __m256i n = _mm256_set1_epi32(m), nc = _mm256_set1_epi32(m * ch);
+    M->wm = _mm256_castsi256_ps(_mm256_cmpgt_epi32(n, iota));
     for (int k = 0; k < ch; k++)
-        M->dm[k] = _mm256_loadu_si256((const __m256i *)(mask32 + 32 - m * ch + 8 * k));
+        M->dm[k] = _mm256_cmpgt_epi32(nc, _mm256_add_epi32(iota, _mm256_set1_epi32(8 * k)));
 }
 
 AVX2 static inline void texels8(const vk *K, int ch, const float *row, __m256 qx,
