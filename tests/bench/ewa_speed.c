@@ -14,16 +14,20 @@
  * alone (in the order printed), and it prints the output pixel count:
  * instructions per output pixel are callgrind's total over it.
  *
- * Measured so (H = 512, one thread), instructions per output pixel:
- *   conversion                      bilinear   EWA Gaussian   EWA box
- *   0 latlong → cube 256 (1:1)         661        1543          1694
- *   1 latlong → cube 64 (4:1)          673        2610          2660
- *   3 cube 256 → latlong 256×128 (4:1) 621        2133          2443
- * ("EWA Gaussian" is the filter before the box weights, on the same
- * bilinear path.) The box weights bought accuracy, not speed: the cost
- * per pixel is the texels a footprint covers, 2 … 4 across at the chosen
- * level and up to 16 times that along (the eccentricity clamp) where a
- * latlong's rows converge to its poles.
+ * Measured so (H = 512, one thread, an AVX2 machine), instructions per
+ * output pixel, and EWA's over bilinear's:
+ *   conversion                          bilinear    EWA
+ *   0 latlong → cube 256 (1:1)             119      852 (7.2×)
+ *   1 latlong → cube 64 (4:1)              138     1185 (8.6×)
+ *   3 cube 256 → latlong 256×128 (4:1)     189     1130 (6.0×)
+ * Of EWA's 1185 in case 1: 566 the texel walks (1.2 levels a pixel, 5–6
+ * texel rows a level at 30–40 instructions a row of up to 8 texels, plus
+ * some 150 a level to start and reduce), 276 the per-pixel loop and the
+ * levels' starts, 132 the vectorised setup (SVD, footprints, plans), 186
+ * the directions and positions with their Jacobians. The cost per pixel
+ * is mostly per texel row, not per texel: 2 … 4 texels across the
+ * footprint at the chosen level and up to 16 times that along (the
+ * eccentricity clamp) where a latlong's rows converge to its poles.
  */
 #include "bench.h"
 #include "wp_resample.h"
