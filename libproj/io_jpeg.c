@@ -5,7 +5,7 @@
  * The result is the one the module gives, bit for bit (tests/test_jpeg.c
  * compares them): libjpeg's default decoding (islow DCT, fancy
  * upsampling), gray as one channel "Y", YCbCr and RGB files as R, G, B,
- * every sample v/255 in float, type uint8, colour space "sRGB", no
+ * every sample v · (1/255) in float, type uint8, colour space "sRGB", no
  * metadata (a JPEG carries neither `envmap` nor `worldproj:` attributes;
  * the EXIF orientation is photo.c's business). What the module reads that
  * this file does not (CMYK and YCCK, 12-bit samples, unusual component
@@ -21,10 +21,11 @@
  * No marker is saved, so a file full of them costs no memory.
  *
  * Writing follows OpenImageIO 2.4's JPEG writer byte for byte: quality
- * 98 (or N for a compression option "jpeg:N"), 4:2:0 chroma, a JFIF header and the small Exif block it writes
- * (colour space 1 for sRGB), samples clamped to [0, 1] (NaN as 0) and
- * rounded, alpha dropped, one row at a time from the float image. A file
- * is written as it is encoded; a pipe gets the bytes once complete.
+ * 98 (N for a compression option "jpeg:N"), 4:2:0 chroma, a JFIF header
+ * and the small Exif block it writes (colour space 1 for sRGB), samples
+ * clamped to [0, 1] (NaN as 0) and rounded, alpha dropped, one row at a
+ * time from the float image. A file is written as it is encoded; a pipe
+ * gets the bytes once complete.
  */
 #include "io_private.h"
 
@@ -36,8 +37,8 @@
 #include <string.h>
 #include <strings.h>
 
-#include <jpeglib.h>
 #include <jerror.h>
+#include <jpeglib.h>
 
 /* io_oiio.cpp's max_pixels_per_byte for JPEG: baseline and progressive
  * JPEG spend at least a bit per 8 × 8 block, so even a constant image
@@ -53,8 +54,8 @@
 typedef struct quiet_err {
     struct jpeg_error_mgr mgr;
     jmp_buf jump;
-    int write_errno;              /* a failed write by the destination */
-    char msg[JMSG_LENGTH_MAX];     /* the error, or the first warning */
+    int write_errno;           /* a failed write by the destination */
+    char msg[JMSG_LENGTH_MAX]; /* the error, or the first warning */
 } quiet_err;
 
 static void on_error(j_common_ptr c)
@@ -106,8 +107,7 @@ static bool module_reads(const quiet_err *q, const struct jpeg_decompress_struct
 }
 
 static wp_status read_with_module(wp_image **out, const unsigned char *data, size_t size,
-                                  const wp_read_options *opt, const char *name,
-                                  wp_error *err)
+                                  const wp_read_options *opt, const char *name, wp_error *err)
 {
     const wp__oiio_api *oiio = wp__oiio(name, err);
     if (!oiio)
@@ -119,8 +119,8 @@ static wp_status read_with_module(wp_image **out, const unsigned char *data, siz
  * the float image as the module converts, v · (1/255) in float: a loop
  * the compiler vectorises (a 256-entry table cost 3 instructions a
  * sample). */
-static void decode_rows(struct jpeg_decompress_struct *ci, wp_image *img,
-                        unsigned char *band, int band_rows)
+static void decode_rows(struct jpeg_decompress_struct *ci, wp_image *img, unsigned char *band,
+                        int band_rows)
 {
     size_t row = (size_t)ci->output_width * (size_t)ci->output_components;
     JSAMPROW ptr[16];
@@ -167,16 +167,15 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
         return read_with_module(out, data, size, opt, name, err);
     }
     int channels = ci.num_components;
-    wp_status s = wp__io_check_header((int)ci.image_width, (int)ci.image_height, 1,
-                                      channels, false, JPEG_MAX_PIXELS_PER_BYTE,
-                                      size, opt, name, err);
+    wp_status s = wp__io_check_header((int)ci.image_width, (int)ci.image_height, 1, channels, false,
+                                      JPEG_MAX_PIXELS_PER_BYTE, size, opt, name, err);
     if (s == WP_OK) {
         ci.out_color_space = channels == 1 ? JCS_GRAYSCALE : JCS_RGB;
         started = true; /* a progressive file is decoded whole here */
         jpeg_start_decompress(&ci);
         wp_image *im = NULL;
-        s = wp_image_create_padded(&im, (int)ci.output_width, (int)ci.output_height,
-                                   channels, WP_IMAGE_PAD, err);
+        s = wp_image_create_padded(&im, (int)ci.output_width, (int)ci.output_height, channels,
+                                   WP_IMAGE_PAD, err);
         img = im;
         if (s != WP_OK)
             wp_error_prefix(err, name);
@@ -190,8 +189,8 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
     if (s == WP_OK) {
         decode_rows(&ci, img, band, band_rows);
         if (q.mgr.num_warnings > 0)
-            s = wp_error_set(err, WP_ERR_DATA, "%s: damaged image data: JPEG error: %s",
-                             name, q.msg);
+            s = wp_error_set(err, WP_ERR_DATA, "%s: damaged image data: JPEG error: %s", name,
+                             q.msg);
     }
     /* The module does not look past the last row either: whatever follows
      * it (even a missing end marker) does not change the image. */
@@ -252,7 +251,7 @@ static void dest_flush(j_compress_ptr c, size_t n)
 
 static boolean dest_empty(j_compress_ptr c)
 {
-    dest_flush(c, sizeof ((dest *)c->dest)->buf);
+    dest_flush(c, sizeof((dest *)c->dest)->buf);
     return TRUE;
 }
 
@@ -264,7 +263,8 @@ static void dest_term(j_compress_ptr c)
 
 /* OpenImageIO's Exif APP1 segment: an empty first IFD, or for sRGB an
  * Exif IFD holding ExifVersion 0230, ComponentsConfiguration, FlashPix
- * version 0100 and ColorSpace 1 (sRGB). */
+ * version 0100 and ColorSpace 1 (sRGB); one IFD entry a line. */
+/* clang-format off */
 static const unsigned char exif_none[] = {
     'E', 'x', 'i', 'f', 0, 0, 'I', 'I', 42, 0, 8, 0, 0, 0, 0, 0, 0, 0, 0, 0};
 static const unsigned char exif_srgb[] = {
@@ -276,14 +276,14 @@ static const unsigned char exif_srgb[] = {
     0x00, 0xa0, 7, 0, 4, 0, 0, 0, '0', '1', '0', '0',
     0x01, 0xa0, 3, 0, 1, 0, 0, 0, 1, 0, 0, 0,
     0, 0, 0, 0};
+/* clang-format on */
 
 /* One row of samples quantised as OpenImageIO converts float to uint8:
  * clamped to [0, 1] (NaN as 0), times 255, rounded half away from zero
  * (roundf; v · 255 + 0.5 truncated is not the same, 0.49999997 + 0.5 is
  * 1 in float). The fraction is exact, so comparing it with ½ rounds as
  * roundf does, without a library call per sample. */
-static void quantise_row(unsigned char *dst, const float *src, int width, int channels,
-                         int keep)
+static void quantise_row(unsigned char *dst, const float *src, int width, int channels, int keep)
 {
     for (int x = 0; x < width; x++, src += channels)
         for (int c = 0; c < keep; c++) {
@@ -306,13 +306,13 @@ static int quality(const char *compression)
     return q < 1 ? 1 : q > 100 ? 100 : (int)q;
 }
 
-wp_status wp__jpeg_write(const wp_image *img, const wp_write_options *opt, bool pipe,
-                         int fd, const char *name, wp_error *err)
+wp_status wp__jpeg_write(const wp_image *img, const wp_write_options *opt, bool pipe, int fd,
+                         const char *name, wp_error *err)
 {
     int C = img->channels;
     if (C != 1 && C != 3 && !(C == 4 && img->alpha == 3))
-        return wp_error_set(err, WP_ERR_CANTCREATE, "%s: JPEG holds 1 or 3 channels, not %d",
-                            name, C);
+        return wp_error_set(err, WP_ERR_CANTCREATE, "%s: JPEG holds 1 or 3 channels, not %d", name,
+                            C);
     if (img->width > JPEG_MAX_DIMENSION || img->height > JPEG_MAX_DIMENSION)
         return wp_error_set(err, WP_ERR_CANTCREATE,
                             "%s: JPEG images are at most %d pixels a side, not %d×%d", name,
