@@ -11,6 +11,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <sys/stat.h>
 
 static int check_failures, check_count, check_skipped;
 
@@ -35,6 +36,19 @@ static inline void check_skip(const char *why)
 {
     printf("SKIP: %s\n", why);
     check_skipped = 1;
+}
+
+/* $WORLDPROJ_DATA, the shared sample images, when it names a directory;
+ * else NULL after skipping, saying that `what` is not checked. */
+static inline const char *check_data_dir(const char *what)
+{
+    const char *dir = getenv("WORLDPROJ_DATA");
+    struct stat st;
+    if (dir && *dir && stat(dir, &st) == 0 && S_ISDIR(st.st_mode))
+        return dir;
+    printf("SKIP: WORLDPROJ_DATA not set or missing: no %s\n", what);
+    check_skipped = 1;
+    return NULL;
 }
 
 static inline int check_finish(const char *name)

@@ -77,8 +77,9 @@ static inline void remove_scratch(void)
     rmdir(scratch);
 }
 
-/* A test image; `levels` > 0 quantises samples to k/levels. */
-static inline wp_image *make_image(int w, int h, int ch, int levels)
+/* A test image: `levels` > 0 quantises samples to k/levels; `smooth` makes
+ * it a gentle ramp, for lossy formats, instead of ripples. */
+static inline wp_image *make_pattern(int w, int h, int ch, int levels, int smooth)
 {
     wp_image *img = NULL;
     wp_error err;
@@ -87,7 +88,8 @@ static inline wp_image *make_image(int w, int h, int ch, int levels)
     for (int y = 0; y < h; y++)
         for (int x = 0; x < w; x++)
             for (int c = 0; c < ch; c++) {
-                double v = 0.5 + 0.45 * sin(0.37 * x + 0.21 * y + 1.3 * c);
+                double v = smooth ? 0.2 + 0.6 * (x + y + 7 * c) / (w + h + 7.0 * ch)
+                                  : 0.5 + 0.45 * sin(0.37 * x + 0.21 * y + 1.3 * c);
                 if (levels > 0)
                     v = floor(v * levels + 0.5) / levels;
                 wp_image_pixel(img, x, y)[c] = (float)v;
@@ -95,19 +97,15 @@ static inline wp_image *make_image(int w, int h, int ch, int levels)
     return img;
 }
 
+static inline wp_image *make_image(int w, int h, int ch, int levels)
+{
+    return make_pattern(w, h, ch, levels, 0);
+}
+
 /* A smooth image, for lossy formats. */
 static inline wp_image *make_smooth(int w, int h, int ch)
 {
-    wp_image *img = NULL;
-    wp_error err;
-    if (wp_image_create(&img, w, h, ch, &err) != WP_OK)
-        return NULL;
-    for (int y = 0; y < h; y++)
-        for (int x = 0; x < w; x++)
-            for (int c = 0; c < ch; c++)
-                wp_image_pixel(img, x, y)[c] =
-                    (float)(0.2 + 0.6 * (x + y + 7 * c) / (w + h + 7.0 * ch));
-    return img;
+    return make_pattern(w, h, ch, 0, 1);
 }
 
 #endif

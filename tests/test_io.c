@@ -766,12 +766,9 @@ static void test_failures(void)
 
 static void test_data(void)
 {
-    const char *dir = getenv("WORLDPROJ_DATA");
-    struct stat st;
-    if (!dir || !*dir || stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
-        check_skip("WORLDPROJ_DATA not set or missing: no shared data checks");
+    const char *dir = check_data_dir("shared data checks");
+    if (!dir)
         return;
-    }
     char path[1024];
     wp_error err;
     wp_image *img = NULL;

@@ -624,12 +624,9 @@ static void test_forged(void)
 
 static void test_data(void)
 {
-    const char *dir = getenv("WORLDPROJ_DATA");
-    struct stat st;
-    if (!dir || !*dir || stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
-        check_skip("WORLDPROJ_DATA not set or missing: no shared JPEG checks");
+    const char *dir = check_data_dir("shared JPEG checks");
+    if (!dir)
         return;
-    }
     static const char *const files[] = {
         "pannellum/examplepano.jpg",    "openexr/StageEnvLatLong.jpg",
         "openexr/StageEnvCube.jpg",     "skycam/image_20250706152130.jpg",

@@ -588,11 +588,9 @@ static void test_damaged(void)
  * through both from the module's float image. */
 static void test_data(void)
 {
-    const char *dir = getenv("WORLDPROJ_DATA");
-    if (!dir || !*dir) {
-        check_skip("WORLDPROJ_DATA not set: no real photographs compared");
+    const char *dir = check_data_dir("real photographs compared");
+    if (!dir)
         return;
-    }
     if (!oiio) {
         check_skip("OpenImageIO module not loaded: no real photographs compared");
         return;
