@@ -634,6 +634,7 @@ static void test_data(void)
     };
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
         char path[1024];
+        struct stat st;
         snprintf(path, sizeof path, "%s/%s", dir, files[i]);
         if (stat(path, &st) != 0) {
             printf("SKIP: %s is not in WORLDPROJ_DATA\n", files[i]);
