@@ -181,6 +181,83 @@ wp_status check_exr_header(const unsigned char *b, size_t n,
     return WP_OK;
 }
 
+/* ---- the built-in codecs ----------------------------------------------- */
+
+wp_status png_write(const wp_image *img, const wp_write_options *opt, bool, int fd,
+                    const char *name, wp_error *err)
+{
+    return wp__png_write(img, opt, fd, 0, name, err);
+}
+
+wp_pixeltype jpeg_type(wp_pixeltype) { return WP_TYPE_UINT8; }
+
+/* A format read and written here rather than by the OpenImageIO module:
+ * its sniffed name, the format names and file extensions that select its
+ * writer (NULL-terminated), and its functions. */
+struct Codec {
+    const char *sniffed;
+    const char *const *formats, *const *exts;
+    wp_status (*read)(wp_image **, const unsigned char *, size_t, const wp_read_options *,
+                      const char *, wp_error *);
+    wp_status (*write)(const wp_image *, const wp_write_options *, bool pipe, int fd,
+                       const char *, wp_error *);
+    wp_pixeltype (*type)(wp_pixeltype);
+};
+
+/* "openexr" is a format name, not an extension; the JPEG names are those
+ * OpenImageIO gives its writer. */
+const char *const exr_formats[] = {"exr", "openexr", nullptr}, *const exr_exts[] = {"exr", nullptr};
+const char *const png_names[] = {"png", nullptr};
+const char *const jpeg_names[] = {"jpeg", "jpg", "jpe", "jif", "jfif", "jfi", nullptr};
+
+const Codec codecs[] = {
+    {"openexr", exr_formats, exr_exts, wp__exr_read, wp__exr_write, wp__exr_type},
+    {"png", png_names, png_names, wp__png_read, png_write, wp__png_type},
+    {"jpeg", jpeg_names, jpeg_names, wp__jpeg_read, wp__jpeg_write, jpeg_type},
+};
+
+/* The codec for a sniffed format name, or NULL. */
+const Codec *sniffed_codec(const char *fmt)
+{
+    for (const Codec &c : codecs)
+        if (fmt && std::strcmp(fmt, c.sniffed) == 0)
+            return &c;
+    return nullptr;
+}
+
+/* True when format (if not NULL), else path's extension, is one of names
+ * (NULL-terminated). */
+bool names_format(const char *format, const char *path, const char *const names[])
+{
+    const char *what = format;
+    if (!what) {
+        const char *slash = std::strrchr(path, '/');
+        const char *dot = std::strrchr(slash ? slash + 1 : path, '.');
+        if (!dot)
+            return false;
+        what = dot + 1;
+    }
+    for (; *names; names++)
+        if (strcasecmp(what, *names) == 0)
+            return true;
+    return false;
+}
+
+/* The codec that writes format (if not NULL), else path's extension, or
+ * NULL for the module. */
+const Codec *writer_codec(const char *format, const char *path)
+{
+    for (const Codec &c : codecs)
+        if (names_format(format, path, format ? c.formats : c.exts))
+            return &c;
+    return nullptr;
+}
+
+bool is_exr(const char *format, const char *path)
+{
+    return writer_codec(format, path) == &codecs[0];
+}
+
 wp_status read_memory(wp_image **out, const unsigned char *data, size_t size,
                       const wp_read_options &opt, const char *name,
                       wp_error *err)
@@ -194,12 +271,8 @@ wp_status read_memory(wp_image **out, const unsigned char *data, size_t size,
     wp_status s = check_exr_header(data, size, size, name, err);
     if (s != WP_OK)
         return s;
-    if (std::strcmp(fmt, "openexr") == 0)
-        return wp__exr_read(out, data, size, &opt, name, err);
-    if (std::strcmp(fmt, "jpeg") == 0)
-        return wp__jpeg_read(out, data, size, &opt, name, err);
-    if (std::strcmp(fmt, "png") == 0)
-        return wp__png_read(out, data, size, &opt, name, err);
+    if (const Codec *c = sniffed_codec(fmt))
+        return c->read(out, data, size, &opt, name, err);
     const wp__oiio_api *oiio = wp__oiio(name, err);
     if (!oiio)
         return WP_ERR_CONFIG;
@@ -243,18 +316,14 @@ wp_status read_file(wp_image **out, const char *path,
     }
     /* Formats read directly are read from the mapped file. */
     const char *fmt = got > 0 ? sniff_format(head, (size_t)got) : nullptr;
-    bool jpeg = fmt && std::strcmp(fmt, "jpeg") == 0;
-    bool png = fmt && std::strcmp(fmt, "png") == 0;
-    if (fmt && (std::strcmp(fmt, "openexr") == 0 || jpeg || png)) {
+    if (const Codec *c = sniffed_codec(fmt)) {
         void *m = ::mmap(nullptr, (size_t)st.st_size, PROT_READ, MAP_PRIVATE, fd, 0);
         ::close(fd);
         if (m == MAP_FAILED)
             return wp_error_set(err, WP_ERR_NOINPUT, "%s: %s", path, std::strerror(errno));
         ::madvise(m, (size_t)st.st_size, MADV_SEQUENTIAL);
         const unsigned char *b = static_cast<const unsigned char *>(m);
-        wp_status s = jpeg  ? wp__jpeg_read(out, b, (size_t)st.st_size, &opt, path, err)
-                      : png ? wp__png_read(out, b, (size_t)st.st_size, &opt, path, err)
-                            : wp__exr_read(out, b, (size_t)st.st_size, &opt, path, err);
+        wp_status s = c->read(out, b, (size_t)st.st_size, &opt, path, err);
         ::munmap(m, (size_t)st.st_size);
         return s;
     }
@@ -268,46 +337,6 @@ wp_status read_file(wp_image **out, const char *path,
 
 /* ---- writing ---------------------------------------------------------- */
 
-/* True when format (if not NULL), else path's extension, is one of names
- * (NULL-terminated). */
-bool names_format(const char *format, const char *path, const char *const names[])
-{
-    const char *what = format;
-    if (!what) {
-        const char *slash = std::strrchr(path, '/');
-        const char *dot = std::strrchr(slash ? slash + 1 : path, '.');
-        if (!dot)
-            return false;
-        what = dot + 1;
-    }
-    for (; *names; names++)
-        if (strcasecmp(what, *names) == 0)
-            return true;
-    return false;
-}
-
-/* "openexr" is a format name, not an extension. */
-bool is_exr(const char *format, const char *path)
-{
-    static const char *const formats[] = {"exr", "openexr", nullptr};
-    static const char *const exts[] = {"exr", nullptr};
-    return names_format(format, path, format ? formats : exts);
-}
-
-/* The names OpenImageIO gives its JPEG writer, and its format name. */
-bool is_jpeg(const char *format, const char *path)
-{
-    static const char *const names[] = {"jpeg", "jpg", "jpe", "jif", "jfif", "jfi", nullptr};
-    return names_format(format, path, names);
-}
-
-/* The same for PNG, written directly too. */
-bool is_png(const char *format, const char *path)
-{
-    static const char *const names[] = {"png", nullptr};
-    return names_format(format, path, names);
-}
-
 wp_status write_stdout(const wp_image *img, const wp_write_options &opt,
                        wp_error *err)
 {
@@ -319,12 +348,8 @@ wp_status write_stdout(const wp_image *img, const wp_write_options &opt,
                             name);
     const char *fmt = opt.format ? opt.format : "openexr";
     std::fflush(stdout);
-    if (is_exr(fmt, nullptr))
-        return wp__exr_write(img, &opt, true, 1, name, err);
-    if (is_jpeg(fmt, nullptr))
-        return wp__jpeg_write(img, &opt, true, 1, name, err);
-    if (is_png(fmt, nullptr))
-        return wp__png_write(img, &opt, 1, 0, name, err);
+    if (const Codec *c = writer_codec(fmt, nullptr))
+        return c->write(img, &opt, true, 1, name, err);
     const wp__oiio_api *oiio = wp__oiio(name, err);
     if (!oiio)
         return WP_ERR_CONFIG;
@@ -425,16 +450,8 @@ wp_status write_file(const wp_image *img, const char *path,
     wp_status s = tmp.create(path, err);
     if (s != WP_OK)
         return s;
-    if (is_exr(opt.format, path)) {
-        s = wp__exr_write(img, &opt, false, tmp.fd(), path, err);
-        return s != WP_OK ? s : tmp.commit(err);
-    }
-    if (is_jpeg(opt.format, path)) {
-        s = wp__jpeg_write(img, &opt, false, tmp.fd(), path, err);
-        return s != WP_OK ? s : tmp.commit(err);
-    }
-    if (is_png(opt.format, path)) {
-        s = wp__png_write(img, &opt, tmp.fd(), 0, path, err);
+    if (const Codec *c = writer_codec(opt.format, path)) {
+        s = c->write(img, &opt, false, tmp.fd(), path, err);
         return s != WP_OK ? s : tmp.commit(err);
     }
     const wp__oiio_api *oiio = wp__oiio(path, err);
@@ -539,16 +556,12 @@ wp_status wp_image_write(const wp_image *img, const char *path,
 wp_pixeltype wp_io_output_type(const char *path, const char *format,
                                wp_pixeltype requested)
 {
-    /* "-" without a format is EXR: is_exr must see it as a format, not
+    /* "-" without a format is EXR: writer_codec must see it as a format, not
      * as a file name (that loaded the module for every pipe). */
     const char *fmt = format ? format : (is_stdio(path) ? "openexr" : nullptr);
     const char *what = fmt ? fmt : path;
-    if (is_exr(fmt, path))
-        return wp__exr_type(requested);
-    if (is_jpeg(fmt, path))
-        return WP_TYPE_UINT8;
-    if (is_png(fmt, path))
-        return wp__png_type(requested);
+    if (const Codec *c = writer_codec(fmt, path))
+        return c->type(requested);
     wp_pixeltype t = WP_TYPE_UNKNOWN;
     if (const wp__oiio_api *oiio = wp__oiio(what, nullptr))
         t = oiio->output_type(what, requested);
@@ -557,7 +570,7 @@ wp_pixeltype wp_io_output_type(const char *path, const char *format,
 
 bool wp_io_can_write(const char *path)
 {
-    if (is_exr(nullptr, path) || is_jpeg(nullptr, path) || is_png(nullptr, path))
+    if (writer_codec(nullptr, path))
         return true;
     const wp__oiio_api *oiio = wp__oiio(path, nullptr);
     return oiio && oiio->output_type(path, WP_TYPE_FLOAT) != WP_TYPE_UNKNOWN;
