@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <unistd.h>
 
 wp_status wp__io_check_header(int width, int height, int depth, int channels,
@@ -46,6 +47,26 @@ wp_status wp__io_check_header(int width, int height, int depth, int channels,
                             "%llu bytes",
                             name, width, height, file_bytes);
     return WP_OK;
+}
+
+void wp__colorspace_from_oiio(char *dst, size_t n, const char *cs, wp_pixeltype type)
+{
+    if (!cs[0])
+        cs = type == WP_TYPE_UINT8 || type == WP_TYPE_UINT16 ? "sRGB" : "linear";
+    else if (strcasecmp(cs, "linear") == 0 || strcasecmp(cs, "scene_linear") == 0)
+        cs = "linear";
+    else if (strcasecmp(cs, "GammaCorrected2.2") == 0)
+        cs = "gamma22";
+    snprintf(dst, n, "%s", cs);
+}
+
+const char *wp__colorspace_to_oiio(const char *cs)
+{
+    if (strcasecmp(cs, "linear") == 0 || strcasecmp(cs, "scene_linear") == 0)
+        return "Linear";
+    if (strcasecmp(cs, "gamma22") == 0)
+        return "GammaCorrected2.2";
+    return cs;
 }
 
 void wp__clamp_finite(float *dst, const float *src, size_t n, float lim)

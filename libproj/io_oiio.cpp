@@ -168,29 +168,6 @@ wp_pixeltype type_from_oiio(TypeDesc t)
     }
 }
 
-/* OpenImageIO's colour space names to ours: the linear ones all become
- * "linear", OpenImageIO's "GammaCorrected2.2" becomes "gamma22". */
-std::string colorspace_from_oiio(const std::string &cs, wp_pixeltype t)
-{
-    if (cs.empty())
-        return (t == WP_TYPE_UINT8 || t == WP_TYPE_UINT16) ? "sRGB" : "linear";
-    if (iequal(cs.c_str(), "linear") || iequal(cs.c_str(), "scene_linear"))
-        return "linear";
-    if (iequal(cs.c_str(), "GammaCorrected2.2"))
-        return "gamma22";
-    return cs;
-}
-
-std::string colorspace_to_oiio(const char *cs)
-{
-    if (iequal(cs, "linear") || iequal(cs, "scene_linear"))
-        return "Linear";
-    if (iequal(cs, "gamma22"))
-        return "GammaCorrected2.2";
-    return cs;
-}
-
-/* Checks a header before allocating; file_bytes is 0 when unknown. */
 /* Checks a header before allocating; file_bytes is 0 when unknown. */
 wp_status check_spec(const ImageSpec &spec, const wp_read_options &opt,
                      const char *format, unsigned long long file_bytes,
@@ -271,9 +248,8 @@ wp_status read_input(wp_image **out, ImageInput &in, const std::string &oname,
         if (!spec.channelnames[c].empty())
             std::snprintf(img->chname[c], WP_CHANNEL_NAME_SIZE, "%s",
                           spec.channelnames[c].c_str());
-    std::string cs = colorspace_from_oiio(
-        spec.get_string_attribute("oiio:ColorSpace"), img->type);
-    std::snprintf(img->colorspace, sizeof img->colorspace, "%s", cs.c_str());
+    wp__colorspace_from_oiio(img->colorspace, sizeof img->colorspace,
+                             spec.get_string_attribute("oiio:ColorSpace").c_str(), img->type);
     if ((s = meta_from_spec(img, spec, name, err)) != WP_OK) {
         wp_image_destroy(img);
         return s;
@@ -407,7 +383,7 @@ ImageSpec output_spec(const wp_image *img, const char *format, TypeDesc type,
      * empty one keeps the bytes reproducible (TIFF then has no DateTime
      * tag, EXR an empty capDate). */
     spec.attribute("DateTime", "");
-    spec.attribute("oiio:ColorSpace", colorspace_to_oiio(img->colorspace));
+    spec.attribute("oiio:ColorSpace", wp__colorspace_to_oiio(img->colorspace));
     const char *envmap = wp_meta_get(&img->meta, "envmap");
     if (envmap && std::strcmp(envmap, "latlong") == 0)
         spec.attribute("textureformat", "LatLong Environment");

@@ -56,18 +56,6 @@ wp_pixeltype wp__png_type(wp_pixeltype want)
     return want == WP_TYPE_UINT8 ? WP_TYPE_UINT8 : WP_TYPE_UINT16;
 }
 
-/* OpenImageIO's colour space names to ours, as the module maps them. */
-static void colorspace_from_oiio(char *dst, size_t n, const char *cs)
-{
-    if (!cs[0])
-        cs = "sRGB";
-    else if (strcasecmp(cs, "linear") == 0 || strcasecmp(cs, "scene_linear") == 0)
-        cs = "linear";
-    else if (strcasecmp(cs, "GammaCorrected2.2") == 0)
-        cs = "gamma22";
-    snprintf(dst, n, "%s", cs);
-}
-
 /* ---- reading ---------------------------------------------------------- */
 
 typedef struct reader {
@@ -233,7 +221,7 @@ wp_status wp__png_read(wp_image **out, const unsigned char *data, size_t size,
         png_destroy_read_struct(&png, &info, NULL);
         return s;
     }
-    colorspace_from_oiio(im->colorspace, sizeof im->colorspace, cs);
+    wp__colorspace_from_oiio(im->colorspace, sizeof im->colorspace, cs, im->type);
     float lut8[256];
     for (int i = 0; i < 256; i++)
         lut8[i] = (float)i * (1.0f / 255.0f);
@@ -518,12 +506,8 @@ static int header_chunks(wp__bytes *b, const wp_image *img, int bits, int ctype,
     ihdr[10] = ihdr[11] = ihdr[12] = 0;
     if (add_chunk(b, "IHDR", ihdr, 13) != 0)
         return -1;
-    /* The module names our colour spaces for OpenImageIO like this. */
-    const char *cs = img->colorspace;
-    if (strcasecmp(cs, "linear") == 0 || strcasecmp(cs, "scene_linear") == 0)
-        cs = "Linear";
-    else if (strcasecmp(cs, "gamma22") == 0)
-        cs = "GammaCorrected2.2";
+    /* Named for OpenImageIO, as the module names it. */
+    const char *cs = wp__colorspace_to_oiio(img->colorspace);
     *gamma = 1;
     if (strcasecmp(cs, "Linear") == 0) {
         put32(v, 100000);

@@ -97,6 +97,14 @@ wp_status wp__io_check_header(int width, int height, int depth, int channels,
                               const wp_read_options *opt, const char *name,
                               wp_error *err);
 
+/* OpenImageIO's colour space names (oiio:ColorSpace) to ours and back:
+ * the linear ones are "linear" here and "Linear" there, our "gamma22" is
+ * its "GammaCorrected2.2"; any other name passes through. An empty name
+ * read is "sRGB" for integer samples (type uint8 or uint16), else
+ * "linear". from writes into dst (n bytes); to returns a name. */
+void wp__colorspace_from_oiio(char *dst, size_t n, const char *cs, wp_pixeltype type);
+const char *wp__colorspace_to_oiio(const char *cs);
+
 /* n samples clamped into dst: NaN becomes 0, the rest within ±lim. */
 void wp__clamp_finite(float *dst, const float *src, size_t n, float lim);
 
