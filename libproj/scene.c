@@ -220,17 +220,26 @@ static void detail(const double d[3], float *rgb)
         rgb[0] = rgb[1] = rgb[2] = 1.5f;
         return;
     }
-    /* Checks: in latitude and longitude near the horizon; in each pole's
-     * gnomonic plane (tangent units per 0.3°) beyond 60°. */
-    long ci, cj;
-    if (fabs(lat) < 60) {
-        ci = (long)floor(lon / DETAIL_CHECK);
-        cj = (long)floor(lat / DETAIL_CHECK);
-    } else {
-        double t = DETAIL_CHECK * M_PI / 180, ay = fabs(d[1]);
-        ci = (long)floor(d[0] / ay / t);
-        cj = (long)floor(d[2] / ay / t);
+    /* Checks of 0.3°, their sides at 30° to the meridians: in (lon, lat)
+     * within 60° of the horizon, in each pole's gnomonic plane (tangent
+     * units per 0.3°) beyond. Turned, because a cube edge lies on a
+     * meridian (±45°, ±135°) or in a pole's plane along an axis (the top
+     * and bottom faces' sides): checks whose sides were meridians, or at
+     * 45° to them, with a size dividing 45°, put the same part of the
+     * pattern (a boundary, a row of corners) along every edge, and a band
+     * of pixels beside an edge then measured that part of the pattern,
+     * not the seam. At 30° (tan 30° is irrational) the corners'
+     * longitudes are spread evenly: no meridian passes through more of
+     * them than another. */
+    const double ca = 0.86602540378443865, sa = 0.5; /* cos, sin 30° */
+    double u = lon, v = lat, side = DETAIL_CHECK;
+    if (fabs(lat) >= 60) {
+        double ay = fabs(d[1]);
+        u = d[0] / ay, v = d[2] / ay;
+        side = tan(DETAIL_CHECK * M_PI / 180);
     }
+    long ci = (long)floor((ca * u + sa * v) / side);
+    long cj = (long)floor((ca * v - sa * u) / side);
     double check = ((ci + cj) & 1) ? 1.0 : 0.45;
     /* The sky: pale at the horizon, blue at the zenith, brown below. */
     double r, g, b;

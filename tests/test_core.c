@@ -117,8 +117,8 @@ static void scenes(void)
     double bg[3] = {0.3, 0.2, 1};
     wp_scene_eval(&s, bg, v);
     CHECK(v[2] > v[0], "+Z region is blue");
-    /* Detail: a sun on the cube corner, a line on the equator, checks of
-     * 0.3° alternating, and nothing above the suns' 100. */
+    /* Detail: a sun on the cube corner, a line on the equator, turned
+     * checks alternating, and nothing above the suns' 100. */
     wp_scene_init(&s, WP_SCENE_DETAIL);
     double corner[3] = {1, 0.97, 0.94};
     wp_scene_eval(&s, corner, v);
@@ -127,13 +127,33 @@ static void scenes(void)
     wp_scene_eval(&s, eq, v);
     CHECK(v[0] == 1.5f && v[2] == 1.5f, "detail: the equator is a line");
     float a[3], b[3];
-    double la = 5.15 * M_PI / 180, l0 = 3.15 * M_PI / 180, l1 = 3.45 * M_PI / 180;
+    double la = 5.1 * M_PI / 180, l0 = 3.1 * M_PI / 180, l1 = 3.4 * M_PI / 180;
     double c0[3] = {sin(l0) * cos(la), sin(la), cos(l0) * cos(la)};
     double c1[3] = {sin(l1) * cos(la), sin(la), cos(l1) * cos(la)};
     wp_scene_eval(&s, c0, a);
     wp_scene_eval(&s, c1, b);
     CHECK(fabs(fmax(a[1], b[1]) * 0.45 - fmin(a[1], b[1])) < 1e-3,
           "detail: neighbouring checks differ by 0.45 (%g %g)", a[1], b[1]);
+    /* No check boundary runs along a cube edge: just either side of the
+     * meridian 45° the checks mostly agree (they cross it, not follow
+     * it). */
+    int differ = 0, n = 0;
+    for (int i = 0; i < 200; i++) {
+        double lat = (-30 + 0.3 * i + 0.037) * M_PI / 180;
+        double dl = fmod(fabs(lat * 180 / M_PI), 10.0);
+        if (dl < 0.2 || dl > 9.8)
+            continue; /* a latitude line */
+        for (int side = 0; side < 2; side++) {
+            double lo = (45 + (side ? 0.01 : -0.01)) * M_PI / 180;
+            double p[3] = {sin(lo) * cos(lat), sin(lat), cos(lo) * cos(lat)};
+            wp_scene_eval(&s, p, side ? b : a);
+        }
+        differ += a[1] != b[1];
+        n++;
+    }
+    CHECK(n > 150 && differ < n / 10,
+          "detail: checks cross the cube edge at 45°, not along it (%d of %d differ)", differ,
+          n);
     float peak = 0;
     for (int i = 0; i < 2000; i++) {
         double t = i * 0.61803, z = 1 - 2 * (i + 0.5) / 2000, r = sqrt(1 - z * z);

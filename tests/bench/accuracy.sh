@@ -4,7 +4,7 @@
 #
 #   tests/bench/accuracy.sh [BUILD_DIR] [WORK_DIR]
 #
-# The scene is envgen's "detail" (0.3° checks on a smooth sky, 0.1° lines,
+# The scene is envgen's "detail" (0.3° checks turned 30° on a smooth sky, 0.1° lines,
 # suns of radiance 100). Inputs and truths are envgen --filter supersample:
 # the box average of n × n point samples of the scene over each pixel
 # (n = 16, 256 samples, for images up to 0.4 Mpixel; n = 8, 64 samples, for
