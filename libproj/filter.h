@@ -51,12 +51,17 @@ void wp__fill_border(const wp_proj *proj, wp_plane planes[], int pl);
 /* The mip pyramid and EWA (pyramid.c, ewa.c). */
 #define WP__EWA_MAX_LEVELS 32
 #define WP__EWA_MAX_ECC 16.0  /* major / minor axis of J's footprint */
-#define WP__EWA_MINOR 2.0     /* least texels per output pixel across the minor axis, at level ⌊lod⌋ */
+/* Least texels per output pixel across the minor axis at level ⌊lod⌋:
+ * 4 … 8 texels across. With 2 … 4 the box-share weights ran on a level
+ * whose own box filtering blurred fine detail: 1.0 dB behind supersample
+ * 16 at 4:1 (latlong → cube 256), against 1.0 dB ahead with 4; and at
+ * 4:1 it costs no more, as fewer pixels blend two levels. */
+#define WP__EWA_MINOR 4.0
 #define WP__EWA_BLEND 0.25    /* the part of each octave of lod blended into the next level */
 /* Border of levels 1 and up: wider than any footprint ewa.c reads at
- * them (see there: 16·√2·(WP__EWA_MINOR + 1) = 67.9, plus 2). Level 0
+ * them (see there: 16·√2·(WP__EWA_MINOR + 1) = 113.1, plus 2). Level 0
  * is the source's own plane, border WP__BORDER. */
-#define WP__EWA_BORDER 70
+#define WP__EWA_BORDER 116
 
 typedef struct wp__pyramid {
     int levels;                       /* level 0 is src->plane */

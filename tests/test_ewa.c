@@ -172,17 +172,17 @@ static void ellipse(void)
     CHECK_NEAR(e.major, 128, 1e-12, "vertical major");
     CHECK_NEAR(fabs(atan2(e.uy, e.ux)), M_PI / 2, 1e-12, "vertical orientation");
     CHECK_NEAR(e.minor, 8, 1e-12, "clamped minor (128 / 16)");
-    CHECK(e.level[0] == 2 && e.level[1] == 2 && e.blend == 0,
-          "minor 8 → level 2 alone: %d %d %g", e.level[0], e.level[1], e.blend);
+    CHECK(e.level[0] == 1 && e.level[1] == 1 && e.blend == 0,
+          "minor 8 → level 1 alone: %d %d %g", e.level[0], e.level[1], e.blend);
 
-    /* Level selection: level ⌊log2(minor / 2)⌋, which sees 2 … 4 texels
+    /* Level selection: level ⌊log2(minor / 4)⌋, which sees 4 … 8 texels
      * across; the next level blended in over the last quarter of the
      * octave, linearly in the minor axis from 2^¾ of the level's least. */
     double st = pow(2, 0.75);
     struct { double k; int l0, l1; double t; } cases[] = {
-        {0.5, 0, 0, 0}, {1.0, 0, 0, 0}, {2.0, 0, 0, 0}, {3.0, 0, 0, 0},
-        {3.5, 0, 1, (1.75 - st) / (2 - st)}, {4, 1, 1, 0}, {7.9, 1, 2, (1.975 - st) / (2 - st)},
-        {700, 8, 8, 0}, {1e6, 10, 10, 0},
+        {0.5, 0, 0, 0}, {1.0, 0, 0, 0}, {4.0, 0, 0, 0}, {6.0, 0, 0, 0},
+        {7.0, 0, 1, (1.75 - st) / (2 - st)}, {8, 1, 1, 0}, {15.8, 1, 2, (1.975 - st) / (2 - st)},
+        {1400, 8, 8, 0}, {2e6, 10, 10, 0},
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
         double Jk[2][2] = {{cases[k].k, 0}, {0, cases[k].k}};
@@ -1024,8 +1024,14 @@ static void cone(void)
                     continue;
                 lo = fmin(lo, got / ideal);
                 hi = fmax(hi, got / ideal);
+                /* A 30° cone near a cube edge (axis 4, 45° from two
+                 * faces' normals) is linearised in one face's plane,
+                 * which is far from the sphere over such a footprint:
+                 * its mean is 4.0° off there (3.4° with the former
+                 * level choice of 2 … 4 texels across, which was worse
+                 * at every other axis: 2.3° against 3.1° at axis 0). */
                 if (q == 1 || angles[a] <= 10)
-                    CHECK(off < 0.12 * t, "%s cone %g° at axis %zu: mean %.3g° off the axis",
+                    CHECK(off < (angles[a] <= 10 ? 0.12 : 0.15) * t, "%s cone %g° at axis %zu: mean %.3g° off the axis",
                           q ? "cube" : "latlong", angles[a], k, off * 180 / M_PI);
                 CHECK(got > 0.8 * ideal && got < 1.6 * ideal,
                       "%s cone %g° at axis %zu: 1 − |mean| = %.3g, square footprint %.3g",
