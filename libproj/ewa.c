@@ -387,6 +387,45 @@ AVX2 static inline void texels8(const vk *K, int ch, const float *row, __m256 qx
     }
 }
 
+/* The sums of the 8 texels' lanes, per channel, into sum[0 … ch − 1];
+ * returns the sum of the weights ws. Float f of the 8·ch in acc is
+ * channel f mod ch, so lanes are added in vectors while they hold one
+ * channel each (ch·k apart), then shifted into place. */
+AVX2 static inline float sums(const __m256 *acc, __m256 ws, int ch, float *sum)
+{
+    __m128 s, w = _mm_add_ps(_mm256_castps256_ps128(ws), _mm256_extractf128_ps(ws, 1));
+    w = _mm_add_ps(w, _mm_movehl_ps(w, w));
+    w = _mm_add_ss(w, _mm_movehdup_ps(w));
+    if (ch == 3) {
+        /* Floats 0–7 + 12–19 and 8–11 + 20–23, then the four triples
+         * of those 12 (a, b, c: floats 0–3, 4–7, 8–11). */
+        __m256 v = _mm256_add_ps(acc[0], _mm256_permute2f128_ps(acc[1], acc[2], 0x21));
+        __m128 a = _mm256_castps256_ps128(v), b = _mm256_extractf128_ps(v, 1);
+        __m128 c = _mm_add_ps(_mm256_castps256_ps128(acc[1]),
+                              _mm256_extractf128_ps(acc[2], 1));
+        __m128i ai = _mm_castps_si128(a), bi = _mm_castps_si128(b),
+                ci = _mm_castps_si128(c);
+        s = _mm_add_ps(_mm_add_ps(a, _mm_castsi128_ps(_mm_alignr_epi8(bi, ai, 12))),
+                       _mm_add_ps(_mm_castsi128_ps(_mm_alignr_epi8(ci, bi, 8)),
+                                  _mm_castsi128_ps(_mm_srli_si128(ci, 4))));
+    } else {
+        /* ch = 1, 2, 4: every vector's lane l is channel l mod ch. */
+        __m256 v = acc[0];
+        for (int k = 1; k < ch; k++)
+            v = _mm256_add_ps(v, acc[k]);
+        s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
+        if (ch < 4)
+            s = _mm_add_ps(s, _mm_movehl_ps(s, s));
+        if (ch < 2)
+            s = _mm_add_ss(s, _mm_movehdup_ps(s));
+    }
+    float t[4];
+    _mm_storeu_ps(t, s);
+    for (int c = 0; c < ch; c++)
+        sum[c] = t[c];
+    return _mm_cvtss_f32(w);
+}
+
 /* The walk 8 texels at a time, for ch ≤ 4 (a constant where inlined). */
 AVX2 static inline float walk_avx2(const walk *w, int ch, float *restrict sum)
 {
@@ -449,16 +488,7 @@ AVX2 static inline float walk_avx2(const walk *w, int ch, float *restrict sum)
             }
         }
     }
-    float a[32], t[8];
-    for (int k = 0; k < ch; k++)
-        _mm256_storeu_ps(a + 8 * k, acc[k]);
-    _mm256_storeu_ps(t, ws);
-    for (int c = 0; c < ch; c++)
-        sum[c] = 0;
-    for (int i = 0; i < 8; i++)
-        for (int c = 0; c < ch; c++)
-            sum[c] += a[i * ch + c];
-    return ((t[0] + t[4]) + (t[1] + t[5])) + ((t[2] + t[6]) + (t[3] + t[7]));
+    return sums(acc, ws, ch, sum);
 }
 
 /* One level's walk with the walk's numbers in registers (see level). */
