@@ -426,6 +426,54 @@ AVX2 static inline float sums(const __m256 *acc, __m256 ws, int ch, float *sum)
     return _mm_cvtss_f32(w);
 }
 
+/* A box at most 4 texels wide, two rows a vector: lanes 0–3 are row
+ * dj's texels, 4–7 row dj + 1's, so the vectors of texels are the
+ * rows' 128-bit quarters (4·ch floats a row) side by side and the
+ * weights spread over them as over 8 texels of one row. A last row
+ * alone pairs with itself, its copy's weights masked to 0. */
+AVX2 static inline void pairs_avx2(const walk *w, int ch, const vk *K, __m256 *acc,
+                                   __m256 *ws)
+{
+    const __m256 col = _mm256_setr_ps(0, 1, 2, 3, 0, 1, 2, 3);
+    const __m256 row = _mm256_setr_ps(0, 0, 0, 0, 1, 1, 1, 1);
+    float qx, qy;
+    int i0, i1;
+    const float *r = row_of(w, ch, w->dj0, w->v0, &i0, &i1, &qx, &qy);
+    __m256 X = _mm256_fmadd_ps(row, _mm256_set1_ps(w->m01),
+                               _mm256_fmadd_ps(col, _mm256_set1_ps(w->m00),
+                                               _mm256_set1_ps(qx)));
+    __m256 Y = _mm256_fmadd_ps(row, _mm256_set1_ps(w->m11),
+                               _mm256_fmadd_ps(col, _mm256_set1_ps(w->m10),
+                                               _mm256_set1_ps(qy)));
+    const __m256 sx = _mm256_set1_ps(2 * w->m01), sy = _mm256_set1_ps(2 * w->m11);
+    const __m128i iota = _mm_setr_epi32(0, 1, 2, 3);
+    __m128i nc = _mm_set1_epi32(w->nx * ch), cm[4];
+    for (int k = 0; k < ch; k++)
+        cm[k] = _mm_cmpgt_epi32(nc, _mm_add_epi32(iota, _mm_set1_epi32(4 * k)));
+    __m256 wm = _mm256_cmp_ps(col, _mm256_set1_ps((float)w->nx), _CMP_LT_OQ);
+    __m256 wm1 = _mm256_and_ps(wm, _mm256_cmp_ps(row, K->one, _CMP_LT_OQ));
+    for (int dj = w->dj0; dj <= w->dj1; dj += 2) {
+        bool one = dj == w->dj1;
+        const float *r1 = one ? r : r + w->stride;
+        __m256 ex = _mm256_fnmadd_ps(_mm256_and_ps(X, K->absm), K->kx, K->hkx);
+        __m256 ey = _mm256_fnmadd_ps(_mm256_and_ps(Y, K->absm), K->ky, K->hky);
+        ex = _mm256_min_ps(_mm256_max_ps(ex, K->zero), K->one);
+        ey = _mm256_min_ps(_mm256_max_ps(ey, K->zero), K->one);
+        __m256 wt = _mm256_and_ps(_mm256_mul_ps(ex, ey), one ? wm1 : wm);
+        *ws = _mm256_add_ps(*ws, wt);
+        for (int k = 0; k < ch; k++) {
+            int a = 2 * k, b = 2 * k + 1; /* quarters: row dj's 0 … ch − 1, then dj + 1's */
+            __m128 lo = _mm_maskload_ps((a < ch ? r : r1) + 4 * (a % ch), cm[a % ch]);
+            __m128 hi = _mm_maskload_ps((b < ch ? r : r1) + 4 * (b % ch), cm[b % ch]);
+            __m256 t = _mm256_insertf128_ps(_mm256_castps128_ps256(lo), hi, 1);
+            acc[k] = _mm256_fmadd_ps(_mm256_permutevar8x32_ps(wt, K->idx[k]), t, acc[k]);
+        }
+        r += 2 * w->stride;
+        X = _mm256_add_ps(X, sx);
+        Y = _mm256_add_ps(Y, sy);
+    }
+}
+
 /* The walk 8 texels at a time, for ch ≤ 4 (a constant where inlined). */
 AVX2 static inline float walk_avx2(const walk *w, int ch, float *restrict sum)
 {
@@ -444,7 +492,9 @@ AVX2 static inline float walk_avx2(const walk *w, int ch, float *restrict sum)
         acc[k] = K.zero;
     }
     float v = w->v0;
-    if (!w->spans) {
+    if (!w->spans && w->nx <= 4) {
+        pairs_avx2(w, ch, &K, acc, &ws);
+    } else if (!w->spans) {
         /* The box: the same columns, masks and steps in every row. */
         int nv = (w->nx + 7) / 8;
         masks M;
