@@ -253,29 +253,47 @@ static inline void plan(double x, double y, double w, double h, double bd,
     strip(o[6 * os], o[7 * os], o[9 * os], 0.5 - fx, rx + 2, q + 12);
 }
 
-/* The walk over plane p of footprint o with plan q (q[0], q[qs], …);
- * false when it covers no texel. */
-static inline bool walk_of(const wp_plane *p, const double *o, ptrdiff_t os,
-                           const double *q, ptrdiff_t qs, walk *w)
+/* A footprint o and its plan q as the walk's numbers, in float and int
+ * arrays f[0], f[s], … and n[0], n[s], … (so that the setup loops write
+ * them in vectors and a walk only loads them): f = {u0, v0, m00, m01,
+ * m10, m11, kx, hkx, ky, hky, lx, hx, sx, ly, hy, sy}, n = {xi, yi, di0,
+ * nx, dj0, dj1, spans, fits}. */
+enum { PACK_F = 16, PACK_N = 8 };
+static inline void pack(const double *o, const double *q, float *f, int32_t *n,
+                        ptrdiff_t s)
 {
-    w->nx = (int)q[3 * qs];
-    w->dj0 = (int)q[4 * qs], w->dj1 = (int)q[5 * qs];
+    f[0] = (float)q[6], f[s] = (float)q[7];
+    f[2 * s] = (float)o[4], f[3 * s] = (float)o[5];
+    f[4 * s] = (float)o[6], f[5 * s] = (float)o[7];
+    f[6 * s] = (float)o[10], f[7 * s] = (float)(o[8] * o[10]);
+    f[8 * s] = (float)o[11], f[9 * s] = (float)(o[9] * o[11]);
+    for (int j = 0; j < 6; j++)
+        f[(10 + j) * s] = (float)q[9 + j];
+    for (int j = 0; j < 6; j++)
+        n[j * s] = (int32_t)q[j];
+    n[6 * s] = (int32_t)q[8], n[7 * s] = (int32_t)q[15];
+}
+
+/* The walk over plane p of a packed footprint (f, n, s); false when it
+ * covers no texel. */
+static inline bool walk_of(const wp_plane *p, const float *f, const int32_t *n,
+                           ptrdiff_t s, walk *w)
+{
+    w->nx = n[3 * s];
+    w->dj0 = n[4 * s], w->dj1 = n[5 * s];
     if (w->nx <= 0 || w->dj1 < w->dj0)
         return false;
     int ch = p->channels;
-    w->base = p->origin + (ptrdiff_t)q[qs] * (ptrdiff_t)p->stride +
-              (ptrdiff_t)q[0] * ch;
+    w->base = p->origin + (ptrdiff_t)n[s] * (ptrdiff_t)p->stride + (ptrdiff_t)n[0] * ch;
     w->stride = (ptrdiff_t)p->stride;
-    w->di0 = (int)q[2 * qs];
-    w->u0 = (float)q[6 * qs], w->v0 = (float)q[7 * qs];
-    w->m00 = (float)o[4 * os], w->m01 = (float)o[5 * os];
-    w->m10 = (float)o[6 * os], w->m11 = (float)o[7 * os];
-    w->kx = (float)o[10 * os], w->hkx = (float)(o[8 * os] * o[10 * os]);
-    w->ky = (float)o[11 * os], w->hky = (float)(o[9 * os] * o[11 * os]);
-    w->spans = q[8 * qs] != 0;
+    w->di0 = n[2 * s];
+    w->u0 = f[0], w->v0 = f[s];
+    w->m00 = f[2 * s], w->m01 = f[3 * s], w->m10 = f[4 * s], w->m11 = f[5 * s];
+    w->kx = f[6 * s], w->hkx = f[7 * s], w->ky = f[8 * s], w->hky = f[9 * s];
+    w->spans = n[6 * s] != 0;
     if (w->spans) {
-        w->lx = (float)q[9 * qs], w->hx = (float)q[10 * qs], w->sx = (float)q[11 * qs];
-        w->ly = (float)q[12 * qs], w->hy = (float)q[13 * qs], w->sy = (float)q[14 * qs];
+        w->lx = f[10 * s], w->hx = f[11 * s], w->sx = f[12 * s];
+        w->ly = f[13 * s], w->hy = f[14 * s], w->sy = f[15 * s];
         w->lo_min = (float)w->di0, w->hi_max = (float)(w->di0 + w->nx - 1);
     }
     return true;
@@ -542,11 +560,11 @@ AVX2 static inline float walk_avx2(const walk *w, int ch, float *restrict sum)
 }
 
 /* One level's walk with the walk's numbers in registers (see level). */
-AVX2 static float level_avx2(const wp_plane *p, const double *o, ptrdiff_t os,
-                             const double *q, ptrdiff_t qs, float *sum)
+AVX2 static float level_avx2(const wp_plane *p, const float *f, const int32_t *n,
+                             ptrdiff_t s, float *sum)
 {
     walk w;
-    if (!walk_of(p, o, os, q, qs, &w))
+    if (!walk_of(p, f, n, s, &w))
         return 0;
     switch (p->channels) {
     case 1: return walk_avx2(&w, 1, sum);
@@ -557,20 +575,20 @@ AVX2 static float level_avx2(const wp_plane *p, const double *o, ptrdiff_t os,
 }
 #endif
 
-/* EWA over one level: plane p's footprint o with plan q at (x, y). */
-static void level(const wp_plane *p, double x, double y, const double *o,
-                  ptrdiff_t os, const double *q, ptrdiff_t qs, float *out)
+/* EWA over one level: plane p's packed footprint (f, n, s) at (x, y). */
+static void level(const wp_plane *p, double x, double y, const float *f,
+                  const int32_t *n, ptrdiff_t s, float *out)
 {
     int ch = p->channels;
     float sum[WP_MAX_CHANNELS], ws = 0;
 #if EWA_AVX2
     if (ch <= 4 && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
-        ws = level_avx2(p, o, os, q, qs, sum);
+        ws = level_avx2(p, f, n, s, sum);
     else
 #endif
     {
         walk w;
-        if (walk_of(p, o, os, q, qs, &w)) {
+        if (walk_of(p, f, n, s, &w)) {
             switch (ch) {
             case 1: ws = walk_c(&w, 1, sum); break;
             case 3: ws = walk_c(&w, 3, sum); break;
@@ -599,7 +617,10 @@ void wp__ewa_level(const wp_plane *p, double x, double y, const wp__ewa_box *b,
     o[13] = fabs(o[2]) * o[8] + fabs(o[3]) * o[9];
     o[14] = 4 * o[8] * o[9] * fabs(o[0] * o[3] - o[1] * o[2]);
     plan(x, y, p->width, p->height, p->border, o, 1, q);
-    level(p, x, y, o, 1, q, 1, out);
+    float f[PACK_F];
+    int32_t n[PACK_N];
+    pack(o, q, f, n, 1);
+    level(p, x, y, f, n, 1, out);
 }
 
 /* The mean of a level's two scales. */
@@ -617,7 +638,8 @@ typedef struct batch {
     double svd[6][BATCH], minor[BATCH];
     double sc[2][BATCH], x[2][BATCH], y[2][BATCH], w[2][BATCH], h[2][BATCH],
         bd[2][BATCH];
-    double box[2][BOX_N][BATCH], plan[2][PLAN_N][BATCH];
+    float wf[2][PACK_F][BATCH];
+    int32_t wn[2][PACK_N][BATCH];
     const wp_plane *p[2][BATCH];
     float blend[BATCH];
 } batch;
@@ -634,25 +656,25 @@ WP__ROW_CLONES static void svd_rows(batch *B, int n, const double (*J)[2][2])
     }
 }
 
-/* Footprint and plan of pixel i's pass k. */
-static inline void foot(batch *B, int k, int i, double *o, ptrdiff_t os, double *q,
-                        ptrdiff_t qs)
+/* Footprint and plan of pixel i's pass k, packed into (f, n, s)
+ * (inlined always: its loop vectorises). */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline void foot(batch *B, int k, int i, float *f, int32_t *n, ptrdiff_t s)
 {
     double bo[BOX_N], pq[PLAN_N];
     box(B->svd[0][i], B->minor[i], B->svd[1][i], B->svd[2][i], B->svd[3][i],
         B->svd[4][i], B->svd[5][i], B->sc[k][i], bo);
     plan(B->x[k][i], B->y[k][i], B->w[k][i], B->h[k][i], B->bd[k][i], bo, 1, pq);
-    for (int j = 0; j < BOX_N; j++)
-        o[j * os] = bo[j];
-    for (int j = 0; j < PLAN_N; j++)
-        q[j * qs] = pq[j];
+    pack(bo, pq, f, n, s);
 }
 
 /* (k a constant for the vectoriser.) */
 static inline void foot_rows(batch *B, int n, int k)
 {
     for (int i = 0; i < n; i++)
-        foot(B, k, i, &B->box[k][0][i], BATCH, &B->plan[k][0][i], BATCH);
+        foot(B, k, i, &B->wf[k][0][i], &B->wn[k][0][i], BATCH);
 }
 WP__ROW_CLONES static void foot_rows0(batch *B, int n)
 {
@@ -722,7 +744,7 @@ void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
         } else {
             for (int j = 0; j < nb; j++) {
                 int i = blended[j];
-                foot(&B, 1, i, &B.box[1][0][i], BATCH, &B.plan[1][0][i], BATCH);
+                foot(&B, 1, i, &B.wf[1][0][i], &B.wn[1][0][i], BATCH);
             }
         }
         for (int i = 0; i < m; i++) {
@@ -736,23 +758,24 @@ void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
                 wp__filter_bilinear(&src->plane[pl[k]], x[k], y[k], o);
                 continue;
             }
-            const double *bx[2] = {&B.box[0][0][i], &B.box[1][0][i]};
-            const double *pq[2] = {&B.plan[0][0][i], &B.plan[1][0][i]};
-            ptrdiff_t os[2] = {BATCH, BATCH};
+            const float *f[2] = {&B.wf[0][0][i], &B.wf[1][0][i]};
+            const int32_t *nn[2] = {&B.wn[0][0][i], &B.wn[1][0][i]};
+            ptrdiff_t st[2] = {BATCH, BATCH};
             float t = B.blend[i];
-            double b1[BOX_N], q1[PLAN_N];
+            float f1[PACK_F];
+            int32_t n1[PACK_N];
             if (B.p[0][i] == &src->plane[pl[k]] && pyr->levels > 1 &&
-                !B.plan[0][15][i]) {
+                !B.wn[0][7][i]) {
                 /* Level 0's border is narrow: such a footprint is read
                  * from level 1. */
                 t = 0;
                 pass(&B, src, 0, i, 1, pl[k], x[k], y[k]);
-                foot(&B, 0, i, b1, 1, q1, 1);
-                bx[0] = b1, pq[0] = q1, os[0] = 1;
+                foot(&B, 0, i, f1, n1, 1);
+                f[0] = f1, nn[0] = n1, st[0] = 1;
             }
             float tmp[WP_MAX_CHANNELS];
             for (int l = 0; l < (t > 0 ? 2 : 1); l++)
-                level(B.p[l][i], B.x[l][i], B.y[l][i], bx[l], os[l], pq[l], os[l],
+                level(B.p[l][i], B.x[l][i], B.y[l][i], f[l], nn[l], st[l],
                       l == 0 ? o : tmp);
             if (t > 0)
                 for (int c = 0; c < ch; c++)
