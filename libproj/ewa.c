@@ -68,6 +68,17 @@
 #include <stdint.h>
 #include <string.h>
 
+/* ALWAYS_INLINE for a function whose loop must stay with its caller's,
+ * FLATTEN for one that inlines all it calls here (so that a loop's
+ * constants, the channel count and AVX2 or not, reach the walks). */
+#if defined(__GNUC__)
+#define ALWAYS_INLINE __attribute__((always_inline)) inline
+#define FLATTEN __attribute__((flatten))
+#else
+#define ALWAYS_INLINE inline
+#define FLATTEN
+#endif
+
 #if defined(__GNUC__) && defined(__x86_64__)
 #define EWA_AVX2 1
 #include <immintrin.h>
@@ -559,44 +570,37 @@ AVX2 static inline float walk_avx2(const walk *w, int ch, float *restrict sum)
     return sums(acc, ws, ch, sum);
 }
 
-/* One level's walk with the walk's numbers in registers (see level). */
-AVX2 static float level_avx2(const wp_plane *p, const float *f, const int32_t *n,
-                             ptrdiff_t s, float *sum)
-{
-    walk w;
-    if (!walk_of(p, f, n, s, &w))
-        return 0;
-    switch (p->channels) {
-    case 1: return walk_avx2(&w, 1, sum);
-    case 2: return walk_avx2(&w, 2, sum);
-    case 3: return walk_avx2(&w, 3, sum);
-    default: return walk_avx2(&w, 4, sum);
-    }
-}
 #endif
 
-/* EWA over one level: plane p's packed footprint (f, n, s) at (x, y). */
-static void level(const wp_plane *p, double x, double y, const float *f,
-                  const int32_t *n, ptrdiff_t s, float *out)
+/* Whether the AVX2 walk runs here. */
+static inline bool use_avx2(int ch)
 {
-    int ch = p->channels;
-    float sum[WP_MAX_CHANNELS], ws = 0;
 #if EWA_AVX2
-    if (ch <= 4 && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
-        ws = level_avx2(p, f, n, s, sum);
-    else
+    return ch <= 4 && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+    (void)ch;
+    return false;
 #endif
-    {
-        walk w;
-        if (walk_of(p, f, n, s, &w)) {
-            switch (ch) {
-            case 1: ws = walk_c(&w, 1, sum); break;
-            case 3: ws = walk_c(&w, 3, sum); break;
-            case 4: ws = walk_c(&w, 4, sum); break;
-            default: ws = walk_any(&w, ch, sum); break;
-            }
-        }
+}
+
+/* EWA over one level: plane p's packed footprint (f, n, s) at (x, y),
+ * with ch (p's channel count) and avx2 constants where it is inlined:
+ * into a loop compiled for AVX2 when avx2 is true. */
+static inline void level_in(const wp_plane *p, double x, double y, const float *f,
+                            const int32_t *n, ptrdiff_t s, float *out, int ch,
+                            bool avx2)
+{
+    float sum[WP_MAX_CHANNELS], ws = 0;
+    walk w;
+    if (walk_of(p, f, n, s, &w)) {
+#if EWA_AVX2
+        if (avx2)
+            ws = walk_avx2(&w, ch, sum);
+        else
+#endif
+            ws = ch <= 4 ? walk_c(&w, ch, sum) : walk_any(&w, ch, sum);
     }
+    (void)avx2;
     if (!(ws > 0)) {
         wp__filter_bilinear(p, x, y, out);
         return;
@@ -604,6 +608,38 @@ static void level(const wp_plane *p, double x, double y, const float *f,
     float inv = 1 / ws;
     for (int c = 0; c < ch; c++)
         out[c] = sum[c] * inv;
+}
+
+#if EWA_AVX2
+AVX2 FLATTEN static void level_avx2(const wp_plane *p, double x, double y, const float *f,
+                            const int32_t *n, ptrdiff_t s, float *out)
+{
+    switch (p->channels) {
+    case 1: level_in(p, x, y, f, n, s, out, 1, true); break;
+    case 2: level_in(p, x, y, f, n, s, out, 2, true); break;
+    case 3: level_in(p, x, y, f, n, s, out, 3, true); break;
+    default: level_in(p, x, y, f, n, s, out, 4, true); break;
+    }
+}
+#endif
+
+/* The same, any channel count, on any processor. */
+FLATTEN static void level(const wp_plane *p, double x, double y, const float *f,
+                  const int32_t *n, ptrdiff_t s, float *out)
+{
+    int ch = p->channels;
+#if EWA_AVX2
+    if (use_avx2(ch)) {
+        level_avx2(p, x, y, f, n, s, out);
+        return;
+    }
+#endif
+    switch (ch) {
+    case 1: level_in(p, x, y, f, n, s, out, 1, false); break;
+    case 3: level_in(p, x, y, f, n, s, out, 3, false); break;
+    case 4: level_in(p, x, y, f, n, s, out, 4, false); break;
+    default: level_in(p, x, y, f, n, s, out, ch, false); break;
+    }
 }
 
 void wp__ewa_level(const wp_plane *p, double x, double y, const wp__ewa_box *b,
@@ -642,6 +678,7 @@ typedef struct batch {
     int32_t wn[2][PACK_N][BATCH];
     const wp_plane *p[2][BATCH];
     float blend[BATCH];
+    bool fin[BATCH]; /* a finite position and footprint */
 } batch;
 
 WP__ROW_CLONES static void svd_rows(batch *B, int n, const double (*J)[2][2])
@@ -656,12 +693,8 @@ WP__ROW_CLONES static void svd_rows(batch *B, int n, const double (*J)[2][2])
     }
 }
 
-/* Footprint and plan of pixel i's pass k, packed into (f, n, s)
- * (inlined always: its loop vectorises). */
-#if defined(__GNUC__)
-__attribute__((always_inline))
-#endif
-static inline void foot(batch *B, int k, int i, float *f, int32_t *n, ptrdiff_t s)
+/* Footprint and plan of pixel i's pass k, packed into (f, n, s). */
+static ALWAYS_INLINE void foot(batch *B, int k, int i, float *f, int32_t *n, ptrdiff_t s)
 {
     double bo[BOX_N], pq[PLAN_N];
     box(B->svd[0][i], B->minor[i], B->svd[1][i], B->svd[2][i], B->svd[3][i],
@@ -705,6 +738,78 @@ static inline void pass_copy(batch *B, int i)
     B->w[1][i] = B->w[0][i], B->h[1][i] = B->h[0][i], B->bd[1][i] = B->bd[0][i];
 }
 
+/* The batch's pixels i0 … i0 + m − 1 (set up): their levels walked and
+ * blended. ch and avx2 are constants where this is inlined (see
+ * level_in). */
+static inline void pixels(const wp_source *src, batch *B, int i0, int m, const int *pl,
+                          const double *x, const double *y, const unsigned char *ok,
+                          float *out, ptrdiff_t ostep, int ch, bool avx2)
+{
+    const wp__pyramid *pyr = src->pyramid;
+    for (int i = 0; i < m; i++) {
+        int k = i0 + i;
+        float *o = out + (ptrdiff_t)k * ostep;
+        if (ok && !ok[k]) {
+            memset(o, 0, sizeof(float) * (size_t)ch);
+            continue;
+        }
+        if (!B->fin[i]) {
+            wp__filter_bilinear(&src->plane[pl[k]], x[k], y[k], o);
+            continue;
+        }
+        const float *f[2] = {&B->wf[0][0][i], &B->wf[1][0][i]};
+        const int32_t *nn[2] = {&B->wn[0][0][i], &B->wn[1][0][i]};
+        ptrdiff_t st[2] = {BATCH, BATCH};
+        float t = B->blend[i];
+        float f1[PACK_F];
+        int32_t n1[PACK_N];
+        if (B->p[0][i] == &src->plane[pl[k]] && pyr->levels > 1 &&
+            !B->wn[0][7][i]) {
+            /* Level 0's border is narrow: such a footprint is read
+             * from level 1. */
+            t = 0;
+            pass(B, src, 0, i, 1, pl[k], x[k], y[k]);
+            foot(B, 0, i, f1, n1, 1);
+            f[0] = f1, nn[0] = n1, st[0] = 1;
+        }
+        float tmp[WP_MAX_CHANNELS];
+        for (int l = 0; l < (t > 0 ? 2 : 1); l++)
+            level_in(B->p[l][i], B->x[l][i], B->y[l][i], f[l], nn[l], st[l],
+                     l == 0 ? o : tmp, ch, avx2);
+        if (t > 0)
+            for (int c = 0; c < ch; c++)
+                o[c] = (1 - t) * o[c] + t * tmp[c];
+    }
+}
+
+FLATTEN static void pixels_c(const wp_source *src, batch *B, int i0, int m, const int *pl,
+                     const double *x, const double *y, const unsigned char *ok,
+                     float *out, ptrdiff_t ostep)
+{
+    switch (src->channels) {
+    case 1: pixels(src, B, i0, m, pl, x, y, ok, out, ostep, 1, false); break;
+    case 3: pixels(src, B, i0, m, pl, x, y, ok, out, ostep, 3, false); break;
+    case 4: pixels(src, B, i0, m, pl, x, y, ok, out, ostep, 4, false); break;
+    default: pixels(src, B, i0, m, pl, x, y, ok, out, ostep, src->channels, false); break;
+    }
+}
+
+#if EWA_AVX2
+AVX2 FLATTEN static void pixels_avx2(const wp_source *src, batch *B, int i0, int m,
+                             const int *pl, const double *x, const double *y,
+                             const unsigned char *ok, float *out, ptrdiff_t ostep)
+{
+    switch (src->channels) {
+    case 1: pixels(src, B, i0, m, pl, x, y, ok, out, ostep, 1, true); break;
+    case 2: pixels(src, B, i0, m, pl, x, y, ok, out, ostep, 2, true); break;
+    case 3: pixels(src, B, i0, m, pl, x, y, ok, out, ostep, 3, true); break;
+    default: pixels(src, B, i0, m, pl, x, y, ok, out, ostep, 4, true); break;
+    }
+}
+#else
+#define pixels_avx2 pixels_c
+#endif
+
 void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
                  const double *y, const double (*J)[2][2], const unsigned char *ok,
                  float *out, ptrdiff_t ostep)
@@ -724,11 +829,10 @@ void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
          * pixels in a loop that vectorises (the others' a copy of their
          * first), or for few of them alone. */
         int blended[BATCH], nb = 0;
-        bool fin[BATCH];
         for (int i = 0; i < m; i++) {
             int k = i0 + i, L = level_of(B.minor[i], pyr->levels, &B.blend[i]);
-            fin[i] = isfinite(x[k]) && isfinite(y[k]) && B.svd[0][i] > 0;
-            double xk = fin[i] ? x[k] : 0, yk = fin[i] ? y[k] : 0;
+            B.fin[i] = isfinite(x[k]) && isfinite(y[k]) && B.svd[0][i] > 0;
+            double xk = B.fin[i] ? x[k] : 0, yk = B.fin[i] ? y[k] : 0;
             pass(&B, src, 0, i, L, pl[k], xk, yk);
             if (B.blend[i] > 0) {
                 pass(&B, src, 1, i, L + 1, pl[k], xk, yk);
@@ -747,40 +851,10 @@ void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
                 foot(&B, 1, i, &B.wf[1][0][i], &B.wn[1][0][i], BATCH);
             }
         }
-        for (int i = 0; i < m; i++) {
-            int k = i0 + i;
-            float *o = out + (ptrdiff_t)k * ostep;
-            if (ok && !ok[k]) {
-                memset(o, 0, sizeof(float) * (size_t)ch);
-                continue;
-            }
-            if (!fin[i]) {
-                wp__filter_bilinear(&src->plane[pl[k]], x[k], y[k], o);
-                continue;
-            }
-            const float *f[2] = {&B.wf[0][0][i], &B.wf[1][0][i]};
-            const int32_t *nn[2] = {&B.wn[0][0][i], &B.wn[1][0][i]};
-            ptrdiff_t st[2] = {BATCH, BATCH};
-            float t = B.blend[i];
-            float f1[PACK_F];
-            int32_t n1[PACK_N];
-            if (B.p[0][i] == &src->plane[pl[k]] && pyr->levels > 1 &&
-                !B.wn[0][7][i]) {
-                /* Level 0's border is narrow: such a footprint is read
-                 * from level 1. */
-                t = 0;
-                pass(&B, src, 0, i, 1, pl[k], x[k], y[k]);
-                foot(&B, 0, i, f1, n1, 1);
-                f[0] = f1, nn[0] = n1, st[0] = 1;
-            }
-            float tmp[WP_MAX_CHANNELS];
-            for (int l = 0; l < (t > 0 ? 2 : 1); l++)
-                level(B.p[l][i], B.x[l][i], B.y[l][i], f[l], nn[l], st[l],
-                      l == 0 ? o : tmp);
-            if (t > 0)
-                for (int c = 0; c < ch; c++)
-                    o[c] = (1 - t) * o[c] + t * tmp[c];
-        }
+        if (use_avx2(ch))
+            pixels_avx2(src, &B, i0, m, pl, x, y, ok, out, ostep);
+        else
+            pixels_c(src, &B, i0, m, pl, x, y, ok, out, ostep);
     }
 }
 
