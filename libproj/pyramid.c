@@ -6,7 +6,7 @@
  * texels over it, each weighted by its overlap. For an even size this is
  * the 2 × 2 box; for an odd one a 3-tap kernel with fractional weights,
  * which keeps the mean of the plane exactly. Rows and columns are reduced
- * separably, down to 1 × 1.
+ * separably, down to 1 × 1; an even plane in one pass, in float.
  *
  * A level is the same projection at its own size (projections are
  * resolution-independent), so its borders are filled by source.c's
@@ -53,12 +53,36 @@ typedef struct tap3 {
     double w[3];
 } tap3;
 
+/* An even plane's reduction: each coarse texel the mean of its 2 × 2,
+ * in float and one pass (the rows' sums in loops that vectorise). tmp
+ * holds a fine row. */
+static void reduce_even(const wp_plane *src, wp_plane *dst, float *tmp)
+{
+    int ch = src->channels;
+    size_t n = (size_t)src->width * (size_t)ch;
+    for (int j = 0; j < dst->height; j++) {
+        const float *r0 = px(src, 0, 2 * j), *r1 = px(src, 0, 2 * j + 1);
+        for (size_t e = 0; e < n; e++)
+            tmp[e] = r0[e] + r1[e];
+        float *o = px(dst, 0, j);
+        for (int i = 0; i < dst->width; i++) {
+            const float *t = tmp + (size_t)(2 * i) * (size_t)ch;
+            for (int c = 0; c < ch; c++)
+                o[(size_t)i * (size_t)ch + (size_t)c] = 0.25f * (t[c] + t[ch + c]);
+        }
+    }
+}
+
 /* dst (interior) = box reduction of src's interior. tmp holds
  * dst->width × src->height × channels floats, tx dst->width taps. */
 static void reduce(const wp_plane *src, wp_plane *dst, float *tmp, tap3 *tx)
 {
     int ch = src->channels, fw = src->width, fh = src->height;
     int cw = dst->width, chh = dst->height;
+    if (fw == 2 * cw && fh == 2 * chh) {
+        reduce_even(src, dst, tmp);
+        return;
+    }
     for (int i = 0; i < cw; i++)
         tx[i].n = taps(fw, cw, i, &tx[i].first, tx[i].w);
     for (int y = 0; y < fh; y++) {

@@ -473,6 +473,62 @@ static void channels(void)
     }
 }
 
+/* The pyramid's levels: a texel of an even level the mean of its 2 × 2
+ * (reduced in one pass in float), and the mean of the whole plane kept
+ * down to the last level (odd sizes, 3-tap kernels), for a latlong
+ * 24 × 12 (12 × 6, 6 × 3, then 3 × 2 and 2 × 1 from odd heights) with
+ * 1, 3 and 5 channels. */
+static void pyramid(void)
+{
+    static const int counts[] = {1, 3, 5};
+    for (size_t n = 0; n < sizeof counts / sizeof counts[0]; n++) {
+        int ch = counts[n];
+        wp_proj p;
+        wp_error err;
+        wp_proj_init(&p, &wp_proj_latlong, 24, 12, &err);
+        wp_image *im[1];
+        wp_image_create(&im[0], 24, 12, ch, &err);
+        double mean[8] = {0};
+        for (int y = 0; y < 12; y++)
+            for (int x = 0; x < 24; x++)
+                for (int c = 0; c < ch; c++) {
+                    float v = chan(x, y, c);
+                    ((float *)wp_image_pixel(im[0], x, y))[c] = v;
+                    mean[c] += v / (24.0 * 12.0);
+                }
+        wp_source *src = make_source(&p, im);
+        const wp__pyramid *pyr = src->pyramid;
+        CHECK(pyr->levels == 6, "latlong 24×12: %d levels", pyr->levels);
+        double worst = 0;
+        for (int L = 1; L < 3; L++) {
+            const wp_plane *c = &pyr->level[L][0];
+            const wp_plane *f = L == 1 ? &src->plane[0] : &pyr->level[L - 1][0];
+            for (int y = 0; y < c->height; y++)
+                for (int x = 0; x < c->width; x++)
+                    for (int k = 0; k < ch; k++) {
+                        double m = 0;
+                        for (int j = 0; j < 4; j++)
+                            m += f->origin[(ptrdiff_t)(2 * y + j / 2) * (ptrdiff_t)f->stride +
+                                           (2 * x + j % 2) * ch + k];
+                        double d = fabs(c->origin[(ptrdiff_t)y * (ptrdiff_t)c->stride +
+                                                  x * ch + k] - m / 4);
+                        worst = fmax(worst, d);
+                    }
+        }
+        CHECK(worst < 1e-6, "%d channels: an even level's texel off its 2×2 mean by %.3g",
+              ch, worst);
+        const wp_plane *last = &pyr->level[pyr->levels - 1][0];
+        CHECK(last->width == 1 && last->height == 1, "last level %d×%d", last->width,
+              last->height);
+        for (int k = 0; k < ch; k++)
+            CHECK(fabs(last->origin[k] - mean[k]) < 1e-5 * mean[k],
+                  "%d channels: last level's channel %d %.7g, the plane's mean %.7g", ch, k,
+                  last->origin[k], mean[k]);
+        wp_source_destroy(src);
+        wp_image_destroy(im[0]);
+    }
+}
+
 /* ---- through the engine ---- */
 
 /* A constant stays constant (relative 1e-6) for every pair, rotated, at
@@ -1100,6 +1156,7 @@ int main(void)
     ellipse();
     symmetry();
     channels();
+    pyramid();
     constant();
     energy();
     checkerboard();
