@@ -47,18 +47,21 @@
  * sphere) changes nothing visible.
  *
  * Cost. A row of output pixels is set up together, in loops over arrays
- * that vectorise (the SVD, the level, each level's footprint). Per level
- * the support |q.x| < ½ + w_x, |q.y| < ½ + w_y is walked row by row, in
- * float and relative to the texel holding the centre: over the
- * footprint's bounding box (the same columns in every row, q stepped by
- * M's columns), or, for a footprint that is long and slanted (its box at
+ * that vectorise (the SVD, the level, each level's footprint and its
+ * walk's numbers, packed as floats and ints). Per level the support
+ * |q.x| < ½ + w_x, |q.y| < ½ + w_y is walked row by row, in float and
+ * relative to the texel holding the centre: over the footprint's
+ * bounding box (the same columns in every row, q stepped by M's
+ * columns), or, for a footprint that is long and slanted (its box at
  * least twice its support, wider than 8 texels), over each row's exact
  * extent (the two strips' intervals intersected). On x86-64 processors
- * with AVX2 and FMA (asked at run time) the walk takes 8 texels a vector
- * for 1 to 4 channels: their q.x and q.y, the weights, spread over the
- * channels' interleave by a permute, the texels read with masked loads
- * never beyond the span; elsewhere, and for more channels, it is plain C
- * of the same weights. Sums are in float.
+ * with AVX2 and FMA (asked at run time, once a batch) the walk takes 8
+ * texels a vector for 1 to 4 channels: their q.x and q.y, the weights,
+ * spread over the channels' interleave by a permute, the texels read
+ * with masked loads never beyond the span; a box at most 4 texels wide
+ * (most of them) two rows a vector. The pixels' loop is one function per
+ * channel count with the walks inlined. Elsewhere, and for more
+ * channels, it is plain C of the same weights. Sums are in float.
  */
 #include "fastmath.h"
 #include "filter.h"
@@ -757,28 +760,26 @@ static inline void pixels(const wp_source *src, batch *B, int i0, int m, const i
             wp__filter_bilinear(&src->plane[pl[k]], x[k], y[k], o);
             continue;
         }
-        const float *f[2] = {&B->wf[0][0][i], &B->wf[1][0][i]};
-        const int32_t *nn[2] = {&B->wn[0][0][i], &B->wn[1][0][i]};
-        ptrdiff_t st[2] = {BATCH, BATCH};
-        float t = B->blend[i];
-        float f1[PACK_F];
-        int32_t n1[PACK_N];
-        if (B->p[0][i] == &src->plane[pl[k]] && pyr->levels > 1 &&
-            !B->wn[0][7][i]) {
+        if (B->p[0][i] == &src->plane[pl[k]] && pyr->levels > 1 && !B->wn[0][7][i]) {
             /* Level 0's border is narrow: such a footprint is read
-             * from level 1. */
-            t = 0;
+             * from level 1, alone. */
+            float f1[PACK_F];
+            int32_t n1[PACK_N];
             pass(B, src, 0, i, 1, pl[k], x[k], y[k]);
             foot(B, 0, i, f1, n1, 1);
-            f[0] = f1, nn[0] = n1, st[0] = 1;
+            level_in(B->p[0][i], B->x[0][i], B->y[0][i], f1, n1, 1, o, ch, avx2);
+            continue;
         }
-        float tmp[WP_MAX_CHANNELS];
-        for (int l = 0; l < (t > 0 ? 2 : 1); l++)
-            level_in(B->p[l][i], B->x[l][i], B->y[l][i], f[l], nn[l], st[l],
-                     l == 0 ? o : tmp, ch, avx2);
-        if (t > 0)
+        level_in(B->p[0][i], B->x[0][i], B->y[0][i], &B->wf[0][0][i], &B->wn[0][0][i],
+                 BATCH, o, ch, avx2);
+        float t = B->blend[i];
+        if (t > 0) {
+            float tmp[WP_MAX_CHANNELS];
+            level_in(B->p[1][i], B->x[1][i], B->y[1][i], &B->wf[1][0][i],
+                     &B->wn[1][0][i], BATCH, tmp, ch, avx2);
             for (int c = 0; c < ch; c++)
                 o[c] = (1 - t) * o[c] + t * tmp[c];
+        }
     }
 }
 
