@@ -15,19 +15,24 @@
  * instructions per output pixel are callgrind's total over it.
  *
  * Measured so (H = 512, one thread, an AVX2 machine), instructions per
- * output pixel, and EWA's over bilinear's:
- *   conversion                          bilinear    EWA
- *   0 latlong → cube 256 (1:1)             119      852 (7.2×)
- *   1 latlong → cube 64 (4:1)              138     1185 (8.6×)
- *   3 cube 256 → latlong 256×128 (4:1)     189     1130 (6.0×)
- * Of EWA's 1185 in case 1: 566 the texel walks (1.2 levels a pixel, 5–6
- * texel rows a level at 30–40 instructions a row of up to 8 texels, plus
- * some 150 a level to start and reduce), 276 the per-pixel loop and the
- * levels' starts, 132 the vectorised setup (SVD, footprints, plans), 186
- * the directions and positions with their Jacobians. The cost per pixel
- * is mostly per texel row, not per texel: 2 … 4 texels across the
- * footprint at the chosen level and up to 16 times that along (the
+ * output pixel, and EWA's over bilinear's (before: session 4):
+ *   conversion                          bilinear    EWA          before
+ *   0 latlong → cube 256 (1:1)             119      664 (5.6×)   852 (7.2×)
+ *   1 latlong → cube 64 (4:1)              138      958 (6.9×)  1185 (8.6×)
+ *   3 cube 256 → latlong 256×128 (4:1)     189      888 (4.7×)  1130 (6.0×)
+ * Of EWA's 958 in case 1: 473 the per-pixel loop with its level walks
+ * inlined (1.2 levels a pixel; a box at most 4 texels wide is walked two
+ * rows a vector, wider ones 8 texels a row), 139 the scalar per-pixel
+ * setup (level, plane, position per pass), 136 the vectorised setup (SVD
+ * 41, footprints, plans and the walks' packed numbers 95), 186 the
+ * directions and positions with their Jacobians, 15 the rest. In case 0
+ * the per-pixel loop is 270, the setup 85 + 117. The cost per pixel is
+ * mostly per texel row and per pixel, not per texel: 2 … 4 texels across
+ * the footprint at the chosen level and up to 16 times that along (the
  * eccentricity clamp) where a latlong's rows converge to its poles.
+ * The pyramid of the 4096 × 2048 latlong takes some 0.17 s, most of it
+ * the borders' geometric fill (source.c's fill_run: 70 texels around
+ * every level, in instructions 96%), the reduction itself 3%.
  */
 #include "bench.h"
 #include "wp_resample.h"
