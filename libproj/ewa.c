@@ -47,18 +47,21 @@
  * sphere) changes nothing visible.
  *
  * Cost. A row of output pixels is set up together, in loops over arrays
- * that vectorise (the SVD, the level, each level's footprint). Per level
- * the support |q.x| < ½ + w_x, |q.y| < ½ + w_y is walked row by row, in
- * float and relative to the texel holding the centre: over the
- * footprint's bounding box (the same columns in every row, q stepped by
- * M's columns), or, for a footprint that is long and slanted (its box at
+ * that vectorise (the SVD, the level, each level's footprint and its
+ * walk's numbers, packed as floats and ints). Per level the support
+ * |q.x| < ½ + w_x, |q.y| < ½ + w_y is walked row by row, in float and
+ * relative to the texel holding the centre: over the footprint's
+ * bounding box (the same columns in every row, q stepped by M's
+ * columns), or, for a footprint that is long and slanted (its box at
  * least twice its support, wider than 8 texels), over each row's exact
  * extent (the two strips' intervals intersected). On x86-64 processors
- * with AVX2 and FMA (asked at run time) the walk takes 8 texels a vector
- * for 1 to 4 channels: their q.x and q.y, the weights, spread over the
- * channels' interleave by a permute, the texels read with masked loads
- * never beyond the span; elsewhere, and for more channels, it is plain C
- * of the same weights. Sums are in float.
+ * with AVX2 and FMA (asked at run time, once a batch) the walk takes 8
+ * texels a vector for 1 to 4 channels: their q.x and q.y, the weights,
+ * spread over the channels' interleave by a permute, the texels read
+ * with masked loads never beyond the span; a box at most 4 texels wide
+ * (most of them) two rows a vector. The pixels' loop is one function per
+ * channel count with the walks inlined. Elsewhere, and for more
+ * channels, it is plain C of the same weights. Sums are in float.
  */
 #include "fastmath.h"
 #include "filter.h"
@@ -67,6 +70,17 @@
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
+
+/* ALWAYS_INLINE for a function whose loop must stay with its caller's,
+ * FLATTEN for one that inlines all it calls here (so that a loop's
+ * constants, the channel count and AVX2 or not, reach the walks). */
+#if defined(__GNUC__)
+#define ALWAYS_INLINE __attribute__((always_inline)) inline
+#define FLATTEN __attribute__((flatten))
+#else
+#define ALWAYS_INLINE inline
+#define FLATTEN
+#endif
 
 #if defined(__GNUC__) && defined(__x86_64__)
 #define EWA_AVX2 1
@@ -253,29 +267,47 @@ static inline void plan(double x, double y, double w, double h, double bd,
     strip(o[6 * os], o[7 * os], o[9 * os], 0.5 - fx, rx + 2, q + 12);
 }
 
-/* The walk over plane p of footprint o with plan q (q[0], q[qs], …);
- * false when it covers no texel. */
-static inline bool walk_of(const wp_plane *p, const double *o, ptrdiff_t os,
-                           const double *q, ptrdiff_t qs, walk *w)
+/* A footprint o and its plan q as the walk's numbers, in float and int
+ * arrays f[0], f[s], … and n[0], n[s], … (so that the setup loops write
+ * them in vectors and a walk only loads them): f = {u0, v0, m00, m01,
+ * m10, m11, kx, hkx, ky, hky, lx, hx, sx, ly, hy, sy}, n = {xi, yi, di0,
+ * nx, dj0, dj1, spans, fits}. */
+enum { PACK_F = 16, PACK_N = 8 };
+static inline void pack(const double *o, const double *q, float *f, int32_t *n,
+                        ptrdiff_t s)
 {
-    w->nx = (int)q[3 * qs];
-    w->dj0 = (int)q[4 * qs], w->dj1 = (int)q[5 * qs];
+    f[0] = (float)q[6], f[s] = (float)q[7];
+    f[2 * s] = (float)o[4], f[3 * s] = (float)o[5];
+    f[4 * s] = (float)o[6], f[5 * s] = (float)o[7];
+    f[6 * s] = (float)o[10], f[7 * s] = (float)(o[8] * o[10]);
+    f[8 * s] = (float)o[11], f[9 * s] = (float)(o[9] * o[11]);
+    for (int j = 0; j < 6; j++)
+        f[(10 + j) * s] = (float)q[9 + j];
+    for (int j = 0; j < 6; j++)
+        n[j * s] = (int32_t)q[j];
+    n[6 * s] = (int32_t)q[8], n[7 * s] = (int32_t)q[15];
+}
+
+/* The walk over plane p of a packed footprint (f, n, s); false when it
+ * covers no texel. */
+static inline bool walk_of(const wp_plane *p, const float *f, const int32_t *n,
+                           ptrdiff_t s, walk *w)
+{
+    w->nx = n[3 * s];
+    w->dj0 = n[4 * s], w->dj1 = n[5 * s];
     if (w->nx <= 0 || w->dj1 < w->dj0)
         return false;
     int ch = p->channels;
-    w->base = p->origin + (ptrdiff_t)q[qs] * (ptrdiff_t)p->stride +
-              (ptrdiff_t)q[0] * ch;
+    w->base = p->origin + (ptrdiff_t)n[s] * (ptrdiff_t)p->stride + (ptrdiff_t)n[0] * ch;
     w->stride = (ptrdiff_t)p->stride;
-    w->di0 = (int)q[2 * qs];
-    w->u0 = (float)q[6 * qs], w->v0 = (float)q[7 * qs];
-    w->m00 = (float)o[4 * os], w->m01 = (float)o[5 * os];
-    w->m10 = (float)o[6 * os], w->m11 = (float)o[7 * os];
-    w->kx = (float)o[10 * os], w->hkx = (float)(o[8 * os] * o[10 * os]);
-    w->ky = (float)o[11 * os], w->hky = (float)(o[9 * os] * o[11 * os]);
-    w->spans = q[8 * qs] != 0;
+    w->di0 = n[2 * s];
+    w->u0 = f[0], w->v0 = f[s];
+    w->m00 = f[2 * s], w->m01 = f[3 * s], w->m10 = f[4 * s], w->m11 = f[5 * s];
+    w->kx = f[6 * s], w->hkx = f[7 * s], w->ky = f[8 * s], w->hky = f[9 * s];
+    w->spans = n[6 * s] != 0;
     if (w->spans) {
-        w->lx = (float)q[9 * qs], w->hx = (float)q[10 * qs], w->sx = (float)q[11 * qs];
-        w->ly = (float)q[12 * qs], w->hy = (float)q[13 * qs], w->sy = (float)q[14 * qs];
+        w->lx = f[10 * s], w->hx = f[11 * s], w->sx = f[12 * s];
+        w->ly = f[13 * s], w->hy = f[14 * s], w->sy = f[15 * s];
         w->lo_min = (float)w->di0, w->hi_max = (float)(w->di0 + w->nx - 1);
     }
     return true;
@@ -387,6 +419,93 @@ AVX2 static inline void texels8(const vk *K, int ch, const float *row, __m256 qx
     }
 }
 
+/* The sums of the 8 texels' lanes, per channel, into sum[0 … ch − 1];
+ * returns the sum of the weights ws. Float f of the 8·ch in acc is
+ * channel f mod ch, so lanes are added in vectors while they hold one
+ * channel each (ch·k apart), then shifted into place. */
+AVX2 static inline float sums(const __m256 *acc, __m256 ws, int ch, float *sum)
+{
+    __m128 s, w = _mm_add_ps(_mm256_castps256_ps128(ws), _mm256_extractf128_ps(ws, 1));
+    w = _mm_add_ps(w, _mm_movehl_ps(w, w));
+    w = _mm_add_ss(w, _mm_movehdup_ps(w));
+    if (ch == 3) {
+        /* Floats 0–7 + 12–19 and 8–11 + 20–23, then the four triples
+         * of those 12 (a, b, c: floats 0–3, 4–7, 8–11). */
+        __m256 v = _mm256_add_ps(acc[0], _mm256_permute2f128_ps(acc[1], acc[2], 0x21));
+        __m128 a = _mm256_castps256_ps128(v), b = _mm256_extractf128_ps(v, 1);
+        __m128 c = _mm_add_ps(_mm256_castps256_ps128(acc[1]),
+                              _mm256_extractf128_ps(acc[2], 1));
+        __m128i ai = _mm_castps_si128(a), bi = _mm_castps_si128(b),
+                ci = _mm_castps_si128(c);
+        s = _mm_add_ps(_mm_add_ps(a, _mm_castsi128_ps(_mm_alignr_epi8(bi, ai, 12))),
+                       _mm_add_ps(_mm_castsi128_ps(_mm_alignr_epi8(ci, bi, 8)),
+                                  _mm_castsi128_ps(_mm_srli_si128(ci, 4))));
+    } else {
+        /* ch = 1, 2, 4: every vector's lane l is channel l mod ch. */
+        __m256 v = acc[0];
+        for (int k = 1; k < ch; k++)
+            v = _mm256_add_ps(v, acc[k]);
+        s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
+        if (ch < 4)
+            s = _mm_add_ps(s, _mm_movehl_ps(s, s));
+        if (ch < 2)
+            s = _mm_add_ss(s, _mm_movehdup_ps(s));
+    }
+    float t[4];
+    _mm_storeu_ps(t, s);
+    for (int c = 0; c < ch; c++)
+        sum[c] = t[c];
+    return _mm_cvtss_f32(w);
+}
+
+/* A box at most 4 texels wide, two rows a vector: lanes 0–3 are row
+ * dj's texels, 4–7 row dj + 1's, so the vectors of texels are the
+ * rows' 128-bit quarters (4·ch floats a row) side by side and the
+ * weights spread over them as over 8 texels of one row. A last row
+ * alone pairs with itself, its copy's weights masked to 0. */
+AVX2 static inline void pairs_avx2(const walk *w, int ch, const vk *K, __m256 *acc,
+                                   __m256 *ws)
+{
+    const __m256 col = _mm256_setr_ps(0, 1, 2, 3, 0, 1, 2, 3);
+    const __m256 row = _mm256_setr_ps(0, 0, 0, 0, 1, 1, 1, 1);
+    float qx, qy;
+    int i0, i1;
+    const float *r = row_of(w, ch, w->dj0, w->v0, &i0, &i1, &qx, &qy);
+    __m256 X = _mm256_fmadd_ps(row, _mm256_set1_ps(w->m01),
+                               _mm256_fmadd_ps(col, _mm256_set1_ps(w->m00),
+                                               _mm256_set1_ps(qx)));
+    __m256 Y = _mm256_fmadd_ps(row, _mm256_set1_ps(w->m11),
+                               _mm256_fmadd_ps(col, _mm256_set1_ps(w->m10),
+                                               _mm256_set1_ps(qy)));
+    const __m256 sx = _mm256_set1_ps(2 * w->m01), sy = _mm256_set1_ps(2 * w->m11);
+    const __m128i iota = _mm_setr_epi32(0, 1, 2, 3);
+    __m128i nc = _mm_set1_epi32(w->nx * ch), cm[4];
+    for (int k = 0; k < ch; k++)
+        cm[k] = _mm_cmpgt_epi32(nc, _mm_add_epi32(iota, _mm_set1_epi32(4 * k)));
+    __m256 wm = _mm256_cmp_ps(col, _mm256_set1_ps((float)w->nx), _CMP_LT_OQ);
+    __m256 wm1 = _mm256_and_ps(wm, _mm256_cmp_ps(row, K->one, _CMP_LT_OQ));
+    for (int dj = w->dj0; dj <= w->dj1; dj += 2) {
+        bool one = dj == w->dj1;
+        const float *r1 = one ? r : r + w->stride;
+        __m256 ex = _mm256_fnmadd_ps(_mm256_and_ps(X, K->absm), K->kx, K->hkx);
+        __m256 ey = _mm256_fnmadd_ps(_mm256_and_ps(Y, K->absm), K->ky, K->hky);
+        ex = _mm256_min_ps(_mm256_max_ps(ex, K->zero), K->one);
+        ey = _mm256_min_ps(_mm256_max_ps(ey, K->zero), K->one);
+        __m256 wt = _mm256_and_ps(_mm256_mul_ps(ex, ey), one ? wm1 : wm);
+        *ws = _mm256_add_ps(*ws, wt);
+        for (int k = 0; k < ch; k++) {
+            int a = 2 * k, b = 2 * k + 1; /* quarters: row dj's 0 … ch − 1, then dj + 1's */
+            __m128 lo = _mm_maskload_ps((a < ch ? r : r1) + 4 * (a % ch), cm[a % ch]);
+            __m128 hi = _mm_maskload_ps((b < ch ? r : r1) + 4 * (b % ch), cm[b % ch]);
+            __m256 t = _mm256_insertf128_ps(_mm256_castps128_ps256(lo), hi, 1);
+            acc[k] = _mm256_fmadd_ps(_mm256_permutevar8x32_ps(wt, K->idx[k]), t, acc[k]);
+        }
+        r += 2 * w->stride;
+        X = _mm256_add_ps(X, sx);
+        Y = _mm256_add_ps(Y, sy);
+    }
+}
+
 /* The walk 8 texels at a time, for ch ≤ 4 (a constant where inlined). */
 AVX2 static inline float walk_avx2(const walk *w, int ch, float *restrict sum)
 {
@@ -405,7 +524,9 @@ AVX2 static inline float walk_avx2(const walk *w, int ch, float *restrict sum)
         acc[k] = K.zero;
     }
     float v = w->v0;
-    if (!w->spans) {
+    if (!w->spans && w->nx <= 4) {
+        pairs_avx2(w, ch, &K, acc, &ws);
+    } else if (!w->spans) {
         /* The box: the same columns, masks and steps in every row. */
         int nv = (w->nx + 7) / 8;
         masks M;
@@ -449,56 +570,40 @@ AVX2 static inline float walk_avx2(const walk *w, int ch, float *restrict sum)
             }
         }
     }
-    float a[32], t[8];
-    for (int k = 0; k < ch; k++)
-        _mm256_storeu_ps(a + 8 * k, acc[k]);
-    _mm256_storeu_ps(t, ws);
-    for (int c = 0; c < ch; c++)
-        sum[c] = 0;
-    for (int i = 0; i < 8; i++)
-        for (int c = 0; c < ch; c++)
-            sum[c] += a[i * ch + c];
-    return ((t[0] + t[4]) + (t[1] + t[5])) + ((t[2] + t[6]) + (t[3] + t[7]));
+    return sums(acc, ws, ch, sum);
 }
 
-/* One level's walk with the walk's numbers in registers (see level). */
-AVX2 static float level_avx2(const wp_plane *p, const double *o, ptrdiff_t os,
-                             const double *q, ptrdiff_t qs, float *sum)
-{
-    walk w;
-    if (!walk_of(p, o, os, q, qs, &w))
-        return 0;
-    switch (p->channels) {
-    case 1: return walk_avx2(&w, 1, sum);
-    case 2: return walk_avx2(&w, 2, sum);
-    case 3: return walk_avx2(&w, 3, sum);
-    default: return walk_avx2(&w, 4, sum);
-    }
-}
 #endif
 
-/* EWA over one level: plane p's footprint o with plan q at (x, y). */
-static void level(const wp_plane *p, double x, double y, const double *o,
-                  ptrdiff_t os, const double *q, ptrdiff_t qs, float *out)
+/* Whether the AVX2 walk runs here. */
+static inline bool use_avx2(int ch)
 {
-    int ch = p->channels;
-    float sum[WP_MAX_CHANNELS], ws = 0;
 #if EWA_AVX2
-    if (ch <= 4 && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
-        ws = level_avx2(p, o, os, q, qs, sum);
-    else
+    return ch <= 4 && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+    (void)ch;
+    return false;
 #endif
-    {
-        walk w;
-        if (walk_of(p, o, os, q, qs, &w)) {
-            switch (ch) {
-            case 1: ws = walk_c(&w, 1, sum); break;
-            case 3: ws = walk_c(&w, 3, sum); break;
-            case 4: ws = walk_c(&w, 4, sum); break;
-            default: ws = walk_any(&w, ch, sum); break;
-            }
-        }
+}
+
+/* EWA over one level: plane p's packed footprint (f, n, s) at (x, y),
+ * with ch (p's channel count) and avx2 constants where it is inlined:
+ * into a loop compiled for AVX2 when avx2 is true. */
+static inline void level_in(const wp_plane *p, double x, double y, const float *f,
+                            const int32_t *n, ptrdiff_t s, float *out, int ch,
+                            bool avx2)
+{
+    float sum[WP_MAX_CHANNELS], ws = 0;
+    walk w;
+    if (walk_of(p, f, n, s, &w)) {
+#if EWA_AVX2
+        if (avx2)
+            ws = walk_avx2(&w, ch, sum);
+        else
+#endif
+            ws = ch <= 4 ? walk_c(&w, ch, sum) : walk_any(&w, ch, sum);
     }
+    (void)avx2;
     if (!(ws > 0)) {
         wp__filter_bilinear(p, x, y, out);
         return;
@@ -506,6 +611,38 @@ static void level(const wp_plane *p, double x, double y, const double *o,
     float inv = 1 / ws;
     for (int c = 0; c < ch; c++)
         out[c] = sum[c] * inv;
+}
+
+#if EWA_AVX2
+AVX2 FLATTEN static void level_avx2(const wp_plane *p, double x, double y, const float *f,
+                            const int32_t *n, ptrdiff_t s, float *out)
+{
+    switch (p->channels) {
+    case 1: level_in(p, x, y, f, n, s, out, 1, true); break;
+    case 2: level_in(p, x, y, f, n, s, out, 2, true); break;
+    case 3: level_in(p, x, y, f, n, s, out, 3, true); break;
+    default: level_in(p, x, y, f, n, s, out, 4, true); break;
+    }
+}
+#endif
+
+/* The same, any channel count, on any processor. */
+FLATTEN static void level(const wp_plane *p, double x, double y, const float *f,
+                  const int32_t *n, ptrdiff_t s, float *out)
+{
+    int ch = p->channels;
+#if EWA_AVX2
+    if (use_avx2(ch)) {
+        level_avx2(p, x, y, f, n, s, out);
+        return;
+    }
+#endif
+    switch (ch) {
+    case 1: level_in(p, x, y, f, n, s, out, 1, false); break;
+    case 3: level_in(p, x, y, f, n, s, out, 3, false); break;
+    case 4: level_in(p, x, y, f, n, s, out, 4, false); break;
+    default: level_in(p, x, y, f, n, s, out, ch, false); break;
+    }
 }
 
 void wp__ewa_level(const wp_plane *p, double x, double y, const wp__ewa_box *b,
@@ -519,7 +656,10 @@ void wp__ewa_level(const wp_plane *p, double x, double y, const wp__ewa_box *b,
     o[13] = fabs(o[2]) * o[8] + fabs(o[3]) * o[9];
     o[14] = 4 * o[8] * o[9] * fabs(o[0] * o[3] - o[1] * o[2]);
     plan(x, y, p->width, p->height, p->border, o, 1, q);
-    level(p, x, y, o, 1, q, 1, out);
+    float f[PACK_F];
+    int32_t n[PACK_N];
+    pack(o, q, f, n, 1);
+    level(p, x, y, f, n, 1, out);
 }
 
 /* The mean of a level's two scales. */
@@ -537,9 +677,11 @@ typedef struct batch {
     double svd[6][BATCH], minor[BATCH];
     double sc[2][BATCH], x[2][BATCH], y[2][BATCH], w[2][BATCH], h[2][BATCH],
         bd[2][BATCH];
-    double box[2][BOX_N][BATCH], plan[2][PLAN_N][BATCH];
+    float wf[2][PACK_F][BATCH];
+    int32_t wn[2][PACK_N][BATCH];
     const wp_plane *p[2][BATCH];
     float blend[BATCH];
+    bool fin[BATCH]; /* a finite position and footprint */
 } batch;
 
 WP__ROW_CLONES static void svd_rows(batch *B, int n, const double (*J)[2][2])
@@ -554,25 +696,21 @@ WP__ROW_CLONES static void svd_rows(batch *B, int n, const double (*J)[2][2])
     }
 }
 
-/* Footprint and plan of pixel i's pass k. */
-static inline void foot(batch *B, int k, int i, double *o, ptrdiff_t os, double *q,
-                        ptrdiff_t qs)
+/* Footprint and plan of pixel i's pass k, packed into (f, n, s). */
+static ALWAYS_INLINE void foot(batch *B, int k, int i, float *f, int32_t *n, ptrdiff_t s)
 {
     double bo[BOX_N], pq[PLAN_N];
     box(B->svd[0][i], B->minor[i], B->svd[1][i], B->svd[2][i], B->svd[3][i],
         B->svd[4][i], B->svd[5][i], B->sc[k][i], bo);
     plan(B->x[k][i], B->y[k][i], B->w[k][i], B->h[k][i], B->bd[k][i], bo, 1, pq);
-    for (int j = 0; j < BOX_N; j++)
-        o[j * os] = bo[j];
-    for (int j = 0; j < PLAN_N; j++)
-        q[j * qs] = pq[j];
+    pack(bo, pq, f, n, s);
 }
 
 /* (k a constant for the vectoriser.) */
 static inline void foot_rows(batch *B, int n, int k)
 {
     for (int i = 0; i < n; i++)
-        foot(B, k, i, &B->box[k][0][i], BATCH, &B->plan[k][0][i], BATCH);
+        foot(B, k, i, &B->wf[k][0][i], &B->wn[k][0][i], BATCH);
 }
 WP__ROW_CLONES static void foot_rows0(batch *B, int n)
 {
@@ -603,6 +741,76 @@ static inline void pass_copy(batch *B, int i)
     B->w[1][i] = B->w[0][i], B->h[1][i] = B->h[0][i], B->bd[1][i] = B->bd[0][i];
 }
 
+/* The batch's pixels i0 … i0 + m − 1 (set up): their levels walked and
+ * blended. ch and avx2 are constants where this is inlined (see
+ * level_in). */
+static inline void pixels(const wp_source *src, batch *B, int i0, int m, const int *pl,
+                          const double *x, const double *y, const unsigned char *ok,
+                          float *out, ptrdiff_t ostep, int ch, bool avx2)
+{
+    const wp__pyramid *pyr = src->pyramid;
+    for (int i = 0; i < m; i++) {
+        int k = i0 + i;
+        float *o = out + (ptrdiff_t)k * ostep;
+        if (ok && !ok[k]) {
+            memset(o, 0, sizeof(float) * (size_t)ch);
+            continue;
+        }
+        if (!B->fin[i]) {
+            wp__filter_bilinear(&src->plane[pl[k]], x[k], y[k], o);
+            continue;
+        }
+        if (B->p[0][i] == &src->plane[pl[k]] && pyr->levels > 1 && !B->wn[0][7][i]) {
+            /* Level 0's border is narrow: such a footprint is read
+             * from level 1, alone. */
+            float f1[PACK_F];
+            int32_t n1[PACK_N];
+            pass(B, src, 0, i, 1, pl[k], x[k], y[k]);
+            foot(B, 0, i, f1, n1, 1);
+            level_in(B->p[0][i], B->x[0][i], B->y[0][i], f1, n1, 1, o, ch, avx2);
+            continue;
+        }
+        level_in(B->p[0][i], B->x[0][i], B->y[0][i], &B->wf[0][0][i], &B->wn[0][0][i],
+                 BATCH, o, ch, avx2);
+        float t = B->blend[i];
+        if (t > 0) {
+            float tmp[WP_MAX_CHANNELS];
+            level_in(B->p[1][i], B->x[1][i], B->y[1][i], &B->wf[1][0][i],
+                     &B->wn[1][0][i], BATCH, tmp, ch, avx2);
+            for (int c = 0; c < ch; c++)
+                o[c] = (1 - t) * o[c] + t * tmp[c];
+        }
+    }
+}
+
+FLATTEN static void pixels_c(const wp_source *src, batch *B, int i0, int m, const int *pl,
+                     const double *x, const double *y, const unsigned char *ok,
+                     float *out, ptrdiff_t ostep)
+{
+    switch (src->channels) {
+    case 1: pixels(src, B, i0, m, pl, x, y, ok, out, ostep, 1, false); break;
+    case 3: pixels(src, B, i0, m, pl, x, y, ok, out, ostep, 3, false); break;
+    case 4: pixels(src, B, i0, m, pl, x, y, ok, out, ostep, 4, false); break;
+    default: pixels(src, B, i0, m, pl, x, y, ok, out, ostep, src->channels, false); break;
+    }
+}
+
+#if EWA_AVX2
+AVX2 FLATTEN static void pixels_avx2(const wp_source *src, batch *B, int i0, int m,
+                             const int *pl, const double *x, const double *y,
+                             const unsigned char *ok, float *out, ptrdiff_t ostep)
+{
+    switch (src->channels) {
+    case 1: pixels(src, B, i0, m, pl, x, y, ok, out, ostep, 1, true); break;
+    case 2: pixels(src, B, i0, m, pl, x, y, ok, out, ostep, 2, true); break;
+    case 3: pixels(src, B, i0, m, pl, x, y, ok, out, ostep, 3, true); break;
+    default: pixels(src, B, i0, m, pl, x, y, ok, out, ostep, 4, true); break;
+    }
+}
+#else
+#define pixels_avx2 pixels_c
+#endif
+
 void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
                  const double *y, const double (*J)[2][2], const unsigned char *ok,
                  float *out, ptrdiff_t ostep)
@@ -622,11 +830,10 @@ void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
          * pixels in a loop that vectorises (the others' a copy of their
          * first), or for few of them alone. */
         int blended[BATCH], nb = 0;
-        bool fin[BATCH];
         for (int i = 0; i < m; i++) {
             int k = i0 + i, L = level_of(B.minor[i], pyr->levels, &B.blend[i]);
-            fin[i] = isfinite(x[k]) && isfinite(y[k]) && B.svd[0][i] > 0;
-            double xk = fin[i] ? x[k] : 0, yk = fin[i] ? y[k] : 0;
+            B.fin[i] = isfinite(x[k]) && isfinite(y[k]) && B.svd[0][i] > 0;
+            double xk = B.fin[i] ? x[k] : 0, yk = B.fin[i] ? y[k] : 0;
             pass(&B, src, 0, i, L, pl[k], xk, yk);
             if (B.blend[i] > 0) {
                 pass(&B, src, 1, i, L + 1, pl[k], xk, yk);
@@ -642,42 +849,13 @@ void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
         } else {
             for (int j = 0; j < nb; j++) {
                 int i = blended[j];
-                foot(&B, 1, i, &B.box[1][0][i], BATCH, &B.plan[1][0][i], BATCH);
+                foot(&B, 1, i, &B.wf[1][0][i], &B.wn[1][0][i], BATCH);
             }
         }
-        for (int i = 0; i < m; i++) {
-            int k = i0 + i;
-            float *o = out + (ptrdiff_t)k * ostep;
-            if (ok && !ok[k]) {
-                memset(o, 0, sizeof(float) * (size_t)ch);
-                continue;
-            }
-            if (!fin[i]) {
-                wp__filter_bilinear(&src->plane[pl[k]], x[k], y[k], o);
-                continue;
-            }
-            const double *bx[2] = {&B.box[0][0][i], &B.box[1][0][i]};
-            const double *pq[2] = {&B.plan[0][0][i], &B.plan[1][0][i]};
-            ptrdiff_t os[2] = {BATCH, BATCH};
-            float t = B.blend[i];
-            double b1[BOX_N], q1[PLAN_N];
-            if (B.p[0][i] == &src->plane[pl[k]] && pyr->levels > 1 &&
-                !B.plan[0][15][i]) {
-                /* Level 0's border is narrow: such a footprint is read
-                 * from level 1. */
-                t = 0;
-                pass(&B, src, 0, i, 1, pl[k], x[k], y[k]);
-                foot(&B, 0, i, b1, 1, q1, 1);
-                bx[0] = b1, pq[0] = q1, os[0] = 1;
-            }
-            float tmp[WP_MAX_CHANNELS];
-            for (int l = 0; l < (t > 0 ? 2 : 1); l++)
-                level(B.p[l][i], B.x[l][i], B.y[l][i], bx[l], os[l], pq[l], os[l],
-                      l == 0 ? o : tmp);
-            if (t > 0)
-                for (int c = 0; c < ch; c++)
-                    o[c] = (1 - t) * o[c] + t * tmp[c];
-        }
+        if (use_avx2(ch))
+            pixels_avx2(src, &B, i0, m, pl, x, y, ok, out, ostep);
+        else
+            pixels_c(src, &B, i0, m, pl, x, y, ok, out, ostep);
     }
 }
 
