@@ -13,7 +13,8 @@
  * geometric fill with a projection of the level's size, after all planes
  * of the level exist: a cube face's border at every level comes from the
  * neighbouring faces at that level. Levels 1 and up get a border of
- * WP__EWA_BORDER texels, wider than any footprint ewa.c reads there;
+ * WP__EWA_BORDER texels, wider than any footprint ewa.c reads there
+ * (or, at levels smaller than that, their own size: border_of);
  * level 0 is the source's own plane with its border of WP__BORDER (ewa.c
  * reads a footprint that would need more from level 1), so the pyramid
  * costs no copy of the input, only a third of it for the levels.
@@ -23,6 +24,19 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+
+/* A level's border: WP__EWA_BORDER, or the level's larger side where
+ * that is less. A footprint reaching further than a whole plane beyond
+ * the plane (at a cube face, 72° off its axis) is a blur of a large part
+ * of the sphere at a level of a few texels; ewa.c cuts it at the border
+ * and normalises by the weights it read. The small levels' borders would
+ * otherwise dwarf them: a 4-texel face with a 116-texel border is
+ * 236² texels of geometric fill for 16 of image. */
+static int border_of(int w, int h)
+{
+    int side = w > h ? w : h;
+    return side < WP__EWA_BORDER ? side : WP__EWA_BORDER;
+}
 
 static inline float *px(const wp_plane *p, int x, int y)
 {
@@ -157,7 +171,7 @@ wp_status wp_source_build_pyramid(wp_source *src, wp_error *err)
         pyr->sx[l] = (double)cw / src->proj.width;
         pyr->sy[l] = (double)chh / src->proj.height;
         for (int i = 0; i < np && s == WP_OK; i++) {
-            s = wp__plane_alloc(&pyr->level[l][i], cw, chh, ch, WP__EWA_BORDER, err);
+            s = wp__plane_alloc(&pyr->level[l][i], cw, chh, ch, border_of(cw, chh), err);
             if (s == WP_OK)
                 reduce(l == 1 ? &src->plane[i] : &pyr->level[l - 1][i],
                        &pyr->level[l][i], tmp, tx);

@@ -27,25 +27,35 @@ static inline const float *px(const wp_plane *p, int x, int y)
            (ptrdiff_t)x * p->channels;
 }
 
-/* Bilinear read of a plane's interior, clamped to its edges. */
+/* Bilinear read of a plane's interior, clamped to its edges, in float.
+ * A position within 1e-6 texel of a texel's centre (a latlong's borders:
+ * its wrap and its poles land there) is that texel, copied. */
 static void read_clamped(const wp_plane *img, double x, double y, float *out)
 {
-    double fx = x - 0.5, fy = y - 0.5;
+    double fx = x - 0.5, fy = y - 0.5, x0d = floor(fx), y0d = floor(fy);
+    float tx = (float)(fx - x0d), ty = (float)(fy - y0d);
     int w = img->width, h = img->height, ch = img->channels;
-    int x0 = (int)floor(fx), y0 = (int)floor(fy);
-    double tx = fx - x0, ty = fy - y0;
+    int x0 = (int)x0d, y0 = (int)y0d;
+    if (tx < 1e-6f || tx > 1 - 1e-6f)
+        x0 += tx > 0.5f, tx = 0;
+    if (ty < 1e-6f || ty > 1 - 1e-6f)
+        y0 += ty > 0.5f, ty = 0;
     int xs[2] = {x0, x0 + 1}, ys[2] = {y0, y0 + 1};
     for (int k = 0; k < 2; k++) {
         xs[k] = xs[k] < 0 ? 0 : (xs[k] >= w ? w - 1 : xs[k]);
         ys[k] = ys[k] < 0 ? 0 : (ys[k] >= h ? h - 1 : ys[k]);
     }
+    if (tx == 0 && ty == 0) {
+        memcpy(out, px(img, xs[0], ys[0]), sizeof(float) * (size_t)ch);
+        return;
+    }
     const float *p00 = px(img, xs[0], ys[0]);
     const float *p10 = px(img, xs[1], ys[0]);
     const float *p01 = px(img, xs[0], ys[1]);
     const float *p11 = px(img, xs[1], ys[1]);
+    float w00 = (1 - tx) * (1 - ty), w10 = tx * (1 - ty), w01 = (1 - tx) * ty, w11 = tx * ty;
     for (int c = 0; c < ch; c++)
-        out[c] = (float)((1 - tx) * (1 - ty) * p00[c] + tx * (1 - ty) * p10[c] +
-                         (1 - tx) * ty * p01[c] + tx * ty * p11[c]);
+        out[c] = w00 * p00[c] + w10 * p10[c] + w01 * p01[c] + w11 * p11[c];
 }
 
 /* The border pixels of row y in [x0, x1), filled a run at a time through
