@@ -28,8 +28,10 @@
  * continuously into the minifying box.
  *
  * Levels. The minor singular value b (texels per output pixel across the
- * footprint, after the eccentricity clamp) picks lod = log2(b / 2): level
- * ⌊lod⌋ sees 2 … 4 texels across the pixel. Because the weights model the
+ * footprint, after the eccentricity clamp) picks lod = log2(b / 4): level
+ * ⌊lod⌋ sees 4 … 8 texels across the pixel (with 2 … 4 the level's own
+ * 2 × 2 box blurred what the weights keep: 1–2 dB lost at 4:1 on the
+ * accuracy benchmark, at no saving). Because the weights model the
  * pixel's box, not a Gaussian of a level-dependent width, a level changes
  * only how sharp the footprint's edges are (a ramp of one texel of that
  * level), so one level suffices; only in the last quarter of each octave
@@ -38,13 +40,15 @@
  * WP__BORDER: a footprint there that would read beyond it (an elongated
  * one near a plane's edge) is taken from level 1 instead.
  *
- * Reach. At a level chosen by lod, b < 4 texels, so with the clamp the
- * major axis is below 64 and w ≤ 1/(2b) ≤ ¼; the parallelogram's corners
- * then lie within 64·√2·(½ + ¼) ≈ 68 texels of its centre (16·√2·(b₀ + 1)
- * for b₀ = WP__EWA_MINOR), inside WP__EWA_BORDER. Only at the coarsest
- * level, where lod runs out of levels, can a footprint be larger; it is
- * then cut at the border, which at that level (a few texels for the whole
- * sphere) changes nothing visible.
+ * Reach. At a level chosen by lod, b < 8 texels, so with the clamp the
+ * major axis is below 128 and w ≤ 1/(2b) ≤ ⅛; the parallelogram's corners
+ * then lie within 128·√2·(½ + ⅛) ≈ 113 texels of its centre
+ * (16·√2·(b₀ + 1) for b₀ = WP__EWA_MINOR), inside WP__EWA_BORDER. Only
+ * at the coarsest level, where lod runs out of levels, and at levels
+ * smaller than that border (whose border is their own size, pyramid.c),
+ * can a footprint reach beyond; it is then cut at the border and
+ * normalised by the weights it read, which for a footprint covering a
+ * large part of the sphere changes nothing visible.
  *
  * Cost. A row of output pixels is set up together, in loops over arrays
  * that vectorise (the SVD, the level, each level's footprint and its

@@ -15,24 +15,29 @@
  * instructions per output pixel are callgrind's total over it.
  *
  * Measured so (H = 512, one thread, an AVX2 machine), instructions per
- * output pixel, and EWA's over bilinear's (before: session 4):
+ * output pixel, and EWA's over bilinear's (before: session 4, whose
+ * level choice saw 2 … 4 texels across; now 4 … 8, WP__EWA_MINOR):
  *   conversion                          bilinear    EWA          before
  *   0 latlong → cube 256 (1:1)             119      664 (5.6×)   852 (7.2×)
- *   1 latlong → cube 64 (4:1)              138      958 (6.9×)  1185 (8.6×)
- *   3 cube 256 → latlong 256×128 (4:1)     189      888 (4.7×)  1130 (6.0×)
- * Of EWA's 958 in case 1: 473 the per-pixel loop with its level walks
- * inlined (1.2 levels a pixel; a box at most 4 texels wide is walked two
+ *   1 latlong → cube 64 (4:1)              140      890 (6.3×)  1185 (8.6×)
+ *   3 cube 256 → latlong 256×128 (4:1)     189      800 (4.2×)  1130 (6.0×)
+ * With 2 … 4 texels across, this session's walks gave 958 and 888 in
+ * cases 1 and 3: the wider level choice is cheaper at 4:1, as fewer
+ * pixels blend two levels. Of the 958 then: 473 the per-pixel loop with
+ * its level walks inlined (a box at most 4 texels wide is walked two
  * rows a vector, wider ones 8 texels a row), 139 the scalar per-pixel
  * setup (level, plane, position per pass), 136 the vectorised setup (SVD
  * 41, footprints, plans and the walks' packed numbers 95), 186 the
  * directions and positions with their Jacobians, 15 the rest. In case 0
  * the per-pixel loop is 270, the setup 85 + 117. The cost per pixel is
- * mostly per texel row and per pixel, not per texel: 2 … 4 texels across
+ * mostly per texel row and per pixel, not per texel: 4 … 8 texels across
  * the footprint at the chosen level and up to 16 times that along (the
  * eccentricity clamp) where a latlong's rows converge to its poles.
- * The pyramid of the 4096 × 2048 latlong takes some 0.17 s, most of it
- * the borders' geometric fill (source.c's fill_run: 70 texels around
- * every level, in instructions 96%), the reduction itself 3%.
+ * The pyramids of ewa_speed 1 512 (a 1024 × 512 latlong and a 256 cube)
+ * take 0.44G instructions, 71 % of them the borders' geometric fill
+ * (source.c's fill_run: 116 texels around every level, or the level's
+ * size where that is less), 18 % the directions it needs, the reduction
+ * itself 4 %.
  */
 #include "bench.h"
 #include "wp_resample.h"
