@@ -33,6 +33,8 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <system_error>
+#include <thread>
 #include <vector>
 
 #include <strings.h>
@@ -349,18 +351,15 @@ bool from_curve(const curve_table &t, float *rgb, size_t n, bool grey)
     return true;
 }
 
-void convert_pixels(const OCIO::ConstProcessorRcPtr &proc, wp_image *img)
+/* Rows y0 … y1−1 of img converted (the tables built already). */
+void convert_rows(const OCIO::ConstCPUProcessorRcPtr &cpu, const code_table &table,
+                  const curve_table &curve, const channel_plan &plan, wp_image *img, int y0,
+                  int y1)
 {
-    channel_plan plan = plan_channels(img);
-    if (plan.idx.empty())
-        return;
-    OCIO::ConstCPUProcessorRcPtr cpu = proc->getDefaultCPUProcessor();
-    code_table table = make_table(proc, cpu, img, plan.rgb);
-    curve_table curve = make_curve(proc, cpu, img, plan.rgb);
     size_t w = (size_t)img->width;
     std::vector<float> rgb(w * 3);
     size_t passes = plan.rgb ? 1 : plan.idx.size();
-    for (int y = 0; y < img->height; y++) {
+    for (int y = y0; y < y1; y++) {
         for (size_t pass = 0; pass < passes; pass++) {
             for (size_t x = 0; x < w; x++) {
                 const float *px = wp_image_pixel(img, (int)x, y);
@@ -389,37 +388,116 @@ void convert_pixels(const OCIO::ConstProcessorRcPtr &proc, wp_image *img)
     }
 }
 
+/* Threads for a conversion: `threads` (0: one per core), fewer for a
+ * small image, at least 2^16 samples (and 8 rows) each. */
+int thread_count(int threads, const wp_image *img)
+{
+    if (threads <= 0) {
+        unsigned n = std::thread::hardware_concurrency();
+        threads = n > 0 ? (int)n : 1;
+    }
+    size_t samples = (size_t)img->width * (size_t)img->height * (size_t)img->channels;
+    size_t by_size = (samples >> 16) + 1;
+    int by_rows = img->height / 8 > 0 ? img->height / 8 : 1;
+    if ((size_t)threads > by_size)
+        threads = (int)by_size;
+    if (threads > by_rows)
+        threads = by_rows;
+    return threads < 1 ? 1 : threads > 64 ? 64 : threads;
+}
+
+/* Every row is converted the same way whatever band it falls in (the
+ * tables are shared and read only; OpenColorIO's CPU processors may be
+ * applied from several threads at once), so the result does not depend on
+ * the thread count. A thread that cannot start leaves its band to this
+ * one. */
+void convert_pixels(const OCIO::ConstProcessorRcPtr &proc, wp_image *img, int threads)
+{
+    channel_plan plan = plan_channels(img);
+    if (plan.idx.empty())
+        return;
+    OCIO::ConstCPUProcessorRcPtr cpu = proc->getDefaultCPUProcessor();
+    code_table table = make_table(proc, cpu, img, plan.rgb);
+    curve_table curve = make_curve(proc, cpu, img, plan.rgb);
+    int nt = thread_count(threads, img);
+    std::vector<std::thread> pool;
+    std::vector<std::exception_ptr> failed((size_t)nt);
+    std::vector<int> left;
+    for (int i = 1; i < nt; i++) {
+        int y0 = (int)((long long)img->height * i / nt);
+        int y1 = (int)((long long)img->height * (i + 1) / nt);
+        try {
+            pool.emplace_back([&, i, y0, y1] {
+                try {
+                    convert_rows(cpu, table, curve, plan, img, y0, y1);
+                } catch (...) {
+                    failed[(size_t)i] = std::current_exception();
+                }
+            });
+        } catch (const std::system_error &) {
+            left.push_back(i);
+        }
+    }
+    try {
+        convert_rows(cpu, table, curve, plan, img, 0, (int)((long long)img->height / nt));
+        for (int i : left)
+            convert_rows(cpu, table, curve, plan, img, (int)((long long)img->height * i / nt),
+                         (int)((long long)img->height * (i + 1) / nt));
+    } catch (...) {
+        failed[0] = std::current_exception();
+    }
+    for (std::thread &t : pool)
+        t.join();
+    for (const std::exception_ptr &e : failed)
+        if (e)
+            std::rethrow_exception(e);
+}
+
 void set_space(wp_image *img, const char *to)
 {
     std::snprintf(img->colorspace, sizeof img->colorspace, "%s", to);
 }
 
-wp_status convert(const wp_color *c, wp_image *img, const char *to,
+/* The processor from one space to another, or null when the conversion
+ * changes no value (the same space, data on either side). */
+OCIO::ConstProcessorRcPtr processor(const wp_color *c, const char *from, const char *to,
+                                    wp_error *err, wp_status *s)
+{
+    *s = WP_OK;
+    if (strcasecmp(from, to) == 0)
+        return nullptr;
+    OCIO::ConstColorSpaceRcPtr src = lookup(c, from);
+    if (!src) {
+        *s = wp_error_set(err, WP_ERR_CONFIG, "unknown colour space '%s'", from);
+        return nullptr;
+    }
+    OCIO::ConstColorSpaceRcPtr dst = lookup(c, to);
+    if (!dst) {
+        *s = wp_error_set(err, WP_ERR_CONFIG, "unknown colour space '%s'", to);
+        return nullptr;
+    }
+    if (src->isData() || dst->isData() || std::strcmp(src->getName(), dst->getName()) == 0)
+        return nullptr;
+    return c->config->getProcessor(src, dst);
+}
+
+wp_status convert(const wp_color *c, wp_image *img, const char *to, int threads,
                   wp_error *err)
 {
     if (std::strlen(to) >= sizeof img->colorspace)
         return wp_error_set(err, WP_ERR_CONFIG,
                             "colour space name '%s' is too long", to);
-    if (strcasecmp(img->colorspace, to) == 0) {
+    wp_status s;
+    OCIO::ConstProcessorRcPtr proc = processor(c, img->colorspace, to, err, &s);
+    if (s != WP_OK)
+        return s;
+    if (!proc) {
+        if (strcasecmp(img->colorspace, to) != 0 && lookup(c, img->colorspace)->isData())
+            return WP_OK; /* data stays data, and says so */
         set_space(img, to);
         return WP_OK;
     }
-    OCIO::ConstColorSpaceRcPtr src = lookup(c, img->colorspace);
-    if (!src)
-        return wp_error_set(err, WP_ERR_CONFIG, "unknown colour space '%s'",
-                            img->colorspace);
-    OCIO::ConstColorSpaceRcPtr dst = lookup(c, to);
-    if (!dst)
-        return wp_error_set(err, WP_ERR_CONFIG, "unknown colour space '%s'",
-                            to);
-    if (src->isData())
-        return WP_OK; /* data stays data, and says so */
-    if (dst->isData() || std::strcmp(src->getName(), dst->getName()) == 0) {
-        set_space(img, to);
-        return WP_OK;
-    }
-    OCIO::ConstProcessorRcPtr proc = c->config->getProcessor(src, dst);
-    convert_pixels(proc, img);
+    convert_pixels(proc, img, threads);
     set_space(img, to);
     return WP_OK;
 }
@@ -469,11 +547,36 @@ wp_status wp_color_check(const wp_color *c, const char *space, wp_error *err)
     }
 }
 
+bool wp_color_code_table(const wp_color *c, const wp_image *img, const char *from,
+                         const char *to, float *table)
+{
+    try {
+        wp_status s;
+        OCIO::ConstProcessorRcPtr proc = processor(c, from, to, nullptr, &s);
+        channel_plan plan = plan_channels(img);
+        if (!proc || img->alpha >= 0 || plan.idx.empty())
+            return false;
+        code_table t = make_table(proc, proc->getDefaultCPUProcessor(), img, plan.rgb);
+        if (!t.scale)
+            return false;
+        std::memcpy(table, t.lut.data(), t.lut.size() * sizeof(float));
+        return true;
+    } catch (...) {
+        return false;
+    }
+}
+
 wp_status wp_color_convert(const wp_color *c, wp_image *img, const char *to,
                            wp_error *err)
 {
+    return wp_color_convert_threads(c, img, to, 0, err);
+}
+
+wp_status wp_color_convert_threads(const wp_color *c, wp_image *img, const char *to,
+                                   int threads, wp_error *err)
+{
     try {
-        return convert(c, img, to, err);
+        return convert(c, img, to, threads, err);
     } catch (const OCIO::Exception &e) {
         return wp_error_set(err, WP_ERR_CONFIG, "%s: %s to %s: %s",
                             c->source.c_str(), img->colorspace, to,
