@@ -186,7 +186,7 @@ wp_status check_exr_header(const unsigned char *b, size_t n,
 wp_status png_write(const wp_image *img, const wp_write_options *opt, bool, int fd,
                     const char *name, wp_error *err)
 {
-    return wp__png_write(img, opt, fd, 0, name, err);
+    return wp__png_write(img, opt, fd, opt->threads, name, err);
 }
 
 wp_pixeltype jpeg_type(wp_pixeltype) { return WP_TYPE_UINT8; }
@@ -485,6 +485,8 @@ wp_read_options read_options(const wp_read_options *opt)
             o.max_side = opt->max_side;
         if (opt->max_channels > 0 && opt->max_channels < WP_MAX_CHANNELS)
             o.max_channels = opt->max_channels;
+        o.decode_table = opt->decode_table;
+        o.decode_user = opt->decode_user;
     }
     return o;
 }
@@ -499,11 +501,14 @@ void wp_read_options_init(wp_read_options *opt)
     opt->max_stdin_bytes = default_max_stdin;
     opt->max_side = default_max_side;
     opt->max_channels = WP_MAX_CHANNELS;
+    opt->decode_table = nullptr;
+    opt->decode_user = nullptr;
 }
 
 void wp_write_options_init(wp_write_options *opt)
 {
     opt->type = WP_TYPE_UNKNOWN;
+    opt->threads = 0;
     opt->format = nullptr;
     opt->compression = nullptr;
     opt->allow_terminal = false;

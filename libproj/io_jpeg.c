@@ -116,11 +116,12 @@ static wp_status read_with_module(wp_image **out, const unsigned char *data, siz
 }
 
 /* Decodes rows a few at a time into an 8-bit band and converts them into
- * the float image as the module converts, v · (1/255) in float: a loop
- * the compiler vectorises (a 256-entry table cost 3 instructions a
- * sample). */
+ * the float image while they are in cache: through the caller's colour
+ * table when there is one (wp_read_options' decode_table), else as the
+ * module converts, v · (1/255) in float (a loop the compiler vectorises;
+ * a 256-entry table cost 3 instructions a sample). */
 static void decode_rows(struct jpeg_decompress_struct *ci, wp_image *img, unsigned char *band,
-                        int band_rows)
+                        int band_rows, const float *lut)
 {
     size_t row = (size_t)ci->output_width * (size_t)ci->output_components;
     JSAMPROW ptr[16];
@@ -132,18 +133,30 @@ static void decode_rows(struct jpeg_decompress_struct *ci, wp_image *img, unsign
         for (int k = 0; k < n; k++) {
             float *dst = wp_image_pixel(img, 0, y0 + k);
             const unsigned char *src = ptr[k];
-            for (size_t i = 0; i < row; i++)
-                dst[i] = (float)src[i] * (1.0f / 255.0f);
+            if (!lut)
+                for (size_t i = 0; i < row; i++)
+                    dst[i] = (float)src[i] * (1.0f / 255.0f);
+            else if (ci->output_components == 1)
+                for (size_t i = 0; i < row; i++)
+                    dst[i] = lut[3 * (size_t)src[i]];
+            else
+                for (size_t i = 0; i < row; i += 3)
+                    for (size_t c = 0; c < 3; c++)
+                        dst[i + c] = lut[3 * (size_t)src[i + c] + c];
         }
     }
 }
 
+/* The image is allocated, and its pages populated by another thread,
+ * before jpeg_start_decompress, which for a progressive file decodes every
+ * scan (the longest serial step of a read). */
 wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
                         const wp_read_options *opt, const char *name, wp_error *err)
 {
     *out = NULL;
     struct jpeg_decompress_struct ci;
     quiet_err q;
+    wp__prefault pf = {.running = false};
     wp_image *volatile img = NULL;
     unsigned char *volatile band = NULL;
     volatile bool header_read = false, started = false;
@@ -151,6 +164,7 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
     if (setjmp(q.jump)) {
         bool fallback = !started && module_reads(&q, &ci, header_read);
         jpeg_destroy_decompress(&ci);
+        wp__prefault_finish(&pf);
         wp_image_destroy(img);
         free(band);
         if (fallback)
@@ -169,16 +183,27 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
     int channels = ci.num_components;
     wp_status s = wp__io_check_header((int)ci.image_width, (int)ci.image_height, 1, channels, false,
                                       JPEG_MAX_PIXELS_PER_BYTE, size, opt, name, err);
+    const float *lut = NULL;
     if (s == WP_OK) {
         ci.out_color_space = channels == 1 ? JCS_GRAYSCALE : JCS_RGB;
-        started = true; /* a progressive file is decoded whole here */
-        jpeg_start_decompress(&ci);
+        jpeg_calc_output_dimensions(&ci);
         wp_image *im = NULL;
         s = wp_image_create_padded(&im, (int)ci.output_width, (int)ci.output_height, channels,
                                    WP_IMAGE_PAD, err);
         img = im;
         if (s != WP_OK)
             wp_error_prefix(err, name);
+    }
+    if (s == WP_OK) {
+        img->type = WP_TYPE_UINT8;
+        img->alpha = -1;
+        snprintf(img->colorspace, sizeof img->colorspace, "sRGB");
+        const char *space = NULL;
+        if (opt->decode_table && (lut = opt->decode_table(opt->decode_user, img, &space)))
+            snprintf(img->colorspace, sizeof img->colorspace, "%s", space);
+        wp__prefault_start(&pf, img);
+        started = true; /* a progressive file is decoded whole here */
+        jpeg_start_decompress(&ci);
     }
     const int band_rows = 16;
     size_t band_bytes;
@@ -187,7 +212,7 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
          !(band = malloc(band_bytes))))
         s = wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
     if (s == WP_OK) {
-        decode_rows(&ci, img, band, band_rows);
+        decode_rows(&ci, img, band, band_rows, lut);
         if (q.mgr.num_warnings > 0)
             s = wp_error_set(err, WP_ERR_DATA, "%s: damaged image data: JPEG error: %s", name,
                              q.msg);
@@ -195,14 +220,12 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
     /* The module does not look past the last row either: whatever follows
      * it (even a missing end marker) does not change the image. */
     jpeg_destroy_decompress(&ci);
+    wp__prefault_finish(&pf);
     free(band);
     if (s != WP_OK) {
         wp_image_destroy(img);
         return s;
     }
-    img->type = WP_TYPE_UINT8;
-    img->alpha = -1;
-    snprintf(img->colorspace, sizeof img->colorspace, "sRGB");
     *out = img;
     return WP_OK;
 }

@@ -134,9 +134,12 @@ static wp_status file_text(wp_image *img, png_structp png, png_infop info, char 
 
 /* One row of decoded samples (8 or 16 bits, big-endian) into floats,
  * alpha associated first as OpenImageIO's reader does it: on the
- * integers, (c × a) / max truncated, or with gamma c × (a / max)^gamma. */
+ * integers, (c × a) / max truncated, or with gamma c × (a / max)^gamma.
+ * lut holds 3 floats a code (R, G, B; a grey or alpha takes the first,
+ * the last): the caller's colour table, or code / 255; NULL for 16 bits
+ * without one. */
 static void convert_row(float *dst, const unsigned char *src, int w, int ch, int alpha,
-                        bool sixteen, float gamma, const float *lut8)
+                        bool sixteen, float gamma, const float *lut)
 {
     const unsigned max = sixteen ? 65535u : 255u;
     const float inv_max = (float)(1.0 / max);
@@ -158,8 +161,12 @@ static void convert_row(float *dst, const unsigned char *src, int w, int ch, int
                         v[c] = (unsigned)((float)v[c] * k);
             }
         }
-        for (int c = 0; c < ch; c++)
-            dst[c] = sixteen ? (float)v[c] * (1.0f / 65535.0f) : lut8[v[c]];
+        if (!lut)
+            for (int c = 0; c < ch; c++)
+                dst[c] = (float)v[c] * (1.0f / 65535.0f);
+        else
+            for (int c = 0; c < ch; c++)
+                dst[c] = lut[3 * v[c] + (c < 3 ? (unsigned)c : 2u)];
     }
 }
 
@@ -178,7 +185,9 @@ wp_status wp__png_read(wp_image **out, const unsigned char *data, size_t size,
     wp_image *volatile img = NULL;
     unsigned char *volatile buf = NULL;
     volatile bool pixels = false;
+    wp__prefault pf = {.running = false};
     if (setjmp(png_jmpbuf(png))) {
+        wp__prefault_finish(&pf);
         wp_image_destroy(img);
         free(buf);
         png_destroy_read_struct(&png, &info, NULL);
@@ -222,9 +231,17 @@ wp_status wp__png_read(wp_image **out, const unsigned char *data, size_t size,
         return s;
     }
     wp__colorspace_from_oiio(im->colorspace, sizeof im->colorspace, cs, im->type);
-    float lut8[256];
-    for (int i = 0; i < 256; i++)
-        lut8[i] = (float)i * (1.0f / 255.0f);
+    float lut8[3 * 256];
+    for (int i = 0; i < 3 * 256; i++)
+        lut8[i] = (float)(i / 3) * (1.0f / 255.0f);
+    const float *lut = sixteen ? NULL : lut8, *table = NULL;
+    const char *space = NULL;
+    if (im->alpha < 0 && opt->decode_table &&
+        (table = opt->decode_table(opt->decode_user, im, &space))) {
+        lut = table;
+        snprintf(im->colorspace, sizeof im->colorspace, "%s", space);
+    }
+    wp__prefault_start(&pf, im);
     pixels = true;
     if (passes > 1) {
         for (int p = 0; p < passes; p++)
@@ -232,13 +249,14 @@ wp_status wp__png_read(wp_image **out, const unsigned char *data, size_t size,
                 png_read_row(png, buf + rowbytes * (size_t)y, NULL);
         for (int y = 0; y < h; y++)
             convert_row(wp_image_pixel(im, 0, y), buf + rowbytes * (size_t)y, w, ch, im->alpha,
-                        sixteen, gamma, lut8);
+                        sixteen, gamma, lut);
     } else {
         for (int y = 0; y < h; y++) {
             png_read_row(png, buf, NULL);
-            convert_row(wp_image_pixel(im, 0, y), buf, w, ch, im->alpha, sixteen, gamma, lut8);
+            convert_row(wp_image_pixel(im, 0, y), buf, w, ch, im->alpha, sixteen, gamma, lut);
         }
     }
+    wp__prefault_finish(&pf);
     free(buf);
     png_destroy_read_struct(&png, &info, NULL);
     *out = im;

@@ -38,6 +38,17 @@ typedef struct wp_read_options {
     size_t max_stdin_bytes;        /* bound on "-" input (0: 4 GiB) */
     int max_side;                  /* width and height bound (0: 2^20) */
     int max_channels;              /* channel bound (0: WP_MAX_CHANNELS) */
+    /* Optional (NULL: none): colour converted as samples are decoded, so
+     * that no pass over the whole float image is needed afterwards. The
+     * built-in PNG and JPEG readers, decoding 8- or 16-bit samples without
+     * alpha, call it once with the image they are about to fill (size,
+     * channels, type and colour space set; no pixels yet). It returns a
+     * table as wp_color_code_table fills it (code k's R, G, B at 3k …
+     * 3k+2), valid until the read returns, and sets *space to the colour
+     * space of its values, which the image then gets; or NULL, and the
+     * samples are code / (codes − 1) in the file's colour space. */
+    const float *(*decode_table)(void *user, const wp_image *img, const char **space);
+    void *decode_user;
 } wp_read_options;
 
 void wp_read_options_init(wp_read_options *opt);
@@ -65,6 +76,7 @@ typedef struct wp_write_options {
      * signal handler can remove it (NULL: no calls). */
     void (*temp_file)(void *user, const char *name);
     void *temp_user;
+    int threads; /* encoding threads where the writer is threaded (PNG); 0: one per core */
 } wp_write_options;
 
 void wp_write_options_init(wp_write_options *opt);

@@ -603,27 +603,59 @@ static wp_status finite_input(const cli_opts *o, wp_image *img, const char *name
     return WP_OK;
 }
 
+/* Linearising while decoding (wp_read_options' decode_table): the table
+ * for the file's colour space, or the one --colorspace-in names. */
+typedef struct decode_ctx {
+    const wp_color *color;
+    const char *cs_in;
+    float *table;
+    char from[sizeof((wp_image *)0)->colorspace]; /* what it was converted from; "" if not */
+} decode_ctx;
+
+static const float *decode_table(void *user, const wp_image *img, const char **space)
+{
+    decode_ctx *d = user;
+    const char *from = d->cs_in ? d->cs_in : img->colorspace;
+    size_t codes = img->type == WP_TYPE_UINT16 ? 65536 : 256;
+    if (strlen(from) >= sizeof d->from || !(d->table = malloc(3 * codes * sizeof(float))))
+        return NULL;
+    if (!wp_color_code_table(d->color, img, from, wp_color_linear_name(d->color), d->table))
+        return NULL;
+    snprintf(d->from, sizeof d->from, "%s", from);
+    *space = wp_color_linear_name(d->color);
+    return d->table;
+}
+
 static wp_status read_one(const cli_opts *o, const wp_color *color,
                           const char *path, wp_image **img, wp_error *err)
 {
     wp_read_options ro;
     wp_read_options_init(&ro);
     ro.max_pixels = o->max_pixels;
+    decode_ctx dc = {color, o->cs_in, NULL, ""};
+    ro.decode_table = decode_table;
+    ro.decode_user = &dc;
     wp_status s = wp_image_read(img, path, &ro, err);
-    if (s == WP_OK)
+    free(dc.table);
+    /* Integer samples are finite whatever they were converted to. */
+    if (s == WP_OK && (*img)->type != WP_TYPE_UINT8 && (*img)->type != WP_TYPE_UINT16)
         s = finite_input(o, *img, strcmp(path, "-") ? path : "<stdin>", err);
     if (s != WP_OK) {
         wp_image_destroy(*img);
         *img = NULL;
         return s;
     }
-    if (o->cs_in)
-        snprintf((*img)->colorspace, sizeof (*img)->colorspace, "%s", o->cs_in);
+    /* Converted already, or to be converted now from the file's space. */
+    const char *from = dc.from;
+    if (!*from) {
+        if (o->cs_in)
+            snprintf((*img)->colorspace, sizeof (*img)->colorspace, "%s", o->cs_in);
+        from = (*img)->colorspace;
+    }
     /* Remember what the file was encoded in, for re-encoding on output. */
-    s = wp_meta_set(&(*img)->meta, "worldproj:source-colorspace",
-                    (*img)->colorspace, err);
+    s = wp_meta_set(&(*img)->meta, "worldproj:source-colorspace", from, err);
     if (s == WP_OK)
-        s = wp_color_convert(color, *img, wp_color_linear_name(color), err);
+        s = wp_color_convert_threads(color, *img, wp_color_linear_name(color), o->threads, err);
     if (s != WP_OK) {
         wp_error_prefix(err, strcmp(path, "-") ? path : "<stdin>");
         wp_image_destroy(*img);
@@ -678,6 +710,7 @@ static wp_status write_one(const cli_opts *o, const wp_color *color,
 {
     wp_write_options wo;
     cli_write_options(o, &wo);
+    wo.threads = o->threads;
     wp_pixeltype t = wp_io_output_type(path, o->format, o->type ? o->type : img->type);
     char src_cs_buf[WP_META_VALUE_SIZE] = "";
     const char *src_cs = wp_meta_get(&img->meta, "worldproj:source-colorspace");
@@ -693,7 +726,7 @@ static wp_status write_one(const cli_opts *o, const wp_color *color,
     wp_meta_remove(&img->meta, "worldproj:source-colorspace");
     wp_status s = WP_OK;
     if (target)
-        s = wp_color_convert(color, img, target, err);
+        s = wp_color_convert_threads(color, img, target, o->threads, err);
     if (s == WP_OK)
         s = wp_image_write(img, path, &wo, err);
     return s;
