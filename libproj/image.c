@@ -11,15 +11,27 @@
  * are zero already), so that the pages are first touched, and zeroed by
  * the kernel, by whoever fills them, in parallel where that is threaded,
  * rather than by a serial memset here. The memory is released with free().
+ *
+ * Whoever fills an image often does it on one thread (a decoder, a layout
+ * copy), and on a virtual machine the kernel's zeroing of fresh pages cost
+ * about as much as the filling. So an image of 8 MiB or more gets a thread
+ * that populates its pages (MADV_POPULATE_WRITE: faulted in as a write
+ * would, contents unchanged, so it is safe while the image is written)
+ * from the last page backwards, meeting the filler somewhere in the middle;
+ * wp_image_destroy waits for it. Populating memory that was freed meanwhile
+ * (a source that took the pixels over and was destroyed first) fails or
+ * touches nothing that matters: it never changes a byte.
  */
 #define _DEFAULT_SOURCE /* madvise */
 #include "wp_image.h"
 
+#include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/mman.h>
+#include <unistd.h>
 
 #define HUGE_PAGE ((size_t)2 << 20)
 
@@ -37,6 +49,57 @@ static void *alloc_pixels(size_t n)
     }
 #endif
     return p;
+}
+
+#define POPULATE_MIN ((size_t)8 << 20)
+
+struct wp__populate {
+    pthread_t tid;
+    unsigned char *start;
+    size_t bytes;
+};
+
+static void *populate_run(void *arg)
+{
+#ifdef MADV_POPULATE_WRITE
+    struct wp__populate *pp = arg;
+    for (size_t end = pp->bytes; end > 0;) {
+        size_t n = end < HUGE_PAGE ? end : HUGE_PAGE;
+        if (madvise(pp->start + end - n, n, MADV_POPULATE_WRITE) != 0)
+            break;
+        end -= n;
+    }
+#else
+    (void)arg;
+#endif
+    return NULL;
+}
+
+/* Starts the populating thread over the n bytes at p (nothing when small,
+ * or when the thread cannot start). */
+static struct wp__populate *populate_start(void *p, size_t n)
+{
+#ifdef MADV_POPULATE_WRITE
+    long page = sysconf(_SC_PAGESIZE);
+    if (n < POPULATE_MIN || page <= 0)
+        return NULL;
+    uintptr_t a = ((uintptr_t)p + (uintptr_t)page - 1) & ~(uintptr_t)(page - 1);
+    uintptr_t b = ((uintptr_t)p + n) & ~(uintptr_t)(page - 1);
+    struct wp__populate *pp = malloc(sizeof *pp);
+    if (!pp)
+        return NULL;
+    pp->start = (unsigned char *)a;
+    pp->bytes = b - a;
+    if (pthread_create(&pp->tid, NULL, populate_run, pp) != 0) {
+        free(pp);
+        return NULL;
+    }
+    return pp;
+#else
+    (void)p;
+    (void)n;
+    return NULL;
+#endif
 }
 
 static void default_names(wp_image *img)
@@ -85,6 +148,7 @@ wp_status wp_image_create_padded(wp_image **out, int width, int height,
                             "out of memory for a %d×%d×%d image", width,
                             height, channels);
     }
+    img->populating = populate_start(img->mem, n);
     img->width = width;
     img->height = height;
     img->channels = channels;
@@ -140,6 +204,10 @@ wp_status wp_image_clone(wp_image **out, const wp_image *img, wp_error *err)
 void wp_image_destroy(wp_image *img)
 {
     if (img) {
+        if (img->populating) {
+            pthread_join(img->populating->tid, NULL);
+            free(img->populating);
+        }
         if (img->mem || !img->border) /* else a source owns the pixels */
             free(img->mem ? img->mem : img->data);
         free(img);

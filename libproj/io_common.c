@@ -1,10 +1,8 @@
 /* io_common.c — what the built-in codecs and the OpenImageIO module share:
  * the header checks made before allocating, clamping samples for output,
- * writing whole buffers, and populating an image's pages while it is
- * decoded. Compiled into the library and into the
+ * and writing whole buffers. Compiled into the library and into the
  * module alike (it holds no state).
  */
-#define _DEFAULT_SOURCE /* madvise */
 #include "io_private.h"
 
 #include <errno.h>
@@ -13,8 +11,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
-#include <stdint.h>
-#include <sys/mman.h>
 #include <unistd.h>
 
 wp_status wp__io_check_header(int width, int height, int depth, int channels,
@@ -150,45 +146,3 @@ unsigned wp__new_file_mode(void)
     return 0666 & ~mask;
 }
 
-/* Pages in 2 MiB steps (a transparent huge page each, where image.c got
- * them). */
-static void *populate(void *arg)
-{
-    wp__prefault *pf = arg;
-#ifdef MADV_POPULATE_WRITE
-    const size_t step = (size_t)2 << 20;
-    unsigned char *p = pf->start;
-    for (size_t off = 0; off < pf->bytes; off += step) {
-        size_t n = pf->bytes - off < step ? pf->bytes - off : step;
-        if (madvise(p + off, n, MADV_POPULATE_WRITE) != 0)
-            break;
-    }
-#else
-    (void)pf;
-#endif
-    return NULL;
-}
-
-void wp__prefault_start(wp__prefault *pf, const wp_image *img)
-{
-    pf->running = false;
-    long page = sysconf(_SC_PAGESIZE);
-    const float *base = img->mem ? img->mem : img->data;
-    size_t bytes = img->stride * ((size_t)img->height + 2 * (size_t)img->border) * sizeof(float);
-    if (page <= 0 || bytes < ((size_t)8 << 20))
-        return;
-    uintptr_t a = ((uintptr_t)base + (uintptr_t)page - 1) & ~(uintptr_t)(page - 1);
-    uintptr_t b = ((uintptr_t)base + bytes) & ~(uintptr_t)(page - 1);
-    if (b <= a)
-        return;
-    pf->start = (void *)a;
-    pf->bytes = b - a;
-    pf->running = pthread_create(&pf->tid, NULL, populate, pf) == 0;
-}
-
-void wp__prefault_finish(wp__prefault *pf)
-{
-    if (pf->running)
-        pthread_join(pf->tid, NULL);
-    pf->running = false;
-}

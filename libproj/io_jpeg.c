@@ -156,7 +156,6 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
     *out = NULL;
     struct jpeg_decompress_struct ci;
     quiet_err q;
-    wp__prefault pf = {.running = false};
     wp_image *volatile img = NULL;
     unsigned char *volatile band = NULL;
     volatile bool header_read = false, started = false;
@@ -164,7 +163,6 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
     if (setjmp(q.jump)) {
         bool fallback = !started && module_reads(&q, &ci, header_read);
         jpeg_destroy_decompress(&ci);
-        wp__prefault_finish(&pf);
         wp_image_destroy(img);
         free(band);
         if (fallback)
@@ -201,7 +199,6 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
         const char *space = NULL;
         if (opt->decode_table && (lut = opt->decode_table(opt->decode_user, img, &space)))
             snprintf(img->colorspace, sizeof img->colorspace, "%s", space);
-        wp__prefault_start(&pf, img);
         started = true; /* a progressive file is decoded whole here */
         jpeg_start_decompress(&ci);
     }
@@ -220,7 +217,6 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
     /* The module does not look past the last row either: whatever follows
      * it (even a missing end marker) does not change the image. */
     jpeg_destroy_decompress(&ci);
-    wp__prefault_finish(&pf);
     free(band);
     if (s != WP_OK) {
         wp_image_destroy(img);

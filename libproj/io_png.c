@@ -185,9 +185,7 @@ wp_status wp__png_read(wp_image **out, const unsigned char *data, size_t size,
     wp_image *volatile img = NULL;
     unsigned char *volatile buf = NULL;
     volatile bool pixels = false;
-    wp__prefault pf = {.running = false};
     if (setjmp(png_jmpbuf(png))) {
-        wp__prefault_finish(&pf);
         wp_image_destroy(img);
         free(buf);
         png_destroy_read_struct(&png, &info, NULL);
@@ -241,7 +239,6 @@ wp_status wp__png_read(wp_image **out, const unsigned char *data, size_t size,
         lut = table;
         snprintf(im->colorspace, sizeof im->colorspace, "%s", space);
     }
-    wp__prefault_start(&pf, im);
     pixels = true;
     if (passes > 1) {
         for (int p = 0; p < passes; p++)
@@ -256,7 +253,6 @@ wp_status wp__png_read(wp_image **out, const unsigned char *data, size_t size,
             convert_row(wp_image_pixel(im, 0, y), buf, w, ch, im->alpha, sixteen, gamma, lut);
         }
     }
-    wp__prefault_finish(&pf);
     free(buf);
     png_destroy_read_struct(&png, &info, NULL);
     *out = im;

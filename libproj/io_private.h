@@ -12,7 +12,6 @@
 #ifndef WP_IO_PRIVATE_H
 #define WP_IO_PRIVATE_H
 
-#include <pthread.h>
 #include <stdbool.h>
 #include <stddef.h>
 
@@ -132,23 +131,6 @@ wp_status wp__write_bytes(int fd, const void *buf, size_t n, const char *name,
 
 /* Records a write failure of errno value e as wp__write_bytes does. */
 wp_status wp__write_failed(wp_error *err, const char *name, int e);
-
-/* Page faults off a decoder's critical path: a thread populates the pages
- * of an image's pixels (as a write would, contents unchanged:
- * MADV_POPULATE_WRITE) while the decoder works, so that the kernel zeroes
- * fresh pages on the other core rather than under the decoder's writes.
- * Safe while the pixels are being written; nothing happens for a small
- * image, on a kernel without the call, or when no thread starts. finish
- * waits for the thread. */
-typedef struct wp__prefault {
-    pthread_t tid;
-    bool running;
-    void *start;
-    size_t bytes;
-} wp__prefault;
-
-void wp__prefault_start(wp__prefault *pf, const wp_image *img);
-void wp__prefault_finish(wp__prefault *pf);
 
 /* The mode a newly created file gets: 0666 less the umask. */
 unsigned wp__new_file_mode(void);

@@ -62,6 +62,7 @@ typedef struct wp_image {
     char colorspace[64]; /* colour space of data: "linear" after linearising */
     char chname[WP_MAX_CHANNELS][WP_CHANNEL_NAME_SIZE];
     wp_meta meta;
+    struct wp__populate *populating; /* private to image.c (its page-populating thread) */
 } wp_image;
 
 /* Allocates a zero-filled width × height × channels image with default
