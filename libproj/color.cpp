@@ -227,8 +227,9 @@ channel_plan plan_channels(const wp_image *img)
  * table holds what the processor gives for the grey (v, v, v), channel by
  * channel; it stands for RGB conversions only when the processor has no
  * crosstalk between channels, and always for greys. A row with any sample
- * that is not exactly a code value (premultiplied alpha divides them) goes
- * through the processor as before. */
+ * that is not a code value (premultiplied alpha divides them), within the
+ * rounding of code / max · max in float, goes through the processor as
+ * before. */
 struct code_table {
     float scale = 0; /* code values: v × scale is an integer; 0: no table */
     std::vector<float> lut; /* 3 per code */
@@ -262,7 +263,8 @@ bool from_table(const code_table &t, float *rgb, size_t n, bool grey)
     size_t codes = t.lut.size() / 3;
     for (size_t j = 0; j < n * 3; j += grey ? 3 : 1) {
         float v = rgb[j] * t.scale, r = std::nearbyint(v);
-        if (!(r >= 0.0f && (size_t)r < codes && std::fabs(v - r) <= 1e-3f))
+        /* code × (1/65535) × 65535 is off by up to 0.008 near the top */
+        if (!(r >= 0.0f && (size_t)r < codes && std::fabs(v - r) <= 1e-3f + r * 2.4e-7f))
             return false;
     }
     for (size_t j = 0; j < n * 3; j++) {

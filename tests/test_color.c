@@ -9,6 +9,7 @@
  */
 #include "wp_color.h"
 
+#include <stdbool.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -413,6 +414,144 @@ static void test_curve_table(wp_color *col)
     }
 }
 
+/* A test image: codes (uint8/uint16 values) or rendered values, RGB(A)
+ * or grey, with a row of values between codes. */
+static wp_image *test_image(int w, int h, int ch, wp_pixeltype type, const char *space)
+{
+    wp_image *img = NULL;
+    wp_error err;
+    if (wp_image_create(&img, w, h, ch, &err) != WP_OK)
+        return NULL;
+    img->type = type;
+    float max = type == WP_TYPE_UINT16 ? 65535.0f : 255.0f;
+    unsigned seed = 11;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++)
+            for (int c = 0; c < ch; c++) {
+                seed = seed * 1103515245u + 12345u;
+                float v = (float)((seed >> 8) % (unsigned)(max + 1)) / max;
+                if (type == WP_TYPE_FLOAT)
+                    v = (float)((seed >> 8) & 0xffff) / 16384.0f - 0.5f;
+                if (c == img->alpha)
+                    v = (float)((x + y) % 5) / 4.0f;
+                wp_image_pixel(img, x, y)[c] = y == 3 ? v * 0.999f : v;
+            }
+    snprintf(img->colorspace, sizeof img->colorspace, "%s", space);
+    return img;
+}
+
+static bool same_pixels(const wp_image *a, const wp_image *b)
+{
+    for (int y = 0; y < a->height; y++)
+        if (memcmp(wp_image_pixel(a, 0, y), wp_image_pixel(b, 0, y),
+                   sizeof(float) * (size_t)a->width * (size_t)a->channels) != 0)
+            return false;
+    return true;
+}
+
+/* Bands of rows on threads: 1, 2, 3 and 7 threads (and 0, one per core)
+ * give the same image, bit for bit, decoding codes (the code table),
+ * encoding rendered values (the curve table, a row of negatives going
+ * through the processor), with and without alpha, grey and RGB. */
+static void test_threads(wp_color *col)
+{
+    wp_error err;
+    static const struct {
+        int ch;
+        wp_pixeltype type;
+        const char *from, *to;
+    } cases[] = {
+        {3, WP_TYPE_UINT8, "sRGB", "linear"},  {1, WP_TYPE_UINT16, "rec709", "linear"},
+        {4, WP_TYPE_UINT8, "sRGB", "linear"},  {3, WP_TYPE_FLOAT, "linear", "sRGB"},
+        {2, WP_TYPE_FLOAT, "linear", "gamma22"},
+    };
+    static const int counts[] = {0, 2, 3, 7};
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        wp_image *one = test_image(1000, 301, cases[k].ch, cases[k].type, cases[k].from);
+        CHECK(wp_color_convert_threads(col, one, cases[k].to, 1, &err) == WP_OK, "%s", err.msg);
+        for (size_t t = 0; t < sizeof counts / sizeof counts[0]; t++) {
+            wp_image *img = test_image(1000, 301, cases[k].ch, cases[k].type, cases[k].from);
+            CHECK(wp_color_convert_threads(col, img, cases[k].to, counts[t], &err) == WP_OK,
+                  "%s", err.msg);
+            CHECK(same_pixels(one, img), "case %zu: %d threads differ from one", k, counts[t]);
+            CHECK(strcmp(img->colorspace, cases[k].to) == 0, "now %s", img->colorspace);
+            wp_image_destroy(img);
+        }
+        wp_image_destroy(one);
+    }
+}
+
+/* wp_color_code_table, as a decoder uses it (every sample a code, no
+ * alpha): each code converted through the table equals wp_color_convert's
+ * result bit for bit, for 8 and 16 bits, grey and RGB, every built-in
+ * space; and it declines what wp_color_convert would not do from a table. */
+static void test_decode_table(wp_color *col)
+{
+    wp_error err;
+    static const char *const spaces[] = {"sRGB", "rec709", "gamma22"};
+    static float table[3 * 65536];
+    for (int t = 0; t < 2; t++) {
+        wp_pixeltype type = t ? WP_TYPE_UINT16 : WP_TYPE_UINT8;
+        int codes = t ? 65536 : 256;
+        for (int ch = 1; ch <= 3; ch += 2)
+            for (size_t sp = 0; sp < 3; sp++) {
+                /* every code in every channel, rows shifted so that each
+                 * channel sees each code; at least 4 × codes pixels */
+                int w = codes, h = 4;
+                wp_image *img = NULL;
+                wp_image_create(&img, w, h, ch, &err);
+                img->type = type;
+                for (int y = 0; y < h; y++)
+                    for (int x = 0; x < w; x++)
+                        for (int c = 0; c < ch; c++)
+                            wp_image_pixel(img, x, y)[c] =
+                                (float)((x + 101 * c + 7 * y) % codes) *
+                                (t ? 1.0f / 65535.0f : 1.0f / 255.0f); /* as decoders do */
+                snprintf(img->colorspace, sizeof img->colorspace, "%s", spaces[sp]);
+                CHECK(wp_color_code_table(col, img, spaces[sp], "linear", table),
+                      "%s, %d codes, %d channels: no table", spaces[sp], codes, ch);
+                CHECK(wp_color_convert(col, img, "linear", &err) == WP_OK, "%s", err.msg);
+                long bad = 0;
+                for (int y = 0; y < h; y++)
+                    for (int x = 0; x < w; x++)
+                        for (int c = 0; c < ch; c++) {
+                            int code = (x + 101 * c + 7 * y) % codes;
+                            float want = wp_image_pixel(img, x, y)[c];
+                            bad += memcmp(&table[3 * code + (ch == 1 ? 0 : c)], &want,
+                                          sizeof want) != 0;
+                        }
+                CHECK(bad == 0, "%s, %d codes, %d channels: %ld samples differ", spaces[sp],
+                      codes, ch, bad);
+                wp_image_destroy(img);
+            }
+    }
+    /* What stays with wp_color_convert. */
+    wp_image *img = NULL;
+    wp_image_create(&img, 1024, 1, 3, &err);
+    img->type = WP_TYPE_UINT8;
+    float probe = 12345.0f;
+    table[0] = probe;
+    CHECK(wp_color_code_table(col, img, "sRGB", "linear", table), "1024 pixels: a table");
+    CHECK(!wp_color_code_table(col, img, "linear", "linear", table), "identity");
+    CHECK(!wp_color_code_table(col, img, "sRGB", "sRGB", table), "identity by name");
+    CHECK(!wp_color_code_table(col, img, "raw", "linear", table), "data");
+    CHECK(!wp_color_code_table(col, img, "sRGB", "raw", table), "to data");
+    CHECK(!wp_color_code_table(col, img, "nonesuch", "linear", table), "unknown name");
+    img->type = WP_TYPE_FLOAT;
+    CHECK(!wp_color_code_table(col, img, "sRGB", "linear", table), "float samples");
+    wp_image_destroy(img);
+    wp_image_create(&img, 1023, 1, 3, &err);
+    img->type = WP_TYPE_UINT8;
+    CHECK(!wp_color_code_table(col, img, "sRGB", "linear", table), "under 4 × 256 pixels");
+    wp_image_destroy(img);
+    wp_image_create(&img, 4096, 1, 4, &err);
+    img->type = WP_TYPE_UINT8;
+    table[0] = probe;
+    CHECK(!wp_color_code_table(col, img, "sRGB", "linear", table), "alpha");
+    CHECK(table[0] == probe, "a declined table is left alone");
+    wp_image_destroy(img);
+}
+
 int main(void)
 {
     unsetenv("OCIO");
@@ -427,6 +566,8 @@ int main(void)
         test_names(col);
         test_code_table(col);
         test_curve_table(col);
+        test_threads(col);
+        test_decode_table(col);
     }
     wp_color_destroy(col);
     test_configs();

@@ -19,10 +19,12 @@
 #define _XOPEN_SOURCE 700
 
 #include "io_private.h"
+#include "wp_color.h"
 #include "wp_io.h"
 
 #include <fcntl.h>
 #include <setjmp.h>
+#include <stdbool.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
@@ -237,6 +239,95 @@ static wp_status compare_read(const char *path, const char *what)
     wp_image_destroy(a);
     free(data);
     return sa;
+}
+
+/* ---- colour converted while decoding ----------------------------------- */
+
+typedef struct decode_ctx {
+    wp_color *col;
+    int calls;
+    float table[3 * 256];
+} decode_ctx;
+
+static const float *to_linear(void *user, const wp_image *img, const char **space)
+{
+    decode_ctx *d = user;
+    d->calls++;
+    if (!wp_color_code_table(d->col, img, img->colorspace, "linear", d->table))
+        return NULL;
+    *space = "linear";
+    return d->table;
+}
+
+/* Reading with a decode table (read_one's path) gives what reading and
+ * then converting gives, bit for bit: gray and colour, baseline and
+ * progressive; a small image is left to wp_color_convert, a CMYK file
+ * (the module's) is not offered the table, and a damaged file fails the
+ * same way with it as without, leaving no image. */
+static void test_decode_table(void)
+{
+    decode_ctx d = {NULL, 0, {0}};
+    wp_error err;
+    if (wp_color_create(&d.col, NULL, &err) != WP_OK) {
+        CHECK(0, "no colour configuration: %s", err.msg);
+        return;
+    }
+    static const char *const names[] = {"gray", "gray_prog", "420", "420_prog", "rgb", "cmyk"};
+    for (size_t i = 0; i < sizeof kinds / sizeof kinds[0]; i++) {
+        bool chosen = false;
+        for (size_t j = 0; j < sizeof names / sizeof names[0]; j++)
+            chosen = chosen || strcmp(kinds[i].name, names[j]) == 0;
+        if (!chosen)
+            continue;
+        for (int small = 0; small < 2; small++) {
+            int w = small ? 20 : 97, h = small ? 20 : 61;
+            unsigned long n = 0;
+            unsigned char *data = make_jpeg(&kinds[i], w, h, &n);
+            char what[96];
+            snprintf(what, sizeof what, "decode table, %s %d×%d", kinds[i].name, w, h);
+            CHECK(data != NULL, "%s: not made", what);
+            if (!data)
+                continue;
+            wp_read_options ro;
+            wp_read_options_init(&ro);
+            wp_image *plain = NULL, *fused = NULL;
+            CHECK(wp__jpeg_read(&plain, data, n, &ro, "plain", &err) == WP_OK, "%s: %s", what,
+                  err.msg);
+            ro.decode_table = to_linear;
+            ro.decode_user = &d;
+            d.calls = 0;
+            CHECK(wp__jpeg_read(&fused, data, n, &ro, "fused", &err) == WP_OK, "%s: %s", what,
+                  err.msg);
+            bool cmyk = kinds[i].components == 4;
+            CHECK(d.calls == (cmyk ? 0 : 1), "%s: %d calls", what, d.calls);
+            if (plain && fused) {
+                bool used = strcmp(fused->colorspace, "linear") == 0;
+                CHECK(used == (!cmyk && !small), "%s: table %s", what, used ? "used" : "not used");
+                CHECK(wp_color_convert(d.col, plain, "linear", &err) == WP_OK, "%s", err.msg);
+                CHECK(wp_color_convert(d.col, fused, "linear", &err) == WP_OK, "%s", err.msg);
+                check_same(plain, fused, what);
+            }
+            wp_image_destroy(plain);
+            wp_image_destroy(fused);
+            if (!small && !cmyk)
+                for (unsigned long cut = n / 3; cut < n; cut += n / 3) {
+                    wp_image *a = NULL, *b = NULL;
+                    wp_error ea, eb;
+                    ro.decode_table = NULL;
+                    wp_status sa = wp__jpeg_read(&a, data, cut, &ro, "cut", &ea);
+                    ro.decode_table = to_linear;
+                    wp_status sb = wp__jpeg_read(&b, data, cut, &ro, "cut", &eb);
+                    CHECK(sa != WP_OK && sa == sb && !a && !b &&
+                              strcmp(ea.msg, eb.msg) == 0,
+                          "%s cut at %lu: %d (%s) without the table, %d (%s) with", what, cut,
+                          sa, ea.msg, sb, eb.msg);
+                    wp_image_destroy(a);
+                    wp_image_destroy(b);
+                }
+            free(data);
+        }
+    }
+    wp_color_destroy(d.col);
 }
 
 /* ---- the module stays unloaded ----------------------------------------- */
@@ -653,6 +744,7 @@ int main(void)
     }
     test_no_module();
     test_kinds();
+    test_decode_table();
     test_write();
     test_damaged();
     test_forged();

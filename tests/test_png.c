@@ -17,6 +17,7 @@
 #define _GNU_SOURCE
 
 #include "io_private.h"
+#include "wp_color.h"
 
 #include <stdint.h>
 #include <string.h>
@@ -497,6 +498,131 @@ static void test_threads(void)
     wp_image_destroy(img);
 }
 
+/* ---- colour converted while decoding ---------------------------------- */
+
+typedef struct decode_ctx {
+    wp_color *col;
+    int calls;
+    float table[3 * 65536];
+} decode_ctx;
+
+static const float *to_linear(void *user, const wp_image *img, const char **space)
+{
+    decode_ctx *d = user;
+    d->calls++;
+    if (!wp_color_code_table(d->col, img, img->colorspace, "linear", d->table))
+        return NULL;
+    *space = "linear";
+    return d->table;
+}
+
+/* Reading with a decode table (read_one's path) gives what reading and
+ * then wp_color_convert gives, bit for bit, for 8 and 16 bits, grey, RGB
+ * and palette, sRGB and gamma files, interlaced or not; files with alpha
+ * (an alpha channel or tRNS) and linear ones are left to wp_color_convert,
+ * as are images too small for a table. */
+static void test_decode_table(void)
+{
+    decode_ctx *d = calloc(1, sizeof *d);
+    wp_error err;
+    if (!d || wp_color_create(&d->col, NULL, &err) != WP_OK) {
+        CHECK(0, "no colour configuration");
+        free(d);
+        return;
+    }
+    static const struct {
+        int ctype, depth, w, h;
+        bool interlace, trns;
+        double gama;
+        bool table; /* expected to be used */
+    } cases[] = {
+        {2, 8, 300, 20, false, false, 0, true},      {0, 8, 64, 17, true, false, 0, true},
+        {3, 8, 100, 11, false, false, 0, true},      {2, 16, 520, 510, false, false, 0, true},
+        {0, 16, 513, 512, true, false, 0, true},      {2, 8, 64, 16, false, false, 0, true},
+        {2, 8, 64, 16, false, false, 1 / 1.8, false},
+        {2, 8, 64, 16, false, false, 1.0, false},    {6, 8, 64, 16, false, false, 0, false},
+        {4, 16, 64, 16, false, false, 0, false},     {2, 8, 64, 16, false, true, 0, false},
+        {2, 8, 31, 33, false, false, 0, false},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        spec sp = {cases[k].w, cases[k].h, cases[k].ctype, cases[k].depth, cases[k].interlace,
+                   cases[k].trns, false, cases[k].gama, {NULL}};
+        if (k == 4) /* OpenImageIO's names for the other built-in spaces */
+            sp.text[0] = "oiio:ColorSpace", sp.text[1] = "GammaCorrected2.2";
+        if (k == 5)
+            sp.text[0] = "oiio:ColorSpace", sp.text[1] = "rec709";
+        buf b = make_png(&sp);
+        char what[96];
+        snprintf(what, sizeof what, "decode table, case %zu", k);
+        wp_image *plain = NULL, *fused = NULL;
+        wp_read_options opt;
+        wp_read_options_init(&opt);
+        CHECK(wp__png_read(&plain, b.data, b.size, &opt, "plain", &err) == WP_OK, "%s", err.msg);
+        opt.decode_table = to_linear;
+        opt.decode_user = d;
+        d->calls = 0;
+        CHECK(wp__png_read(&fused, b.data, b.size, &opt, "fused", &err) == WP_OK, "%s", err.msg);
+        if (plain && fused) {
+            bool alpha = plain->alpha >= 0;
+            CHECK(d->calls == (alpha ? 0 : 1), "%s: %d calls", what, d->calls);
+            bool used = strcmp(fused->colorspace, "linear") == 0 &&
+                        strcmp(plain->colorspace, "linear") != 0;
+            CHECK(used == cases[k].table, "%s: table %s", what, used ? "used" : "not used");
+            /* Gamma1.8 is not in the built-in configuration: both fail. */
+            wp_status s1 = wp_color_convert(d->col, plain, "linear", &err);
+            wp_status s2 = wp_color_convert(d->col, fused, "linear", &err);
+            CHECK(s1 == s2 && (s1 == WP_OK) == (k != 6), "%s: %s", what, err.msg);
+            same_image(plain, fused, what);
+        }
+        wp_image_destroy(plain);
+        wp_image_destroy(fused);
+        free(b.data);
+    }
+    wp_color_destroy(d->col);
+    free(d);
+}
+
+/* wp_write_options.threads reaches the encoder: one strip a thread. */
+static void test_write_threads(void)
+{
+    wp_image *img = make_float(1000, 1200, 3, -1, false);
+    snprintf(img->colorspace, sizeof img->colorspace, "sRGB");
+    const char *name = "test_png_threads.png";
+    buf ref = {NULL, 0, 0};
+    for (int t = 1; t <= 3; t++) {
+        wp_write_options opt;
+        wp_write_options_init(&opt);
+        opt.type = WP_TYPE_UINT8;
+        opt.threads = t;
+        wp_error e;
+        CHECK(wp_image_write(img, name, &opt, &e) == WP_OK, "%d threads: %s", t, e.msg);
+        int fd = open(name, O_RDONLY);
+        buf b = fd >= 0 ? slurp_fd(fd) : (buf){NULL, 0, 0};
+        if (fd >= 0)
+            close(fd);
+        int idat = 0;
+        for (size_t p = 8; p + 8 <= b.size;) {
+            uint32_t n = (uint32_t)b.data[p] << 24 | (uint32_t)b.data[p + 1] << 16 |
+                         (uint32_t)b.data[p + 2] << 8 | b.data[p + 3];
+            idat += memcmp(b.data + p + 4, "IDAT", 4) == 0;
+            p += 12 + (size_t)n;
+        }
+        CHECK(idat == t + 1, "--threads %d: %d IDAT chunks", t, idat);
+        buf r = decode_raw(b.data, b.size);
+        if (t == 1)
+            ref = r;
+        else {
+            CHECK(r.data && r.size == ref.size && memcmp(r.data, ref.data, r.size) == 0,
+                  "%d threads: pixels differ from one thread's", t);
+            free(r.data);
+        }
+        free(b.data);
+    }
+    unlink(name);
+    free(ref.data);
+    wp_image_destroy(img);
+}
+
 /* ---- damaged files ---------------------------------------------------- */
 
 static void put32(unsigned char *p, uint32_t v)
@@ -650,6 +776,8 @@ int main(void)
     test_read_kinds();
     test_write_kinds();
     test_threads();
+    test_decode_table();
+    test_write_threads();
     test_damaged();
     test_data();
     return check_finish("test_png");
