@@ -27,15 +27,18 @@
  * time from the float image. A file is written as it is encoded; a pipe
  * gets the bytes once complete.
  */
+#define _DEFAULT_SOURCE /* madvise */
 #include "io_private.h"
 
 #include <errno.h>
 #include <math.h>
 #include <setjmp.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/mman.h>
 
 #include <jerror.h>
 #include <jpeglib.h>
@@ -115,6 +118,54 @@ static wp_status read_with_module(wp_image **out, const unsigned char *data, siz
     return oiio->read(out, NULL, data, size, "jpeg", opt, size, name, err);
 }
 
+/* A progressive (or other multi-scan) file is decoded whole into libjpeg's
+ * coefficient arrays, which it zeroes row by row during the first scan:
+ * tens of megabytes of fresh 4 KiB pages, a page fault each, on the
+ * serial path (on a virtual machine the faults cost more than the
+ * zeroing). The arrays are found through the memory manager's public
+ * methods (each is one block of rows, libjpeg's alloc_barray, under its 1
+ * GB chunk) and marked for transparent huge pages as image.c marks
+ * images, before the first scan touches them. */
+typedef struct coef_arrays {
+    jvirt_barray_ptr (*request)(j_common_ptr, int, boolean, JDIMENSION, JDIMENSION,
+                                JDIMENSION);
+    void (*realize)(j_common_ptr);
+    int n;
+    jvirt_barray_ptr array[MAX_COMPONENTS];
+    size_t bytes[MAX_COMPONENTS];
+} coef_arrays;
+
+static jvirt_barray_ptr request_barray(j_common_ptr c, int pool, boolean pre_zero,
+                                       JDIMENSION blocksperrow, JDIMENSION rows,
+                                       JDIMENSION maxaccess)
+{
+    coef_arrays *ca = c->client_data;
+    jvirt_barray_ptr a = ca->request(c, pool, pre_zero, blocksperrow, rows, maxaccess);
+    if (ca->n < MAX_COMPONENTS) {
+        ca->array[ca->n] = a;
+        ca->bytes[ca->n++] = (size_t)blocksperrow * rows * sizeof(JBLOCK);
+    }
+    return a;
+}
+
+static void realize_arrays(j_common_ptr c)
+{
+    coef_arrays *ca = c->client_data;
+    ca->realize(c);
+#ifdef MADV_HUGEPAGE
+    const uintptr_t huge = (uintptr_t)2 << 20;
+    for (int i = 0; i < ca->n; i++) {
+        if (ca->bytes[i] < 2 * huge || ca->bytes[i] > 500000000u)
+            continue;
+        JBLOCKARRAY rows = c->mem->access_virt_barray(c, ca->array[i], 0, 1, FALSE);
+        uintptr_t a = ((uintptr_t)rows[0] + huge - 1) & ~(huge - 1);
+        uintptr_t b = ((uintptr_t)rows[0] + ca->bytes[i]) & ~(huge - 1);
+        if (b > a)
+            (void)madvise((void *)a, b - a, MADV_HUGEPAGE);
+    }
+#endif
+}
+
 /* Decodes rows a few at a time into an 8-bit band and converts them into
  * the float image while they are in cache: through the caller's colour
  * table when there is one (wp_read_options' decode_table), else as the
@@ -171,6 +222,10 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
                             started ? "damaged image data: " : "", q.msg);
     }
     jpeg_create_decompress(&ci);
+    coef_arrays ca = {ci.mem->request_virt_barray, ci.mem->realize_virt_arrays, 0, {0}, {0}};
+    ci.client_data = &ca;
+    ci.mem->request_virt_barray = request_barray;
+    ci.mem->realize_virt_arrays = realize_arrays;
     jpeg_mem_src(&ci, data, (unsigned long)size);
     jpeg_read_header(&ci, TRUE);
     header_read = true;
