@@ -909,6 +909,36 @@ static void test_limits(void)
     wp_image_destroy(src);
 }
 
+/* Large images have their pages populated by a thread of image.c's while
+ * they are filled: the filler's values must all survive it, written
+ * from the first row (the thread starts at the last), from the last
+ * (where it starts), plain and padded. */
+static void test_populate(void)
+{
+    for (int order = 0; order < 2; order++) {
+        wp_image *img = NULL;
+        wp_error err;
+        int w = 1500, h = 1000, border = order ? 4 : 0;
+        CHECK(wp_image_create_padded(&img, w, h, 3, border, &err) == WP_OK, "%s", err.msg);
+        if (!img)
+            continue;
+        for (int k = 0; k < h; k++) {
+            int y = order ? h - 1 - k : k;
+            float *p = wp_image_pixel(img, 0, y);
+            for (int i = 0; i < w * 3; i++)
+                p[i] = (float)(y * 7 + i) + 0.5f;
+        }
+        long bad = 0;
+        for (int y = 0; y < h; y++) {
+            const float *p = wp_image_pixel(img, 0, y);
+            for (int i = 0; i < w * 3; i++)
+                bad += p[i] != (float)(y * 7 + i) + 0.5f;
+        }
+        CHECK(bad == 0, "order %d: %ld samples changed while populated", order, bad);
+        wp_image_destroy(img);
+    }
+}
+
 int main(int argc, char **argv)
 {
     self = argv[0];
@@ -926,6 +956,7 @@ int main(int argc, char **argv)
     test_failures();
     test_data();
     test_limits();
+    test_populate();
     if (!check_failures)
         remove_scratch();
     else
