@@ -141,7 +141,7 @@ static jvirt_barray_ptr request_barray(j_common_ptr c, int pool, boolean pre_zer
 {
     coef_arrays *ca = c->client_data;
     jvirt_barray_ptr a = ca->request(c, pool, pre_zero, blocksperrow, rows, maxaccess);
-    if (ca->n < MAX_COMPONENTS) {
+    if (pre_zero && ca->n < MAX_COMPONENTS) { /* (reading row 0 of another would fail) */
         ca->array[ca->n] = a;
         ca->bytes[ca->n++] = (size_t)blocksperrow * rows * sizeof(JBLOCK);
     }
