@@ -145,3 +145,4 @@ unsigned wp__new_file_mode(void)
     }
     return 0666 & ~mask;
 }
+

@@ -27,15 +27,18 @@
  * time from the float image. A file is written as it is encoded; a pipe
  * gets the bytes once complete.
  */
+#define _DEFAULT_SOURCE /* madvise */
 #include "io_private.h"
 
 #include <errno.h>
 #include <math.h>
 #include <setjmp.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/mman.h>
 
 #include <jerror.h>
 #include <jpeglib.h>
@@ -115,12 +118,61 @@ static wp_status read_with_module(wp_image **out, const unsigned char *data, siz
     return oiio->read(out, NULL, data, size, "jpeg", opt, size, name, err);
 }
 
+/* A progressive (or other multi-scan) file is decoded whole into libjpeg's
+ * coefficient arrays, which it zeroes row by row during the first scan:
+ * tens of megabytes of fresh 4 KiB pages, a page fault each, on the
+ * serial path (on a virtual machine the faults cost more than the
+ * zeroing). The arrays are found through the memory manager's public
+ * methods (each is one block of rows, libjpeg's alloc_barray, under its 1
+ * GB chunk) and marked for transparent huge pages as image.c marks
+ * images, before the first scan touches them. */
+typedef struct coef_arrays {
+    jvirt_barray_ptr (*request)(j_common_ptr, int, boolean, JDIMENSION, JDIMENSION,
+                                JDIMENSION);
+    void (*realize)(j_common_ptr);
+    int n;
+    jvirt_barray_ptr array[MAX_COMPONENTS];
+    size_t bytes[MAX_COMPONENTS];
+} coef_arrays;
+
+static jvirt_barray_ptr request_barray(j_common_ptr c, int pool, boolean pre_zero,
+                                       JDIMENSION blocksperrow, JDIMENSION rows,
+                                       JDIMENSION maxaccess)
+{
+    coef_arrays *ca = c->client_data;
+    jvirt_barray_ptr a = ca->request(c, pool, pre_zero, blocksperrow, rows, maxaccess);
+    if (pre_zero && ca->n < MAX_COMPONENTS) { /* (reading row 0 of another would fail) */
+        ca->array[ca->n] = a;
+        ca->bytes[ca->n++] = (size_t)blocksperrow * rows * sizeof(JBLOCK);
+    }
+    return a;
+}
+
+static void realize_arrays(j_common_ptr c)
+{
+    coef_arrays *ca = c->client_data;
+    ca->realize(c);
+#ifdef MADV_HUGEPAGE
+    const uintptr_t huge = (uintptr_t)2 << 20;
+    for (int i = 0; i < ca->n; i++) {
+        if (ca->bytes[i] < 2 * huge || ca->bytes[i] > 500000000u)
+            continue;
+        JBLOCKARRAY rows = c->mem->access_virt_barray(c, ca->array[i], 0, 1, FALSE);
+        uintptr_t a = ((uintptr_t)rows[0] + huge - 1) & ~(huge - 1);
+        uintptr_t b = ((uintptr_t)rows[0] + ca->bytes[i]) & ~(huge - 1);
+        if (b > a)
+            (void)madvise((void *)a, b - a, MADV_HUGEPAGE);
+    }
+#endif
+}
+
 /* Decodes rows a few at a time into an 8-bit band and converts them into
- * the float image as the module converts, v · (1/255) in float: a loop
- * the compiler vectorises (a 256-entry table cost 3 instructions a
- * sample). */
+ * the float image while they are in cache: through the caller's colour
+ * table when there is one (wp_read_options' decode_table), else as the
+ * module converts, v · (1/255) in float (a loop the compiler vectorises;
+ * a 256-entry table cost 3 instructions a sample). */
 static void decode_rows(struct jpeg_decompress_struct *ci, wp_image *img, unsigned char *band,
-                        int band_rows)
+                        int band_rows, const float *lut)
 {
     size_t row = (size_t)ci->output_width * (size_t)ci->output_components;
     JSAMPROW ptr[16];
@@ -132,12 +184,23 @@ static void decode_rows(struct jpeg_decompress_struct *ci, wp_image *img, unsign
         for (int k = 0; k < n; k++) {
             float *dst = wp_image_pixel(img, 0, y0 + k);
             const unsigned char *src = ptr[k];
-            for (size_t i = 0; i < row; i++)
-                dst[i] = (float)src[i] * (1.0f / 255.0f);
+            if (!lut)
+                for (size_t i = 0; i < row; i++)
+                    dst[i] = (float)src[i] * (1.0f / 255.0f);
+            else if (ci->output_components == 1)
+                for (size_t i = 0; i < row; i++)
+                    dst[i] = lut[3 * (size_t)src[i]];
+            else
+                for (size_t i = 0; i < row; i += 3)
+                    for (size_t c = 0; c < 3; c++)
+                        dst[i + c] = lut[3 * (size_t)src[i + c] + c];
         }
     }
 }
 
+/* The image is allocated, and its pages populated by another thread,
+ * before jpeg_start_decompress, which for a progressive file decodes every
+ * scan (the longest serial step of a read). */
 wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
                         const wp_read_options *opt, const char *name, wp_error *err)
 {
@@ -159,6 +222,10 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
                             started ? "damaged image data: " : "", q.msg);
     }
     jpeg_create_decompress(&ci);
+    coef_arrays ca = {ci.mem->request_virt_barray, ci.mem->realize_virt_arrays, 0, {0}, {0}};
+    ci.client_data = &ca;
+    ci.mem->request_virt_barray = request_barray;
+    ci.mem->realize_virt_arrays = realize_arrays;
     jpeg_mem_src(&ci, data, (unsigned long)size);
     jpeg_read_header(&ci, TRUE);
     header_read = true;
@@ -169,16 +236,26 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
     int channels = ci.num_components;
     wp_status s = wp__io_check_header((int)ci.image_width, (int)ci.image_height, 1, channels, false,
                                       JPEG_MAX_PIXELS_PER_BYTE, size, opt, name, err);
+    const float *lut = NULL;
     if (s == WP_OK) {
         ci.out_color_space = channels == 1 ? JCS_GRAYSCALE : JCS_RGB;
-        started = true; /* a progressive file is decoded whole here */
-        jpeg_start_decompress(&ci);
+        jpeg_calc_output_dimensions(&ci);
         wp_image *im = NULL;
         s = wp_image_create_padded(&im, (int)ci.output_width, (int)ci.output_height, channels,
                                    WP_IMAGE_PAD, err);
         img = im;
         if (s != WP_OK)
             wp_error_prefix(err, name);
+    }
+    if (s == WP_OK) {
+        img->type = WP_TYPE_UINT8;
+        img->alpha = -1;
+        snprintf(img->colorspace, sizeof img->colorspace, "sRGB");
+        const char *space = NULL;
+        if (opt->decode_table && (lut = opt->decode_table(opt->decode_user, img, &space)))
+            snprintf(img->colorspace, sizeof img->colorspace, "%s", space);
+        started = true; /* a progressive file is decoded whole here */
+        jpeg_start_decompress(&ci);
     }
     const int band_rows = 16;
     size_t band_bytes;
@@ -187,7 +264,7 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
          !(band = malloc(band_bytes))))
         s = wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
     if (s == WP_OK) {
-        decode_rows(&ci, img, band, band_rows);
+        decode_rows(&ci, img, band, band_rows, lut);
         if (q.mgr.num_warnings > 0)
             s = wp_error_set(err, WP_ERR_DATA, "%s: damaged image data: JPEG error: %s", name,
                              q.msg);
@@ -200,9 +277,6 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
         wp_image_destroy(img);
         return s;
     }
-    img->type = WP_TYPE_UINT8;
-    img->alpha = -1;
-    snprintf(img->colorspace, sizeof img->colorspace, "sRGB");
     *out = img;
     return WP_OK;
 }
