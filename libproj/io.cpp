@@ -58,6 +58,7 @@ wp_status read_fd_whole(int fd, size_t max, Bytes &buf, const char *name, wp_err
 {
     /* Grow geometrically and read into the free space: a pipe gives at
      * most 64 KiB a read. */
+    size_t populated = 0; /* bytes of buf.data known faulted in */
     for (;;) {
         if (buf.size > max)
             return wp_error_set(err, WP_ERR_DATA,
@@ -66,6 +67,14 @@ wp_status read_fd_whole(int fd, size_t max, Bytes &buf, const char *name, wp_err
         if (buf.cap - buf.size < ((size_t)1 << 16) &&
             wp__bytes_reserve(&buf, buf.size + ((size_t)1 << 16)) != 0)
             return wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
+        /* The next reads' pages, 4 MiB ahead of them in one call. */
+        if (populated < buf.size || populated > buf.cap)
+            populated = buf.size;
+        if (populated - buf.size < ((size_t)2 << 20)) {
+            size_t ahead = std::min(buf.cap - populated, (size_t)4 << 20);
+            wp__populate(buf.data + populated, ahead);
+            populated += ahead;
+        }
         ssize_t n = ::read(fd, buf.data + buf.size, buf.cap - buf.size);
         if (n < 0) {
             if (errno == EINTR)

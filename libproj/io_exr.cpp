@@ -126,11 +126,12 @@ class FdOStream : public Imf::OStream {
     const wp__bytes &bytes() const { return buf_; }
     int error() const { return errno_; }
     /* Room for n bytes in memory at once, so that the buffer is not
-     * copied as it grows (a guess: a failure here only means growing). */
+     * copied as it grows (a guess: a failure here only means growing),
+     * faulted in at once. */
     void reserve(size_t n)
     {
-        if (fd_ < 0)
-            (void)wp__bytes_reserve(&buf_, n);
+        if (fd_ < 0 && wp__bytes_reserve(&buf_, n) == 0)
+            wp__populate(buf_.data, buf_.cap);
     }
 
   private:
