@@ -34,6 +34,7 @@
 #include <jpeglib.h>
 
 #include "check.h"
+#include "decode_table.h"
 #include "scratch.h"
 
 /* True when the module's shared object is mapped into this process. */
@@ -243,22 +244,6 @@ static wp_status compare_read(const char *path, const char *what)
 
 /* ---- colour converted while decoding ----------------------------------- */
 
-typedef struct decode_ctx {
-    wp_color *col;
-    int calls;
-    float table[3 * 256];
-} decode_ctx;
-
-static const float *to_linear(void *user, const wp_image *img, const char **space)
-{
-    decode_ctx *d = user;
-    d->calls++;
-    if (!wp_color_code_table(d->col, img, img->colorspace, "linear", d->table))
-        return NULL;
-    *space = "linear";
-    return d->table;
-}
-
 /* Reading with a decode table (read_one's path) gives what reading and
  * then converting gives, bit for bit: gray and colour, baseline and
  * progressive; a small image is left to wp_color_convert, a CMYK file
@@ -266,7 +251,7 @@ static const float *to_linear(void *user, const wp_image *img, const char **spac
  * same way with it as without, leaving no image. */
 static void test_decode_table(void)
 {
-    decode_ctx d = {NULL, 0, {0}};
+    static decode_ctx d; /* 768 KiB: not on the stack */
     wp_error err;
     if (wp_color_create(&d.col, NULL, &err) != WP_OK) {
         CHECK(0, "no colour configuration: %s", err.msg);

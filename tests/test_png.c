@@ -29,6 +29,7 @@
 #include <zlib.h>
 
 #include "check.h"
+#include "decode_table.h"
 
 static const wp__oiio_api *oiio;
 
@@ -462,6 +463,31 @@ static void test_write_kinds(void)
     wp_image_destroy(five);
 }
 
+/* A file written with t threads: t strips and the adler32 as IDAT
+ * chunks, decodable, and (t > 1) the pixels of *ref, the one-thread
+ * file's, which t = 1 sets. Frees b. */
+static void check_strips(buf b, int t, buf *ref)
+{
+    int idat = 0;
+    for (size_t p = 8; p + 8 <= b.size;) {
+        uint32_t n = (uint32_t)b.data[p] << 24 | (uint32_t)b.data[p + 1] << 16 |
+                     (uint32_t)b.data[p + 2] << 8 | b.data[p + 3];
+        idat += memcmp(b.data + p + 4, "IDAT", 4) == 0;
+        p += 12 + (size_t)n;
+    }
+    CHECK(idat == t + 1, "%d threads: %d IDAT chunks (one a strip and the adler32)", t, idat);
+    buf r = decode_raw(b.data, b.size);
+    CHECK(r.data != NULL, "%d threads: libpng cannot decode it", t);
+    if (t == 1)
+        *ref = r;
+    else {
+        CHECK(r.data && r.size == ref->size && memcmp(r.data, ref->data, r.size) == 0,
+              "%d threads: pixels differ from one thread's", t);
+        free(r.data);
+    }
+    free(b.data);
+}
+
 /* The parallel encoder: one valid zlib stream (libpng checks the CRCs and
  * adler32) and the same pixels whatever the number of threads. */
 static void test_threads(void)
@@ -474,47 +500,13 @@ static void test_threads(void)
         wp_error e;
         buf b = write_direct(img, WP_TYPE_UINT16, t, &s, &e);
         CHECK(s == WP_OK, "%d threads: %s", t, e.msg);
-        int idat = 0;
-        for (size_t p = 8; p + 8 <= b.size;) {
-            uint32_t n = (uint32_t)b.data[p] << 24 | (uint32_t)b.data[p + 1] << 16 |
-                         (uint32_t)b.data[p + 2] << 8 | b.data[p + 3];
-            idat += memcmp(b.data + p + 4, "IDAT", 4) == 0;
-            p += 12 + (size_t)n;
-        }
-        CHECK(idat == t + 1, "%d threads: %d IDAT chunks (one a strip and the adler32)", t,
-              idat);
-        buf r = decode_raw(b.data, b.size);
-        CHECK(r.data != NULL, "%d threads: libpng cannot decode it", t);
-        if (t == 1)
-            ref = r;
-        else {
-            CHECK(r.data && r.size == ref.size && memcmp(r.data, ref.data, r.size) == 0,
-                  "%d threads: pixels differ from one thread's", t);
-            free(r.data);
-        }
-        free(b.data);
+        check_strips(b, t, &ref);
     }
     free(ref.data);
     wp_image_destroy(img);
 }
 
 /* ---- colour converted while decoding ---------------------------------- */
-
-typedef struct decode_ctx {
-    wp_color *col;
-    int calls;
-    float table[3 * 65536];
-} decode_ctx;
-
-static const float *to_linear(void *user, const wp_image *img, const char **space)
-{
-    decode_ctx *d = user;
-    d->calls++;
-    if (!wp_color_code_table(d->col, img, img->colorspace, "linear", d->table))
-        return NULL;
-    *space = "linear";
-    return d->table;
-}
 
 /* Reading with a decode table (read_one's path) gives what reading and
  * then wp_color_convert gives, bit for bit, for 8 and 16 bits, grey, RGB
@@ -600,23 +592,7 @@ static void test_write_threads(void)
         buf b = fd >= 0 ? slurp_fd(fd) : (buf){NULL, 0, 0};
         if (fd >= 0)
             close(fd);
-        int idat = 0;
-        for (size_t p = 8; p + 8 <= b.size;) {
-            uint32_t n = (uint32_t)b.data[p] << 24 | (uint32_t)b.data[p + 1] << 16 |
-                         (uint32_t)b.data[p + 2] << 8 | b.data[p + 3];
-            idat += memcmp(b.data + p + 4, "IDAT", 4) == 0;
-            p += 12 + (size_t)n;
-        }
-        CHECK(idat == t + 1, "--threads %d: %d IDAT chunks", t, idat);
-        buf r = decode_raw(b.data, b.size);
-        if (t == 1)
-            ref = r;
-        else {
-            CHECK(r.data && r.size == ref.size && memcmp(r.data, ref.data, r.size) == 0,
-                  "%d threads: pixels differ from one thread's", t);
-            free(r.data);
-        }
-        free(b.data);
+        check_strips(b, t, &ref);
     }
     unlink(name);
     free(ref.data);
