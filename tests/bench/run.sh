@@ -86,9 +86,15 @@ echo "## 4. Pipes"
 echo
 echo "Three tools, latlong2cube → cube2latlong → latlong2cube, bilinear, 4096"
 echo "panorama, 1024² faces: through pipes (EXR, no compression)"
-echo "against the same three tools through files (EXR, no compression)."
+echo "against the same three tools through files (EXR, no compression);"
+echo "medians of $runs runs."
 echo
-tf() { /usr/bin/time -f "%e" -o "$work/t" "$@" 2>"$work/err" >/dev/null || { cat "$work/err" >&2; return 1; }; cat "$work/t"; }
+tf1() { /usr/bin/time -f "%e" -o "$work/t" "$@" 2>"$work/err" >/dev/null || { cat "$work/err" >&2; return 1; }; cat "$work/t"; }
+tf() { # the median wall time of RUNS runs, as in the other sections
+    local i ts=()
+    for ((i = 0; i < runs; i++)); do ts+=("$(tf1 "$@")") || return 1; done
+    printf '%s\n' "${ts[@]}" | sort -n | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'
+}
 a=$(tf "$T/latlong2cube" --quiet --filter bilinear --compression none --size 1024 p4096.jpg s1.exr)
 b=$(tf "$T/cube2latlong" --quiet --filter bilinear --compression none --size 4096x2048 s1.exr s2.exr)
 c=$(tf "$T/latlong2cube" --quiet --filter bilinear --compression none --size 1024 s2.exr s3.exr)
