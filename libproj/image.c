@@ -24,6 +24,7 @@
  */
 #define _DEFAULT_SOURCE /* madvise */
 #include "wp_image.h"
+#include "io_private.h"
 
 #include <pthread.h>
 #include <stdint.h>
@@ -35,19 +36,42 @@
 
 #define HUGE_PAGE ((size_t)2 << 20)
 
+/* The whole pages of size `page` inside [p, p + n), as [*a, *b). */
+static bool inner_pages(const void *p, size_t n, uintptr_t page, uintptr_t *a, uintptr_t *b)
+{
+    *a = ((uintptr_t)p + page - 1) & ~(page - 1);
+    *b = ((uintptr_t)p + n) & ~(page - 1);
+    return *b > *a;
+}
+
+void wp__advise_huge(void *p, size_t n)
+{
+#ifdef MADV_HUGEPAGE
+    uintptr_t a, b;
+    if (p && n >= 2 * HUGE_PAGE && inner_pages(p, n, HUGE_PAGE, &a, &b))
+        (void)madvise((void *)a, b - a, MADV_HUGEPAGE);
+#else
+    (void)p, (void)n;
+#endif
+}
+
+void wp__populate(void *p, size_t n)
+{
+#ifdef MADV_POPULATE_WRITE
+    uintptr_t a, b;
+    if (inner_pages(p, n, 4096, &a, &b))
+        (void)madvise((void *)a, b - a, MADV_POPULATE_WRITE);
+#else
+    (void)p, (void)n;
+#endif
+}
+
 /* n zero bytes; the whole huge pages inside a large block marked for
  * transparent huge pages before anything touches them. */
 static void *alloc_pixels(size_t n)
 {
     void *p = calloc(1, n);
-#ifdef MADV_HUGEPAGE
-    if (p && n >= 2 * HUGE_PAGE) {
-        uintptr_t a = ((uintptr_t)p + HUGE_PAGE - 1) & ~(uintptr_t)(HUGE_PAGE - 1);
-        uintptr_t b = ((uintptr_t)p + n) & ~(uintptr_t)(HUGE_PAGE - 1);
-        if (b > a)
-            (void)madvise((void *)a, b - a, MADV_HUGEPAGE);
-    }
-#endif
+    wp__advise_huge(p, n);
     return p;
 }
 
@@ -65,8 +89,7 @@ static void *populate_run(void *arg)
     struct wp__populate *pp = arg;
     for (size_t end = pp->bytes; end > 0;) {
         size_t n = end < HUGE_PAGE ? end : HUGE_PAGE;
-        if (madvise(pp->start + end - n, n, MADV_POPULATE_WRITE) != 0)
-            break;
+        wp__populate(pp->start + end - n, n);
         end -= n;
     }
 #else
@@ -80,11 +103,9 @@ static void *populate_run(void *arg)
 static struct wp__populate *populate_start(void *p, size_t n)
 {
 #ifdef MADV_POPULATE_WRITE
-    long page = sysconf(_SC_PAGESIZE);
-    if (n < POPULATE_MIN || page <= 0)
+    uintptr_t a, b;
+    if (n < POPULATE_MIN || !inner_pages(p, n, 4096, &a, &b))
         return NULL;
-    uintptr_t a = ((uintptr_t)p + (uintptr_t)page - 1) & ~(uintptr_t)(page - 1);
-    uintptr_t b = ((uintptr_t)p + n) & ~(uintptr_t)(page - 1);
     struct wp__populate *pp = malloc(sizeof *pp);
     if (!pp)
         return NULL;

@@ -3,7 +3,6 @@
  * and writing whole buffers. Compiled into the library and into the
  * module alike (it holds no state).
  */
-#define _DEFAULT_SOURCE /* madvise */
 #include "io_private.h"
 
 #include <errno.h>
@@ -13,7 +12,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
-#include <sys/mman.h>
 #include <unistd.h>
 
 wp_status wp__io_check_header(int width, int height, int depth, int channels,
@@ -93,18 +91,6 @@ int wp__bytes_reserve(wp__bytes *b, size_t need)
     b->data = p;
     b->cap = cap;
     return 0;
-}
-
-void wp__populate(void *p, size_t n)
-{
-#ifdef MADV_POPULATE_WRITE
-    const uintptr_t pg = 4096;
-    uintptr_t a = ((uintptr_t)p + pg - 1) & ~(pg - 1), b = ((uintptr_t)p + n) & ~(pg - 1);
-    if (b > a)
-        (void)madvise((void *)a, b - a, MADV_POPULATE_WRITE);
-#else
-    (void)p, (void)n;
-#endif
 }
 
 int wp__write_all(int fd, const void *buf, size_t n)

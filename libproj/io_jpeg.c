@@ -27,7 +27,6 @@
  * time from the float image. A file is written as it is encoded; a pipe
  * gets the bytes once complete.
  */
-#define _DEFAULT_SOURCE /* madvise */
 #include "io_private.h"
 
 #include <errno.h>
@@ -38,7 +37,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
-#include <sys/mman.h>
 
 #include <jerror.h>
 #include <jpeglib.h>
@@ -152,18 +150,12 @@ static void realize_arrays(j_common_ptr c)
 {
     coef_arrays *ca = c->client_data;
     ca->realize(c);
-#ifdef MADV_HUGEPAGE
-    const uintptr_t huge = (uintptr_t)2 << 20;
     for (int i = 0; i < ca->n; i++) {
-        if (ca->bytes[i] < 2 * huge || ca->bytes[i] > 500000000u)
+        if (ca->bytes[i] < ((size_t)4 << 20) || ca->bytes[i] > 500000000u)
             continue;
         JBLOCKARRAY rows = c->mem->access_virt_barray(c, ca->array[i], 0, 1, FALSE);
-        uintptr_t a = ((uintptr_t)rows[0] + huge - 1) & ~(huge - 1);
-        uintptr_t b = ((uintptr_t)rows[0] + ca->bytes[i]) & ~(huge - 1);
-        if (b > a)
-            (void)madvise((void *)a, b - a, MADV_HUGEPAGE);
+        wp__advise_huge(rows[0], ca->bytes[i]);
     }
-#endif
 }
 
 /* Decodes rows a few at a time into an 8-bit band and converts them into

@@ -120,12 +120,16 @@ typedef struct wp__bytes {
  * is exhausted. */
 int wp__bytes_reserve(wp__bytes *b, size_t need);
 
-/* Faults in the whole pages of [p, p + n) for writing, in one call
- * (MADV_POPULATE_WRITE; nothing where the kernel lacks it): a buffer
- * filled by read() or an encoder otherwise takes a page fault each
- * 4 KiB, which in a virtual machine cost a pipe's reader 0.1 s for its
- * 40 MB. The contents are unchanged. */
+/* Page advice for large buffers (image.c, which owns pixel memory):
+ * populate faults in the whole pages of [p, p + n) for writing in one
+ * call (MADV_POPULATE_WRITE; the contents are unchanged), since a buffer
+ * filled by read() or an encoder otherwise takes a page fault each 4 KiB,
+ * which in a virtual machine cost a pipe's reader 0.1 s for its 40 MB;
+ * advise_huge marks the whole 2 MiB pages inside a block of at least
+ * 4 MiB for transparent huge pages. Both do nothing where the kernel
+ * lacks them. */
 void wp__populate(void *p, size_t n);
+void wp__advise_huge(void *p, size_t n);
 
 /* Writes all of buf to fd, retrying short writes; -1 with errno set. */
 int wp__write_all(int fd, const void *buf, size_t n);
