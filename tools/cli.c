@@ -308,6 +308,7 @@ void cli_write_options(const cli_opts *o, wp_write_options *wo)
     wo->type = o->type;
     wo->format = o->format;
     wo->compression = o->compression;
+    wo->threads = o->threads;
     wo->temp_file = note_temp;
 }
 
@@ -710,7 +711,6 @@ static wp_status write_one(const cli_opts *o, const wp_color *color,
 {
     wp_write_options wo;
     cli_write_options(o, &wo);
-    wo.threads = o->threads;
     wp_pixeltype t = wp_io_output_type(path, o->format, o->type ? o->type : img->type);
     char src_cs_buf[WP_META_VALUE_SIZE] = "";
     const char *src_cs = wp_meta_get(&img->meta, "worldproj:source-colorspace");
