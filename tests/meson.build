@@ -74,6 +74,8 @@ benchmark('ewa-speed', ewa_speed, suite : 'bench', timeout : 600)
 # The accuracy benchmark's measuring instrument (tests/bench/accuracy.sh).
 accuracy = executable('accuracy', 'bench/accuracy.c',
                       dependencies : [worldproj_dep])
+test('cli-instrument', find_program('bash'), args : [files('cli/instrument.sh')],
+     env : test_env, suite : 'cli', timeout : 300, depends : [accuracy] + tools)
 
 bench_lighting = executable('bench_lighting', 'bench/lighting.c',
                             dependencies : [worldproj_dep])

@@ -39,7 +39,21 @@
  *       not its comparison), and the meridian bands leave out directions
  *       within 10° of the poles, where meridians converge; a latlong's two
  *       top and two bottom rows are kept apart as the pole rows (−1 for a
- *       cube) because the pole holds the scene's finest detail.
+ *       cube) because the pole holds the scene's finest detail. Last, two
+ *       jumps of the signed tone-mapped error e between neighbouring
+ *       pixels, mean |e(p) − e(q)| over the channels:
+ *         across  p and q on different cube faces (a cube output's
+ *                 faces, or the faces of the input cube holding a latlong
+ *                 output's pixel centres);
+ *         beside  p and q on one face, both 1 to 8 pixels from an edge,
+ *                 the step moving at least half a pixel towards it.
+ *       A seam is an error that changes at the edge. Both kinds of pair
+ *       are one pixel apart at nearly one pixel size, so their ratio
+ *       does not read the size of pixels, which the bands' ratio does
+ *       (a face's pixels shrink towards its edges), and it sees an error
+ *       that steps at an edge and that the bands miss: a cube face made
+ *       10 % brighter moves edge / inside by 2 % and across / beside
+ *       thirtyfold (tests/cli/instrument.sh).
  *   accuracy quantize IN OUT VMAX
  *       OUT = IN / VMAX in [0, 1], written as 16-bit integers (rounded).
  *   accuracy strip OUT N F0 T0 F1 T1 … F5 T5
@@ -152,6 +166,38 @@ static double pixels_to_zero(bool cube, const wp_layout *L, int N, int W, int H,
 static double meridian_x(const double *d) { return d[0]; } /* lon 0 and ±180° */
 static double meridian_z(const double *d) { return d[2]; } /* lon ±90° */
 
+/* The pixel of a 6x1 strip of N-wide cells holding direction d. */
+static void cube_pixel(const wp_layout *L, int N, const double d[3], int *x, int *y)
+{
+    int a = 0;
+    for (int i = 1; i < 3; i++)
+        if (fabs(d[i]) > fabs(d[a]))
+            a = i;
+    const wp_layout_cell *c = &L->cell[2 * a + (d[a] < 0)];
+    double m = fabs(d[a]), u = 0, v = 0;
+    for (int i = 0; i < 3; i++)
+        u += d[i] * c->U[i] / m, v += d[i] * c->V[i] / m;
+    int px = (int)floor((u + 1) * N / 2), py = (int)floor((v + 1) * N / 2);
+    *x = c->col * N + (px < 0 ? 0 : px >= N ? N - 1 : px);
+    *y = py < 0 ? 0 : py >= N ? N - 1 : py;
+}
+
+/* Which cube face holds direction d: 2 · axis, plus 1 if negative. */
+static int face_of(const double d[3])
+{
+    int a = 0;
+    for (int i = 1; i < 3; i++)
+        if (fabs(d[i]) > fabs(d[a]))
+            a = i;
+    return 2 * a + (d[a] < 0);
+}
+
+typedef struct cell_info {
+    float e[3];    /* tone-mapped test − truth */
+    float de;      /* pixels to the nearest cube edge */
+    signed char face; /* the cube face of its centre; −1 when left out */
+} cell_info;
+
 static int compare(const char *kind, const char *tp, const char *sp, double scale)
 {
     wp_image *t = load(tp), *s = load(sp);
@@ -164,15 +210,21 @@ static int compare(const char *kind, const char *tp, const char *sp, double scal
     int N = H;
     const wp_layout *L = wp_layout_find("6x1");
     /* Sums and counts: 0 edge band, 1 just inside it, 2 the ±180° meridian,
-     * 3 the meridians at 0° and ±90°, 4 the pole rows. */
-    double sum[5] = {0};
-    long cnt[5] = {0};
+     * 3 the meridians at 0° and ±90°, 4 the pole rows, 5 the jumps across
+     * an edge, 6 the jumps beside one. */
+    double sum[7] = {0};
+    long cnt[7] = {0};
     double se = 0, stm = 0, sun[8][3], sun_r;
     int suns = wp_scene_detail_suns(sun, 8, &sun_r);
     const double near_sun = cos(3 * M_PI / 180);
+    cell_info *info = calloc((size_t)W * (size_t)H, sizeof *info);
+    if (!info)
+        return 1;
     for (int y = 0; y < H; y++)
         for (int x = 0; x < W; x++) {
             const float *a = pix(t, x, y), *b = pix(s, x, y);
+            cell_info *ci = &info[(size_t)y * W + x];
+            ci->face = -1;
             double ae = 0;
             for (int c = 0; c < 3; c++) {
                 double u = a[c], v = b[c] * scale;
@@ -180,6 +232,7 @@ static int compare(const char *kind, const char *tp, const char *sp, double scal
                 double tu = u / (1 + fabs(u)), tv = v / (1 + fabs(v));
                 stm += (tu - tv) * (tu - tv);
                 ae += fabs(tu - tv);
+                ci->e[c] = (float)(tv - tu);
             }
             ae /= 3;
             if (!cube && (y < 2 || y >= H - 2)) {
@@ -204,6 +257,8 @@ static int compare(const char *kind, const char *tp, const char *sp, double scal
             if (by_sun)
                 continue;
             double de = pixels_to_zero(cube, L, N, W, H, cell, px, py, edge_fn, NULL);
+            ci->face = (signed char)(cube ? cell : face_of(d));
+            ci->de = (float)de;
             if (de < 2)
                 sum[0] += ae, cnt[0]++;
             else if (de < 8)
@@ -215,12 +270,56 @@ static int compare(const char *kind, const char *tp, const char *sp, double scal
             else if (pixels_to_zero(cube, L, N, W, H, cell, px, py, meridian_z, &v) < 2)
                 sum[3] += ae, cnt[3]++;
         }
-    double mean[5];
-    for (int k = 0; k < 5; k++)
+    /* Jumps: the mean |e(p) − e(q)| over pairs of neighbouring pixels, p
+     * and q on different faces (across an edge) or both 1 to 8 pixels
+     * from an edge on one face, a step that moves at least half a pixel
+     * towards or away from it (beside it). Each pair is one pixel apart,
+     * so both kinds compare pixels of one size: a seam is an error that
+     * changes across the edge. A cube output's pixel at a face's side has
+     * its neighbour across on the next face, found by direction. */
+    static const int step[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            const cell_info *p = &info[(size_t)y * W + x];
+            if (p->face < 0 || p->de >= 8)
+                continue;
+            for (int k = 0; k < 4; k++) {
+                int qx = x + step[k][0], qy = y + step[k][1];
+                if (cube) {
+                    int cell = x / N;
+                    if (qx < cell * N || qx >= (cell + 1) * N || qy < 0 || qy >= N) {
+                        double d[3];
+                        direction(cube, L, N, W, H, cell, qx + 0.5, qy + 0.5, d);
+                        cube_pixel(L, N, d, &qx, &qy);
+                    }
+                } else {
+                    qx = (qx + W) % W;
+                    if (qy < 0 || qy >= H)
+                        continue;
+                }
+                const cell_info *q = &info[(size_t)qy * W + qx];
+                if (q->face < 0)
+                    continue;
+                int band;
+                if (q->face != p->face)
+                    band = 5;
+                else if (p->de >= 1 && q->de >= 1 && q->de < 8 && fabs(p->de - q->de) >= 0.5)
+                    band = 6;
+                else
+                    continue;
+                double j = 0;
+                for (int c = 0; c < 3; c++)
+                    j += fabs(p->e[c] - q->e[c]);
+                sum[band] += j / 3, cnt[band]++;
+            }
+        }
+    free(info);
+    double mean[7];
+    for (int k = 0; k < 7; k++)
         mean[k] = cnt[k] ? sum[k] / (double)cnt[k] : -1.0;
     double n = 3.0 * W * H, r = sqrt(se / n), rt = sqrt(stm / n);
-    printf("%.5f %.2f %.5f %.2f %.5f %.5f %.5f %.5f %.5f\n", r, -20 * log10(r), rt,
-           -20 * log10(rt), mean[0], mean[1], mean[2], mean[3], mean[4]);
+    printf("%.5f %.2f %.5f %.2f %.5f %.5f %.5f %.5f %.5f %.5f %.5f\n", r, -20 * log10(r), rt,
+           -20 * log10(rt), mean[0], mean[1], mean[2], mean[3], mean[4], mean[5], mean[6]);
     wp_image_destroy(t);
     wp_image_destroy(s);
     return 0;

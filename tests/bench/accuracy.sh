@@ -28,7 +28,9 @@
 # (within 2 pixels of one: a cube output's face edges, a latlong output's
 # crossings of its input cube's edges) against the band just inside them
 # (2 to 8 pixels from an edge: about the same pixel size, scene and input
-# scale),
+# scale), and the jump of the error between neighbouring pixels across an
+# edge against its jump between neighbours beside one (a seam is an error
+# that changes at the edge; both kinds of pair are one pixel apart),
 # and along the ±180° meridian (a latlong's wrap-around) against the 0°
 # and ±90° meridians, which the cube's symmetry makes alike, and in the
 # pole rows — see accuracy.c. Time and peak memory are /usr/bin/time's %e and %M of one
@@ -81,10 +83,10 @@ row() { # CASE PROGRAM KIND TRUTH OUTPUT SCALE
     set -- "$1" "$2" $m
     awk -v c="$1" -v p="$2" -v r="$3" -v pl="$4" -v rt="$5" -v pt="$6" \
         -v b="$7" -v i="$8" -v w="$9" -v l="${10}" -v po="${11}" \
-        -v tm="$tm" -v mem="$mem" 'BEGIN {
+        -v ja="${12}" -v jb="${13}" -v tm="$tm" -v mem="$mem" 'BEGIN {
         pole = po < 0 ? "–" : sprintf("%.4f", po)
-        printf "| %s | %s | %.4f | %.2f | %.4f | %.2f | %.4f | %.4f | %.2f | %.2f | %s | %.2f | %d |\n",
-               c, p, r, pl, rt, pt, b, i, b / i, w / l, pole, tm, mem }'
+        printf "| %s | %s | %.4f | %.2f | %.4f | %.2f | %.4f | %.4f | %.2f | %.2f | %.2f | %s | %.2f | %d |\n",
+               c, p, r, pl, rt, pt, b, i, b / i, ja / jb, w / l, pole, tm, mem }'
 }
 
 ours() { # CASE TOOL KIND TRUTH INPUT SUPERSAMPLE ARGS...
@@ -141,8 +143,8 @@ PTO
 
 echo "Scene: envgen detail; inputs 16-bit (linear / $VMAX); $(nproc) cores; one run each."
 echo
-echo "| case | program | RMSE | PSNR dB | RMSE tm | PSNR tm dB | edge | inside | edge / inside | wrap / like | poles | wall s | peak MiB |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| case | program | RMSE | PSNR dB | RMSE tm | PSNR tm dB | edge | inside | edge / inside | jump across / beside | wrap / like | poles | wall s | peak MiB |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 # The 4:1 cases first: they hold the targets.
 for n in 256 1024; do
     truth=truth_c$n.exr
