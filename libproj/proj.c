@@ -41,25 +41,28 @@ wp_status wp_proj_init(wp_proj *p, const wp_proj_class *cls, int width,
 
 void wp_proj_to_dir_row(const wp_proj *p, int plane, double x0, double step,
                         double y, int n, double *dx, double *dy, double *dz,
-                        unsigned char *valid, double (*J)[3][2])
+                        unsigned char *valid, const wp_jac_row *J)
 {
     if (p->cls->to_dir_row) {
         p->cls->to_dir_row(p, plane, x0, step, y, n, dx, dy, dz, valid, J);
         return;
     }
     for (int i = 0; i < n; i++) {
-        double d[3] = {0, 0, 0};
-        valid[i] = p->cls->to_dir(p, plane, x0 + i * step, y, d, J ? J[i] : NULL);
+        double d[3] = {0, 0, 0}, K[3][2] = {{0}};
+        valid[i] = p->cls->to_dir(p, plane, x0 + i * step, y, d, J ? K : NULL);
         dx[i] = d[0];
         dy[i] = d[1];
         dz[i] = d[2];
+        for (int a = 0; J && a < 2; a++)
+            for (int c = 0; c < 3; c++)
+                J->v[a][c][i] = K[c][a];
     }
 }
 
 void wp_proj_from_dir_row(const wp_proj *p, int n, const double *dx,
                           const double *dy, const double *dz, int *plane,
                           double *x, double *y, unsigned char *valid,
-                          double (*J)[2][3])
+                          const wp_jac_row *J)
 {
     if (p->cls->from_dir_row) {
         p->cls->from_dir_row(p, n, dx, dy, dz, plane, x, y, valid, J);
@@ -67,8 +70,12 @@ void wp_proj_from_dir_row(const wp_proj *p, int n, const double *dx,
     }
     for (int i = 0; i < n; i++) {
         const double d[3] = {dx[i], dy[i], dz[i]};
+        double K[2][3] = {{0}};
         plane[i] = 0;
         x[i] = y[i] = 0;
-        valid[i] = p->cls->from_dir(p, d, &plane[i], &x[i], &y[i], J ? J[i] : NULL);
+        valid[i] = p->cls->from_dir(p, d, &plane[i], &x[i], &y[i], J ? K : NULL);
+        for (int a = 0; J && a < 2; a++)
+            for (int c = 0; c < 3; c++)
+                J->v[a][c][i] = K[a][c];
     }
 }

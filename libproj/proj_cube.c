@@ -95,57 +95,139 @@ static bool from_dir(const wp_proj *p, const double d[3], int *plane,
     return true;
 }
 
+/* A row of directions q/|q|, q = r + u·U, and with jac their Jacobians
+ * in the same loop (to_jacobian's arithmetic, sharing 1/|q|), one array
+ * per entry so that it vectorises. */
+static inline void dirs_row(const double b[3][3], const double r[3], double su,
+                            double sv, double v, double x0, double step, int n,
+                            double *restrict dx, double *restrict dy,
+                            double *restrict dz, unsigned char *restrict valid,
+                            bool jac, double *restrict jx0, double *restrict jx1,
+                            double *restrict jx2, double *restrict jy0,
+                            double *restrict jy1, double *restrict jy2)
+{
+    const double U0 = b[1][0], U1 = b[1][1], U2 = b[1][2];
+    const double V0 = b[2][0], V1 = b[2][1], V2 = b[2][2];
+    for (int i = 0; i < n; i++) {
+        double u = (x0 + i * step) * su - 1.0;
+        double q0 = r[0] + u * U0, q1 = r[1] + u * U1, q2 = r[2] + u * U2;
+        double inv = 1.0 / sqrt(q0 * q0 + q1 * q1 + q2 * q2);
+        double d0 = q0 * inv, d1 = q1 * inv, d2 = q2 * inv;
+        dx[i] = d0;
+        dy[i] = d1;
+        dz[i] = d2;
+        valid[i] = 1;
+        if (!jac)
+            continue;
+        /* (U − d·(d·U))·su/|q|, and d·U = u/|q| as F, U, V are orthonormal;
+         * the same for V */
+        double ax = inv * su, ex = u * inv * ax, ay = inv * sv, ey = v * inv * ay;
+        jx0[i] = U0 * ax - d0 * ex;
+        jx1[i] = U1 * ax - d1 * ex;
+        jx2[i] = U2 * ax - d2 * ex;
+        jy0[i] = V0 * ay - d0 * ey;
+        jy1[i] = V1 * ay - d1 * ey;
+        jy2[i] = V2 * ay - d2 * ey;
+    }
+}
+
 WP__ROW_CLONES static void to_dir_row(const wp_proj *p, int plane, double x0, double step,
                        double y, int n, double *dx, double *dy, double *dz,
-                       unsigned char *valid, double (*J)[3][2])
+                       unsigned char *valid, const wp_jac_row *J)
 {
     const double(*b)[3] = basis[plane];
     double su = 2.0 / p->width, sv = 2.0 / p->height, v = y * sv - 1.0;
     double r[3]; /* F + v·V, the row's fixed part */
     for (int k = 0; k < 3; k++)
         r[k] = b[0][k] + v * b[2][k];
+    if (J)
+        dirs_row(b, r, su, sv, v, x0, step, n, dx, dy, dz, valid, true, J->v[0][0],
+                 J->v[0][1], J->v[0][2], J->v[1][0], J->v[1][1], J->v[1][2]);
+    else
+        dirs_row(b, r, su, sv, v, x0, step, n, dx, dy, dz, valid, false, NULL, NULL,
+                 NULL, NULL, NULL, NULL);
+}
+
+/* The face of direction d as face_of picks it (fx, fy: its axis is x, y;
+ * else z) and d's component m on that axis. Selects of two values at a
+ * time: longer chains are not if-converted. */
+static inline void major(double d0, double d1, double d2, bool *fx, bool *fy, double *m)
+{
+    double a0 = fabs(d0), a1 = fabs(d1), a2 = fabs(d2);
+    *fx = (a0 >= a1) & (a0 >= a2);
+    *fy = !*fx & (a1 >= a2);
+    double t = *fy ? d1 : d2;
+    *m = *fx ? d0 : t;
+}
+
+/* A row of positions and with jac their Jacobians: from_dir without
+ * branches, so that it vectorises. The face's F, U and V are ± unit axes,
+ * picked by comparisons instead of read from the table, and enter the same
+ * arithmetic as there (d·F is ±d's major component, exactly). */
+static inline void positions_row(double hx, double hy, int n,
+                                 const double *restrict dx, const double *restrict dy,
+                                 const double *restrict dz, int *restrict plane,
+                                 double *restrict x, double *restrict y,
+                                 unsigned char *restrict valid, bool jac,
+                                 double *restrict jx0, double *restrict jx1,
+                                 double *restrict jx2, double *restrict jy0,
+                                 double *restrict jy1, double *restrict jy2)
+{
+    /* Validity, the planes and the arithmetic in loops of their own, so
+     * that none mixes widths: one that stores bytes runs 32 elements a
+     * vector, more doubles than there are registers. */
+    for (int i = 0; i < n; i++)
+        valid[i] = (dx[i] != 0) | (dy[i] != 0) | (dz[i] != 0); /* ma > 0 */
     for (int i = 0; i < n; i++) {
-        double u = (x0 + i * step) * su - 1.0;
-        double q0 = r[0] + u * b[1][0], q1 = r[1] + u * b[1][1],
-               q2 = r[2] + u * b[1][2];
-        double inv = 1.0 / sqrt(q0 * q0 + q1 * q1 + q2 * q2);
-        dx[i] = q0 * inv;
-        dy[i] = q1 * inv;
-        dz[i] = q2 * inv;
-        valid[i] = 1;
+        bool fx, fy;
+        double m;
+        major(dx[i], dy[i], dz[i], &fx, &fy, &m);
+        int f = fy ? 2 : 4;
+        f = fx ? 0 : f;
+        plane[i] = f + (m >= 0 ? 0 : 1); /* face_of's sign test */
     }
-    for (int i = 0; J && i < n; i++) {
-        const double d[3] = {dx[i], dy[i], dz[i]};
-        double u = (x0 + i * step) * su - 1.0;
-        double q0 = r[0] + u * b[1][0], q1 = r[1] + u * b[1][1],
-               q2 = r[2] + u * b[1][2];
-        to_jacobian(b, d, 1.0 / sqrt(q0 * q0 + q1 * q1 + q2 * q2), su, sv, J[i]);
+    for (int i = 0; i < n; i++) {
+        double d0 = dx[i], d1 = dy[i], d2 = dz[i], m;
+        bool fx, fy;
+        major(d0, d1, d2, &fx, &fy, &m);
+        double s = m >= 0 ? 1.0 : -1.0;
+        double ma = fabs(m);
+        double inv = ma > 0 ? 1.0 / ma : 0; /* 0 only for the zero vector */
+        /* d·U and d·V of the faces' table in wp_proj.h */
+        double nu = fy ? d0 : -(s * d0);
+        nu = fx ? s * d2 : nu;
+        double nv = fy ? -(s * d2) : -d1;
+        double u = nu * inv, v = nv * inv;
+        x[i] = (u + 1.0) * hx;
+        y[i] = (v + 1.0) * hy;
+        if (!jac)
+            continue;
+        /* hx/ma·(U − u·F) and hy/ma·(V − v·F), with F, U and V from the
+         * face's one-hot axis weights: arithmetic, as selects that store
+         * become branches */
+        double ex = fx ? 1.0 : 0.0, ey = fy ? 1.0 : 0.0, ez = 1.0 - ex - ey;
+        double cx = hx * inv, cy = hy * inv, px = -(cx * u * s), py = -(cy * v * s);
+        jx0[i] = cx * (ey - s * ez) + px * ex;
+        jx1[i] = px * ey;
+        jx2[i] = cx * s * ex + px * ez;
+        jy0[i] = py * ex;
+        jy1[i] = py * ey - cy * (ex + ez);
+        jy2[i] = py * ez - cy * s * ey;
     }
 }
 
-static void from_dir_row(const wp_proj *p, int n, const double *dx,
+WP__ROW_CLONES static void from_dir_row(const wp_proj *p, int n, const double *dx,
                          const double *dy, const double *dz, int *plane,
                          double *x, double *y, unsigned char *valid,
-                         double (*J)[2][3])
+                         const wp_jac_row *J)
 {
     double hx = 0.5 * p->width, hy = 0.5 * p->height;
-    for (int i = 0; i < n; i++) {
-        const double d[3] = {dx[i], dy[i], dz[i]};
-        int f = face_of(d);
-        const double(*b)[3] = basis[f];
-        double ma = dot(d, b[0]);
-        double inv = ma > 0 ? 1.0 / ma : 0; /* 0 only for the zero vector */
-        double u = dot(d, b[1]) * inv, v = dot(d, b[2]) * inv;
-        plane[i] = f;
-        x[i] = (u + 1.0) * hx;
-        y[i] = (v + 1.0) * hy;
-        valid[i] = ma > 0;
-        if (J)
-            for (int k = 0; k < 3; k++) {
-                J[i][0][k] = hx * (b[1][k] - u * b[0][k]) * inv;
-                J[i][1][k] = hy * (b[2][k] - v * b[0][k]) * inv;
-            }
-    }
+    if (J)
+        positions_row(hx, hy, n, dx, dy, dz, plane, x, y, valid, true, J->v[0][0],
+                      J->v[0][1], J->v[0][2], J->v[1][0], J->v[1][1], J->v[1][2]);
+    else
+        positions_row(hx, hy, n, dx, dy, dz, plane, x, y, valid, false, NULL, NULL,
+                      NULL, NULL, NULL, NULL);
 }
 
 const wp_proj_class wp_proj_cube = {

@@ -53,9 +53,37 @@ static bool to_dir(const wp_proj *p, int plane, double x, double y,
 
 #define ROW_RESTART 32
 
-static void to_dir_row(const wp_proj *p, int plane, double x0, double step,
+/* The row's directions from the longitudes' sines and cosines (in dx and
+ * dz on entry), and with jac their Jacobians (to_jacobian's arithmetic),
+ * one array per entry so that it vectorises. */
+static inline void dirs_row(const wp_proj *p, double sp, double cp, int n,
+                            double *restrict dx, double *restrict dy,
+                            double *restrict dz, unsigned char *restrict valid,
+                            bool jac, double *restrict jx0, double *restrict jx1,
+                            double *restrict jx2, double *restrict jy0,
+                            double *restrict jy1, double *restrict jy2)
+{
+    double dlon = -2.0 * M_PI / p->width, dlat = -M_PI / p->height;
+    for (int i = 0; i < n; i++) {
+        double sl = dx[i], cl = dz[i];
+        dx[i] = sl * cp;
+        dy[i] = sp;
+        dz[i] = cl * cp;
+        valid[i] = 1;
+        if (!jac)
+            continue;
+        jx0[i] = cl * cp * dlon;
+        jx1[i] = 0;
+        jx2[i] = -sl * cp * dlon;
+        jy0[i] = -sl * sp * dlat;
+        jy1[i] = cp * dlat;
+        jy2[i] = -cl * sp * dlat;
+    }
+}
+
+WP__ROW_CLONES static void to_dir_row(const wp_proj *p, int plane, double x0, double step,
                        double y, int n, double *dx, double *dy, double *dz,
-                       unsigned char *valid, double (*J)[3][2])
+                       unsigned char *valid, const wp_jac_row *J)
 {
     (void)plane;
     double lat = M_PI * (0.5 - y / p->height);
@@ -67,17 +95,19 @@ static void to_dir_row(const wp_proj *p, int plane, double x0, double step,
         double sl = sin(lon), cl = cos(lon);
         int i1 = i0 + ROW_RESTART < n ? i0 + ROW_RESTART : n;
         for (int i = i0; i < i1; i++) {
-            dx[i] = sl * cp;
-            dy[i] = sp;
-            dz[i] = cl * cp;
-            valid[i] = 1;
-            if (J)
-                to_jacobian(p, sl, cl, sp, cp, J[i]);
+            dx[i] = sl;
+            dz[i] = cl;
             double s2 = sl * cd + cl * sd;
             cl = cl * cd - sl * sd;
             sl = s2;
         }
     }
+    if (J)
+        dirs_row(p, sp, cp, n, dx, dy, dz, valid, true, J->v[0][0], J->v[0][1],
+                 J->v[0][2], J->v[1][0], J->v[1][1], J->v[1][2]);
+    else
+        dirs_row(p, sp, cp, n, dx, dy, dz, valid, false, NULL, NULL, NULL, NULL, NULL,
+                 NULL);
 }
 
 /* The position of a direction; the core of from_dir and from_dir_row. */
@@ -111,21 +141,55 @@ static inline void from_jacobian(const wp_proj *p, const double d[3], double J[2
     J[1][2] = gy * (-d[2] * d[1] / (rr * n2));
 }
 
+/* A row of positions, and with jac their Jacobians (from_jacobian's
+ * arithmetic, sharing r) in the same loop, one array per entry so that it
+ * vectorises. */
+static inline void positions_row(double w, double h, int n, const double *restrict dx,
+                                 const double *restrict dy, const double *restrict dz,
+                                 double *restrict x, double *restrict y, bool jac,
+                                 double *restrict jx0, double *restrict jx1,
+                                 double *restrict jx2, double *restrict jy0,
+                                 double *restrict jy1, double *restrict jy2)
+{
+    double gx = -0.5 * w / M_PI, gy = -h / M_PI;
+    for (int i = 0; i < n; i++) {
+        double d0 = dx[i], d1 = dy[i], d2 = dz[i];
+        double px, py;
+        position(w, h, d0, d1, d2, &px, &py);
+        x[i] = px;
+        y[i] = py;
+        if (!jac)
+            continue;
+        double r2 = d0 * d0 + d2 * d2;
+        double r = sqrt(r2);
+        double n2 = r2 + d1 * d1;
+        double lo = sqrt(n2) * M_PI / (10.0 * h);
+        double rr = r > lo ? r : lo; /* fmax, but inline */
+        jx0[i] = gx * d2 / (rr * rr);
+        jx1[i] = 0;
+        jx2[i] = gx * -d0 / (rr * rr);
+        jy0[i] = gy * (-d0 * d1 / (rr * n2));
+        jy1[i] = gy * (r / n2);
+        jy2[i] = gy * (-d2 * d1 / (rr * n2));
+    }
+}
+
 WP__ROW_CLONES static void from_dir_row(const wp_proj *p, int n, const double *dx,
                          const double *dy, const double *dz, int *plane,
                          double *x, double *y, unsigned char *valid,
-                         double (*J)[2][3])
+                         const wp_jac_row *J)
 {
     if (n <= 0)
         return;
     double w = p->width, h = p->height;
-    for (int i = 0; i < n; i++)
-        position(w, h, dx[i], dy[i], dz[i], &x[i], &y[i]);
+    if (J)
+        positions_row(w, h, n, dx, dy, dz, x, y, true, J->v[0][0], J->v[0][1],
+                      J->v[0][2], J->v[1][0], J->v[1][1], J->v[1][2]);
+    else
+        positions_row(w, h, n, dx, dy, dz, x, y, false, NULL, NULL, NULL, NULL, NULL,
+                      NULL);
     memset(plane, 0, sizeof(int) * (size_t)n);
     memset(valid, 1, (size_t)n);
-    if (J)
-        for (int i = 0; i < n; i++)
-            from_jacobian(p, (const double[3]){dx[i], dy[i], dz[i]}, J[i]);
 }
 
 static bool from_dir(const wp_proj *p, const double d[3], int *plane,

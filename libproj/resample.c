@@ -48,34 +48,39 @@ typedef struct trace {
     double dx[TRACE], dy[TRACE], dz[TRACE], sx[TRACE], sy[TRACE];
     int pl[TRACE];
     unsigned char ok[TRACE], ok2[TRACE];
-    double Jt[EWA_TRACE][3][2], Jf[EWA_TRACE][2][3]; /* EWA's Jacobians */
-    double J[EWA_TRACE][2][2];                       /* and their chain */
+    /* EWA's Jacobians, one array per entry (wp_jac_row), and their chain */
+    double jt[2][3][EWA_TRACE], jf[2][3][EWA_TRACE];
+    double J[EWA_TRACE][2][2];
 } trace;
+
+static wp_jac_row jac_row(double (*a)[3][EWA_TRACE])
+{
+    return (wp_jac_row){{{a[0][0], a[0][1], a[0][2]}, {a[1][0], a[1][1], a[1][2]}}};
+}
+
+/* d ← R·d for n directions. */
+WP__ROW_CLONES static void rotate(int n, const double (*R)[3], double *restrict dx,
+                                  double *restrict dy, double *restrict dz)
+{
+    for (int i = 0; i < n; i++) {
+        double a = dx[i], b = dy[i], c = dz[i];
+        dx[i] = R[0][0] * a + R[0][1] * b + R[0][2] * c;
+        dy[i] = R[1][0] * a + R[1][1] * b + R[1][2] * c;
+        dz[i] = R[2][0] * a + R[2][1] * b + R[2][2] * c;
+    }
+}
 
 /* The directions of samples (x0 + i·step, y) of the output's plane,
  * i < n, turned by the rotation; with jac, their Jacobians Jt = ∂d/∂(x, y)
- * too, turned alike. */
+ * too, before the rotation (chain applies it). */
 static void trace_dirs(const job *jb, trace *t, int plane, double x0, double step,
                        double y, int n, bool jac)
 {
+    wp_jac_row jt = jac_row(t->jt);
     wp_proj_to_dir_row(jb->dst, plane, x0, step, y, n, t->dx, t->dy, t->dz, t->ok,
-                       jac ? t->Jt : NULL);
-    if (!jb->rotate)
-        return;
-    const double(*R)[3] = jb->opt->rotation;
-    for (int i = 0; i < n; i++) {
-        double a = t->dx[i], b = t->dy[i], c = t->dz[i], J[3][2];
-        t->dx[i] = R[0][0] * a + R[0][1] * b + R[0][2] * c;
-        t->dy[i] = R[1][0] * a + R[1][1] * b + R[1][2] * c;
-        t->dz[i] = R[2][0] * a + R[2][1] * b + R[2][2] * c;
-        if (!jac)
-            continue;
-        for (int r = 0; r < 3; r++)
-            for (int k = 0; k < 2; k++)
-                J[r][k] = R[r][0] * t->Jt[i][0][k] + R[r][1] * t->Jt[i][1][k] +
-                          R[r][2] * t->Jt[i][2][k];
-        memcpy(t->Jt[i], J, sizeof J);
-    }
+                       jac ? &jt : NULL);
+    if (jb->rotate)
+        rotate(n, (const double(*)[3])jb->opt->rotation, t->dx, t->dy, t->dz);
 }
 
 /* A direction source's values for the traced directions, into out + i·ostep
@@ -111,16 +116,45 @@ static void trace_row(const job *jb, trace *t, int plane, double x0, double step
                    ostep);
 }
 
-/* J = Jf · Jt for n pixels. */
-WP__ROW_CLONES static void chain(int n, const double (*restrict Jf)[2][3],
-                                 const double (*restrict Jt)[3][2],
-                                 double (*restrict J)[2][2])
+/* J = Jf · R · Jt for n pixels (R = NULL: the identity), entry by entry
+ * from the rows' arrays, so that it vectorises. */
+static inline void chain_rows(int n, const double (*R)[3], const double *restrict f00,
+                              const double *restrict f01, const double *restrict f02,
+                              const double *restrict f10, const double *restrict f11,
+                              const double *restrict f12, const double *restrict t00,
+                              const double *restrict t01, const double *restrict t02,
+                              const double *restrict t10, const double *restrict t11,
+                              const double *restrict t12, double (*restrict J)[2][2])
 {
-    for (int i = 0; i < n; i++)
-        for (int r = 0; r < 2; r++)
-            for (int k = 0; k < 2; k++)
-                J[i][r][k] = Jf[i][r][0] * Jt[i][0][k] + Jf[i][r][1] * Jt[i][1][k] +
-                             Jf[i][r][2] * Jt[i][2][k];
+    for (int i = 0; i < n; i++) {
+        double a0 = t00[i], a1 = t01[i], a2 = t02[i]; /* ∂d/∂x */
+        double b0 = t10[i], b1 = t11[i], b2 = t12[i]; /* ∂d/∂y */
+        if (R) {
+            double ra0 = R[0][0] * a0 + R[0][1] * a1 + R[0][2] * a2;
+            double ra1 = R[1][0] * a0 + R[1][1] * a1 + R[1][2] * a2;
+            double ra2 = R[2][0] * a0 + R[2][1] * a1 + R[2][2] * a2;
+            double rb0 = R[0][0] * b0 + R[0][1] * b1 + R[0][2] * b2;
+            double rb1 = R[1][0] * b0 + R[1][1] * b1 + R[1][2] * b2;
+            double rb2 = R[2][0] * b0 + R[2][1] * b1 + R[2][2] * b2;
+            a0 = ra0, a1 = ra1, a2 = ra2, b0 = rb0, b1 = rb1, b2 = rb2;
+        }
+        J[i][0][0] = f00[i] * a0 + f01[i] * a1 + f02[i] * a2;
+        J[i][0][1] = f00[i] * b0 + f01[i] * b1 + f02[i] * b2;
+        J[i][1][0] = f10[i] * a0 + f11[i] * a1 + f12[i] * a2;
+        J[i][1][1] = f10[i] * b0 + f11[i] * b1 + f12[i] * b2;
+    }
+}
+
+WP__ROW_CLONES static void chain(int n, const double (*R)[3], const trace *t,
+                                 double (*J)[2][2])
+{
+    const double(*f)[3][EWA_TRACE] = t->jf, (*d)[3][EWA_TRACE] = t->jt;
+    if (R)
+        chain_rows(n, R, f[0][0], f[0][1], f[0][2], f[1][0], f[1][1], f[1][2],
+                   d[0][0], d[0][1], d[0][2], d[1][0], d[1][1], d[1][2], J);
+    else
+        chain_rows(n, NULL, f[0][0], f[0][1], f[0][2], f[1][0], f[1][1], f[1][2],
+                   d[0][0], d[0][1], d[0][2], d[1][0], d[1][1], d[1][2], J);
 }
 
 /* EWA: each output pixel's footprint is the chain J = ∂(x,y)/∂dir · R · Jt
@@ -139,11 +173,12 @@ static void do_row_ewa(const job *jb, trace *t, int plane, int y)
             trace_fn(src, t, n, out, m->dx);
             continue;
         }
+        wp_jac_row jf = jac_row(t->jf);
         wp_proj_from_dir_row(&src->proj, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy,
-                             t->ok2, t->Jf);
+                             t->ok2, &jf);
         for (int i = 0; i < n; i++)
             t->ok[i] &= t->ok2[i];
-        chain(n, (const double(*)[2][3])t->Jf, (const double(*)[3][2])t->Jt, t->J);
+        chain(n, jb->rotate ? (const double(*)[3])jb->opt->rotation : NULL, t, t->J);
         wp__ewa_row(src, n, t->pl, t->sx, t->sy, (const double(*)[2][2])t->J, t->ok,
                     out, m->dx);
     }

@@ -61,6 +61,15 @@ typedef enum wp_border {
     WP_BORDER_CLAMP      /* repeat the edge pixel (maps with an outer rim) */
 } wp_border;
 
+/* A row of Jacobians as six arrays, one per entry, so that the row loops
+ * that fill and read them vectorise: v[a][c][i] is element i's entry for
+ * the plane's coordinate a (0: x, 1: y) and the direction's component c
+ * (0: x, 1: y, 2: z), that is J[c][a] of to_dir's ∂dir/∂(x, y) and J[a][c]
+ * of from_dir's ∂(x, y)/∂dir. */
+typedef struct wp_jac_row {
+    double *v[2][3];
+} wp_jac_row;
+
 typedef struct wp_proj_class {
     const char *name;        /* "latlong", "cube", ... (as on command lines) */
     const char *description; /* one line for --help */
@@ -82,16 +91,16 @@ typedef struct wp_proj_class {
     /* Optional batch forms, for the engine's inner loop (NULL: the scalar
      * ones, called per element): to_dir_row maps positions (x0 + i·step,
      * y) of plane for i < n, from_dir_row n directions, writing valid[i] =
-     * whether element i has a result, and each one's Jacobian into J[i]
-     * when J is not NULL. They agree with to_dir and from_dir to rounding.
-     * Arrays may not overlap. */
+     * whether element i has a result, and each one's Jacobian into J's
+     * arrays when J is not NULL (wp_jac_row). They agree with to_dir and
+     * from_dir to rounding. Arrays may not overlap. */
     void (*to_dir_row)(const wp_proj *p, int plane, double x0, double step,
                        double y, int n, double *dx, double *dy, double *dz,
-                       unsigned char *valid, double (*J)[3][2]);
+                       unsigned char *valid, const struct wp_jac_row *J);
     void (*from_dir_row)(const wp_proj *p, int n, const double *dx,
                          const double *dy, const double *dz, int *plane,
                          double *x, double *y, unsigned char *valid,
-                         double (*J)[2][3]);
+                         const struct wp_jac_row *J);
     /* Private data of a family of projections that share to_dir and
      * from_dir (a fisheye lens's radial law); NULL for the others. */
     const void *law;
@@ -147,11 +156,11 @@ static inline bool wp_proj_from_dir(const wp_proj *p, const double dir[3],
 /* The batch forms above, falling back on the scalar ones (proj.c). */
 void wp_proj_to_dir_row(const wp_proj *p, int plane, double x0, double step,
                         double y, int n, double *dx, double *dy, double *dz,
-                        unsigned char *valid, double (*J)[3][2]);
+                        unsigned char *valid, const wp_jac_row *J);
 void wp_proj_from_dir_row(const wp_proj *p, int n, const double *dx,
                           const double *dy, const double *dz, int *plane,
                           double *x, double *y, unsigned char *valid,
-                          double (*J)[2][3]);
+                          const wp_jac_row *J);
 
 /* Rotations. wp_rotation_from_ypr fills R from yaw, pitch, roll in degrees:
  * the orientation of the output's view within the input's world. Yaw > 0

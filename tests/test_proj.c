@@ -282,13 +282,15 @@ static void rows(const wp_proj_class *cls)
     double dx[N], dy[N], dz[N], x[N], y[N];
     int pl[N];
     unsigned char ok[N];
-    static double Jt[N][3][2], Jf[N][2][3];
+    static double Jt[2][3][N], Jf[2][3][N];
+    const wp_jac_row jt = {{{Jt[0][0], Jt[0][1], Jt[0][2]}, {Jt[1][0], Jt[1][1], Jt[1][2]}}};
+    const wp_jac_row jf = {{{Jf[0][0], Jf[0][1], Jf[0][2]}, {Jf[1][0], Jf[1][1], Jf[1][2]}}};
     double worst_d = 0, worst_x = 0, worst_j = 0;
     int mismatched = 0;
     for (int plane = 0; plane < cls->planes; plane++)
         for (double yy = -2.25; yy < p.height + 2; yy += p.height / 7.0) {
             double x0 = -3.1, step = (p.width + 6.0) / N;
-            wp_proj_to_dir_row(&p, plane, x0, step, yy, N, dx, dy, dz, ok, Jt);
+            wp_proj_to_dir_row(&p, plane, x0, step, yy, N, dx, dy, dz, ok, &jt);
             for (int i = 0; i < N; i++) {
                 double d[3], J[3][2];
                 bool v = wp_proj_to_dir(&p, plane, x0 + i * step, yy, d, J);
@@ -301,7 +303,7 @@ static void rows(const wp_proj_class *cls)
                     worst_d = fmax(worst_d, e);
                     for (int r = 0; r < 3; r++)
                         for (int k = 0; k < 2; k++)
-                            worst_j = fmax(worst_j, fabs(J[r][k] - Jt[i][r][k]) /
+                            worst_j = fmax(worst_j, fabs(J[r][k] - Jt[k][r][i]) /
                                                         (1e-3 + fabs(J[r][k])));
                 }
             }
@@ -318,7 +320,7 @@ static void rows(const wp_proj_class *cls)
     dx[2] = 1, dy[2] = dz[2] = 0;  /* axes, and the seam from both sides */
     dx[3] = -0.0, dy[3] = 0, dz[3] = -1;
     dx[4] = 0.0, dy[4] = 0, dz[4] = -1;
-    wp_proj_from_dir_row(&p, N, dx, dy, dz, pl, x, y, ok, Jf);
+    wp_proj_from_dir_row(&p, N, dx, dy, dz, pl, x, y, ok, &jf);
     for (int i = 0; i < N; i++) {
         const double d[3] = {dx[i], dy[i], dz[i]};
         int q;
@@ -332,7 +334,7 @@ static void rows(const wp_proj_class *cls)
             worst_x = fmax(worst_x, fmax(fabs(qx - x[i]), fabs(qy - y[i])));
             for (int r = 0; r < 2; r++)
                 for (int k = 0; k < 3; k++)
-                    worst_j = fmax(worst_j, fabs(J[r][k] - Jf[i][r][k]) /
+                    worst_j = fmax(worst_j, fabs(J[r][k] - Jf[r][k][i]) /
                                                 (1e-3 + fabs(J[r][k])));
         }
     }
