@@ -11,6 +11,7 @@
 #include "wp_proj.h"
 
 #include <math.h>
+#include <string.h>
 
 /* F, U (right), V (down) of each face, in face order +X −X +Y −Y +Z −Z. */
 static const double basis[6][3][3] = {
@@ -95,39 +96,40 @@ static bool from_dir(const wp_proj *p, const double d[3], int *plane,
     return true;
 }
 
-/* A row of directions q/|q|, q = r + u·U, and with jac their Jacobians
- * in the same loop (to_jacobian's arithmetic, sharing 1/|q|), one array
- * per entry so that it vectorises. */
-static inline void dirs_row(const double b[3][3], const double r[3], double su,
-                            double sv, double v, double x0, double step, int n,
-                            double *restrict dx, double *restrict dy,
-                            double *restrict dz, unsigned char *restrict valid,
-                            bool jac, double *restrict jx0, double *restrict jx1,
-                            double *restrict jx2, double *restrict jy0,
-                            double *restrict jy1, double *restrict jy2)
+/* A row of directions, and with jac their Jacobians, in the face's own
+ * axes F, U, V, where q = (1, u, v): d = q/|q| and ∂d/∂x = (U − d·(d·U))·
+ * su/|q| with d·U = u/|q| (the same for y and V). Each axis is ± one of
+ * x, y, z, so the row's results go to the arrays of those components with
+ * those signs: no products by the basis's zeros, and a loop that
+ * vectorises. */
+static inline void face_row(double su, double sv, double v, double x0, double step,
+                            int n, const double sg[3], double *restrict dF,
+                            double *restrict dU, double *restrict dV, bool jac,
+                            double *restrict xF, double *restrict xU,
+                            double *restrict xV, double *restrict yF,
+                            double *restrict yU, double *restrict yV)
 {
-    const double U0 = b[1][0], U1 = b[1][1], U2 = b[1][2];
-    const double V0 = b[2][0], V1 = b[2][1], V2 = b[2][2];
+    const double sF = sg[0], sU = sg[1], sV = sg[2], vV = v * sV, vv = 1.0 + v * v;
+    /* With jac, u first in a loop of its own: converting i to a double in
+     * the main loop halves its vectors' length, and spills registers */
+    for (int i = 0; jac && i < n; i++)
+        dU[i] = (x0 + i * step) * su - 1.0;
     for (int i = 0; i < n; i++) {
-        double u = (x0 + i * step) * su - 1.0;
-        double q0 = r[0] + u * U0, q1 = r[1] + u * U1, q2 = r[2] + u * U2;
-        double inv = 1.0 / sqrt(q0 * q0 + q1 * q1 + q2 * q2);
-        double d0 = q0 * inv, d1 = q1 * inv, d2 = q2 * inv;
-        dx[i] = d0;
-        dy[i] = d1;
-        dz[i] = d2;
-        valid[i] = 1;
+        double u = jac ? dU[i] : (x0 + i * step) * su - 1.0;
+        double inv = 1.0 / sqrt(vv + u * u);
+        dF[i] = sF * inv;
+        dU[i] = sU * u * inv;
+        dV[i] = vV * inv;
         if (!jac)
             continue;
-        /* (U − d·(d·U))·su/|q|, and d·U = u/|q| as F, U, V are orthonormal;
-         * the same for V */
-        double ax = inv * su, ex = u * inv * ax, ay = inv * sv, ey = v * inv * ay;
-        jx0[i] = U0 * ax - d0 * ex;
-        jx1[i] = U1 * ax - d1 * ex;
-        jx2[i] = U2 * ax - d2 * ex;
-        jy0[i] = V0 * ay - d0 * ey;
-        jy1[i] = V1 * ay - d1 * ey;
-        jy2[i] = V2 * ay - d2 * ey;
+        double ui = u * inv, vi = v * inv;
+        double ax = inv * su, ex = ui * ax, ay = inv * sv, ey = vi * ay;
+        xF[i] = -sF * inv * ex;
+        xU[i] = sU * (ax - ui * ex);
+        xV[i] = -sV * vi * ex;
+        yF[i] = -sF * inv * ey;
+        yU[i] = -sU * ui * ey;
+        yV[i] = sV * (ay - vi * ey);
     }
 }
 
@@ -135,17 +137,24 @@ WP__ROW_CLONES static void to_dir_row(const wp_proj *p, int plane, double x0, do
                        double y, int n, double *dx, double *dy, double *dz,
                        unsigned char *valid, const wp_jac_row *J)
 {
-    const double(*b)[3] = basis[plane];
     double su = 2.0 / p->width, sv = 2.0 / p->height, v = y * sv - 1.0;
-    double r[3]; /* F + v·V, the row's fixed part */
-    for (int k = 0; k < 3; k++)
-        r[k] = b[0][k] + v * b[2][k];
+    /* F, U, V: the component each is along, and its sign */
+    int ax[3];
+    double sg[3];
+    for (int k = 0; k < 3; k++) {
+        const double *e = basis[plane][k];
+        ax[k] = e[0] != 0 ? 0 : (e[1] != 0 ? 1 : 2);
+        sg[k] = e[ax[k]];
+    }
+    double *d[3] = {dx, dy, dz};
     if (J)
-        dirs_row(b, r, su, sv, v, x0, step, n, dx, dy, dz, valid, true, J->v[0][0],
-                 J->v[0][1], J->v[0][2], J->v[1][0], J->v[1][1], J->v[1][2]);
+        face_row(su, sv, v, x0, step, n, sg, d[ax[0]], d[ax[1]], d[ax[2]], true,
+                 J->v[0][ax[0]], J->v[0][ax[1]], J->v[0][ax[2]], J->v[1][ax[0]],
+                 J->v[1][ax[1]], J->v[1][ax[2]]);
     else
-        dirs_row(b, r, su, sv, v, x0, step, n, dx, dy, dz, valid, false, NULL, NULL,
-                 NULL, NULL, NULL, NULL);
+        face_row(su, sv, v, x0, step, n, sg, d[ax[0]], d[ax[1]], d[ax[2]], false,
+                 NULL, NULL, NULL, NULL, NULL, NULL);
+    memset(valid, 1, (size_t)(n > 0 ? n : 0)); /* apart: see positions_row */
 }
 
 /* The face of direction d as face_of picks it (fx, fy: its axis is x, y;

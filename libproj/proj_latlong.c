@@ -58,8 +58,7 @@ static bool to_dir(const wp_proj *p, int plane, double x, double y,
  * one array per entry so that it vectorises. */
 static inline void dirs_row(const wp_proj *p, double sp, double cp, int n,
                             double *restrict dx, double *restrict dy,
-                            double *restrict dz, unsigned char *restrict valid,
-                            bool jac, double *restrict jx0, double *restrict jx1,
+                            double *restrict dz, bool jac, double *restrict jx0, double *restrict jx1,
                             double *restrict jx2, double *restrict jy0,
                             double *restrict jy1, double *restrict jy2)
 {
@@ -69,7 +68,6 @@ static inline void dirs_row(const wp_proj *p, double sp, double cp, int n,
         dx[i] = sl * cp;
         dy[i] = sp;
         dz[i] = cl * cp;
-        valid[i] = 1;
         if (!jac)
             continue;
         jx0[i] = cl * cp * dlon;
@@ -103,11 +101,12 @@ WP__ROW_CLONES static void to_dir_row(const wp_proj *p, int plane, double x0, do
         }
     }
     if (J)
-        dirs_row(p, sp, cp, n, dx, dy, dz, valid, true, J->v[0][0], J->v[0][1],
+        dirs_row(p, sp, cp, n, dx, dy, dz, true, J->v[0][0], J->v[0][1],
                  J->v[0][2], J->v[1][0], J->v[1][1], J->v[1][2]);
     else
-        dirs_row(p, sp, cp, n, dx, dy, dz, valid, false, NULL, NULL, NULL, NULL, NULL,
+        dirs_row(p, sp, cp, n, dx, dy, dz, false, NULL, NULL, NULL, NULL, NULL,
                  NULL);
+    memset(valid, 1, (size_t)(n > 0 ? n : 0)); /* apart: see positions_row */
 }
 
 /* The position of a direction; the core of from_dir and from_dir_row. */
@@ -165,12 +164,13 @@ static inline void positions_row(double w, double h, int n, const double *restri
         double n2 = r2 + d1 * d1;
         double lo = sqrt(n2) * M_PI / (10.0 * h);
         double rr = r > lo ? r : lo; /* fmax, but inline */
-        jx0[i] = gx * d2 / (rr * rr);
+        double kx = gx / (rr * rr), ky = gy / (rr * n2);
+        jx0[i] = kx * d2;
         jx1[i] = 0;
-        jx2[i] = gx * -d0 / (rr * rr);
-        jy0[i] = gy * (-d0 * d1 / (rr * n2));
+        jx2[i] = -kx * d0;
+        jy0[i] = -ky * d0 * d1;
         jy1[i] = gy * (r / n2);
-        jy2[i] = gy * (-d2 * d1 / (rr * n2));
+        jy2[i] = -ky * d2 * d1;
     }
 }
 

@@ -117,44 +117,89 @@ static void trace_row(const job *jb, trace *t, int plane, double x0, double step
 }
 
 /* J = Jf · R · Jt for n pixels (R = NULL: the identity), entry by entry
- * from the rows' arrays, so that it vectorises. */
-static inline void chain_rows(int n, const double (*R)[3], const double *restrict f00,
-                              const double *restrict f01, const double *restrict f02,
-                              const double *restrict f10, const double *restrict f11,
-                              const double *restrict f12, const double *restrict t00,
-                              const double *restrict t01, const double *restrict t02,
-                              const double *restrict t10, const double *restrict t11,
-                              const double *restrict t12, double (*restrict J)[2][2])
+ * from the rows' arrays. Four pixels' 2×2 matrices make a 4×4 transpose
+ * into J; the vectoriser does that in 24 shuffles where in-lane unpacks
+ * and lane swaps take 8, so with GNU C's vectors it is written out, four
+ * pixels at a time: the arrays are padded with zeros to a multiple of
+ * four (J has room). */
+#if defined(__clang__) || (defined(__GNUC__) && __GNUC__ >= 12)
+typedef double v4 __attribute__((vector_size(4 * sizeof(double))));
+#define ALWAYS_INLINE __attribute__((always_inline)) inline
+
+/* (Through pointers: vectors passed by value change the ABI where AVX
+ * is off.) */
+static ALWAYS_INLINE void load4(v4 *v, const double *p) { memcpy(v, p, sizeof *v); }
+static ALWAYS_INLINE void store4(double (*p)[2], const v4 *v) { memcpy(p, v, sizeof *v); }
+
+static ALWAYS_INLINE void rotate4(const double (*R)[3], v4 *x, v4 *y, v4 *z)
 {
-    for (int i = 0; i < n; i++) {
-        double a0 = t00[i], a1 = t01[i], a2 = t02[i]; /* ∂d/∂x */
-        double b0 = t10[i], b1 = t11[i], b2 = t12[i]; /* ∂d/∂y */
-        if (R) {
-            double ra0 = R[0][0] * a0 + R[0][1] * a1 + R[0][2] * a2;
-            double ra1 = R[1][0] * a0 + R[1][1] * a1 + R[1][2] * a2;
-            double ra2 = R[2][0] * a0 + R[2][1] * a1 + R[2][2] * a2;
-            double rb0 = R[0][0] * b0 + R[0][1] * b1 + R[0][2] * b2;
-            double rb1 = R[1][0] * b0 + R[1][1] * b1 + R[1][2] * b2;
-            double rb2 = R[2][0] * b0 + R[2][1] * b1 + R[2][2] * b2;
-            a0 = ra0, a1 = ra1, a2 = ra2, b0 = rb0, b1 = rb1, b2 = rb2;
-        }
-        J[i][0][0] = f00[i] * a0 + f01[i] * a1 + f02[i] * a2;
-        J[i][0][1] = f00[i] * b0 + f01[i] * b1 + f02[i] * b2;
-        J[i][1][0] = f10[i] * a0 + f11[i] * a1 + f12[i] * a2;
-        J[i][1][1] = f10[i] * b0 + f11[i] * b1 + f12[i] * b2;
-    }
+    v4 a = *x, b = *y, c = *z;
+    *x = R[0][0] * a + R[0][1] * b + R[0][2] * c;
+    *y = R[1][0] * a + R[1][1] * b + R[1][2] * c;
+    *z = R[2][0] * a + R[2][1] * b + R[2][2] * c;
 }
 
-WP__ROW_CLONES static void chain(int n, const double (*R)[3], const trace *t,
+static ALWAYS_INLINE void chain_rows(int n, const double (*R)[3], trace *t,
+                                     double (*J)[2][2])
+{
+    for (int i = n; i % 4; i++)
+        for (int r = 0; r < 2; r++)
+            for (int c = 0; c < 3; c++)
+                t->jf[r][c][i] = t->jt[r][c][i] = 0;
+    for (int i = 0; i < n; i += 4) {
+        v4 f0, f1, f2, g0, g1, g2, a0, a1, a2, b0, b1, b2;
+        load4(&f0, t->jf[0][0] + i), load4(&f1, t->jf[0][1] + i);
+        load4(&f2, t->jf[0][2] + i), load4(&g0, t->jf[1][0] + i);
+        load4(&g1, t->jf[1][1] + i), load4(&g2, t->jf[1][2] + i);
+        load4(&a0, t->jt[0][0] + i), load4(&a1, t->jt[0][1] + i);
+        load4(&a2, t->jt[0][2] + i), load4(&b0, t->jt[1][0] + i);
+        load4(&b1, t->jt[1][1] + i), load4(&b2, t->jt[1][2] + i);
+        if (R) {
+            rotate4(R, &a0, &a1, &a2);
+            rotate4(R, &b0, &b1, &b2);
+        }
+        v4 e00 = f0 * a0 + f1 * a1 + f2 * a2, e01 = f0 * b0 + f1 * b1 + f2 * b2;
+        v4 e10 = g0 * a0 + g1 * a1 + g2 * a2, e11 = g0 * b0 + g1 * b1 + g2 * b2;
+        v4 l0 = __builtin_shufflevector(e00, e01, 0, 4, 2, 6);
+        v4 h0 = __builtin_shufflevector(e00, e01, 1, 5, 3, 7);
+        v4 l1 = __builtin_shufflevector(e10, e11, 0, 4, 2, 6);
+        v4 h1 = __builtin_shufflevector(e10, e11, 1, 5, 3, 7);
+        v4 o0 = __builtin_shufflevector(l0, l1, 0, 1, 4, 5);
+        v4 o1 = __builtin_shufflevector(h0, h1, 0, 1, 4, 5);
+        v4 o2 = __builtin_shufflevector(l0, l1, 2, 3, 6, 7);
+        v4 o3 = __builtin_shufflevector(h0, h1, 2, 3, 6, 7);
+        store4(J[i], &o0), store4(J[i + 1], &o1);
+        store4(J[i + 2], &o2), store4(J[i + 3], &o3);
+    }
+}
+#else
+static inline void chain_rows(int n, const double (*R)[3], trace *t, double (*J)[2][2])
+{
+    for (int i = 0; i < n; i++) {
+        double a[2][3], b[2][3];
+        for (int k = 0; k < 2; k++)
+            for (int c = 0; c < 3; c++)
+                a[k][c] = t->jt[k][c][i];
+        for (int k = 0; R && k < 2; k++) {
+            for (int r = 0; r < 3; r++)
+                b[k][r] = R[r][0] * a[k][0] + R[r][1] * a[k][1] + R[r][2] * a[k][2];
+            memcpy(a[k], b[k], sizeof b[k]);
+        }
+        for (int r = 0; r < 2; r++)
+            for (int k = 0; k < 2; k++)
+                J[i][r][k] = t->jf[r][0][i] * a[k][0] + t->jf[r][1][i] * a[k][1] +
+                             t->jf[r][2][i] * a[k][2];
+    }
+}
+#endif
+
+WP__ROW_CLONES static void chain(int n, const double (*R)[3], trace *t,
                                  double (*J)[2][2])
 {
-    const double(*f)[3][EWA_TRACE] = t->jf, (*d)[3][EWA_TRACE] = t->jt;
     if (R)
-        chain_rows(n, R, f[0][0], f[0][1], f[0][2], f[1][0], f[1][1], f[1][2],
-                   d[0][0], d[0][1], d[0][2], d[1][0], d[1][1], d[1][2], J);
+        chain_rows(n, R, t, J);
     else
-        chain_rows(n, NULL, f[0][0], f[0][1], f[0][2], f[1][0], f[1][1], f[1][2],
-                   d[0][0], d[0][1], d[0][2], d[1][0], d[1][1], d[1][2], J);
+        chain_rows(n, NULL, t, J);
 }
 
 /* EWA: each output pixel's footprint is the chain J = ∂(x,y)/∂dir · R · Jt
