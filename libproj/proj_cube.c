@@ -6,6 +6,12 @@
  * ImfEnvmap.h draws them (table in wp_proj.h). A position beyond a face's
  * edge extends the face's plane, which is how borders are copied from the
  * neighbouring faces.
+ *
+ * The row forms are the implementation (the scalar forms are rows of one):
+ * a row of directions is worked in its face's own axes, each written to
+ * the component it lies along; a row of positions picks each direction's
+ * face by comparisons instead of branches. Both vectorise, Jacobians
+ * included (one array per entry, wp_jac_row).
  */
 #include "fastmath.h"
 #include "wp_proj.h"
@@ -23,77 +29,10 @@ static const double basis[6][3][3] = {
     {{0, 0, -1}, {1, 0, 0}, {0, -1, 0}},
 };
 
-static double dot(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
 static void default_size(int size, int *w, int *h)
 {
     *w = size;
     *h = size;
-}
-
-/* d = q/|q|: ∂d = (I − d dᵀ) ∂q / |q|, with ∂q/∂x = su·U. */
-static inline void to_jacobian(const double b[3][3], const double d[3], double inv,
-                               double su, double sv, double J[3][2])
-{
-    double du = dot(d, b[1]), dv = dot(d, b[2]);
-    for (int i = 0; i < 3; i++) {
-        J[i][0] = (b[1][i] - d[i] * du) * inv * su;
-        J[i][1] = (b[2][i] - d[i] * dv) * inv * sv;
-    }
-}
-
-static bool to_dir(const wp_proj *p, int plane, double x, double y,
-                   double d[3], double J[3][2])
-{
-    const double(*b)[3] = basis[plane];
-    double su = 2.0 / p->width, sv = 2.0 / p->height;
-    double u = x * su - 1.0, v = y * sv - 1.0;
-    double q[3];
-    for (int i = 0; i < 3; i++)
-        q[i] = b[0][i] + u * b[1][i] + v * b[2][i];
-    double inv = 1.0 / sqrt(dot(q, q));
-    for (int i = 0; i < 3; i++)
-        d[i] = q[i] * inv;
-    if (J)
-        to_jacobian(b, d, inv, su, sv, J);
-    return true;
-}
-
-static inline int face_of(const double d[3])
-{
-    double ax = fabs(d[0]), ay = fabs(d[1]), az = fabs(d[2]);
-    if (ax >= ay && ax >= az)
-        return d[0] >= 0 ? 0 : 1;
-    if (ay >= az)
-        return d[1] >= 0 ? 2 : 3;
-    return d[2] >= 0 ? 4 : 5;
-}
-
-int wp__cube_face_of(const double d[3]) { return face_of(d); }
-
-static bool from_dir(const wp_proj *p, const double d[3], int *plane,
-                     double *x, double *y, double J[2][3])
-{
-    if (d[0] == 0 && d[1] == 0 && d[2] == 0)
-        return false;
-    int f = face_of(d);
-    const double(*b)[3] = basis[f];
-    double ma = dot(d, b[0]);
-    double u = dot(d, b[1]) / ma, v = dot(d, b[2]) / ma;
-    double hx = 0.5 * p->width, hy = 0.5 * p->height;
-    *plane = f;
-    *x = (u + 1.0) * hx;
-    *y = (v + 1.0) * hy;
-    if (J) {
-        for (int i = 0; i < 3; i++) {
-            J[0][i] = hx * (b[1][i] - u * b[0][i]) / ma;
-            J[1][i] = hy * (b[2][i] - v * b[0][i]) / ma;
-        }
-    }
-    return true;
 }
 
 /* A row of directions, and with jac their Jacobians, in the face's own
@@ -157,6 +96,18 @@ WP__ROW_CLONES static void to_dir_row(const wp_proj *p, int plane, double x0, do
     memset(valid, 1, (size_t)(n > 0 ? n : 0)); /* apart: see positions_row */
 }
 
+/* The scalar forms are the rows' of one element. */
+static bool to_dir(const wp_proj *p, int plane, double x, double y, double d[3],
+                   double J[3][2])
+{
+    wp_jac_row jr = {{{NULL}}};
+    if (J)
+        jr = (wp_jac_row){{{&J[0][0], &J[1][0], &J[2][0]}, {&J[0][1], &J[1][1], &J[2][1]}}};
+    unsigned char ok;
+    to_dir_row(p, plane, x, 0, y, 1, &d[0], &d[1], &d[2], &ok, J ? &jr : NULL);
+    return ok;
+}
+
 /* The face of direction d as face_of picks it (fx, fy: its axis is x, y;
  * else z) and d's component m on that axis. Selects of two values at a
  * time: longer chains are not if-converted. */
@@ -168,6 +119,18 @@ static inline void major(double d0, double d1, double d2, bool *fx, bool *fy, do
     double t = *fy ? d1 : d2;
     *m = *fx ? d0 : t;
 }
+
+static inline int face_of(const double d[3])
+{
+    bool fx, fy;
+    double m;
+    major(d[0], d[1], d[2], &fx, &fy, &m);
+    int f = fy ? 2 : 4;
+    f = fx ? 0 : f;
+    return f + (m >= 0 ? 0 : 1);
+}
+
+int wp__cube_face_of(const double d[3]) { return face_of(d); }
 
 /* A row of positions and with jac their Jacobians: from_dir without
  * branches, so that it vectorises. The face's F, U and V are ± unit axes,
@@ -187,14 +150,8 @@ static inline void positions_row(double hx, double hy, int n,
      * vector, more doubles than there are registers. */
     for (int i = 0; i < n; i++)
         valid[i] = (dx[i] != 0) | (dy[i] != 0) | (dz[i] != 0); /* ma > 0 */
-    for (int i = 0; i < n; i++) {
-        bool fx, fy;
-        double m;
-        major(dx[i], dy[i], dz[i], &fx, &fy, &m);
-        int f = fy ? 2 : 4;
-        f = fx ? 0 : f;
-        plane[i] = f + (m >= 0 ? 0 : 1); /* face_of's sign test */
-    }
+    for (int i = 0; i < n; i++)
+        plane[i] = face_of((const double[3]){dx[i], dy[i], dz[i]});
     for (int i = 0; i < n; i++) {
         double d0 = dx[i], d1 = dy[i], d2 = dz[i], m;
         bool fx, fy;
@@ -237,6 +194,17 @@ WP__ROW_CLONES static void from_dir_row(const wp_proj *p, int n, const double *d
     else
         positions_row(hx, hy, n, dx, dy, dz, plane, x, y, valid, false, NULL, NULL,
                       NULL, NULL, NULL, NULL);
+}
+
+static bool from_dir(const wp_proj *p, const double d[3], int *plane, double *x,
+                     double *y, double J[2][3])
+{
+    wp_jac_row jr = {{{NULL}}};
+    if (J)
+        jr = (wp_jac_row){{{&J[0][0], &J[0][1], &J[0][2]}, {&J[1][0], &J[1][1], &J[1][2]}}};
+    unsigned char ok;
+    from_dir_row(p, 1, &d[0], &d[1], &d[2], plane, x, y, &ok, J ? &jr : NULL);
+    return ok;
 }
 
 const wp_proj_class wp_proj_cube = {

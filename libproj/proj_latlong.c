@@ -10,7 +10,9 @@
  * The row forms serve the engine's inner loop: along a row the latitude
  * is fixed, and the longitude's sine and cosine step by a rotation, exact
  * again every ROW_RESTART pixels (the drift in between is ~1e-15); the
- * inverse uses the branch-free arctangent of fastmath.h, as from_dir does.
+ * inverse uses the branch-free arctangent of fastmath.h. The scalar forms
+ * share the rows' loops (with one element; to_dir with libm's sine and
+ * cosine), Jacobians included.
  */
 #include "fastmath.h"
 #include "wp_proj.h"
@@ -23,39 +25,11 @@ static void default_size(int size, int *w, int *h)
     *h = size;
 }
 
-/* ∂dir/∂(x, y) from the sines and cosines of longitude and latitude. */
-static inline void to_jacobian(const wp_proj *p, double sl, double cl, double sp,
-                               double cp, double J[3][2])
-{
-    double dlon = -2.0 * M_PI / p->width, dlat = -M_PI / p->height;
-    J[0][0] = cl * cp * dlon;
-    J[1][0] = 0;
-    J[2][0] = -sl * cp * dlon;
-    J[0][1] = -sl * sp * dlat;
-    J[1][1] = cp * dlat;
-    J[2][1] = -cl * sp * dlat;
-}
-
-static bool to_dir(const wp_proj *p, int plane, double x, double y,
-                   double d[3], double J[3][2])
-{
-    (void)plane;
-    double lon = M_PI * (1.0 - 2.0 * x / p->width);
-    double lat = M_PI * (0.5 - y / p->height);
-    double sl = sin(lon), cl = cos(lon), sp = sin(lat), cp = cos(lat);
-    d[0] = sl * cp;
-    d[1] = sp;
-    d[2] = cl * cp;
-    if (J)
-        to_jacobian(p, sl, cl, sp, cp, J);
-    return true;
-}
-
 #define ROW_RESTART 32
 
 /* The row's directions from the longitudes' sines and cosines (in dx and
- * dz on entry), and with jac their Jacobians (to_jacobian's arithmetic),
- * one array per entry so that it vectorises. */
+ * dz on entry), and with jac their Jacobians ∂dir/∂(x, y), one array per
+ * entry so that it vectorises. */
 static inline void dirs_row(const wp_proj *p, double sp, double cp, int n,
                             double *restrict dx, double *restrict dy,
                             double *restrict dz, bool jac, double *restrict jx0, double *restrict jx1,
@@ -77,6 +51,24 @@ static inline void dirs_row(const wp_proj *p, double sp, double cp, int n,
         jy1[i] = cp * dlat;
         jy2[i] = -cl * sp * dlat;
     }
+}
+
+static bool to_dir(const wp_proj *p, int plane, double x, double y,
+                   double d[3], double J[3][2])
+{
+    (void)plane;
+    double lon = M_PI * (1.0 - 2.0 * x / p->width);
+    double lat = M_PI * (0.5 - y / p->height);
+    double sp = sin(lat), cp = cos(lat);
+    d[0] = sin(lon);
+    d[2] = cos(lon);
+    if (J)
+        dirs_row(p, sp, cp, 1, &d[0], &d[1], &d[2], true, &J[0][0], &J[1][0], &J[2][0],
+                 &J[0][1], &J[1][1], &J[2][1]);
+    else
+        dirs_row(p, sp, cp, 1, &d[0], &d[1], &d[2], false, NULL, NULL, NULL, NULL, NULL,
+                 NULL);
+    return true;
 }
 
 WP__ROW_CLONES static void to_dir_row(const wp_proj *p, int plane, double x0, double step,
@@ -122,27 +114,11 @@ static inline void position(double w, double h, double d0, double d1, double d2,
     *y = h * (0.5 - lat * (1 / M_PI));
 }
 
-/* ∂(x, y)/∂dir. Near the poles the longitude derivative grows without
- * bound; bound it at a tenth of a pixel's latitude so footprints stay
- * finite (they then cover the whole polar row, as they should). */
-static inline void from_jacobian(const wp_proj *p, const double d[3], double J[2][3])
-{
-    double r2 = d[0] * d[0] + d[2] * d[2];
-    double r = sqrt(r2);
-    double n2 = r2 + d[1] * d[1];
-    double rr = fmax(r, sqrt(n2) * M_PI / (10.0 * p->height));
-    double gx = -0.5 * p->width / M_PI, gy = -p->height / M_PI;
-    J[0][0] = gx * d[2] / (rr * rr);
-    J[0][1] = 0;
-    J[0][2] = gx * -d[0] / (rr * rr);
-    J[1][0] = gy * (-d[0] * d[1] / (rr * n2));
-    J[1][1] = gy * (r / n2);
-    J[1][2] = gy * (-d[2] * d[1] / (rr * n2));
-}
-
-/* A row of positions, and with jac their Jacobians (from_jacobian's
- * arithmetic, sharing r) in the same loop, one array per entry so that it
- * vectorises. */
+/* A row of positions, and with jac their Jacobians ∂(x, y)/∂dir in the
+ * same loop, one array per entry so that it vectorises. Near the poles the
+ * longitude derivative grows without bound; bound it at a tenth of a
+ * pixel's latitude so footprints stay finite (they then cover the whole
+ * polar row, as they should). */
 static inline void positions_row(double w, double h, int n, const double *restrict dx,
                                  const double *restrict dy, const double *restrict dz,
                                  double *restrict x, double *restrict y, bool jac,
@@ -196,9 +172,12 @@ static bool from_dir(const wp_proj *p, const double d[3], int *plane,
                      double *x, double *y, double J[2][3])
 {
     *plane = 0;
-    position(p->width, p->height, d[0], d[1], d[2], x, y);
     if (J)
-        from_jacobian(p, d, J);
+        positions_row(p->width, p->height, 1, &d[0], &d[1], &d[2], x, y, true,
+                      &J[0][0], &J[0][1], &J[0][2], &J[1][0], &J[1][1], &J[1][2]);
+    else
+        positions_row(p->width, p->height, 1, &d[0], &d[1], &d[2], x, y, false, NULL,
+                      NULL, NULL, NULL, NULL, NULL);
     return true;
 }
 
