@@ -12,9 +12,10 @@
  * n × n samples on a regular grid inside the output pixel (each one
  * bilinear in the input) and averages them, counting samples without a
  * direction as zero so that a projection's rim is antialiased. Only EWA
- * needs a footprint: for it alone the engine asks
- * both projections for their Jacobians and chains them through the
- * rotation, J = ∂(x,y)/∂dir · R · ∂dir/∂(x,y), all on the stack.
+ * needs a footprint: for it alone the engine asks both projections for
+ * their Jacobians, as rows of one array per entry (wp_jac_row), and
+ * chains them through the rotation, J = ∂(x,y)/∂dir · R · ∂dir/∂(x,y),
+ * all on the stack.
  */
 #include "fastmath.h"
 #include "filter.h"
@@ -70,17 +71,22 @@ WP__ROW_CLONES static void rotate(int n, const double (*R)[3], double *restrict 
     }
 }
 
-/* The directions of samples (x0 + i·step, y) of the output's plane,
- * i < n, turned by the rotation; with jac, their Jacobians Jt = ∂d/∂(x, y)
- * too, before the rotation (chain applies it). */
-static void trace_dirs(const job *jb, trace *t, int plane, double x0, double step,
-                       double y, int n, bool jac)
+/* The directions of samples (x0 + i·step, y) of the output's plane dst,
+ * i < n, turned by the rotation R (NULL: none); with jac, their Jacobians
+ * Jt = ∂d/∂(x, y) too, before the rotation (chain applies it). */
+static void trace_dirs(const wp_proj *dst, const double (*R)[3], trace *t, int plane,
+                       double x0, double step, double y, int n, bool jac)
 {
     wp_jac_row jt = jac_row(t->jt);
-    wp_proj_to_dir_row(jb->dst, plane, x0, step, y, n, t->dx, t->dy, t->dz, t->ok,
+    wp_proj_to_dir_row(dst, plane, x0, step, y, n, t->dx, t->dy, t->dz, t->ok,
                        jac ? &jt : NULL);
-    if (jb->rotate)
-        rotate(n, (const double(*)[3])jb->opt->rotation, t->dx, t->dy, t->dz);
+    if (R)
+        rotate(n, R, t->dx, t->dy, t->dz);
+}
+
+static const double (*rotation_of(const job *jb))[3]
+{
+    return jb->rotate ? (const double(*)[3])jb->opt->rotation : NULL;
 }
 
 /* A direction source's values for the traced directions, into out + i·ostep
@@ -103,7 +109,7 @@ static void trace_row(const job *jb, trace *t, int plane, double x0, double step
                       double y, int n, float *out, ptrdiff_t ostep)
 {
     const wp_source *src = jb->src;
-    trace_dirs(jb, t, plane, x0, step, y, n, false);
+    trace_dirs(jb->dst, rotation_of(jb), t, plane, x0, step, y, n, false);
     if (src->fn) {
         trace_fn(src, t, n, out, ostep);
         return;
@@ -202,8 +208,35 @@ WP__ROW_CLONES static void chain(int n, const double (*R)[3], trace *t,
         chain_rows(n, NULL, t, J);
 }
 
-/* EWA: each output pixel's footprint is the chain J = ∂(x,y)/∂dir · R · Jt
- * of the traced Jacobians. */
+/* EWA's footprints: samples (x0 + i, y) of plane of out, i < n ≤
+ * EWA_TRACE, their positions in the input projection in and the chain J =
+ * ∂(x,y)/∂dir · R · Jt of the traced Jacobians (R NULL: no rotation). */
+static void footprints(const wp_proj *in, const wp_proj *out, const double (*R)[3],
+                       trace *t, int plane, double x0, double y, int n)
+{
+    trace_dirs(out, R, t, plane, x0, 1.0, y, n, true);
+    wp_jac_row jf = jac_row(t->jf);
+    wp_proj_from_dir_row(in, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy, t->ok2, &jf);
+    for (int i = 0; i < n; i++)
+        t->ok[i] &= t->ok2[i];
+    chain(n, R, t, t->J);
+}
+
+/* For tests (test_resample.c declares it): footprints into the caller's
+ * arrays. */
+void wp__footprint_row(const wp_proj *in, const wp_proj *out, const double R[3][3],
+                       int plane, double x0, double y, int n, int *pl, double *x,
+                       double *yy, unsigned char *ok, double (*J)[2][2])
+{
+    trace t;
+    footprints(in, out, R, &t, plane, x0, y, n);
+    memcpy(pl, t.pl, sizeof(int) * (size_t)n);
+    memcpy(x, t.sx, sizeof(double) * (size_t)n);
+    memcpy(yy, t.sy, sizeof(double) * (size_t)n);
+    memcpy(ok, t.ok, (size_t)n);
+    memcpy(J, t.J, sizeof(double[2][2]) * (size_t)n);
+}
+
 static void do_row_ewa(const job *jb, trace *t, int plane, int y)
 {
     const wp_source *src = jb->src;
@@ -213,17 +246,13 @@ static void do_row_ewa(const job *jb, trace *t, int plane, int y)
     for (int x0 = 0; x0 < w; x0 += EWA_TRACE) {
         int n = w - x0 < EWA_TRACE ? w - x0 : EWA_TRACE;
         float *out = row + (ptrdiff_t)x0 * m->dx;
-        trace_dirs(jb, t, plane, x0 + 0.5, 1.0, y + 0.5, n, true);
         if (src->fn) {
+            trace_dirs(jb->dst, rotation_of(jb), t, plane, x0 + 0.5, 1.0, y + 0.5, n,
+                       false);
             trace_fn(src, t, n, out, m->dx);
             continue;
         }
-        wp_jac_row jf = jac_row(t->jf);
-        wp_proj_from_dir_row(&src->proj, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy,
-                             t->ok2, &jf);
-        for (int i = 0; i < n; i++)
-            t->ok[i] &= t->ok2[i];
-        chain(n, jb->rotate ? (const double(*)[3])jb->opt->rotation : NULL, t, t->J);
+        footprints(&src->proj, jb->dst, rotation_of(jb), t, plane, x0 + 0.5, y + 0.5, n);
         wp__ewa_row(src, n, t->pl, t->sx, t->sy, (const double(*)[2][2])t->J, t->ok,
                     out, m->dx);
     }

@@ -2,7 +2,9 @@
  * environments (each pixel's value is its own direction), with the
  * analytic truth known everywhere: every projection pair, both ways, pole
  * and seam pixels, every filter; constants stay constant; the result does
- * not depend on the thread count; rotations turn the view as documented.
+ * not depend on the thread count; rotations turn the view as documented;
+ * EWA's footprints (the row Jacobians chained through the rotation) are
+ * the derivatives of the output → input mapping, for every pair.
  */
 #include "check.h"
 #include "geometry_check.h"
@@ -377,6 +379,105 @@ static void padded_in_place(void)
     }
 }
 
+/* resample.c's EWA geometry for a run of output pixels (declared here:
+ * the engine's private header belongs to the filters). */
+void wp__footprint_row(const wp_proj *in, const wp_proj *out, const double R[3][3],
+                       int plane, double x0, double y, int n, int *pl, double *x,
+                       double *yy, unsigned char *ok, double (*J)[2][2]);
+
+/* The output → input mapping through the scalar forms. */
+static bool composite(const wp_proj *in, const wp_proj *out, const double (*R)[3],
+                      int plane, double x, double y, int *pl, double *px, double *py)
+{
+    double d[3], e[3];
+    if (!wp_proj_to_dir(out, plane, x, y, d, NULL))
+        return false;
+    for (int k = 0; k < 3; k++)
+        e[k] = R ? R[k][0] * d[0] + R[k][1] * d[1] + R[k][2] * d[2] : d[k];
+    return wp_proj_from_dir(in, e, pl, px, py, NULL);
+}
+
+/* For every pair of projections (row forms or not), unrotated and rotated:
+ * the engine's positions are the scalar mapping's and its chained
+ * Jacobians its central differences, wherever the mapping is smooth
+ * around the pixel (same input plane, no wrap, away from a latlong's
+ * poles, where the Jacobian is bounded on purpose). */
+static void footprints(void)
+{
+    double R[3][3];
+    wp_rotation_from_ypr(R, 10, 20, 30);
+    const wp_proj_class *const *all = wp_proj_all();
+    for (int a = 0; all[a]; a++)
+        for (int b = 0; all[b]; b++)
+            for (int rot = 0; rot < 2; rot++) {
+                const double(*Rp)[3] = rot ? (const double(*)[3])R : NULL;
+                wp_proj in, out;
+                int w, h;
+                wp_error err;
+                all[a]->default_size(32, &w, &h);
+                wp_proj_init(&in, all[a], w, h, &err);
+                all[b]->default_size(24, &w, &h);
+                wp_proj_init(&out, all[b], w, h, &err);
+                enum { N = 256 };
+                int pl[N], checked = 0, mismatched = 0;
+                double x[N], y[N], J[N][2][2], worst_pos = 0, worst_j = 0;
+                unsigned char ok[N];
+                int n = out.width < N ? out.width : N;
+                for (int plane = 0; plane < out.cls->planes; plane++)
+                    for (double yy = 0.37; yy < out.height; yy += out.height / 5.0) {
+                        wp__footprint_row(&in, &out, rot ? (const double(*)[3])R : NULL, plane, 0.13, yy, n, pl, x,
+                                          y, ok, J);
+                        for (int i = 0; i < n; i++) {
+                            int q;
+                            double qx, qy;
+                            bool v = composite(&in, &out, Rp, plane, 0.13 + i, yy, &q, &qx, &qy);
+                            if (v != (ok[i] != 0) || (v && q != pl[i])) {
+                                mismatched++;
+                                continue;
+                            }
+                            if (!v)
+                                continue;
+                            worst_pos = fmax(worst_pos, fmax(fabs(qx - x[i]), fabs(qy - y[i])));
+                            const double hd = 1e-4;
+                            double fd[2][2], big = 0, e = 0;
+                            bool smooth = true;
+                            for (int k = 0; k < 2 && smooth; k++) {
+                                int q1, q2;
+                                double x1, y1, x2, y2;
+                                double dx = k ? 0 : hd, dy = k ? hd : 0;
+                                smooth = composite(&in, &out, Rp, plane, 0.13 + i + dx, yy + dy,
+                                                   &q1, &x1, &y1) &&
+                                         composite(&in, &out, Rp, plane, 0.13 + i - dx, yy - dy,
+                                                   &q2, &x2, &y2) &&
+                                         q1 == pl[i] && q2 == pl[i] && fabs(x1 - x2) < 1 &&
+                                         fabs(y1 - y2) < 1;
+                                fd[0][k] = (x1 - x2) / (2 * hd);
+                                fd[1][k] = (y1 - y2) / (2 * hd);
+                            }
+                            if (in.cls == &wp_proj_latlong || in.cls == &wp_proj_equalarea)
+                                smooth = smooth && y[i] > 1 && y[i] < in.height - 1;
+                            if (!smooth)
+                                continue;
+                            for (int r = 0; r < 2; r++)
+                                for (int k = 0; k < 2; k++) {
+                                    big = fmax(big, fabs(fd[r][k]));
+                                    e = fmax(e, fabs(fd[r][k] - J[i][r][k]));
+                                }
+                            worst_j = fmax(worst_j, e / (1e-3 + big));
+                            checked++;
+                        }
+                    }
+                CHECK(mismatched == 0, "%s → %s%s: %d footprints differ in validity or plane",
+                      all[a]->name, all[b]->name, rot ? " rotated" : "", mismatched);
+                CHECK(checked >= 5, "%s → %s%s: only %d footprints checked", all[a]->name,
+                      all[b]->name, rot ? " rotated" : "", checked);
+                CHECK(worst_pos < 1e-9, "%s → %s%s: positions off by %.3g px", all[a]->name,
+                      all[b]->name, rot ? " rotated" : "", worst_pos);
+                CHECK(worst_j < 1e-5, "%s → %s%s: footprint Jacobians off by %.3g (relative)",
+                      all[a]->name, all[b]->name, rot ? " rotated" : "", worst_j);
+            }
+}
+
 int main(void)
 {
     wp_scene_init(&directions, WP_SCENE_DIRECTIONS);
@@ -387,5 +488,6 @@ int main(void)
     threads();
     rotation();
     padded_in_place();
+    footprints();
     return check_finish("resample");
 }
