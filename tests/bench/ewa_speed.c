@@ -15,12 +15,18 @@
  * instructions per output pixel are callgrind's total over it.
  *
  * Measured so (H = 512, one thread, an AVX2 machine), instructions per
- * output pixel, and EWA's over bilinear's (before: session 4, whose
- * level choice saw 2 … 4 texels across; now 4 … 8, WP__EWA_MINOR):
+ * output pixel, and EWA's over bilinear's (before: the projections'
+ * Jacobians filled per pixel into [i][3][2] and [i][2][3] arrays; now
+ * rows of one array per entry, wp_jac_row, in the rows' vectorised loops):
  *   conversion                          bilinear    EWA          before
- *   0 latlong → cube 256 (1:1)             119      664 (5.6×)   852 (7.2×)
- *   1 latlong → cube 64 (4:1)              140      890 (6.3×)  1185 (8.6×)
- *   3 cube 256 → latlong 256×128 (4:1)     189      800 (4.2×)  1130 (6.0×)
+ *   0 latlong → cube 256 (1:1)             116      534 (4.6×)   119  664 (5.6×)
+ *   1 latlong → cube 64 (4:1)              136      760 (5.6×)   140  890 (6.3×)
+ *   3 cube 256 → latlong 256×128 (4:1)     135      689 (5.1×)   189  800 (4.2×)
+ * The Jacobians' share, EWA's to_dir_row + from_dir_row + chain over
+ * bilinear's to_dir_row + from_dir_row: 27, 28 and 28 a pixel (before
+ * 149, 150 and 85); to_dir 7.7, 8.0, 4.3, from_dir 7.2, 7.5, 11.6, chain
+ * 12.1, 12.3, 12.1. Case 3's bilinear fell with the cube's branch-free
+ * inverse (from_dir_row 69 → 20).
  * With 2 … 4 texels across, this session's walks gave 958 and 888 in
  * cases 1 and 3: the wider level choice is cheaper at 4:1, as fewer
  * pixels blend two levels. Of the 958 then: 473 the per-pixel loop with
