@@ -72,9 +72,13 @@ static inline void face_row(double su, double sv, double v, double x0, double st
     }
 }
 
-WP__ROW_CLONES static void to_dir_row(const wp_proj *p, int plane, double x0, double step,
-                       double y, int n, double *dx, double *dy, double *dz,
-                       unsigned char *valid, const wp_jac_row *J)
+/* The row of to_dir_row, but for validity (always). Inlined by force:
+ * out of line it would miss to_dir_row's AVX2 clone. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline void dirs(const wp_proj *p, int plane, double x0, double step, double y,
+                        int n, double *dx, double *dy, double *dz, const wp_jac_row *J)
 {
     double su = 2.0 / p->width, sv = 2.0 / p->height, v = y * sv - 1.0;
     /* F, U, V: the component each is along, and its sign */
@@ -93,6 +97,13 @@ WP__ROW_CLONES static void to_dir_row(const wp_proj *p, int plane, double x0, do
     else
         face_row(su, sv, v, x0, step, n, sg, d[ax[0]], d[ax[1]], d[ax[2]], false,
                  NULL, NULL, NULL, NULL, NULL, NULL);
+}
+
+WP__ROW_CLONES static void to_dir_row(const wp_proj *p, int plane, double x0, double step,
+                       double y, int n, double *dx, double *dy, double *dz,
+                       unsigned char *valid, const wp_jac_row *J)
+{
+    dirs(p, plane, x0, step, y, n, dx, dy, dz, J);
     memset(valid, 1, (size_t)(n > 0 ? n : 0)); /* apart: see positions_row */
 }
 
@@ -103,9 +114,8 @@ static bool to_dir(const wp_proj *p, int plane, double x, double y, double d[3],
     wp_jac_row jr = {{{NULL}}};
     if (J)
         jr = (wp_jac_row){{{&J[0][0], &J[1][0], &J[2][0]}, {&J[0][1], &J[1][1], &J[2][1]}}};
-    unsigned char ok;
-    to_dir_row(p, plane, x, 0, y, 1, &d[0], &d[1], &d[2], &ok, J ? &jr : NULL);
-    return ok;
+    dirs(p, plane, x, 0, y, 1, &d[0], &d[1], &d[2], J ? &jr : NULL);
+    return true;
 }
 
 /* The face of direction d as face_of picks it (fx, fy: its axis is x, y;
@@ -199,11 +209,14 @@ WP__ROW_CLONES static void from_dir_row(const wp_proj *p, int n, const double *d
 static bool from_dir(const wp_proj *p, const double d[3], int *plane, double *x,
                      double *y, double J[2][3])
 {
-    wp_jac_row jr = {{{NULL}}};
-    if (J)
-        jr = (wp_jac_row){{{&J[0][0], &J[0][1], &J[0][2]}, {&J[1][0], &J[1][1], &J[1][2]}}};
+    double hx = 0.5 * p->width, hy = 0.5 * p->height;
     unsigned char ok;
-    from_dir_row(p, 1, &d[0], &d[1], &d[2], plane, x, y, &ok, J ? &jr : NULL);
+    if (J)
+        positions_row(hx, hy, 1, &d[0], &d[1], &d[2], plane, x, y, &ok, true, &J[0][0],
+                      &J[0][1], &J[0][2], &J[1][0], &J[1][1], &J[1][2]);
+    else
+        positions_row(hx, hy, 1, &d[0], &d[1], &d[2], plane, x, y, &ok, false, NULL,
+                      NULL, NULL, NULL, NULL, NULL);
     return ok;
 }
 

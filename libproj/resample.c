@@ -44,6 +44,7 @@ typedef struct job {
  * stays on the stack and in the cache. */
 #define TRACE 1024
 #define EWA_TRACE 256
+_Static_assert(EWA_TRACE % 4 == 0, "chain pads EWA's rows to a multiple of four");
 
 typedef struct trace {
     double dx[TRACE], dy[TRACE], dz[TRACE], sx[TRACE], sy[TRACE];
