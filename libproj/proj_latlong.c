@@ -10,7 +10,9 @@
  * The row forms serve the engine's inner loop: along a row the latitude
  * is fixed, and the longitude's sine and cosine step by a rotation, exact
  * again every ROW_RESTART pixels (the drift in between is ~1e-15); the
- * inverse uses the branch-free arctangent of fastmath.h, as from_dir does.
+ * inverse uses the branch-free arctangent of fastmath.h. The scalar forms
+ * share the rows' loops (with one element; to_dir with libm's sine and
+ * cosine), Jacobians included.
  */
 #include "fastmath.h"
 #include "wp_proj.h"
@@ -23,17 +25,32 @@ static void default_size(int size, int *w, int *h)
     *h = size;
 }
 
-/* ∂dir/∂(x, y) from the sines and cosines of longitude and latitude. */
-static inline void to_jacobian(const wp_proj *p, double sl, double cl, double sp,
-                               double cp, double J[3][2])
+#define ROW_RESTART 32
+
+/* The row's directions from the longitudes' sines and cosines (in dx and
+ * dz on entry), and with jac their Jacobians ∂dir/∂(x, y), one array per
+ * entry so that it vectorises. */
+static inline void dirs_row(const wp_proj *p, double sp, double cp, int n,
+                            double *restrict dx, double *restrict dy,
+                            double *restrict dz, bool jac, double *restrict jx0, double *restrict jx1,
+                            double *restrict jx2, double *restrict jy0,
+                            double *restrict jy1, double *restrict jy2)
 {
     double dlon = -2.0 * M_PI / p->width, dlat = -M_PI / p->height;
-    J[0][0] = cl * cp * dlon;
-    J[1][0] = 0;
-    J[2][0] = -sl * cp * dlon;
-    J[0][1] = -sl * sp * dlat;
-    J[1][1] = cp * dlat;
-    J[2][1] = -cl * sp * dlat;
+    for (int i = 0; i < n; i++) {
+        double sl = dx[i], cl = dz[i];
+        dx[i] = sl * cp;
+        dy[i] = sp;
+        dz[i] = cl * cp;
+        if (!jac)
+            continue;
+        jx0[i] = cl * cp * dlon;
+        jx1[i] = 0;
+        jx2[i] = -sl * cp * dlon;
+        jy0[i] = -sl * sp * dlat;
+        jy1[i] = cp * dlat;
+        jy2[i] = -cl * sp * dlat;
+    }
 }
 
 static bool to_dir(const wp_proj *p, int plane, double x, double y,
@@ -42,20 +59,21 @@ static bool to_dir(const wp_proj *p, int plane, double x, double y,
     (void)plane;
     double lon = M_PI * (1.0 - 2.0 * x / p->width);
     double lat = M_PI * (0.5 - y / p->height);
-    double sl = sin(lon), cl = cos(lon), sp = sin(lat), cp = cos(lat);
-    d[0] = sl * cp;
-    d[1] = sp;
-    d[2] = cl * cp;
+    double sp = sin(lat), cp = cos(lat);
+    d[0] = sin(lon);
+    d[2] = cos(lon);
     if (J)
-        to_jacobian(p, sl, cl, sp, cp, J);
+        dirs_row(p, sp, cp, 1, &d[0], &d[1], &d[2], true, &J[0][0], &J[1][0], &J[2][0],
+                 &J[0][1], &J[1][1], &J[2][1]);
+    else
+        dirs_row(p, sp, cp, 1, &d[0], &d[1], &d[2], false, NULL, NULL, NULL, NULL, NULL,
+                 NULL);
     return true;
 }
 
-#define ROW_RESTART 32
-
-static void to_dir_row(const wp_proj *p, int plane, double x0, double step,
+WP__ROW_CLONES static void to_dir_row(const wp_proj *p, int plane, double x0, double step,
                        double y, int n, double *dx, double *dy, double *dz,
-                       unsigned char *valid, double (*J)[3][2])
+                       unsigned char *valid, const wp_jac_row *J)
 {
     (void)plane;
     double lat = M_PI * (0.5 - y / p->height);
@@ -67,17 +85,20 @@ static void to_dir_row(const wp_proj *p, int plane, double x0, double step,
         double sl = sin(lon), cl = cos(lon);
         int i1 = i0 + ROW_RESTART < n ? i0 + ROW_RESTART : n;
         for (int i = i0; i < i1; i++) {
-            dx[i] = sl * cp;
-            dy[i] = sp;
-            dz[i] = cl * cp;
-            valid[i] = 1;
-            if (J)
-                to_jacobian(p, sl, cl, sp, cp, J[i]);
+            dx[i] = sl;
+            dz[i] = cl;
             double s2 = sl * cd + cl * sd;
             cl = cl * cd - sl * sd;
             sl = s2;
         }
     }
+    if (J)
+        dirs_row(p, sp, cp, n, dx, dy, dz, true, J->v[0][0], J->v[0][1],
+                 J->v[0][2], J->v[1][0], J->v[1][1], J->v[1][2]);
+    else
+        dirs_row(p, sp, cp, n, dx, dy, dz, false, NULL, NULL, NULL, NULL, NULL,
+                 NULL);
+    memset(valid, 1, (size_t)(n > 0 ? n : 0)); /* apart: see positions_row */
 }
 
 /* The position of a direction; the core of from_dir and from_dir_row. */
@@ -93,48 +114,70 @@ static inline void position(double w, double h, double d0, double d1, double d2,
     *y = h * (0.5 - lat * (1 / M_PI));
 }
 
-/* ∂(x, y)/∂dir. Near the poles the longitude derivative grows without
- * bound; bound it at a tenth of a pixel's latitude so footprints stay
- * finite (they then cover the whole polar row, as they should). */
-static inline void from_jacobian(const wp_proj *p, const double d[3], double J[2][3])
+/* A row of positions, and with jac their Jacobians ∂(x, y)/∂dir in the
+ * same loop, one array per entry so that it vectorises. Near the poles the
+ * longitude derivative grows without bound; bound it at a tenth of a
+ * pixel's latitude so footprints stay finite (they then cover the whole
+ * polar row, as they should). */
+static inline void positions_row(double w, double h, int n, const double *restrict dx,
+                                 const double *restrict dy, const double *restrict dz,
+                                 double *restrict x, double *restrict y, bool jac,
+                                 double *restrict jx0, double *restrict jx1,
+                                 double *restrict jx2, double *restrict jy0,
+                                 double *restrict jy1, double *restrict jy2)
 {
-    double r2 = d[0] * d[0] + d[2] * d[2];
-    double r = sqrt(r2);
-    double n2 = r2 + d[1] * d[1];
-    double rr = fmax(r, sqrt(n2) * M_PI / (10.0 * p->height));
-    double gx = -0.5 * p->width / M_PI, gy = -p->height / M_PI;
-    J[0][0] = gx * d[2] / (rr * rr);
-    J[0][1] = 0;
-    J[0][2] = gx * -d[0] / (rr * rr);
-    J[1][0] = gy * (-d[0] * d[1] / (rr * n2));
-    J[1][1] = gy * (r / n2);
-    J[1][2] = gy * (-d[2] * d[1] / (rr * n2));
+    double gx = -0.5 * w / M_PI, gy = -h / M_PI;
+    for (int i = 0; i < n; i++) {
+        double d0 = dx[i], d1 = dy[i], d2 = dz[i];
+        double px, py;
+        position(w, h, d0, d1, d2, &px, &py);
+        x[i] = px;
+        y[i] = py;
+        if (!jac)
+            continue;
+        double r2 = d0 * d0 + d2 * d2;
+        double r = sqrt(r2);
+        double n2 = r2 + d1 * d1;
+        double lo = sqrt(n2) * M_PI / (10.0 * h);
+        double rr = r > lo ? r : lo; /* fmax, but inline */
+        double kx = gx / (rr * rr), ky = gy / (rr * n2);
+        jx0[i] = kx * d2;
+        jx1[i] = 0;
+        jx2[i] = -kx * d0;
+        jy0[i] = -ky * d0 * d1;
+        jy1[i] = gy * (r / n2);
+        jy2[i] = -ky * d2 * d1;
+    }
 }
 
 WP__ROW_CLONES static void from_dir_row(const wp_proj *p, int n, const double *dx,
                          const double *dy, const double *dz, int *plane,
                          double *x, double *y, unsigned char *valid,
-                         double (*J)[2][3])
+                         const wp_jac_row *J)
 {
     if (n <= 0)
         return;
     double w = p->width, h = p->height;
-    for (int i = 0; i < n; i++)
-        position(w, h, dx[i], dy[i], dz[i], &x[i], &y[i]);
+    if (J)
+        positions_row(w, h, n, dx, dy, dz, x, y, true, J->v[0][0], J->v[0][1],
+                      J->v[0][2], J->v[1][0], J->v[1][1], J->v[1][2]);
+    else
+        positions_row(w, h, n, dx, dy, dz, x, y, false, NULL, NULL, NULL, NULL, NULL,
+                      NULL);
     memset(plane, 0, sizeof(int) * (size_t)n);
     memset(valid, 1, (size_t)n);
-    if (J)
-        for (int i = 0; i < n; i++)
-            from_jacobian(p, (const double[3]){dx[i], dy[i], dz[i]}, J[i]);
 }
 
 static bool from_dir(const wp_proj *p, const double d[3], int *plane,
                      double *x, double *y, double J[2][3])
 {
     *plane = 0;
-    position(p->width, p->height, d[0], d[1], d[2], x, y);
     if (J)
-        from_jacobian(p, d, J);
+        positions_row(p->width, p->height, 1, &d[0], &d[1], &d[2], x, y, true,
+                      &J[0][0], &J[0][1], &J[0][2], &J[1][0], &J[1][1], &J[1][2]);
+    else
+        positions_row(p->width, p->height, 1, &d[0], &d[1], &d[2], x, y, false, NULL,
+                      NULL, NULL, NULL, NULL, NULL);
     return true;
 }
 

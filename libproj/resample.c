@@ -12,9 +12,10 @@
  * n × n samples on a regular grid inside the output pixel (each one
  * bilinear in the input) and averages them, counting samples without a
  * direction as zero so that a projection's rim is antialiased. Only EWA
- * needs a footprint: for it alone the engine asks
- * both projections for their Jacobians and chains them through the
- * rotation, J = ∂(x,y)/∂dir · R · ∂dir/∂(x,y), all on the stack.
+ * needs a footprint: for it alone the engine asks both projections for
+ * their Jacobians, as rows of one array per entry (wp_jac_row), and
+ * chains them through the rotation, J = ∂(x,y)/∂dir · R · ∂dir/∂(x,y),
+ * all on the stack.
  */
 #include "fastmath.h"
 #include "filter.h"
@@ -43,39 +44,50 @@ typedef struct job {
  * stays on the stack and in the cache. */
 #define TRACE 1024
 #define EWA_TRACE 256
+_Static_assert(EWA_TRACE % 4 == 0, "chain pads EWA's rows to a multiple of four");
 
 typedef struct trace {
     double dx[TRACE], dy[TRACE], dz[TRACE], sx[TRACE], sy[TRACE];
     int pl[TRACE];
     unsigned char ok[TRACE], ok2[TRACE];
-    double Jt[EWA_TRACE][3][2], Jf[EWA_TRACE][2][3]; /* EWA's Jacobians */
-    double J[EWA_TRACE][2][2];                       /* and their chain */
+    /* EWA's Jacobians, one array per entry (wp_jac_row), and their chain */
+    double jt[2][3][EWA_TRACE], jf[2][3][EWA_TRACE];
+    double J[EWA_TRACE][2][2];
 } trace;
 
-/* The directions of samples (x0 + i·step, y) of the output's plane,
- * i < n, turned by the rotation; with jac, their Jacobians Jt = ∂d/∂(x, y)
- * too, turned alike. */
-static void trace_dirs(const job *jb, trace *t, int plane, double x0, double step,
-                       double y, int n, bool jac)
+static wp_jac_row jac_row(double (*a)[3][EWA_TRACE])
 {
-    wp_proj_to_dir_row(jb->dst, plane, x0, step, y, n, t->dx, t->dy, t->dz, t->ok,
-                       jac ? t->Jt : NULL);
-    if (!jb->rotate)
-        return;
-    const double(*R)[3] = jb->opt->rotation;
+    return (wp_jac_row){{{a[0][0], a[0][1], a[0][2]}, {a[1][0], a[1][1], a[1][2]}}};
+}
+
+/* d ← R·d for n directions. */
+WP__ROW_CLONES static void rotate(int n, const double (*R)[3], double *restrict dx,
+                                  double *restrict dy, double *restrict dz)
+{
     for (int i = 0; i < n; i++) {
-        double a = t->dx[i], b = t->dy[i], c = t->dz[i], J[3][2];
-        t->dx[i] = R[0][0] * a + R[0][1] * b + R[0][2] * c;
-        t->dy[i] = R[1][0] * a + R[1][1] * b + R[1][2] * c;
-        t->dz[i] = R[2][0] * a + R[2][1] * b + R[2][2] * c;
-        if (!jac)
-            continue;
-        for (int r = 0; r < 3; r++)
-            for (int k = 0; k < 2; k++)
-                J[r][k] = R[r][0] * t->Jt[i][0][k] + R[r][1] * t->Jt[i][1][k] +
-                          R[r][2] * t->Jt[i][2][k];
-        memcpy(t->Jt[i], J, sizeof J);
+        double a = dx[i], b = dy[i], c = dz[i];
+        dx[i] = R[0][0] * a + R[0][1] * b + R[0][2] * c;
+        dy[i] = R[1][0] * a + R[1][1] * b + R[1][2] * c;
+        dz[i] = R[2][0] * a + R[2][1] * b + R[2][2] * c;
     }
+}
+
+/* The directions of samples (x0 + i·step, y) of the output's plane dst,
+ * i < n, turned by the rotation R (NULL: none); with jac, their Jacobians
+ * Jt = ∂d/∂(x, y) too, before the rotation (chain applies it). */
+static void trace_dirs(const wp_proj *dst, const double (*R)[3], trace *t, int plane,
+                       double x0, double step, double y, int n, bool jac)
+{
+    wp_jac_row jt = jac_row(t->jt);
+    wp_proj_to_dir_row(dst, plane, x0, step, y, n, t->dx, t->dy, t->dz, t->ok,
+                       jac ? &jt : NULL);
+    if (R)
+        rotate(n, R, t->dx, t->dy, t->dz);
+}
+
+static const double (*rotation_of(const job *jb))[3]
+{
+    return jb->rotate ? (const double(*)[3])jb->opt->rotation : NULL;
 }
 
 /* A direction source's values for the traced directions, into out + i·ostep
@@ -98,7 +110,7 @@ static void trace_row(const job *jb, trace *t, int plane, double x0, double step
                       double y, int n, float *out, ptrdiff_t ostep)
 {
     const wp_source *src = jb->src;
-    trace_dirs(jb, t, plane, x0, step, y, n, false);
+    trace_dirs(jb->dst, rotation_of(jb), t, plane, x0, step, y, n, false);
     if (src->fn) {
         trace_fn(src, t, n, out, ostep);
         return;
@@ -111,20 +123,121 @@ static void trace_row(const job *jb, trace *t, int plane, double x0, double step
                    ostep);
 }
 
-/* J = Jf · Jt for n pixels. */
-WP__ROW_CLONES static void chain(int n, const double (*restrict Jf)[2][3],
-                                 const double (*restrict Jt)[3][2],
-                                 double (*restrict J)[2][2])
+/* J = Jf · R · Jt for n pixels (R = NULL: the identity), entry by entry
+ * from the rows' arrays. Four pixels' 2×2 matrices make a 4×4 transpose
+ * into J; the vectoriser does that in 24 shuffles where in-lane unpacks
+ * and lane swaps take 8, so with GNU C's vectors it is written out, four
+ * pixels at a time: the arrays are padded with zeros to a multiple of
+ * four (J has room). */
+#if defined(__clang__) || (defined(__GNUC__) && __GNUC__ >= 12)
+typedef double v4 __attribute__((vector_size(4 * sizeof(double))));
+#define ALWAYS_INLINE __attribute__((always_inline)) inline
+
+/* (Through pointers: vectors passed by value change the ABI where AVX
+ * is off.) */
+static ALWAYS_INLINE void load4(v4 *v, const double *p) { memcpy(v, p, sizeof *v); }
+static ALWAYS_INLINE void store4(double (*p)[2], const v4 *v) { memcpy(p, v, sizeof *v); }
+
+static ALWAYS_INLINE void rotate4(const double (*R)[3], v4 *x, v4 *y, v4 *z)
 {
-    for (int i = 0; i < n; i++)
-        for (int r = 0; r < 2; r++)
-            for (int k = 0; k < 2; k++)
-                J[i][r][k] = Jf[i][r][0] * Jt[i][0][k] + Jf[i][r][1] * Jt[i][1][k] +
-                             Jf[i][r][2] * Jt[i][2][k];
+    v4 a = *x, b = *y, c = *z;
+    *x = R[0][0] * a + R[0][1] * b + R[0][2] * c;
+    *y = R[1][0] * a + R[1][1] * b + R[1][2] * c;
+    *z = R[2][0] * a + R[2][1] * b + R[2][2] * c;
 }
 
-/* EWA: each output pixel's footprint is the chain J = ∂(x,y)/∂dir · R · Jt
- * of the traced Jacobians. */
+static ALWAYS_INLINE void chain_rows(int n, const double (*R)[3], trace *t,
+                                     double (*J)[2][2])
+{
+    for (int i = n; i % 4; i++)
+        for (int r = 0; r < 2; r++)
+            for (int c = 0; c < 3; c++)
+                t->jf[r][c][i] = t->jt[r][c][i] = 0;
+    for (int i = 0; i < n; i += 4) {
+        v4 f0, f1, f2, g0, g1, g2, a0, a1, a2, b0, b1, b2;
+        load4(&f0, t->jf[0][0] + i), load4(&f1, t->jf[0][1] + i);
+        load4(&f2, t->jf[0][2] + i), load4(&g0, t->jf[1][0] + i);
+        load4(&g1, t->jf[1][1] + i), load4(&g2, t->jf[1][2] + i);
+        load4(&a0, t->jt[0][0] + i), load4(&a1, t->jt[0][1] + i);
+        load4(&a2, t->jt[0][2] + i), load4(&b0, t->jt[1][0] + i);
+        load4(&b1, t->jt[1][1] + i), load4(&b2, t->jt[1][2] + i);
+        if (R) {
+            rotate4(R, &a0, &a1, &a2);
+            rotate4(R, &b0, &b1, &b2);
+        }
+        v4 e00 = f0 * a0 + f1 * a1 + f2 * a2, e01 = f0 * b0 + f1 * b1 + f2 * b2;
+        v4 e10 = g0 * a0 + g1 * a1 + g2 * a2, e11 = g0 * b0 + g1 * b1 + g2 * b2;
+        v4 l0 = __builtin_shufflevector(e00, e01, 0, 4, 2, 6);
+        v4 h0 = __builtin_shufflevector(e00, e01, 1, 5, 3, 7);
+        v4 l1 = __builtin_shufflevector(e10, e11, 0, 4, 2, 6);
+        v4 h1 = __builtin_shufflevector(e10, e11, 1, 5, 3, 7);
+        v4 o0 = __builtin_shufflevector(l0, l1, 0, 1, 4, 5);
+        v4 o1 = __builtin_shufflevector(h0, h1, 0, 1, 4, 5);
+        v4 o2 = __builtin_shufflevector(l0, l1, 2, 3, 6, 7);
+        v4 o3 = __builtin_shufflevector(h0, h1, 2, 3, 6, 7);
+        store4(J[i], &o0), store4(J[i + 1], &o1);
+        store4(J[i + 2], &o2), store4(J[i + 3], &o3);
+    }
+}
+#else
+static inline void chain_rows(int n, const double (*R)[3], trace *t, double (*J)[2][2])
+{
+    for (int i = 0; i < n; i++) {
+        double a[2][3], b[2][3];
+        for (int k = 0; k < 2; k++)
+            for (int c = 0; c < 3; c++)
+                a[k][c] = t->jt[k][c][i];
+        for (int k = 0; R && k < 2; k++) {
+            for (int r = 0; r < 3; r++)
+                b[k][r] = R[r][0] * a[k][0] + R[r][1] * a[k][1] + R[r][2] * a[k][2];
+            memcpy(a[k], b[k], sizeof b[k]);
+        }
+        for (int r = 0; r < 2; r++)
+            for (int k = 0; k < 2; k++)
+                J[i][r][k] = t->jf[r][0][i] * a[k][0] + t->jf[r][1][i] * a[k][1] +
+                             t->jf[r][2][i] * a[k][2];
+    }
+}
+#endif
+
+WP__ROW_CLONES static void chain(int n, const double (*R)[3], trace *t,
+                                 double (*J)[2][2])
+{
+    if (R)
+        chain_rows(n, R, t, J);
+    else
+        chain_rows(n, NULL, t, J);
+}
+
+/* EWA's footprints: samples (x0 + i, y) of plane of out, i < n ≤
+ * EWA_TRACE, their positions in the input projection in and the chain J =
+ * ∂(x,y)/∂dir · R · Jt of the traced Jacobians (R NULL: no rotation). */
+static void footprints(const wp_proj *in, const wp_proj *out, const double (*R)[3],
+                       trace *t, int plane, double x0, double y, int n)
+{
+    trace_dirs(out, R, t, plane, x0, 1.0, y, n, true);
+    wp_jac_row jf = jac_row(t->jf);
+    wp_proj_from_dir_row(in, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy, t->ok2, &jf);
+    for (int i = 0; i < n; i++)
+        t->ok[i] &= t->ok2[i];
+    chain(n, R, t, t->J);
+}
+
+/* For tests (test_resample.c declares it): footprints into the caller's
+ * arrays. */
+void wp__footprint_row(const wp_proj *in, const wp_proj *out, const double R[3][3],
+                       int plane, double x0, double y, int n, int *pl, double *x,
+                       double *yy, unsigned char *ok, double (*J)[2][2])
+{
+    trace t;
+    footprints(in, out, R, &t, plane, x0, y, n);
+    memcpy(pl, t.pl, sizeof(int) * (size_t)n);
+    memcpy(x, t.sx, sizeof(double) * (size_t)n);
+    memcpy(yy, t.sy, sizeof(double) * (size_t)n);
+    memcpy(ok, t.ok, (size_t)n);
+    memcpy(J, t.J, sizeof(double[2][2]) * (size_t)n);
+}
+
 static void do_row_ewa(const job *jb, trace *t, int plane, int y)
 {
     const wp_source *src = jb->src;
@@ -134,16 +247,13 @@ static void do_row_ewa(const job *jb, trace *t, int plane, int y)
     for (int x0 = 0; x0 < w; x0 += EWA_TRACE) {
         int n = w - x0 < EWA_TRACE ? w - x0 : EWA_TRACE;
         float *out = row + (ptrdiff_t)x0 * m->dx;
-        trace_dirs(jb, t, plane, x0 + 0.5, 1.0, y + 0.5, n, true);
         if (src->fn) {
+            trace_dirs(jb->dst, rotation_of(jb), t, plane, x0 + 0.5, 1.0, y + 0.5, n,
+                       false);
             trace_fn(src, t, n, out, m->dx);
             continue;
         }
-        wp_proj_from_dir_row(&src->proj, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy,
-                             t->ok2, t->Jf);
-        for (int i = 0; i < n; i++)
-            t->ok[i] &= t->ok2[i];
-        chain(n, (const double(*)[2][3])t->Jf, (const double(*)[3][2])t->Jt, t->J);
+        footprints(&src->proj, jb->dst, rotation_of(jb), t, plane, x0 + 0.5, y + 0.5, n);
         wp__ewa_row(src, n, t->pl, t->sx, t->sy, (const double(*)[2][2])t->J, t->ok,
                     out, m->dx);
     }
