@@ -35,6 +35,14 @@ wp_status wp__resample_mapped(const wp_source *src, const wp_proj *dst,
                               const wp__out_map map[], const wp_resample_options *opt,
                               wp_error *err);
 
+/* The engine's EWA geometry for output pixels (x0 + i, y) of plane
+ * `plane`, i < n ≤ 256: each one's input plane, position, validity and
+ * Jacobian J = ∂(x, y)_in / ∂(x, y)_out through the rotation R (NULL for
+ * none). For tests (resample.c). */
+void wp__footprint_row(const wp_proj *in, const wp_proj *out, const double R[3][3],
+                       int plane, double x0, double y, int n, int *pl, double *x,
+                       double *yy, unsigned char *ok, double (*J)[2][2]);
+
 /* The map of face f into img: the joined image of layout L, or for a
  * separate layout that face's own file (layout.c). */
 struct wp_layout;

@@ -223,8 +223,7 @@ static void footprints(const wp_proj *in, const wp_proj *out, const double (*R)[
     chain(n, R, t, t->J);
 }
 
-/* For tests (test_resample.c declares it): footprints into the caller's
- * arrays. */
+/* For tests (filter.h): footprints into the caller's arrays. */
 void wp__footprint_row(const wp_proj *in, const wp_proj *out, const double R[3][3],
                        int plane, double x0, double y, int n, int *pl, double *x,
                        double *yy, unsigned char *ok, double (*J)[2][2])

@@ -7,6 +7,7 @@
  * the derivatives of the output → input mapping, for every pair.
  */
 #include "check.h"
+#include "filter.h"
 #include "geometry_check.h"
 #include "wp_resample.h"
 #include "wp_scene.h"
@@ -378,12 +379,6 @@ static void padded_in_place(void)
         wp_source_destroy(srcs[1]);
     }
 }
-
-/* resample.c's EWA geometry for a run of output pixels (declared here:
- * the engine's private header belongs to the filters). */
-void wp__footprint_row(const wp_proj *in, const wp_proj *out, const double R[3][3],
-                       int plane, double x0, double y, int n, int *pl, double *x,
-                       double *yy, unsigned char *ok, double (*J)[2][2]);
 
 /* The output → input mapping through the scalar forms. */
 static bool composite(const wp_proj *in, const wp_proj *out, const double (*R)[3],
