@@ -10,8 +10,9 @@
  * edge) is projected back into the input, which finds the neighbouring
  * cube face or the pixel across a latitude-longitude map's pole or seam,
  * and is read there with bilinear interpolation (a run of pixels at a time,
- * through the projections' row forms). Other projections repeat
- * their edge pixels. Filters then never test bounds or know of seams. The
+ * through the projections' row forms). A latitude-longitude map's
+ * directions land on texel centres (copy_run), so its border is copies
+ * of its rows, no geometry. Other projections repeat their edge pixels. Filters then never test bounds or know of seams. The
  * same fill serves every level of a mip pyramid (pyramid.c): projections
  * are resolution-independent, so a level is the projection at its size.
  */
@@ -28,34 +29,55 @@ static inline const float *px(const wp_plane *p, int x, int y)
 }
 
 /* Bilinear read of a plane's interior, clamped to its edges, in float.
- * A position within 1e-6 texel of a texel's centre (a latlong's borders:
- * its wrap and its poles land there) is that texel, copied. */
-static void read_clamped(const wp_plane *img, double x, double y, float *out)
+ * A position within 1e-6 texel of a texel's centre is that texel,
+ * copied. Inlined with a constant channel count by read_run. */
+static inline void read_clamped(const wp_plane *img, double x, double y, int ch,
+                                float *out)
 {
     double fx = x - 0.5, fy = y - 0.5, x0d = floor(fx), y0d = floor(fy);
     float tx = (float)(fx - x0d), ty = (float)(fy - y0d);
-    int w = img->width, h = img->height, ch = img->channels;
+    int w = img->width, h = img->height;
     int x0 = (int)x0d, y0 = (int)y0d;
     if (tx < 1e-6f || tx > 1 - 1e-6f)
         x0 += tx > 0.5f, tx = 0;
     if (ty < 1e-6f || ty > 1 - 1e-6f)
         y0 += ty > 0.5f, ty = 0;
-    int xs[2] = {x0, x0 + 1}, ys[2] = {y0, y0 + 1};
-    for (int k = 0; k < 2; k++) {
-        xs[k] = xs[k] < 0 ? 0 : (xs[k] >= w ? w - 1 : xs[k]);
-        ys[k] = ys[k] < 0 ? 0 : (ys[k] >= h ? h - 1 : ys[k]);
-    }
+    int xa = x0 < 0 ? 0 : (x0 >= w ? w - 1 : x0);
+    int xb = x0 + 1 < 0 ? 0 : (x0 + 1 >= w ? w - 1 : x0 + 1);
+    int ya = y0 < 0 ? 0 : (y0 >= h ? h - 1 : y0);
+    int yb = y0 + 1 < 0 ? 0 : (y0 + 1 >= h ? h - 1 : y0 + 1);
+    const float *p00 = px(img, xa, ya);
     if (tx == 0 && ty == 0) {
-        memcpy(out, px(img, xs[0], ys[0]), sizeof(float) * (size_t)ch);
+        for (int c = 0; c < ch; c++)
+            out[c] = p00[c];
         return;
     }
-    const float *p00 = px(img, xs[0], ys[0]);
-    const float *p10 = px(img, xs[1], ys[0]);
-    const float *p01 = px(img, xs[0], ys[1]);
-    const float *p11 = px(img, xs[1], ys[1]);
+    const float *p10 = px(img, xb, ya);
+    const float *p01 = px(img, xa, yb);
+    const float *p11 = px(img, xb, yb);
     float w00 = (1 - tx) * (1 - ty), w10 = tx * (1 - ty), w01 = (1 - tx) * ty, w11 = tx * ty;
     for (int c = 0; c < ch; c++)
         out[c] = w00 * p00[c] + w10 * p10[c] + w01 * p01[c] + w11 * p11[c];
+}
+
+/* n border texels from dst on: texel i read at (sx[i], sy[i]) of plane
+ * sp[i] where ok[i], else the clamped interior texel of row y, columns
+ * from x0 on, of plane p. */
+static inline void read_run(const wp_plane planes[], const wp_plane *p, int y, int x0,
+                            int n, const int *sp, const double *sx, const double *sy,
+                            const unsigned char *ok, float *dst, int ch)
+{
+    int w = p->width, h = p->height, cy = y < 0 ? 0 : (y >= h ? h - 1 : y);
+    for (int i = 0; i < n; i++, dst += ch) {
+        if (ok[i]) {
+            read_clamped(&planes[sp[i]], sx[i], sy[i], ch, dst);
+        } else {
+            int x = x0 + i, cx = x < 0 ? 0 : (x >= w ? w - 1 : x);
+            const float *s = px(p, cx, cy);
+            for (int c = 0; c < ch; c++)
+                dst[c] = s[c];
+        }
+    }
 }
 
 /* The border pixels of row y in [x0, x1), filled a run at a time through
@@ -65,30 +87,73 @@ static void fill_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int 
 {
     enum { RUN = 256 };
     wp_plane *p = &planes[pl];
-    int w = p->width, h = p->height, ch = p->channels;
+    int ch = p->channels;
     double dx[RUN], dy[RUN], dz[RUN], sx[RUN], sy[RUN];
     int sp[RUN];
     unsigned char ok[RUN], ok2[RUN];
+    bool geometric = proj->cls->border == WP_BORDER_GEOMETRIC;
     for (int a = x0; a < x1; a += RUN) {
         int n = x1 - a < RUN ? x1 - a : RUN;
-        bool geometric = proj->cls->border == WP_BORDER_GEOMETRIC;
         if (geometric) {
             wp_proj_to_dir_row(proj, pl, a + 0.5, 1.0, y + 0.5, n, dx, dy, dz, ok, NULL);
             wp_proj_from_dir_row(proj, n, dx, dy, dz, sp, sx, sy, ok2, NULL);
+            for (int i = 0; i < n; i++)
+                ok[i] = ok[i] && ok2[i];
+        } else {
+            memset(ok, 0, (size_t)n);
         }
-        for (int i = 0; i < n; i++) {
-            int x = a + i;
-            float *dst = p->origin + (ptrdiff_t)y * (ptrdiff_t)p->stride +
-                         (ptrdiff_t)x * ch;
-            if (geometric && ok[i] && ok2[i]) {
-                read_clamped(&planes[sp[i]], sx[i], sy[i], dst);
-            } else {
-                int cx = x < 0 ? 0 : (x >= w ? w - 1 : x);
-                int cy = y < 0 ? 0 : (y >= h ? h - 1 : y);
-                memcpy(dst, px(p, cx, cy), sizeof(float) * (size_t)ch);
-            }
+        float *dst = p->origin + (ptrdiff_t)y * (ptrdiff_t)p->stride + (ptrdiff_t)a * ch;
+        switch (ch) { /* constant counts, so that the texel loops unroll */
+        case 1: read_run(planes, p, y, a, n, sp, sx, sy, ok, dst, 1); break;
+        case 3: read_run(planes, p, y, a, n, sp, sx, sy, ok, dst, 3); break;
+        case 4: read_run(planes, p, y, a, n, sp, sx, sy, ok, dst, 4); break;
+        default: read_run(planes, p, y, a, n, sp, sx, sy, ok, dst, ch); break;
         }
     }
+}
+
+static inline int wrap(int a, int m)
+{
+    int r = a % m;
+    return r < 0 ? r + m : r;
+}
+
+/* Row y of a latitude-longitude map's border, columns [x0, x1), as copies
+ * of interior texels; false where it needs the geometry. The map
+ * continues past its left and right edges around the seam (period w in
+ * x) and past its top or bottom edge over the pole: row −1 − y (or
+ * 2h − 1 − y), half a turn in longitude, w/2 columns on (period 2h in y).
+ * That is where the geometric fill's directions land, within the
+ * arctangent's error (far under its 1e-6 texel snap), so these copies are
+ * its values without its geometry. An odd width's half turn falls
+ * between two texels: those rows are left to the geometry. */
+static bool copy_run(wp_plane *p, int y, int x0, int x1)
+{
+    int w = p->width, h = p->height, ch = p->channels;
+    int sy = wrap(y, 2 * h), shift = 0;
+    if (sy >= h) {
+        if (w % 2)
+            return false;
+        sy = 2 * h - 1 - sy;
+        shift = w / 2;
+    }
+    const float *row = px(p, 0, sy);
+    float *dst = p->origin + (ptrdiff_t)y * (ptrdiff_t)p->stride;
+    for (int x = x0; x < x1;) {
+        int s = wrap(x + shift, w), n = w - s < x1 - x ? w - s : x1 - x;
+        memcpy(dst + (ptrdiff_t)x * ch, row + (ptrdiff_t)s * ch,
+               sizeof(float) * (size_t)n * (size_t)ch);
+        x += n;
+    }
+    return true;
+}
+
+static void border_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int x0,
+                       int x1)
+{
+    if (proj->cls == &wp_proj_latlong && copy_run(&planes[pl], y, x0, x1))
+        return;
+    fill_run(proj, planes, pl, y, x0, x1);
 }
 
 void wp__fill_border(const wp_proj *proj, wp_plane planes[], int pl)
@@ -97,10 +162,10 @@ void wp__fill_border(const wp_proj *proj, wp_plane planes[], int pl)
     int b = p->border, w = p->width, h = p->height;
     for (int y = -b; y < h + b; y++) {
         if (y < 0 || y >= h) {
-            fill_run(proj, planes, pl, y, -b, w + b);
+            border_run(proj, planes, pl, y, -b, w + b);
         } else {
-            fill_run(proj, planes, pl, y, -b, 0);
-            fill_run(proj, planes, pl, y, w, w + b);
+            border_run(proj, planes, pl, y, -b, 0);
+            border_run(proj, planes, pl, y, w, w + b);
         }
     }
 }

@@ -529,6 +529,106 @@ static void pyramid(void)
     }
 }
 
+/* Every border texel of every level (level 0's too) against the
+ * geometric fill done here with the scalar projections: the texel
+ * centre's direction, the projection extended past the edge, read back
+ * bilinearly (clamped to the plane, a position within 1e-6 texel of a
+ * centre copied). source.c copies a latlong's texels instead (exactly
+ * these values: its wrap and pole rows land on centres; an odd width's
+ * pole rows are between two texels and take the geometry) and reads the
+ * others through the row forms. */
+static double border_ref(const wp_proj *p, const wp_plane planes[], int pl, int x, int y,
+                         int c)
+{
+    double d[3], sx, sy;
+    int sp;
+    const wp_plane *q = &planes[pl];
+    if (!wp_proj_to_dir(p, pl, x + 0.5, y + 0.5, d, NULL) ||
+        !wp_proj_from_dir(p, d, &sp, &sx, &sy, NULL)) { /* the edge repeated */
+        x = x < 0 ? 0 : (x >= q->width ? q->width - 1 : x);
+        y = y < 0 ? 0 : (y >= q->height ? q->height - 1 : y);
+        return q->origin[(ptrdiff_t)y * (ptrdiff_t)q->stride + x * q->channels + c];
+    }
+    q = &planes[sp];
+    bool wraps = p->cls == &wp_proj_latlong; /* around the seam */
+    double fx = sx - 0.5, fy = sy - 0.5, x0 = floor(fx), y0 = floor(fy);
+    double tx = fx - x0, ty = fy - y0;
+    if (tx < 1e-6 || tx > 1 - 1e-6)
+        x0 += tx > 0.5, tx = 0;
+    if (ty < 1e-6 || ty > 1 - 1e-6)
+        y0 += ty > 0.5, ty = 0;
+    double v = 0;
+    for (int j = 0; j < 4; j++) {
+        int xi = (int)x0 + j % 2, yi = (int)y0 + j / 2;
+        if (wraps)
+            xi = (xi + q->width) % q->width;
+        xi = xi < 0 ? 0 : (xi >= q->width ? q->width - 1 : xi);
+        yi = yi < 0 ? 0 : (yi >= q->height ? q->height - 1 : yi);
+        double wgt = (j % 2 ? tx : 1 - tx) * (j / 2 ? ty : 1 - ty);
+        if (wgt != 0)
+            v += wgt * q->origin[(ptrdiff_t)yi * (ptrdiff_t)q->stride + xi * q->channels + c];
+    }
+    return v;
+}
+
+static void borders(void)
+{
+    static const struct {
+        const wp_proj_class *cls;
+        int w, h;
+    } cases[] = {
+        {&wp_proj_latlong, 32, 16}, {&wp_proj_latlong, 1024, 512},
+        {&wp_proj_cube, 24, 24},     {&wp_proj_cube, 13, 13},
+        {&wp_proj_cube, 300, 300},   {&wp_proj_equalarea, 40, 20},
+        {&wp_proj_halfcube, 32, 32},
+    };
+    field f = {1, 0};
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        wp_proj p;
+        wp_error err;
+        wp_proj_init(&p, cases[k].cls, cases[k].w, cases[k].h, &err);
+        wp_image *im[6] = {0};
+        render(&p, field_eval, &f, 1, im);
+        wp_source *src = make_source(&p, im);
+        const wp__pyramid *pyr = src->pyramid;
+        double worst = 0;
+        long exact = 0, total = 0;
+        for (int L = 0; L < pyr->levels; L++) {
+            wp_proj lp = p;
+            lp.width = pyr->width[L];
+            lp.height = pyr->height[L];
+            const wp_plane *planes = L ? pyr->level[L] : src->plane;
+            for (int pl = 0; pl < p.cls->planes; pl++) {
+                const wp_plane *q = &planes[pl];
+                for (int y = -q->border; y < q->height + q->border; y++)
+                    for (int x = -q->border; x < q->width + q->border; x++) {
+                        if (x >= 0 && x < q->width && y >= 0 && y < q->height)
+                            continue;
+                        for (int c = 0; c < 3; c++) {
+                            double r = border_ref(&lp, planes, pl, x, y, c);
+                            float v = q->origin[(ptrdiff_t)y * (ptrdiff_t)q->stride +
+                                                x * 3 + c];
+                            double e = isnan(r) ? INFINITY : fabs(v - r);
+                            worst = fmax(worst, e);
+                            exact += e == 0;
+                            total++;
+                        }
+                    }
+            }
+        }
+        printf("border fill %s %d×%d (%d levels): %ld of %ld values exact, "
+               "largest difference %.3g\n",
+               p.cls->name, p.width, p.height, pyr->levels, exact, total, worst);
+        CHECK(worst < 2e-6, "%s %d×%d: a border texel %.3g off the geometric fill",
+              p.cls->name, p.width, p.height, worst);
+        if (p.cls == &wp_proj_latlong && (cases[k].w & (cases[k].w - 1)) == 0)
+            CHECK(exact == total, "latlong %d×%d: copies not exact", p.width, p.height);
+        wp_source_destroy(src);
+        for (int i = 0; i < 6; i++)
+            wp_image_destroy(im[i]);
+    }
+}
+
 /* ---- through the engine ---- */
 
 /* A constant stays constant (relative 1e-6) for every pair, rotated, at
@@ -1163,6 +1263,7 @@ int main(void)
     symmetry();
     channels();
     pyramid();
+    borders();
     constant();
     energy();
     checkerboard();
