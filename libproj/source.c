@@ -118,42 +118,52 @@ static inline int wrap(int a, int m)
     return r < 0 ? r + m : r;
 }
 
-/* Row y of a latitude-longitude map's border, columns [x0, x1), as copies
- * of interior texels; false where it needs the geometry. The map
- * continues past its left and right edges around the seam (period w in
- * x) and past its top or bottom edge over the pole: row −1 − y (or
- * 2h − 1 − y), half a turn in longitude, w/2 columns on (period 2h in y).
- * That is where the geometric fill's directions land, within the
- * arctangent's error (far under its 1e-6 texel snap), so these copies are
- * its values without its geometry. An odd width's half turn falls
- * between two texels: those rows are left to the geometry. */
-static bool copy_run(wp_plane *p, int y, int x0, int x1)
+/* Row y of a latitude-longitude map's border, columns [x0, x1), from
+ * its interior texels, with no geometry. The map continues past its left
+ * and right edges around the seam (period w in x) and past its top or
+ * bottom edge over the pole: row −1 − y (or 2h − 1 − y), half a turn in
+ * longitude on (period 2h in y). That is where the geometric fill's
+ * directions land, within the arctangent's error (far under the 1e-6
+ * texel that read_clamped snaps), so these are its values: copies of
+ * texels, or over the pole of an odd width, whose half turn falls between
+ * two texels, their mean, as read_clamped computes it (weights ½, ½, 0,
+ * 0). There the mean also wraps around the seam, where the geometric
+ * read would clamp to one of its two texels. */
+static void copy_run(wp_plane *p, int y, int x0, int x1)
 {
     int w = p->width, h = p->height, ch = p->channels;
     int sy = wrap(y, 2 * h), shift = 0;
     if (sy >= h) {
-        if (w % 2)
-            return false;
         sy = 2 * h - 1 - sy;
-        shift = w / 2;
+        shift = (w + 1) / 2;
     }
     const float *row = px(p, 0, sy);
     float *dst = p->origin + (ptrdiff_t)y * (ptrdiff_t)p->stride;
+    if (shift && w % 2) {
+        for (int x = x0; x < x1; x++) {
+            const float *a = row + (ptrdiff_t)wrap(x + shift - 1, w) * ch;
+            const float *b = row + (ptrdiff_t)wrap(x + shift, w) * ch;
+            float *o = dst + (ptrdiff_t)x * ch;
+            for (int c = 0; c < ch; c++)
+                o[c] = 0.5f * a[c] + 0.5f * b[c];
+        }
+        return;
+    }
     for (int x = x0; x < x1;) {
         int s = wrap(x + shift, w), n = w - s < x1 - x ? w - s : x1 - x;
         memcpy(dst + (ptrdiff_t)x * ch, row + (ptrdiff_t)s * ch,
                sizeof(float) * (size_t)n * (size_t)ch);
         x += n;
     }
-    return true;
 }
 
 static void border_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int x0,
                        int x1)
 {
-    if (proj->cls == &wp_proj_latlong && copy_run(&planes[pl], y, x0, x1))
-        return;
-    fill_run(proj, planes, pl, y, x0, x1);
+    if (proj->cls == &wp_proj_latlong)
+        copy_run(&planes[pl], y, x0, x1);
+    else
+        fill_run(proj, planes, pl, y, x0, x1);
 }
 
 void wp__fill_border(const wp_proj *proj, wp_plane planes[], int pl)

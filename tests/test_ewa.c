@@ -533,10 +533,11 @@ static void pyramid(void)
  * geometric fill done here with the scalar projections: the texel
  * centre's direction, the projection extended past the edge, read back
  * bilinearly (clamped to the plane, a position within 1e-6 texel of a
- * centre copied). source.c copies a latlong's texels instead (exactly
- * these values: its wrap and pole rows land on centres; an odd width's
- * pole rows are between two texels and take the geometry) and reads the
- * others through the row forms. */
+ * centre copied; a latlong's reads wrap around its seam). source.c
+ * copies a latlong's texels instead (these values: its wrap and pole rows
+ * land on centres, or for an odd width over the pole halfway between two,
+ * whose mean at the seam the geometric read once clamped to one of them,
+ * up to 0.5 off here) and reads the others through the row forms. */
 static double border_ref(const wp_proj *p, const wp_plane planes[], int pl, int x, int y,
                          int c)
 {
@@ -577,7 +578,9 @@ static void borders(void)
         const wp_proj_class *cls;
         int w, h;
     } cases[] = {
-        {&wp_proj_latlong, 32, 16}, {&wp_proj_latlong, 1024, 512},
+        {&wp_proj_latlong, 32, 16},  {&wp_proj_latlong, 1024, 512},
+        {&wp_proj_latlong, 50, 25},  {&wp_proj_latlong, 600, 300},
+        {&wp_proj_latlong, 302, 151}, {&wp_proj_latlong, 3, 2},
         {&wp_proj_cube, 24, 24},     {&wp_proj_cube, 13, 13},
         {&wp_proj_cube, 300, 300},   {&wp_proj_equalarea, 40, 20},
         {&wp_proj_halfcube, 32, 32},
