@@ -16,11 +16,14 @@
  * same fill serves every level of a mip pyramid (pyramid.c): projections
  * are resolution-independent, so a level is the projection at its size.
  */
+#include "fastmath.h"
 #include "filter.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+
+enum { RUN = 256 }; /* border texels a pass */
 
 static inline const float *px(const wp_plane *p, int x, int y)
 {
@@ -28,55 +31,67 @@ static inline const float *px(const wp_plane *p, int x, int y)
            (ptrdiff_t)x * p->channels;
 }
 
-/* Bilinear read of a plane's interior, clamped to its edges, in float.
- * A position within 1e-6 texel of a texel's centre is that texel,
- * copied. Inlined with a constant channel count by read_run. */
-static inline void read_clamped(const wp_plane *img, double x, double y, int ch,
-                                float *out)
+/* The bilinear reads of a run, in two passes. taps_row finds each read's
+ * texels and weights, in a loop over the run that vectorises: a position
+ * (x, y) reads texels xa, xb of rows ya, yb with weights tx, ty (of xb
+ * and yb), clamped to the plane's interior; a position within 1e-6 texel
+ * of a texel's centre is that texel (tx = ty = 0: a copy). */
+typedef struct taps {
+    int xa[RUN], xb[RUN], ya[RUN], yb[RUN];
+    float tx[RUN], ty[RUN];
+} taps;
+
+WP__ROW_CLONES static void taps_row(int n, const double *sx, const double *sy, int w,
+                                    int h, taps *t)
 {
-    double fx = x - 0.5, fy = y - 0.5, x0d = floor(fx), y0d = floor(fy);
-    float tx = (float)(fx - x0d), ty = (float)(fy - y0d);
-    int w = img->width, h = img->height;
-    int x0 = (int)x0d, y0 = (int)y0d;
-    if (tx < 1e-6f || tx > 1 - 1e-6f)
-        x0 += tx > 0.5f, tx = 0;
-    if (ty < 1e-6f || ty > 1 - 1e-6f)
-        y0 += ty > 0.5f, ty = 0;
-    int xa = x0 < 0 ? 0 : (x0 >= w ? w - 1 : x0);
-    int xb = x0 + 1 < 0 ? 0 : (x0 + 1 >= w ? w - 1 : x0 + 1);
-    int ya = y0 < 0 ? 0 : (y0 >= h ? h - 1 : y0);
-    int yb = y0 + 1 < 0 ? 0 : (y0 + 1 >= h ? h - 1 : y0 + 1);
-    const float *p00 = px(img, xa, ya);
-    if (tx == 0 && ty == 0) {
-        for (int c = 0; c < ch; c++)
-            out[c] = p00[c];
-        return;
+    for (int i = 0; i < n; i++) {
+        double fx = sx[i] - 0.5, fy = sy[i] - 0.5, x0d = floor(fx), y0d = floor(fy);
+        float tx = (float)(fx - x0d), ty = (float)(fy - y0d);
+        int x0 = (int)x0d, y0 = (int)y0d;
+        bool snx = tx < 1e-6f || tx > 1 - 1e-6f, sny = ty < 1e-6f || ty > 1 - 1e-6f;
+        x0 += snx && tx > 0.5f;
+        y0 += sny && ty > 0.5f;
+        t->tx[i] = snx ? 0 : tx;
+        t->ty[i] = sny ? 0 : ty;
+        int x1 = x0 + 1, y1 = y0 + 1;
+        t->xa[i] = x0 < 0 ? 0 : (x0 >= w ? w - 1 : x0);
+        t->xb[i] = x1 < 0 ? 0 : (x1 >= w ? w - 1 : x1);
+        t->ya[i] = y0 < 0 ? 0 : (y0 >= h ? h - 1 : y0);
+        t->yb[i] = y1 < 0 ? 0 : (y1 >= h ? h - 1 : y1);
     }
-    const float *p10 = px(img, xb, ya);
-    const float *p01 = px(img, xa, yb);
-    const float *p11 = px(img, xb, yb);
-    float w00 = (1 - tx) * (1 - ty), w10 = tx * (1 - ty), w01 = (1 - tx) * ty, w11 = tx * ty;
-    for (int c = 0; c < ch; c++)
-        out[c] = w00 * p00[c] + w10 * p10[c] + w01 * p01[c] + w11 * p11[c];
 }
 
-/* n border texels from dst on: texel i read at (sx[i], sy[i]) of plane
- * sp[i] where ok[i], else the clamped interior texel of row y, columns
- * from x0 on, of plane p. */
+/* n border texels from dst on: texel i is plane sp[i] read with taps i
+ * where ok[i], else the clamped interior texel of row y, columns from x0
+ * on, of plane p. Inlined with constant channel counts by fill_run. */
 static inline void read_run(const wp_plane planes[], const wp_plane *p, int y, int x0,
-                            int n, const int *sp, const double *sx, const double *sy,
+                            int n, const int *sp, const taps *t,
                             const unsigned char *ok, float *dst, int ch)
 {
     int w = p->width, h = p->height, cy = y < 0 ? 0 : (y >= h ? h - 1 : y);
     for (int i = 0; i < n; i++, dst += ch) {
-        if (ok[i]) {
-            read_clamped(&planes[sp[i]], sx[i], sy[i], ch, dst);
-        } else {
+        if (!ok[i]) {
             int x = x0 + i, cx = x < 0 ? 0 : (x >= w ? w - 1 : x);
             const float *s = px(p, cx, cy);
             for (int c = 0; c < ch; c++)
                 dst[c] = s[c];
+            continue;
         }
+        const wp_plane *q = &planes[sp[i]];
+        float tx = t->tx[i], ty = t->ty[i];
+        const float *p00 = px(q, t->xa[i], t->ya[i]);
+        if (tx == 0 && ty == 0) {
+            for (int c = 0; c < ch; c++)
+                dst[c] = p00[c];
+            continue;
+        }
+        const float *p10 = px(q, t->xb[i], t->ya[i]);
+        const float *p01 = px(q, t->xa[i], t->yb[i]);
+        const float *p11 = px(q, t->xb[i], t->yb[i]);
+        float w00 = (1 - tx) * (1 - ty), w10 = tx * (1 - ty), w01 = (1 - tx) * ty,
+              w11 = tx * ty;
+        for (int c = 0; c < ch; c++)
+            dst[c] = w00 * p00[c] + w10 * p10[c] + w01 * p01[c] + w11 * p11[c];
     }
 }
 
@@ -85,29 +100,34 @@ static inline void read_run(const wp_plane planes[], const wp_plane *p, int y, i
 static void fill_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int x0,
                      int x1)
 {
-    enum { RUN = 256 };
     wp_plane *p = &planes[pl];
     int ch = p->channels;
     double dx[RUN], dy[RUN], dz[RUN], sx[RUN], sy[RUN];
     int sp[RUN];
     unsigned char ok[RUN], ok2[RUN];
+    taps t;
     bool geometric = proj->cls->border == WP_BORDER_GEOMETRIC;
     for (int a = x0; a < x1; a += RUN) {
         int n = x1 - a < RUN ? x1 - a : RUN;
         if (geometric) {
             wp_proj_to_dir_row(proj, pl, a + 0.5, 1.0, y + 0.5, n, dx, dy, dz, ok, NULL);
             wp_proj_from_dir_row(proj, n, dx, dy, dz, sp, sx, sy, ok2, NULL);
-            for (int i = 0; i < n; i++)
+            for (int i = 0; i < n; i++) {
                 ok[i] = ok[i] && ok2[i];
+                sx[i] = ok[i] ? sx[i] : 0.5; /* finite for taps_row */
+                sy[i] = ok[i] ? sy[i] : 0.5;
+            }
+            /* Every plane of a projection has the same size. */
+            taps_row(n, sx, sy, p->width, p->height, &t);
         } else {
             memset(ok, 0, (size_t)n);
         }
         float *dst = p->origin + (ptrdiff_t)y * (ptrdiff_t)p->stride + (ptrdiff_t)a * ch;
         switch (ch) { /* constant counts, so that the texel loops unroll */
-        case 1: read_run(planes, p, y, a, n, sp, sx, sy, ok, dst, 1); break;
-        case 3: read_run(planes, p, y, a, n, sp, sx, sy, ok, dst, 3); break;
-        case 4: read_run(planes, p, y, a, n, sp, sx, sy, ok, dst, 4); break;
-        default: read_run(planes, p, y, a, n, sp, sx, sy, ok, dst, ch); break;
+        case 1: read_run(planes, p, y, a, n, sp, &t, ok, dst, 1); break;
+        case 3: read_run(planes, p, y, a, n, sp, &t, ok, dst, 3); break;
+        case 4: read_run(planes, p, y, a, n, sp, &t, ok, dst, 4); break;
+        default: read_run(planes, p, y, a, n, sp, &t, ok, dst, ch); break;
         }
     }
 }
