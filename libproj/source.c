@@ -10,9 +10,14 @@
  * edge) is projected back into the input, which finds the neighbouring
  * cube face or the pixel across a latitude-longitude map's pole or seam,
  * and is read there with bilinear interpolation (a run of pixels at a time,
- * through the projections' row forms). A latitude-longitude map's
- * directions land on texel centres (copy_run), so its border is copies
- * of its rows, no geometry. Other projections repeat their edge pixels. Filters then never test bounds or know of seams. The
+ * through the projections' row forms). Two projections skip most of
+ * that geometry: a latitude-longitude map's directions land on texel
+ * centres (copy_run), so its border is copies of its rows; a cube face's
+ * border rows beyond one edge are lines that the neighbouring face sees
+ * as lines, their positions a ratio of affine functions fitted to five
+ * directions a run (cube_run, fit_run). Both give the geometric fill's
+ * values (test_ewa compares every level's border with it). Other
+ * projections repeat their edge pixels. Filters then never test bounds or know of seams. The
  * same fill serves every level of a mip pyramid (pyramid.c): projections
  * are resolution-independent, so a level is the projection at its size.
  */
@@ -95,40 +100,125 @@ static inline void read_run(const wp_plane planes[], const wp_plane *p, int y, i
     }
 }
 
+/* n border texels of row y of plane pl, columns from a on: texel i read
+ * at (sx[i], sy[i]) of plane sp[i] where ok[i], else the clamped texel of
+ * its own plane. */
+static void read_at(wp_plane planes[], int pl, int y, int a, int n, const int *sp,
+                    double *sx, double *sy, const unsigned char *ok)
+{
+    wp_plane *p = &planes[pl];
+    int ch = p->channels;
+    taps t;
+    for (int i = 0; i < n; i++) {
+        sx[i] = ok[i] ? sx[i] : 0.5; /* finite for taps_row */
+        sy[i] = ok[i] ? sy[i] : 0.5;
+    }
+    /* Every plane of a projection has the same size. */
+    taps_row(n, sx, sy, p->width, p->height, &t);
+    float *dst = p->origin + (ptrdiff_t)y * (ptrdiff_t)p->stride + (ptrdiff_t)a * ch;
+    switch (ch) { /* constant counts, so that the texel loops unroll */
+    case 1: read_run(planes, p, y, a, n, sp, &t, ok, dst, 1); break;
+    case 3: read_run(planes, p, y, a, n, sp, &t, ok, dst, 3); break;
+    case 4: read_run(planes, p, y, a, n, sp, &t, ok, dst, 4); break;
+    default: read_run(planes, p, y, a, n, sp, &t, ok, dst, ch); break;
+    }
+}
+
 /* The border pixels of row y in [x0, x1), filled a run at a time through
  * the projections' row forms. */
 static void fill_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int x0,
                      int x1)
 {
-    wp_plane *p = &planes[pl];
-    int ch = p->channels;
     double dx[RUN], dy[RUN], dz[RUN], sx[RUN], sy[RUN];
     int sp[RUN];
     unsigned char ok[RUN], ok2[RUN];
-    taps t;
     bool geometric = proj->cls->border == WP_BORDER_GEOMETRIC;
     for (int a = x0; a < x1; a += RUN) {
         int n = x1 - a < RUN ? x1 - a : RUN;
         if (geometric) {
             wp_proj_to_dir_row(proj, pl, a + 0.5, 1.0, y + 0.5, n, dx, dy, dz, ok, NULL);
             wp_proj_from_dir_row(proj, n, dx, dy, dz, sp, sx, sy, ok2, NULL);
-            for (int i = 0; i < n; i++) {
+            for (int i = 0; i < n; i++)
                 ok[i] = ok[i] && ok2[i];
-                sx[i] = ok[i] ? sx[i] : 0.5; /* finite for taps_row */
-                sy[i] = ok[i] ? sy[i] : 0.5;
-            }
-            /* Every plane of a projection has the same size. */
-            taps_row(n, sx, sy, p->width, p->height, &t);
         } else {
             memset(ok, 0, (size_t)n);
         }
-        float *dst = p->origin + (ptrdiff_t)y * (ptrdiff_t)p->stride + (ptrdiff_t)a * ch;
-        switch (ch) { /* constant counts, so that the texel loops unroll */
-        case 1: read_run(planes, p, y, a, n, sp, &t, ok, dst, 1); break;
-        case 3: read_run(planes, p, y, a, n, sp, &t, ok, dst, 3); break;
-        case 4: read_run(planes, p, y, a, n, sp, &t, ok, dst, 4); break;
-        default: read_run(planes, p, y, a, n, sp, &t, ok, dst, ch); break;
+        read_at(planes, pl, y, a, n, sp, sx, sy, ok);
+    }
+}
+
+/* A cube face's border row, [a, a + m) of row y, whose texels all lie
+ * beyond the same edge of the face (see cube_run), through a fit: the
+ * texels' centres are points of a line in the face's plane, which the
+ * neighbouring face, another gnomonic view, sees as a line, its positions
+ * (X, Y) = (A + B·t) / (1 + E·t) along it (a ratio of affine functions of
+ * t, with one denominator: the line's component along that face's axis).
+ * Directions at t = 0, 1, 2 (the run's first, middle and last centre) fit
+ * A, B and E; those at t = ½ and 3⁄2 check the fit, to 1e-9 texel, and all
+ * five that one plane holds the run. False, with nothing written, where
+ * they do not. */
+static bool fit_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int a, int m)
+{
+    double dx[5], dy[5], dz[5], X[5], Y[5];
+    int sp[RUN];
+    unsigned char ok[RUN], ok2[5];
+    wp_proj_to_dir_row(proj, pl, a + 0.5, (m - 1) / 4.0, y + 0.5, 5, dx, dy, dz, ok, NULL);
+    wp_proj_from_dir_row(proj, 5, dx, dy, dz, sp, X, Y, ok2, NULL);
+    for (int k = 0; k < 5; k++)
+        if (!ok[k] || !ok2[k] || sp[k] != sp[0])
+            return false;
+    /* E from the coordinate that varies more along the run. */
+    const double *U = fabs(X[4] - X[0]) >= fabs(Y[4] - Y[0]) ? X : Y;
+    if (U[2] == U[4])
+        return false;
+    double e = (U[0] + U[4] - 2 * U[2]) / (2 * (U[2] - U[4]));
+    double ax = X[0], bx = 0.5 * (X[4] * (1 + 2 * e) - X[0]);
+    double ay = Y[0], by = 0.5 * (Y[4] * (1 + 2 * e) - Y[0]);
+    for (int k = 1; k < 5; k += 2) {
+        double t = 0.5 * k, r = 1 / (1 + e * t);
+        if (!(fabs((ax + bx * t) * r - X[k]) < 1e-9 && fabs((ay + by * t) * r - Y[k]) < 1e-9))
+            return false;
+    }
+    double sx[RUN], sy[RUN], dt = 2.0 / (m - 1);
+    for (int i = 0; i < RUN; i++)
+        sp[i] = sp[0];
+    memset(ok, 1, RUN);
+    for (int c = 0; c < m; c += RUN) {
+        int n = m - c < RUN ? m - c : RUN;
+        for (int i = 0; i < n; i++) {
+            double t = (c + i) * dt, r = 1 / (1 + e * t);
+            sx[i] = (ax + bx * t) * r;
+            sy[i] = (ay + by * t) * r;
         }
+        read_at(planes, pl, y, a + c, n, sp, sx, sy, ok);
+    }
+    return true;
+}
+
+/* How far texel x lies beyond the edges of [0, n), in half texels. */
+static inline int excess(int x, int n)
+{
+    return x < 0 ? -2 * x - 1 : (x >= n ? 2 * (x - n) + 1 : 0);
+}
+
+/* Row y of a cube face's border, [x0, x1). A border texel's direction
+ * lies on the neighbouring face beyond the edge it is farther beyond, and
+ * a run of them beyond the same edge is filled through fit_run, with no
+ * geometry per texel. The diagonals (equally far beyond two edges: which
+ * face holds them is the projection's tie rule), runs too short to fit
+ * and any that fit_run refuses take the geometry. */
+static void cube_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int x0,
+                     int x1)
+{
+    enum { FIT_MIN = 8 };
+    int n = planes[pl].width, ey = excess(y, n);
+    for (int a = x0; a < x1;) {
+        int side = (excess(a, n) > ey) - (excess(a, n) < ey), b = a + 1;
+        while (b < x1 && (excess(b, n) > ey) - (excess(b, n) < ey) == side)
+            b++;
+        if (side == 0 || b - a < FIT_MIN || !fit_run(proj, planes, pl, y, a, b - a))
+            fill_run(proj, planes, pl, y, a, b);
+        a = b;
     }
 }
 
@@ -182,6 +272,8 @@ static void border_run(const wp_proj *proj, wp_plane planes[], int pl, int y, in
 {
     if (proj->cls == &wp_proj_latlong)
         copy_run(&planes[pl], y, x0, x1);
+    else if (proj->cls == &wp_proj_cube)
+        cube_run(proj, planes, pl, y, x0, x1);
     else
         fill_run(proj, planes, pl, y, x0, x1);
 }
