@@ -23,6 +23,7 @@
  */
 #include "fastmath.h"
 #include "filter.h"
+#include "io_private.h" /* wp__advise_huge */
 
 #include <math.h>
 #include <stdlib.h>
@@ -303,6 +304,10 @@ wp_status wp__plane_alloc(wp_plane *p, int width, int height, int channels,
         wp_size_mul(&n, n, sizeof(float)) || !(p->mem = malloc(n)))
         return wp_error_set(err, WP_ERR_INTERNAL,
                             "out of memory for a %zu×%zu input plane", pw, ph);
+    /* Filled on one thread (a pyramid level, its borders twice its
+     * interior at the first levels): huge pages spare it a page fault each
+     * 4 KiB, which cost more than the fill (see image.c). */
+    wp__advise_huge(p->mem, n);
     p->width = width;
     p->height = height;
     p->channels = channels;
