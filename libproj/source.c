@@ -85,15 +85,16 @@ static inline void read_run(const wp_plane planes[], const wp_plane *p, int y, i
         }
         const wp_plane *q = &planes[sp[i]];
         float tx = t->tx[i], ty = t->ty[i];
-        const float *p00 = px(q, t->xa[i], t->ya[i]);
+        ptrdiff_t xa = (ptrdiff_t)t->xa[i] * ch, xb = (ptrdiff_t)t->xb[i] * ch;
+        const float *ra = q->origin + (ptrdiff_t)t->ya[i] * (ptrdiff_t)q->stride;
+        const float *p00 = ra + xa;
         if (tx == 0 && ty == 0) {
             for (int c = 0; c < ch; c++)
                 dst[c] = p00[c];
             continue;
         }
-        const float *p10 = px(q, t->xb[i], t->ya[i]);
-        const float *p01 = px(q, t->xa[i], t->yb[i]);
-        const float *p11 = px(q, t->xb[i], t->yb[i]);
+        const float *rb = q->origin + (ptrdiff_t)t->yb[i] * (ptrdiff_t)q->stride;
+        const float *p10 = ra + xb, *p01 = rb + xa, *p11 = rb + xb;
         float w00 = (1 - tx) * (1 - ty), w10 = tx * (1 - ty), w01 = (1 - tx) * ty,
               w11 = tx * ty;
         for (int c = 0; c < ch; c++)
@@ -103,17 +104,13 @@ static inline void read_run(const wp_plane planes[], const wp_plane *p, int y, i
 
 /* n border texels of row y of plane pl, columns from a on: texel i read
  * at (sx[i], sy[i]) of plane sp[i] where ok[i], else the clamped texel of
- * its own plane. */
+ * its own plane (sx, sy finite everywhere). */
 static void read_at(wp_plane planes[], int pl, int y, int a, int n, const int *sp,
-                    double *sx, double *sy, const unsigned char *ok)
+                    const double *sx, const double *sy, const unsigned char *ok)
 {
     wp_plane *p = &planes[pl];
     int ch = p->channels;
     taps t;
-    for (int i = 0; i < n; i++) {
-        sx[i] = ok[i] ? sx[i] : 0.5; /* finite for taps_row */
-        sy[i] = ok[i] ? sy[i] : 0.5;
-    }
     /* Every plane of a projection has the same size. */
     taps_row(n, sx, sy, p->width, p->height, &t);
     float *dst = p->origin + (ptrdiff_t)y * (ptrdiff_t)p->stride + (ptrdiff_t)a * ch;
@@ -139,10 +136,15 @@ static void fill_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int 
         if (geometric) {
             wp_proj_to_dir_row(proj, pl, a + 0.5, 1.0, y + 0.5, n, dx, dy, dz, ok, NULL);
             wp_proj_from_dir_row(proj, n, dx, dy, dz, sp, sx, sy, ok2, NULL);
-            for (int i = 0; i < n; i++)
+            for (int i = 0; i < n; i++) {
                 ok[i] = ok[i] && ok2[i];
+                sx[i] = ok[i] ? sx[i] : 0.5; /* finite for taps_row */
+                sy[i] = ok[i] ? sy[i] : 0.5;
+            }
         } else {
             memset(ok, 0, (size_t)n);
+            for (int i = 0; i < n; i++)
+                sx[i] = sy[i] = 0.5;
         }
         read_at(planes, pl, y, a, n, sp, sx, sy, ok);
     }
