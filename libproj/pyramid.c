@@ -12,7 +12,10 @@
  * resolution-independent), so its borders are filled by source.c's
  * geometric fill with a projection of the level's size, after all planes
  * of the level exist: a cube face's border at every level comes from the
- * neighbouring faces at that level. Levels 1 and up get a border of
+ * neighbouring faces at that level, a latlong's from across its seam and
+ * poles (source.c does both with little geometry: row copies for the
+ * latlong, a fit a run for the cube; test_ewa's borders() checks every
+ * level's border against the per-texel geometry). Levels 1 and up get a border of
  * WP__EWA_BORDER texels, wider than any footprint ewa.c reads there
  * (or, at levels smaller than that, their own size: border_of);
  * level 0 is the source's own plane with its border of WP__BORDER (ewa.c

@@ -34,10 +34,16 @@
  * the footprint at the chosen level and up to 16 times that along (the
  * eccentricity clamp) where a latlong's rows converge to its poles.
  * The pyramids of ewa_speed 1 512 (a 1024 × 512 latlong and a 256 cube)
- * take 0.44G instructions, 71 % of them the borders' geometric fill
- * (source.c's fill_run: 116 texels around every level, or the level's
- * size where that is less), 18 % the directions it needs, the reduction
- * itself 4 %.
+ * take 0.146G instructions (0.44G before the fill's fast paths; the
+ * whole program's total 0.54G, from 0.84G), 88 % of them the borders'
+ * fill (116 texels around every level, or the level's size where that is
+ * less: 0.51M latlong and 0.94M cube texels): 117M the cube's runs
+ * (source.c's fit_run and fill_run; 85M of it the bilinear reads with
+ * their taps, 7M the fits' directions), the rest the runs' bookkeeping
+ * and the latlong's row copies; the reduction itself is 11 %.
+ * End to end, cube2latlong -j 1 from a 1024 cube (16-bit PNG, 6x1) to
+ * 512 × 256 counts 3.19G instructions with EWA against 2.46G bilinear
+ * (3.96G and 2.47G before), the pyramid 0.59G of them (1.35G before).
  */
 #include "bench.h"
 #include "wp_resample.h"
