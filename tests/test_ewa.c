@@ -536,8 +536,8 @@ static void pyramid(void)
  * centre copied; a latlong's reads wrap around its seam). source.c
  * copies a latlong's texels instead (these values: its wrap and pole rows
  * land on centres, or for an odd width over the pole halfway between two,
- * whose mean at the seam the geometric read once clamped to one of them,
- * up to 0.5 off here) and reads the others through the row forms. */
+ * whose mean wraps around the seam, where a clamped read takes one of the
+ * two, up to 0.5 off here) and fits a cube's runs to a few directions. */
 static double border_ref(const wp_proj *p, const wp_plane planes[], int pl, int x, int y,
                          int c)
 {
