@@ -17,9 +17,10 @@
  * as lines, their positions a ratio of affine functions fitted to five
  * directions a run (cube_run, fit_run). Both give the geometric fill's
  * values (test_ewa compares every level's border with it). Other
- * projections repeat their edge pixels. Filters then never test bounds or know of seams. The
- * same fill serves every level of a mip pyramid (pyramid.c): projections
- * are resolution-independent, so a level is the projection at its size.
+ * projections repeat their edge pixels. Filters then never test bounds
+ * or know of seams. The same fill serves every level of a mip pyramid
+ * (pyramid.c): projections are resolution-independent, so a level is the
+ * projection at its size.
  */
 #include "fastmath.h"
 #include "filter.h"
