@@ -1,5 +1,6 @@
-/* io_private.h — private to the I/O module (io.cpp, io_common.c and the
- * loadable OpenImageIO backend io_oiio.cpp); not installed.
+/* io_private.h — private to the I/O module (io.cpp, io_common.c, the
+ * codecs and the loadable OpenImageIO backend io_oiio.cpp), and the page
+ * advice of image.c that the planes of source.c share; not installed.
  *
  * The OpenImageIO backend is a separate shared object, loaded with dlopen
  * the first time a format that the built-in codecs do not handle is read

@@ -131,7 +131,7 @@ static void fill_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int 
     double dx[RUN], dy[RUN], dz[RUN], sx[RUN], sy[RUN];
     int sp[RUN];
     unsigned char ok[RUN], ok2[RUN];
-    bool geometric = proj->cls->border == WP_BORDER_GEOMETRIC;
+    bool geometric = proj->cls->border != WP_BORDER_CLAMP;
     for (int a = x0; a < x1; a += RUN) {
         int n = x1 - a < RUN ? x1 - a : RUN;
         if (geometric) {
@@ -274,12 +274,11 @@ static void copy_run(wp_plane *p, int y, int x0, int x1)
 static void border_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int x0,
                        int x1)
 {
-    if (proj->cls == &wp_proj_latlong)
-        copy_run(&planes[pl], y, x0, x1);
-    else if (proj->cls == &wp_proj_cube)
-        cube_run(proj, planes, pl, y, x0, x1);
-    else
-        fill_run(proj, planes, pl, y, x0, x1);
+    switch (proj->cls->border) {
+    case WP_BORDER_WRAP_POLES: copy_run(&planes[pl], y, x0, x1); break;
+    case WP_BORDER_CUBE_FACES: cube_run(proj, planes, pl, y, x0, x1); break;
+    default: fill_run(proj, planes, pl, y, x0, x1); break;
+    }
 }
 
 void wp__fill_border(const wp_proj *proj, wp_plane planes[], int pl)

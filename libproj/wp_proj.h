@@ -57,8 +57,15 @@ typedef struct wp_proj wp_proj;
 
 /* How a plane's borders are filled for filtering. */
 typedef enum wp_border {
-    WP_BORDER_GEOMETRIC, /* from the direction beyond the edge (latlong, cube) */
-    WP_BORDER_CLAMP      /* repeat the edge pixel (maps with an outer rim) */
+    WP_BORDER_GEOMETRIC, /* from the direction beyond the edge (equal-area, half cube) */
+    WP_BORDER_CLAMP,     /* repeat the edge pixel (maps with an outer rim) */
+    /* Geometric, and known to be texel copies: the rows continue across
+     * the ±180° seam and, half a turn round, over the poles (latlong). */
+    WP_BORDER_WRAP_POLES,
+    /* Geometric, and the planes are a cube's faces seen from its centre:
+     * a row beyond a face's edge is a straight line on the next face,
+     * found from a few directions (cube). */
+    WP_BORDER_CUBE_FACES
 } wp_border;
 
 /* A row of Jacobians as six arrays, one per entry, so that the row loops

@@ -170,7 +170,7 @@ static void solid_angle(const wp_proj_class *cls)
     double want = cls->solid_angle > 0 ? cls->solid_angle : 4 * M_PI;
     /* The orthographic fisheye's area element, like the mirror ball's,
      * grows without bound at its rim. */
-    double tol = cls == &wp_proj_mirrorball || cls == &wp_proj_orthographic ? 0.05 : (cls->planes == 6 || cls->border == WP_BORDER_GEOMETRIC) ? 1e-4 : 0.01;
+    double tol = cls == &wp_proj_mirrorball || cls == &wp_proj_orthographic ? 0.05 : (cls->planes == 6 || cls->border != WP_BORDER_CLAMP) ? 1e-4 : 0.01;
     CHECK(fabs(total / want - 1) < tol, "%s: total solid angle %.6f × 4π (expected %.6f)",
           cls->name, total / (4 * M_PI), want / (4 * M_PI));
 }
