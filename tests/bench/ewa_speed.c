@@ -27,7 +27,8 @@
  * 149, 150 and 85); to_dir 7.7, 8.0, 4.3, from_dir 7.2, 7.5, 11.6, chain
  * 12.1, 12.3, 12.1. Case 3's bilinear fell with the cube's branch-free
  * inverse (from_dir_row 69 → 20).
- * With 2 … 4 texels across, this session's walks gave 958 and 888 in
+ * With 2 … 4 texels across (the level choice before WP__EWA_MINOR = 4),
+ * the walks gave 958 and 888 in
  * cases 1 and 3: the wider level choice is cheaper at 4:1, as fewer
  * pixels blend two levels. Of the 958 then: 473 the per-pixel loop with
  * its level walks inlined (a box at most 4 texels wide is walked two
