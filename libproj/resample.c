@@ -74,15 +74,18 @@ WP__ROW_CLONES static void rotate(int n, const double (*R)[3], double *restrict 
 
 /* The directions of samples (x0 + i·step, y) of the output's plane dst,
  * i < n, turned by the rotation R (NULL: none); with jac, their Jacobians
- * Jt = ∂d/∂(x, y) too, before the rotation (chain applies it). */
+ * Jt = ∂d/∂(x, y) too, turned alike. */
 static void trace_dirs(const wp_proj *dst, const double (*R)[3], trace *t, int plane,
                        double x0, double step, double y, int n, bool jac)
 {
     wp_jac_row jt = jac_row(t->jt);
     wp_proj_to_dir_row(dst, plane, x0, step, y, n, t->dx, t->dy, t->dz, t->ok,
                        jac ? &jt : NULL);
-    if (R)
-        rotate(n, R, t->dx, t->dy, t->dz);
+    if (!R)
+        return;
+    rotate(n, R, t->dx, t->dy, t->dz);
+    for (int a = 0; jac && a < 2; a++)
+        rotate(n, R, t->jt[a][0], t->jt[a][1], t->jt[a][2]);
 }
 
 static const double (*rotation_of(const job *jb))[3]
@@ -123,31 +126,21 @@ static void trace_row(const job *jb, trace *t, int plane, double x0, double step
                    ostep);
 }
 
-/* J = Jf · R · Jt for n pixels (R = NULL: the identity), entry by entry
- * from the rows' arrays. Four pixels' 2×2 matrices make a 4×4 transpose
- * into J; the vectoriser does that in 24 shuffles where in-lane unpacks
- * and lane swaps take 8, so with GNU C's vectors it is written out, four
- * pixels at a time: the arrays are padded with zeros to a multiple of
- * four (J has room). */
+/* J = Jf · Jt for n pixels, entry by entry from the rows' arrays (Jt
+ * already turned by the rotation). Four pixels' 2×2 matrices make a 4×4
+ * transpose into J; the vectoriser does that in 24 shuffles where in-lane
+ * unpacks and lane swaps take 8, so with GNU C's vectors it is written
+ * out, four pixels at a time: the arrays are padded with zeros to a
+ * multiple of four (J has room). */
 #if defined(__clang__) || (defined(__GNUC__) && __GNUC__ >= 12)
 typedef double v4 __attribute__((vector_size(4 * sizeof(double))));
-#define ALWAYS_INLINE __attribute__((always_inline)) inline
 
 /* (Through pointers: vectors passed by value change the ABI where AVX
  * is off.) */
-static ALWAYS_INLINE void load4(v4 *v, const double *p) { memcpy(v, p, sizeof *v); }
-static ALWAYS_INLINE void store4(double (*p)[2], const v4 *v) { memcpy(p, v, sizeof *v); }
+static inline void load4(v4 *v, const double *p) { memcpy(v, p, sizeof *v); }
+static inline void store4(double (*p)[2], const v4 *v) { memcpy(p, v, sizeof *v); }
 
-static ALWAYS_INLINE void rotate4(const double (*R)[3], v4 *x, v4 *y, v4 *z)
-{
-    v4 a = *x, b = *y, c = *z;
-    *x = R[0][0] * a + R[0][1] * b + R[0][2] * c;
-    *y = R[1][0] * a + R[1][1] * b + R[1][2] * c;
-    *z = R[2][0] * a + R[2][1] * b + R[2][2] * c;
-}
-
-static ALWAYS_INLINE void chain_rows(int n, const double (*R)[3], trace *t,
-                                     double (*J)[2][2])
+WP__ROW_CLONES static void chain(int n, trace *t, double (*J)[2][2])
 {
     for (int i = n; i % 4; i++)
         for (int r = 0; r < 2; r++)
@@ -161,10 +154,6 @@ static ALWAYS_INLINE void chain_rows(int n, const double (*R)[3], trace *t,
         load4(&a0, t->jt[0][0] + i), load4(&a1, t->jt[0][1] + i);
         load4(&a2, t->jt[0][2] + i), load4(&b0, t->jt[1][0] + i);
         load4(&b1, t->jt[1][1] + i), load4(&b2, t->jt[1][2] + i);
-        if (R) {
-            rotate4(R, &a0, &a1, &a2);
-            rotate4(R, &b0, &b1, &b2);
-        }
         v4 e00 = f0 * a0 + f1 * a1 + f2 * a2, e01 = f0 * b0 + f1 * b1 + f2 * b2;
         v4 e10 = g0 * a0 + g1 * a1 + g2 * a2, e11 = g0 * b0 + g1 * b1 + g2 * b2;
         v4 l0 = __builtin_shufflevector(e00, e01, 0, 4, 2, 6);
@@ -180,34 +169,16 @@ static ALWAYS_INLINE void chain_rows(int n, const double (*R)[3], trace *t,
     }
 }
 #else
-static inline void chain_rows(int n, const double (*R)[3], trace *t, double (*J)[2][2])
+WP__ROW_CLONES static void chain(int n, trace *t, double (*J)[2][2])
 {
-    for (int i = 0; i < n; i++) {
-        double a[2][3], b[2][3];
-        for (int k = 0; k < 2; k++)
-            for (int c = 0; c < 3; c++)
-                a[k][c] = t->jt[k][c][i];
-        for (int k = 0; R && k < 2; k++) {
-            for (int r = 0; r < 3; r++)
-                b[k][r] = R[r][0] * a[k][0] + R[r][1] * a[k][1] + R[r][2] * a[k][2];
-            memcpy(a[k], b[k], sizeof b[k]);
-        }
+    for (int i = 0; i < n; i++)
         for (int r = 0; r < 2; r++)
             for (int k = 0; k < 2; k++)
-                J[i][r][k] = t->jf[r][0][i] * a[k][0] + t->jf[r][1][i] * a[k][1] +
-                             t->jf[r][2][i] * a[k][2];
-    }
+                J[i][r][k] = t->jf[r][0][i] * t->jt[k][0][i] +
+                             t->jf[r][1][i] * t->jt[k][1][i] +
+                             t->jf[r][2][i] * t->jt[k][2][i];
 }
 #endif
-
-WP__ROW_CLONES static void chain(int n, const double (*R)[3], trace *t,
-                                 double (*J)[2][2])
-{
-    if (R)
-        chain_rows(n, R, t, J);
-    else
-        chain_rows(n, NULL, t, J);
-}
 
 /* EWA's footprints: samples (x0 + i, y) of plane of out, i < n ≤
  * EWA_TRACE, their positions in the input projection in and the chain J =
@@ -220,7 +191,7 @@ static void footprints(const wp_proj *in, const wp_proj *out, const double (*R)[
     wp_proj_from_dir_row(in, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy, t->ok2, &jf);
     for (int i = 0; i < n; i++)
         t->ok[i] &= t->ok2[i];
-    chain(n, R, t, t->J);
+    chain(n, t, t->J);
 }
 
 /* For tests (filter.h): footprints into the caller's arrays. */
