@@ -166,22 +166,6 @@ static double pixels_to_zero(bool cube, const wp_layout *L, int N, int W, int H,
 static double meridian_x(const double *d) { return d[0]; } /* lon 0 and ±180° */
 static double meridian_z(const double *d) { return d[2]; } /* lon ±90° */
 
-/* The pixel of a 6x1 strip of N-wide cells holding direction d. */
-static void cube_pixel(const wp_layout *L, int N, const double d[3], int *x, int *y)
-{
-    int a = 0;
-    for (int i = 1; i < 3; i++)
-        if (fabs(d[i]) > fabs(d[a]))
-            a = i;
-    const wp_layout_cell *c = &L->cell[2 * a + (d[a] < 0)];
-    double m = fabs(d[a]), u = 0, v = 0;
-    for (int i = 0; i < 3; i++)
-        u += d[i] * c->U[i] / m, v += d[i] * c->V[i] / m;
-    int px = (int)floor((u + 1) * N / 2), py = (int)floor((v + 1) * N / 2);
-    *x = c->col * N + (px < 0 ? 0 : px >= N ? N - 1 : px);
-    *y = py < 0 ? 0 : py >= N ? N - 1 : py;
-}
-
 /* Which cube face holds direction d: 2 · axis, plus 1 if negative. */
 static int face_of(const double d[3])
 {
@@ -190,6 +174,18 @@ static int face_of(const double d[3])
         if (fabs(d[i]) > fabs(d[a]))
             a = i;
     return 2 * a + (d[a] < 0);
+}
+
+/* The pixel of a 6x1 strip of N-wide cells holding direction d. */
+static void cube_pixel(const wp_layout *L, int N, const double d[3], int *x, int *y)
+{
+    const wp_layout_cell *c = &L->cell[face_of(d)];
+    double m = fabs(d[c->face / 2]), u = 0, v = 0;
+    for (int i = 0; i < 3; i++)
+        u += d[i] * c->U[i] / m, v += d[i] * c->V[i] / m;
+    int px = (int)floor((u + 1) * N / 2), py = (int)floor((v + 1) * N / 2);
+    *x = c->col * N + (px < 0 ? 0 : px >= N ? N - 1 : px);
+    *y = py < 0 ? 0 : py >= N ? N - 1 : py;
 }
 
 typedef struct cell_info {
