@@ -19,7 +19,7 @@ zlib_dep = dependency('zlib')
 add_project_arguments('-D_XOPEN_SOURCE=700', language : 'c')
 # Nothing reads errno after a math call or tests floating-point exception
 # flags; without these the compiler does not vectorise loops over sqrt or
-# with comparisons (the engine's rows, libproj/resample.c). Results are
+# with comparisons (the engine's rows, libproj/sampling/resample.c). Results are
 # unchanged: both only let the compiler drop side effects nobody reads.
 add_project_arguments('-fno-math-errno', '-fno-trapping-math',
                       language : ['c', 'cpp'])

@@ -1,3 +1,15 @@
+# libproj/ — the library, a folder per subsystem. Each folder's
+# meson.build lists its files and says what it holds and which folders it
+# may use; the public headers (wp_*.h, and worldproj.h that includes them
+# all) stay here, at the top, and are installed under worldproj/. Private
+# headers sit beside their code and are included by their folder's name
+# ("sampling/sampling.h"). The calls run one way, never back:
+#
+#   tools → lighting → envmap → camera → sampling → proj → core
+#   tools → io → core          tools → scene → core
+#
+# tests/tree.py holds every include and every call between files to it.
+
 libproj_headers = files(
   'worldproj.h',
   'wp_error.h',
@@ -17,48 +29,10 @@ libproj_headers = files(
   'wp_frames.h',
 )
 
-libproj_sources = files(
-  'error.c',
-  'image.c',
-  'rotation.c',
-  'proj.c',
-  'azimuthal.c',
-  'proj_latlong.c',
-  'proj_equalarea.c',
-  'proj_cube.c',
-  'proj_angular.c',
-  'proj_mirrorball.c',
-  'proj_halfcube.c',
-  'fisheye.c',
-  'proj_fisheye_equidistant.c',
-  'proj_fisheye_equisolid.c',
-  'proj_fisheye_orthographic.c',
-  'proj_fisheye_stereographic.c',
-  'proj_fisheye_polynomial.c',
-  'proj_persp.c',
-  'circle.c',
-  'photo.c',
-  'layout.c',
-  'source.c',
-  'filter.c',
-  'pyramid.c',
-  'ewa.c',
-  'resample.c',
-  'scene.c',
-  'envmap.c',
-  'io.cpp',
-  'io_exr.cpp',
-  'io_jpeg.c',
-  'io_common.c',
-  'io_png.c',
-  'io_module.c',
-  'color.cpp',
-  'convolve.c',
-  'sh.c',
-  'prefilter.c',
-  'shade.c',
-  'frames.c',
-)
+libproj_sources = []
+foreach d : ['core', 'io', 'proj', 'sampling', 'camera', 'envmap', 'lighting', 'scene']
+  subdir(d)
+endforeach
 
 # OpenImageIO is not linked: formats the built-in codecs do not handle go
 # to the module below, loaded on first use (io_module.c finds it).
@@ -77,8 +51,8 @@ worldproj_dep = declare_dependency(link_with : libworldproj.get_static_lib(),
 
 # The OpenImageIO backend, with its own copies of the few state-free
 # helpers it uses.
-oiio_module = shared_module('worldproj-oiio', 'io_oiio.cpp',
-  objects : libworldproj.get_shared_lib().extract_objects('error.c', 'image.c', 'io_common.c'),
+oiio_module = shared_module('worldproj-oiio', libproj_oiio_source,
+  objects : libworldproj.get_shared_lib().extract_objects(libproj_core + libproj_io_common),
   name_prefix : '',
   dependencies : [oiio_dep, m_dep],
   gnu_symbol_visibility : 'hidden',

@@ -1,7 +1,7 @@
 /* test_ewa.c — the EWA filter and its mip pyramids.
  *
  * White-box checks of the ellipse a Jacobian gives, the weight table and
- * the level selection (through the private filter.h); then through the
+ * the level selection (through the private sampling/sampling.h); then through the
  * engine: constants stay constant for every projection pair with
  * rotation and minification; solid-angle-weighted mean radiance is
  * preserved; a checkerboard far finer than the output comes out flat grey
@@ -11,7 +11,7 @@
  */
 #include "check.h"
 #include "geometry_check.h"
-#include "filter.h"
+#include "sampling/sampling.h"
 #include "wp_convolve.h"
 #include "wp_resample.h"
 #include "wp_scene.h"

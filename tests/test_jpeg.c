@@ -1,4 +1,4 @@
-/* test_jpeg.c — the direct JPEG codec (libproj/io_jpeg.c) against the
+/* test_jpeg.c — the direct JPEG codec (libproj/io/io_jpeg.c) against the
  * OpenImageIO module it replaces, which stays the reference.
  *
  * JPEGs of every kind the reader handles are made here with libjpeg (gray,
@@ -18,7 +18,7 @@
  */
 #define _XOPEN_SOURCE 700
 
-#include "io_private.h"
+#include "io/io_private.h"
 #include "wp_color.h"
 #include "wp_io.h"
 

@@ -1,4 +1,4 @@
-/* test_png.c — the direct PNG reader and writer (libproj/io_png.c)
+/* test_png.c — the direct PNG reader and writer (libproj/io/io_png.c)
  * against the OpenImageIO module, which they replace for PNG.
  *
  * PNGs of every colour type, depth, interlacing, tRNS, gAMA/sRGB and text
@@ -16,7 +16,7 @@
  */
 #define _GNU_SOURCE
 
-#include "io_private.h"
+#include "io/io_private.h"
 #include "wp_color.h"
 
 #include <stdint.h>

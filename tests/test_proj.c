@@ -11,7 +11,7 @@
  * checked against libm's atan2 over every octant and the signed zeros.
  */
 #include "check.h"
-#include "fastmath.h"
+#include "core/fastmath.h"
 #include "wp_proj.h"
 
 #include <math.h>

@@ -7,7 +7,7 @@
  * the derivatives of the output → input mapping, for every pair.
  */
 #include "check.h"
-#include "filter.h"
+#include "sampling/sampling.h"
 #include "geometry_check.h"
 #include "wp_resample.h"
 #include "wp_scene.h"

@@ -1,4 +1,4 @@
-/* test_shade.c — Greene's spheres (libproj/shade.c) against analytic
+/* test_shade.c — Greene's spheres (libproj/lighting/shade.c) against analytic
  * truth: a constant environment gives a constant sphere (dc + sc)·L; a
  * direction-encoded environment on the mirror sphere gives each pixel's
  * reflected direction, and through refraction Snell's refracted one; the

@@ -6,7 +6,7 @@
  * input; written in any projection, and the SH coefficients as JSON.
  *
  * Parse, read, identify, project (or reduce), render a function source
- * through the engine, write. The mathematics is in libproj/sh.c and
+ * through the engine, write. The mathematics is in libproj/lighting/sh.c and
  * convolve.c.
  */
 #include "cli.h"

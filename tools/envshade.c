@@ -8,7 +8,7 @@
  *
  * Parse, read, make the cube (unless the input is one) and its pyramid,
  * make the diffuse table, render the spheres in the library
- * (libproj/shade.c), write.
+ * (libproj/lighting/shade.c), write.
  */
 #include "cli.h"
 

@@ -3,7 +3,7 @@
  * level (cosine power or GGX), written as one tiled, mip-mapped OpenEXR
  * cube (what OpenImageIO's texture system reads) or one file per level.
  *
- * Parse, read, identify, prefilter in the library (libproj/prefilter.c),
+ * Parse, read, identify, prefilter in the library (libproj/lighting/prefilter.c),
  * join each level's faces in the layout, write.
  */
 #include "cli.h"

@@ -1,4 +1,4 @@
-/* png_speed.c — the direct PNG codec (libproj/io_png.c) timed alone:
+/* png_speed.c — the direct PNG codec (libproj/io/io_png.c) timed alone:
  * encoding an image with 1, 2, … threads, and with the OpenImageIO module
  * when it loads; decoding the result both ways. Best of RUNS runs each,
  * wall and process CPU time, the encoded size.
@@ -10,7 +10,7 @@
  * (default uint8) to /dev/null-like memory files, so disks do not count.
  */
 #define _GNU_SOURCE
-#include "io_private.h"
+#include "io/io_private.h"
 
 #include <math.h>
 #include <string.h>

@@ -27,7 +27,7 @@ check "message names the file and the module" sh -c \
     'grep -q "^cube2latlong: out.tif: .*OpenImageIO module.*no-such-module.so" .stderr'
 check "no partial output" sh -c '! ls -a | grep -q "out\.tif"'
 
-# PNG is read and written directly (libproj/io_png.c): files, pipes, every
+# PNG is read and written directly (libproj/io/io_png.c): files, pipes, every
 # pixel type; its image data one valid zlib stream (Python's zlib checks
 # the adler32 of the strips compressed in parallel) of the right size.
 envgen -q --size 64 sky sky.exr
@@ -71,7 +71,7 @@ check "PNG in and out do not load the module" sh -c \
     'LD_DEBUG=files cube2latlong -q cube.png out.png 2>&1 | grep -c worldproj-oiio | grep -qx 0'
 check "PNG output is there" test -s out.png
 
-# JPEG is read and written directly (libproj/io_jpeg.c; tests/test_jpeg.c
+# JPEG is read and written directly (libproj/io/io_jpeg.c; tests/test_jpeg.c
 # compares it with the module): files and pipes work without the module.
 export WORLDPROJ_OIIO_MODULE=$WORK/no-such-module.so
 check "JPEG written without the module" cube2latlong -q cube.exr ll.jpg

@@ -1,0 +1,11 @@
+# camera/ — what cameras give and take: photographs in (the fisheye image
+# circle, circle.c; EXIF orientation and the coverage alpha of a map that
+# does not cover the sphere, photo.c) and frames out (dome presets, camera
+# paths and motion blur, frames.c).
+# Public headers: wp_fisheye.h (circles, orientation), wp_frames.h.
+# May use: sampling, proj, core.
+libproj_sources += files(
+  'circle.c',
+  'photo.c',
+  'frames.c',
+)

@@ -1,0 +1,224 @@
+/* envmap.c — from image files to sources and back (see wp_envmap.h).
+ *
+ * Input cubes are split into six faces in memory orientation before the
+ * source is built; outputs are rendered by the engine straight into the
+ * file images, each cube face into its cell of the requested layout. The projection is written into metadata so
+ * that the next tool in a pipeline needs no options.
+ *
+ * An input in a projection that does not cover the sphere (the half cube,
+ * a fisheye: solid_angle > 0) and has no alpha gets one, in place, before
+ * its source is made (wp_image_add_coverage_alpha: 1 where the projection
+ * has a direction, 0 elsewhere), so that every output rendered from it
+ * says with alpha 0 where nothing was seen, and a rendered half cube or
+ * cube is premultiplied like any other image with alpha.
+ */
+#include "wp_envmap.h"
+#include "wp_fisheye.h"
+#include "sampling/sampling.h"
+
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char *const projection_keys[] = {
+    "envmap", "worldproj:projection", "worldproj:layout",
+    "worldproj:face-order", "worldproj:face-rotation",
+};
+
+wp_status wp_envmap_identify(const wp_image *img, const char *projection,
+                             const wp_layout *layout,
+                             const wp_proj_class *fallback,
+                             wp_envmap_kind *kind, wp_error *err)
+{
+    memset(kind, 0, sizeof *kind);
+    const char *name = projection;
+    if (!name) {
+        const char *env = wp_meta_get(&img->meta, "envmap");
+        const char *wp = wp_meta_get(&img->meta, "worldproj:projection");
+        name = wp ? wp : env;
+    }
+    kind->cls = name ? wp_proj_find(name) : fallback;
+    if (!kind->cls)
+        return wp_error_set(err, projection ? WP_ERR_USAGE : WP_ERR_DATA,
+                            "unknown projection '%s'", name);
+    if (kind->cls->planes != 6)
+        return WP_OK;
+    if (layout) {
+        kind->layout = *layout;
+        return WP_OK;
+    }
+    return wp_layout_detect(img, &kind->layout, err);
+}
+
+static wp_status check_latlong_shape(const wp_proj_class *cls, int w, int h,
+                                     wp_error *err)
+{
+    /* A 2:1 map within a pixel or two; others are refused, not stretched. */
+    if (abs(w - 2 * h) > 2 + w / 500)
+        return wp_error_set(err, WP_ERR_DATA,
+                            "a %s map must be 2:1 (width = 2 × height), got %d×%d",
+                            cls->name, w, h);
+    return WP_OK;
+}
+
+wp_status wp_envmap_source(wp_source **out, wp_image *const images[],
+                           int count, const wp_envmap_kind *kind,
+                           wp_error *err)
+{
+    *out = NULL;
+    const wp_proj_class *cls = kind->cls;
+    wp_proj proj;
+    wp_status s;
+    if (cls->planes == 1) {
+        const wp_image *img = images[0];
+        if ((cls == &wp_proj_latlong || cls == &wp_proj_equalarea) &&
+            (s = check_latlong_shape(cls, img->width, img->height, err)) != WP_OK)
+            return s;
+        if ((s = wp_proj_init(&proj, cls, img->width, img->height, err)) != WP_OK)
+            return s;
+        if (cls->solid_angle > 0 &&
+            (s = wp_image_add_coverage_alpha(images[0], &proj, err)) != WP_OK)
+            return s;
+        return wp_source_create(out, &proj, images, err);
+    }
+    wp_image *faces[6] = {0};
+    const wp_layout *L = &kind->layout;
+    if (L->separate) {
+        if (count != 6)
+            return wp_error_set(err, WP_ERR_INTERNAL,
+                                "the faces layout needs six images");
+        for (int f = 0; f < 6; f++) {
+            if (images[f]->width != images[f]->height ||
+                images[f]->width != images[0]->width ||
+                images[f]->height != images[0]->height ||
+                images[f]->channels != images[0]->channels) {
+                s = wp_error_set(err, WP_ERR_DATA,
+                                 "face %s is %d×%d with %d channels; faces must be "
+                                 "square and alike (face %s is %d×%d with %d)",
+                                 wp_face_tag[f], images[f]->width,
+                                 images[f]->height, images[f]->channels,
+                                 wp_face_tag[0], images[0]->width,
+                                 images[0]->height, images[0]->channels);
+                goto done;
+            }
+            if ((s = wp_layout_orient_face(images[f], L, f, false, &faces[f],
+                                           err)) != WP_OK)
+                goto done;
+        }
+    } else if ((s = wp_layout_split(images[0], L, faces, err)) != WP_OK) {
+        return s;
+    }
+    if ((s = wp_proj_init(&proj, cls, faces[0]->width, faces[0]->height, err)) == WP_OK)
+        s = wp_source_create(out, &proj, faces, err);
+done:
+    for (int f = 0; f < 6; f++)
+        wp_image_destroy(faces[f]);
+    return s;
+}
+
+void wp_envmap_default_size(const wp_source *src, const wp_proj_class *cls,
+                            int size, int *w, int *h)
+{
+    if (size <= 0) {
+        /* Keep the angular resolution at the horizon: a cube face spans
+         * 90°, a latlong's height 180°, a disc's diameter 360°. */
+        double deg_per_px = 0.25;
+        if (src && src->planes) {
+            const wp_proj *p = &src->proj;
+            if (p->cls->planes == 6)
+                deg_per_px = 90.0 / p->width;
+            else if (p->cls == &wp_proj_halfcube)
+                deg_per_px = 180.0 / p->width;
+            else if (wp_fisheye_is(p->cls)) {
+                wp_fisheye f;
+                wp_fisheye_get(p, &f);
+                deg_per_px = f.fov / (2 * f.radius);
+            }
+            else if (p->cls == &wp_proj_latlong || p->cls == &wp_proj_equalarea)
+                deg_per_px = 180.0 / p->height;
+            else
+                deg_per_px = 360.0 / (p->width < p->height ? p->width : p->height);
+        }
+        double span = cls->planes == 6 || cls == &wp_proj_halfcube ? 90.0
+                      : (cls == &wp_proj_latlong || cls == &wp_proj_equalarea) ? 180.0
+                                                                               : 360.0;
+        size = (int)lround(span / deg_per_px);
+        if (size < 1)
+            size = 1;
+    }
+    cls->default_size(size, w, h);
+}
+
+wp_status wp_envmap_tag(wp_image *img, const wp_proj_class *cls,
+                        const wp_layout *L, wp_error *err)
+{
+    for (size_t i = 0; i < sizeof projection_keys / sizeof projection_keys[0]; i++)
+        wp_meta_remove(&img->meta, projection_keys[i]);
+    if (cls->planes == 6)
+        return wp_layout_to_meta(L, &img->meta, err);
+    if (cls == &wp_proj_latlong)
+        return wp_meta_set(&img->meta, "envmap", "latlong", err);
+    return wp_meta_set(&img->meta, "worldproj:projection", cls->name, err);
+}
+
+static void copy_like(wp_image *img, const wp_image *like)
+{
+    if (!like || like->channels != img->channels)
+        return;
+    img->type = like->type;
+    img->alpha = like->alpha;
+    memcpy(img->colorspace, like->colorspace, sizeof img->colorspace);
+    memcpy(img->chname, like->chname, sizeof img->chname);
+    img->meta = like->meta;
+}
+
+wp_status wp_envmap_render(const wp_source *src, const wp_proj *dst,
+                           const wp_layout *L, const wp_image *like,
+                           const wp_resample_options *opt, wp_image *out[6],
+                           int *count, wp_error *err)
+{
+    /* The engine writes straight into the file images: a cube face lands
+     * in its cell of the joined image (or its own file) already turned as
+     * the layout wants it, so no face is rendered and then copied. */
+    int planes = dst->cls->planes, n = dst->width;
+    int files = planes == 1 ? 1 : (L->separate ? 6 : 1);
+    int fw = dst->width, fh = dst->height;
+    wp_status s = WP_OK;
+    *count = 0;
+    if (planes == 6 && !L->separate) {
+        if (n > INT_MAX / L->cols || n > INT_MAX / L->rows)
+            return wp_error_set(err, WP_ERR_DATA, "cube faces of %d×%d are too "
+                                "large for a %d×%d layout", n, n, L->cols, L->rows);
+        fw = n * L->cols;
+        fh = n * L->rows;
+    }
+    for (int i = 0; i < files && s == WP_OK; i++) {
+        s = wp_image_create(&out[i], fw, fh, src->channels, err);
+        if (s == WP_OK) {
+            *count = i + 1;
+            copy_like(out[i], like);
+            s = wp_envmap_tag(out[i], dst->cls, L, err);
+        }
+    }
+    wp__out_map map[6];
+    for (int i = 0; i < planes && s == WP_OK; i++) {
+        if (planes == 1) {
+            map[i] = (wp__out_map){out[0]->data, out[0]->channels,
+                                   (ptrdiff_t)out[0]->stride};
+        } else {
+            s = wp__layout_map(L, i, out[L->separate ? i : 0], &map[i], err);
+        }
+    }
+    if (s == WP_OK)
+        s = wp__resample_mapped(src, dst, map, opt, err);
+    if (s != WP_OK) {
+        for (int i = 0; i < *count; i++) {
+            wp_image_destroy(out[i]);
+            out[i] = NULL;
+        }
+        *count = 0;
+    }
+    return s;
+}

@@ -1,0 +1,551 @@
+/* io_exr.cpp — OpenEXR read and written directly with the OpenEXR C++
+ * library: EXR is the pipe format, and going through OpenImageIO cost
+ * every pipeline stage its start-up and a copy of every pixel.
+ *
+ * Reading works from bytes in memory (a mapped file, or standard input
+ * read whole) through a memory-mapped Imf::IStream. The header is parsed
+ * on its own first and checked (size, channels, claimed pixels for the
+ * file's bytes) before OpenEXR allocates anything for the pixels; the
+ * first part, top level of a scanline or tiled file is read as float
+ * straight into the padded image (OpenEXR converts half and uint; uint is
+ * normalised by 2^32 − 1, as OpenImageIO did). Channels come in the order
+ * OpenImageIO gave them: by layer, then R G B Y A before the others, the
+ * others in the file's (alphabetical) order. Samples of all types are
+ * float in memory; img->type is float if any channel is float or uint,
+ * else half. The colour space is "linear" unless an "oiio:ColorSpace"
+ * string says otherwise.
+ *
+ * Writing streams to a file descriptor (seeking, for the line offset
+ * table OpenEXR writes last) or into memory for a pipe, through a band
+ * of clamped rows, so that no whole copy of the image is made. The
+ * `envmap` attribute and its OpenImageIO spelling "textureformat" are
+ * written for "envmap" metadata, "worldproj:*" as strings; nothing
+ * time-dependent, so the same image gives the same bytes.
+ *
+ * Every OpenEXR exception becomes a status here.
+ */
+#include "io/io_private.h"
+
+#include <ImfChannelList.h>
+#include <ImfCompressionAttribute.h>
+#include <ImfEnvmapAttribute.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfIO.h>
+#include <ImfInputFile.h>
+#include <ImfOutputFile.h>
+#include <ImfStandardAttributes.h>
+#include <ImfStringAttribute.h>
+#include <ImfThreading.h>
+#include <ImfTiledOutputFile.h>
+#include <ImfVersion.h>
+#include <Iex.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cfloat>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <strings.h>
+#include <unistd.h>
+
+namespace {
+
+/* Bytes in memory as an OpenEXR input stream (memory-mapped: OpenEXR then
+ * reads chunks in place rather than copying them). */
+class MemIStream : public Imf::IStream {
+  public:
+    MemIStream(const unsigned char *b, size_t n, const char *name)
+        : Imf::IStream(name), b_(b), n_(n) {}
+    bool isMemoryMapped() const override { return true; }
+    bool read(char c[], int n) override
+    {
+        std::memcpy(c, take(n), (size_t)n);
+        return pos_ < n_;
+    }
+    char *readMemoryMapped(int n) override
+    {
+        return const_cast<char *>(reinterpret_cast<const char *>(take(n)));
+    }
+    uint64_t tellg() override { return pos_; }
+    void seekg(uint64_t pos) override { pos_ = pos; }
+
+  private:
+    const unsigned char *take(int n)
+    {
+        if (n < 0 || pos_ > n_ || (size_t)n > n_ - pos_)
+            throw Iex::InputExc("unexpected end of file");
+        const unsigned char *p = b_ + pos_;
+        pos_ += (size_t)n;
+        return p;
+    }
+    const unsigned char *b_;
+    size_t n_;
+    uint64_t pos_ = 0;
+};
+
+/* An output stream to a file descriptor (pwrite at the stream's position,
+ * so that OpenEXR can seek back to its offset table) or, with fd < 0, into
+ * memory. A failed write records errno and throws. */
+class FdOStream : public Imf::OStream {
+  public:
+    explicit FdOStream(int fd) : Imf::OStream("output"), fd_(fd) {}
+    ~FdOStream() override { std::free(buf_.data); }
+    FdOStream(const FdOStream &) = delete;
+    FdOStream &operator=(const FdOStream &) = delete;
+    void write(const char c[], int n) override
+    {
+        if (fd_ < 0) {
+            if (wp__bytes_reserve(&buf_, pos_ + (size_t)n) != 0)
+                throw std::bad_alloc();
+            std::memcpy(buf_.data + pos_, c, (size_t)n);
+            buf_.size = std::max<size_t>(buf_.size, pos_ + (size_t)n);
+        } else {
+            size_t done = 0;
+            while (done < (size_t)n) {
+                ssize_t w = ::pwrite(fd_, c + done, (size_t)n - done, (off_t)(pos_ + done));
+                if (w < 0 && errno == EINTR)
+                    continue;
+                if (w <= 0) {
+                    errno_ = w < 0 ? errno : EIO;
+                    throw Iex::IoExc("write failed");
+                }
+                done += (size_t)w;
+            }
+        }
+        pos_ += (size_t)n;
+    }
+    uint64_t tellp() override { return pos_; }
+    void seekp(uint64_t pos) override { pos_ = pos; }
+    const wp__bytes &bytes() const { return buf_; }
+    int error() const { return errno_; }
+    /* Room for n bytes in memory at once, so that the buffer is not
+     * copied as it grows (a guess: a failure here only means growing),
+     * faulted in at once. */
+    void reserve(size_t n)
+    {
+        if (fd_ < 0 && wp__bytes_reserve(&buf_, n) == 0)
+            wp__populate(buf_.data, buf_.cap);
+    }
+
+  private:
+    int fd_;
+    uint64_t pos_ = 0;
+    wp__bytes buf_ = {nullptr, 0, 0};
+    int errno_ = 0;
+};
+
+/* OpenEXR's thread pool (the library's only global setting, as
+ * OpenImageIO set it): one thread a core for compression. */
+void init_threads()
+{
+    static std::once_flag once;
+    std::call_once(once, [] {
+        unsigned n = std::thread::hardware_concurrency();
+        Imf::setGlobalThreadCount((int)std::min(n ? n : 1u, 64u));
+    });
+}
+
+/* The most pixels a byte of a scanline file compressed this way can hold
+ * (see io.cpp's notes on lying headers): no compression stores at least
+ * two bytes a sample, run lengths 128 samples in 2 bytes, B44 a 4×4 block
+ * in 3 bytes, the deflate-based ones stay under 1032:1, DWA keeps one DC
+ * value per 8×8 block and deflates those. */
+double max_pixels_per_byte(Imf::Compression c)
+{
+    switch (c) {
+    case Imf::NO_COMPRESSION: return 1;
+    case Imf::RLE_COMPRESSION: return 128;
+    case Imf::B44_COMPRESSION:
+    case Imf::B44A_COMPRESSION: return 20;
+    case Imf::ZIP_COMPRESSION:
+    case Imf::ZIPS_COMPRESSION:
+    case Imf::PIZ_COMPRESSION:
+    case Imf::PXR24_COMPRESSION: return 2100;
+    default: return 1e5;
+    }
+}
+
+/* OpenImageIO's channel order: by layer ("" first), then R G B Y A (and
+ * their long names) before the rest, the rest in file order. */
+int channel_rank(const std::string &full)
+{
+    static const char *const special[] = {"R", "Red", "G", "Green", "B", "Blue", "Y",
+                                          "real", "imag", "A", "Alpha", "AR", "RA",
+                                          "AG", "GA", "AB", "BA", "Z", "Depth", "Zback"};
+    size_t dot = full.rfind('.');
+    std::string base = dot == std::string::npos ? full : full.substr(dot + 1);
+    for (size_t i = 0; i < sizeof special / sizeof *special; i++)
+        if (strcasecmp(base.c_str(), special[i]) == 0)
+            return (int)i;
+    return 1000;
+}
+
+struct Channel {
+    std::string name, layer;
+    Imf::PixelType type;
+    int rank, order;
+};
+
+wp_status read_exr(wp_image **out, const unsigned char *data, size_t size,
+                   const wp_read_options &opt, const char *name, wp_error *err)
+{
+    init_threads();
+    MemIStream is(data, size, name);
+    Imf::Header h;
+    int version = 0;
+    try {
+        int magic;
+        is.read(reinterpret_cast<char *>(&magic), 4);
+        is.read(reinterpret_cast<char *>(&version), 4);
+        if (!Imf::isImfMagic(reinterpret_cast<const char *>(&magic)) ||
+            !Imf::supportsFlags(Imf::getFlags(version)))
+            return wp_error_set(err, WP_ERR_DATA, "%s: not an OpenEXR file this library reads",
+                                name);
+        if (Imf::isNonImage(version))
+            return wp_error_set(err, WP_ERR_DATA, "%s: deep OpenEXR files are not supported",
+                                name);
+        h.readFrom(is, version);
+    } catch (const std::exception &e) {
+        return wp_error_set(err, WP_ERR_DATA, "%s: damaged OpenEXR header: %s", name, e.what());
+    }
+    const Imath::Box2i dw = h.dataWindow();
+    long long w = (long long)dw.max.x - dw.min.x + 1, ht = (long long)dw.max.y - dw.min.y + 1;
+    std::vector<Channel> ch;
+    for (auto i = h.channels().begin(); i != h.channels().end(); ++i) {
+        std::string n = i.name();
+        if (i.channel().xSampling != 1 || i.channel().ySampling != 1)
+            return wp_error_set(err, WP_ERR_DATA, "%s: channel %s is subsampled (not supported)",
+                                name, n.c_str());
+        size_t dot = n.rfind('.');
+        ch.push_back({n, dot == std::string::npos ? "" : n.substr(0, dot), i.channel().type,
+                      channel_rank(n), (int)ch.size()});
+    }
+    wp_status s = wp__io_check_header(
+        w > INT32_MAX || w < 0 ? 0 : (int)w, ht > INT32_MAX || ht < 0 ? 0 : (int)ht, 1,
+        (int)std::min<size_t>(ch.size(), 1000), h.hasTileDescription(),
+        max_pixels_per_byte(h.compression()), size, &opt, name, err);
+    if (s != WP_OK)
+        return s;
+    if (h.hasTileDescription()) {
+        /* OpenEXR allocates a tile offset table before reading a pixel:
+         * every tile costs at least its 8-byte offset in the file. */
+        const Imf::TileDescription &td = h.tileDescription();
+        if (td.xSize < 1 || td.ySize < 1 || td.xSize > (1u << 20) || td.ySize > (1u << 20))
+            return wp_error_set(err, WP_ERR_DATA, "%s: damaged OpenEXR header: tiles of %u×%u",
+                                name, td.xSize, td.ySize);
+        double tiles = std::ceil((double)w / td.xSize) * std::ceil((double)ht / td.ySize);
+        if (tiles * 8 > (double)size)
+            return wp_error_set(err, WP_ERR_DATA,
+                                "%s: header claims %.0f tiles in a file of only %zu bytes", name,
+                                tiles, size);
+    }
+    std::stable_sort(ch.begin(), ch.end(), [](const Channel &a, const Channel &b) {
+        if (a.layer != b.layer)
+            return a.layer < b.layer;
+        return a.rank < b.rank;
+    });
+
+    wp_image *img = nullptr;
+    const int C = (int)ch.size();
+    if ((s = wp_image_create_padded(&img, (int)w, (int)ht, C, WP_IMAGE_PAD, err)) != WP_OK)
+        return wp_error_prefix(err, name);
+    bool any_wide = false;
+    try {
+        Imf::FrameBuffer fb;
+        for (int c = 0; c < C; c++) {
+            fb.insert(ch[c].name, Imf::Slice::Make(Imf::FLOAT, img->data + c, dw,
+                                                   sizeof(float) * (size_t)C,
+                                                   sizeof(float) * img->stride));
+            any_wide = any_wide || ch[c].type != Imf::HALF;
+        }
+        is.seekg(0);
+        Imf::InputFile in(is);
+        in.setFrameBuffer(fb);
+        in.readPixels(dw.min.y, dw.max.y);
+    } catch (const std::bad_alloc &) {
+        wp_image_destroy(img);
+        throw;
+    } catch (const std::exception &e) {
+        wp_image_destroy(img);
+        return wp_error_set(err, WP_ERR_DATA, "%s: damaged image data: %s", name, e.what());
+    }
+    img->type = any_wide ? WP_TYPE_FLOAT : WP_TYPE_HALF;
+    img->alpha = -1;
+    for (int c = 0; c < C; c++) {
+        std::snprintf(img->chname[c], WP_CHANNEL_NAME_SIZE, "%s", ch[c].name.c_str());
+        if (img->alpha < 0 && ch[c].layer.empty() &&
+            (ch[c].name == "A" || ch[c].name == "Alpha"))
+            img->alpha = c;
+        if (ch[c].type == Imf::UINT) /* normalised, as OpenImageIO did */
+            for (int y = 0; y < img->height; y++)
+                for (int x = 0; x < img->width; x++)
+                    wp_image_pixel(img, x, y)[c] *= (float)(1.0 / 4294967295.0);
+    }
+    const char *cs = "linear";
+    if (auto *a = h.findTypedAttribute<Imf::StringAttribute>("oiio:ColorSpace"))
+        if (!a->value().empty() && strcasecmp(a->value().c_str(), "linear") != 0 &&
+            strcasecmp(a->value().c_str(), "scene_linear") != 0)
+            cs = a->value().c_str();
+    std::snprintf(img->colorspace, sizeof img->colorspace, "%s", cs);
+
+    const char *envmap = nullptr;
+    if (auto *a = h.findTypedAttribute<Imf::EnvmapAttribute>("envmap"))
+        envmap = a->value() == Imf::ENVMAP_LATLONG ? "latlong"
+                 : a->value() == Imf::ENVMAP_CUBE  ? "cube"
+                                                   : nullptr;
+    else if (auto *t = h.findTypedAttribute<Imf::StringAttribute>("textureformat"))
+        envmap = strcasecmp(t->value().c_str(), "LatLong Environment") == 0   ? "latlong"
+                 : strcasecmp(t->value().c_str(), "CubeFace Environment") == 0 ? "cube"
+                                                                               : nullptr;
+    if (envmap && (s = wp_meta_set(&img->meta, "envmap", envmap, err)) != WP_OK) {
+        wp_image_destroy(img);
+        return wp_error_prefix(err, name);
+    }
+    for (auto i = h.begin(); i != h.end(); ++i) {
+        if (std::strncmp(i.name(), "worldproj:", 10) != 0)
+            continue;
+        auto *a = dynamic_cast<const Imf::StringAttribute *>(&i.attribute());
+        if (a && (s = wp_meta_set(&img->meta, i.name(), a->value().c_str(), err)) != WP_OK) {
+            wp_image_destroy(img);
+            return wp_error_prefix(err, name);
+        }
+    }
+    *out = img;
+    return WP_OK;
+}
+
+/* ---- writing ---------------------------------------------------------- */
+
+bool compression(const char *name, Imf::Compression *c)
+{
+    static const struct {
+        const char *name;
+        Imf::Compression c;
+    } table[] = {{"none", Imf::NO_COMPRESSION},   {"rle", Imf::RLE_COMPRESSION},
+                 {"zips", Imf::ZIPS_COMPRESSION}, {"zip", Imf::ZIP_COMPRESSION},
+                 {"piz", Imf::PIZ_COMPRESSION},   {"pxr24", Imf::PXR24_COMPRESSION},
+                 {"b44", Imf::B44_COMPRESSION},   {"b44a", Imf::B44A_COMPRESSION},
+                 {"dwaa", Imf::DWAA_COMPRESSION}, {"dwab", Imf::DWAB_COMPRESSION}};
+    for (const auto &t : table)
+        if (strcasecmp(name, t.name) == 0) {
+            *c = t.c;
+            return true;
+        }
+    return false;
+}
+
+Imf::PixelType pixel_type(const wp_image *img, const wp_write_options &opt)
+{
+    return wp__exr_type(opt.type ? opt.type : img->type) == WP_TYPE_HALF ? Imf::HALF
+                                                                          : Imf::FLOAT;
+}
+
+/* Channel c's name in the file: its own, or "C<c>" for an unnamed one or
+ * a duplicate (OpenEXR would merge those). */
+const char *channel_name(const wp_image *img, int c, char def[16])
+{
+    const char *n = img->chname[c];
+    bool dup = !n[0];
+    for (int k = 0; k < c && !dup; k++)
+        dup = std::strcmp(img->chname[k], n) == 0;
+    if (!dup)
+        return n;
+    std::snprintf(def, 16, "C%d", c);
+    return def;
+}
+
+/* Rows of packed samples in the file's pixel type (OpenEXR converts
+ * types when reading but not when writing), clamped and finite. */
+class PackedRows {
+  public:
+    PackedRows(const wp_image *img, Imf::PixelType type, size_t rows)
+        : img_(img), type_(type), row_((size_t)img->width * (size_t)img->channels),
+          f_(row_ * rows), h_(type == Imf::HALF ? row_ * rows : 0) {}
+
+    /* Fills the buffer with rows y0 … y1 − 1 of im (img or a level of it). */
+    void fill(const wp_image *im, int y0, int y1)
+    {
+        size_t row = (size_t)im->width * (size_t)im->channels;
+        float lim = type_ == Imf::HALF ? 65504.0f : FLT_MAX;
+        for (int y = y0; y < y1; y++) {
+            float *d = f_.data() + row * (size_t)(y - y0);
+            wp__clamp_finite(d, wp_image_pixel(im, 0, y), row, lim);
+            if (type_ == Imf::HALF) {
+                half *o = h_.data() + row * (size_t)(y - y0);
+                for (size_t i = 0; i < row; i++)
+                    o[i] = half(d[i]);
+            }
+        }
+    }
+
+    /* Slices over the buffer, whose first row is row origin.y of a level
+     * width pixels wide. */
+    Imf::FrameBuffer frame(Imath::V2i origin, int width, int rows) const
+    {
+        Imf::FrameBuffer fb;
+        const size_t C = (size_t)img_->channels, size = type_ == Imf::HALF ? 2 : 4;
+        const char *base = type_ == Imf::HALF ? reinterpret_cast<const char *>(h_.data())
+                                              : reinterpret_cast<const char *>(f_.data());
+        for (int c = 0; c < img_->channels; c++) {
+            char def[16];
+            fb.insert(channel_name(img_, c, def),
+                      Imf::Slice::Make(type_, base + size * (size_t)c, origin, width, rows,
+                                       size * C, size * C * (size_t)width));
+        }
+        return fb;
+    }
+
+  private:
+    const wp_image *img_;
+    Imf::PixelType type_;
+    size_t row_;
+    std::vector<float> f_;
+    std::vector<half> h_;
+};
+
+/* The header for img at w × h (a level of a mip-map may differ from img's
+ * size): channels, compression, envmap and worldproj:* attributes. */
+wp_status make_header(Imf::Header &h, const wp_image *img, const wp_write_options &opt,
+                      bool pipe, const char *name, wp_error *err)
+{
+    Imf::Compression comp = pipe ? Imf::NO_COMPRESSION : Imf::ZIP_COMPRESSION;
+    if (opt.compression && !compression(opt.compression, &comp))
+        return wp_error_set(err, WP_ERR_USAGE,
+                            "%s: unknown EXR compression '%s' (none, rle, zips, zip, piz, "
+                            "pxr24, b44, b44a, dwaa, dwab)",
+                            name, opt.compression);
+    h.compression() = comp;
+    /* zlib's fastest level: a file 4 % larger than OpenEXR's default (4)
+     * is written in 0.7 of the time (a 6 × 1024² strip of halves). */
+    h.zipCompressionLevel() = 1;
+    Imf::PixelType t = pixel_type(img, opt);
+    for (int c = 0; c < img->channels; c++) {
+        char def[16];
+        h.channels().insert(channel_name(img, c, def), Imf::Channel(t));
+    }
+    const char *envmap = wp_meta_get(&img->meta, "envmap");
+    if (envmap && std::strcmp(envmap, "latlong") == 0) {
+        Imf::addEnvmap(h, Imf::ENVMAP_LATLONG);
+        h.insert("textureformat", Imf::StringAttribute("LatLong Environment"));
+    } else if (envmap && std::strcmp(envmap, "cube") == 0) {
+        Imf::addEnvmap(h, Imf::ENVMAP_CUBE);
+        h.insert("textureformat", Imf::StringAttribute("CubeFace Environment"));
+    }
+    for (int i = 0; i < img->meta.count; i++)
+        if (std::strncmp(img->meta.attr[i].name, "worldproj:", 10) == 0)
+            h.insert(img->meta.attr[i].name, Imf::StringAttribute(img->meta.attr[i].value));
+    return WP_OK;
+}
+
+wp_status io_failure(const FdOStream &os, const std::exception &e, const char *name,
+                     wp_error *err)
+{
+    if (os.error())
+        return wp__write_failed(err, name, os.error());
+    if (dynamic_cast<const std::bad_alloc *>(&e))
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
+    return wp_error_set(err, WP_ERR_IO, "%s: %s", name, e.what());
+}
+
+} // namespace
+
+extern "C" {
+
+wp_pixeltype wp__exr_type(wp_pixeltype want)
+{
+    return want == WP_TYPE_UINT8 || want == WP_TYPE_HALF ? WP_TYPE_HALF : WP_TYPE_FLOAT;
+}
+
+wp_status wp__exr_read(wp_image **out, const unsigned char *data, size_t size,
+                       const wp_read_options *opt, const char *name, wp_error *err)
+{
+    *out = nullptr;
+    try {
+        return read_exr(out, data, size, *opt, name, err);
+    } catch (const std::bad_alloc &) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
+    } catch (const std::exception &e) {
+        return wp_error_set(err, WP_ERR_DATA, "%s: %s", name, e.what());
+    }
+}
+
+wp_status wp__exr_write(const wp_image *img, const wp_write_options *opt, bool pipe, int fd,
+                        const char *name, wp_error *err)
+{
+    init_threads();
+    FdOStream os(pipe ? -1 : fd);
+    try {
+        Imf::Header h(img->width, img->height);
+        wp_status s = make_header(h, img, *opt, pipe, name, err);
+        if (s != WP_OK)
+            return s;
+        const size_t row = (size_t)img->width * (size_t)img->channels;
+        /* Bands of at least 64 rows keep OpenEXR's threaded compression
+         * busy; 8 MiB bounds the copy. */
+        size_t band = std::max<size_t>(64, ((size_t)8 << 20) / (row * sizeof(float) + 1));
+        band = std::min(band, (size_t)img->height);
+        PackedRows buf(img, pixel_type(img, *opt), band);
+        /* A pipe's file is held in memory: its uncompressed size (the
+         * pixels, each row's 8-byte chunk header and offset, and room for
+         * the header) is an upper bound that saves the copies of growing. */
+        size_t sample = pixel_type(img, *opt) == Imf::HALF ? 2 : 4;
+        os.reserve((size_t)img->height * (row * sample + 16) + ((size_t)64 << 10));
+        Imf::OutputFile of(os, h);
+        for (int y0 = 0; y0 < img->height; y0 += (int)band) {
+            int y1 = std::min(img->height, y0 + (int)band);
+            buf.fill(img, y0, y1);
+            of.setFrameBuffer(buf.frame(Imath::V2i(0, y0), img->width, y1 - y0));
+            of.writePixels(y1 - y0);
+        }
+    } catch (const std::exception &e) {
+        return io_failure(os, e, name, err);
+    }
+    return pipe ? wp__write_bytes(fd, os.bytes().data, os.bytes().size, name, err) : WP_OK;
+}
+
+wp_status wp__exr_write_mipmap(wp_image *const all[], size_t n, const wp_write_options *opt,
+                               int fd, const char *name, wp_error *err)
+{
+    init_threads();
+    FdOStream os(fd);
+    try {
+        const wp_image *top = all[0];
+        Imf::Header h(top->width, top->height);
+        const char *e = wp_meta_get(&top->meta, "envmap");
+        if (e && std::strcmp(e, "cube") == 0) /* the N × N face OpenImageIO expects */
+            h.displayWindow() = Imath::Box2i(Imath::V2i(0, 0),
+                                             Imath::V2i(top->width - 1, top->width - 1));
+        wp_status s = make_header(h, top, *opt, false, name, err);
+        if (s != WP_OK)
+            return s;
+        h.setTileDescription(Imf::TileDescription(64, 64, Imf::MIPMAP_LEVELS, Imf::ROUND_DOWN));
+        Imf::TiledOutputFile of(os, h);
+        if ((size_t)of.numLevels() != n)
+            return wp_error_set(err, WP_ERR_INTERNAL, "%s: %zu levels for OpenEXR's %d", name,
+                                n, of.numLevels());
+        const Imf::PixelType type = pixel_type(top, *opt);
+        for (size_t l = 0; l < n; l++) {
+            const wp_image *im = all[l];
+            if (im->width != of.levelWidth((int)l) || im->height != of.levelHeight((int)l))
+                return wp_error_set(err, WP_ERR_INTERNAL, "%s: level %zu is %d×%d, not %d×%d",
+                                    name, l, im->width, im->height, of.levelWidth((int)l),
+                                    of.levelHeight((int)l));
+            PackedRows px(im, type, (size_t)im->height);
+            px.fill(im, 0, im->height);
+            of.setFrameBuffer(px.frame(Imath::V2i(0, 0), im->width, im->height));
+            of.writeTiles(0, of.numXTiles((int)l) - 1, 0, of.numYTiles((int)l) - 1, (int)l);
+        }
+    } catch (const std::exception &e) {
+        return io_failure(os, e, name, err);
+    }
+    return WP_OK;
+}
+
+} // extern "C"

@@ -1,0 +1,578 @@
+/* io_oiio.cpp — the OpenImageIO backend, built as a loadable module
+ * (worldproj-oiio.so) so that programs pay for OpenImageIO's hundreds of
+ * libraries only when they read or write a format the built-in codecs do
+ * not handle. It exports one C symbol, wp__oiio_module (io_private.h).
+ *
+ * Reading opens a file by name, or bytes in memory through an IOMemReader
+ * proxy in the format the caller sniffed. The header is checked (size,
+ * channel count, and a claimed size absurd for the number of bytes)
+ * before any pixel memory is allocated, and every pixel is read as float;
+ * an error that OpenImageIO records while decoding (a truncated JPEG)
+ * makes the whole read fail.
+ *
+ * Writing encodes into memory first when the format can (IOVecOutput
+ * proxy) and writes the bytes to the caller's descriptor (standard output
+ * or the caller's temporary file); formats without working proxy support
+ * are written by OpenImageIO to the temporary file's name instead.
+ * Samples are clamped to the output type's largest finite value and NaN
+ * becomes 0 before conversion.
+ *
+ * Metadata: OpenImageIO reports the EXR `envmap` attribute as
+ * "textureformat" = "LatLong Environment" | "CubeFace Environment", and
+ * writes `envmap` when given that "textureformat"; this file translates
+ * that to and from meta "envmap" = "latlong" | "cube". "worldproj:*"
+ * attributes travel as strings (EXR keeps them; other formats as far as
+ * OpenImageIO's writers do, TIFF keeps "textureformat" but not them).
+ * Nothing time-dependent is written (an empty DateTime stops the EXR and
+ * TIFF writers stamping the time), so the same image gives the same bytes.
+ *
+ * Alpha: in memory, colour is associated with (premultiplied by) alpha, as
+ * OpenImageIO and EXR keep it; OpenImageIO converts PNG's unassociated
+ * alpha both ways.
+ *
+ * Every exception stops at the entry points at the bottom.
+ */
+#include "io/io_private.h"
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cfloat>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include <fcntl.h>
+#include <strings.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+using OIIO::ImageInput;
+using OIIO::ImageOutput;
+using OIIO::ImageSpec;
+using OIIO::TypeDesc;
+
+namespace {
+
+
+const int default_max_side = 1 << 20;
+
+/* A header claiming more pixels per byte of a non-tiled file than its
+ * codec can reach is refused: it can only be a lie meant to make us
+ * allocate. The bounds are the codecs' best cases with a margin: Radiance
+ * RLE stores a run of 127 in 2 bytes per component (OpenImageIO reads no
+ * old-style runs); deflate stays under 1032:1, so 1-bit PNG under about
+ * 8300 pixels a byte; baseline and progressive JPEG spend at least a bit
+ * per 8×8 block; OpenEXR's DWA keeps one DC value per 8×8 block and
+ * deflates those (about 33000:1 for a constant image). */
+double max_pixels_per_byte(const char *format, const ImageSpec &spec)
+{
+    if (std::strcmp(format, "openexr") == 0) {
+        /* OpenEXR says how it compressed: no compression stores at least
+         * two bytes a sample, run lengths 128 samples in 2 bytes, B44 a
+         * 4×4 block in 3 bytes, the deflate-based ones stay under 1032:1. */
+        std::string c = spec.get_string_attribute("compression", "none");
+        if (c == "none")
+            return 1;
+        if (c == "rle")
+            return 128;
+        if (c == "b44" || c == "b44a")
+            return 20;
+        if (c == "zip" || c == "zips" || c == "piz" || c == "pxr24")
+            return 2100;
+        return 1e5;
+    }
+    if (std::strcmp(format, "hdr") == 0)
+        return 100;
+    if (std::strcmp(format, "png") == 0 || std::strcmp(format, "jpeg") == 0 ||
+        std::strcmp(format, "bmp") == 0 || std::strcmp(format, "gif") == 0)
+        return 1e4;
+    return 1e5;
+}
+
+/* libpng's default error handler, which OpenImageIO 2.4 keeps, prints
+ * "libpng error: ..." on standard error before OpenImageIO records the same
+ * message; while a PNG is decoded, descriptor 2 points at /dev/null (the
+ * message still reaches the caller through the ImageInput's error). Only
+ * the thread reading is inside the library then, so nothing else is lost. */
+class QuietStderr {
+  public:
+    explicit QuietStderr(bool on)
+    {
+        if (!on)
+            return;
+        std::fflush(stderr);
+        int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+        if (null < 0)
+            return;
+        saved_ = ::fcntl(2, F_DUPFD_CLOEXEC, 3);
+        if (saved_ >= 0 && ::dup2(null, 2) < 0) {
+            ::close(saved_);
+            saved_ = -1;
+        }
+        ::close(null);
+    }
+    ~QuietStderr()
+    {
+        if (saved_ < 0)
+            return;
+        std::fflush(stderr);
+        ::dup2(saved_, 2);
+        ::close(saved_);
+    }
+    QuietStderr(const QuietStderr &) = delete;
+    QuietStderr &operator=(const QuietStderr &) = delete;
+
+  private:
+    int saved_ = -1;
+};
+
+
+/* OpenImageIO keeps a per-thread error string for failed create(); read it
+ * (which clears it) so that a later call does not report a stale one. */
+std::string oiio_global_error()
+{
+    std::string e = OIIO::geterror();
+    return e.empty() ? std::string("unknown error") : e;
+}
+
+/* OpenImageIO messages sometimes span lines; a wp_error is one line. */
+std::string one_line(std::string s)
+{
+    while (!s.empty() && (s.back() == '\n' || s.back() == ' '))
+        s.pop_back();
+    std::replace(s.begin(), s.end(), '\n', ' ');
+    return s;
+}
+
+bool iequal(const char *a, const char *b)
+{
+    return strcasecmp(a, b) == 0;
+}
+
+
+wp_pixeltype type_from_oiio(TypeDesc t)
+{
+    switch (t.basetype) {
+    case TypeDesc::UINT8:
+    case TypeDesc::INT8: return WP_TYPE_UINT8;
+    case TypeDesc::UINT16:
+    case TypeDesc::INT16: return WP_TYPE_UINT16;
+    case TypeDesc::HALF: return WP_TYPE_HALF;
+    default: return WP_TYPE_FLOAT; /* float, double, 32-bit integers */
+    }
+}
+
+/* Checks a header before allocating; file_bytes is 0 when unknown. */
+wp_status check_spec(const ImageSpec &spec, const wp_read_options &opt,
+                     const char *format, unsigned long long file_bytes,
+                     const char *name, wp_error *err)
+{
+    return wp__io_check_header(spec.width, spec.height, spec.depth, spec.nchannels,
+                               spec.tile_width != 0, max_pixels_per_byte(format, spec),
+                               file_bytes, &opt, name, err);
+}
+
+wp_status meta_from_spec(wp_image *img, const ImageSpec &spec,
+                         const char *name, wp_error *err)
+{
+    std::string tf = spec.get_string_attribute("textureformat");
+    const char *envmap = nullptr;
+    if (iequal(tf.c_str(), "LatLong Environment"))
+        envmap = "latlong";
+    else if (iequal(tf.c_str(), "CubeFace Environment"))
+        envmap = "cube";
+    wp_status s;
+    if (envmap && (s = wp_meta_set(&img->meta, "envmap", envmap, err)) != WP_OK)
+        return wp_error_prefix(err, name);
+    for (const auto &p : spec.extra_attribs) {
+        const std::string &n = p.name().string();
+        if (n.compare(0, 10, "worldproj:") != 0)
+            continue;
+        std::string v = p.get_string();
+        if ((s = wp_meta_set(&img->meta, n.c_str(), v.c_str(), err)) != WP_OK)
+            return wp_error_prefix(err, name);
+    }
+    return WP_OK;
+}
+
+/* Opens, checks and reads the first subimage of an opened-to-be input. */
+wp_status read_input(wp_image **out, ImageInput &in, const std::string &oname,
+                     const ImageSpec &config, const wp_read_options &opt,
+                     unsigned long long file_bytes, const char *name,
+                     wp_error *err)
+{
+    QuietStderr quiet(std::strcmp(in.format_name(), "png") == 0);
+    ImageSpec spec;
+    if (!in.open(oname, spec, config)) {
+        std::string e = one_line(in.geterror());
+        return wp_error_set(err, WP_ERR_DATA, "%s: %s", name,
+                            e.empty() ? "not an image file OIIO can read"
+                                      : e.c_str());
+    }
+    wp_status s = check_spec(spec, opt, in.format_name(), file_bytes, name, err);
+    if (s != WP_OK)
+        return s;
+    wp_image *img = nullptr;
+    s = wp_image_create_padded(&img, spec.width, spec.height, spec.nchannels,
+                               WP_IMAGE_PAD, err);
+    if (s != WP_OK)
+        return wp_error_prefix(err, name);
+    bool ok;
+    try {
+        ok = in.read_image(0, 0, 0, spec.nchannels, TypeDesc::FLOAT, img->data,
+                           OIIO::AutoStride,
+                           (OIIO::stride_t)(img->stride * sizeof(float)));
+    } catch (...) {
+        wp_image_destroy(img);
+        throw;
+    }
+    std::string e = one_line(in.geterror());
+    in.close();
+    if (!ok || !e.empty()) {
+        wp_image_destroy(img);
+        return wp_error_set(err, WP_ERR_DATA, "%s: damaged image data: %s",
+                            name, e.empty() ? "read failed" : e.c_str());
+    }
+    img->type = type_from_oiio(spec.format);
+    img->alpha = spec.alpha_channel >= 0 && spec.alpha_channel < spec.nchannels
+                     ? spec.alpha_channel
+                     : -1;
+    for (int c = 0; c < spec.nchannels && c < (int)spec.channelnames.size();
+         c++)
+        if (!spec.channelnames[c].empty())
+            std::snprintf(img->chname[c], WP_CHANNEL_NAME_SIZE, "%s",
+                          spec.channelnames[c].c_str());
+    wp__colorspace_from_oiio(img->colorspace, sizeof img->colorspace,
+                             spec.get_string_attribute("oiio:ColorSpace").c_str(), img->type);
+    if ((s = meta_from_spec(img, spec, name, err)) != WP_OK) {
+        wp_image_destroy(img);
+        return s;
+    }
+    *out = img;
+    return WP_OK;
+}
+
+wp_status read_memory(wp_image **out, const unsigned char *data, size_t size,
+                      const char *fmt, const wp_read_options &opt,
+                      const char *name, wp_error *err)
+{
+    /* OpenImageIO's proxy takes a non-const pointer but only reads. */
+    OIIO::Filesystem::IOMemReader proxy(const_cast<unsigned char *>(data), size);
+    ImageSpec config;
+    void *pp = &proxy;
+    config.attribute("oiio:ioproxy", TypeDesc::PTR, &pp);
+    auto in = ImageInput::create(fmt, false, &config, &proxy);
+    if (!in) {
+        std::string e = one_line(oiio_global_error());
+        return wp_error_set(err, WP_ERR_DATA, "%s: %s data: %s", name, fmt,
+                            e.c_str());
+    }
+    if (!in->supports("ioproxy"))
+        return wp_error_set(err, WP_ERR_DATA,
+                            "%s: %s data cannot be read from a pipe", name,
+                            fmt);
+    return read_input(out, *in, std::string("stdin.") + fmt, config, opt,
+                      size, name, err);
+}
+
+wp_status read_file(wp_image **out, const char *path, const wp_read_options &opt,
+                    unsigned long long bytes, wp_error *err)
+{
+    ImageSpec config;
+    auto in = ImageInput::create(path, false, &config);
+    if (!in) {
+        oiio_global_error();
+        return wp_error_set(err, WP_ERR_DATA,
+                            "%s: not an image file OIIO can read", path);
+    }
+    return read_input(out, *in, path, config, opt, bytes, path, err);
+}
+
+/* ---- writing ---------------------------------------------------------- */
+
+
+/* The pixel type a format gets for a requested type: the request when it
+ * can hold it, else the nearest it can. */
+TypeDesc choose_type(const char *format, wp_pixeltype want)
+{
+    std::string f = format;
+    if (f == "openexr")
+        return want == WP_TYPE_UINT8 || want == WP_TYPE_HALF ? TypeDesc::HALF
+                                                             : TypeDesc::FLOAT;
+    if (f == "png")
+        return want == WP_TYPE_UINT8 ? TypeDesc::UINT8 : TypeDesc::UINT16;
+    if (f == "jpeg")
+        return TypeDesc::UINT8;
+    if (f == "hdr")
+        return TypeDesc::FLOAT;
+    if (f == "tiff" && want == WP_TYPE_HALF)
+        return TypeDesc::FLOAT; /* OIIO writes half TIFF only on request */
+    switch (want) {
+    case WP_TYPE_UINT8: return TypeDesc::UINT8;
+    case WP_TYPE_UINT16: return TypeDesc::UINT16;
+    case WP_TYPE_HALF: return TypeDesc::HALF;
+    default: return TypeDesc::FLOAT;
+    }
+}
+
+/* Clamps n samples into dst: finite and within the output type's range
+ * (integer types are clamped to [0, 1] by OpenImageIO's conversion). */
+void clamp_finite(float *dst, const float *src, size_t n, TypeDesc type)
+{
+    wp__clamp_finite(dst, src, n, type.basetype == TypeDesc::HALF ? 65504.0f : FLT_MAX);
+}
+
+/* A packed clamped copy of the whole image (for tiled writes). */
+std::vector<float> finite_pixels(const wp_image *img, TypeDesc type)
+{
+    size_t row = (size_t)img->width * (size_t)img->channels;
+    std::vector<float> px(row * (size_t)img->height);
+    for (int y = 0; y < img->height; y++)
+        clamp_finite(px.data() + row * (size_t)y, wp_image_pixel(img, 0, y), row, type);
+    return px;
+}
+
+/* Writes a scanline image in bands of rows through a small clamped
+ * buffer, rather than a clamped copy of the whole image: that copy cost as
+ * much as the conversion itself (its page faults above all). Bands of at
+ * least 64 rows keep OpenEXR's threaded compression busy. */
+bool write_rows(ImageOutput &out, const wp_image *img, TypeDesc type)
+{
+    size_t row = (size_t)img->width * (size_t)img->channels;
+    size_t band = std::max<size_t>(64, ((size_t)8 << 20) / (row * sizeof(float) + 1));
+    band = std::min(band, (size_t)img->height);
+    std::vector<float> buf(row * band);
+    for (int y0 = 0; y0 < img->height; y0 += (int)band) {
+        int y1 = std::min(img->height, y0 + (int)band);
+        for (int y = y0; y < y1; y++)
+            clamp_finite(buf.data() + row * (size_t)(y - y0), wp_image_pixel(img, 0, y),
+                         row, type);
+        if (!out.write_scanlines(y0, y1, 0, TypeDesc::FLOAT, buf.data()))
+            return false;
+    }
+    return true;
+}
+
+ImageSpec output_spec(const wp_image *img, const char *format, TypeDesc type,
+                      const wp_write_options &opt, bool pipe)
+{
+    ImageSpec spec(img->width, img->height, img->channels, type);
+    spec.channelnames.clear();
+    for (int c = 0; c < img->channels; c++)
+        spec.channelnames.emplace_back(img->chname[c]);
+    spec.alpha_channel = img->alpha;
+    bool exr = std::strcmp(format, "openexr") == 0;
+    if (exr)
+        spec.attribute("compression",
+                       opt.compression ? opt.compression : pipe ? "none" : "zip");
+    else if (opt.compression)
+        spec.attribute("compression", opt.compression);
+    /* zlib's level 6 (libpng's default) cost a fifth of a whole
+     * conversion; level 1 is several times faster for files a few per
+     * cent larger (3 % on a 4096 × 2048 photograph's cube; the man pages
+     * say so). */
+    if (std::strcmp(format, "png") == 0)
+        spec.attribute("png:compressionLevel", 1);
+    /* The EXR and TIFF writers stamp the time unless given a DateTime: an
+     * empty one keeps the bytes reproducible (TIFF then has no DateTime
+     * tag, EXR an empty capDate). */
+    spec.attribute("DateTime", "");
+    spec.attribute("oiio:ColorSpace", wp__colorspace_to_oiio(img->colorspace));
+    const char *envmap = wp_meta_get(&img->meta, "envmap");
+    if (envmap && std::strcmp(envmap, "latlong") == 0)
+        spec.attribute("textureformat", "LatLong Environment");
+    else if (envmap && std::strcmp(envmap, "cube") == 0)
+        spec.attribute("textureformat", "CubeFace Environment");
+    for (int i = 0; i < img->meta.count; i++)
+        if (std::strncmp(img->meta.attr[i].name, "worldproj:", 10) == 0)
+            spec.attribute(img->meta.attr[i].name, img->meta.attr[i].value);
+    return spec;
+}
+
+/* Formats whose writers work through an IOVecOutput proxy in OpenImageIO
+ * 2.4 (its TIFF writer, for one, produces broken files that way). */
+bool proxy_works(const char *format)
+{
+    static const char *const ok[] = {"openexr", "png", "jpeg", "hdr"};
+    for (const char *f : ok)
+        if (std::strcmp(format, f) == 0)
+            return true;
+    return false;
+}
+
+/* The JPEG writer silently keeps only 3 of any number of channels: refuse
+ * rather than lose data, except for RGBA, whose alpha JPEG conventionally
+ * drops. */
+wp_status check_channels(const wp_image *img, const char *format,
+                         const char *name, wp_error *err)
+{
+    if (std::strcmp(format, "jpeg") == 0 && img->channels != 1 &&
+        img->channels != 3 && !(img->channels == 4 && img->alpha == 3))
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: JPEG holds 1 or 3 channels, not %d", name,
+                            img->channels);
+    return WP_OK;
+}
+
+/* Encodes img with out: into the proxy out was given, or by name. */
+wp_status encode(ImageOutput &out, const std::string &oname,
+                 const ImageSpec &spec, const wp_image *img, TypeDesc type,
+                 const char *name, wp_error *err)
+{
+    if (!out.open(oname, spec)) {
+        std::string e = one_line(out.geterror());
+        return wp_error_set(err, WP_ERR_CANTCREATE, "%s: %s", name,
+                            e.empty() ? "cannot create image" : e.c_str());
+    }
+    /* Only a false return counts: OpenImageIO 2.4's TIFF writer with
+     * libtiff 4.5 records "failed TIFFWriteCustomDirectory() of the Exif
+     * data" for files that are complete and correct. */
+    bool ok = write_rows(out, img, type);
+    ok = out.close() && ok;
+    std::string e = one_line(out.geterror());
+    if (!ok)
+        return wp_error_set(err, WP_ERR_IO, "%s: %s", name,
+                            e.empty() ? "writing the image failed" : e.c_str());
+    return WP_OK;
+}
+
+
+/* Encodes into a memory proxy and writes the bytes to fd, or (a format
+ * whose writer cannot use one) by name to tname. */
+wp_status encode_to(const wp_image *img, const char *what, const wp_write_options &opt,
+                    bool pipe, int fd, const char *tname, const char *name,
+                    wp_error *err)
+{
+    OIIO::Filesystem::IOVecOutput vec;
+    auto out = pipe ? ImageOutput::create(what, &vec) : ImageOutput::create(what);
+    if (!out) {
+        oiio_global_error();
+        if (pipe || opt.format)
+            return wp_error_set(err, WP_ERR_CANTCREATE,
+                                "%s: OIIO cannot write format '%s'", name, what);
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: OIIO cannot write files of this kind", name);
+    }
+    bool use_proxy = out->supports("ioproxy") && proxy_works(out->format_name());
+    if (pipe && !use_proxy)
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: %s cannot be written to a pipe", name,
+                            out->format_name());
+    wp_status s = check_channels(img, out->format_name(), name, err);
+    if (s != WP_OK)
+        return s;
+    use_proxy = use_proxy && (pipe || out->set_ioproxy(&vec));
+    wp_pixeltype want = opt.type ? opt.type : img->type;
+    TypeDesc type = choose_type(out->format_name(), want);
+    ImageSpec spec = output_spec(img, out->format_name(), type, opt, pipe);
+    std::string oname = use_proxy ? std::string("out.") + out->format_name() : tname;
+    s = encode(*out, oname, spec, img, type, name, err);
+    out.reset();
+    if (s != WP_OK || !use_proxy)
+        return s;
+    const std::vector<unsigned char> &bytes = vec.buffer();
+    return wp__write_bytes(fd, bytes.data(), bytes.size(), name, err);
+}
+
+/* Each level is opened as a MIP level of the first (AppendMIPLevel) in
+ * 64 × 64 tiles; a cube ("envmap" = "cube") gets the N × N display window
+ * that OpenImageIO's texture system expects of an N × 6N strip. */
+wp_status mipmap_to(wp_image *const all[], size_t n, const char *what, const char *tname,
+                    const wp_write_options &opt, const char *name, wp_error *err)
+{
+    auto out = ImageOutput::create(what);
+    if (!out) {
+        oiio_global_error();
+        return wp_error_set(err, WP_ERR_CANTCREATE, "%s: OIIO cannot write files of this kind", name);
+    }
+    if (!out->supports("mipmap") || !out->supports("tiles"))
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: %s files cannot hold tiled mip-maps (use .exr or .tif)",
+                            name, out->format_name());
+    wp_pixeltype want = opt.type ? opt.type : all[0]->type;
+    TypeDesc type = choose_type(out->format_name(), want);
+    bool cube = false;
+    if (const char *e = wp_meta_get(&all[0]->meta, "envmap"))
+        cube = std::strcmp(e, "cube") == 0;
+    wp_status s = WP_OK;
+    for (size_t i = 0; i < n && s == WP_OK; i++) {
+        ImageSpec spec = output_spec(all[0], out->format_name(), type, opt, false);
+        spec.width = spec.full_width = all[i]->width;
+        spec.height = spec.full_height = all[i]->height;
+        if (cube)
+            spec.full_height = spec.full_width;
+        spec.tile_width = spec.tile_height = 64;
+        spec.tile_depth = 1;
+        bool ok = out->open(tname, spec, i ? ImageOutput::AppendMIPLevel : ImageOutput::Create);
+        ok = ok && out->write_image(TypeDesc::FLOAT, finite_pixels(all[i], type).data());
+        if (!ok) {
+            std::string e = one_line(out->geterror());
+            s = wp_error_set(err, WP_ERR_IO, "%s: %s", name,
+                             e.empty() ? "writing the mip-map failed" : e.c_str());
+        }
+    }
+    if (!out->close() && s == WP_OK)
+        s = wp_error_set(err, WP_ERR_IO, "%s: %s", name, one_line(out->geterror()).c_str());
+    return s;
+}
+
+/* ---- the module's table ----------------------------------------------- */
+
+wp_status api_read(wp_image **out, const char *path, const unsigned char *data,
+                   size_t size, const char *format, const wp_read_options *opt,
+                   unsigned long long file_bytes, const char *name, wp_error *err)
+{
+    *out = nullptr;
+    return wp__guarded(name, err, [&]() -> wp_status {
+        return data ? read_memory(out, data, size, format, *opt, name, err)
+                    : read_file(out, path, *opt, file_bytes, err);
+    });
+}
+
+wp_status api_encode(const wp_image *img, const char *what, const wp_write_options *opt,
+                     bool pipe, int fd, const char *tname, const char *name,
+                     wp_error *err)
+{
+    return wp__guarded(name, err, [&]() -> wp_status {
+        return encode_to(img, what, *opt, pipe, fd, tname, name, err);
+    });
+}
+
+wp_status api_mipmap(wp_image *const levels[], size_t n, const char *what,
+                     const char *tname, const wp_write_options *opt, const char *name,
+                     wp_error *err)
+{
+    return wp__guarded(name, err, [&]() -> wp_status {
+        return mipmap_to(levels, n, what, tname, *opt, name, err);
+    });
+}
+
+wp_pixeltype api_output_type(const char *what, wp_pixeltype requested)
+{
+    try {
+        auto out = ImageOutput::create(what);
+        if (!out) {
+            OIIO::geterror();
+            return WP_TYPE_UNKNOWN;
+        }
+        return type_from_oiio(choose_type(out->format_name(), requested));
+    } catch (...) {
+        return WP_TYPE_UNKNOWN;
+    }
+}
+
+const wp__oiio_api table = {WP__OIIO_ABI, api_read, api_encode, api_mipmap,
+                            api_output_type};
+
+} // namespace
+
+extern "C" __attribute__((visibility("default"))) const wp__oiio_api *wp__oiio_module(void)
+{
+    return &table;
+}

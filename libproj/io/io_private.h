@@ -1,0 +1,159 @@
+/* io_private.h — private to the I/O module (io.cpp, io_common.c, the
+ * codecs and the loadable OpenImageIO backend io_oiio.cpp); not installed.
+ *
+ * The OpenImageIO backend is a separate shared object, loaded with dlopen
+ * the first time a format that the built-in codecs do not handle is read
+ * or written: linking OpenImageIO (and the hundreds of libraries it
+ * brings) into every program made each start-up cost 0.4 s of dynamic
+ * loading. The module exports one symbol, wp__oiio_module, returning the
+ * table below; the table's abi field must equal WP__OIIO_ABI, so that a
+ * module from another build is refused rather than called wrongly.
+ */
+#ifndef WP_IO_PRIVATE_H
+#define WP_IO_PRIVATE_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "core/pages.h"
+#include "wp_io.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define WP__OIIO_ABI 1
+#define WP__OIIO_MODULE_SYMBOL "wp__oiio_module"
+
+typedef struct wp__oiio_api {
+    int abi; /* WP__OIIO_ABI */
+    /* Reads the first subimage of a file (path) or of size bytes at data
+     * in format (an OpenImageIO format name), with the header checks of
+     * wp__io_check_header; file_bytes is 0 when unknown. */
+    wp_status (*read)(wp_image **out, const char *path, const unsigned char *data,
+                      size_t size, const char *format, const wp_read_options *opt,
+                      unsigned long long file_bytes, const char *name, wp_error *err);
+    /* Encodes img in the format named by what (a format or a file name):
+     * into memory and then to fd when the format's writer can, else by
+     * name into tname (NULL for a pipe, where that is an error). */
+    wp_status (*encode)(const wp_image *img, const char *what,
+                        const wp_write_options *opt, bool pipe, int fd,
+                        const char *tname, const char *name, wp_error *err);
+    /* Writes levels[0 … n−1] (down to 1 × 1) as a tiled mip-map to tname. */
+    wp_status (*write_mipmap)(wp_image *const levels[], size_t n, const char *what,
+                              const char *tname, const wp_write_options *opt,
+                              const char *name, wp_error *err);
+    /* UNKNOWN when OpenImageIO cannot write what. */
+    wp_pixeltype (*output_type)(const char *what, wp_pixeltype requested);
+} wp__oiio_api;
+
+/* The loaded module's table, or NULL with a message naming the module
+ * file(s) tried in err (status WP_ERR_CONFIG), prefixed by name. The
+ * module is found through $WORLDPROJ_OIIO_MODULE (a file), beside the
+ * running program or in the build tree's libproj/ next to it, and in the
+ * installed module directory. */
+const wp__oiio_api *wp__oiio(const char *name, wp_error *err);
+
+/* OpenEXR, read and written directly (io_exr.cpp). Reading takes the whole
+ * file in memory; writing goes to fd (a file, seekable) or, for a pipe,
+ * into memory and then to fd once complete. */
+wp_status wp__exr_read(wp_image **out, const unsigned char *data, size_t size,
+                       const wp_read_options *opt, const char *name, wp_error *err);
+wp_status wp__exr_write(const wp_image *img, const wp_write_options *opt, bool pipe,
+                        int fd, const char *name, wp_error *err);
+/* levels[0 … n−1] down to 1 × 1, tiled 64 × 64, to a file. */
+wp_status wp__exr_write_mipmap(wp_image *const levels[], size_t n,
+                               const wp_write_options *opt, int fd, const char *name,
+                               wp_error *err);
+/* The pixel type an EXR gets for a requested one: half or float. */
+wp_pixeltype wp__exr_type(wp_pixeltype want);
+
+/* JPEG, read and written directly (io_jpeg.c) with the module's results:
+ * reading takes the whole file in memory and hands what it does not
+ * decode (CMYK, 12-bit) to the module; writing goes to fd as it is
+ * encoded or, for a pipe, into memory and then to fd once complete. */
+wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
+                        const wp_read_options *opt, const char *name, wp_error *err);
+wp_status wp__jpeg_write(const wp_image *img, const wp_write_options *opt, bool pipe,
+                         int fd, const char *name, wp_error *err);
+
+/* PNG, read and written directly (io_png.c), giving what the module
+ * gives. Reading takes the whole file in memory; writing encodes
+ * everything (in parallel: threads 0 means one per online core) before
+ * writing the bytes to fd, a file or a pipe. */
+wp_status wp__png_read(wp_image **out, const unsigned char *data, size_t size,
+                       const wp_read_options *opt, const char *name, wp_error *err);
+wp_status wp__png_write(const wp_image *img, const wp_write_options *opt, int fd,
+                        int threads, const char *name, wp_error *err);
+/* The pixel type a PNG gets for a requested one: uint8 or uint16. */
+wp_pixeltype wp__png_type(wp_pixeltype want);
+
+/* Header checks made before any pixel memory is allocated: size, depth,
+ * channel count against opt's limits, and (when file_bytes is known and
+ * the file is not tiled) a claimed pixel count beyond max_per_byte pixels
+ * a byte of file. */
+wp_status wp__io_check_header(int width, int height, int depth, int channels,
+                              bool tiled, double max_per_byte,
+                              unsigned long long file_bytes,
+                              const wp_read_options *opt, const char *name,
+                              wp_error *err);
+
+/* OpenImageIO's colour space names (oiio:ColorSpace) to ours and back:
+ * the linear ones are "linear" here and "Linear" there, our "gamma22" is
+ * its "GammaCorrected2.2"; any other name passes through. An empty name
+ * read is "sRGB" for integer samples (type uint8 or uint16), else
+ * "linear". from writes into dst (n bytes); to returns a name. */
+void wp__colorspace_from_oiio(char *dst, size_t n, const char *cs, wp_pixeltype type);
+const char *wp__colorspace_to_oiio(const char *cs);
+
+/* n samples clamped into dst: NaN becomes 0, the rest within ±lim. */
+void wp__clamp_finite(float *dst, const float *src, size_t n, float lim);
+
+/* A growable byte buffer (free(data) releases it). It grows with
+ * realloc, which moves large blocks by remapping their pages rather than
+ * copying them (a pipe's whole image passes through one). */
+typedef struct wp__bytes {
+    unsigned char *data;
+    size_t size, cap;
+} wp__bytes;
+
+/* Room for at least `need` bytes (growing geometrically); -1 when memory
+ * is exhausted. */
+int wp__bytes_reserve(wp__bytes *b, size_t need);
+
+/* Writes all of buf to fd, retrying short writes; -1 with errno set. */
+int wp__write_all(int fd, const void *buf, size_t n);
+
+/* Writes all of buf to fd or records the failure ("NAME: write failed:
+ * ...", WP_ERR_IO, err->sys_errno set, so that a tool can end quietly on
+ * EPIPE). */
+wp_status wp__write_bytes(int fd, const void *buf, size_t n, const char *name,
+                          wp_error *err);
+
+/* Records a write failure of errno value e as wp__write_bytes does. */
+wp_status wp__write_failed(wp_error *err, const char *name, int e);
+
+/* The mode a newly created file gets: 0666 less the umask. */
+unsigned wp__new_file_mode(void);
+
+#ifdef __cplusplus
+}
+
+#include <exception>
+#include <new>
+
+/* Runs f, turning any C++ exception into a status at the C boundary. */
+template <class F> wp_status wp__guarded(const char *name, wp_error *err, F f)
+{
+    try {
+        return f();
+    } catch (const std::bad_alloc &) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
+    } catch (const std::exception &e) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: %s", name, e.what());
+    } catch (...) {
+        return wp_error_set(err, WP_ERR_INTERNAL, "%s: unknown exception", name);
+    }
+}
+#endif
+#endif

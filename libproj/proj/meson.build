@@ -1,0 +1,26 @@
+# proj/ — pure geometry: the projection class and one file per projection
+# (proj.c holds the table, proj_*.c the projections), the azimuthal disc
+# that the angular map, mirror ball and lenses share (azimuthal.c), the
+# fisheye lens laws (fisheye.c), rotations (rotation.c), and the one table
+# of cube layouts with their assembly into images (layout.c).
+# Public headers: wp_proj.h, wp_layout.h (wp_fisheye.h's lens model).
+# May use: core.
+libproj_sources += files(
+  'proj.c',
+  'rotation.c',
+  'azimuthal.c',
+  'proj_latlong.c',
+  'proj_equalarea.c',
+  'proj_cube.c',
+  'proj_angular.c',
+  'proj_mirrorball.c',
+  'proj_halfcube.c',
+  'fisheye.c',
+  'proj_fisheye_equidistant.c',
+  'proj_fisheye_equisolid.c',
+  'proj_fisheye_orthographic.c',
+  'proj_fisheye_stereographic.c',
+  'proj_fisheye_polynomial.c',
+  'proj_persp.c',
+  'layout.c',
+)

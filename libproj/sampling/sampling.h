@@ -1,0 +1,113 @@
+/* sampling.h — PRIVATE to libproj's sampling/: what its files share.
+ * Padded planes and their borders (source.c), mip pyramids (pyramid.c),
+ * the engine's mapped entry point and footprints (resample.c), and the
+ * reconstruction filters over a padded plane (filter.c, ewa.c). Each
+ * filter reads pixels around (x, y) (continuous, centres at i + ½),
+ * clamping its reads to the plane's border, and writes plane->channels
+ * floats. None knows which projection the plane belongs to.
+ */
+#ifndef WP_SAMPLING_H
+#define WP_SAMPLING_H
+
+#include "proj/layout.h"
+#include "wp_resample.h"
+
+#define WP__BORDER WP_IMAGE_PAD /* border of a padded plane without a pyramid */
+
+void wp__filter_nearest(const wp_plane *p, double x, double y, float *out);
+void wp__filter_bilinear(const wp_plane *p, double x, double y, float *out);
+void wp__filter_bicubic(const wp_plane *p, double x, double y, float *out);
+/* A row of reads by filter f (nearest, bilinear, bicubic; supersample reads
+ * bilinearly): out + i·step floats gets plane pl[i]'s value at (x[i], y[i]),
+ * or zeros where valid[i] is 0. */
+void wp__filter_row(const wp_plane planes[], wp_filter f, int n, const int *pl,
+                    const double *x, const double *y, const unsigned char *valid,
+                    float *out, ptrdiff_t step);
+
+/* wp_resample with the output placed by map[] (resample.c). */
+wp_status wp__resample_mapped(const wp_source *src, const wp_proj *dst,
+                              const wp__out_map map[], const wp_resample_options *opt,
+                              wp_error *err);
+
+/* The engine's EWA geometry for output pixels (x0 + i, y) of plane
+ * `plane`, i < n ≤ 256: each one's input plane, position, validity and
+ * Jacobian J = ∂(x, y)_in / ∂(x, y)_out through the rotation R (NULL for
+ * none). For tests (resample.c). */
+void wp__footprint_row(const wp_proj *in, const wp_proj *out, const double R[3][3],
+                       int plane, double x0, double y, int n, int *pl, double *x,
+                       double *yy, unsigned char *ok, double (*J)[2][2]);
+
+/* Planes (source.c). plane_alloc gives an uninitialised padded plane;
+ * fill_border fills plane pl's border from the interiors of all of
+ * `planes` (laid out as proj, at proj's size) by proj's border rule. */
+wp_status wp__plane_alloc(wp_plane *p, int width, int height, int channels,
+                          int border, wp_error *err);
+void wp__fill_border(const wp_proj *proj, wp_plane planes[], int pl);
+
+/* The mip pyramid and EWA (pyramid.c, ewa.c). */
+#define WP__EWA_MAX_LEVELS 32
+#define WP__EWA_MAX_ECC 16.0  /* major / minor axis of J's footprint */
+/* Least texels per output pixel across the minor axis at level ⌊lod⌋:
+ * 4 … 8 texels across. With 2 … 4 the box-share weights ran on a level
+ * whose own box filtering blurred fine detail: 1.0 dB behind supersample
+ * 16 at 4:1 (latlong → cube 256), against 1.0 dB ahead with 4; and at
+ * 4:1 it costs no more, as fewer pixels blend two levels. */
+#define WP__EWA_MINOR 4.0
+#define WP__EWA_BLEND 0.25    /* the part of each octave of lod blended into the next level */
+/* Border of levels 1 and up: wider than any footprint ewa.c reads at
+ * them (see there: 16·√2·(WP__EWA_MINOR + 1) = 113.1, plus 2). Level 0
+ * is the source's own plane, border WP__BORDER. */
+#define WP__EWA_BORDER 116
+
+typedef struct wp__pyramid {
+    int levels;                       /* level 0 is src->plane */
+    int width[WP__EWA_MAX_LEVELS], height[WP__EWA_MAX_LEVELS];
+    double sx[WP__EWA_MAX_LEVELS], sy[WP__EWA_MAX_LEVELS]; /* size / level 0's */
+    wp_plane level[WP__EWA_MAX_LEVELS][6]; /* [0] unused: src->plane */
+} wp__pyramid;
+
+/* What EWA makes of a Jacobian J (output pixel → level-0 texels; exposed
+ * for the tests): J's singular values (the minor one after the
+ * eccentricity clamp), the major axis's direction, and the levels. */
+typedef struct wp__ewa_setup {
+    double major, minor;  /* texels an output pixel spans along its axes */
+    double minor_signed;  /* the minor singular value, negative for a mirror */
+    double ux, uy;        /* unit major axis in the input, ux ≥ 0 */
+    double vx, vy;        /* the output direction J takes to it */
+    int level[2];         /* levels filtered */
+    float blend;          /* weight of level[1]; 0 when one level */
+} wp__ewa_setup;
+
+/* The footprint at one level: the output pixel q ∈ [−½, ½]² lands on
+ * the texels J·q (J's singular values clamped: to at least 1/16 of the
+ * major and to at least 1 texel), and a texel at offset t from the centre
+ * weighs f_x(q.x)·f_y(q.y), q = M·t, f the pixel's box convolved with the
+ * texel's width along that axis: 1 for |q| ≤ ½ − w, 0 beyond ½ + w,
+ * linear between. */
+typedef struct wp__ewa_box {
+    double J[2][2], M[2][2]; /* M = J⁻¹ */
+    double hx, hy;           /* ½ + w per axis: the support */
+    double kx, ky;           /* 1 / 2w: the ramps' slopes */
+} wp__ewa_box;
+
+/* false for a NULL, non-finite or degenerate J (then bilinear is used). */
+bool wp__ewa_setup_of(const wp_source *src, const double J[2][2],
+                      wp__ewa_setup *s);
+/* The footprint of s at a level of scale sc (its size over level 0's;
+ * a level's two scales differ only by the rounding of odd sizes, under
+ * 1/size, and the mean is taken). */
+void wp__ewa_box_of(const wp__ewa_setup *s, double sc, wp__ewa_box *b);
+/* EWA over one level (texels of that level). Writes p->channels floats. */
+void wp__ewa_level(const wp_plane *p, double x, double y, const wp__ewa_box *b,
+                   float *out);
+/* Frees the levels (source.c, which owns the pyramid it holds). */
+void wp__pyramid_destroy(wp__pyramid *pyr);
+void wp__filter_ewa(const wp_source *src, int plane, double x, double y,
+                    const double J[2][2], float *out);
+/* EWA for a row of n pixels: out + i·ostep gets plane pl[i]'s value at
+ * (x[i], y[i]) for Jacobian J[i], or zeros where ok (if not NULL) is 0. */
+void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
+                 const double *y, const double (*J)[2][2], const unsigned char *ok,
+                 float *out, ptrdiff_t ostep);
+
+#endif
