@@ -29,6 +29,12 @@ foreach name, srcs : unit_tests
   test(name, exe, env : test_env, suite : 'unit', timeout : 300)
 endforeach
 
+# The tree's rules: every include and every call between the library's
+# files goes the way libproj/'s folders say (tests/tree.py).
+test('tree', find_program('python3'),
+     args : [files('tree.py'), meson.project_source_root(), libworldproj.get_static_lib()],
+     suite : 'unit')
+
 openexr_dep = dependency('OpenEXR', required : false)
 if openexr_dep.found()
   imf = executable('test_imfenvmap', 'test_imfenvmap.cpp', dependencies : [worldproj_dep, openexr_dep])
