@@ -21,14 +21,61 @@ typedef struct wp_envmap_kind {
     wp_layout layout; /* for the cube */
 } wp_envmap_kind;
 
-/* Decides what img holds: the projection named by `projection` if not
- * NULL, else the one its metadata names ("envmap", "worldproj:projection"),
- * else `fallback`; for a cube, the layout `layout` if not NULL, else the one
- * its metadata or proportions give. */
+/* One interpretation of an image, as identification weighed it. */
+typedef struct wp_envmap_candidate {
+    wp_envmap_kind kind;
+    char name[96];    /* "cube, layout vcross", "latlong", ... */
+    char option[128]; /* the options that pick it: "--from cube --in-layout vcross" */
+    double score;     /* continuity across the seams it implies: about 1
+                         when right, larger when wrong; NAN when the image
+                         does not vary there */
+} wp_envmap_candidate;
+
+#define WP_IDENTIFY_MAX 24
+
+/* What identification found and why (wp_envmap_identify_image). */
+typedef struct wp_envmap_identity {
+    wp_envmap_kind kind;
+    const char *how;  /* "named" (by the caller), "metadata" or "content" */
+    char why[256];    /* one sentence */
+    double score;     /* the best candidate's continuity (NAN if not measured) */
+    double margin;    /* the next candidate's score over the best's
+                         (INFINITY when there is none): how sure */
+    int count;        /* candidates weighed, best first */
+    wp_envmap_candidate cand[WP_IDENTIFY_MAX];
+} wp_envmap_identity;
+
+/* Decides what img holds, the same way for every tool (identify.c): the
+ * projection named by `projection` if not NULL, else the one its metadata
+ * names ("envmap", "worldproj:projection"); for a cube the layout `layout`
+ * if not NULL, else its metadata's. Without either, the interpretations
+ * its proportions allow (2:1 panorama; 1:6, 6:1, 3:2, 2:3 strips and grids
+ * in the common face orders; 4:3 and 3:4 crosses and tees; square discs
+ * and half cubes) are scored by the image's continuity across the seams
+ * each implies (wp_layout_continuity), and the best is taken when it joins
+ * well and clearly better than the next. Otherwise fails with WP_ERR_DATA
+ * and a message listing every candidate with the options that pick it;
+ * *id holds them either way. A 2:1 map is latlong unless named equalarea. */
+wp_status wp_envmap_identify_image(const wp_image *img, const char *projection,
+                                   const wp_layout *layout,
+                                   wp_envmap_identity *id, wp_error *err);
+
+/* As wp_envmap_identify_image, keeping only the result. `fallback` is no
+ * longer consulted (the content decides, the same in every tool); it stays
+ * so that existing callers compile. */
 wp_status wp_envmap_identify(const wp_image *img, const char *projection,
                              const wp_layout *layout,
                              const wp_proj_class *fallback,
                              wp_envmap_kind *kind, wp_error *err);
+
+/* A kind in words ("cube, layout vcross") and as the options that pick it
+ * on every tool's command line ("--from cube --in-layout vcross"). */
+void wp_envmap_describe(const wp_envmap_kind *kind, char *name,
+                        size_t name_size, char *option, size_t option_size);
+
+/* True when w × h is 2:1 within half a percent of the width (a few pixels
+ * of a large map, none of a small one: a 3 × 1 image is no 2:1 map). */
+bool wp_envmap_is_2to1(int w, int h);
 
 /* A source from the images of an input: one image, or for the `faces`
  * layout six (in face order +X −X +Y −Y +Z −Z, each as its file holds it).

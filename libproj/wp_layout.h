@@ -70,6 +70,19 @@ wp_status wp_layout_custom(wp_layout *out, int cols, int rows,
  * with WP_ERR_DATA, naming the size, when nothing fits. */
 wp_status wp_layout_detect(const wp_image *img, wp_layout *out, wp_error *err);
 
+/* How well the content of img joins across the twelve cube edges that
+ * layout L implies: the pixels just either side of each edge (in the two
+ * cells that hold its faces, wherever those lie in the image) are compared,
+ * and the sum of their differences is divided by the sum of each pixel's
+ * difference from its neighbour one step inside its own face. About 1 when
+ * L is the image's layout (an edge is like any other pair of neighbours);
+ * several times more with a face misplaced, turned or mirrored; NAN when
+ * the image does not vary there (nothing to judge by). At most `samples`
+ * points along each edge (0: every pixel). The image must have L's
+ * proportions. */
+wp_status wp_layout_continuity(const wp_image *img, const wp_layout *L,
+                               int samples, double *score, wp_error *err);
+
 /* Face size of an image in a layout, or an error naming the expected and
  * actual sizes if the image has the wrong shape. */
 wp_status wp_layout_face_size(const wp_layout *L, int width, int height,

@@ -22,6 +22,7 @@ unit_tests = {
   'shade' : files('test_shade.c'),
   'frames' : files('test_frames.c'),
   'jpeg' : files('test_jpeg.c'),
+  'identify' : files('test_identify.c'),
 }
 
 foreach name, srcs : unit_tests

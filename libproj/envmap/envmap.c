@@ -32,33 +32,24 @@ wp_status wp_envmap_identify(const wp_image *img, const char *projection,
                              const wp_proj_class *fallback,
                              wp_envmap_kind *kind, wp_error *err)
 {
-    memset(kind, 0, sizeof *kind);
-    const char *name = projection;
-    if (!name) {
-        const char *env = wp_meta_get(&img->meta, "envmap");
-        const char *wp = wp_meta_get(&img->meta, "worldproj:projection");
-        name = wp ? wp : env;
-    }
-    kind->cls = name ? wp_proj_find(name) : fallback;
-    if (!kind->cls)
-        return wp_error_set(err, projection ? WP_ERR_USAGE : WP_ERR_DATA,
-                            "unknown projection '%s'", name);
-    if (kind->cls->planes != 6)
-        return WP_OK;
-    if (layout) {
-        kind->layout = *layout;
-        return WP_OK;
-    }
-    return wp_layout_detect(img, &kind->layout, err);
+    (void)fallback;
+    wp_envmap_identity *id = malloc(sizeof *id);
+    if (!id)
+        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
+    wp_status s = wp_envmap_identify_image(img, projection, layout, id, err);
+    *kind = id->kind;
+    free(id);
+    return s;
 }
 
 static wp_status check_latlong_shape(const wp_proj_class *cls, int w, int h,
                                      wp_error *err)
 {
-    /* A 2:1 map within a pixel or two; others are refused, not stretched. */
-    if (abs(w - 2 * h) > 2 + w / 500)
+    /* Refused, not stretched (wp_envmap_is_2to1's relative tolerance). */
+    if (!wp_envmap_is_2to1(w, h))
         return wp_error_set(err, WP_ERR_DATA,
-                            "a %s map must be 2:1 (width = 2 × height), got %d×%d",
+                            "a %s map must be 2:1 (width = 2 × height), got %d×%d "
+                            "(--from names another projection)",
                             cls->name, w, h);
     return WP_OK;
 }

@@ -6,4 +6,5 @@
 # May use: camera, sampling, proj, core.
 libproj_sources += files(
   'envmap.c',
+  'identify.c',
 )

@@ -20,6 +20,7 @@
 
 #include <ctype.h>
 #include <limits.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -251,18 +252,30 @@ static void turn_clockwise(signed char U[3], signed char V[3])
     }
 }
 
+static size_t count_dots(const char *s)
+{
+    size_t n = 0;
+    for (; *s; s++)
+        n += *s == '.';
+    return n;
+}
+
 wp_status wp_layout_custom(wp_layout *out, int cols, int rows,
                            const char *order, const int rot[6], wp_error *err)
 {
+    bool grid12 = (cols == 4 && rows == 3) || (cols == 3 && rows == 4);
     if (!((cols == 6 && rows == 1) || (cols == 1 && rows == 6) ||
-          (cols == 3 && rows == 2) || (cols == 2 && rows == 3)))
+          (cols == 3 && rows == 2) || (cols == 2 && rows == 3) || grid12))
         return wp_error_set(err, WP_ERR_USAGE,
-                            "a custom layout is a 6x1, 1x6, 3x2 or 2x3 grid of "
-                            "faces, not %dx%d", cols, rows);
-    if (!order || strlen(order) != 6)
+                            "a custom layout is a 6x1, 1x6, 3x2, 2x3, 4x3 or "
+                            "3x4 grid of faces, not %dx%d", cols, rows);
+    size_t cells = (size_t)(cols * rows);
+    if (!order || strlen(order) != cells || count_dots(order) != cells - 6)
         return wp_error_set(err, WP_ERR_USAGE,
-                            "face order \"%s\" must be six letters of rludfb",
-                            order ? order : "");
+                            "face order \"%s\" must be %s", order ? order : "",
+                            grid12 ? "twelve cells, six letters of rludfb and "
+                                     "six '.' for empty cells"
+                                   : "six letters of rludfb");
     const wp_layout *v360 = wp_layout_find("6x1");
     memset(out, 0, sizeof *out);
     snprintf(out->name, sizeof out->name, "custom");
@@ -270,7 +283,10 @@ wp_status wp_layout_custom(wp_layout *out, int cols, int rows,
     out->rows = rows;
     out->separate = false;
     bool seen[6] = {false};
-    for (int i = 0; i < 6; i++) {
+    for (int i = 0, k = -1; i < (int)cells; i++) {
+        if (order[i] == '.')
+            continue;
+        k++; /* rotations count the faces, not the empty cells */
         const char *p = strchr(face_letters, tolower((unsigned char)order[i]));
         if (!p || !*p)
             return wp_error_set(err, WP_ERR_USAGE,
@@ -286,14 +302,101 @@ wp_status wp_layout_custom(wp_layout *out, int cols, int rows,
         *c = v360->cell[f];
         c->col = i % cols;
         c->row = i / cols;
-        int r = rot ? rot[i] : 0;
+        int r = rot ? rot[k] : 0;
         if (r < 0 || r > 3)
             return wp_error_set(err, WP_ERR_USAGE,
-                                "face rotation %d of cell %d is not 0, 1, 2 or "
-                                "3 quarter turns", r, i);
+                                "face rotation %d of face %d is not 0, 1, 2 or "
+                                "3 quarter turns", r, k);
         for (int k = 0; k < r; k++)
             turn_clockwise(c->U, c->V);
     }
+    return WP_OK;
+}
+
+void wp__layout_turn(wp_layout_cell *c)
+{
+    turn_clockwise(c->U, c->V);
+}
+
+/* Where, in cell c of face f, the pixel `depth` steps in from the border
+ * that faces the axis G lies, at step k of n along the axis H: the cell
+ * shows F + u·U + v·V, so the border towards G is the side where U or V is
+ * G, and k runs along whichever of U, V is ±H. */
+static void edge_pixel(const wp_layout_cell *c, const signed char G[3],
+                       const signed char H[3], int n, int k, int depth,
+                       int *x, int *y)
+{
+    int du = dot(G, c->U), dv = dot(G, c->V);
+    int hu = dot(H, c->U), hv = dot(H, c->V);
+    int s = du > 0 ? n - 1 - depth : du < 0 ? depth : hu > 0 ? k : n - 1 - k;
+    int t = dv > 0 ? n - 1 - depth : dv < 0 ? depth : hv > 0 ? k : n - 1 - k;
+    *x = c->col * n + s;
+    *y = c->row * n + t;
+}
+
+static double compress(float v)
+{
+    return v >= 0 ? log1p(v) : -log1p(-v);
+}
+
+static double pixel_diff(const wp_image *img, int x0, int y0, int x1, int y1)
+{
+    const float *p = wp_image_pixel(img, x0, y0), *q = wp_image_pixel(img, x1, y1);
+    double d = 0;
+    int used = 0;
+    for (int ch = 0; ch < img->channels && used < 3; ch++) {
+        if (ch == img->alpha)
+            continue;
+        d += fabs(compress(p[ch]) - compress(q[ch]));
+        used++;
+    }
+    return d;
+}
+
+void wp__layout_edge(const wp_image *img, int n, const wp_layout_cell *a,
+                     const wp_layout_cell *b, int samples, double *cross,
+                     double *within)
+{
+    signed char F[3], G[3], H[3] = {0, 0, 0};
+    face_axis(a->face, F);
+    face_axis(b->face, G);
+    H[3 - a->face / 2 - b->face / 2] = 1; /* the edge's own axis */
+    int step = samples > 0 && n > samples ? (n + samples - 1) / samples : 1;
+    for (int k = step / 2; k < n; k += step) {
+        int ax, ay, bx, by, ax1, ay1, bx1, by1;
+        edge_pixel(a, G, H, n, k, 0, &ax, &ay);
+        edge_pixel(a, G, H, n, k, n > 1, &ax1, &ay1);
+        edge_pixel(b, F, H, n, k, 0, &bx, &by);
+        edge_pixel(b, F, H, n, k, n > 1, &bx1, &by1);
+        *cross += pixel_diff(img, ax, ay, bx, by);
+        *within += 0.5 * (pixel_diff(img, ax, ay, ax1, ay1) +
+                          pixel_diff(img, bx, by, bx1, by1));
+    }
+}
+
+wp_status wp_layout_continuity(const wp_image *img, const wp_layout *L,
+                               int samples, double *score, wp_error *err)
+{
+    *score = NAN;
+    int n;
+    wp_status s = L->separate ? wp_error_set(err, WP_ERR_USAGE,
+                                             "the %s layout is six files, not "
+                                             "one image", L->name)
+                              : check_layout(L, err);
+    if (s == WP_OK)
+        s = wp_layout_face_size(L, img->width, img->height, &n, err);
+    if (s != WP_OK)
+        return s;
+    double cross = 0, within = 0;
+    for (int f = 0; f < 6; f++)
+        for (int g = f + 1; g < 6; g++)
+            if (f / 2 != g / 2)
+                wp__layout_edge(img, n, &L->cell[f], &L->cell[g], samples,
+                                &cross, &within);
+    if (within > 0)
+        *score = cross / within;
+    else if (cross > 0)
+        *score = INFINITY;
     return WP_OK;
 }
 
@@ -349,10 +452,14 @@ static wp_status custom_from_meta(const wp_image *img, wp_layout *out,
         cols = 3, rows = 2;
     else if (3 * w == 2 * h)
         cols = 2, rows = 3;
+    else if (3 * w == 4 * h)
+        cols = 4, rows = 3;
+    else if (4 * w == 3 * h)
+        cols = 3, rows = 4;
     else
         return wp_error_set(err, WP_ERR_DATA,
                             "a custom cube layout of %ld×%ld: width:height "
-                            "must be 6:1, 1:6, 3:2 or 2:3", w, h);
+                            "must be 6:1, 1:6, 3:2, 2:3, 4:3 or 3:4", w, h);
     wp_error why;
     if (wp_layout_custom(out, cols, rows, order, rot, &why) != WP_OK)
         return wp_error_set(err, WP_ERR_DATA, "worldproj:face-order: %s",
@@ -559,16 +666,23 @@ wp_status wp_layout_orient_face(const wp_image *face, const wp_layout *L, int f,
 }
 
 /* The face order and rotations of a custom layout, recovered from its cells
- * against v360's orientation of each face. */
-static wp_status describe_custom(const wp_layout *L, char order[7],
+ * against v360's orientation of each face: one letter per cell, row by
+ * row ('.' for an empty cell of a 4x3 or 3x4 grid), and one rotation per
+ * face in the order the letters come. */
+static wp_status describe_custom(const wp_layout *L, char order[13],
                                  char rotation[16], wp_error *err)
 {
     const wp_layout *v360 = wp_layout_find("6x1");
-    memset(order, 0, 7);
+    int cells = L->cols * L->rows, turns[12];
+    if (cells > 12)
+        return wp_error_set(err, WP_ERR_USAGE, "layout %s: too many cells",
+                            L->name);
+    memset(order, '.', (size_t)cells);
+    order[cells] = '\0';
     for (int f = 0; f < 6; f++) {
         const wp_layout_cell *c = &L->cell[f];
         int i = c->row * L->cols + c->col;
-        if (i < 0 || i > 5)
+        if (i < 0 || i >= cells)
             return wp_error_set(err, WP_ERR_USAGE,
                                 "layout %s: face %s lies outside the grid",
                                 L->name, wp_face_tag[f]);
@@ -586,9 +700,14 @@ static wp_status describe_custom(const wp_layout *L, char order[7],
                                 "rotations cannot describe", L->name,
                                 wp_face_tag[f]);
         order[i] = face_letters[f];
-        rotation[2 * i] = (char)('0' + r);
-        rotation[2 * i + 1] = i < 5 ? ',' : '\0';
+        turns[i] = r;
     }
+    for (int i = 0, k = 0; i < cells; i++)
+        if (order[i] != '.') {
+            rotation[2 * k] = (char)('0' + turns[i]);
+            rotation[2 * k + 1] = k < 5 ? ',' : '\0';
+            k++;
+        }
     return WP_OK;
 }
 
@@ -606,7 +725,7 @@ wp_status wp_layout_to_meta(const wp_layout *L, wp_meta *meta, wp_error *err)
     s = wp_meta_set(meta, "worldproj:layout", "custom", err);
     if (s != WP_OK)
         return s;
-    char order[7], rotation[16];
+    char order[13], rotation[16];
     s = describe_custom(L, order, rotation, err);
     if (s == WP_OK)
         s = wp_meta_set(meta, "worldproj:face-order", order, err);

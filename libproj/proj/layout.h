@@ -24,4 +24,19 @@ typedef struct wp__out_map {
 wp_status wp__layout_map(const wp_layout *L, int f, const wp_image *img,
                          wp__out_map *map, wp_error *err);
 
+/* The sums that judge one cube edge of an image of n × n cells: the edge
+ * between face a->face (held by cell a) and face b->face (cell b), which
+ * must be neighbours on the cube. Along the edge, at most `samples` points
+ * (all n when 0): *cross gains |p − q| for the pixels p, q just either side
+ * of the edge, *within gains (|p − p'| + |q − q'|) / 2 for p', q' the next
+ * pixels inward in their own cells. Differences are of the colour channels
+ * (alpha skipped) compressed by log(1 + x), so that one bright light does
+ * not outweigh a whole edge. */
+void wp__layout_edge(const wp_image *img, int n, const wp_layout_cell *a,
+                     const wp_layout_cell *b, int samples, double *cross,
+                     double *within);
+
+/* Turns a cell's (U, V) one clockwise quarter turn of the picture. */
+void wp__layout_turn(wp_layout_cell *c);
+
 #endif

@@ -1,0 +1,561 @@
+/* identify.c — what an image holds, decided once for every tool (see
+ * wp_envmap.h, wp_envmap_identify_image).
+ *
+ * The caller's names come first, then the file's metadata ("envmap",
+ * "worldproj:*"), then the pixels. From the proportions alone an image
+ * allows a few interpretations; each is scored by the image's own
+ * continuity across the seams it implies, and the best is taken only when
+ * it is good in itself and clearly better than the next. Otherwise the
+ * step fails with every candidate and the options that pick it, so that no
+ * tool reads a file as something it is not.
+ *
+ * Cubes. A strip or grid of six cells is tried in each common face order
+ * (v360's rludfb, OpenEXR's lrudfb, front-right-back-left-up-down); a 4:3
+ * or 3:4 grid in every net of a ring of four side faces with the up and
+ * down faces above and below any of them (the crosses and the tees). For
+ * each placement the faces' quarter turns are not guessed but solved: the
+ * score of a layout is Σ cross / Σ within over the twelve cube edges
+ * (wp__layout_edge), and each edge depends only on the turns of its two
+ * faces, so the 16 turn pairs of each edge are measured once and the 4096
+ * turn vectors summed from that table. A placement that leaves a cell
+ * empty while that cell has more detail than one it uses is dropped.
+ *
+ * Panoramas (2:1) are judged by their wrap-around seam: the left and right
+ * columns are neighbours on the sphere. Latitude-longitude and equal-area
+ * maps have the same shape and seam; latlong is taken, and said to be a
+ * convention (--from equalarea names the other).
+ *
+ * Squares. A disc on a dark surround (corners outside the inscribed
+ * circle dark against the disc) is a whole-sphere disc when its rim is
+ * one direction (nearly uniform: the angular map and the mirror ball,
+ * which the content cannot tell apart, so both are listed) and a 180°
+ * fisheye otherwise. A square without one is a half cube if the seams
+ * between its folded-out walls join.
+ */
+#include "wp_envmap.h"
+#include "proj/layout.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* A candidate is taken when its score is at most ACCEPT and the next one's
+ * is at least MARGIN times its own. Measured (tests/test_identify.c): a
+ * right layout scores 0.4 to 1.8 on photographs and direction images, 4.2
+ * on Hazelden's rendered layouts (their faces meet with a small
+ * misregistration); a wrong face order or turn scores 11 and more. */
+#define ACCEPT 6.0
+#define MARGIN 2.0
+#define LISTED 4 /* candidates a refusal lists */
+#define EDGE_SAMPLES 512
+
+static const char face_letter[] = "lrudfb"; /* indexed by face */
+
+typedef struct placement {
+    int cols, rows;
+    int cell[6]; /* cell index (row · cols + col) of each face */
+} placement;
+
+static void add(wp_envmap_identity *id, const wp_proj_class *cls,
+                const wp_layout *L, double score)
+{
+    if (id->count >= WP_IDENTIFY_MAX)
+        return;
+    wp_envmap_candidate *c = &id->cand[id->count++];
+    memset(c, 0, sizeof *c);
+    c->kind.cls = cls;
+    if (L)
+        c->kind.layout = *L;
+    c->score = score;
+    wp_envmap_describe(&c->kind, c->name, sizeof c->name, c->option,
+                       sizeof c->option);
+}
+
+/* A built-in layout with the same cells, so that a solved layout is
+ * reported by its name ("vcross", not a face order). */
+static void canonical(wp_layout *L)
+{
+    for (const wp_layout *const *all = wp_layout_all(); *all; all++) {
+        const wp_layout *B = *all;
+        if (B->separate || B->cols != L->cols || B->rows != L->rows)
+            continue;
+        bool same = true;
+        for (int f = 0; f < 6 && same; f++)
+            same = B->cell[f].col == L->cell[f].col &&
+                   B->cell[f].row == L->cell[f].row &&
+                   memcmp(B->cell[f].U, L->cell[f].U, 3) == 0 &&
+                   memcmp(B->cell[f].V, L->cell[f].V, 3) == 0;
+        if (same) {
+            *L = *B;
+            return;
+        }
+    }
+}
+
+/* Detail inside cell (col, row): the mean neighbour difference over a
+ * sparse grid of its pixels. */
+static double cell_detail(const wp_image *img, int n, int col, int row)
+{
+    double within = 0;
+    int step = n > 32 ? n / 32 : 1, count = 0;
+    for (int y = step / 2; y + 1 < n; y += step)
+        for (int x = step / 2; x + 1 < n; x += step) {
+            const float *p = wp_image_pixel(img, col * n + x, row * n + y);
+            const float *q = wp_image_pixel(img, col * n + x + 1, row * n + y);
+            const float *r = wp_image_pixel(img, col * n + x, row * n + y + 1);
+            for (int ch = 0; ch < img->channels && ch < 3; ch++)
+                if (ch != img->alpha)
+                    within += fabs(p[ch] - q[ch]) + fabs(p[ch] - r[ch]);
+            count++;
+        }
+    return count ? within / count : 0;
+}
+
+/* Places the faces as p says, solves their quarter turns (see the opening
+ * comment) and returns the score of the best, with its layout in *L. */
+static double solve(const wp_image *img, const placement *p, wp_layout *L)
+{
+    const wp_layout *v360 = wp_layout_find("6x1");
+    int n = img->width / p->cols;
+    wp_layout_cell base[6];
+    for (int f = 0; f < 6; f++) {
+        base[f] = v360->cell[f];
+        base[f].col = p->cell[f] % p->cols;
+        base[f].row = p->cell[f] / p->cols;
+    }
+    int ef[12], eg[12], ne = 0;
+    double cross[12][4][4], within[12][4][4];
+    for (int f = 0; f < 6; f++)
+        for (int g = f + 1; g < 6; g++)
+            if (f / 2 != g / 2) {
+                ef[ne] = f;
+                eg[ne] = g;
+                wp_layout_cell a = base[f];
+                for (int ra = 0; ra < 4; ra++, wp__layout_turn(&a)) {
+                    wp_layout_cell b = base[g];
+                    for (int rb = 0; rb < 4; rb++, wp__layout_turn(&b)) {
+                        cross[ne][ra][rb] = within[ne][ra][rb] = 0;
+                        wp__layout_edge(img, n, &a, &b, EDGE_SAMPLES,
+                                        &cross[ne][ra][rb], &within[ne][ra][rb]);
+                    }
+                }
+                ne++;
+            }
+    double best = NAN;
+    int best_rot = 0;
+    for (int code = 0; code < 4096; code++) {
+        int r[6];
+        for (int f = 0; f < 6; f++)
+            r[f] = (code >> (2 * f)) & 3;
+        double c = 0, w = 0;
+        for (int e = 0; e < ne; e++) {
+            c += cross[e][r[ef[e]]][r[eg[e]]];
+            w += within[e][r[ef[e]]][r[eg[e]]];
+        }
+        double s = w > 0 ? c / w : c > 0 ? INFINITY : NAN;
+        if (!isnan(s) && (isnan(best) || s < best)) {
+            best = s;
+            best_rot = code;
+        }
+    }
+    memset(L, 0, sizeof *L);
+    snprintf(L->name, sizeof L->name, "custom");
+    L->cols = p->cols;
+    L->rows = p->rows;
+    for (int f = 0; f < 6; f++) {
+        L->cell[f] = base[f];
+        for (int k = 0; k < ((best_rot >> (2 * f)) & 3); k++)
+            wp__layout_turn(&L->cell[f]);
+    }
+    canonical(L);
+    return best;
+}
+
+static void try_order(const wp_image *img, int cols, int rows,
+                      const char *order, wp_envmap_identity *id)
+{
+    placement p = {cols, rows, {0}};
+    int used = 0;
+    for (int i = 0; order[i]; i++) {
+        const char *q = strchr(face_letter, order[i]);
+        if (q && *q) {
+            p.cell[q - face_letter] = i;
+            used |= 1 << i;
+        }
+    }
+    wp_layout L;
+    double score = solve(img, &p, &L);
+    /* A cell left empty must hold much less than the cells used hold on
+     * average (Debevec's crosses carry a copyright notice in one). */
+    if (cols * rows > 6 && !isnan(score)) {
+        int n = img->width / cols;
+        double mean_used = 0, most_empty = 0;
+        for (int i = 0; i < cols * rows; i++) {
+            double d = cell_detail(img, n, i % cols, i / cols);
+            if (used & (1 << i))
+                mean_used += d / 6;
+            else
+                most_empty = fmax(most_empty, d);
+        }
+        if (most_empty > 0.5 * mean_used)
+            score = INFINITY;
+    }
+    add(id, &wp_proj_cube, &L, score);
+}
+
+static void cube_candidates(const wp_image *img, wp_envmap_identity *id)
+{
+    long w = img->width, h = img->height;
+    int cols = 0, rows = 0;
+    if (h > 0 && w == 6 * h)
+        cols = 6, rows = 1;
+    else if (w > 0 && h == 6 * w)
+        cols = 1, rows = 6;
+    else if (h > 0 && 2 * w == 3 * h && w % 3 == 0)
+        cols = 3, rows = 2;
+    else if (w > 0 && 3 * w == 2 * h && w % 2 == 0)
+        cols = 2, rows = 3;
+    if (cols) {
+        static const char *const orders[] = {"rludfb", "lrudfb", "frblud"};
+        for (int i = 0; i < 3; i++)
+            try_order(img, cols, rows, orders[i], id);
+        return;
+    }
+    /* 4:3 and 3:4: the ring of side faces in the middle row (left, front,
+     * right, back) or column (up, front, down, back, as the vertical
+     * cross holds them), the remaining two faces beside any of its cells. */
+    char order[13];
+    if (h > 0 && 3 * w == 4 * h && w % 4 == 0) {
+        for (int up = 0; up < 4; up++)
+            for (int down = 0; down < 4; down++) {
+                memset(order, '.', 12);
+                order[12] = '\0';
+                memcpy(order + 4, "lfrb", 4);
+                order[up] = 'u';
+                order[8 + down] = 'd';
+                try_order(img, 4, 3, order, id);
+            }
+    } else if (w > 0 && 4 * w == 3 * h && w % 3 == 0) {
+        for (int left = 0; left < 4; left++)
+            for (int right = 0; right < 4; right++) {
+                memset(order, '.', 12);
+                order[12] = '\0';
+                const char ring[] = "ufdb";
+                for (int r = 0; r < 4; r++)
+                    order[3 * r + 1] = ring[r];
+                order[3 * left] = 'l';
+                order[3 * right + 2] = 'r';
+                try_order(img, 3, 4, order, id);
+            }
+    }
+}
+
+/* The wrap-around seam of a 2:1 map: column 0 against column w − 1, as
+ * neighbours, against each one's neighbour inside. */
+static double wrap_score(const wp_image *img)
+{
+    double cross = 0, within = 0;
+    int w = img->width;
+    for (int y = 0; y < img->height && w > 2; y++) {
+        const float *l = wp_image_pixel(img, 0, y), *l1 = wp_image_pixel(img, 1, y);
+        const float *r = wp_image_pixel(img, w - 1, y), *r1 = wp_image_pixel(img, w - 2, y);
+        for (int ch = 0; ch < img->channels && ch < 3; ch++) {
+            if (ch == img->alpha)
+                continue;
+            double L = log1p(fabs(l[ch])), L1 = log1p(fabs(l1[ch]));
+            double R = log1p(fabs(r[ch])), R1 = log1p(fabs(r1[ch]));
+            cross += fabs(L - R);
+            within += 0.5 * (fabs(L - L1) + fabs(R - R1));
+        }
+    }
+    return within > 0 ? cross / within : cross > 0 ? INFINITY : NAN;
+}
+
+static double luma(const wp_image *img, int x, int y)
+{
+    const float *p = wp_image_pixel(img, x, y);
+    double s = 0;
+    int k = 0;
+    for (int ch = 0; ch < img->channels && k < 3; ch++)
+        if (ch != img->alpha) {
+            s += log1p(fabs(p[ch]));
+            k++;
+        }
+    return k ? s / k : 0;
+}
+
+/* Mean of |difference| between successive points of the ring of radius
+ * r (in units of the inscribed circle's radius), against the mean value
+ * inside the disc. */
+static double ring_variation(const wp_image *img, double r)
+{
+    int m = 256;
+    double c = img->width / 2.0, R = img->width / 2.0, sum = 0, prev = 0;
+    for (int i = 0; i <= m; i++) {
+        double a = 2 * M_PI * i / m;
+        int x = (int)(c + r * R * cos(a)), y = (int)(c + r * R * sin(a));
+        if (x < 0 || y < 0 || x >= img->width || y >= img->height)
+            continue;
+        double v = luma(img, x, y);
+        if (i)
+            sum += fabs(v - prev);
+        prev = v;
+    }
+    return sum / m;
+}
+
+/* The half cube's folded-out walls meet across the corner squares: the
+ * front wall's right side at row y is the right wall's top side at column
+ * 2N − 1 − y (proj_halfcube.c), and so on by symmetry. */
+static double halfcube_score(const wp_image *img)
+{
+    int w = img->width, q = w / 4;
+    if (w % 4 || q < 2)
+        return NAN;
+    double cross = 0, within = 0;
+    for (int corner = 0; corner < 4; corner++)
+        for (int y = 0; y < q; y++) {
+            /* Top-right corner, mirrored into the others. */
+            int ax = 3 * q - 1, ay = y, bx = w - 1 - y, by = q;
+            int ax1 = ax - 1, by1 = by + 1;
+            if (corner & 1) { /* left */
+                ax = w - 1 - ax; bx = w - 1 - bx; ax1 = w - 1 - ax1;
+            }
+            if (corner & 2) { /* bottom */
+                ay = w - 1 - ay; by = w - 1 - by; by1 = w - 1 - by1;
+            }
+            double A = luma(img, ax, ay), B = luma(img, bx, by);
+            cross += fabs(A - B);
+            within += 0.5 * (fabs(A - luma(img, ax1, ay)) +
+                             fabs(B - luma(img, bx, by1)));
+        }
+    return within > 0 ? cross / within : cross > 0 ? INFINITY : NAN;
+}
+
+static void square_candidates(const wp_image *img, wp_envmap_identity *id,
+                              char *why, size_t size)
+{
+    int w = img->width;
+    double inside = 0, outside = 0;
+    int ni = 0, no = 0, step = w > 128 ? w / 128 : 1;
+    for (int y = step / 2; y < w; y += step)
+        for (int x = step / 2; x < w; x += step) {
+            double dx = (x + 0.5) / (w / 2.0) - 1, dy = (y + 0.5) / (w / 2.0) - 1;
+            double r = sqrt(dx * dx + dy * dy);
+            if (r < 0.95) {
+                inside += luma(img, x, y);
+                ni++;
+            } else if (r > 1.05) {
+                outside += luma(img, x, y);
+                no++;
+            }
+        }
+    inside = ni ? inside / ni : 0;
+    outside = no ? outside / no : 0;
+    if (inside > 0 && outside <= 0.05 * inside) {
+        double rim = ring_variation(img, 0.97), mid = ring_variation(img, 0.5);
+        if (mid > 0 && rim < 0.25 * mid) {
+            snprintf(why, size, "a disc on a dark surround whose rim is one "
+                     "direction (rim variation %.2f of the middle's)", rim / mid);
+            add(id, &wp_proj_angular, NULL, 1.0);
+            add(id, &wp_proj_mirrorball, NULL, 1.0);
+        } else {
+            snprintf(why, size, "a disc on a dark surround whose rim varies "
+                     "(%.2f of the middle's): a 180° fisheye", mid > 0 ? rim / mid : 0);
+            add(id, &wp_proj_equidistant, NULL, 1.0);
+        }
+        return;
+    }
+    double s = halfcube_score(img);
+    snprintf(why, size, "a square with no dark surround; its half-cube walls "
+             "join with continuity %.2f", s);
+    add(id, &wp_proj_halfcube, NULL, s);
+}
+
+static int by_score(const void *a, const void *b)
+{
+    double x = ((const wp_envmap_candidate *)a)->score;
+    double y = ((const wp_envmap_candidate *)b)->score;
+    if (isnan(x) || isnan(y))
+        return isnan(x) - isnan(y);
+    return (x > y) - (x < y);
+}
+
+bool wp_envmap_is_2to1(int w, int h)
+{
+    /* Within half a percent of the width: a few pixels of a large map,
+     * none of a small one (a 3 × 1 or 1 × 1 image is no 2:1 map). */
+    return h > 0 && w > 1 && labs((long)w - 2L * h) <= (long)w / 200;
+}
+
+void wp_envmap_describe(const wp_envmap_kind *k, char *name, size_t name_size,
+                        char *option, size_t option_size)
+{
+    const wp_layout *L = &k->layout;
+    if (k->cls->planes != 6) {
+        snprintf(name, name_size, "%s", k->cls->name);
+        snprintf(option, option_size, "--from %s", k->cls->name);
+        return;
+    }
+    if (strcmp(L->name, "custom") != 0) {
+        snprintf(name, name_size, "cube, layout %s", L->name);
+        snprintf(option, option_size, "--from cube --in-layout %s", L->name);
+        return;
+    }
+    wp_meta meta = {0};
+    wp_error err;
+    const char *order = "?", *rot = "?";
+    if (wp_layout_to_meta(L, &meta, &err) == WP_OK) {
+        order = wp_meta_get(&meta, "worldproj:face-order");
+        rot = wp_meta_get(&meta, "worldproj:face-rotation");
+    }
+    snprintf(name, name_size, "cube, %dx%d grid, face order %s, rotation %s",
+             L->cols, L->rows, order ? order : "?", rot ? rot : "?");
+    snprintf(option, option_size,
+             "--from cube --in-layout %dx%d --in-face-order %s "
+             "--in-face-rotation %s", L->cols, L->rows, order ? order : "?",
+             rot ? rot : "?");
+}
+
+/* The failure that lists every candidate with the options that pick it. */
+static wp_status refuse(const wp_envmap_identity *id, const char *problem,
+                        wp_error *err)
+{
+    char list[sizeof err->msg];
+    size_t used = 0;
+    list[0] = '\0';
+    for (int i = 0; i < id->count && i < LISTED && used + 1 < sizeof list; i++) {
+        const wp_envmap_candidate *c = &id->cand[i];
+        int k = snprintf(list + used, sizeof list - used, "%s%s (%s; continuity %.2f)",
+                         i ? "; " : "", c->name, c->option, c->score);
+        if (k < 0)
+            break;
+        used += (size_t)k < sizeof list - used ? (size_t)k : sizeof list - used - 1;
+    }
+    char more[32] = "";
+    if (id->count > LISTED)
+        snprintf(more, sizeof more, "; %d more", id->count - LISTED);
+    return wp_error_set(err, WP_ERR_DATA, "%s; %s%s%s", problem,
+                        id->count ? "candidates: " : "",
+                        id->count ? list : "name it with --from (and --in-layout for a cube)",
+                        more);
+}
+
+/* The projection and, for a cube, the layout named by the caller or the
+ * metadata; *done false when the pixels must decide. */
+static wp_status named(const wp_image *img, const char *projection,
+                       const wp_layout *layout, wp_envmap_identity *id,
+                       bool *done, wp_error *err)
+{
+    const char *env = wp_meta_get(&img->meta, "envmap");
+    const char *wp = wp_meta_get(&img->meta, "worldproj:projection");
+    const char *name = projection ? projection : wp ? wp : env;
+    *done = false;
+    if (!name) {
+        if (!layout)
+            return WP_OK;
+        name = "cube"; /* a layout names a cube */
+    }
+    id->kind.cls = wp_proj_find(name);
+    if (!id->kind.cls)
+        return wp_error_set(err, projection ? WP_ERR_USAGE : WP_ERR_DATA,
+                            "unknown projection '%s'%s", name,
+                            projection ? "" : " in the file's metadata (--from names another)");
+    id->how = projection ? "named" : "metadata";
+    snprintf(id->why, sizeof id->why, "%s", projection ? "named by the caller"
+             : wp ? "the worldproj:projection attribute" : "the envmap attribute");
+    if (id->kind.cls->planes != 6) {
+        *done = true;
+        return WP_OK;
+    }
+    if (layout) {
+        id->kind.layout = *layout;
+        id->how = "named";
+        snprintf(id->why, sizeof id->why, "layout named by the caller");
+        *done = true;
+        return WP_OK;
+    }
+    if (env || wp_meta_get(&img->meta, "worldproj:layout")) {
+        *done = true;
+        wp_status s = wp_layout_detect(img, &id->kind.layout, err);
+        if (s != WP_OK)
+            wp_error_prefix(err, "the layout in the file's metadata (--in-layout names another)");
+        return s;
+    }
+    *done = false; /* a cube of unknown layout: the pixels decide */
+    return WP_OK;
+}
+
+wp_status wp_envmap_identify_image(const wp_image *img, const char *projection,
+                                   const wp_layout *layout,
+                                   wp_envmap_identity *id, wp_error *err)
+{
+    memset(id, 0, sizeof *id);
+    id->score = NAN;
+    id->margin = INFINITY;
+    bool done;
+    wp_status s = named(img, projection, layout, id, &done, err);
+    if (s != WP_OK || done)
+        return s;
+    bool cube_only = id->kind.cls != NULL; /* the cube was named, not its layout */
+    int w = img->width, h = img->height;
+    char why[200] = "";
+    if (!cube_only && wp_envmap_is_2to1(w, h)) {
+        double seam = wrap_score(img);
+        add(id, &wp_proj_latlong, NULL, seam);
+        add(id, &wp_proj_equalarea, NULL, seam);
+        id->kind = id->cand[0].kind;
+        id->how = "content";
+        id->score = seam;
+        snprintf(id->why, sizeof id->why,
+                 "2:1, its left and right edges join (continuity %.2f); latlong "
+                 "by convention (an equal-area map has the same shape: --from "
+                 "equalarea)", seam);
+        if (isnan(seam))
+            return refuse(id, "the image is uniform: nothing to identify it by",
+                          err);
+        if (!(seam <= ACCEPT))
+            return refuse(id, "2:1, but its left and right edges do not join "
+                          "as a panorama's do", err);
+        return WP_OK;
+    }
+    cube_candidates(img, id);
+    if (!cube_only && id->count == 0 && w == h && w > 0)
+        square_candidates(img, id, why, sizeof why);
+    qsort(id->cand, (size_t)id->count, sizeof id->cand[0], by_score);
+    if (id->count == 0) {
+        return wp_error_set(err, WP_ERR_DATA,
+                            "cannot tell what a %d×%d image holds: no world "
+                            "projection has those proportions (2:1 latlong, "
+                            "1:6 / 6:1 / 3:2 / 2:3 / 3:4 / 4:3 cube, square "
+                            "disc or half cube); name it with --from%s",
+                            w, h, cube_only ? " and --in-layout" : "");
+    }
+    const wp_envmap_candidate *best = &id->cand[0];
+    id->score = best->score;
+    if (id->count > 1)
+        id->margin = isnan(id->cand[1].score) ? INFINITY
+                     : best->score > 0 ? id->cand[1].score / best->score
+                                       : INFINITY;
+    id->kind = best->kind;
+    id->how = "content";
+    if (isnan(best->score))
+        return refuse(id, "the image is uniform where the candidates differ: "
+                      "nothing to identify it by", err);
+    if (!(best->score <= ACCEPT))
+        return refuse(id, "no interpretation of the image joins across its "
+                      "seams", err);
+    if (id->margin < MARGIN)
+        return refuse(id, "the image's content does not tell its candidates "
+                      "apart", err);
+    if (why[0])
+        snprintf(id->why, sizeof id->why, "%s", why);
+    else
+        snprintf(id->why, sizeof id->why,
+                 "its cube edges join (continuity %.2f; the next candidate "
+                 "%.2f, %s)", best->score,
+                 id->count > 1 ? id->cand[1].score : NAN,
+                 id->count > 1 ? id->cand[1].name : "none");
+    return WP_OK;
+}
