@@ -66,6 +66,31 @@ static const cli_option shared_options[] = {
      "and a warning counts them)"},
     {OPT_HELP, "help", 'h', NULL, "show this help and exit"},
     {OPT_VERSION, "version", 'V', NULL, "show the version and exit"},
+    {OPT_FROM, "from", 0, "NAME",
+     "input projection: latlong, equalarea, cube, angular, mirrorball, "
+     "halfcube, ... (default: the file's metadata, else identified from its "
+     "content; see --verbose)"},
+    {OPT_TO, "to", 0, "NAME", "output projection"},
+    {OPT_IN_LAYOUT, "in-layout", 0, "NAME",
+     "input cube layout: exr, 6x1, 1x6, 3x2, vcross, hcross, faces, or the "
+     "grid 2x3, 4x3 or 3x4 of --in-face-order (default: the file's metadata, "
+     "else identified from its content)"},
+    {OPT_OUT_LAYOUT, "out-layout", 0, "NAME",
+     "output cube layout: exr (the default), 6x1, 1x6, 3x2, vcross, hcross, "
+     "faces, or the grid of --out-face-order"},
+    {OPT_IN_FACE_ORDER, "in-face-order", 0, "ORDER",
+     "input cells' faces, row by row, as letters of rludfb (FFmpeg's "
+     "in_forder), '.' for an empty cell of a 4x3 or 3x4 grid"},
+    {OPT_IN_FACE_ROTATION, "in-face-rotation", 0, "R,R,R,R,R,R",
+     "quarter turns of each input face, in the order of --in-face-order "
+     "(FFmpeg's in_frot; default 0,0,0,0,0,0)"},
+    {OPT_OUT_FACE_ORDER, "out-face-order", 0, "ORDER",
+     "output cells' faces, row by row, as letters of rludfb (FFmpeg's "
+     "out_forder)"},
+    {OPT_OUT_FACE_ROTATION, "out-face-rotation", 0, "R,R,R,R,R,R",
+     "quarter turns of each output face (FFmpeg's out_frot)"},
+    {OPT_VERBOSE, "verbose", 'v', NULL,
+     "say what each input was identified as, and why"},
     {0, NULL, 0, NULL, NULL},
 };
 
@@ -153,6 +178,33 @@ static void print_wrapped(const char *text, int indent, int width)
     putchar('\n');
 }
 
+/* The short letter of an option, its own or an alias's. */
+static char short_of(const cli_tool *t, const cli_option *o)
+{
+    if (o->short_name || !t->aliases)
+        return o->short_name;
+    for (int i = 0; t->aliases[i].id; i++)
+        if (t->aliases[i].id == o->id && t->aliases[i].short_name)
+            return t->aliases[i].short_name;
+    return 0;
+}
+
+/* An option's help with its older spellings after it. */
+static const char *help_text(const cli_tool *t, const cli_option *o, char *buf,
+                             size_t size)
+{
+    const char *text = o->help ? o->help : "";
+    size_t used = (size_t)snprintf(buf, size, "%s", text);
+    int names = 0;
+    for (int i = 0; t->aliases && t->aliases[i].id && used < size; i++)
+        if (t->aliases[i].id == o->id && t->aliases[i].name)
+            used += (size_t)snprintf(buf + used, size - used, "%s--%s",
+                                     names++ ? ", " : " (also ", t->aliases[i].name);
+    if (names && used < size)
+        snprintf(buf + used, size - used, ")");
+    return buf;
+}
+
 static void help(const cli_tool *t)
 {
     const cli_option *list[64];
@@ -160,10 +212,11 @@ static void help(const cli_tool *t)
     printf("Usage: %s %s\n%s\n\nOptions:\n", t->name, t->usage, t->summary);
     for (int i = 0; i < n; i++) {
         const cli_option *o = list[i];
-        char head[96];
+        char head[96], text[1024];
         int k = 0;
-        if (o->short_name)
-            k = snprintf(head, sizeof head, "  -%c, --%s", o->short_name, o->name);
+        char sn = short_of(t, o);
+        if (sn)
+            k = snprintf(head, sizeof head, "  -%c, --%s", sn, o->name);
         else
             k = snprintf(head, sizeof head, "      --%s", o->name);
         if (o->arg)
@@ -173,7 +226,7 @@ static void help(const cli_tool *t)
             printf("\n%*s", 28, "");
         else
             printf("%*s", 28 - (int)strlen(head), "");
-        print_wrapped(o->help ? o->help : "", 28, 79);
+        print_wrapped(help_text(t, o, text, sizeof text), 28, 79);
     }
     if (t->details)
         printf("\n%s", t->details);
@@ -236,12 +289,7 @@ static void apply(const cli_tool *t, cli_opts *o, const cli_option *opt,
                             "bilinear, bicubic, supersample)", v);
         return;
     case OPT_SUPERSAMPLE: o->supersample = cli_parse_int("supersample", v, 1, 64); return;
-    case OPT_LAYOUT:
-        if (!wp_layout_find(v))
-            cli_usage_error("--layout: unknown layout '%s' (exr, 6x1, 1x6, 3x2, "
-                            "vcross, hcross, faces)", v);
-        o->layout = v;
-        return;
+    case OPT_LAYOUT: o->layout = v; return; /* checked by cli_layout */
     case OPT_FACE_ORDER: o->face_order = v; return;
     case OPT_FACE_ROTATION: o->face_rotation = v; return;
     case OPT_ROTATE: parse_rotate(v, o); return;
@@ -266,6 +314,28 @@ static void apply(const cli_tool *t, cli_opts *o, const cli_option *opt,
         return;
     }
     case OPT_STRICT: o->strict = true; return;
+    case OPT_FROM:
+    case OPT_TO:
+        if (t->handle && t->handle(t->ctx, opt->id, v))
+            return;
+        if (!wp_proj_find(v))
+            cli_usage_error("--%s: unknown projection '%s' (latlong, equalarea, cube, "
+                            "angular, mirrorball, halfcube, ...)", opt->name, v);
+        *(opt->id == OPT_FROM ? &o->from : &o->to) = v;
+        o->projection = v;
+        return;
+    case OPT_IN_LAYOUT:
+    case OPT_OUT_LAYOUT:
+        if (t->handle && t->handle(t->ctx, opt->id, v))
+            return;
+        *(opt->id == OPT_IN_LAYOUT ? &o->in_layout : &o->out_layout) = v;
+        o->layout = v;
+        return;
+    case OPT_IN_FACE_ORDER: o->in_face_order = o->face_order = v; return;
+    case OPT_IN_FACE_ROTATION: o->in_face_rotation = o->face_rotation = v; return;
+    case OPT_OUT_FACE_ORDER: o->out_face_order = o->face_order = v; return;
+    case OPT_OUT_FACE_ROTATION: o->out_face_rotation = o->face_rotation = v; return;
+    case OPT_VERBOSE: o->verbose = true; return;
     case OPT_HELP: help(t); exit(0);
     case OPT_VERSION: printf("%s (worldproj) %s\n", t->name, WORLDPROJ_VERSION); exit(0);
     case OPT_PROJECTION:
@@ -320,6 +390,14 @@ void cli_check_output_size(const cli_opts *o, long long w, long long h, int plan
                         planes == 6 ? "×6" : "", o->max_pixels);
 }
 
+static const cli_option *by_id(const cli_option *const *list, int n, int id)
+{
+    for (int k = 0; k < n; k++)
+        if (list[k]->id == id)
+            return list[k];
+    return NULL;
+}
+
 void cli_parse(const cli_tool *t, int argc, char **argv, cli_opts *o)
 {
     cli_progname = t->name;
@@ -358,6 +436,10 @@ void cli_parse(const cli_tool *t, int argc, char **argv, cli_opts *o)
             for (int k = 0; k < n && !opt; k++)
                 if (strlen(list[k]->name) == len && strncmp(list[k]->name, name, len) == 0)
                     opt = list[k];
+            for (int k = 0; !opt && t->aliases && t->aliases[k].id; k++)
+                if (t->aliases[k].name && strlen(t->aliases[k].name) == len &&
+                    strncmp(t->aliases[k].name, name, len) == 0)
+                    opt = by_id(list, n, t->aliases[k].id);
             if (!opt)
                 cli_usage_error("unknown option '--%.*s'", (int)len, name);
             if (eq) {
@@ -369,6 +451,9 @@ void cli_parse(const cli_tool *t, int argc, char **argv, cli_opts *o)
             for (int k = 0; k < n && !opt; k++)
                 if (list[k]->short_name == a[1])
                     opt = list[k];
+            for (int k = 0; !opt && t->aliases && t->aliases[k].id; k++)
+                if (t->aliases[k].short_name == a[1])
+                    opt = by_id(list, n, t->aliases[k].id);
             if (!opt)
                 cli_usage_error("unknown option '-%c'", a[1]);
             if (a[2]) {
@@ -443,27 +528,63 @@ void cli_resample_options(const cli_opts *o, wp_resample_options *r)
     r->progress_user = (void *)o;
 }
 
-const wp_layout *cli_layout(const cli_opts *o, wp_layout *storage)
+/* The layout a name, a face order and rotations give; `side` is "" for
+ * the legacy options, "in-" or "out-", for the messages. */
+static const wp_layout *make_layout(const char *name, const char *order,
+                                    const char *rotation, const char *side,
+                                    wp_layout *storage)
 {
-    if (o->face_order || o->face_rotation) {
+    if (order || rotation) {
         int rot[6] = {0};
-        const char *order = o->face_order ? o->face_order : "rludfb";
-        if (o->face_rotation) {
+        if (!order)
+            order = "rludfb";
+        if (rotation) {
             char tail;
-            if (sscanf(o->face_rotation, "%d,%d,%d,%d,%d,%d%c", &rot[0], &rot[1],
-                       &rot[2], &rot[3], &rot[4], &rot[5], &tail) != 6)
-                cli_usage_error("--face-rotation: '%s' is not six quarter-turn "
-                                "counts separated by commas", o->face_rotation);
+            if (sscanf(rotation, "%d,%d,%d,%d,%d,%d%c", &rot[0], &rot[1], &rot[2],
+                       &rot[3], &rot[4], &rot[5], &tail) != 6)
+                cli_usage_error("--%sface-rotation: '%s' is not six quarter-turn "
+                                "counts separated by commas", side, rotation);
         }
-        const wp_layout *base = wp_layout_find(o->layout ? o->layout : "6x1");
+        int cols = 6, rows = 1;
+        const wp_layout *base = name ? wp_layout_find(name) : NULL;
+        if (base && !base->separate) {
+            cols = base->cols;
+            rows = base->rows;
+        } else if (name && (sscanf(name, "%dx%d", &cols, &rows) != 2 || base)) {
+            cli_usage_error("--%sface-order/--%sface-rotation: need a 6x1, 1x6, 3x2, "
+                            "2x3, 4x3 or 3x4 --%slayout, not '%s'", side, side,
+                            side[0] ? side : "", name);
+        }
         wp_error err = {0};
-        if (!base || base->separate ||
-            wp_layout_custom(storage, base->cols, base->rows, order, rot, &err) != WP_OK)
-            cli_usage_error("--face-order/--face-rotation: %s",
-                            err.msg[0] ? err.msg : "need a 6x1, 1x6 or 3x2 --layout");
+        if (wp_layout_custom(storage, cols, rows, order, rot, &err) != WP_OK)
+            cli_usage_error("--%sface-order/--%sface-rotation: %s", side, side, err.msg);
         return storage;
     }
-    return o->layout ? wp_layout_find(o->layout) : NULL;
+    if (!name)
+        return NULL;
+    const wp_layout *L = wp_layout_find(name);
+    if (!L)
+        cli_usage_error("--%slayout: unknown layout '%s' (exr, 6x1, 1x6, 3x2, vcross, "
+                        "hcross, faces; a grid such as 4x3 needs --%sface-order)",
+                        side, name, side);
+    return L;
+}
+
+const wp_layout *cli_layout(const cli_opts *o, wp_layout *storage)
+{
+    return make_layout(o->layout, o->face_order, o->face_rotation, "", storage);
+}
+
+const wp_layout *cli_in_layout(const cli_opts *o, wp_layout *storage)
+{
+    return make_layout(o->in_layout, o->in_face_order, o->in_face_rotation, "in-",
+                       storage);
+}
+
+const wp_layout *cli_out_layout(const cli_opts *o, wp_layout *storage)
+{
+    return make_layout(o->out_layout, o->out_face_order, o->out_face_rotation, "out-",
+                       storage);
 }
 
 wp_status cli_source(const cli_opts *o, wp_image *const images[], int count,
@@ -478,21 +599,47 @@ wp_status cli_source(const cli_opts *o, wp_image *const images[], int count,
     return s;
 }
 
+/* --verbose: what the input was identified as, and why. */
+static void say_identity(const char *name, const wp_envmap_identity *id)
+{
+    char what[96], option[128];
+    wp_envmap_describe(&id->kind, what, sizeof what, option, sizeof option);
+    fprintf(stderr, "%s: %s: %s, by %s: %s", cli_progname, name, what, id->how, id->why);
+    if (!strcmp(id->how, "content") && isfinite(id->margin))
+        fprintf(stderr, " [next candidate %.1f× worse]", id->margin);
+    fputc('\n', stderr);
+}
+
 wp_source *cli_load(const cli_opts *o, const char *in, const char *projection,
                     const wp_layout *layout, const wp_proj_class *fallback,
                     wp_color **color, wp_image *images[6])
 {
+    (void)fallback; /* the content decides, the same in every tool */
     wp_error err = {0};
     wp_source *src = NULL;
-    wp_envmap_kind kind;
     int n = 0;
+    const char *name = strcmp(in, "-") ? in : "<stdin>";
     if (cli_color(o, color, &err) != WP_OK || cli_read(o, *color, in, images, &n, &err) != WP_OK)
         cli_fail(&err);
+    wp_layout named;
+    if (!projection)
+        projection = o->from;
+    if (!layout)
+        layout = cli_in_layout(o, &named);
     if (n == 6)
         layout = wp_layout_find("faces");
-    if (wp_envmap_identify(images[0], projection, layout, fallback, &kind, &err) != WP_OK ||
-        cli_source(o, images, n, &kind, &src, &err) != WP_OK)
-        cli_fail((wp_error_prefix(&err, strcmp(in, "-") ? in : "<stdin>"), &err));
+    wp_envmap_identity *id = malloc(sizeof *id);
+    if (!id) {
+        wp_error_set(&err, WP_ERR_INTERNAL, "out of memory");
+        cli_fail(&err);
+    }
+    wp_status s = wp_envmap_identify_image(images[0], projection, layout, id, &err);
+    if (s == WP_OK && o->verbose)
+        say_identity(name, id);
+    wp_envmap_kind kind = id->kind;
+    free(id);
+    if (s != WP_OK || cli_source(o, images, n, &kind, &src, &err) != WP_OK)
+        cli_fail((wp_error_prefix(&err, name), &err));
     /* From here on the images serve only as metadata (channel names, type,
      * colour space, attributes): keep that in 1 × 1 copies and free their
      * pixels now, before the output is allocated. The source holds its own

@@ -33,6 +33,17 @@ enum cli_opt_id {
     OPT_VERSION,
     OPT_MAX_PIXELS, /* every tool has these two, as --help and --version */
     OPT_STRICT,
+    /* What the input and the output are, spelled the same in every tool
+     * (a tool keeps its older spellings as aliases, cli_tool.aliases). */
+    OPT_FROM,             /* --from: the input's projection */
+    OPT_TO,               /* --to: the output's projection */
+    OPT_IN_LAYOUT,        /* --in-layout: the input's cube layout */
+    OPT_OUT_LAYOUT,       /* --out-layout: the output's cube layout */
+    OPT_IN_FACE_ORDER,
+    OPT_IN_FACE_ROTATION,
+    OPT_OUT_FACE_ORDER,
+    OPT_OUT_FACE_ROTATION,
+    OPT_VERBOSE,          /* --verbose: what each input was identified as */
     OPT_TOOL_BASE = 100 /* tools number their own options from here */
 };
 
@@ -43,6 +54,15 @@ typedef struct cli_option {
     const char *arg;  /* argument's name in help, NULL for a flag */
     const char *help;
 } cli_option;
+
+/* Another spelling of an option: the name (and short letter) a tool used
+ * before the shared spelling, kept so that old command lines still work;
+ * --help shows it beside the option. */
+typedef struct cli_alias {
+    const char *name; /* long name without "--", or NULL */
+    char short_name;  /* 0 for none */
+    int id;           /* the option it stands for */
+} cli_alias;
 
 typedef struct cli_tool {
     const char *name;
@@ -58,6 +78,7 @@ typedef struct cli_tool {
      * with cli_usage_error) for a bad value. */
     bool (*handle)(void *ctx, int id, const char *value);
     void *ctx;
+    const cli_alias *aliases; /* {0}-terminated; may be NULL */
 } cli_tool;
 
 typedef struct cli_opts {
@@ -75,6 +96,11 @@ typedef struct cli_opts {
     bool quiet;
     unsigned long long max_pixels; /* --max-pixels: inputs and outputs */
     bool strict;                   /* --strict: refuse non-finite samples */
+    /* --from, --to, --in-layout, ... (the legacy fields above also get
+     * the value of whichever of them names a projection or a layout). */
+    const char *from, *to, *in_layout, *out_layout;
+    const char *in_face_order, *in_face_rotation, *out_face_order, *out_face_rotation;
+    bool verbose;
     const char *pos[4];
     int npos;
     char **args;  /* every positional argument, in order (npos of them) */
@@ -116,6 +142,13 @@ void cli_resample_options(const cli_opts *o, wp_resample_options *r);
  * or --face-order/--face-rotation for a custom grid. */
 const wp_layout *cli_layout(const cli_opts *o, wp_layout *storage);
 
+/* The input's and the output's cube layout as --in-layout /
+ * --in-face-order / --in-face-rotation (or the --out- ones) name it; NULL
+ * when none is named. A face order takes its grid from the layout named
+ * (6x1 when none): 6x1, 1x6, 3x2, 2x3, 4x3 (as hcross) or 3x4 (vcross). */
+const wp_layout *cli_in_layout(const cli_opts *o, wp_layout *storage);
+const wp_layout *cli_out_layout(const cli_opts *o, wp_layout *storage);
+
 /* Reads an input ("-" for standard input; a name with %s reads the six
  * faces px nx py ny pz nz) into linear light: images[] gets 1 or 6 images,
  * *count says which. */
@@ -134,8 +167,9 @@ wp_status cli_source(const cli_opts *o, wp_image *const images[], int count,
 
 /* Reads INPUT and makes a source of it: the colour configuration (into
  * *color), reading into linear light (images[], 1 or 6), identification
- * (`projection` and `layout` when the user named them, else the file's
- * metadata or proportions, else `fallback`), and the source with its mip
+ * (`projection` and `layout`, NULL for --from and --in-layout, else the
+ * file's metadata, else its content: wp_envmap_identify_image, reported
+ * on standard error with --verbose; `fallback` is unused), and the source with its mip
  * pyramid when the filter is EWA. Exits through cli_fail on any error;
  * the caller frees *color, images[] and the source. */
 wp_source *cli_load(const cli_opts *o, const char *in, const char *projection,

@@ -6,44 +6,39 @@
  */
 #include "cli.h"
 
-static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_PROJECTION,
-                             OPT_LAYOUT, OPT_FACE_ORDER, OPT_FACE_ROTATION,
+static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_FROM, OPT_IN_LAYOUT, OPT_IN_FACE_ORDER, OPT_IN_FACE_ROTATION,
+                             OPT_TO, OPT_VERBOSE,
                              OPT_ROTATE, OPT_TYPE, OPT_COMPRESSION, OPT_FORMAT,
                              OPT_CS_IN, OPT_CS_OUT, OPT_THREADS, OPT_QUIET,
                              OPT_HELP, OPT_VERSION, 0};
 
-enum { OPT_INPUT_PROJECTION = OPT_TOOL_BASE };
-
 static const cli_option own[] = {
-    {OPT_PROJECTION, "projection", 'p', "NAME",
-     "output projection: latlong or equalarea (default latlong)"},
-    {OPT_LAYOUT, "layout", 'l', "NAME",
-     "input cube layout: exr, 6x1, 1x6, 3x2, vcross, hcross, faces "
-     "(default: from the file's metadata or proportions)"},
-    {OPT_INPUT_PROJECTION, "input-projection", 0, "NAME",
-     "input projection: cube, latlong, equalarea, angular or mirrorball "
-     "(default: from the file's metadata, else cube)"},
+    {OPT_TO, "to", 0, "NAME", "output projection: latlong or equalarea (default latlong)"},
     {0, NULL, 0, NULL, NULL},
 };
 
+/* The spellings this tool had before every tool spelled them alike. */
+static const cli_alias aliases[] = {
+    {"projection", 'p', OPT_TO},
+    {"layout", 'l', OPT_IN_LAYOUT},
+    {"input-projection", 0, OPT_FROM},
+    {"face-order", 0, OPT_IN_FACE_ORDER},
+    {"face-rotation", 0, OPT_IN_FACE_ROTATION},
+    {NULL, 0, 0},
+};
+
 typedef struct ctx {
-    const char *out_projection, *in_projection;
+    const char *out_projection;
 } ctx;
 
 static bool handle(void *user, int id, const char *v)
 {
     ctx *c = user;
     const wp_proj_class *cls = wp_proj_find(v);
-    if (id == OPT_PROJECTION) {
+    if (id == OPT_TO) {
         if (cls != &wp_proj_latlong && cls != &wp_proj_equalarea)
-            cli_usage_error("--projection: '%s' is not latlong or equalarea", v);
+            cli_usage_error("--to: '%s' is not latlong or equalarea", v);
         c->out_projection = v;
-        return true;
-    }
-    if (id == OPT_INPUT_PROJECTION) {
-        if (!cls)
-            cli_usage_error("--input-projection: unknown projection '%s'", v);
-        c->in_projection = v;
         return true;
     }
     return false;
@@ -63,6 +58,7 @@ static const cli_tool tool = {
     .positional = 2,
     .handle = handle,
     .ctx = &context,
+    .aliases = aliases,
 };
 
 int main(int argc, char **argv)
@@ -70,9 +66,8 @@ int main(int argc, char **argv)
     cli_opts o;
     cli_parse(&tool, argc, argv, &o);
     wp_layout custom;
-    cli_conversion c = {.in_fallback = &wp_proj_cube,
-                        .in_projection = context.in_projection,
-                        .in_layout = cli_layout(&o, &custom),
+    cli_conversion c = {.in_projection = o.from,
+                        .in_layout = cli_in_layout(&o, &custom),
                         .out_cls = context.out_projection ? wp_proj_find(context.out_projection)
                                                           : &wp_proj_latlong};
     return cli_convert(&o, &c, o.pos[0], o.pos[1]);

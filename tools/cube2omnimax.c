@@ -44,7 +44,6 @@ static const cli_option own[] = {
     {OPT_SIZE, "size", 's', "W|WxH",
      "frame width (the height follows from the preset), or WIDTHxHEIGHT; "
      "default keeps the input's angular resolution"},
-    SEQ_INPUT_OPTIONS,
     {OPT_ROTATE, "rotate", 'r', "YAW,PITCH,ROLL",
      "orientation of the dome in the world, in degrees: yaw turns its front "
      "to the right, pitch tips its axis back, roll tips it to the right"},
@@ -144,6 +143,7 @@ static const cli_tool tool = {
     .own = own,
     .positional = 2,
     .handle = handle,
+    .aliases = seq_aliases,
 };
 
 static cli_opts O;

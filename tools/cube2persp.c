@@ -28,7 +28,6 @@ static const cli_option own[] = {
     {OPT_SIZE, "size", 's', "W|WxH",
      "frame size; a width alone makes a 16:9 frame (default: 16:9 at the "
      "input's angular resolution in the frame's centre)"},
-    SEQ_INPUT_OPTIONS,
     {OPT_ROTATE, "rotate", 'r', "YAW,PITCH,ROLL",
      "camera orientation in degrees: yaw turns right, pitch looks up, roll "
      "tilts the camera's up direction to the right (after --path)"},
@@ -66,6 +65,7 @@ static const cli_tool tool = {
     .own = own,
     .positional = 2,
     .handle = handle,
+    .aliases = seq_aliases,
 };
 
 static cli_opts O;

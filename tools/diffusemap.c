@@ -17,26 +17,21 @@
 #include <string.h>
 #include <unistd.h>
 
-static const int shared[] = {OPT_SIZE, OPT_PROJECTION, OPT_LAYOUT, OPT_FACE_ORDER,
-                             OPT_FACE_ROTATION, OPT_ROTATE, OPT_TYPE,
+static const int shared[] = {OPT_SIZE, OPT_FROM, OPT_IN_LAYOUT, OPT_IN_FACE_ORDER, OPT_IN_FACE_ROTATION, OPT_TO,
+                             OPT_OUT_LAYOUT, OPT_OUT_FACE_ORDER, OPT_OUT_FACE_ROTATION, OPT_VERBOSE, OPT_ROTATE, OPT_TYPE,
                              OPT_COMPRESSION, OPT_FORMAT, OPT_CS_IN, OPT_CS_OUT,
                              OPT_THREADS, OPT_QUIET, OPT_HELP, OPT_VERSION, 0};
 
-enum { OPT_INPUT_PROJECTION = OPT_TOOL_BASE, OPT_METHOD, OPT_ORDER, OPT_COEFFS,
+enum { OPT_METHOD = OPT_TOOL_BASE, OPT_ORDER, OPT_COEFFS,
        OPT_EXACT_SIZE, OPT_FRAMES, OPT_EVERY };
 
 static const cli_option own[] = {
     {OPT_SIZE, "size", 's', "N|WxH",
      "output size: latlong height (width twice it), cube face edge, or "
      "WIDTHxHEIGHT (default 32: a 64x32 latlong, 16-pixel cube faces)"},
-    {OPT_PROJECTION, "projection", 'p', "NAME",
+    {OPT_TO, "to", 0, "NAME",
      "output projection: latlong (default), equalarea, cube, angular or "
      "mirrorball"},
-    {OPT_LAYOUT, "layout", 'l', "NAME",
-     "output cube layout: exr (default), 6x1, 1x6, 3x2, vcross, hcross, faces"},
-    {OPT_INPUT_PROJECTION, "input-projection", 0, "NAME",
-     "input projection: latlong, equalarea, cube, angular or mirrorball "
-     "(default: from the file's metadata, else latlong)"},
     {OPT_METHOD, "method", 'm', "NAME",
      "sh (spherical harmonics, the default) or exact (the cosine "
      "convolution itself, for reference)"},
@@ -56,8 +51,18 @@ static const cli_option own[] = {
     {0, NULL, 0, NULL, NULL},
 };
 
+/* The spellings this tool had before every tool spelled them alike. */
+static const cli_alias aliases[] = {
+    {"projection", 'p', OPT_TO},
+    {"layout", 'l', OPT_OUT_LAYOUT},
+    {"input-projection", 0, OPT_FROM},
+    {"face-order", 0, OPT_OUT_FACE_ORDER},
+    {"face-rotation", 0, OPT_OUT_FACE_ROTATION},
+    {NULL, 0, 0},
+};
+
 typedef struct ctx {
-    const char *in_projection, *out_projection, *coeffs;
+    const char *out_projection, *coeffs;
     bool exact, sequence;
     int order, exact_size;
     int first, last, every;
@@ -69,13 +74,11 @@ static bool handle(void *user, int id, const char *v)
 {
     ctx *c = user;
     switch (id) {
-    case OPT_PROJECTION:
-    case OPT_INPUT_PROJECTION:
+    case OPT_TO:
         if (!wp_proj_find(v))
-            cli_usage_error("--%sprojection: unknown projection '%s' (latlong, "
-                            "equalarea, cube, angular, mirrorball)",
-                            id == OPT_PROJECTION ? "" : "input-", v);
-        *(id == OPT_PROJECTION ? &c->out_projection : &c->in_projection) = v;
+            cli_usage_error("--to: unknown projection '%s' (latlong, equalarea, cube, "
+                            "angular, mirrorball)", v);
+        c->out_projection = v;
         return true;
     case OPT_METHOD:
         if (strcmp(v, "sh") && strcmp(v, "exact"))
@@ -117,6 +120,7 @@ static const cli_tool tool = {
     .positional = 2,
     .handle = handle,
     .ctx = &context,
+    .aliases = aliases,
 };
 
 static bool is_json(const char *path)
@@ -198,7 +202,7 @@ static void compute(const cli_opts *o, const char *in, frame_in *f, wp_sh *sh)
      * exact method's reduction builds the pyramid it needs. */
     cli_opts lo = *o;
     lo.filter = WP_FILTER_BILINEAR;
-    wp_source *src = cli_load(&lo, in, context.in_projection, NULL, &wp_proj_latlong, &color,
+    wp_source *src = cli_load(&lo, in, NULL, NULL, NULL, &color,
                               inputs);
     if (f->like && inputs[0]->channels != f->like->channels) {
         wp_error_set(&err, WP_ERR_DATA, "%s: %d channels, the first frame has %d", inname,
@@ -249,7 +253,7 @@ static void emit(const cli_opts *o, const frame_in *f, const wp_sh *sh, const ch
     if (is_json(outp))
         return;
     wp_layout custom;
-    const wp_layout *L = cli_layout(o, &custom);
+    const wp_layout *L = cli_out_layout(o, &custom);
     if (!L)
         L = wp_layout_find(cli_is_template(outp) ? "faces" : "exr");
     const wp_proj_class *cls =

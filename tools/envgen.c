@@ -11,8 +11,8 @@
 #include <stdio.h>
 #include <string.h>
 
-static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_PROJECTION,
-                             OPT_LAYOUT, OPT_FACE_ORDER, OPT_FACE_ROTATION,
+static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_TO,
+                             OPT_OUT_LAYOUT, OPT_OUT_FACE_ORDER, OPT_OUT_FACE_ROTATION,
                              OPT_ROTATE, OPT_TYPE, OPT_COMPRESSION, OPT_FORMAT,
                              OPT_CS_OUT, OPT_THREADS, OPT_QUIET, OPT_HELP,
                              OPT_VERSION, 0};
@@ -22,9 +22,9 @@ enum { OPT_SUN = OPT_TOOL_BASE, OPT_SUN_RADIUS, OPT_SUN_RADIANCE };
 static const cli_option own[] = {
     {OPT_FILTER, "filter", 'f', "NAME",
      "supersample (default) or nearest (one sample at each pixel centre)"},
-    {OPT_PROJECTION, "projection", 'p', "NAME",
+    {OPT_TO, "to", 0, "NAME",
      "output projection: latlong (default), equalarea, cube, angular, mirrorball"},
-    {OPT_LAYOUT, "layout", 'l', "NAME",
+    {OPT_OUT_LAYOUT, "out-layout", 0, "NAME",
      "cube layout: exr (default), 6x1, 1x6, 3x2, vcross, hcross, faces"},
     {OPT_SUN, "sun", 0, "AZ,EL",
      "sky: the sun's azimuth (from north, +Z, through east, -X) and "
@@ -32,6 +32,15 @@ static const cli_option own[] = {
     {OPT_SUN_RADIUS, "sun-radius", 0, "DEG", "sky: the sun's angular radius (default 0.27)"},
     {OPT_SUN_RADIANCE, "sun-radiance", 0, "L", "sky: the sun's radiance (default 20000)"},
     {0, NULL, 0, NULL, NULL},
+};
+
+/* The spellings this tool had before every tool spelled them alike. */
+static const cli_alias aliases[] = {
+    {"projection", 'p', OPT_TO},
+    {"layout", 'l', OPT_OUT_LAYOUT},
+    {"face-order", 0, OPT_OUT_FACE_ORDER},
+    {"face-rotation", 0, OPT_OUT_FACE_ROTATION},
+    {NULL, 0, 0},
 };
 
 static wp_scene scene;
@@ -43,9 +52,9 @@ static bool handle(void *user, int id, const char *v)
     double a, b;
     char tail;
     switch (id) {
-    case OPT_PROJECTION:
+    case OPT_TO:
         if (!wp_proj_find(v))
-            cli_usage_error("--projection: unknown projection '%s'", v);
+            cli_usage_error("--to: unknown projection '%s'", v);
         projection = v;
         return true;
     case OPT_SUN:
@@ -85,6 +94,7 @@ static const cli_tool tool = {
     .own = own,
     .positional = 2,
     .handle = handle,
+    .aliases = aliases,
     .default_filter = "supersample",
 };
 
@@ -108,7 +118,7 @@ int main(int argc, char **argv)
     int nout = 0;
     const wp_proj_class *cls = wp_proj_find(projection);
     wp_layout custom;
-    const wp_layout *L = cli_layout(&o, &custom);
+    const wp_layout *L = cli_out_layout(&o, &custom);
     if (!L)
         L = wp_layout_find(cli_is_template(outp) ? "faces" : "exr");
     int w, h;

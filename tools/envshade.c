@@ -17,11 +17,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_ROTATE, OPT_TYPE, OPT_COMPRESSION,
+static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_FROM, OPT_IN_LAYOUT, OPT_IN_FACE_ORDER, OPT_IN_FACE_ROTATION, OPT_VERBOSE, OPT_ROTATE, OPT_TYPE, OPT_COMPRESSION,
                              OPT_FORMAT, OPT_CS_IN, OPT_CS_OUT, OPT_THREADS, OPT_QUIET,
                              OPT_HELP, OPT_VERSION, 0};
 
-enum { OPT_INPUT_PROJECTION = OPT_TOOL_BASE, OPT_SPHERE, OPT_DIFFUSE, OPT_ORDER,
+enum { OPT_SPHERE = OPT_TOOL_BASE, OPT_DIFFUSE, OPT_ORDER,
        OPT_FACE, OPT_REFRACT, OPT_CHROME, OPT_BACKGROUND, OPT_EXPOSURE };
 
 static const cli_option own[] = {
@@ -31,9 +31,6 @@ static const cli_option own[] = {
      "default), bilinear or nearest (one ray per pixel)"},
     {OPT_ROTATE, "rotate", 'r', "YAW,PITCH,ROLL",
      "turn the camera (degrees; default: looking at the front, +Z)"},
-    {OPT_INPUT_PROJECTION, "input-projection", 0, "NAME",
-     "input projection: latlong, equalarea, cube, angular or mirrorball "
-     "(default: from the file's metadata, else latlong)"},
     {OPT_SPHERE, "sphere", 0, "DC,SC[,GLOSS]",
      "a sphere with diffuse coefficient DC, specular SC and an optional gloss "
      "angle in degrees that widens the reflection cone; repeat for more "
@@ -55,6 +52,12 @@ static const cli_option own[] = {
      "linear colour behind the spheres (default: transparent)"},
     {OPT_EXPOSURE, "exposure", 'e', "EV", "scale the colours by 2^EV (default 0)"},
     {0, NULL, 0, NULL, NULL},
+};
+
+/* The spellings this tool had before every tool spelled them alike. */
+static const cli_alias aliases[] = {
+    {"input-projection", 0, OPT_FROM},
+    {NULL, 0, 0},
 };
 
 typedef struct ctx {
@@ -83,11 +86,7 @@ static bool handle(void *user, int id, const char *v)
     double a[3] = {0, 0, 0};
     char tail;
     switch (id) {
-    case OPT_INPUT_PROJECTION:
-        if (!wp_proj_find(v))
-            cli_usage_error("--input-projection: unknown projection '%s'", v);
-        c->in_projection = v;
-        return true;
+    case OPT_FROM: c->in_projection = v; return false; /* checked by cli.c */
     case OPT_SPHERE: {
         int n = sscanf(v, "%lf,%lf,%lf%c", &a[0], &a[1], &a[2], &tail);
         if ((n != 2 && n != 3) || !(a[0] >= 0 && a[0] <= 100) || !(a[1] >= 0 && a[1] <= 100) ||
@@ -137,6 +136,7 @@ static const cli_tool tool = {
     .positional = -1,
     .handle = handle,
     .ctx = &context,
+    .aliases = aliases,
 };
 
 /* The input as a cube source with its pyramid (the input itself when it
@@ -196,7 +196,7 @@ int main(int argc, char **argv)
     cli_parse(&tool, argc, argv, &o);
     if (context.chrome && (context.diffuse || context.in_projection || context.face))
         cli_usage_error("--chrome shades from its colour table: no --diffuse, "
-                        "--input-projection or --face");
+                        "--from or --face");
     if (o.npos != (context.chrome ? 1 : 2))
         cli_usage_error(context.chrome ? "--chrome takes only OUTPUT" :
                                          "expected 2 arguments (INPUT OUTPUT), got %d",

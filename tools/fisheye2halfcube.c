@@ -32,8 +32,7 @@ enum {
     OPT_COEF,
     OPT_NORTH,
     OPT_GROUND,
-    OPT_OUTPUT,
-    OPT_VERBOSE
+    OPT_OUTPUT
 };
 
 typedef enum { GROUND_ALPHA, GROUND_BLACK, GROUND_COLOUR, GROUND_MIRROR } ground_mode;
@@ -51,16 +50,16 @@ typedef struct options {
 
 static options opt = {.lens = &wp_proj_equidistant, .f = {.fov = 180}};
 
-static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_PROJECTION,
-                             OPT_LAYOUT, OPT_FACE_ORDER, OPT_FACE_ROTATION,
+static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_TO,
+                             OPT_OUT_LAYOUT, OPT_OUT_FACE_ORDER, OPT_OUT_FACE_ROTATION, OPT_VERBOSE,
                              OPT_ROTATE, OPT_TYPE, OPT_COMPRESSION, OPT_FORMAT,
                              OPT_CS_IN, OPT_CS_OUT, OPT_THREADS, OPT_QUIET,
                              OPT_HELP, OPT_VERSION, 0};
 
 static const cli_option own[] = {
-    {OPT_PROJECTION, "projection", 'p', "NAME",
+    {OPT_TO, "to", 0, "NAME",
      "output projection: halfcube (the default), cube, latlong, equalarea, "
-     "angular or mirrorball; --layout alone means cube"},
+     "angular or mirrorball; --out-layout alone means cube"},
     {OPT_ROTATE, "rotate", 'r', "YAW,PITCH,ROLL",
      "correct the camera's tilt, in degrees: the output's zenith looks at "
      "the photograph's direction pitched and rolled by these angles"},
@@ -89,6 +88,15 @@ static const cli_option own[] = {
     {0, NULL, 0, NULL, NULL},
 };
 
+/* The spellings this tool had before every tool spelled them alike. */
+static const cli_alias aliases[] = {
+    {"projection", 'p', OPT_TO},
+    {"layout", 'l', OPT_OUT_LAYOUT},
+    {"face-order", 0, OPT_OUT_FACE_ORDER},
+    {"face-rotation", 0, OPT_OUT_FACE_ROTATION},
+    {NULL, 0, 0},
+};
+
 static double number(const char *name, const char *v, double lo, double hi)
 {
     char *end;
@@ -103,10 +111,10 @@ static bool handle(void *ctx, int id, const char *v)
     (void)ctx;
     char tail;
     switch (id) {
-    case OPT_PROJECTION: {
+    case OPT_TO: {
         const wp_proj_class *c = wp_proj_find(v);
         if (!c || wp_fisheye_is(c))
-            cli_usage_error("--projection: '%s' is not an output projection (halfcube, "
+            cli_usage_error("--to: '%s' is not an output projection (halfcube, "
                             "cube, latlong, equalarea, angular, mirrorball)", v);
         return false;
     }
@@ -166,7 +174,6 @@ static bool handle(void *ctx, int id, const char *v)
         }
         return true;
     case OPT_OUTPUT: opt.output = v; return true;
-    case OPT_VERBOSE: opt.verbose = true; return true;
     default: return false;
     }
 }
@@ -187,6 +194,7 @@ static const cli_tool tool = {
     .own = own,
     .positional = -1,
     .handle = handle,
+    .aliases = aliases,
 };
 
 static cli_opts O;
@@ -294,7 +302,7 @@ static wp_status convert(const char *in, const char *outp, int threads, bool pro
 
     /* The output. */
     wp_layout custom;
-    const wp_layout *L = cli_layout(&O, &custom);
+    const wp_layout *L = cli_out_layout(&O, &custom);
     const wp_proj_class *cls = O.projection ? wp_proj_find(O.projection)
                                : L || cli_is_template(outp) ? &wp_proj_cube
                                                             : &wp_proj_halfcube;
@@ -555,6 +563,7 @@ static int run_batch(void)
 int main(int argc, char **argv)
 {
     cli_parse(&tool, argc, argv, &O);
+    opt.verbose = O.verbose;
     if (opt.ground != GROUND_ALPHA && O.projection && !strcmp(O.projection, "halfcube"))
         cli_usage_error("--ground: a half cube has no ground");
     if (opt.lens == &wp_proj_polynomial && opt.f.ncoef == 0)

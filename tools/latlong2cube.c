@@ -7,27 +7,20 @@
  */
 #include "cli.h"
 
-static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_PROJECTION,
-                             OPT_LAYOUT, OPT_FACE_ORDER, OPT_FACE_ROTATION,
+static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_FROM, OPT_IN_LAYOUT, OPT_IN_FACE_ORDER, OPT_IN_FACE_ROTATION,
+                             OPT_OUT_LAYOUT, OPT_OUT_FACE_ORDER, OPT_OUT_FACE_ROTATION, OPT_VERBOSE,
                              OPT_ROTATE, OPT_TYPE, OPT_COMPRESSION, OPT_FORMAT,
                              OPT_CS_IN, OPT_CS_OUT, OPT_THREADS, OPT_QUIET,
                              OPT_HELP, OPT_VERSION, 0};
 
-static const cli_option own[] = {
-    {OPT_PROJECTION, "projection", 'p', "NAME",
-     "input projection: latlong, equalarea, angular, mirrorball or cube "
-     "(default: from the file's metadata, else latlong)"},
-    {0, NULL, 0, NULL, NULL},
+/* The spellings this tool had before every tool spelled them alike. */
+static const cli_alias aliases[] = {
+    {"projection", 'p', OPT_FROM},
+    {"layout", 'l', OPT_OUT_LAYOUT},
+    {"face-order", 0, OPT_OUT_FACE_ORDER},
+    {"face-rotation", 0, OPT_OUT_FACE_ROTATION},
+    {NULL, 0, 0},
 };
-
-static bool handle(void *ctx, int id, const char *v)
-{
-    (void)ctx;
-    if (id == OPT_PROJECTION && !wp_proj_find(v))
-        cli_usage_error("--projection: unknown projection '%s' (latlong, "
-                        "equalarea, angular, mirrorball, cube)", v);
-    return false;
-}
 
 static const cli_tool tool = {
     .name = "latlong2cube",
@@ -39,9 +32,8 @@ static const cli_tool tool = {
                "px nx py ny pz nz (the faces layout). The default layout is exr\n"
                "(OpenEXR's N x 6N strip with the envmap attribute).\n",
     .shared = shared,
-    .own = own,
     .positional = 2,
-    .handle = handle,
+    .aliases = aliases,
 };
 
 int main(int argc, char **argv)
@@ -49,11 +41,10 @@ int main(int argc, char **argv)
     cli_opts o;
     cli_parse(&tool, argc, argv, &o);
     wp_layout custom;
-    const wp_layout *L = cli_layout(&o, &custom);
+    const wp_layout *L = cli_out_layout(&o, &custom);
     if (!L)
         L = wp_layout_find(cli_is_template(o.pos[1]) ? "faces" : "exr");
-    cli_conversion c = {.in_fallback = &wp_proj_latlong,
-                        .in_projection = o.projection,
+    cli_conversion c = {.in_projection = o.from,
                         .out_cls = &wp_proj_cube,
                         .out_layout = L};
     return cli_convert(&o, &c, o.pos[0], o.pos[1]);

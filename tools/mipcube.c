@@ -14,22 +14,19 @@
 #include <string.h>
 #include <unistd.h>
 
-static const int shared[] = {OPT_SIZE, OPT_LAYOUT, OPT_FACE_ORDER, OPT_FACE_ROTATION,
+static const int shared[] = {OPT_SIZE, OPT_FROM, OPT_IN_LAYOUT, OPT_IN_FACE_ORDER, OPT_IN_FACE_ROTATION, OPT_OUT_LAYOUT, OPT_OUT_FACE_ORDER, OPT_OUT_FACE_ROTATION, OPT_VERBOSE,
                              OPT_ROTATE, OPT_TYPE, OPT_COMPRESSION, OPT_CS_IN, OPT_THREADS,
                              OPT_QUIET, OPT_HELP, OPT_VERSION, 0};
 
-enum { OPT_INPUT_PROJECTION = OPT_TOOL_BASE, OPT_KIND, OPT_LEVELS, OPT_LEVELS_TEMPLATE };
+enum { OPT_KIND = OPT_TOOL_BASE, OPT_LEVELS, OPT_LEVELS_TEMPLATE };
 
 static const cli_option own[] = {
     {OPT_SIZE, "size", 's', "N",
      "face edge of level 0, a power of two (default: the largest power of two "
      "not above the input's natural cube face, at most 1024)"},
-    {OPT_LAYOUT, "layout", 'l', "NAME",
+    {OPT_OUT_LAYOUT, "out-layout", 0, "NAME",
      "cube layout of --levels-template files: exr (default), 6x1, 1x6, 3x2, "
      "vcross, hcross"},
-    {OPT_INPUT_PROJECTION, "input-projection", 0, "NAME",
-     "input projection: latlong, equalarea, cube, angular or mirrorball "
-     "(default: from the file's metadata, else latlong)"},
     {OPT_KIND, "kind", 'k', "NAME",
      "box (2x2 reductions), phong (cosine power N^2 at a level of N-pixel "
      "faces) or ggx (roughness level/(levels-1); the default)"},
@@ -37,6 +34,15 @@ static const cli_option own[] = {
     {OPT_LEVELS_TEMPLATE, "levels-template", 0, "NAME",
      "also write each level to its own file, %d replaced by the level"},
     {0, NULL, 0, NULL, NULL},
+};
+
+/* The spellings this tool had before every tool spelled them alike. */
+static const cli_alias aliases[] = {
+    {"layout", 'l', OPT_OUT_LAYOUT},
+    {"input-projection", 0, OPT_FROM},
+    {"face-order", 0, OPT_OUT_FACE_ORDER},
+    {"face-rotation", 0, OPT_OUT_FACE_ROTATION},
+    {NULL, 0, 0},
 };
 
 typedef struct ctx {
@@ -50,11 +56,7 @@ static bool handle(void *user, int id, const char *v)
 {
     ctx *c = user;
     switch (id) {
-    case OPT_INPUT_PROJECTION:
-        if (!wp_proj_find(v))
-            cli_usage_error("--input-projection: unknown projection '%s'", v);
-        c->in_projection = v;
-        return true;
+    case OPT_FROM: c->in_projection = v; return false; /* checked by cli.c */
     case OPT_KIND: {
         int k = wp_prefilter_parse(v);
         if (k < 0)
@@ -88,6 +90,7 @@ static const cli_tool tool = {
     .positional = 2,
     .handle = handle,
     .ctx = &context,
+    .aliases = aliases,
 };
 
 /* The mip-mapped EXR on standard output: OpenEXR writes tiled files by
@@ -135,13 +138,13 @@ int main(int argc, char **argv)
     int levels = 0;
     wp_source *src = NULL;
     wp_layout custom;
-    const wp_layout *L = cli_layout(&o, &custom);
+    const wp_layout *L = cli_out_layout(&o, &custom);
     if (!L)
         L = wp_layout_find("exr");
     if (L->separate)
-        cli_usage_error("--layout: faces is not available here (one image per level)");
+        cli_usage_error("--out-layout: faces is not available here (one image per level)");
     if (!context.levels_template && strcmp(L->name, "exr"))
-        cli_usage_error("--layout applies to --levels-template files; OUTPUT is always exr");
+        cli_usage_error("--out-layout applies to --levels-template files; OUTPUT is always exr");
     if (o.size_h && o.size_h != o.size_w)
         cli_usage_error("--size: cube faces are square");
     if (o.size_w && !wp_prefilter_level_count(o.size_w))
@@ -151,7 +154,7 @@ int main(int argc, char **argv)
         wp_error_set(&err, WP_ERR_CANTCREATE, "<stdout>: refusing to write an image to a terminal");
         cli_fail(&err);
     }
-    src = cli_load(&o, in, context.in_projection, NULL, &wp_proj_latlong, &color, inputs);
+    src = cli_load(&o, in, context.in_projection, NULL, NULL, &color, inputs);
 
     int w = o.size_w ? o.size_w : cli_pow2_face(src, 1024);
     context.pf.face = w;

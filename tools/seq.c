@@ -187,7 +187,7 @@ void seq_input_load(const cli_opts *o, const char *pattern, int frame,
     if (!seq_name(name, sizeof name, pattern, frame))
         cli_usage_error("%s: name too long", pattern);
     wp_layout custom;
-    in->src = cli_load(o, name, o->projection, cli_layout(o, &custom), fallback,
+    in->src = cli_load(o, name, o->from, cli_in_layout(o, &custom), fallback,
                        &in->color, in->img);
 }
 
@@ -211,8 +211,16 @@ double seq_number(const char *name, const char *v, double lo, double hi)
     return x;
 }
 
-const int seq_shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_PROJECTION,
-                          OPT_LAYOUT, OPT_FACE_ORDER, OPT_FACE_ROTATION,
+const cli_alias seq_aliases[] = {
+    {"projection", 'p', OPT_FROM},
+    {"layout", 'l', OPT_IN_LAYOUT},
+    {"face-order", 0, OPT_IN_FACE_ORDER},
+    {"face-rotation", 0, OPT_IN_FACE_ROTATION},
+    {NULL, 0, 0},
+};
+
+const int seq_shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_FROM, OPT_IN_LAYOUT, OPT_IN_FACE_ORDER, OPT_IN_FACE_ROTATION,
+                          OPT_VERBOSE,
                           OPT_ROTATE, OPT_TYPE, OPT_COMPRESSION, OPT_FORMAT,
                           OPT_CS_IN, OPT_CS_OUT, OPT_THREADS, OPT_QUIET,
                           OPT_HELP, OPT_VERSION, 0};
@@ -239,10 +247,6 @@ static void parse_frames(seq_opts *s, const char *v)
 bool seq_handle(seq_opts *s, int id, const char *v)
 {
     switch (id) {
-    case OPT_PROJECTION:
-        if (!wp_proj_find(v))
-            cli_usage_error("--projection: unknown projection '%s'", v);
-        return false;
     case OPT_SEQ_PATH: s->path = v; return true;
     case OPT_SEQ_FRAMES: parse_frames(s, v); return true;
     case OPT_SEQ_SKIP: s->skip_existing = true; return true;

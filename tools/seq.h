@@ -60,7 +60,7 @@ typedef struct seq_input {
 
 /* Loads the input of frame `frame` (`pattern` with the number put in; the
  * name itself when it has none) as cli_load does, with the user's
- * --projection and --layout; exits through cli_fail on any error. */
+ * --from and --in-layout; exits through cli_fail on any error. */
 void seq_input_load(const cli_opts *o, const char *pattern, int frame,
                     const wp_proj_class *fallback, seq_input *in);
 void seq_input_free(seq_input *in);
@@ -69,19 +69,15 @@ void seq_input_free(seq_input *in);
 double seq_number(const char *name, const char *value, double lo, double hi);
 
 /* What the frame tools share on their command lines: the shared options
- * they take (seq_shared, for cli_tool.shared), the rows of their option
- * tables for the input and the sequence (SEQ_INPUT_OPTIONS and
- * SEQ_OPTIONS, placed in the tool's table), and seq_handle for those. */
+ * they take (seq_shared, for cli_tool.shared, with --from and --in-layout
+ * for the input), the rows of their option tables for the sequence
+ * (SEQ_OPTIONS, placed in the tool's table), and seq_handle for those. */
 enum { OPT_SEQ_PATH = OPT_TOOL_BASE + 50, OPT_SEQ_FRAMES, OPT_SEQ_SKIP };
 extern const int seq_shared[];
+/* The spellings the frame tools had before every tool spelled them alike
+ * (-p, --projection for --from; -l, --layout for --in-layout). */
+extern const cli_alias seq_aliases[];
 
-#define SEQ_INPUT_OPTIONS                                                        \
-    {OPT_PROJECTION, "projection", 'p', "NAME",                                  \
-     "input projection: cube, latlong, equalarea, halfcube, angular, "           \
-     "mirrorball, ... (default: from the file's metadata, else cube)"},          \
-    {OPT_LAYOUT, "layout", 'l', "NAME",                                          \
-     "input cube layout: exr, 6x1, 1x6, 3x2, vcross, hcross, faces "             \
-     "(default: from the file's metadata or proportions)"}
 #define SEQ_OPTIONS                                                              \
     {OPT_SEQ_PATH, "path", 0, "FILE",                                            \
      "camera path: lines FRAME YAW PITCH ROLL, slerped between keyframes "       \
@@ -99,7 +95,7 @@ typedef struct seq_opts {
     const char *path; /* --path FILE, or NULL */
 } seq_opts;
 
-/* Handles --projection (checked, then left to cli.c: false), --path,
+/* Handles --path,
  * --frames A-B (or a single frame A) and --skip-existing; false for other
  * options. Usage errors exit. */
 bool seq_handle(seq_opts *s, int id, const char *value);

@@ -373,13 +373,18 @@ static void square_candidates(const wp_image *img, wp_envmap_identity *id,
     add(id, &wp_proj_halfcube, NULL, s);
 }
 
+/* Best first; among equals (a uniform image), the built-in layouts
+ * before face orders, so that a refusal lists the likely ones. */
 static int by_score(const void *a, const void *b)
 {
-    double x = ((const wp_envmap_candidate *)a)->score;
-    double y = ((const wp_envmap_candidate *)b)->score;
-    if (isnan(x) || isnan(y))
+    const wp_envmap_candidate *p = a, *q = b;
+    double x = p->score, y = q->score;
+    if (isnan(x) != isnan(y))
         return isnan(x) - isnan(y);
-    return (x > y) - (x < y);
+    if (!isnan(x) && x != y)
+        return (x > y) - (x < y);
+    int cp = !strcmp(p->kind.layout.name, "custom"), cq = !strcmp(q->kind.layout.name, "custom");
+    return cp - cq;
 }
 
 bool wp_envmap_is_2to1(int w, int h)
@@ -552,10 +557,13 @@ wp_status wp_envmap_identify_image(const wp_image *img, const char *projection,
     if (why[0])
         snprintf(id->why, sizeof id->why, "%s", why);
     else
-        snprintf(id->why, sizeof id->why,
-                 "its cube edges join (continuity %.2f; the next candidate "
-                 "%.2f, %s)", best->score,
-                 id->count > 1 ? id->cand[1].score : NAN,
-                 id->count > 1 ? id->cand[1].name : "none");
+        if (id->count > 1 && isfinite(id->cand[1].score))
+            snprintf(id->why, sizeof id->why,
+                     "its cube edges join (continuity %.2f; the next best %.2f, %s)",
+                     best->score, id->cand[1].score, id->cand[1].name);
+        else
+            snprintf(id->why, sizeof id->why,
+                     "its cube edges join (continuity %.2f; no other candidate's do)",
+                     best->score);
     return WP_OK;
 }
