@@ -93,6 +93,11 @@ wp_status wp_envmap_source(wp_source **out, wp_image *const images[],
 void wp_envmap_default_size(const wp_source *src, const wp_proj_class *cls,
                             int size, int *w, int *h);
 
+/* The angle one pixel of p spans at its horizon, in degrees (a cube
+ * face's 90° over its width, a latlong's 180° over its height, a disc's
+ * 360° over its diameter, a fisheye's field over its circle). */
+double wp_envmap_degrees_per_pixel(const wp_proj *p);
+
 /* Renders src into dst and returns the file images: one (in layout L for a
  * cube) or, for the `faces` layout, six in file orientation; *count says
  * which. Channel names, alpha, type and colour space come from `like` (may

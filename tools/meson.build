@@ -11,3 +11,5 @@ endforeach
 foreach t : ['cube2omnimax', 'cube2persp']
   tools += executable(t, t + '.c', 'seq.c', dependencies : [cli_dep], install : true)
 endforeach
+# What a file is, identified as every tool identifies it.
+tools += executable('envinfo', 'envinfo.c', dependencies : [cli_dep], install : true)

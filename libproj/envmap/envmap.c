@@ -109,29 +109,32 @@ done:
     return s;
 }
 
+double wp_envmap_degrees_per_pixel(const wp_proj *p)
+{
+    /* At the horizon: a cube face spans 90°, a latlong's height 180°, a
+     * disc's diameter 360°. */
+    if (p->cls->planes == 6)
+        return 90.0 / p->width;
+    if (p->cls == &wp_proj_halfcube)
+        return 180.0 / p->width;
+    if (wp_fisheye_is(p->cls)) {
+        wp_fisheye f;
+        wp_fisheye_get(p, &f);
+        return f.fov / (2 * f.radius);
+    }
+    if (p->cls == &wp_proj_latlong || p->cls == &wp_proj_equalarea)
+        return 180.0 / p->height;
+    return 360.0 / (p->width < p->height ? p->width : p->height);
+}
+
 void wp_envmap_default_size(const wp_source *src, const wp_proj_class *cls,
                             int size, int *w, int *h)
 {
     if (size <= 0) {
-        /* Keep the angular resolution at the horizon: a cube face spans
-         * 90°, a latlong's height 180°, a disc's diameter 360°. */
+        /* Keep the input's angular resolution at the horizon. */
         double deg_per_px = 0.25;
-        if (src && src->planes) {
-            const wp_proj *p = &src->proj;
-            if (p->cls->planes == 6)
-                deg_per_px = 90.0 / p->width;
-            else if (p->cls == &wp_proj_halfcube)
-                deg_per_px = 180.0 / p->width;
-            else if (wp_fisheye_is(p->cls)) {
-                wp_fisheye f;
-                wp_fisheye_get(p, &f);
-                deg_per_px = f.fov / (2 * f.radius);
-            }
-            else if (p->cls == &wp_proj_latlong || p->cls == &wp_proj_equalarea)
-                deg_per_px = 180.0 / p->height;
-            else
-                deg_per_px = 360.0 / (p->width < p->height ? p->width : p->height);
-        }
+        if (src && src->planes)
+            deg_per_px = wp_envmap_degrees_per_pixel(&src->proj);
         double span = cls->planes == 6 || cls == &wp_proj_halfcube ? 90.0
                       : (cls == &wp_proj_latlong || cls == &wp_proj_equalarea) ? 180.0
                                                                                : 360.0;

@@ -21,7 +21,8 @@
  * empty while that cell has more detail than one it uses is dropped.
  *
  * Panoramas (2:1) are judged by their wrap-around seam: the left and right
- * columns are neighbours on the sphere. Latitude-longitude and equal-area
+ * columns are neighbours on the sphere (one uniform there is taken too:
+ * the shape, not the content, is what says latlong). Latitude-longitude and equal-area
  * maps have the same shape and seam; latlong is taken, and said to be a
  * convention (--from equalarea names the other).
  *
@@ -517,10 +518,11 @@ wp_status wp_envmap_identify_image(const wp_image *img, const char *projection,
                  "2:1, its left and right edges join (continuity %.2f); latlong "
                  "by convention (an equal-area map has the same shape: --from "
                  "equalarea)", seam);
-        if (isnan(seam))
-            return refuse(id, "the image is uniform: nothing to identify it by",
-                          err);
-        if (!(seam <= ACCEPT))
+        if (isnan(seam)) /* uniform there: the shape's convention stands */
+            snprintf(id->why, sizeof id->why,
+                     "2:1 and uniform at its seam; latlong by convention "
+                     "(--from equalarea names the other 2:1 map)");
+        else if (!(seam <= ACCEPT))
             return refuse(id, "2:1, but its left and right edges do not join "
                           "as a panorama's do", err);
         return WP_OK;
