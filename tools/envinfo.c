@@ -259,6 +259,8 @@ int main(int argc, char **argv)
         if (s != WP_OK) {
             f.problem = err.msg;
             status = wp_status_exit_code(s);
+            fprintf(stderr, "%s: %s: not identified (its description lists the "
+                    "candidates)\n", cli_progname, f.file);
         }
         measure(&f);
         if (json)

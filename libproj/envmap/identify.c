@@ -354,9 +354,13 @@ static void square_candidates(const wp_image *img, wp_envmap_identity *id,
         }
     inside = ni ? inside / ni : 0;
     outside = no ? outside / no : 0;
-    if (inside > 0 && outside <= 0.05 * inside) {
+    if (no && inside > 0 && outside <= 0.05 * inside) {
         double rim = ring_variation(img, 0.97), mid = ring_variation(img, 0.5);
-        if (mid > 0 && rim < 0.25 * mid) {
+        if (!(mid > 0)) { /* a uniform disc: nothing says which */
+            add(id, &wp_proj_angular, NULL, NAN);
+            add(id, &wp_proj_mirrorball, NULL, NAN);
+            add(id, &wp_proj_equidistant, NULL, NAN);
+        } else if (rim < 0.25 * mid) {
             snprintf(why, size, "a disc on a dark surround whose rim is one "
                      "direction (rim variation %.2f of the middle's)", rim / mid);
             add(id, &wp_proj_angular, NULL, 1.0);
@@ -528,7 +532,8 @@ wp_status wp_envmap_identify_image(const wp_image *img, const char *projection,
         return WP_OK;
     }
     cube_candidates(img, id);
-    if (!cube_only && id->count == 0 && w == h && w > 0)
+    /* A square too small to hold a disc and its surround is none. */
+    if (!cube_only && id->count == 0 && w == h && w >= 16)
         square_candidates(img, id, why, sizeof why);
     qsort(id->cand, (size_t)id->count, sizeof id->cand[0], by_score);
     if (id->count == 0) {

@@ -68,8 +68,14 @@ for tool in latlong2cube cube2latlong diffusemap mipcube envshade cube2persp cub
     expect_status 65 "$tool: a 1x1 image" $tool -q one.png out.exr
     grep -q -- "--from" .stderr || fail "$tool: 1x1: names no option: $(cat .stderr)"
 done
-expect_status 65 "envinfo: a constant image" envinfo const.png
-[ -s .stdout ] && fail "envinfo: a constant image: the description went to standard output only?"
+checks=$((checks + 1))
+envinfo const.png > info.txt 2> info.err
+st=$?
+[ "$st" = 65 ] || fail "envinfo: a constant image: status $st, expected 65"
+[ "$(wc -l < info.err)" = 1 ] && grep -q '^envinfo: const.png: not identified' info.err ||
+    fail "envinfo: a constant image: stderr: $(cat info.err)"
+grep -q -- 'identified:  no: .*--in-layout hcross' info.txt ||
+    fail "envinfo: a constant image: no candidates described: $(cat info.txt)"
 TOOL=latlong2cube expect_status 65 "a 3x1 image is no latlong" sh -c \
     "oiiotool --pattern checker 3x1 3 -d uint8 -o three.png && latlong2cube -q --from latlong three.png out.exr"
 
