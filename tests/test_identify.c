@@ -19,30 +19,24 @@
 #include "check.h"
 #include "worldproj.h"
 
-static const double memF[6][3] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},
-                                  {0, -1, 0}, {0, 0, 1},  {0, 0, -1}};
-static const double memU[6][3] = {{0, 0, 1}, {0, 0, -1}, {1, 0, 0},
-                                  {1, 0, 0}, {-1, 0, 0}, {1, 0, 0}};
-static const double memV[6][3] = {{0, -1, 0}, {0, -1, 0}, {0, 0, -1},
-                                  {0, 0, 1},  {0, -1, 0}, {0, -1, 0}};
-
-/* Six n × n faces in memory orientation holding their directions. */
+/* Six n × n faces in memory orientation holding their directions, as the
+ * cube projection gives them. */
 static void direction_faces(int n, wp_image *faces[6])
 {
     wp_error err;
+    wp_proj cube;
+    if (wp_proj_init(&cube, &wp_proj_cube, n, n, &err) != WP_OK)
+        exit(1);
     for (int f = 0; f < 6; f++) {
         if (wp_image_create(&faces[f], n, n, 3, &err) != WP_OK)
             exit(1);
         for (int y = 0; y < n; y++)
             for (int x = 0; x < n; x++) {
-                double a = (2.0 * x + 1) / n - 1, b = (2.0 * y + 1) / n - 1, d[3], l = 0;
-                for (int i = 0; i < 3; i++) {
-                    d[i] = memF[f][i] + a * memU[f][i] + b * memV[f][i];
-                    l += d[i] * d[i];
-                }
+                double d[3];
+                wp_proj_to_dir(&cube, f, x + 0.5, y + 0.5, d, NULL);
                 float *p = wp_image_pixel(faces[f], x, y);
                 for (int i = 0; i < 3; i++)
-                    p[i] = (float)((d[i] / sqrt(l) + 1) / 2);
+                    p[i] = (float)((d[i] + 1) / 2);
             }
     }
 }

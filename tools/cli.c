@@ -94,6 +94,22 @@ static const cli_option shared_options[] = {
     {0, NULL, 0, NULL, NULL},
 };
 
+const cli_alias cli_input_aliases[] = {
+    {"projection", 'p', OPT_FROM},
+    {"layout", 'l', OPT_IN_LAYOUT},
+    {"face-order", 0, OPT_IN_FACE_ORDER},
+    {"face-rotation", 0, OPT_IN_FACE_ROTATION},
+    {NULL, 0, 0},
+};
+
+const cli_alias cli_output_aliases[] = {
+    {"projection", 'p', OPT_TO},
+    {"layout", 'l', OPT_OUT_LAYOUT},
+    {"face-order", 0, OPT_OUT_FACE_ORDER},
+    {"face-rotation", 0, OPT_OUT_FACE_ROTATION},
+    {NULL, 0, 0},
+};
+
 _Noreturn void cli_usage_error(const char *fmt, ...)
 {
     va_list ap;

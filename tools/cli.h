@@ -64,6 +64,12 @@ typedef struct cli_alias {
     int id;           /* the option it stands for */
 } cli_alias;
 
+/* The older spellings shared by tools that read an environment and write
+ * frames (-p, --projection: --from; -l, --layout: --in-layout; the face
+ * order and rotation: the input's), and by tools that only write one
+ * (-p, --projection: --to; -l, --layout: --out-layout; the output's). */
+extern const cli_alias cli_input_aliases[], cli_output_aliases[];
+
 typedef struct cli_tool {
     const char *name;
     const char *summary;  /* one line */

@@ -143,7 +143,7 @@ static const cli_tool tool = {
     .own = own,
     .positional = 2,
     .handle = handle,
-    .aliases = seq_aliases,
+    .aliases = cli_input_aliases,
 };
 
 static cli_opts O;

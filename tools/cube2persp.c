@@ -65,7 +65,7 @@ static const cli_tool tool = {
     .own = own,
     .positional = 2,
     .handle = handle,
-    .aliases = seq_aliases,
+    .aliases = cli_input_aliases,
 };
 
 static cli_opts O;

@@ -88,15 +88,6 @@ static const cli_option own[] = {
     {0, NULL, 0, NULL, NULL},
 };
 
-/* The spellings this tool had before every tool spelled them alike. */
-static const cli_alias aliases[] = {
-    {"projection", 'p', OPT_TO},
-    {"layout", 'l', OPT_OUT_LAYOUT},
-    {"face-order", 0, OPT_OUT_FACE_ORDER},
-    {"face-rotation", 0, OPT_OUT_FACE_ROTATION},
-    {NULL, 0, 0},
-};
-
 static double number(const char *name, const char *v, double lo, double hi)
 {
     char *end;
@@ -194,7 +185,7 @@ static const cli_tool tool = {
     .own = own,
     .positional = -1,
     .handle = handle,
-    .aliases = aliases,
+    .aliases = cli_output_aliases,
 };
 
 static cli_opts O;

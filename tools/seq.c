@@ -211,14 +211,6 @@ double seq_number(const char *name, const char *v, double lo, double hi)
     return x;
 }
 
-const cli_alias seq_aliases[] = {
-    {"projection", 'p', OPT_FROM},
-    {"layout", 'l', OPT_IN_LAYOUT},
-    {"face-order", 0, OPT_IN_FACE_ORDER},
-    {"face-rotation", 0, OPT_IN_FACE_ROTATION},
-    {NULL, 0, 0},
-};
-
 const int seq_shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_FROM, OPT_IN_LAYOUT, OPT_IN_FACE_ORDER, OPT_IN_FACE_ROTATION,
                           OPT_VERBOSE,
                           OPT_ROTATE, OPT_TYPE, OPT_COMPRESSION, OPT_FORMAT,

@@ -74,9 +74,7 @@ double seq_number(const char *name, const char *value, double lo, double hi);
  * (SEQ_OPTIONS, placed in the tool's table), and seq_handle for those. */
 enum { OPT_SEQ_PATH = OPT_TOOL_BASE + 50, OPT_SEQ_FRAMES, OPT_SEQ_SKIP };
 extern const int seq_shared[];
-/* The spellings the frame tools had before every tool spelled them alike
- * (-p, --projection for --from; -l, --layout for --in-layout). */
-extern const cli_alias seq_aliases[];
+
 
 #define SEQ_OPTIONS                                                              \
     {OPT_SEQ_PATH, "path", 0, "FILE",                                            \
