@@ -181,8 +181,9 @@ static void test_synthetic(void)
 
 static void test_refusals(void)
 {
+    /* Every shape but 2:1, where the shape alone says latlong. */
     static const int sizes[][2] = {{64, 48}, {48, 64}, {192, 32}, {32, 192}, {96, 64},
-                                   {64, 64}, {128, 64}};
+                                   {64, 96}, {64, 64}};
     wp_error err = {0};
     for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; i++) {
         wp_image *img;
@@ -199,6 +200,14 @@ static void test_refusals(void)
               sizes[i][0], sizes[i][1], err.msg);
         printf("constant %dx%d: %s\n", sizes[i][0], sizes[i][1], err.msg);
         wp_image_destroy(img);
+    }
+    wp_image *flat;
+    if (wp_image_create(&flat, 128, 64, 3, &err) == WP_OK) {
+        wp_envmap_identity id;
+        CHECK(wp_envmap_identify_image(flat, NULL, NULL, &id, &err) == WP_OK &&
+                  id.kind.cls == &wp_proj_latlong,
+              "a uniform 2:1 image: %s", err.msg);
+        wp_image_destroy(flat);
     }
     /* No projection's shape; and the 2:1 tolerance is relative. */
     static const int odd[][2] = {{1, 1}, {3, 1}, {5, 2}, {100, 37}};
