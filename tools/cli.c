@@ -654,7 +654,15 @@ wp_source *cli_load(const cli_opts *o, const char *in, const char *projection,
         say_identity(name, id);
     wp_envmap_kind kind = id->kind;
     free(id);
-    if (s != WP_OK || cli_source(o, images, n, &kind, &src, &err) != WP_OK)
+    if (s == WP_OK && (s = cli_source(o, images, n, &kind, &src, &err)) == WP_ERR_DATA &&
+        (projection || (layout && n != 6)) && !strstr(err.msg, "--")) {
+        /* What the user named does not fit: say which option named it. */
+        char msg[sizeof err.msg];
+        snprintf(msg, sizeof msg, "%.440s (as %s named it)", err.msg,
+                 layout && n != 6 ? "--in-layout" : "--from");
+        memcpy(err.msg, msg, sizeof msg);
+    }
+    if (s != WP_OK)
         cli_fail((wp_error_prefix(&err, name), &err));
     /* From here on the images serve only as metadata (channel names, type,
      * colour space, attributes): keep that in 1 × 1 copies and free their
