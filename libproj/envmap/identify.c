@@ -53,6 +53,43 @@
 
 static const char face_letter[] = "lrudfb"; /* indexed by face */
 
+/* Edge sums already measured: the tees of one grid share most of their
+ * edges (the ring's, and each placement of the up and down faces), so
+ * each pair of oriented cells is read from the image once. */
+typedef struct edge_memo {
+    wp_layout_cell a, b;
+    double cross, within;
+} edge_memo;
+
+typedef struct memo {
+    edge_memo *m;
+    int count, size;
+} memo;
+
+static bool same_cell(const wp_layout_cell *a, const wp_layout_cell *b)
+{
+    return a->face == b->face && a->col == b->col && a->row == b->row &&
+           !memcmp(a->U, b->U, 3) && !memcmp(a->V, b->V, 3);
+}
+
+static void edge_sums(const wp_image *img, int n, const wp_layout_cell *a,
+                      const wp_layout_cell *b, memo *cache, double *cross,
+                      double *within)
+{
+    for (int i = 0; i < cache->count; i++) {
+        const edge_memo *e = &cache->m[i];
+        if (same_cell(&e->a, a) && same_cell(&e->b, b)) {
+            *cross = e->cross;
+            *within = e->within;
+            return;
+        }
+    }
+    *cross = *within = 0;
+    wp__layout_edge(img, n, a, b, EDGE_SAMPLES, cross, within);
+    if (cache->count < cache->size)
+        cache->m[cache->count++] = (edge_memo){*a, *b, *cross, *within};
+}
+
 typedef struct placement {
     int cols, rows;
     int cell[6]; /* cell index (row · cols + col) of each face */
@@ -115,7 +152,8 @@ static double cell_detail(const wp_image *img, int n, int col, int row)
 
 /* Places the faces as p says, solves their quarter turns (see the opening
  * comment) and returns the score of the best, with its layout in *L. */
-static double solve(const wp_image *img, const placement *p, wp_layout *L)
+static double solve(const wp_image *img, const placement *p, memo *cache,
+                    wp_layout *L)
 {
     const wp_layout *v360 = wp_layout_find("6x1");
     int n = img->width / p->cols;
@@ -136,9 +174,8 @@ static double solve(const wp_image *img, const placement *p, wp_layout *L)
                 for (int ra = 0; ra < 4; ra++, wp__layout_turn(&a)) {
                     wp_layout_cell b = base[g];
                     for (int rb = 0; rb < 4; rb++, wp__layout_turn(&b)) {
-                        cross[ne][ra][rb] = within[ne][ra][rb] = 0;
-                        wp__layout_edge(img, n, &a, &b, EDGE_SAMPLES,
-                                        &cross[ne][ra][rb], &within[ne][ra][rb]);
+                        edge_sums(img, n, &a, &b, cache, &cross[ne][ra][rb],
+                                  &within[ne][ra][rb]);
                     }
                 }
                 ne++;
@@ -174,7 +211,7 @@ static double solve(const wp_image *img, const placement *p, wp_layout *L)
 }
 
 static void try_order(const wp_image *img, int cols, int rows,
-                      const char *order, wp_envmap_identity *id)
+                      const char *order, memo *cache, wp_envmap_identity *id)
 {
     placement p = {cols, rows, {0}};
     int used = 0;
@@ -186,7 +223,7 @@ static void try_order(const wp_image *img, int cols, int rows,
         }
     }
     wp_layout L;
-    double score = solve(img, &p, &L);
+    double score = solve(img, &p, cache, &L);
     /* A cell left empty must hold much less than the cells used hold on
      * average (Debevec's crosses carry a copyright notice in one). */
     if (cols * rows > 6 && !isnan(score)) {
@@ -205,7 +242,8 @@ static void try_order(const wp_image *img, int cols, int rows,
     add(id, &wp_proj_cube, &L, score);
 }
 
-static void cube_candidates(const wp_image *img, wp_envmap_identity *id)
+static void cube_candidates(const wp_image *img, memo *cache,
+                            wp_envmap_identity *id)
 {
     long w = img->width, h = img->height;
     int cols = 0, rows = 0;
@@ -220,7 +258,7 @@ static void cube_candidates(const wp_image *img, wp_envmap_identity *id)
     if (cols) {
         static const char *const orders[] = {"rludfb", "lrudfb", "frblud"};
         for (int i = 0; i < 3; i++)
-            try_order(img, cols, rows, orders[i], id);
+            try_order(img, cols, rows, orders[i], cache, id);
         return;
     }
     /* 4:3 and 3:4: the ring of side faces in the middle row (left, front,
@@ -235,7 +273,7 @@ static void cube_candidates(const wp_image *img, wp_envmap_identity *id)
                 memcpy(order + 4, "lfrb", 4);
                 order[up] = 'u';
                 order[8 + down] = 'd';
-                try_order(img, 4, 3, order, id);
+                try_order(img, 4, 3, order, cache, id);
             }
     } else if (w > 0 && 4 * w == 3 * h && w % 3 == 0) {
         for (int left = 0; left < 4; left++)
@@ -247,7 +285,7 @@ static void cube_candidates(const wp_image *img, wp_envmap_identity *id)
                     order[3 * r + 1] = ring[r];
                 order[3 * left] = 'l';
                 order[3 * right + 2] = 'r';
-                try_order(img, 3, 4, order, id);
+                try_order(img, 3, 4, order, cache, id);
             }
     }
 }
@@ -531,7 +569,12 @@ wp_status wp_envmap_identify_image(const wp_image *img, const char *projection,
                           "as a panorama's do", err);
         return WP_OK;
     }
-    cube_candidates(img, id);
+    /* At most 16 placements × 12 edges × 16 turn pairs. */
+    memo cache = {calloc(3072, sizeof(edge_memo)), 0, 3072};
+    if (!cache.m)
+        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
+    cube_candidates(img, &cache, id);
+    free(cache.m);
     /* A square too small to hold a disc and its surround is none. */
     if (!cube_only && id->count == 0 && w == h && w >= 16)
         square_candidates(img, id, why, sizeof why);
