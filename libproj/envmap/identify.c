@@ -347,16 +347,20 @@ static double ring_variation(const wp_image *img, double r)
 /* The half cube's folded-out walls meet across the corner squares: the
  * front wall's right side at row y is the right wall's top side at column
  * 2N − 1 − y (proj_halfcube.c), and so on by symmetry. */
-static double halfcube_score(const wp_image *img)
+static double halfcube_score(const wp_image *img, bool decoy)
 {
     int w = img->width, q = w / 4;
     if (w % 4 || q < 2)
         return NAN;
     double cross = 0, within = 0;
+    /* Only the outer half of each corner's seam: nearer the corner the
+     * two sides are close in the image too, and any smooth picture would
+     * join there. */
     for (int corner = 0; corner < 4; corner++)
-        for (int y = 0; y < q; y++) {
+        for (int y = 0; y < q / 2; y++) {
             /* Top-right corner, mirrored into the others. */
-            int ax = 3 * q - 1, ay = y, bx = w - 1 - y, by = q;
+            /* The decoy pairs the same two sides the wrong way round. */
+            int ax = 3 * q - 1, ay = y, bx = decoy ? w - q + y : w - 1 - y, by = q;
             int ax1 = ax - 1, by1 = by + 1;
             if (corner & 1) { /* left */
                 ax = w - 1 - ax; bx = w - 1 - bx; ax1 = w - 1 - ax1;
@@ -410,10 +414,15 @@ static void square_candidates(const wp_image *img, wp_envmap_identity *id,
         }
         return;
     }
-    double s = halfcube_score(img);
+    /* A lone candidate is judged against a decoy: the same seams paired
+     * the wrong way round must join clearly worse, or the picture is just
+     * smooth there (sky in every corner) and says nothing. */
+    double s = halfcube_score(img, false), decoy = halfcube_score(img, true);
     snprintf(why, size, "a square with no dark surround; its half-cube walls "
-             "join with continuity %.2f", s);
+             "join with continuity %.2f (paired the wrong way, %.2f)", s, decoy);
     add(id, &wp_proj_halfcube, NULL, s);
+    if (!(decoy >= MARGIN * s))
+        id->cand[id->count - 1].score = INFINITY;
 }
 
 /* Best first; among equals (a uniform image), the built-in layouts

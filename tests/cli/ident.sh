@@ -36,6 +36,12 @@ check "OpenEXR's strip is exr" says exr.png "layout:      exr"
 check "the cross is vcross" says cross.png "layout:      vcross"
 check "the tee's face order is found" says tee.png "face order u...lfrb...d"
 check "the panorama is latlong" says pano.png "projection:  latlong"
+check "a half cube" envgen --to halfcube --size 128 --type uint8 grid half0.png
+check "…without metadata" bare half0.png half.png
+check "…is a half cube" says half.png "projection:  halfcube"
+check "a square cut from a photograph" oiiotool pano.png --cut 256x256+128+0 -o square.png
+checks=$((checks + 1))
+envinfo square.png > info.txt 2>&1 && fail "a square photograph was identified: $(cat info.txt)"
 check "cube2latlong --verbose names the layout" \
     sh -c "cube2latlong --verbose -q v360.png back.png 2>&1 | grep -q 'layout 1x6, by content'"
 check "…and gives the panorama back" wpcheck diff back.png pano.png 0.05
