@@ -909,6 +909,75 @@ static void test_limits(void)
     wp_image_destroy(src);
 }
 
+/* Untrusted input (DESIGN.md): formats by their bytes from an allow-list,
+ * never by a name; the module's decoders in a child process, whose crash,
+ * hang or exhaustion ($WORLDPROJ_TEST_DECODER makes them happen) is bad
+ * data and never this process's death; a FIFO read once as a stream; a
+ * device refused after its first bytes. */
+static void test_untrusted(void)
+{
+    wp_error err = {0};
+    wp_image *src = make_image(16, 8, 3, 0), *img = NULL;
+    unsigned char zeros[256] = {0};
+    wp_status s = wp_image_read_memory(&img, zeros, sizeof zeros, "zeros", NULL, &err);
+    CHECK(s == WP_ERR_DATA && !img && strncmp(err.msg, "zeros: ", 7) == 0 &&
+              strstr(err.msg, "TIFF"),
+          "zeros: status %d (%s)", s, err.msg);
+    const char *pseudo = tpath("x.null?RES=40000x20000&CHANNELS=1");
+    FILE *f = fopen(pseudo, "w");
+    if (f)
+        fclose(f);
+    s = wp_image_read(&img, pseudo, NULL, &err);
+    CHECK(s == WP_ERR_DATA && !img, "empty file named as OIIO's null format: status %d (%s)",
+          s, err.msg);
+    s = wp_image_read(&img, "/dev/zero", NULL, &err);
+    CHECK(s == WP_ERR_DATA && !img && strstr(err.msg, "/dev/zero"),
+          "/dev/zero: status %d (%s)", s, err.msg);
+
+    const char *tif = tpath("child.tif");
+    CHECK(wp_image_write(src, tif, NULL, &err) == WP_OK, "%s", err.msg);
+    static const char *const hows[] = {"fpe", "abort", "bus", "hang", "alloc"};
+    for (size_t i = 0; i < sizeof hows / sizeof *hows; i++) {
+        setenv("WORLDPROJ_TEST_DECODER", hows[i], 1);
+        s = wp_image_read(&img, tif, NULL, &err);
+        unsetenv("WORLDPROJ_TEST_DECODER");
+        CHECK(s == WP_ERR_DATA && !img && strstr(err.msg, tif),
+              "decoder child made to %s: status %d (%s)", hows[i], s, err.msg);
+        wp_image_destroy(img);
+        img = NULL;
+    }
+    s = wp_image_read(&img, tif, NULL, &err);
+    CHECK(s == WP_OK && img && img->width == 16 && img->height == 8 && img->channels == 3,
+          "TIFF through the child: status %d (%s)", s, err.msg);
+    long differ = 0;
+    for (int y = 0; img && y < 8; y++)
+        for (int x = 0; x < 16 * 3; x++)
+            differ += wp_image_pixel(img, 0, y)[x] != wp_image_pixel(src, 0, y)[x];
+    CHECK(differ == 0, "TIFF through the child: %ld samples differ", differ);
+    wp_image_destroy(img);
+    img = NULL;
+
+    /* A FIFO: opened once, read to its end (a second open would wait for
+     * a writer that is gone). */
+    const char *exr = tpath("fifo_src.exr"), *fifo = tpath("fifo");
+    CHECK(wp_image_write(src, exr, NULL, &err) == WP_OK, "%s", err.msg);
+    size_t n = 0;
+    unsigned char *bytes = slurp(exr, &n);
+    CHECK(mkfifo(fifo, 0600) == 0, "mkfifo: %s", strerror(errno));
+    pid_t pid = fork();
+    if (pid == 0) {
+        int fd = open(fifo, O_WRONLY);
+        _exit(fd >= 0 && bytes && write(fd, bytes, n) == (ssize_t)n ? 0 : 1);
+    }
+    s = wp_image_read(&img, fifo, NULL, &err);
+    CHECK(s == WP_OK && img && img->width == 16, "FIFO: status %d (%s)", s, err.msg);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    wp_image_destroy(img);
+    free(bytes);
+    wp_image_destroy(src);
+}
+
 /* Large images have their pages populated by a thread of image.c's while
  * they are filled: the filler's values must all survive it, written
  * from the first row (the thread starts at the last), from the last
@@ -956,6 +1025,7 @@ int main(int argc, char **argv)
     test_failures();
     test_data();
     test_limits();
+    test_untrusted();
     test_populate();
     if (!check_failures)
         remove_scratch();

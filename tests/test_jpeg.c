@@ -209,12 +209,12 @@ static wp_status compare_read(const char *path, const char *what)
         return WP_ERR_CONFIG;
     wp_read_options ro;
     wp_read_options_init(&ro);
-    struct stat st;
-    unsigned long long bytes = stat(path, &st) == 0 ? (unsigned long long)st.st_size : 0;
+    size_t n;
+    unsigned char *data = slurp(path, &n);
     wp_image *a = NULL, *b = NULL;
     wp_error ea, eb;
     wp_status sa = wp_image_read(&a, path, NULL, &ea);
-    wp_status sb = m->read(&b, path, NULL, 0, NULL, &ro, bytes, path, &eb);
+    wp_status sb = m->read(&b, data, data ? n : 0, "jpeg", &ro, NULL, NULL, path, &eb);
     CHECK(sa == sb, "%s: status %d directly (%s), %d by the module (%s)", what, sa,
           sa ? ea.msg : "", sb, sb ? eb.msg : "");
     CHECK((a == NULL) == (sa != WP_OK), "%s: status %d with image %p", what, sa, (void *)a);
@@ -225,8 +225,6 @@ static wp_status compare_read(const char *path, const char *what)
      * the file's status and image (the module is not asked again: each of
      * its reads allocates and fills tens of megabytes under meson's
      * MALLOC_PERTURB_, which made this test take minutes). */
-    size_t n;
-    unsigned char *data = slurp(path, &n);
     if (data && n > 0) {
         char mwhat[300];
         snprintf(mwhat, sizeof mwhat, "%s in memory", what);
@@ -441,7 +439,12 @@ static double readback_error(const wp_image *img, const char *path)
     wp_read_options_init(&ro);
     wp_image *b = NULL;
     wp_error err;
-    if (!m || m->read(&b, path, NULL, 0, NULL, &ro, 0, path, &err) != WP_OK) {
+    size_t n;
+    unsigned char *data = slurp(path, &n);
+    wp_status s = m && data ? m->read(&b, data, n, "jpeg", &ro, NULL, NULL, path, &err)
+                            : WP_ERR_NOINPUT;
+    free(data);
+    if (s != WP_OK) {
         CHECK(0, "%s: the module cannot read it back", path);
         return 1e9;
     }

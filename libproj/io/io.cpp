@@ -1,12 +1,21 @@
 /* io.cpp — reading and writing images: the front that every format goes
  * through, and the dispatch to the codecs.
  *
- * Reading opens a file by name, or standard input read whole into memory,
- * its format found from its magic number (a pipe has no name to guess
- * from). An OpenEXR header's attribute sizes are checked against the
- * file's size before any codec sees it. Formats the built-in codecs do not
- * handle go to the OpenImageIO module (io_oiio.cpp, loaded on first use:
- * io_module.c), which checks the header and reads every pixel as float.
+ * Reading takes the whole input into memory with read(2): a file by its
+ * one descriptor (a FIFO or a process substitution is opened once and read
+ * as a stream, never reopened), standard input the same way; a file that
+ * is not a regular one, and standard input, are bounded by
+ * max_stdin_bytes. Nothing is mapped, so a file truncated under us is a
+ * short read, not SIGBUS. The format is found from the first bytes, from
+ * an allow-list of the formats environment maps come in (formats[]),
+ * never from a file name; anything else is refused as soon as its first
+ * bytes are in (/dev/zero costs 64 KiB). An OpenEXR header's attribute
+ * sizes are checked against the file's size before any codec sees it.
+ * EXR, PNG and JPEG are decoded here; the rest by the OpenImageIO module
+ * (io_oiio.cpp, loaded on first use: io_module.c) in a limited child
+ * process (io_child.c), which checks the header and reads every pixel as
+ * float. An allocation failure inside a decoder, after the header checks
+ * have bounded the image, is the file's doing: bad data.
  *
  * Writing encodes into memory or a unique temporary file beside the
  * target; the temporary file is fsync'ed and renamed over the target, so
@@ -28,7 +37,6 @@
 
 #include <fcntl.h>
 #include <strings.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -54,8 +62,57 @@ struct Bytes : wp__bytes {
     Bytes &operator=(const Bytes &) = delete;
 };
 
+/* The allow-list: the formats environment maps come in, each by its
+ * magic number (at `at` in the file), with the OpenImageIO format name
+ * that reads it. Formats without a magic number (TGA) and the rest of
+ * OpenImageIO's plugins (ICO, DDS, zfile, its "null" pseudo-format, ...)
+ * are not read at all. The man pages' INPUT FORMATS say the same. */
+struct Magic {
+    const char *bytes;
+    size_t len, at;
+    const char *format;
+};
+const Magic formats[] = {
+    {"\x76\x2f\x31\x01", 4, 0, "openexr"},
+    {"\x89PNG\r\n\x1a\n", 8, 0, "png"},
+    {"\xff\xd8\xff", 3, 0, "jpeg"},
+    {"#?RADIANCE", 10, 0, "hdr"},
+    {"#?RGBE", 6, 0, "hdr"},
+    {"II*\0", 4, 0, "tiff"},
+    {"MM\0*", 4, 0, "tiff"},
+    {"PF", 2, 0, "pnm"}, /* PFM, colour and grey */
+    {"Pf", 2, 0, "pnm"},
+    {"P5", 2, 0, "pnm"}, /* binary PGM and PPM */
+    {"P6", 2, 0, "pnm"},
+    {"BM", 2, 0, "bmp"},
+    {"WEBP", 4, 8, "webp"}, /* after "RIFF" and a size, checked below */
+};
+const char allowed_names[] = "EXR, PNG, JPEG, Radiance HDR, TIFF, PFM, PPM/PGM, BMP, WebP";
+/* Enough bytes for every magic number (a shorter input is sniffed whole). */
+const size_t sniff_bytes = 64;
+
+/* The OpenImageIO format name for a buffer's magic number, or NULL. */
+const char *sniff_format(const unsigned char *b, size_t n)
+{
+    for (const Magic &m : formats)
+        if (n >= m.at + m.len && std::memcmp(b + m.at, m.bytes, m.len) == 0 &&
+            (m.at == 0 || std::memcmp(b, "RIFF", 4) == 0))
+            return m.format;
+    return nullptr;
+}
+
+wp_status not_allowed(const char *name, wp_error *err)
+{
+    return wp_error_set(err, WP_ERR_DATA,
+                        "%s: not an image file of a format read here (%s)", name,
+                        allowed_names);
+}
+
+/* Reads fd to its end, at most max bytes, refusing as soon as the first
+ * bytes are in when they are no format of the allow-list. */
 wp_status read_fd_whole(int fd, size_t max, Bytes &buf, const char *name, wp_error *err)
 {
+    bool sniffed = false;
     /* Grow geometrically and read into the free space: a pipe gives at
      * most 64 KiB a read. */
     size_t populated = 0; /* bytes of buf.data known faulted in */
@@ -85,37 +142,16 @@ wp_status read_fd_whole(int fd, size_t max, Bytes &buf, const char *name, wp_err
         if (n == 0)
             break;
         buf.size += (size_t)n;
+        if (!sniffed && buf.size >= sniff_bytes) {
+            if (!sniff_format(buf.data, buf.size))
+                return not_allowed(name, err);
+            sniffed = true;
+        }
     }
     if (buf.size > max)
         return wp_error_set(err, WP_ERR_DATA,
                             "%s: input is larger than %zu bytes", name, max);
     return WP_OK;
-}
-
-/* The OpenImageIO format name for a buffer's magic number, or NULL. */
-const char *sniff_format(const unsigned char *b, size_t n)
-{
-    auto starts = [&](const char *magic, size_t len) {
-        return n >= len && std::memcmp(b, magic, len) == 0;
-    };
-    if (starts("\x76\x2f\x31\x01", 4))
-        return "openexr";
-    if (starts("\x89PNG\r\n\x1a\n", 8))
-        return "png";
-    if (starts("\xff\xd8\xff", 3))
-        return "jpeg";
-    if (starts("II*\0", 4) || starts("MM\0*", 4))
-        return "tiff";
-    if (starts("#?RADIANCE", 10) || starts("#?RGBE", 6))
-        return "hdr";
-    if (starts("BM", 2))
-        return "bmp";
-    if (starts("GIF87a", 6) || starts("GIF89a", 6))
-        return "gif";
-    if (n >= 12 && std::memcmp(b, "RIFF", 4) == 0 &&
-        std::memcmp(b + 8, "WEBP", 4) == 0)
-        return "webp";
-    return nullptr;
 }
 
 /* OpenEXR allocates each header attribute of a type it does not know at
@@ -275,17 +311,24 @@ wp_status read_memory(wp_image **out, const unsigned char *data, size_t size,
         return wp_error_set(err, WP_ERR_DATA, "%s: no input", name);
     const char *fmt = sniff_format(data, size);
     if (!fmt)
-        return wp_error_set(err, WP_ERR_DATA,
-                            "%s: not an image file OIIO can read", name);
+        return not_allowed(name, err);
     wp_status s = check_exr_header(data, size, size, name, err);
     if (s != WP_OK)
         return s;
-    if (const Codec *c = sniffed_codec(fmt))
-        return c->read(out, data, size, &opt, name, err);
+    if (const Codec *c = sniffed_codec(fmt)) {
+        try {
+            return c->read(out, data, size, &opt, name, err);
+        } catch (const std::bad_alloc &) {
+            return wp_error_set(err, WP_ERR_DATA,
+                                "%s: damaged file: decoding it needs more memory than an "
+                                "image of its size",
+                                name);
+        }
+    }
     const wp__oiio_api *oiio = wp__oiio(name, err);
     if (!oiio)
         return WP_ERR_CONFIG;
-    return oiio->read(out, nullptr, data, size, fmt, &opt, size, name, err);
+    return wp__oiio_read_child(out, oiio, data, size, fmt, &opt, name, err);
 }
 
 wp_status read_stdin(wp_image **out, const wp_read_options &opt,
@@ -302,46 +345,33 @@ wp_status read_stdin(wp_image **out, const wp_read_options &opt,
 wp_status read_file(wp_image **out, const char *path,
                     const wp_read_options &opt, wp_error *err)
 {
-    struct stat st;
-    if (::stat(path, &st) != 0)
-        return wp_error_set(err, WP_ERR_NOINPUT, "%s: %s", path,
-                            std::strerror(errno));
-    if (S_ISDIR(st.st_mode))
-        return wp_error_set(err, WP_ERR_NOINPUT, "%s: %s", path,
-                            std::strerror(EISDIR));
+    /* One open, then fstat: a FIFO must not be opened twice (its writer
+     * is gone after the first), and what is read is what was checked. */
     int fd = ::open(path, O_RDONLY | O_CLOEXEC);
     if (fd < 0)
         return wp_error_set(err, WP_ERR_NOINPUT, "%s: %s", path,
                             std::strerror(errno));
-    unsigned char head[1 << 16];
-    ssize_t got = S_ISREG(st.st_mode) ? ::pread(fd, head, sizeof head, 0) : 0;
-    if (got > 0) {
-        wp_status s = check_exr_header(head, (size_t)got,
-                                       (unsigned long long)st.st_size, path, err);
-        if (s != WP_OK) {
+    struct stat st;
+    if (::fstat(fd, &st) != 0 || S_ISDIR(st.st_mode)) {
+        int e = S_ISDIR(st.st_mode) ? EISDIR : errno;
+        ::close(fd);
+        return wp_error_set(err, WP_ERR_NOINPUT, "%s: %s", path, std::strerror(e));
+    }
+    Bytes buf;
+    size_t max = opt.max_stdin_bytes;
+    if (S_ISREG(st.st_mode)) {
+        /* A regular file is read whole, in one allocation of its size. */
+        max = (size_t)-1;
+        if (st.st_size > 0 && wp__bytes_reserve(&buf, (size_t)st.st_size + ((size_t)1 << 16) + 1) != 0) {
             ::close(fd);
-            return s;
+            return wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", path);
         }
     }
-    /* Formats read directly are read from the mapped file. */
-    const char *fmt = got > 0 ? sniff_format(head, (size_t)got) : nullptr;
-    if (const Codec *c = sniffed_codec(fmt)) {
-        void *m = ::mmap(nullptr, (size_t)st.st_size, PROT_READ, MAP_PRIVATE, fd, 0);
-        ::close(fd);
-        if (m == MAP_FAILED)
-            return wp_error_set(err, WP_ERR_NOINPUT, "%s: %s", path, std::strerror(errno));
-        ::madvise(m, (size_t)st.st_size, MADV_SEQUENTIAL);
-        const unsigned char *b = static_cast<const unsigned char *>(m);
-        wp_status s = c->read(out, b, (size_t)st.st_size, &opt, path, err);
-        ::munmap(m, (size_t)st.st_size);
-        return s;
-    }
+    wp_status s = read_fd_whole(fd, max, buf, path, err);
     ::close(fd);
-    const wp__oiio_api *oiio = wp__oiio(path, err);
-    if (!oiio)
-        return WP_ERR_CONFIG;
-    unsigned long long bytes = S_ISREG(st.st_mode) ? (unsigned long long)st.st_size : 0;
-    return oiio->read(out, path, nullptr, 0, nullptr, &opt, bytes, path, err);
+    if (s != WP_OK)
+        return s;
+    return read_memory(out, buf.data, buf.size, opt, path, err);
 }
 
 /* ---- writing ---------------------------------------------------------- */

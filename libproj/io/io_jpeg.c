@@ -93,6 +93,21 @@ static struct jpeg_error_mgr *quiet_errors(quiet_err *q)
 
 /* ---- reading ---------------------------------------------------------- */
 
+/* A progressive file has about ten scans; each scan costs a pass over the
+ * whole coefficient array, so a small file of thousands of scans costs
+ * minutes. libjpeg-turbo's djpeg offers the same bound (-maxscans). */
+#define JPEG_MAX_SCANS 1000
+
+static void count_scans(j_common_ptr c)
+{
+    j_decompress_ptr ci = (j_decompress_ptr)c;
+    if (ci->input_scan_number > JPEG_MAX_SCANS) {
+        quiet_err *q = (quiet_err *)c->err;
+        snprintf(q->msg, sizeof q->msg, "more than %d scans", JPEG_MAX_SCANS);
+        longjmp(q->jump, 1);
+    }
+}
+
 /* What the module reads and this file does not: colour spaces other than
  * gray and YCbCr/RGB, and 12-bit samples (libjpeg refuses those in the
  * header, before allocating). */
@@ -113,7 +128,7 @@ static wp_status read_with_module(wp_image **out, const unsigned char *data, siz
     const wp__oiio_api *oiio = wp__oiio(name, err);
     if (!oiio)
         return WP_ERR_CONFIG;
-    return oiio->read(out, NULL, data, size, "jpeg", opt, size, name, err);
+    return wp__oiio_read_child(out, oiio, data, size, "jpeg", opt, name, err);
 }
 
 /* A progressive (or other multi-scan) file is decoded whole into libjpeg's
@@ -214,6 +229,8 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
                             started ? "damaged image data: " : "", q.msg);
     }
     jpeg_create_decompress(&ci);
+    struct jpeg_progress_mgr scans = {count_scans, 0, 0, 0, 0};
+    ci.progress = &scans;
     coef_arrays ca = {ci.mem->request_virt_barray, ci.mem->realize_virt_arrays, 0, {0}, {0}};
     ci.client_data = &ca;
     ci.mem->request_virt_barray = request_barray;
@@ -226,7 +243,7 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
         return read_with_module(out, data, size, opt, name, err);
     }
     int channels = ci.num_components;
-    wp_status s = wp__io_check_header((int)ci.image_width, (int)ci.image_height, 1, channels, false,
+    wp_status s = wp__io_check_header((int)ci.image_width, (int)ci.image_height, 1, channels,
                                       JPEG_MAX_PIXELS_PER_BYTE, size, opt, name, err);
     const float *lut = NULL;
     if (s == WP_OK) {

@@ -3,8 +3,10 @@
  * libraries only when they read or write a format the built-in codecs do
  * not handle. It exports one C symbol, wp__oiio_module (io_private.h).
  *
- * Reading opens a file by name, or bytes in memory through an IOMemReader
- * proxy in the format the caller sniffed. The header is checked (size,
+ * Reading takes bytes in memory, through an IOMemReader proxy, in the
+ * format the caller sniffed from them (never a format guessed from a file
+ * name, and never every plugin probing the bytes in turn); the caller runs
+ * it in a limited child process (io_child.c). The header is checked (size,
  * channel count, and a claimed size absurd for the number of bytes)
  * before any pixel memory is allocated, and every pixel is read as float;
  * an error that OpenImageIO records while decoding (a truncated JPEG)
@@ -89,6 +91,12 @@ double max_pixels_per_byte(const char *format, const ImageSpec &spec)
     }
     if (std::strcmp(format, "hdr") == 0)
         return 100;
+    /* TIFF's LZW codes (12 bits) stand for at most 4096 bytes, 1-bit
+     * samples 8 pixels a byte; binary PBM is 8 pixels a byte. */
+    if (std::strcmp(format, "tiff") == 0)
+        return 3e4;
+    if (std::strcmp(format, "pnm") == 0)
+        return 10;
     if (std::strcmp(format, "png") == 0 || std::strcmp(format, "jpeg") == 0 ||
         std::strcmp(format, "bmp") == 0 || std::strcmp(format, "gif") == 0)
         return 1e4;
@@ -174,7 +182,7 @@ wp_status check_spec(const ImageSpec &spec, const wp_read_options &opt,
                      const char *name, wp_error *err)
 {
     return wp__io_check_header(spec.width, spec.height, spec.depth, spec.nchannels,
-                               spec.tile_width != 0, max_pixels_per_byte(format, spec),
+                               max_pixels_per_byte(format, spec),
                                file_bytes, &opt, name, err);
 }
 
@@ -204,8 +212,9 @@ wp_status meta_from_spec(wp_image *img, const ImageSpec &spec,
 /* Opens, checks and reads the first subimage of an opened-to-be input. */
 wp_status read_input(wp_image **out, ImageInput &in, const std::string &oname,
                      const ImageSpec &config, const wp_read_options &opt,
-                     unsigned long long file_bytes, const char *name,
-                     wp_error *err)
+                     unsigned long long file_bytes,
+                     void (*sized)(void *, int, int, int), void *user,
+                     const char *name, wp_error *err)
 {
     QuietStderr quiet(std::strcmp(in.format_name(), "png") == 0);
     ImageSpec spec;
@@ -218,6 +227,8 @@ wp_status read_input(wp_image **out, ImageInput &in, const std::string &oname,
     wp_status s = check_spec(spec, opt, in.format_name(), file_bytes, name, err);
     if (s != WP_OK)
         return s;
+    if (sized)
+        sized(user, spec.width, spec.height, spec.nchannels);
     wp_image *img = nullptr;
     s = wp_image_create_padded(&img, spec.width, spec.height, spec.nchannels,
                                WP_IMAGE_PAD, err);
@@ -260,6 +271,7 @@ wp_status read_input(wp_image **out, ImageInput &in, const std::string &oname,
 
 wp_status read_memory(wp_image **out, const unsigned char *data, size_t size,
                       const char *fmt, const wp_read_options &opt,
+                      void (*sized)(void *, int, int, int), void *user,
                       const char *name, wp_error *err)
 {
     /* OpenImageIO's proxy takes a non-const pointer but only reads. */
@@ -278,20 +290,7 @@ wp_status read_memory(wp_image **out, const unsigned char *data, size_t size,
                             "%s: %s data cannot be read from a pipe", name,
                             fmt);
     return read_input(out, *in, std::string("stdin.") + fmt, config, opt,
-                      size, name, err);
-}
-
-wp_status read_file(wp_image **out, const char *path, const wp_read_options &opt,
-                    unsigned long long bytes, wp_error *err)
-{
-    ImageSpec config;
-    auto in = ImageInput::create(path, false, &config);
-    if (!in) {
-        oiio_global_error();
-        return wp_error_set(err, WP_ERR_DATA,
-                            "%s: not an image file OIIO can read", path);
-    }
-    return read_input(out, *in, path, config, opt, bytes, path, err);
+                      size, sized, user, name, err);
 }
 
 /* ---- writing ---------------------------------------------------------- */
@@ -524,14 +523,14 @@ wp_status mipmap_to(wp_image *const all[], size_t n, const char *what, const cha
 
 /* ---- the module's table ----------------------------------------------- */
 
-wp_status api_read(wp_image **out, const char *path, const unsigned char *data,
-                   size_t size, const char *format, const wp_read_options *opt,
-                   unsigned long long file_bytes, const char *name, wp_error *err)
+wp_status api_read(wp_image **out, const unsigned char *data, size_t size,
+                   const char *format, const wp_read_options *opt,
+                   void (*sized)(void *, int, int, int), void *user, const char *name,
+                   wp_error *err)
 {
     *out = nullptr;
     return wp__guarded(name, err, [&]() -> wp_status {
-        return data ? read_memory(out, data, size, format, *opt, name, err)
-                    : read_file(out, path, *opt, file_bytes, err);
+        return read_memory(out, data, size, format, *opt, sized, user, name, err);
     });
 }
 

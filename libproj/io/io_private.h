@@ -22,17 +22,20 @@
 extern "C" {
 #endif
 
-#define WP__OIIO_ABI 1
+#define WP__OIIO_ABI 2
 #define WP__OIIO_MODULE_SYMBOL "wp__oiio_module"
 
 typedef struct wp__oiio_api {
     int abi; /* WP__OIIO_ABI */
-    /* Reads the first subimage of a file (path) or of size bytes at data
-     * in format (an OpenImageIO format name), with the header checks of
-     * wp__io_check_header; file_bytes is 0 when unknown. */
-    wp_status (*read)(wp_image **out, const char *path, const unsigned char *data,
-                      size_t size, const char *format, const wp_read_options *opt,
-                      unsigned long long file_bytes, const char *name, wp_error *err);
+    /* Reads the first subimage of size bytes at data in format (an
+     * OpenImageIO format name, sniffed from the bytes), with the header
+     * checks of wp__io_check_header; sized (if not NULL) is called with
+     * the header's size once it has passed them, before the pixels are
+     * allocated. Called through wp__oiio_read_child. */
+    wp_status (*read)(wp_image **out, const unsigned char *data, size_t size,
+                      const char *format, const wp_read_options *opt,
+                      void (*sized)(void *user, int width, int height, int channels),
+                      void *user, const char *name, wp_error *err);
     /* Encodes img in the format named by what (a format or a file name):
      * into memory and then to fd when the format's writer can, else by
      * name into tname (NULL for a pipe, where that is an error). */
@@ -53,6 +56,14 @@ typedef struct wp__oiio_api {
  * running program or in the build tree's libproj/ next to it, and in the
  * installed module directory. */
 const wp__oiio_api *wp__oiio(const char *name, wp_error *err);
+
+/* Reads size bytes at data in format (an OpenImageIO format name) with
+ * api's read in a child process limited in memory, time and descriptors
+ * (io_child.c): the child's crash, hang or exhaustion is WP_ERR_DATA
+ * naming the file. */
+wp_status wp__oiio_read_child(wp_image **out, const wp__oiio_api *api,
+                              const unsigned char *data, size_t size, const char *format,
+                              const wp_read_options *opt, const char *name, wp_error *err);
 
 /* OpenEXR, read and written directly (io_exr.cpp). Reading takes the whole
  * file in memory; writing goes to fd (a file, seekable) or, for a pipe,
@@ -89,11 +100,11 @@ wp_status wp__png_write(const wp_image *img, const wp_write_options *opt, int fd
 wp_pixeltype wp__png_type(wp_pixeltype want);
 
 /* Header checks made before any pixel memory is allocated: size, depth,
- * channel count against opt's limits, and (when file_bytes is known and
- * the file is not tiled) a claimed pixel count beyond max_per_byte pixels
- * a byte of file. */
+ * channel count against opt's limits, and (when file_bytes is known) a
+ * claimed pixel count beyond max_per_byte pixels a byte of file, tiled
+ * files included (each tile is compressed as a strip is). */
 wp_status wp__io_check_header(int width, int height, int depth, int channels,
-                              bool tiled, double max_per_byte,
+                              double max_per_byte,
                               unsigned long long file_bytes,
                               const wp_read_options *opt, const char *name,
                               wp_error *err);

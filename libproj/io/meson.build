@@ -14,6 +14,7 @@ libproj_sources += libproj_io_common + files(
   'io_jpeg.c',
   'io_png.c',
   'io_module.c',
+  'io_child.c',
   'color.cpp',
 )
 # Built as its own module by ../meson.build.

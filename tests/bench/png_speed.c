@@ -70,7 +70,7 @@ static timing decode(int fd, const wp__oiio_api *oiio, int runs)
         wp_image *img = NULL;
         wp_error err;
         double w0 = bench_now(), c0 = cpu_now();
-        wp_status s = oiio ? oiio->read(&img, NULL, b, n, "png", &opt, n, "module", &err)
+        wp_status s = oiio ? oiio->read(&img, b, n, "png", &opt, NULL, NULL, "module", &err)
                            : wp__png_read(&img, b, n, &opt, "direct", &err);
         double w = bench_now() - w0, c = cpu_now() - c0;
         if (s != WP_OK)
