@@ -15,7 +15,7 @@
 #include <unistd.h>
 
 wp_status wp__io_check_header(int width, int height, int depth, int channels,
-                              bool tiled, double max_per_byte,
+                              double max_per_byte,
                               unsigned long long file_bytes,
                               const wp_read_options *opt, const char *name,
                               wp_error *err)
@@ -42,7 +42,7 @@ wp_status wp__io_check_header(int width, int height, int depth, int channels,
                             "%s: image size %d×%d exceeds the limit of %llu "
                             "pixels",
                             name, width, height, opt->max_pixels);
-    if (file_bytes > 0 && !tiled && (double)pixels > max_per_byte * (double)file_bytes)
+    if (file_bytes > 0 && (double)pixels > max_per_byte * (double)file_bytes)
         return wp_error_set(err, WP_ERR_DATA,
                             "%s: header claims %d×%d pixels in a file of only "
                             "%llu bytes",

@@ -227,12 +227,6 @@ wp_status read_exr(wp_image **out, const unsigned char *data, size_t size,
         ch.push_back({n, dot == std::string::npos ? "" : n.substr(0, dot), i.channel().type,
                       channel_rank(n), (int)ch.size()});
     }
-    wp_status s = wp__io_check_header(
-        w > INT32_MAX || w < 0 ? 0 : (int)w, ht > INT32_MAX || ht < 0 ? 0 : (int)ht, 1,
-        (int)std::min<size_t>(ch.size(), 1000), h.hasTileDescription(),
-        max_pixels_per_byte(h.compression()), size, &opt, name, err);
-    if (s != WP_OK)
-        return s;
     if (h.hasTileDescription()) {
         /* OpenEXR allocates a tile offset table before reading a pixel:
          * every tile costs at least its 8-byte offset in the file. */
@@ -246,6 +240,12 @@ wp_status read_exr(wp_image **out, const unsigned char *data, size_t size,
                                 "%s: header claims %.0f tiles in a file of only %zu bytes", name,
                                 tiles, size);
     }
+    wp_status s = wp__io_check_header(
+        w > INT32_MAX || w < 0 ? 0 : (int)w, ht > INT32_MAX || ht < 0 ? 0 : (int)ht, 1,
+        (int)std::min<size_t>(ch.size(), 1000),
+        max_pixels_per_byte(h.compression()), size, &opt, name, err);
+    if (s != WP_OK)
+        return s;
     std::stable_sort(ch.begin(), ch.end(), [](const Channel &a, const Channel &b) {
         if (a.layer != b.layer)
             return a.layer < b.layer;

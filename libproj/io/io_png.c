@@ -27,7 +27,8 @@
  *
  * libpng's errors come back through setjmp as "NAME: problem"
  * (WP_ERR_DATA, as from the module); its warnings are dropped; its default
- * limits on chunk sizes and counts stay; the header is checked
+ * limits on chunk counts stay, and no chunk allocates more than the file
+ * holds (a 50-byte file's text chunk claimed 2 GiB); the header is checked
  * (wp__io_check_header, at most 10^4 pixels a byte) before any pixel
  * memory is allocated.
  */
@@ -50,6 +51,8 @@
 /* The module's bound for PNG (io_oiio.cpp): deflate stays under 1032:1,
  * so 1-bit PNG under about 8300 pixels a byte. */
 #define MAX_PIXELS_PER_BYTE 1e4
+/* The least bound on a chunk's allocation (see wp__png_read). */
+#define CHUNK_MIN_MAX ((size_t)8 << 20)
 
 wp_pixeltype wp__png_type(wp_pixeltype want)
 {
@@ -170,6 +173,24 @@ static void convert_row(float *dst, const unsigned char *src, int w, int ch, int
     }
 }
 
+/* libpng 1.6.39 allocates a chunk before the image data at the length it
+ * claims, whatever png_set_chunk_malloc_max says (a 50-byte file asked
+ * for 2 GiB): those chunks' lengths are checked against the file first. */
+static bool chunks_fit(const unsigned char *data, size_t size)
+{
+    size_t p = 8;
+    while (p + 8 <= size) {
+        size_t len = (size_t)data[p] << 24 | (size_t)data[p + 1] << 16 |
+                     (size_t)data[p + 2] << 8 | data[p + 3];
+        if (memcmp(data + p + 4, "IDAT", 4) == 0)
+            return true;
+        if (len > size - p - 8 || size - p - 8 - len < 4)
+            return false;
+        p += 12 + len;
+    }
+    return true;
+}
+
 wp_status wp__png_read(wp_image **out, const unsigned char *data, size_t size,
                        const wp_read_options *opt, const char *name, wp_error *err)
 {
@@ -193,6 +214,14 @@ wp_status wp__png_read(wp_image **out, const unsigned char *data, size_t size,
                       : wp_error_set(err, WP_ERR_DATA, "%s: %s", name, r.msg);
     }
     png_set_read_fn(png, &r, on_read);
+    /* A compressed text or profile is inflated to at most the file's
+     * size, or a few megabytes for a tiny file. */
+    png_set_chunk_malloc_max(png, size > CHUNK_MIN_MAX ? size : CHUNK_MIN_MAX);
+    if (!chunks_fit(data, size)) {
+        png_destroy_read_struct(&png, &info, NULL);
+        return wp_error_set(err, WP_ERR_DATA, "%s: a chunk runs past the end of the file",
+                            name);
+    }
     png_read_info(png, info);
     png_set_expand(png);
     int passes = png_set_interlace_handling(png);
@@ -202,7 +231,7 @@ wp_status wp__png_read(wp_image **out, const unsigned char *data, size_t size,
     bool sixteen = png_get_bit_depth(png, info) == 16;
     size_t rowbytes = png_get_rowbytes(png, info);
     wp_image *im = NULL;
-    wp_status s = wp__io_check_header(w, h, 1, ch, false, MAX_PIXELS_PER_BYTE, size, opt,
+    wp_status s = wp__io_check_header(w, h, 1, ch, MAX_PIXELS_PER_BYTE, size, opt,
                                       name, err);
     if (s == WP_OK && (s = wp_image_create_padded(&im, w, h, ch, WP_IMAGE_PAD, err)) != WP_OK)
         wp_error_prefix(err, name);
