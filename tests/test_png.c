@@ -212,7 +212,7 @@ static wp_status read_module(wp_image **out, const buf *b, wp_error *err)
 {
     wp_read_options opt;
     wp_read_options_init(&opt);
-    return oiio->read(out, NULL, b->data, b->size, "png", &opt, b->size, "module", err);
+    return oiio->read(out, b->data, b->size, "png", &opt, NULL, NULL, "module", err);
 }
 
 /* ---- reading ---------------------------------------------------------- */
@@ -531,7 +531,7 @@ static void test_decode_table(void)
         {2, 8, 300, 20, false, false, 0, true},      {0, 8, 64, 17, true, false, 0, true},
         {3, 8, 100, 11, false, false, 0, true},      {2, 16, 520, 510, false, false, 0, true},
         {0, 16, 513, 512, true, false, 0, true},      {2, 8, 64, 16, false, false, 0, true},
-        {2, 8, 64, 16, false, false, 1 / 1.8, false},
+        {2, 8, 64, 16, false, false, 1 / 1.8, true},
         {2, 8, 64, 16, false, false, 1.0, false},    {6, 8, 64, 16, false, false, 0, false},
         {4, 16, 64, 16, false, false, 0, false},     {2, 8, 64, 16, false, true, 0, false},
         {2, 8, 31, 33, false, false, 0, false},
@@ -560,10 +560,10 @@ static void test_decode_table(void)
             bool used = strcmp(fused->colorspace, "linear") == 0 &&
                         strcmp(plain->colorspace, "linear") != 0;
             CHECK(used == cases[k].table, "%s: table %s", what, used ? "used" : "not used");
-            /* Gamma1.8 is not in the built-in configuration: both fail. */
+            /* Gamma1.8, not in the built-in configuration, is v^1.8. */
             wp_status s1 = wp_color_convert(d->col, plain, "linear", &err);
             wp_status s2 = wp_color_convert(d->col, fused, "linear", &err);
-            CHECK(s1 == s2 && (s1 == WP_OK) == (k != 6), "%s: %s", what, err.msg);
+            CHECK(s1 == WP_OK && s2 == WP_OK, "%s: %s", what, err.msg);
             same_image(plain, fused, what);
         }
         wp_image_destroy(plain);

@@ -30,6 +30,7 @@
 #include <cmath>
 #include <cstring>
 #include <exception>
+#include <locale>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -148,12 +149,87 @@ bool is_linear_alias(const char *name)
            strcasecmp(name, "scene_linear") == 0;
 }
 
+/* The exponent of a gamma colour space's name as files declare them
+ * (PNG's gAMA read as "Gamma2.2", OpenImageIO's "GammaCorrected1.8" from a
+ * Radiance GAMMA= line), or 0. The number has a decimal point or is one
+ * digit, so that the built-in "gamma22" is not read as 22. */
+double gamma_of(const char *name)
+{
+    static const char *const prefixes[] = {"GammaCorrected", "Gamma"};
+    for (const char *p : prefixes) {
+        size_t n = std::strlen(p);
+        if (strncasecmp(name, p, n) != 0)
+            continue;
+        const char *v = name + n;
+        std::istringstream is(v);
+        is.imbue(std::locale::classic());
+        double g = 0;
+        if (!(is >> g) || !is.eof() || !(g > 0) || !std::isfinite(g) ||
+            (!std::strchr(v, '.') && std::strlen(v) != 1))
+            return 0;
+        return g;
+    }
+    return 0;
+}
+
 /* The configuration's colour space for a name, or NULL. */
 OCIO::ConstColorSpaceRcPtr lookup(const wp_color *c, const char *name)
 {
     if (is_linear_alias(name))
         return c->config->getColorSpace(c->linear_name.c_str());
     return c->config->getColorSpace(name);
+}
+
+/* The exponent of a gamma space that a file declares and the
+ * configuration does not name, else 0. Such a space is v^gamma in the
+ * configuration's scene-linear space (so with its primaries), for any
+ * exponent. */
+double declared_gamma(const wp_color *c, const char *name)
+{
+    return lookup(c, name) ? 0 : gamma_of(name);
+}
+
+bool known(const wp_color *c, const char *name)
+{
+    return lookup(c, name) || gamma_of(name);
+}
+
+bool is_data(const wp_color *c, const char *name)
+{
+    OCIO::ConstColorSpaceRcPtr cs = lookup(c, name);
+    return cs && cs->isData();
+}
+
+/* v^g (decoding: forward), or its inverse. */
+OCIO::ExponentTransformRcPtr power(double g, OCIO::TransformDirection dir)
+{
+    OCIO::ExponentTransformRcPtr t = OCIO::ExponentTransform::Create();
+    const double value[4] = {g, g, g, 1};
+    t->setValue(value);
+    t->setNegativeStyle(OCIO::NEGATIVE_CLAMP);
+    t->setDirection(dir);
+    return t;
+}
+
+/* from → to through scene-linear, where either is a declared gamma. */
+OCIO::ConstProcessorRcPtr gamma_processor(const wp_color *c, const char *from, const char *to)
+{
+    OCIO::GroupTransformRcPtr g = OCIO::GroupTransform::Create();
+    const char *lin = c->linear_name.c_str();
+    double gf = declared_gamma(c, from), gt = declared_gamma(c, to);
+    if (gf)
+        g->appendTransform(power(gf, OCIO::TRANSFORM_DIR_FORWARD));
+    const char *a = gf ? lin : lookup(c, from)->getName();
+    const char *b = gt ? lin : lookup(c, to)->getName();
+    if (std::strcmp(a, b) != 0) {
+        OCIO::ColorSpaceTransformRcPtr cst = OCIO::ColorSpaceTransform::Create();
+        cst->setSrc(a);
+        cst->setDst(b);
+        g->appendTransform(cst);
+    }
+    if (gt)
+        g->appendTransform(power(gt, OCIO::TRANSFORM_DIR_INVERSE));
+    return c->config->getProcessor(g);
 }
 
 wp_status create(wp_color **out, const char *config_path, wp_error *err)
@@ -468,16 +544,16 @@ OCIO::ConstProcessorRcPtr processor(const wp_color *c, const char *from, const c
     *s = WP_OK;
     if (strcasecmp(from, to) == 0)
         return nullptr;
-    OCIO::ConstColorSpaceRcPtr src = lookup(c, from);
-    if (!src) {
-        *s = wp_error_set(err, WP_ERR_CONFIG, "unknown colour space '%s'", from);
+    for (const char *name : {from, to})
+        if (!known(c, name)) {
+            *s = wp_error_set(err, WP_ERR_CONFIG, "unknown colour space '%s'", name);
+            return nullptr;
+        }
+    if (is_data(c, from) || is_data(c, to))
         return nullptr;
-    }
-    OCIO::ConstColorSpaceRcPtr dst = lookup(c, to);
-    if (!dst) {
-        *s = wp_error_set(err, WP_ERR_CONFIG, "unknown colour space '%s'", to);
-        return nullptr;
-    }
+    if (declared_gamma(c, from) || declared_gamma(c, to))
+        return gamma_processor(c, from, to);
+    OCIO::ConstColorSpaceRcPtr src = lookup(c, from), dst = lookup(c, to);
     if (src->isData() || dst->isData() || std::strcmp(src->getName(), dst->getName()) == 0)
         return nullptr;
     return c->config->getProcessor(src, dst);
@@ -494,7 +570,7 @@ wp_status convert(const wp_color *c, wp_image *img, const char *to, int threads,
     if (s != WP_OK)
         return s;
     if (!proc) {
-        if (strcasecmp(img->colorspace, to) != 0 && lookup(c, img->colorspace)->isData())
+        if (strcasecmp(img->colorspace, to) != 0 && is_data(c, img->colorspace))
             return WP_OK; /* data stays data, and says so */
         set_space(img, to);
         return WP_OK;
@@ -537,7 +613,7 @@ const char *wp_color_linear_name(const wp_color *c)
 wp_status wp_color_check(const wp_color *c, const char *space, wp_error *err)
 {
     try {
-        if (!lookup(c, space))
+        if (!known(c, space))
             return wp_error_set(err, WP_ERR_CONFIG,
                                 "unknown colour space '%s'", space);
         return WP_OK;
