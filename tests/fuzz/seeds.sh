@@ -20,6 +20,11 @@ oiiotool sky.exr --compression piz -o piz.exr >/dev/null 2>&1 || true
 oiiotool sky.exr --tile 8 8 -o tiled.exr >/dev/null 2>&1 || true
 oiiotool sky.exr --ch R -o gray.png >/dev/null 2>&1 || true
 python3 "$S/tests/cli/hostile.py" forged . 
+# The other formats of the allow-list, and the crafted untrusted inputs.
+oiiotool sky.exr -d uint8 -o sky.ppm >/dev/null 2>&1 || true
+oiiotool sky.exr -d uint8 -o sky.bmp >/dev/null 2>&1 || true
+oiiotool sky.exr -d uint8 -o sky.webp >/dev/null 2>&1 || true
+python3 "$S/tests/cli/untrusted.py" untrusted && mv untrusted/* . && rmdir untrusted
 python3 "$S/tests/cli/hostile.py" pixels .
 # Files above 64 KB teach the fuzzer little and slow it down.
 find . -size +64k -delete
