@@ -8,11 +8,16 @@
  * reads at most the file's first 256 KiB and gives 1 for anything it does
  * not understand.
  */
+#define _POSIX_C_SOURCE 200809L
 #include "wp_fisheye.h"
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 wp_status wp_image_add_coverage_alpha(wp_image *img, const wp_proj *p,
                                       wp_error *err)
@@ -88,9 +93,18 @@ static int exif_tiff(const unsigned char *t, size_t len)
 
 int wp_exif_orientation(const char *path)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f)
+    /* Only a regular file is read a second time: a FIFO's writer is gone
+     * once the image has been read (opening it again would wait for ever),
+     * and a device gives other bytes. */
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    struct stat st;
+    if (fd < 0)
         return 1;
+    FILE *f = fstat(fd, &st) == 0 && S_ISREG(st.st_mode) ? fdopen(fd, "rb") : NULL;
+    if (!f) {
+        close(fd);
+        return 1;
+    }
     enum { MAX = 256 * 1024 };
     unsigned char *b = malloc(MAX);
     size_t n = b ? fread(b, 1, MAX, f) : 0;

@@ -72,7 +72,8 @@ for how in fpe abort bus hang; do
 done
 # The child's address space before the header is known: 1 GiB more.
 WORLDPROJ_TEST_DECODER=alloc refused sky.tif "decoder child: alloc" 1300000
-check "running out says so" grep -q "out of memory" .stderr
+# (AddressSanitizer's allocator aborts instead: a crash, 65 all the same.)
+check "running out says so" grep -q "out of memory\|crashed" .stderr
 WORLDPROJ_TEST_DECODER=hang refused sky.tif "decoder child: hang"
 check "a hang says so" grep -q "time" .stderr
 WORLDPROJ_TEST_DECODER=fpe refused sky.tif "decoder child: fpe"
@@ -91,6 +92,11 @@ mkfifo fifo.exr
 check "a FIFO is read" limited latlong2cube -q fifo.exr o.exr
 (cat sky.tif > fifo.exr &)
 check "a FIFO of TIFF is read" limited latlong2cube -q fifo.exr o.exr
+# fisheye2halfcube looks for EXIF orientation after the read: never in a
+# FIFO again (its writer is gone; opening it would wait for ever).
+envgen --size 64 --projection equidistant sky fish.exr
+(cat fish.exr > fifo.exr &)
+check "a FIFO into fisheye2halfcube" limited fisheye2halfcube -q fifo.exr o.exr
 check "process substitution" limited bash -c 'latlong2cube -q <(cat sky.exr) o.exr'
 check "process substitution of TIFF" limited bash -c 'latlong2cube -q <(cat sky.tif) o.exr'
 refused /dev/zero "/dev/zero as a path"
