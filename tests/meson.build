@@ -101,4 +101,6 @@ benchmark('motionblur', bench_motionblur, suite : 'bench', timeout : 1800)
 # module, decode both ways (tests/bench/png_speed.c).
 png_speed = executable('png_speed', 'bench/png_speed.c', dependencies : [worldproj_dep])
 benchmark('png-speed', png_speed, suite : 'bench', timeout : 600, depends : [oiio_module])
+# What decoding in a child costs per file (tests/bench/child_cost.c).
+child_cost = executable('child_cost', 'bench/child_cost.c', dependencies : [worldproj_dep])
 subdir('fuzz')

@@ -5,7 +5,8 @@
  * forked: the child, holding the file's bytes already in memory (fork
  * gives it them), points descriptors 0-2 at /dev/null, keeps only the
  * result pipe and closes every other descriptor, limits its address space
- * and CPU time and sets an alarm, and calls the module's read. Once the
+ * and CPU time, dumps no core, sets an alarm, and calls the module's
+ * read. Once the
  * header is known (the module's `sized` callback) the limits become those
  * of an image of that size: its float pixels three times over plus a
  * margin, and seconds in proportion to its pixels. The child writes a
@@ -172,6 +173,9 @@ static _Noreturn void child(int fd, const wp__oiio_api *api, const unsigned char
     const int sigs[] = {SIGPIPE, SIGINT, SIGTERM, SIGHUP, SIGXFSZ};
     for (size_t i = 0; i < sizeof sigs / sizeof *sigs; i++)
         signal(sigs[i], SIG_DFL);
+    /* A crashing plugin leaves no core of this whole process behind. */
+    struct rlimit no_core = {0, 0};
+    (void)setrlimit(RLIMIT_CORE, &no_core);
     limit(HEADER_BYTES, HEADER_SECONDS);
     static result r;
     wp_error e;
@@ -260,6 +264,9 @@ wp_status wp__oiio_read_child(wp_image **out, const wp__oiio_api *api,
     int p[2];
     if (pipe2(p, O_CLOEXEC) != 0)
         return wp_error_set(err, WP_ERR_INTERNAL, "%s: pipe: %s", name, strerror(errno));
+    /* A pipe of 1 MiB (Linux's default most) rather than 64 KiB: the
+     * pixels cross in a sixteenth of the context switches. */
+    (void)fcntl(p[0], F_SETPIPE_SZ, 1 << 20);
     fflush(NULL);
     pid_t pid = fork();
     if (pid < 0) {
