@@ -267,7 +267,8 @@ wp_status wp__oiio_read_child(wp_image **out, const wp__oiio_api *api,
     /* A pipe of 1 MiB (Linux's default most) rather than 64 KiB: the
      * pixels cross in a sixteenth of the context switches. */
     (void)fcntl(p[0], F_SETPIPE_SZ, 1 << 20);
-    fflush(NULL);
+    /* The child ends with _exit: the parent's stdio buffers are never
+     * written twice. */
     pid_t pid = fork();
     if (pid < 0) {
         int e = errno;

@@ -94,9 +94,10 @@ static struct jpeg_error_mgr *quiet_errors(quiet_err *q)
 /* ---- reading ---------------------------------------------------------- */
 
 /* A progressive file has about ten scans; each scan costs a pass over the
- * whole coefficient array, so a small file of thousands of scans costs
- * minutes. libjpeg-turbo's djpeg offers the same bound (-maxscans). */
-#define JPEG_MAX_SCANS 1000
+ * whole coefficient array, so a 250 KB file of 20,000 scans cost 45 s.
+ * 500 is the bound libjpeg-turbo's documentation calls reasonable
+ * (TJPARAM_SCANLIMIT; djpeg -maxscans). */
+#define JPEG_MAX_SCANS 500
 
 static void count_scans(j_common_ptr c)
 {

@@ -1,7 +1,8 @@
 /* child_cost.c — what decoding in a child process (libproj/io/io_child.c)
  * costs per file: the OpenImageIO module's read of the same bytes in
  * this process and through wp__oiio_read_child, best and median of RUNS
- * runs each, wall time. The module is loaded once before timing, as a
+ * runs each, wall time, and the CPU time of this process and its children
+ * (on a loaded machine the wall time mostly measures waiting for a core). The module is loaded once before timing, as a
  * batch loads it once.
  *
  *   child_cost FILE [RUNS [FORMAT]]   (FORMAT: OpenImageIO's name, default tiff)
@@ -11,6 +12,7 @@
 
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 
 #include "bench.h"
 
@@ -34,10 +36,24 @@ static int by_value(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-/* Times runs reads of data (child or not): best and median into t. */
-static void time_reads(const wp__oiio_api *oiio, const unsigned char *data, size_t n,
-                       const char *format, bool child, int runs, double t[2])
+/* User and system time of this process and its reaped children. */
+static double cpu_all(void)
 {
+    double t = 0;
+    struct rusage ru;
+    for (int who = 0; who < 2; who++)
+        if (getrusage(who ? RUSAGE_CHILDREN : RUSAGE_SELF, &ru) == 0)
+            t += (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                 1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+    return t;
+}
+
+/* Times runs reads of data (child or not): best and median wall time and
+ * the mean CPU time into t. */
+static void time_reads(const wp__oiio_api *oiio, const unsigned char *data, size_t n,
+                       const char *format, bool child, int runs, double t[3])
+{
+    double c0 = cpu_all();
     wp_read_options opt;
     wp_read_options_init(&opt);
     double *w = calloc((size_t)runs, sizeof *w);
@@ -55,6 +71,7 @@ static void time_reads(const wp__oiio_api *oiio, const unsigned char *data, size
     qsort(w, (size_t)runs, sizeof *w, by_value);
     t[0] = w[0];
     t[1] = w[runs / 2];
+    t[2] = (cpu_all() - c0) / runs;
     free(w);
 }
 
@@ -76,13 +93,15 @@ int main(int argc, char **argv)
         return 66;
     }
     const char *format = argc > 3 ? argv[3] : "tiff";
-    double in[2], out[2];
-    time_reads(oiio, data, n, format, false, runs, in);
+    double in[3], out[3];
+    /* The child first: a tool's process never decodes with OpenImageIO
+     * itself, so its thread pool does not exist yet when it forks. */
     time_reads(oiio, data, n, format, true, runs, out);
-    printf("%s (%zu bytes), %d runs: in process best %.2f ms median %.2f ms; "
-           "in a child best %.2f ms median %.2f ms; the child costs %.2f ms (median)\n",
-           argv[1], n, runs, 1e3 * in[0], 1e3 * in[1], 1e3 * out[0], 1e3 * out[1],
-           1e3 * (out[1] - in[1]));
+    time_reads(oiio, data, n, format, false, runs, in);
+    printf("%s (%zu bytes), %d runs: in process best %.2f ms median %.2f ms cpu %.2f ms; "
+           "in a child best %.2f ms median %.2f ms cpu %.2f ms\n",
+           argv[1], n, runs, 1e3 * in[0], 1e3 * in[1], 1e3 * in[2], 1e3 * out[0],
+           1e3 * out[1], 1e3 * out[2]);
     free(data);
     return 0;
 }

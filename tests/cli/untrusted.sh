@@ -85,6 +85,7 @@ refused crafted/tiled_40000x20000.exr "a tiled EXR of 40000×20000 in $(wc -c <c
 refused crafted/tiled_30000x30000.tif "a tiled TIFF of 30000×30000 in $(wc -c <crafted/tiled_30000x30000.tif) bytes"
 refused crafted/text_2gib.png "a PNG text chunk claiming 2 GiB"
 refused crafted/scans.jpg "a progressive JPEG of 3000 scans"
+check "refused for its scans" grep -q "scans" .stderr
 
 # 4. Inputs that are not regular files: streams, read once.
 mkfifo fifo.exr
