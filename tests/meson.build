@@ -61,6 +61,7 @@ test('png', executable('test_png', 'test_png.c', dependencies : [worldproj_dep, 
 wpcheck = executable('wpcheck', 'wpcheck.c', dependencies : [worldproj_dep])
 cli_tests = ['geometry', 'pipes', 'module', 'errors', 'manpages', 'colour', 'realdata', 'v360', 'lighting', 'fisheye', 'shade']
 cli_tests += ['ident']
+cli_tests += ['untrusted']
 foreach name : cli_tests
   test('cli-' + name, find_program('bash'), args : [files('cli' / name + '.sh')],
        env : test_env, suite : 'cli', timeout : 600,
@@ -102,4 +103,6 @@ benchmark('motionblur', bench_motionblur, suite : 'bench', timeout : 1800)
 # module, decode both ways (tests/bench/png_speed.c).
 png_speed = executable('png_speed', 'bench/png_speed.c', dependencies : [worldproj_dep])
 benchmark('png-speed', png_speed, suite : 'bench', timeout : 600, depends : [oiio_module])
+# What decoding in a child costs per file (tests/bench/child_cost.c).
+child_cost = executable('child_cost', 'bench/child_cost.c', dependencies : [worldproj_dep])
 subdir('fuzz')
