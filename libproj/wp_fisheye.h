@@ -72,21 +72,40 @@ wp_status wp_fisheye_set(wp_proj *p, const wp_fisheye *f, wp_error *err);
  * ρ(θmax)). */
 void wp_fisheye_get(const wp_proj *p, wp_fisheye *f);
 
+/* An image circle found in a photograph. */
+typedef struct wp_circle {
+    double cx, cy, radius; /* pixels, area convention */
+    double rms;            /* RMS distance of the supporting edge points, px */
+    /* The share of the rim, where the frame shows it, on which a sharp
+     * edge was found on this circle (0 … 1): 1 for a clean circle, lower
+     * where trees, buildings, the ground or a sun hide it. */
+    double coverage;
+    /* How far the circle can be trusted (0 … 1): the coverage, lowered
+     * when the edges scatter about it or the supporting arcs are few. */
+    double confidence;
+} wp_circle;
+
+/* Below this confidence wp_fisheye_find_circle refuses the circle. */
+#define WP_CIRCLE_MIN_CONFIDENCE 0.5
+
 /* Finds the image circle of a circular fisheye: the bright disc in a dark
  * surround. The surround's level and noise are taken from the image's
- * corners (which must be outside the circle); every row is scanned from
- * each end and every column from top and bottom for the first run of
- * pixels clearly brighter than the surround, the edge is placed where the
- * brightness crosses half-way to the level just inside, and a circle is
- * fitted to those points, iteratively dropping points far from it (a sun,
- * a bright sky or flare touching the rim, trees, dust). Edges on the
- * frame's own border are not the circle's and are ignored, so circles cut
- * by the frame are found as well. Vignetting only lowers the level inside.
- * Fills the centre (pixels, area convention) and radius; *rms gets the
- * fit's RMS residual in pixels (may be NULL). WP_ERR_DATA when there is no
- * dark surround or too few edge points. */
-wp_status wp_fisheye_find_circle(const wp_image *img, double *cx, double *cy,
-                                 double *radius, double *rms, wp_error *err);
+ * corners (which must be outside the circle). A first circle comes from
+ * the first lit pixels of every row and column (from both ends); then,
+ * along 1440 rays from it, every sharp fall of brightness outward is a
+ * candidate, and the circle that the most rays agree on (RANSAC over the
+ * candidates, each ray counted once, weighted by its edge's sharpness) is
+ * refitted on its own points. A sun, its bloom or a smear column, a halo
+ * round the lens, trees, buildings and the ground hiding parts of the rim
+ * are each a minority of rays the fit ignores; vignetting only lowers the
+ * level inside. Edges on the frame's own border are not the circle's, so
+ * circles cut by the frame are found as well.
+ *
+ * Fills *c (also on WP_ERR_DATA after a fit, for reports). WP_ERR_DATA
+ * when there is no dark surround, too few edge points, or the circle is
+ * doubtful (confidence below WP_CIRCLE_MIN_CONFIDENCE): the message says
+ * so and names --center and --radius. */
+wp_status wp_fisheye_find_circle(const wp_image *img, wp_circle *c, wp_error *err);
 
 /* Adds an alpha channel to img in place (when it has none): 1 where p (of
  * img's size) has a direction at the pixel's centre, 0 elsewhere, with the

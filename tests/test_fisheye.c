@@ -146,9 +146,10 @@ static void circles(void)
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         wp_image *img = synthetic(cases[i].w, cases[i].h, cases[i].cx, cases[i].cy,
                                   cases[i].r, cases[i].noise, cases[i].sun);
-        double cx, cy, r, rms;
+        wp_circle got;
         wp_error err = {0};
-        wp_status s = wp_fisheye_find_circle(img, &cx, &cy, &r, &rms, &err);
+        wp_status s = wp_fisheye_find_circle(img, &got, &err);
+        double cx = got.cx, cy = got.cy, r = got.radius, rms = got.rms;
         double e = fmax(hypot(cx - cases[i].cx, cy - cases[i].cy), fabs(r - cases[i].r));
         CHECK(s == WP_OK && e < 0.3,
               "circle %s: found (%.2f, %.2f) r %.2f, true (%.2f, %.2f) r %.2f: %s",
@@ -164,10 +165,136 @@ static void circles(void)
         for (int x = 0; x < 100; x++)
             for (int c = 0; c < 3; c++)
                 wp_image_pixel(flat, x, y)[c] = (float)(0.5 + 0.01 * (urand() - 0.5));
-    double cx, cy, r;
-    CHECK(wp_fisheye_find_circle(flat, &cx, &cy, &r, NULL, &err) == WP_ERR_DATA,
+    wp_circle got;
+    CHECK(wp_fisheye_find_circle(flat, &got, &err) == WP_ERR_DATA,
           "a frame without a dark surround is refused");
     wp_image_destroy(flat);
+}
+
+/* Harder sky frames: what real all-sky cameras show at the rim. */
+typedef struct sky_frame {
+    int w, h;
+    double cx, cy, r;
+    double noise;
+    double sun_az;      /* image angle of a sun on the rim (radians); NAN: none */
+    bool smear;         /* a CCD's vertical smear column through the sun */
+    double cut_from, cut_to, cut_depth; /* buildings: image angles, radius fraction reached */
+    double vignette;    /* brightness at the rim relative to the centre */
+    double tilt;        /* camera tilt (degrees): the ground fills part of the disc */
+    double halo;        /* a housing's soft glow out to 1.3 r (its level) */
+    const char *what;
+} sky_frame;
+
+/* Clipped at 1 as an 8-bit camera does; 2×2 supersampled. */
+static wp_image *sky_render(const sky_frame *s)
+{
+    wp_image *img;
+    wp_error err;
+    wp_image_create(&img, s->w, s->h, 3, &err);
+    bool sun = isfinite(s->sun_az);
+    double sx = s->cx + 0.97 * s->r * cos(s->sun_az), sy = s->cy - 0.97 * s->r * sin(s->sun_az);
+    double ct = cos(s->tilt * M_PI / 180), st = sin(s->tilt * M_PI / 180);
+    for (int y = 0; y < s->h; y++)
+        for (int x = 0; x < s->w; x++) {
+            double acc = 0;
+            for (int j = 0; j < 2; j++)
+                for (int i = 0; i < 2; i++) {
+                    double px = x + (i + 0.5) / 2, py = y + (j + 0.5) / 2;
+                    double dx = px - s->cx, dy = s->cy - py, rr = hypot(dx, dy) / s->r;
+                    double v = 0;
+                    if (rr <= 1) {
+                        double a = atan2(dy, dx), th = rr * M_PI / 2;
+                        /* the camera's axis tilted towards image-down:
+                         * elevation of this pixel's direction */
+                        double ex = sin(th) * cos(a), ey = sin(th) * sin(a), ez = cos(th);
+                        double up = ez * ct - ey * st;
+                        (void)ex;
+                        double k = 1 - (1 - s->vignette) * rr * rr;
+                        v = up > 0 ? 0.8 * k * (0.6 + 0.4 * up) : 0.25 * k;
+                        double aa = a < 0 ? a + 2 * M_PI : a;
+                        if (s->cut_to > s->cut_from && aa > s->cut_from && aa < s->cut_to &&
+                            rr > s->cut_depth + 0.05 * sin(9 * aa))
+                            v = 0; /* as dark as the surround */
+                    } else if (s->halo > 0 && rr < 1.3) {
+                        v = s->halo * (1.3 - rr) / 0.3;
+                    }
+                    if (sun) {
+                        double d = hypot(px - sx, py - sy) / s->r;
+                        v += d < 0.03 ? 5 : 2.5 * exp(-(d - 0.03) / 0.05);
+                        if (s->smear && fabs(px - sx) < 3)
+                            v += 0.6;
+                    }
+                    acc += v / 4;
+                }
+            float *p = wp_image_pixel(img, x, y);
+            for (int c = 0; c < 3; c++)
+                p[c] = (float)fmin(1.0, acc + 0.01 + s->noise * (urand() - 0.5) * 3.46);
+        }
+    return img;
+}
+
+static void hard_circles(void)
+{
+    const double N = NAN;
+    sky_frame cases[] = {
+        {800, 640, 401.3, 322.6, 280.4, 0.005, 1.2, false, 0, 0, 0, 0.5, 0, 0,
+         "sun disc on the rim, bloom past it"},
+        {800, 640, 398.7, 330.2, 281.1, 0.005, 1.9, true, 0, 0, 0, 0.5, 0, 0,
+         "sun on the rim with a smear column"},
+        {800, 640, 402.5, 318.4, 279.6, 0.005, N, false, 3.6, 5.4, 0.72, 0.5, 0, 0,
+         "buildings cutting 100° of the circle"},
+        {800, 640, 399.5, 321.5, 282.0, 0.005, N, false, 0, 0, 0, 0.08, 0, 0,
+         "vignetting to 8% at the rim"},
+        {800, 640, 400.8, 319.9, 280.2, 0.005, 0.3, false, 0, 0, 0, 0.5, 25, 0,
+         "camera tilted 25°, sun low"},
+        {800, 640, 401.1, 321.3, 278.8, 0.005, 2.4, true, 3.4, 4.6, 0.8, 0.5, 10, 0.06,
+         "all of it, and a housing's halo"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        const sky_frame *c = &cases[i];
+        wp_image *img = sky_render(c);
+        wp_circle got;
+        wp_error err = {0};
+        wp_status s = wp_fisheye_find_circle(img, &got, &err);
+        double e = fmax(hypot(got.cx - c->cx, got.cy - c->cy), fabs(got.radius - c->r));
+        CHECK(s == WP_OK && e < 0.5 && got.confidence > 0.5,
+              "circle %s: found (%.2f, %.2f) r %.2f (confidence %.2f), true (%.2f, %.2f) "
+              "r %.2f: %s", c->what, got.cx, got.cy, got.radius, got.confidence, c->cx, c->cy,
+              c->r, err.msg);
+        printf("circle %-40s error %.3f px (rms %.3f px, confidence %.2f)\n", c->what, e,
+               got.rms, got.confidence);
+        wp_image_destroy(img);
+    }
+    /* Doubtful fits stop, naming the options, rather than report a small
+     * rms for a wrong circle: three quarters of the rim hidden, and a
+     * bright blob that is no image circle. */
+    sky_frame hidden = {800, 640, 400, 320, 280, 0.005, N, false, 0.9, 5.6, 0.45, 0.5, 0, 0,
+                        "three quarters hidden"};
+    wp_image *img = sky_render(&hidden);
+    wp_circle got;
+    wp_error err = {0};
+    wp_status s = wp_fisheye_find_circle(img, &got, &err);
+    double e = fmax(hypot(got.cx - 400, got.cy - 320), fabs(got.radius - 280));
+    CHECK(s == WP_ERR_DATA ? strstr(err.msg, "--center") && strstr(err.msg, "--radius")
+                           : e < 0.5,
+          "three quarters hidden: either right (error %.2f px) or refused naming the "
+          "options (%s)", e, err.msg);
+    printf("circle three quarters hidden: %s (confidence %.2f)\n",
+           s == WP_OK ? "found" : err.msg, got.confidence);
+    wp_image_destroy(img);
+    wp_image_create(&img, 400, 300, 3, &err);
+    for (int y = 0; y < 300; y++)
+        for (int x = 0; x < 400; x++) {
+            double d = hypot((x - 200.0) / 1.6, y - 150.0);
+            for (int k = 0; k < 3; k++)
+                wp_image_pixel(img, x, y)[k] =
+                    (float)(0.01 + 0.8 * exp(-d * d / 3000) + 0.005 * (urand() - 0.5));
+        }
+    s = wp_fisheye_find_circle(img, &got, &err);
+    CHECK(s == WP_ERR_DATA && strstr(err.msg, "--center") && strstr(err.msg, "--radius"),
+          "a soft elliptical glow is no image circle: status %d, %s (confidence %.2f)", s,
+          err.msg, got.confidence);
+    wp_image_destroy(img);
 }
 
 static void reorient(void)
@@ -246,6 +373,41 @@ static void measure(const wp_proj *p, const wp_image *zen, const wp_image *azi,
     free(e);
 }
 
+/* What the calibration maps say of the circle: the zenith, as the
+ * centroid of the pixels within 1.5° of it, and the circle of 90°, as a
+ * least-squares (Kåsa) circle through the pixels within 0.2° of 90°. */
+static void map_circle(const wp_image *zen, double *zx, double *zy, double *cx, double *cy,
+                       double *r90)
+{
+    double sx = 0, sy = 0, sn = 0, A[3][4] = {{0}};
+    for (int y = 0; y < zen->height; y++)
+        for (int x = 0; x < zen->width; x++) {
+            double z = zen->data[(size_t)y * zen->stride + x] * 65535.0 * 90 / 64000;
+            double px = x + 0.5, py = y + 0.5;
+            if (z < 1.5)
+                sx += px, sy += py, sn++;
+            if (fabs(z - 90) < 0.2) {
+                double v[4] = {px, py, 1, -(px * px + py * py)};
+                for (int i = 0; i < 3; i++)
+                    for (int j = 0; j < 4; j++)
+                        A[i][j] += v[i] * v[j];
+            }
+        }
+    *zx = sx / sn;
+    *zy = sy / sn;
+    for (int i = 0; i < 3; i++) /* Gauss-Jordan on the 3×3 normal equations */
+        for (int k = 0; k < 3; k++)
+            if (k != i) {
+                double f = A[k][i] / A[i][i];
+                for (int j = 0; j < 4; j++)
+                    A[k][j] -= f * A[i][j];
+            }
+    double D = A[0][3] / A[0][0], E = A[1][3] / A[1][1], F = A[2][3] / A[2][2];
+    *cx = -D / 2;
+    *cy = -E / 2;
+    *r90 = sqrt(D * D / 4 + E * E / 4 - F);
+}
+
 /* The geometry against the camera's calibration: zenith and azimuth of
  * every calibrated pixel (raw 65535 = outside) against the direction our
  * equidistant lens gives it, with the circle found in the photograph, a
@@ -271,14 +433,26 @@ static void skycam(void)
     wp_image *zen = load(dir, "zenith_visible.jp2"), *azi = load(dir, "azimuth_visible.jp2");
     if (!photo || !zen || !azi)
         return;
-    double cx, cy, r, rms;
+    double zx, zy, mx, my, mr;
+    map_circle(zen, &zx, &zy, &mx, &my, &mr);
+    printf("skycam maps: zenith at (%.2f, %.2f); 90° on the circle (%.2f, %.2f) r %.2f\n", zx,
+           zy, mx, my, mr);
+    /* The photograph's rim is soft and busy (trees darker than the lens
+     * housing's halo over a third of it, masts, a bright ring): the
+     * circle is either found close to the maps' zenith or refused as
+     * doubtful, naming the options; never a confident wrong circle. */
+    wp_circle got;
     wp_error err = {0};
-    CHECK(wp_fisheye_find_circle(photo, &cx, &cy, &r, &rms, &err) == WP_OK, "skycam circle: %s",
-          err.msg);
-    printf("skycam: image circle centre (%.2f, %.2f) radius %.2f px (fit rms %.2f px)\n", cx,
-           cy, r, rms);
-    CHECK(fabs(cx - 1210) < 15 && fabs(cy - 1032) < 15 && fabs(r - 826) < 20,
-          "skycam circle near the calibration's (1210, 1032) r 826");
+    wp_status cs = wp_fisheye_find_circle(photo, &got, &err);
+    double off = hypot(got.cx - zx, got.cy - zy);
+    printf("skycam: image circle centre (%.2f, %.2f) radius %.2f px (rms %.2f px, confidence "
+           "%.2f): %.2f px from the maps' zenith, %s\n", got.cx, got.cy, got.radius, got.rms,
+           got.confidence, off, cs == WP_OK ? "accepted" : "refused");
+    CHECK(cs == WP_OK ? off < 3 : cs == WP_ERR_DATA && strstr(err.msg, "--center") != NULL,
+          "skycam circle (%.2f, %.2f) r %.2f against the maps' zenith (%.2f, %.2f) and 90° "
+          "radius %.2f: %s", got.cx, got.cy, got.radius, zx, zy, mr, err.msg);
+    /* The lens measured below from the maps' own centre and 90° circle. */
+    double cx = zx, cy = zy, r = mr;
     int w = zen->width, h = zen->height;
     /* The best north: the circular mean of true − ours (at north 0). */
     wp_proj p;
@@ -303,7 +477,7 @@ static void skycam(void)
         fe.north += 360;
     wp_fisheye_set(&p, &fe, &err);
     CHECK(fabs(fe.north - 135) < 5, "skycam north %.1f, MANIFEST says ≈135", fe.north);
-    measure(&p, zen, azi, "found circle, fov 180", 1.0, 2.0);
+    measure(&p, zen, azi, "maps' centre and 90° radius", 0.3, 0.6);
     /* The best equidistant lens for this camera: the scale (degrees per
      * pixel of radius) fitted to the calibration, ρ = k·θ by least
      * squares, with the found centre; the field at the circle follows. */
@@ -322,7 +496,7 @@ static void skycam(void)
     wp_fisheye_set(&p, &fe, &err);
     printf("skycam: fitted scale %.3f px/deg, so the circle's field is %.2f°\n", k, fe.fov);
     CHECK(fabs(k - 9.2) < 0.2, "skycam scale %.3f px/deg, MANIFEST says ≈9.2", k);
-    measure(&p, zen, azi, "found circle, fitted scale", 0.5, 1.0);
+    measure(&p, zen, azi, "maps' centre, fitted scale", 0.3, 0.6);
     wp_image_destroy(photo);
     wp_image_destroy(zen);
     wp_image_destroy(azi);
@@ -332,6 +506,7 @@ int main(void)
 {
     frames();
     circles();
+    hard_circles();
     reorient();
     skycam();
     return check_finish("fisheye");

@@ -252,20 +252,19 @@ static wp_status convert(const char *in, const char *outp, int threads, bool pro
     if (tagged && !opt.lens_given)
         lcls = mc;
     wp_fisheye f = opt.f;
-    double rms = -1;
+    wp_circle found = {.rms = -1};
     if (tagged && f.ncoef == 0) {
         if (!opt.center_given)
             f.cx = 0.5 * img->width, f.cy = 0.5 * img->height;
         if (!(f.radius > 0))
             f.radius = 0.5 * (img->width < img->height ? img->width : img->height);
     } else if (f.ncoef == 0 && !(f.radius > 0 && opt.center_given)) {
-        double cx, cy, r;
-        if ((s = wp_fisheye_find_circle(img, &cx, &cy, &r, &rms, err)) != WP_OK)
+        if ((s = wp_fisheye_find_circle(img, &found, err)) != WP_OK)
             goto done;
         if (!opt.center_given)
-            f.cx = cx, f.cy = cy;
+            f.cx = found.cx, f.cy = found.cy;
         if (!(f.radius > 0))
-            f.radius = r;
+            f.radius = found.radius;
     } else if (f.ncoef > 0) {
         if (!opt.center_given) {
             f.cx = 0.5 * img->width;
@@ -281,11 +280,13 @@ static wp_status convert(const char *in, const char *outp, int threads, bool pro
     snprintf(report, report_size,
              "%s: %d×%d, image circle centre (%.2f, %.2f) radius %.2f px%s%s, %s lens, "
              "fov %g°, north %g°", name, img->width, img->height, f.cx, f.cy, f.radius,
-             rms >= 0 ? " (found" : tagged ? " (from the file" : " (given", ")", lcls->name,
+             found.rms >= 0 ? " (found" : tagged ? " (from the file" : " (given", ")", lcls->name,
              f.fov, f.north);
-    if (rms >= 0) {
+    if (found.rms >= 0) {
         size_t k = strlen(report);
-        snprintf(report + k, report_size - k, ", circle fit rms %.2f px", rms);
+        snprintf(report + k, report_size - k,
+                 ", circle: edge on %.0f%% of the rim, rms %.2f px, confidence %.2f",
+                 100 * found.coverage, found.rms, found.confidence);
     }
     if ((s = wp_image_add_coverage_alpha(img, &lens, err)) != WP_OK ||
         (s = wp_source_create(&src, &lens, inputs, err)) != WP_OK ||

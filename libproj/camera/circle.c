@@ -158,54 +158,172 @@ static float bilinear(const float *L, int w, int h, double x, double y)
                    (1 - tx) * ty * q[w] + tx * ty * q[w + 1]);
 }
 
-/* Along rays from circle c, from outside in, the first strong fall of
- * brightness (at least half the ray's strongest), located to a fraction
- * of a step by a parabola through the peak. Rays that leave the frame
- * before the circle are skipped. */
-static size_t refine_points(const float *L, int w, int h, const double c[3], pt *out,
-                            size_t max)
+/* Edge candidates along rays from circle c: every sharp fall of
+ * brightness outward, found from outside in. */
+typedef struct cand {
+    pt p;
+    float w;  /* its fall against the ray's strongest, 0 … 1 */
+    int ray;
+} cand;
+
+enum { RAYS = 1440, PER_RAY = 6 };
+
+/* On each ray through [0.6, 1.15]·radius (plus margins), a candidate is a
+ * local maximum of the outward fall, at least `floor` and 5 % of the ray's
+ * strongest, that is sharp: over ±4 px it falls at least 60 % of what it
+ * falls over ±16 px, so a glow, a halo or a vignetted sky's slope is not
+ * one. Located to a fraction of a step by a parabola through the peak.
+ * *inframe counts the rays whose point on c lies in the frame. */
+static size_t candidates(const float *L, int w, int h, const double c[3], float floor,
+                         cand *out, int *inframe)
 {
-    enum { RAYS = 1440, MAXS = 4096 };
+    enum { MAXS = 8192, NEAR = 8, FAR = 32 };
     const double step = 0.5;
-    double r0 = c[2] * 1.1 + 4, r1 = c[2] * 0.6;
+    double r0 = c[2] * 1.15 + 4 + FAR * step, r1 = fmax(c[2] * 0.6 - FAR * step, 0);
     int ns = (int)((r0 - r1) / step) + 1;
     if (ns > MAXS)
         ns = MAXS;
-    float prof[MAXS], grad[MAXS];
+    float *prof = malloc(2 * MAXS * sizeof *prof), *grad = prof + MAXS;
     size_t n = 0;
-    for (int k = 0; k < RAYS && n < max; k++) {
+    *inframe = 0;
+    if (!prof)
+        return 0;
+    for (int k = 0; k < RAYS; k++) {
         double a = 2 * M_PI * k / RAYS, ux = cos(a), uy = sin(a);
-        bool ok = true;
-        for (int i = 0; i < ns && ok; i++) {
+        double ex = c[0] + c[2] * ux, ey = c[1] + c[2] * uy;
+        if (ex >= 2 && ey >= 2 && ex <= w - 2 && ey <= h - 2)
+            ++*inframe;
+        for (int i = 0; i < ns; i++) {
             double rr = r0 - i * step;
             prof[i] = bilinear(L, w, h, c[0] + rr * ux, c[1] + rr * uy);
-            ok = isfinite(prof[i]);
         }
-        if (!ok)
-            continue;
         float best = 0;
-        for (int i = 2; i < ns - 2; i++) {
+        for (int i = 0; i < ns; i++)
+            grad[i] = 0;
+        for (int i = FAR; i < ns - FAR; i++) {
             /* brightness rising inward = falling outward */
-            grad[i] = (prof[i + 1] + prof[i + 2]) - (prof[i - 1] + prof[i - 2]);
+            float g = (prof[i + 1] + prof[i + 2]) - (prof[i - 1] + prof[i - 2]);
+            grad[i] = isfinite(g) ? g : 0;
             best = fmaxf(best, grad[i]);
         }
-        if (!(best > 0))
+        if (!(best > floor))
             continue;
-        for (int i = 3; i < ns - 3; i++)
-            if (grad[i] >= 0.5f * best && grad[i] >= grad[i - 1] && grad[i] >= grad[i + 1]) {
-                double y0 = grad[i - 1], y1 = grad[i], y2 = grad[i + 1];
-                double den = y0 - 2 * y1 + y2, off = den < 0 ? 0.5 * (y0 - y2) / den : 0;
-                double rr = r0 - (i + off) * step;
-                out[n++] = (pt){c[0] + rr * ux, c[1] + rr * uy};
-                break;
-            }
+        int got = 0;
+        for (int i = FAR + 1; i < ns - FAR - 1 && got < PER_RAY; i++) {
+            if (!(grad[i] >= 0.05f * best && grad[i] >= floor && grad[i] >= grad[i - 1] &&
+                  grad[i] > grad[i + 1]))
+                continue;
+            float nearf = prof[i + NEAR] - prof[i - NEAR], farf = prof[i + FAR] - prof[i - FAR];
+            if (!isfinite(nearf) || !(nearf >= 0.6f * farf))
+                continue;
+            double y0 = grad[i - 1], y1 = grad[i], y2 = grad[i + 1];
+            double den = y0 - 2 * y1 + y2, off = den < 0 ? 0.5 * (y0 - y2) / den : 0;
+            double rr = r0 - (i + off) * step;
+            out[n++] = (cand){{c[0] + rr * ux, c[1] + rr * uy}, grad[i] / best, k};
+            got++;
+        }
     }
+    free(prof);
     return n;
 }
 
-wp_status wp_fisheye_find_circle(const wp_image *img, double *cx, double *cy,
-                                 double *radius, double *rms, wp_error *err)
+/* The rays that agree with circle c: on each, the candidate nearest the
+ * circle if within `tol` px (use[i] set for it), scored 0.5 + ½·its
+ * sharpness; returns the score, and the count of rays in *rays. */
+static double agree(const cand *q, size_t n, const double c[3], double tol, bool *use,
+                    int *rays)
 {
+    double score = 0;
+    int count = 0;
+    for (size_t i = 0; i < n;) {
+        size_t j = i, best = n;
+        double bd = tol;
+        for (; j < n && q[j].ray == q[i].ray; j++) {
+            if (use)
+                use[j] = false;
+            double d = fabs(hypot(q[j].p.x - c[0], q[j].p.y - c[1]) - c[2]);
+            if (d <= bd)
+                bd = d, best = j;
+        }
+        if (best < n) {
+            score += 0.5 + 0.5 * q[best].w;
+            count++;
+            if (use)
+                use[best] = true;
+        }
+        i = j;
+    }
+    if (rays)
+        *rays = count;
+    return score;
+}
+
+/* The contrast across circle c: over 720 rays, the mean brightness of the
+ * 3 px just inside less that of the 3 px just outside, each ray's share
+ * limited to [0, cap] so that a sun or a bright building does not pull
+ * the circle towards itself; rays leaving the frame count nothing. */
+static double rim_contrast(const float *L, int w, int h, const double c[3], float cap)
+{
+    enum { N = 720 };
+    double e = 0;
+    for (int k = 0; k < N; k++) {
+        double a = 2 * M_PI * (k + 0.5) / N, ux = cos(a), uy = sin(a);
+        float in = 0, out = 0;
+        for (int j = 0; j < 3; j++) {
+            in += bilinear(L, w, h, c[0] + (c[2] - 0.5 - j) * ux, c[1] + (c[2] - 0.5 - j) * uy);
+            out += bilinear(L, w, h, c[0] + (c[2] + 0.5 + j) * ux, c[1] + (c[2] + 0.5 + j) * uy);
+        }
+        float d = (in - out) / 3;
+        if (isfinite(d))
+            e += fminf(fmaxf(d, 0), cap);
+    }
+    return e;
+}
+
+/* Pattern search for the circle of most contrast from c (in place),
+ * steps from 8 px down to ⅛ px. */
+static double climb(const float *L, int w, int h, double c[3], float cap)
+{
+    double best = rim_contrast(L, w, h, c, cap);
+    for (double step = 8; step >= 0.125; step /= 2)
+        for (bool moved = true; moved;) {
+            moved = false;
+            for (int k = 0; k < 6; k++) {
+                double t[3] = {c[0], c[1], c[2]};
+                t[k / 2] += k & 1 ? -step : step;
+                double e = t[2] > 4 ? rim_contrast(L, w, h, t, cap) : -1;
+                if (e > best) {
+                    best = e, moved = true;
+                    memcpy(c, t, sizeof t);
+                }
+            }
+        }
+    return best;
+}
+
+/* The widest run of rays, in degrees, with no agreeing candidate. */
+static double widest_gap(const cand *q, size_t n, const bool *use)
+{
+    bool seen[RAYS] = {false};
+    for (size_t i = 0; i < n; i++)
+        if (use[i])
+            seen[q[i].ray] = true;
+    int first = -1, gap = 0, run = 0;
+    for (int k = 0; k < 2 * RAYS; k++) {
+        if (seen[k % RAYS]) {
+            if (first < 0)
+                first = k;
+            run = 0;
+        } else if (first >= 0 && ++run > gap) {
+            gap = run;
+        }
+    }
+    return first < 0 ? 360 : (gap > RAYS ? RAYS : gap) * 360.0 / RAYS;
+}
+
+wp_status wp_fisheye_find_circle(const wp_image *img, wp_circle *out, wp_error *err)
+{
+    *out = (wp_circle){0};
     int w = img->width, h = img->height;
     int nc = img->channels, colour = 0;
     for (int k = 0; k < nc && colour < 3; k++)
@@ -221,11 +339,12 @@ wp_status wp_fisheye_find_circle(const wp_image *img, double *cx, double *cy,
         patch = 2;
     size_t ncorner = 4 * (size_t)patch * (size_t)patch;
     float *tmp = malloc((npx > ncorner ? npx : ncorner) * sizeof *tmp);
-    size_t npts = 2 * ((size_t)w + (size_t)h) + 1440;
-    pt *p = malloc(npts * sizeof *p);
-    bool *use = malloc(npts * sizeof *use);
+    size_t npts = 2 * ((size_t)w + (size_t)h), ncand = (size_t)RAYS * PER_RAY;
+    pt *p = malloc((npts > RAYS ? npts : RAYS) * sizeof *p);
+    bool *use = malloc((npts > ncand ? npts : ncand) * sizeof *use);
+    cand *q = malloc(ncand * sizeof *q);
     wp_status s = WP_OK;
-    if (!L || !tmp || !p || !use) {
+    if (!L || !tmp || !p || !use || !q) {
         s = wp_error_set(err, WP_ERR_INTERNAL, "out of memory finding the image circle");
         goto done;
     }
@@ -324,79 +443,115 @@ wp_status wp_fisheye_find_circle(const wp_image *img, double *cx, double *cy,
             goto done;
         }
     }
-    /* Refine: the sharpest fall of brightness along rays from that circle
-     * (a lens housing or a dome's reflection can glow round the image
-     * circle, softly; the circle's own edge is sharp). */
-    n = refine_points(L, w, h, c, p, npts);
-    if (n >= 40) {
-        /* RANSAC: the circle through three points that most others lie
-         * within 1.5 px of (deterministic sampling), then the robust fit
-         * on its inliers. */
-        unsigned seed = 2463534242u;
-        size_t best = 0;
-        double cb[3] = {c[0], c[1], c[2]};
-        for (int it = 0; it < 600; it++) {
-            size_t ix[3];
-            for (int q = 0; q < 3; q++) {
-                seed ^= seed << 13, seed ^= seed >> 17, seed ^= seed << 5;
-                ix[q] = seed % n;
-            }
-            double ax = p[ix[0]].x, ay = p[ix[0]].y, bx = p[ix[1]].x, by = p[ix[1]].y;
-            double qx = p[ix[2]].x, qy = p[ix[2]].y;
-            double d = 2 * (ax * (by - qy) + bx * (qy - ay) + qx * (ay - by));
-            if (fabs(d) < 1e-9)
-                continue;
-            double a2 = ax * ax + ay * ay, b2 = bx * bx + by * by, q2 = qx * qx + qy * qy;
-            double ux = (a2 * (by - qy) + b2 * (qy - ay) + q2 * (ay - by)) / d;
-            double uy = (a2 * (qx - bx) + b2 * (ax - qx) + q2 * (bx - ax)) / d;
-            double ur = hypot(ax - ux, ay - uy);
-            if (!(ur > 0.5 * c[2] && ur < 1.5 * c[2]))
-                continue;
-            size_t in = 0;
-            for (size_t i = 0; i < n; i++)
-                in += fabs(hypot(p[i].x - ux, p[i].y - uy) - ur) < 1.5;
-            if (in > best) {
-                best = in;
-                cb[0] = ux, cb[1] = uy, cb[2] = ur;
-            }
+    /* Then the circle most rays agree on, from sharp edges only (a
+     * housing's halo or a glow is soft; the circle's own edge is sharp),
+     * each ray counted once: RANSAC over triples of candidates on
+     * different rays (deterministic sampling), the agreeing points
+     * refitted, and the agreement measured again on the refined circle. */
+    int inframe = 0;
+    n = candidates(L, w, h, c, fmaxf(8 * noise, 0.01f * contrast), q, &inframe);
+    double cb[3] = {c[0], c[1], c[2]}, best = -1;
+    unsigned seed = 2463534242u;
+    for (int it = 0; n >= 3 && it < 1500; it++) {
+        size_t ix[3];
+        for (int k = 0; k < 3; k++) {
+            seed ^= seed << 13, seed ^= seed >> 17, seed ^= seed << 5;
+            ix[k] = seed % n;
         }
-        if (best >= 20) {
-            for (int round = 0; round < 4; round++) {
-                double cut = round == 0 ? 1.5 : fmax(3 * sd, 0.5);
-                size_t kept = 0;
-                for (size_t i = 0; i < n; i++) {
-                    use[i] = fabs(hypot(p[i].x - cb[0], p[i].y - cb[1]) - cb[2]) <= cut;
-                    kept += use[i];
-                }
-                if (kept < 20)
-                    break;
-                fit_geometric(p, use, n, cb);
-                size_t kk = 0;
-                for (size_t i = 0; i < n; i++)
-                    if (use[i])
-                        tmp[kk++] = fabsf((float)(hypot(p[i].x - cb[0], p[i].y - cb[1]) - cb[2]));
-                sd = 1.4826 * median(tmp, kk);
-            }
-            memcpy(c, cb, sizeof cb);
-        }
+        if (q[ix[0]].ray == q[ix[1]].ray || q[ix[1]].ray == q[ix[2]].ray ||
+            q[ix[0]].ray == q[ix[2]].ray)
+            continue;
+        double ax = q[ix[0]].p.x, ay = q[ix[0]].p.y, bx = q[ix[1]].p.x, by = q[ix[1]].p.y;
+        double qx = q[ix[2]].p.x, qy = q[ix[2]].p.y;
+        double d = 2 * (ax * (by - qy) + bx * (qy - ay) + qx * (ay - by));
+        if (fabs(d) < 1e-9)
+            continue;
+        double a2 = ax * ax + ay * ay, b2 = bx * bx + by * by, q2 = qx * qx + qy * qy;
+        double u[3] = {(a2 * (by - qy) + b2 * (qy - ay) + q2 * (ay - by)) / d,
+                       (a2 * (qx - bx) + b2 * (ax - qx) + q2 * (bx - ax)) / d, 0};
+        u[2] = hypot(ax - u[0], ay - u[1]);
+        if (!(u[2] > 0.6 * c[2] && u[2] < 1.2 * c[2]) ||
+            hypot(u[0] - c[0], u[1] - c[1]) > 0.2 * c[2])
+            continue;
+        double sc = agree(q, n, u, 1.5, NULL, NULL);
+        if (sc > best)
+            best = sc, memcpy(cb, u, sizeof cb);
+    }
+    /* Candidates alone can agree on a wrong circle where the rim is soft
+     * and busy (a real sky camera's trees, masts and halo); the basin is
+     * the one of most contrast across the circle, from RANSAC's circle or
+     * the scan's, and the candidates then place it to a fraction of a
+     * pixel. */
+    {
+        float cap = 0.25f * contrast;
+        double c1[3] = {c[0], c[1], c[2]};
+        double e0 = best > 0 ? climb(L, w, h, cb, cap) : -1, e1 = climb(L, w, h, c1, cap);
+        if (e1 > e0)
+            memcpy(cb, c1, sizeof cb), best = fmax(best, 1);
+    }
+    int rays = 0;
+    sd = 0.5;
+    for (int round = 0; round < 5 && best > 0; round++) {
+        double tol = round == 0 ? 1.5 : fmax(3 * sd, 0.75);
+        agree(q, n, cb, tol, use, &rays);
+        if (rays < 20)
+            break;
+        double keep[3] = {cb[0], cb[1], cb[2]};
+        pt *qp = p; /* the agreeing points, in the scan's buffer */
+        size_t k = 0;
+        for (size_t i = 0; i < n && k < RAYS; i++)
+            if (use[i])
+                qp[k++] = q[i].p;
+        bool all[RAYS];
+        for (size_t i = 0; i < k; i++)
+            all[i] = true;
+        fit_geometric(qp, all, k, cb);
+        if (!(cb[2] > 0))
+            memcpy(cb, keep, sizeof cb);
+        for (size_t i = 0; i < k; i++)
+            tmp[i] = fabsf((float)(hypot(qp[i].x - cb[0], qp[i].y - cb[1]) - cb[2]));
+        sd = fmax(1.4826 * median(tmp, k), 0.05);
+    }
+    if (best > 0) {
+        agree(q, n, cb, fmax(3 * sd, 0.75), use, &rays);
+        memcpy(c, cb, sizeof cb);
+    } else {
+        rays = 0;
+        for (size_t i = 0; i < n; i++)
+            use[i] = false;
     }
     double se = 0;
     size_t k = 0;
     for (size_t i = 0; i < n; i++)
         if (use[i]) {
-            double e = hypot(p[i].x - c[0], p[i].y - c[1]) - c[2];
+            double e = hypot(q[i].p.x - c[0], q[i].p.y - c[1]) - c[2];
             se += e * e;
             k++;
         }
-    *cx = c[0];
-    *cy = c[1];
-    *radius = c[2];
-    if (rms)
-        *rms = sqrt(se / (double)k);
+    out->cx = c[0];
+    out->cy = c[1];
+    out->radius = c[2];
+    out->rms = k ? sqrt(se / (double)k) : 0;
+    /* Honesty: the share of the visible rim that shows a sharp edge on
+     * the circle; scattered edges (a soft or ragged boundary, not a lens's
+     * circle) and one short arc (which fixes the radius badly) lower it. */
+    double gap = k ? widest_gap(q, n, use) : 360;
+    out->coverage = inframe ? fmin(1.0, (double)rays / inframe) : 0;
+    double rms_ok = fmax(0.5, 0.0015 * c[2]);
+    out->confidence = out->coverage * (out->rms <= rms_ok ? 1 : rms_ok / out->rms) *
+                      (gap <= 180 ? 1 : fmax(0, (300 - gap) / 120));
+    if (!(out->confidence >= WP_CIRCLE_MIN_CONFIDENCE))
+        s = wp_error_set(err, WP_ERR_DATA,
+                         "the image circle is doubtful: centre (%.1f, %.1f) radius %.1f px "
+                         "has a sharp edge on %.0f %% of its rim (largest gap %.0f°, rms "
+                         "%.2f px; confidence %.2f): give it with --center and --radius",
+                         c[0], c[1], c[2], 100 * out->coverage, gap, out->rms,
+                         out->confidence);
 done:
     free(L);
     free(tmp);
     free(p);
     free(use);
+    free(q);
     return s;
 }
