@@ -107,6 +107,67 @@ typedef struct wp_circle {
  * so and names --center and --radius. */
 wp_status wp_fisheye_find_circle(const wp_image *img, wp_circle *c, wp_error *err);
 
+/* Calibration maps (calib.c): per pixel, the zenith angle and the azimuth
+ * (from north, through east) in degrees of what it sees, in the first
+ * channel of two images of the photograph's size; a pixel is not
+ * calibrated where either is negative, NaN or out of range. */
+typedef struct wp_calib_error {
+    size_t pixels;           /* calibrated pixels compared (a subsample) */
+    double median, p95, max; /* angle between the maps' and the lens's
+                                directions, degrees */
+} wp_calib_error;
+
+/* Maps read as integers become degrees: value × scale, with the type's
+ * largest value (255, 65535) marking pixels not calibrated (NaN), as
+ * calibration tools write them. Float maps are multiplied by scale when
+ * it is positive and left alone otherwise. WP_ERR_USAGE for an integer
+ * map without a scale. */
+wp_status wp_calibration_scale(wp_image *map, double scale, wp_error *err);
+
+/* The polynomial lens (centre, north, coefficients, field) that best
+ * fits the maps, its axis the zenith; *fit its error against them. */
+wp_status wp_calibration_fit(const wp_image *zen, const wp_image *azi, wp_fisheye *f,
+                             wp_calib_error *fit, wp_error *err);
+
+/* The error of lens p (bound to the maps' size) against the maps. */
+wp_status wp_calibration_measure(const wp_proj *p, const wp_image *zen, const wp_image *azi,
+                                 wp_calib_error *out, wp_error *err);
+
+/* Lens files (lensfile.c): a fisheye's geometry as JSON, what every
+ * fisheye tool reads (--lens-file) and writes (--write-lens):
+ *
+ *   { "model": "polynomial",          equidistant, equisolid, orthographic,
+ *                                     stereographic or polynomial
+ *     "center": [1210.09, 1032.53],   pixels from the top left, area
+ *                                     convention (pixel centres at i + ½)
+ *     "radius": 825.4,                of the image circle at fov / 2, px
+ *     "fov": 180,                     degrees across the circle
+ *     "north": 134.96,                azimuth of the image's up direction
+ *     "tilt": [0, 0],                 pitch and roll of the camera, degrees,
+ *                                     as --rotate 0,PITCH,ROLL corrects it
+ *     "coefficients": [c1, c2, …],    polynomial: ρ px = c1·θ + c2·θ² + …
+ *     "fit": { … } }                  optional: how well it fits (ignored)
+ *
+ * Unknown keys are ignored. */
+typedef struct wp_lens {
+    const wp_proj_class *cls; /* a lens class */
+    wp_fisheye f;
+    bool center;              /* the file gave the centre */
+    double tilt[2];           /* pitch, roll (degrees) */
+} wp_lens;
+
+void wp_lens_init(wp_lens *l); /* equidistant, 180°, nothing given */
+wp_status wp_lens_parse(wp_lens *l, const char *text, const char *name, wp_error *err);
+wp_status wp_lens_read(wp_lens *l, const char *path, wp_error *err);
+/* l (and fit, when not NULL, as "fit") as one line of JSON, numbers with
+ * `digits` significant digits, into buf (snprintf's rules; returns the
+ * length it needs). */
+size_t wp_lens_format(const wp_lens *l, const wp_calib_error *fit, int digits, char *buf,
+                      size_t size);
+/* Writes l (and fit) to path, atomically, with 17 digits. */
+wp_status wp_lens_write(const wp_lens *l, const wp_calib_error *fit, const char *path,
+                        wp_error *err);
+
 /* Adds an alpha channel to img in place (when it has none): 1 where p (of
  * img's size) has a direction at the pixel's centre, 0 elsewhere, with the
  * colour there set to 0 (colour is premultiplied), so that what is

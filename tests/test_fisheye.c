@@ -497,6 +497,29 @@ static void skycam(void)
     printf("skycam: fitted scale %.3f px/deg, so the circle's field is %.2f°\n", k, fe.fov);
     CHECK(fabs(k - 9.2) < 0.2, "skycam scale %.3f px/deg, MANIFEST says ≈9.2", k);
     measure(&p, zen, azi, "maps' centre, fitted scale", 0.3, 0.6);
+
+    /* The lens fitted to the maps (wp_calibration_fit): the issue's target
+     * is 0.1° at the 95th percentile. The maps as degrees first. */
+    wp_calib_error fit, again;
+    wp_fisheye lf;
+    CHECK(wp_calibration_scale(zen, 90.0 / 64000, &err) == WP_OK &&
+              wp_calibration_scale(azi, 360.0 / 64000, &err) == WP_OK,
+          "maps scaled: %s", err.msg);
+    CHECK(wp_calibration_fit(zen, azi, &lf, &fit, &err) == WP_OK, "calibration fit: %s",
+          err.msg);
+    printf("skycam: lens fitted to the maps: centre (%.2f, %.2f), north %.2f°, fov %.2f°, "
+           "degree %d: error median %.4f°, p95 %.4f°, max %.4f° over %zu pixels\n", lf.cx,
+           lf.cy, lf.north, lf.fov, lf.ncoef, fit.median, fit.p95, fit.max, fit.pixels);
+    CHECK(fit.p95 <= 0.1 && hypot(lf.cx - zx, lf.cy - zy) < 1,
+          "fitted lens: p95 %.3f° (target 0.1°), centre %.2f px from the maps' zenith", fit.p95,
+          hypot(lf.cx - zx, lf.cy - zy));
+    wp_proj lp;
+    wp_proj_init(&lp, &wp_proj_polynomial, w, h, &err);
+    wp_fisheye_set(&lp, &lf, &err);
+    CHECK(wp_calibration_measure(&lp, zen, azi, &again, &err) == WP_OK &&
+              fabs(again.p95 - fit.p95) < 0.01,
+          "the fitted lens measured again: p95 %.4f° against the fit's %.4f°", again.p95,
+          fit.p95);
     wp_image_destroy(photo);
     wp_image_destroy(zen);
     wp_image_destroy(azi);

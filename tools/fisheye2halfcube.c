@@ -33,7 +33,11 @@ enum {
     OPT_NORTH,
     OPT_GROUND,
     OPT_OUTPUT,
-    OPT_VERBOSE
+    OPT_VERBOSE,
+    OPT_LENS_FILE,
+    OPT_CALIBRATION,
+    OPT_CALIB_SCALE,
+    OPT_WRITE_LENS
 };
 
 typedef enum { GROUND_ALPHA, GROUND_BLACK, GROUND_COLOUR, GROUND_MIRROR } ground_mode;
@@ -47,6 +51,12 @@ typedef struct options {
     float colour[3];
     const char *output; /* batch template */
     bool verbose;
+    bool fov_given, north_given;
+    const char *lens_file, *calibration[2], *write_lens;
+    double calib_scale[2];
+    double tilt[2];           /* from the lens file */
+    wp_calib_error fit;       /* of --calibration */
+    bool fitted;
 } options;
 
 static options opt = {.lens = &wp_proj_equidistant, .f = {.fov = 180}};
@@ -86,6 +96,19 @@ static const cli_option own[] = {
      "{name} is the input's name without extension and {n} its number; a "
      "directory (existing, or a name ending in /) means DIR/{name}.exr"},
     {OPT_VERBOSE, "verbose", 'v', NULL, "report each image circle and file"},
+    {OPT_LENS_FILE, "lens-file", 0, "FILE",
+     "the lens from a lens file (JSON: model, coefficients, center, radius, fov, "
+     "north, tilt); options given beside it win"},
+    {OPT_CALIBRATION, "calibration", 0, "ZENITH,AZIMUTH",
+     "the lens fitted to per-pixel calibration maps (images of the photograph's "
+     "size: zenith angle and azimuth from north through east, in degrees; "
+     "negative, NaN or the integer maximum where not calibrated); the fit's "
+     "error in degrees is reported"},
+    {OPT_CALIB_SCALE, "calibration-scale", 0, "Z,A",
+     "degrees per unit of integer calibration maps (zenith, azimuth), e.g. "
+     "0.00140625,0.005625 for maps of raw*90/64000 and raw*360/64000"},
+    {OPT_WRITE_LENS, "write-lens", 0, "FILE",
+     "save the lens used (fitted, found or given) as a lens file"},
     {0, NULL, 0, NULL, NULL},
 };
 
@@ -117,7 +140,10 @@ static bool handle(void *ctx, int id, const char *v)
             cli_usage_error("--lens: unknown lens '%s' (equidistant, equisolid, "
                             "orthographic, stereographic, polynomial)", v);
         return true;
-    case OPT_FOV: opt.f.fov = number("fov", v, 1, 360); return true;
+    case OPT_FOV:
+        opt.f.fov = number("fov", v, 1, 360);
+        opt.fov_given = true;
+        return true;
     case OPT_CENTER:
         if (sscanf(v, "%lf,%lf%c", &opt.f.cx, &opt.f.cy, &tail) != 2 ||
             !isfinite(opt.f.cx) || !isfinite(opt.f.cy))
@@ -125,7 +151,29 @@ static bool handle(void *ctx, int id, const char *v)
         opt.center_given = true;
         return true;
     case OPT_RADIUS: opt.f.radius = number("radius", v, 1e-3, 1e7); return true;
-    case OPT_NORTH: opt.f.north = number("north", v, -3600, 3600); return true;
+    case OPT_NORTH:
+        opt.f.north = number("north", v, -3600, 3600);
+        opt.north_given = true;
+        return true;
+    case OPT_LENS_FILE: opt.lens_file = v; return true;
+    case OPT_WRITE_LENS: opt.write_lens = v; return true;
+    case OPT_CALIBRATION: {
+        static char buf[8192];
+        snprintf(buf, sizeof buf, "%s", v);
+        char *comma = strrchr(buf, ',');
+        if (!comma || comma == buf || !comma[1])
+            cli_usage_error("--calibration: '%s' is not ZENITH,AZIMUTH (two image files)", v);
+        *comma = 0;
+        opt.calibration[0] = buf;
+        opt.calibration[1] = comma + 1;
+        return true;
+    }
+    case OPT_CALIB_SCALE:
+        if (sscanf(v, "%lf,%lf%c", &opt.calib_scale[0], &opt.calib_scale[1], &tail) != 2 ||
+            !(opt.calib_scale[0] > 0 && opt.calib_scale[1] > 0 &&
+              isfinite(opt.calib_scale[0]) && isfinite(opt.calib_scale[1])))
+            cli_usage_error("--calibration-scale: '%s' is not two positive numbers Z,A", v);
+        return true;
     case OPT_COEF: {
         const char *p = v;
         opt.f.ncoef = 0;
@@ -227,7 +275,7 @@ static wp_status composite_ground(wp_image *const out[], wp_image *const mir[],
 }
 
 static wp_status convert(const char *in, const char *outp, int threads, bool progress,
-                         char *report, size_t report_size, wp_error *err)
+                         char *report, size_t report_size, wp_lens *lens_out, wp_error *err)
 {
     const char *name = strcmp(in, "-") ? in : "<stdin>";
     wp_image *inputs[6] = {0}, *outputs[6] = {0}, *mirrored[6] = {0};
@@ -254,10 +302,24 @@ static wp_status convert(const char *in, const char *outp, int threads, bool pro
     wp_fisheye f = opt.f;
     wp_circle found = {.rms = -1};
     if (tagged && f.ncoef == 0) {
+        /* Its geometry as the tool that made it wrote it (cube2omnimax:
+         * circle, field, north), else the default circle. */
+        double c[3];
+        char tail;
+        const char *v = wp_meta_get(&img->meta, "worldproj:circle");
+        bool circle = !opt.lens_given && v &&
+                      sscanf(v, "%lf,%lf,%lf%c", &c[0], &c[1], &c[2], &tail) == 3 &&
+                      c[2] > 0;
+        if ((v = wp_meta_get(&img->meta, "worldproj:north")) && !opt.lens_given &&
+            !opt.north_given)
+            f.north = atof(v);
+        if ((v = wp_meta_get(&img->meta, "worldproj:fov")) && !opt.lens_given &&
+            !opt.fov_given && atof(v) >= 1 && atof(v) <= 360)
+            f.fov = atof(v);
         if (!opt.center_given)
-            f.cx = 0.5 * img->width, f.cy = 0.5 * img->height;
+            f.cx = circle ? c[0] : 0.5 * img->width, f.cy = circle ? c[1] : 0.5 * img->height;
         if (!(f.radius > 0))
-            f.radius = 0.5 * (img->width < img->height ? img->width : img->height);
+            f.radius = circle ? c[2] : 0.5 * (img->width < img->height ? img->width : img->height);
     } else if (f.ncoef == 0 && !(f.radius > 0 && opt.center_given)) {
         if ((s = wp_fisheye_find_circle(img, &found, err)) != WP_OK)
             goto done;
@@ -329,12 +391,18 @@ static wp_status convert(const char *in, const char *outp, int threads, bool pro
     }
     if (progress)
         cli_progress_done();
-    char fov[32];
+    char fov[32], lensjson[WP_META_VALUE_SIZE];
     snprintf(fov, sizeof fov, "%g", f.fov);
+    wp_lens used = {.cls = lcls, .f = f, .center = true};
+    memcpy(used.tilt, opt.tilt, sizeof used.tilt);
+    wp_lens_format(&used, NULL, 9, lensjson, sizeof lensjson);
     for (int i = 0; i < nout && s == WP_OK; i++)
         if ((s = wp_meta_set(&outputs[i]->meta, "worldproj:lens", lcls->name, err)) ==
-            WP_OK)
-            s = wp_meta_set(&outputs[i]->meta, "worldproj:fov", fov, err);
+                WP_OK &&
+            (s = wp_meta_set(&outputs[i]->meta, "worldproj:fov", fov, err)) == WP_OK)
+            s = wp_meta_set(&outputs[i]->meta, "worldproj:lens-file", lensjson, err);
+    if (s == WP_OK && lens_out)
+        *lens_out = used;
     if (s == WP_OK)
         s = cli_write(&O, colour_cfg, outp, outputs, nout, err);
 done:
@@ -376,7 +444,7 @@ static void *worker(void *arg)
             return NULL;
         job *j = &b->jobs[i];
         j->status = convert(j->in, j->out, b->threads_each, false, j->report,
-                            sizeof j->report, &j->err);
+                            sizeof j->report, NULL, &j->err);
         pthread_mutex_lock(&b->lock);
         b->done++;
         pthread_cond_signal(&b->changed);
@@ -553,9 +621,108 @@ static int run_batch(void)
     return code;
 }
 
+/* ---- the lens from a lens file or calibration maps ---- */
+
+/* A lens file's values where the command line gave none. */
+static void apply_lens_file(void)
+{
+    wp_lens l;
+    wp_error err = {0};
+    if (wp_lens_read(&l, opt.lens_file, &err) != WP_OK)
+        cli_fail(&err);
+    if (!opt.lens_given)
+        opt.lens = l.cls, opt.lens_given = true;
+    if (l.center && !opt.center_given)
+        opt.f.cx = l.f.cx, opt.f.cy = l.f.cy, opt.center_given = true;
+    if (!(opt.f.radius > 0) && l.f.radius > 0)
+        opt.f.radius = l.f.radius;
+    if (!opt.fov_given && l.f.fov > 0)
+        opt.f.fov = l.f.fov, opt.fov_given = true;
+    if (!opt.north_given)
+        opt.f.north = l.f.north, opt.north_given = true;
+    if (opt.f.ncoef == 0 && opt.lens == &wp_proj_polynomial) {
+        opt.f.ncoef = l.f.ncoef;
+        memcpy(opt.f.coef, l.f.coef, sizeof opt.f.coef);
+    }
+    memcpy(opt.tilt, l.tilt, sizeof opt.tilt);
+}
+
+static wp_image *read_map(const char *path, double scale)
+{
+    wp_image *m = NULL;
+    wp_read_options ro;
+    wp_read_options_init(&ro);
+    ro.max_pixels = O.max_pixels;
+    wp_error err = {0};
+    if (wp_image_read(&m, path, &ro, &err) != WP_OK ||
+        wp_calibration_scale(m, scale, &err) != WP_OK) {
+        if (err.status == WP_ERR_USAGE)
+            cli_usage_error("--calibration: %s is an integer map: give "
+                            "--calibration-scale Z,A (degrees per unit)", path);
+        if (strncmp(err.msg, path, strlen(path)))
+            wp_error_prefix(&err, path);
+        cli_fail(&err);
+    }
+    return m;
+}
+
+/* The polynomial lens that fits the maps, reported with its error. */
+static void apply_calibration(void)
+{
+    if (opt.lens_given || opt.center_given || opt.f.radius > 0 || opt.f.ncoef > 0)
+        cli_usage_error("--calibration gives the lens: it goes without --lens, --lens-file, "
+                        "--center, --radius and --coefficients");
+    wp_image *zen = read_map(opt.calibration[0], opt.calib_scale[0]);
+    wp_image *azi = read_map(opt.calibration[1], opt.calib_scale[1]);
+    wp_error err = {0};
+    wp_fisheye f;
+    if (wp_calibration_fit(zen, azi, &f, &opt.fit, &err) != WP_OK) {
+        wp_error_prefix(&err, opt.calibration[0]);
+        cli_fail(&err);
+    }
+    if (opt.north_given)
+        f.north = opt.f.north;
+    if (opt.fov_given)
+        f.fov = opt.f.fov;
+    opt.f = f;
+    opt.lens = &wp_proj_polynomial;
+    opt.lens_given = opt.center_given = opt.fitted = true;
+    if (!O.quiet || opt.verbose)
+        fprintf(stderr,
+                "%s: %s: polynomial lens of degree %d fitted: centre (%.2f, %.2f), north "
+                "%.2f°, fov %.2f°; error against the maps over %zu pixels: median %.4f°, "
+                "95th percentile %.4f°, max %.4f°\n",
+                cli_progname, opt.calibration[0], f.ncoef, f.cx, f.cy, f.north, f.fov,
+                opt.fit.pixels, opt.fit.median, opt.fit.p95, opt.fit.max);
+    if (opt.fit.p95 > 0.5)
+        fprintf(stderr,
+                "%s: %s: warning: no radial lens about the zenith fits these maps well "
+                "(95th percentile %.2f°); converting with the fit anyway\n",
+                cli_progname, opt.calibration[0], opt.fit.p95);
+    wp_image_destroy(zen);
+    wp_image_destroy(azi);
+}
+
+static void write_lens(const wp_lens *l)
+{
+    wp_error err = {0};
+    if (wp_lens_write(l, opt.fitted ? &opt.fit : NULL, opt.write_lens, &err) != WP_OK)
+        cli_fail(&err);
+}
+
 int main(int argc, char **argv)
 {
     cli_parse(&tool, argc, argv, &O);
+    if (opt.lens_file && opt.calibration[0])
+        cli_usage_error("--lens-file and --calibration both give the lens: choose one");
+    if (opt.lens_file)
+        apply_lens_file();
+    if (opt.calibration[0])
+        apply_calibration();
+    if ((opt.tilt[0] != 0 || opt.tilt[1] != 0) && !O.rotated) {
+        wp_rotation_from_ypr(O.rotation, 0, opt.tilt[0], opt.tilt[1]);
+        O.rotated = true;
+    }
     if (opt.ground != GROUND_ALPHA && O.projection && !strcmp(O.projection, "halfcube"))
         cli_usage_error("--ground: a half cube has no ground");
     if (opt.lens == &wp_proj_polynomial && opt.f.ncoef == 0)
@@ -575,9 +742,12 @@ int main(int argc, char **argv)
             cli_usage_error("expected INPUT OUTPUT, or -o TEMPLATE and inputs (got %d "
                             "argument%s)", O.npos, O.npos == 1 ? "" : "s");
         char report[512];
-        if (convert(O.pos[0], O.pos[1], O.threads, true, report, sizeof report, &err) !=
-            WP_OK)
+        wp_lens used;
+        if (convert(O.pos[0], O.pos[1], O.threads, true, report, sizeof report, &used,
+                    &err) != WP_OK)
             cli_fail(&err);
+        if (opt.write_lens)
+            write_lens(&used);
         if (opt.verbose)
             fprintf(stderr, "%s: %s\n", cli_progname, report);
     }
