@@ -103,9 +103,24 @@ fi
 # Real photographs.
 if [ -d "$DATA" ]; then
     if [ -f "$DATA/skycam/image_20250706152130.jpg" ]; then
-        check "skycam photograph" sh -c "fisheye2halfcube -v --north 135 --size 256 '$DATA/skycam/image_20250706152130.jpg' sky_half.png 2> sky.txt"
-        check "skycam circle near (1210, 1032), r ≈ 830" sh -c 'sed -n "s/.*centre (\([0-9.]*\), \([0-9.]*\)) radius \([0-9.]*\).*/\1 \2 \3/p" sky.txt | awk "{exit !(\$1 > 1195 && \$1 < 1225 && \$2 > 1017 && \$2 < 1047 && \$3 > 815 && \$3 < 845)}"'
+        # Its rim is soft and busy (trees darker than the housing's halo over
+        # a third of it): the automatic circle is refused as doubtful,
+        # naming the options, not used several pixels off.
+        expect_status 65 "skycam: a doubtful circle stops" fisheye2halfcube --size 64 "$DATA/skycam/image_20250706152130.jpg" sky_auto.png
+        check "…naming --center and --radius" sh -c "fisheye2halfcube --size 64 '$DATA/skycam/image_20250706152130.jpg' sky_auto.png 2>&1 | grep -q -- '--center and --radius'"
+        check "skycam photograph, circle given" sh -c "fisheye2halfcube -v --north 135 --center 1210.1,1032.5 --radius 825.4 --size 256 '$DATA/skycam/image_20250706152130.jpg' sky_half.png 2> sky.txt"
         check "skycam half cube is 512×512 uint8 sRGB" sh -c 'wpcheck info sky_half.png | grep -q "size 512x512"'
+        # Its calibration maps (uint16: raw × 90/64000, raw × 360/64000;
+        # 65535 outside): the fitted lens within 0.1° at the 95th percentile.
+        if [ -f "$DATA/skycam/zenith_visible.jp2" ]; then
+            maps="$DATA/skycam/zenith_visible.jp2,$DATA/skycam/azimuth_visible.jp2"
+            expect_status 64 "integer maps need --calibration-scale" fisheye2halfcube --calibration "$maps" --size 64 "$DATA/skycam/image_20250706152130.jpg" x.png
+            check "skycam with its calibration maps" sh -c "fisheye2halfcube --calibration '$maps' --calibration-scale 0.00140625,0.005625 --write-lens sky_lens.json --size 128 '$DATA/skycam/image_20250706152130.jpg' sky_cal.exr 2> cal.txt"
+            check "…the fit's 95th percentile under 0.1°" sh -c 'sed -n "s/.*95th percentile \([0-9.]*\)°.*/\1/p" cal.txt | awk "{exit !(\$1 < 0.1)}" || { cat cal.txt; false; }'
+            check "…the lens file names the polynomial and the maps' zenith" sh -c 'grep -q "\"model\": \"polynomial\"" sky_lens.json && grep -q "\"center\": \[1210\.0" sky_lens.json'
+            check "…the output carries the lens" sh -c 'wpcheck info sky_cal.exr | grep -q "worldproj:lens-file={\"model\": \"polynomial\""'
+            check "the lens file gives the same half cube" sh -c "fisheye2halfcube --lens-file sky_lens.json --size 128 '$DATA/skycam/image_20250706152130.jpg' sky_lf.exr && wpcheck diff sky_lf.exr sky_cal.exr 0 0"
+        fi
     else
         echo "SKIP: skycam photograph not in $DATA"
     fi
@@ -118,6 +133,23 @@ if [ -d "$DATA" ]; then
 else
     echo "SKIP: test images not found (\$WORLDPROJ_DATA)"
 fi
+# A lens file: written from a fisheye's own lens, read back (options
+# beside it win); a broken one is bad data.
+check "--write-lens" fisheye2halfcube --write-lens lens.json --size 64 fe_stereographic.exr lf1.exr
+check "…a stereographic lens file" grep -q '"model": "stereographic"' lens.json
+check "--lens-file gives the same half cube" sh -c 'fisheye2halfcube --lens-file lens.json --size 64 fe_stereographic.exr lf2.exr && wpcheck diff lf1.exr lf2.exr 0 0'
+printf '{"model": "fish"}' > bad_lens.json
+expect_status 65 "a lens file with an unknown model" fisheye2halfcube --lens-file bad_lens.json fe_stereographic.exr x.exr
+expect_status 66 "a missing lens file" fisheye2halfcube --lens-file no_such_lens.json fe_stereographic.exr x.exr
+# Dome masters from cube2omnimax carry their geometry (worldproj:circle,
+# fov, north): read back with no --north 180 they hold their directions;
+# with the lens named (the metadata then unused) they do not.
+check "envgen directions cube" envgen --size 64 directions dcube.exr
+check "cube2omnimax dome master" cube2omnimax --size 256 dcube.exr dm.exr
+check "the dome master read back needs no --north" sh -c 'fisheye2halfcube --size 64 dm.exr dm_half.exr && env WPCHECK_SKIP_BELOW=5 wpcheck directions dm_half.exr 0.6'
+fisheye2halfcube --lens equidistant --size 64 dm.exr dm_wrong.exr >/dev/null 2>&1
+checks=$((checks + 1))
+if env WPCHECK_SKIP_BELOW=5 wpcheck directions dm_wrong.exr 2 >/dev/null; then fail "the dome master's own geometry is not what makes it right"; fi
 # Tilt correction: a camera pitched 10° (or rolled 8°) off the zenith,
 # made by envgen with that rotation, comes back level with the inverse
 # --rotate. Measured: worst 1.0° (rim pixels; the part of the sky the tilted
