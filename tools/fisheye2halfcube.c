@@ -37,7 +37,8 @@ enum {
     OPT_LENS_FILE,
     OPT_CALIBRATION,
     OPT_CALIB_SCALE,
-    OPT_WRITE_LENS
+    OPT_WRITE_LENS,
+    OPT_CIRCLE_PER_FRAME
 };
 
 typedef enum { GROUND_ALPHA, GROUND_BLACK, GROUND_COLOUR, GROUND_MIRROR } ground_mode;
@@ -57,6 +58,8 @@ typedef struct options {
     double tilt[2];           /* from the lens file */
     wp_calib_error fit;       /* of --calibration */
     bool fitted;
+    bool circle_per_frame;
+    int batch_frames;         /* > 0: the circle is the batch's median */
 } options;
 
 static options opt = {.lens = &wp_proj_equidistant, .f = {.fov = 180}};
@@ -107,6 +110,9 @@ static const cli_option own[] = {
     {OPT_CALIB_SCALE, "calibration-scale", 0, "Z,A",
      "degrees per unit of integer calibration maps (zenith, azimuth), e.g. "
      "0.00140625,0.005625 for maps of raw*90/64000 and raw*360/64000"},
+    {OPT_CIRCLE_PER_FRAME, "circle-per-frame", 0, NULL,
+     "batch: each frame's own image circle (default: one fixed camera, the "
+     "median of the frames' circles for all)"},
     {OPT_WRITE_LENS, "write-lens", 0, "FILE",
      "save the lens used (fitted, found or given) as a lens file"},
     {0, NULL, 0, NULL, NULL},
@@ -157,6 +163,7 @@ static bool handle(void *ctx, int id, const char *v)
         return true;
     case OPT_LENS_FILE: opt.lens_file = v; return true;
     case OPT_WRITE_LENS: opt.write_lens = v; return true;
+    case OPT_CIRCLE_PER_FRAME: opt.circle_per_frame = true; return true;
     case OPT_CALIBRATION: {
         static char buf[8192];
         snprintf(buf, sizeof buf, "%s", v);
@@ -342,7 +349,7 @@ static wp_status convert(const char *in, const char *outp, int threads, bool pro
     snprintf(report, report_size,
              "%s: %d×%d, image circle centre (%.2f, %.2f) radius %.2f px%s%s, %s lens, "
              "fov %g°, north %g°", name, img->width, img->height, f.cx, f.cy, f.radius,
-             found.rms >= 0 ? " (found" : tagged ? " (from the file" : " (given", ")", lcls->name,
+             found.rms >= 0 ? " (found" : opt.batch_frames ? " (the batch's median" : tagged ? " (from the file" : " (given", ")", lcls->name,
              f.fov, f.north);
     if (found.rms >= 0) {
         size_t k = strlen(report);
@@ -424,14 +431,35 @@ typedef struct job {
     wp_status status;
     wp_error err;
     char report[512];
+    wp_circle circle; /* its own, in the first pass */
+    bool tagged;      /* a worldproj fisheye: no circle to find */
 } job;
 
 typedef struct batch {
     job *jobs;
     int count, next, done, threads_each;
+    bool find; /* the first pass: each frame's circle, no conversion */
     pthread_mutex_t lock;
     pthread_cond_t changed;
 } batch;
+
+/* A frame's own circle (the batch's first pass). */
+static void find_own(job *j)
+{
+    wp_image *in[6] = {0};
+    int n = 0;
+    j->status = cli_read(&O, colour_cfg, j->in, in, &n, &j->err);
+    if (j->status == WP_OK)
+        j->status = wp_image_reorient(in[0], wp_exif_orientation(j->in), &j->err);
+    if (j->status == WP_OK) {
+        const char *mp = wp_meta_get(&in[0]->meta, "worldproj:projection");
+        j->tagged = mp && wp_proj_find(mp) && wp_fisheye_is(wp_proj_find(mp));
+        if (!j->tagged)
+            j->status = wp_fisheye_find_circle(in[0], &j->circle, &j->err);
+    }
+    for (int i = 0; i < n; i++)
+        wp_image_destroy(in[i]);
+}
 
 static void *worker(void *arg)
 {
@@ -443,8 +471,11 @@ static void *worker(void *arg)
         if (i < 0)
             return NULL;
         job *j = &b->jobs[i];
-        j->status = convert(j->in, j->out, b->threads_each, false, j->report,
-                            sizeof j->report, NULL, &j->err);
+        if (b->find)
+            find_own(j);
+        else
+            j->status = convert(j->in, j->out, b->threads_each, false, j->report,
+                                sizeof j->report, NULL, &j->err);
         pthread_mutex_lock(&b->lock);
         b->done++;
         pthread_cond_signal(&b->changed);
@@ -546,6 +577,94 @@ static char *expand(const char *tmpl, const char *in, int index)
     return out;
 }
 
+/* Runs the batch's jobs on `workers` threads, with a bar. */
+static void run_workers(batch *b, int workers)
+{
+    b->next = b->done = 0;
+    pthread_t *tid = calloc((size_t)workers, sizeof *tid);
+    for (int i = 0; i < workers; i++)
+        pthread_create(&tid[i], NULL, worker, b);
+    pthread_mutex_lock(&b->lock);
+    while (b->done < b->count) {
+        cli_progress(&O, (double)b->done / b->count);
+        pthread_cond_wait(&b->changed, &b->lock);
+    }
+    pthread_mutex_unlock(&b->lock);
+    cli_progress(&O, 1.0);
+    for (int i = 0; i < workers; i++)
+        pthread_join(tid[i], NULL);
+    cli_progress_done();
+    free(tid);
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* One fixed camera: every frame's own circle, and the median of those
+ * found (centre and radius each) becomes the batch's, so a frame whose
+ * sun, cloud or darkness hides its rim still gets the camera's circle.
+ * Each frame's own fit is checked against it and named when it is off by
+ * more than 2 px (or 0.5 % of the radius). Not for worldproj fisheyes
+ * (their geometry is in their metadata), nor when no frame's circle is
+ * found (each then fails as it would alone). */
+static void batch_circle(batch *b, int workers)
+{
+    b->find = true;
+    run_workers(b, workers);
+    b->find = false;
+    int n = b->count, k = 0;
+    double *v = malloc(sizeof *v * 3 * (size_t)n);
+    for (int i = 0; i < n; i++) {
+        if (b->jobs[i].tagged) {
+            free(v);
+            return;
+        }
+        if (b->jobs[i].status == WP_OK)
+            k++;
+    }
+    if (k == 0) {
+        free(v);
+        return;
+    }
+    double med[3];
+    for (int c = 0; c < 3; c++) {
+        int m = 0;
+        for (int i = 0; i < n; i++)
+            if (b->jobs[i].status == WP_OK) {
+                const wp_circle *q = &b->jobs[i].circle;
+                v[m++] = c == 0 ? q->cx : c == 1 ? q->cy : q->radius;
+            }
+        qsort(v, (size_t)m, sizeof *v, cmp_double);
+        med[c] = m % 2 ? v[m / 2] : 0.5 * (v[m / 2 - 1] + v[m / 2]);
+    }
+    free(v);
+    double tol = fmax(2, 0.005 * med[2]);
+    for (int i = 0; i < n; i++) {
+        const job *j = &b->jobs[i];
+        const wp_circle *q = &j->circle;
+        double d = fmax(hypot(q->cx - med[0], q->cy - med[1]), fabs(q->radius - med[2]));
+        if (j->status == WP_OK && d > tol)
+            fprintf(stderr,
+                    "%s: %s: warning: its own image circle, centre (%.2f, %.2f) radius "
+                    "%.2f, is %.1f px from the batch's; the batch's is used\n",
+                    cli_progname, j->in, q->cx, q->cy, q->radius, d);
+        else if (j->status != WP_OK && opt.verbose)
+            fprintf(stderr, "%s: %s: %s (the batch's circle is used)\n", cli_progname,
+                    j->in, j->err.msg);
+    }
+    opt.f.cx = med[0], opt.f.cy = med[1], opt.f.radius = med[2];
+    opt.center_given = true;
+    opt.batch_frames = k;
+    if (opt.verbose)
+        fprintf(stderr,
+                "%s: the batch's image circle, median of %d of %d frames: centre (%.2f, "
+                "%.2f) radius %.2f px\n",
+                cli_progname, k, n, med[0], med[1], med[2]);
+}
+
 static int run_batch(void)
 {
     char **ins;
@@ -584,19 +703,10 @@ static int run_batch(void)
     b.threads_each = total / workers > 0 ? total / workers : 1;
     pthread_mutex_init(&b.lock, NULL);
     pthread_cond_init(&b.changed, NULL);
-    pthread_t *tid = calloc((size_t)workers, sizeof *tid);
-    for (int i = 0; i < workers; i++)
-        pthread_create(&tid[i], NULL, worker, &b);
-    pthread_mutex_lock(&b.lock);
-    while (b.done < n) {
-        cli_progress(&O, (double)b.done / n);
-        pthread_cond_wait(&b.changed, &b.lock);
-    }
-    pthread_mutex_unlock(&b.lock);
-    cli_progress(&O, 1.0);
-    for (int i = 0; i < workers; i++)
-        pthread_join(tid[i], NULL);
-    cli_progress_done();
+    if (n > 1 && !opt.circle_per_frame && !opt.center_given && !(opt.f.radius > 0) &&
+        opt.f.ncoef == 0)
+        batch_circle(&b, workers);
+    run_workers(&b, workers);
     int failed = 0, code = 0;
     for (int i = 0; i < n; i++) {
         job *j = &b.jobs[i];
@@ -617,7 +727,6 @@ static int run_batch(void)
     }
     free(b.jobs);
     free(ins);
-    free(tid);
     return code;
 }
 
@@ -736,7 +845,14 @@ int main(int argc, char **argv)
     colour_cfg = color;
     int code = 0;
     if (opt.output) {
+        if (opt.write_lens && opt.circle_per_frame)
+            cli_usage_error("--write-lens: with --circle-per-frame a batch has no one lens");
         code = run_batch();
+        if (opt.write_lens && (opt.center_given || opt.f.ncoef > 0)) {
+            wp_lens l = {.cls = opt.lens, .f = opt.f, .center = true};
+            memcpy(l.tilt, opt.tilt, sizeof l.tilt);
+            write_lens(&l);
+        }
     } else {
         if (O.npos != 2)
             cli_usage_error("expected INPUT OUTPUT, or -o TEMPLATE and inputs (got %d "

@@ -67,6 +67,16 @@ if command -v oiiotool >/dev/null 2>&1; then
     # at (230, 140) of the stored 360×260 is at (120, 230) of a 260×360.
     check "EXIF orientation 6" oiiotool frame.png --attrib:type=int Orientation 6 -o o6.jpg
     check "EXIF orientation is applied" sh -c 'fisheye2halfcube -v o6.jpg o6.exr 2> o6.txt && sed -n "s/.*: \([0-9]*\)×\([0-9]*\), image circle centre (\([0-9.]*\), \([0-9.]*\)).*/\1 \2 \3 \4/p" o6.txt | awk "{exit !(\$1 == 260 && \$2 == 360 && \$3 > 119.7 && \$3 < 120.3 && \$4 > 229.7 && \$4 < 230.3)}" || { cat o6.txt; false; }'
+    # A batch from one fixed camera: the median circle for every frame, so
+    # a frame whose rim is mostly hidden converts as the others do; alone
+    # (--circle-per-frame) it stops as doubtful.
+    mkdir -p fixed
+    cp frame.png fixed/a.png && cp frame.png fixed/b.png
+    check "a frame with most of its rim hidden" oiiotool frame.png --fill:color=0,0,0 300x260+0+0 -o fixed/c.png
+    check "batch: one circle for all frames" sh -c 'fisheye2halfcube -v -o fixed_out/ fixed 2> fixed.txt && grep -q "median of 2 of 3 frames" fixed.txt || { cat fixed.txt; false; }'
+    check "…the hidden frame with the camera's circle" sh -c 'fisheye2halfcube --center 230,140 --radius 100 fixed/c.png fixed_c.exr && wpcheck diff fixed_out/c.exr fixed_c.exr 0.03'
+    checks=$((checks + 1))
+    if fisheye2halfcube -q --circle-per-frame -o fixed_own/ fixed 2>/dev/null; then fail "--circle-per-frame: the hidden frame converts"; fi
     check "a grey frame" oiiotool --pattern constant:color=0.5,0.5,0.5 64x64 3 -d uint8 -o grey.png
     expect_status 65 "no dark surround: no circle" fisheye2halfcube grey.png x.exr
 fi
