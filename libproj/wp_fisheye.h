@@ -26,7 +26,8 @@
  * Parameters live in wp_proj.param[] at the indices below; wp_proj_init
  * leaves them zero, which means: the circle centred in the image with a
  * radius of half the shorter side, a 180° field, north 0 and, for the
- * polynomial, the equidistant law. Centre and radius are in pixels of the
+ * polynomial, the equidistant law. A lens with coefficients (polynomial,
+ * opencv-fisheye, ocamcalib) always takes its centre from the parameters. Centre and radius are in pixels of the
  * plane they were given for (the border rule is clamping, so mip levels
  * never evaluate them).
  */

@@ -134,6 +134,8 @@ extern const wp_proj_class wp_proj_equisolid;     /* proj_fisheye_equisolid.c */
 extern const wp_proj_class wp_proj_orthographic;  /* proj_fisheye_orthographic.c */
 extern const wp_proj_class wp_proj_stereographic; /* proj_fisheye_stereographic.c */
 extern const wp_proj_class wp_proj_polynomial;    /* proj_fisheye_polynomial.c */
+extern const wp_proj_class wp_proj_opencv_fisheye; /* proj_fisheye_opencv.c */
+extern const wp_proj_class wp_proj_ocamcalib;     /* proj_fisheye_ocamcalib.c */
 /* The pinhole perspective camera (backgrounds): param[0] horizontal field
  * of view in degrees (≤ 0: from param[1], else 90), param[1] vertical. */
 extern const wp_proj_class wp_proj_persp;         /* proj_persp.c */

@@ -92,6 +92,110 @@ static double urand(void)
     return ((rng >> 8) & 0xffffff) / 16777216.0;
 }
 
+/* OpenCV's fisheye model and OCamCalib's, against their published
+ * formulas (cv::fisheye::projectPoints' equations; OCamCalib's
+ * cam2world), with unequal focal lengths, skew and affine terms, in our
+ * sky frame: the camera's axis the zenith (+Y), image up north (+Z),
+ * image right west (+X); pixel centres at i + ½, theirs at integers. */
+static void calibrated_models(void)
+{
+    wp_error err;
+    /* OpenCV: camera frame x right, y down, z forward = (+X, −Z, +Y). */
+    const double fx = 300, fy = 310, k01 = 2, cxo = 400.3, cyo = 300.7;
+    const double k[4] = {0.05, -0.01, 0.002, -0.0003};
+    wp_proj p;
+    wp_proj_init(&p, &wp_proj_opencv_fisheye, 800, 600, &err);
+    wp_fisheye f = {.cx = cxo + 0.5, .cy = cyo + 0.5, .fov = 180, .ncoef = 7,
+                    .coef = {fx, k[0], k[1], k[2], k[3], fy, k01}};
+    CHECK(wp_fisheye_set(&p, &f, &err) == WP_OK, "opencv-fisheye: %s", err.msg);
+    double worst = 0, worst_back = 0;
+    for (int i = 0; i < 2000; i++) {
+        double th = 1.45 * urand(), ph = 2 * M_PI * urand();
+        double d[3] = {sin(th) * cos(ph), cos(th), sin(th) * sin(ph)};
+        double xc = d[0], yc = -d[2], zc = d[1];
+        double a = xc / zc, b = yc / zc, r = hypot(a, b), t = atan(r), t2 = t * t;
+        double td = t * (1 + k[0] * t2 + k[1] * t2 * t2 + k[2] * t2 * t2 * t2 +
+                         k[3] * t2 * t2 * t2 * t2);
+        double xp = r > 0 ? td / r * a : 0, yp = r > 0 ? td / r * b : 0;
+        double u = fx * (xp + k01 / fx * yp) + cxo, v = fy * yp + cyo;
+        int pl;
+        double x, y, back[3];
+        bool ok = wp_proj_from_dir(&p, d, &pl, &x, &y, NULL) &&
+                  wp_proj_to_dir(&p, 0, x, y, back, NULL);
+        CHECK(ok, "opencv-fisheye: no pixel for θ %.3f", th);
+        worst = fmax(worst, hypot(x - (u + 0.5), y - (v + 0.5)));
+        worst_back = fmax(worst_back, hypot(hypot(back[0] - d[0], back[1] - d[1]), back[2] - d[2]));
+    }
+    CHECK(worst < 1e-6 && worst_back < 1e-9,
+          "opencv-fisheye against OpenCV's equations: %.2g px, back %.2g", worst, worst_back);
+    printf("opencv-fisheye: against the published model %.2g px, round trip %.2g\n", worst,
+           worst_back);
+
+    /* OCamCalib: pixel (row, col) to its frame (x down, y right, z out of
+     * the image) by cam2world; ours is (+X, −Y, −Z) of (y, z, x). */
+    const double pol[5] = {-160.4316, 0, 2.880306e-3, -7.262963e-6, 1.416045e-8};
+    const double xr = 383.625312, yc0 = 517.187075, c = 0.999614, dd = 0.000307, e = -0.000397;
+    wp_proj_init(&p, &wp_proj_ocamcalib, 1024, 768, &err);
+    wp_fisheye o = {.cx = yc0 + 0.5, .cy = xr + 0.5, .fov = 190, .ncoef = 8,
+                    .coef = {pol[0], pol[1], pol[2], pol[3], pol[4], c, dd, e}};
+    CHECK(wp_fisheye_set(&p, &o, &err) == WP_OK, "ocamcalib: %s", err.msg);
+    worst = worst_back = 0;
+    for (int i = 0; i < 2000; i++) {
+        double row = xr + 300 * (urand() - 0.5) * 1.4, col = yc0 + 300 * (urand() - 0.5) * 1.4;
+        double inv = 1 / (c - dd * e);
+        double xp = inv * ((row - xr) - dd * (col - yc0));
+        double yp = inv * (-e * (row - xr) + c * (col - yc0));
+        double r = hypot(xp, yp), zp = 0;
+        for (int k2 = 4; k2 >= 0; k2--)
+            zp = zp * r + pol[k2];
+        double n = sqrt(xp * xp + yp * yp + zp * zp);
+        double want[3] = {yp / n, -zp / n, -xp / n}, d[3], x, y;
+        int pl;
+        if (!wp_proj_to_dir(&p, 0, col + 0.5, row + 0.5, d, NULL)) {
+            CHECK(false, "ocamcalib: no direction at (%.1f, %.1f)", row, col);
+            continue;
+        }
+        worst = fmax(worst, hypot(hypot(d[0] - want[0], d[1] - want[1]), d[2] - want[2]));
+        if (wp_proj_from_dir(&p, d, &pl, &x, &y, NULL))
+            worst_back = fmax(worst_back, hypot(x - (col + 0.5), y - (row + 0.5)));
+        else
+            worst_back = INFINITY;
+    }
+    CHECK(worst < 1e-9 && worst_back < 1e-6,
+          "ocamcalib against cam2world: %.2g, back %.2g px", worst, worst_back);
+    printf("ocamcalib: against cam2world %.2g, round trip %.2g px\n", worst, worst_back);
+
+    /* The Jacobians through the affine part, against finite differences. */
+    const wp_proj_class *cls[2] = {&wp_proj_opencv_fisheye, &wp_proj_ocamcalib};
+    const wp_fisheye *fs[2] = {&f, &o};
+    for (int m = 0; m < 2; m++) {
+        wp_proj_init(&p, cls[m], 1024, 768, &err);
+        wp_fisheye_set(&p, fs[m], &err);
+        double jw = 0;
+        for (int i = 0; i < 200; i++) {
+            double x = fs[m]->cx + 250 * (urand() - 0.5), y = fs[m]->cy + 250 * (urand() - 0.5);
+            double d[3], J[3][2], dx[3], dy[3], h = 1e-4;
+            if (!wp_proj_to_dir(&p, 0, x, y, d, J) || !wp_proj_to_dir(&p, 0, x + h, y, dx, NULL) ||
+                !wp_proj_to_dir(&p, 0, x, y + h, dy, NULL))
+                continue;
+            for (int k2 = 0; k2 < 3; k2++)
+                jw = fmax(jw, fmax(fabs((dx[k2] - d[k2]) / h - J[k2][0]),
+                                   fabs((dy[k2] - d[k2]) / h - J[k2][1])));
+            int pl;
+            double px, py, K[2][3], e2 = 1e-6;
+            wp_proj_from_dir(&p, d, &pl, &px, &py, K);
+            for (int c2 = 0; c2 < 3; c2++) {
+                double q[3] = {d[0], d[1], d[2]}, qx, qy;
+                q[c2] += e2;
+                wp_proj_from_dir(&p, q, &pl, &qx, &qy, NULL);
+                jw = fmax(jw, 1e-3 * fmax(fabs((qx - px) / e2 - K[0][c2]),
+                                          fabs((qy - py) / e2 - K[1][c2])));
+            }
+        }
+        CHECK(jw < 1e-4, "%s: Jacobians against finite differences off by %.2g", cls[m]->name, jw);
+    }
+}
+
 /* A synthetic sky photograph: a disc of centre (cx, cy), radius r in a
  * w × h dark frame, antialiased by 4×4 supersampling, with vignetting,
  * dark trees round part of the horizon, a sun on the rim (its glare
@@ -530,6 +634,7 @@ int main(void)
     frames();
     circles();
     hard_circles();
+    calibrated_models();
     reorient();
     skycam();
     return check_finish("fisheye");

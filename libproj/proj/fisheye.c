@@ -8,12 +8,16 @@
  * that right × up = −axis (seen from inside). The 2 × 2 Jacobian of
  * (a, b) → (a, b)·s(ρ), s = θ/ρ, is s·I + (s'/ρ)·(a, b)ᵀ(a, b); near the
  * centre s → θ'(0) and s' → 0. The inverse does the same with t = ρ/θ.
+ * A lens with an affine part (wp__lens.affine: unequal focal lengths,
+ * OCamCalib's c, d, e) maps the pixel offset through M⁻¹ first, and its
+ * Jacobians are chained through M.
  */
 #include "proj/fisheye.h"
 
 #include "proj/azimuthal.h"
 
 #include <math.h>
+#include <string.h>
 
 static double ident(double r, double *d)
 {
@@ -25,13 +29,15 @@ static const wp__radial angular_disc = {ident, ident, M_PI};
 
 typedef struct geom {
     double cx, cy, R, k, thmax;
+    double M[2][2], Mi[2][2]; /* pixel offset = M · radial plane */
     wp__frame fr;
 } geom;
 
 static void resolve(const wp__lens *lens, const wp_proj *p, geom *G)
 {
     const double *q = p->param;
-    if (q[WP_FISHEYE_RADIUS] > 0) {
+    /* A calibrated law (coefficients in pixels) has its centre given. */
+    if (q[WP_FISHEYE_RADIUS] > 0 || (lens->absolute && q[WP_FISHEYE_NCOEF] > 0)) {
         G->cx = q[WP_FISHEYE_CX];
         G->cy = q[WP_FISHEYE_CY];
         G->R = q[WP_FISHEYE_RADIUS];
@@ -51,6 +57,13 @@ static void resolve(const wp__lens *lens, const wp_proj *p, geom *G)
     double n = q[WP_FISHEYE_NORTH] * M_PI / 180, c = cos(n), s = sin(n);
     wp__frame fr = {{0, 1, 0}, {c, 0, s}, {-s, 0, c}};
     G->fr = fr;
+    double M[2][2] = {{1, 0}, {0, 1}};
+    if (lens->affine)
+        lens->affine(p, M);
+    double det = M[0][0] * M[1][1] - M[0][1] * M[1][0];
+    memcpy(G->M, M, sizeof M);
+    G->Mi[0][0] = M[1][1] / det, G->Mi[0][1] = -M[0][1] / det;
+    G->Mi[1][0] = -M[1][0] / det, G->Mi[1][1] = M[0][0] / det;
 }
 
 bool wp__fisheye_to_dir(const wp__lens *lens, const wp_proj *p, double x,
@@ -58,7 +71,9 @@ bool wp__fisheye_to_dir(const wp__lens *lens, const wp_proj *p, double x,
 {
     geom G;
     resolve(lens, p, &G);
-    double a = x - G.cx, b = G.cy - y, rho = hypot(a, b);
+    double pa = x - G.cx, pb = G.cy - y;
+    double a = G.Mi[0][0] * pa + G.Mi[0][1] * pb, b = G.Mi[1][0] * pa + G.Mi[1][1] * pb;
+    double rho = hypot(a, b);
     if (rho > G.R * (1 + 1e-12))
         return false;
     double dthu, th = lens->ginv(p, rho / G.k, &dthu);
@@ -77,10 +92,13 @@ bool wp__fisheye_to_dir(const wp__lens *lens, const wp_proj *p, double x,
                               J ? Jab : NULL))
         return false;
     if (J) {
+        /* d(disc)/d(a, b), then (a, b) = Mi·(x − cx, cy − y). */
         double M00 = s + q * a * a, M01 = q * a * b, M11 = s + q * b * b;
         for (int i = 0; i < 3; i++) {
-            J[i][0] = Jab[i][0] * M00 + Jab[i][1] * M01;
-            J[i][1] = -(Jab[i][0] * M01 + Jab[i][1] * M11);
+            double da = Jab[i][0] * M00 + Jab[i][1] * M01;
+            double db = Jab[i][0] * M01 + Jab[i][1] * M11;
+            J[i][0] = da * G.Mi[0][0] + db * G.Mi[1][0];
+            J[i][1] = -(da * G.Mi[0][1] + db * G.Mi[1][1]);
         }
     }
     return true;
@@ -109,13 +127,16 @@ bool wp__fisheye_from_dir(const wp__lens *lens, const wp_proj *p,
         q = 0;
     }
     *plane = 0;
-    *x = G.cx + t * ap;
-    *y = G.cy - t * bp;
+    double a = t * ap, b = t * bp;
+    *x = G.cx + G.M[0][0] * a + G.M[0][1] * b;
+    *y = G.cy - (G.M[1][0] * a + G.M[1][1] * b);
     if (J) {
         double M00 = t + q * ap * ap, M01 = q * ap * bp, M11 = t + q * bp * bp;
         for (int i = 0; i < 3; i++) {
-            J[0][i] = M00 * Jab[0][i] + M01 * Jab[1][i];
-            J[1][i] = -(M01 * Jab[0][i] + M11 * Jab[1][i]);
+            double da = M00 * Jab[0][i] + M01 * Jab[1][i];
+            double db = M01 * Jab[0][i] + M11 * Jab[1][i];
+            J[0][i] = G.M[0][0] * da + G.M[0][1] * db;
+            J[1][i] = -(G.M[1][0] * da + G.M[1][1] * db);
         }
     }
     return true;

@@ -18,6 +18,11 @@ typedef struct wp__lens {
     double (*ginv)(const wp_proj *p, double u, double *dth);
     double max_fov; /* degrees the law can reach */
     bool absolute;  /* ρ = g(θ) in pixels when coefficients are given */
+    /* Optional (NULL: the identity): M such that the pixel offset from the
+     * centre, (x − cx, cy − y), is M·(a, b) for (a, b) the point of the
+     * radially symmetric plane the law applies to (a camera matrix's
+     * aspect, OCamCalib's affine terms). */
+    void (*affine)(const wp_proj *p, double M[2][2]);
 } wp__lens;
 
 bool wp__fisheye_to_dir(const wp__lens *lens, const wp_proj *p, double x,

@@ -21,6 +21,8 @@ libproj_sources += files(
   'proj_fisheye_orthographic.c',
   'proj_fisheye_stereographic.c',
   'proj_fisheye_polynomial.c',
+  'proj_fisheye_opencv.c',
+  'proj_fisheye_ocamcalib.c',
   'proj_persp.c',
   'layout.c',
 )

@@ -12,6 +12,7 @@ static const wp_proj_class *const all[] = {
     &wp_proj_halfcube,
     &wp_proj_equidistant, &wp_proj_equisolid, &wp_proj_orthographic,
     &wp_proj_stereographic, &wp_proj_polynomial,
+    &wp_proj_opencv_fisheye, &wp_proj_ocamcalib,
     &wp_proj_persp,
     NULL,
 };

@@ -28,7 +28,7 @@ static double ginv(const wp_proj *p, double u, double *dth)
     return 2 * asin(u);
 }
 
-static const wp__lens lens = {g, ginv, 360, false};
+static const wp__lens lens = {g, ginv, 360, false, NULL};
 
 const wp_proj_class wp_proj_equisolid = {
     .name = "equisolid",

@@ -27,7 +27,7 @@ static double ginv(const wp_proj *p, double u, double *dth)
     return asin(u);
 }
 
-static const wp__lens lens = {g, ginv, 180, false};
+static const wp__lens lens = {g, ginv, 180, false, NULL};
 
 const wp_proj_class wp_proj_orthographic = {
     .name = "orthographic",

@@ -59,7 +59,7 @@ static double ginv(const wp_proj *p, double u, double *dth)
     return th;
 }
 
-static const wp__lens lens = {g, ginv, 360, true};
+static const wp__lens lens = {g, ginv, 360, true, NULL};
 
 const wp_proj_class wp_proj_polynomial = {
     .name = "polynomial",

@@ -28,7 +28,7 @@ static double ginv(const wp_proj *p, double u, double *dth)
     return 2 * atan(u);
 }
 
-static const wp__lens lens = {g, ginv, 359, false};
+static const wp__lens lens = {g, ginv, 359, false, NULL};
 
 const wp_proj_class wp_proj_stereographic = {
     .name = "stereographic",
