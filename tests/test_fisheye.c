@@ -5,6 +5,7 @@
  * (../shared/data/skycam, via $WORLDPROJ_DATA; skipped when absent).
  */
 #include "check.h"
+#include "scratch.h"
 #include "wp_fisheye.h"
 #include "wp_io.h"
 
@@ -194,6 +195,81 @@ static void calibrated_models(void)
         }
         CHECK(jw < 1e-4, "%s: Jacobians against finite differences off by %.2g", cls[m]->name, jw);
     }
+}
+
+static void write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    fputs(text, f);
+    fclose(f);
+}
+
+/* Lens files: ours round trip exactly; OpenCV's FileStorage (YAML and
+ * JSON) and OCamCalib's calib_results.txt become those models, centres
+ * moved to pixel centres at i + ½ (OCamCalib's row and column swapped). */
+static void lens_files(void)
+{
+    snprintf(scratch, sizeof scratch, "test_fisheye.XXXXXX");
+    if (!mkdtemp(scratch)) {
+        CHECK(false, "no scratch directory");
+        return;
+    }
+    wp_error err = {0};
+    wp_lens l, back;
+    wp_lens_init(&l);
+    l.cls = &wp_proj_polynomial;
+    l.f = (wp_fisheye){.cx = 1210.0859375, .cy = 1032.52734375, .radius = 826.2, .fov = 179.99,
+                       .north = 134.959, .ncoef = 3, .coef = {518.6456, 19.558, -9.4728}};
+    l.center = true;
+    l.tilt[0] = 1.5, l.tilt[1] = -0.25;
+    wp_calib_error fit = {1000, 0.001, 0.003, 0.009};
+    CHECK(wp_lens_write(&l, &fit, tpath("lens.json"), &err) == WP_OK, "%s", err.msg);
+    CHECK(wp_lens_read(&back, tpath("lens.json"), &err) == WP_OK, "%s", err.msg);
+    CHECK(back.cls == l.cls && back.center && !memcmp(&back.f, &l.f, sizeof l.f) &&
+              back.tilt[0] == 1.5 && back.tilt[1] == -0.25,
+          "our lens file round trips exactly");
+    write_text(tpath("cv.yml"), "%YAML:1.0\n---\nK: !!opencv-matrix\n   rows: 3\n   cols: 3\n"
+                                "   dt: d\n   data: [ 3.0e+02, 2., 4.003e+02, 0., 3.1e+02,\n"
+                                "       3.007e+02, 0., 0., 1. ]\nD: !!opencv-matrix\n"
+                                "   rows: 4\n   cols: 1\n   dt: d\n"
+                                "   data: [ 5.0e-02, -1.0e-02, 2.0e-03, -3.0e-04 ]\n");
+    write_text(tpath("cv.json"),
+               "{\n    \"camera_matrix\": {\n        \"type_id\": \"opencv-matrix\",\n"
+               "        \"rows\": 3, \"cols\": 3, \"dt\": \"d\",\n"
+               "        \"data\": [ 300.0, 2.0, 400.3, 0.0, 310.0, 300.7, 0.0, 0.0, 1.0 ]\n"
+               "    },\n    \"distortion_coefficients\": {\n        \"type_id\": "
+               "\"opencv-matrix\", \"rows\": 4, \"cols\": 1, \"dt\": \"d\",\n"
+               "        \"data\": [ 0.05, -0.01, 0.002, -0.0003 ]\n    }\n}\n");
+    const char *cv[2] = {"cv.yml", "cv.json"};
+    for (int i = 0; i < 2; i++) {
+        wp_lens c;
+        wp_status st = wp_lens_read(&c, tpath(cv[i]), &err);
+        CHECK(st == WP_OK && c.cls == &wp_proj_opencv_fisheye && c.center &&
+                  fabs(c.f.cx - 400.8) < 1e-12 && fabs(c.f.cy - 301.2) < 1e-12 &&
+                  c.f.ncoef == 7 && c.f.coef[0] == 300 && c.f.coef[1] == 0.05 &&
+                  c.f.coef[4] == -0.0003 && c.f.coef[5] == 310 && c.f.coef[6] == 2,
+              "OpenCV FileStorage %s: %s", cv[i], st ? err.msg : "wrong values");
+    }
+    write_text(tpath("calib_results.txt"),
+               "#polynomial coefficients for the DIRECT mapping function (ocam_model.ss in "
+               "MATLAB). These are used by cam2world\n\n5 -1.604316e+02 0.000000e+00 "
+               "2.880306e-03 -7.262963e-06 1.416045e-08 \n\n#polynomial coefficients for "
+               "the inverse mapping function (ocam_model.invpol in MATLAB). These are used "
+               "by world2cam\n\n4 233.41 144.47 -14.9 -19.2 \n\n#center: \"row\" and "
+               "\"column\", starting from 0 (C convention)\n\n383.625312 517.187075\n\n"
+               "#affine parameters \"c\", \"d\", \"e\"\n\n0.999614 0.000307 -0.000397\n\n"
+               "#image size: \"height\" and \"width\"\n\n768 1024\n\n");
+    wp_lens o;
+    wp_status st = wp_lens_read(&o, tpath("calib_results.txt"), &err);
+    CHECK(st == WP_OK && o.cls == &wp_proj_ocamcalib && fabs(o.f.cx - 517.687075) < 1e-9 &&
+              fabs(o.f.cy - 384.125312) < 1e-9 && o.f.coef[0] == -1.604316e+02 &&
+              o.f.coef[4] == 1.416045e-08 && o.f.coef[5] == 0.999614 &&
+              o.f.coef[7] == -0.000397,
+          "OCamCalib calib_results.txt: %s", st ? err.msg : "wrong values");
+    write_text(tpath("bad.json"), "{\"model\": \"polynomial\"}");
+    CHECK(wp_lens_read(&o, tpath("bad.json"), &err) == WP_ERR_DATA,
+          "a polynomial without coefficients is refused");
+    remove_scratch();
 }
 
 /* A synthetic sky photograph: a disc of centre (cx, cy), radius r in a
@@ -635,6 +711,7 @@ int main(void)
     circles();
     hard_circles();
     calibrated_models();
+    lens_files();
     reorient();
     skycam();
     return check_finish("fisheye");

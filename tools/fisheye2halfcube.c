@@ -144,7 +144,8 @@ static bool handle(void *ctx, int id, const char *v)
         opt.lens_given = true;
         if (!opt.lens || !wp_fisheye_is(opt.lens))
             cli_usage_error("--lens: unknown lens '%s' (equidistant, equisolid, "
-                            "orthographic, stereographic, polynomial)", v);
+                            "orthographic, stereographic, polynomial, opencv-fisheye, "
+                            "ocamcalib)", v);
         return true;
     case OPT_FOV:
         opt.f.fov = number("fov", v, 1, 360);
@@ -749,7 +750,7 @@ static void apply_lens_file(void)
         opt.f.fov = l.f.fov, opt.fov_given = true;
     if (!opt.north_given)
         opt.f.north = l.f.north, opt.north_given = true;
-    if (opt.f.ncoef == 0 && opt.lens == &wp_proj_polynomial) {
+    if (opt.f.ncoef == 0 && opt.lens == l.cls) {
         opt.f.ncoef = l.f.ncoef;
         memcpy(opt.f.coef, l.f.coef, sizeof opt.f.coef);
     }
@@ -836,7 +837,7 @@ int main(int argc, char **argv)
         cli_usage_error("--ground: a half cube has no ground");
     if (opt.lens == &wp_proj_polynomial && opt.f.ncoef == 0)
         cli_usage_error("--lens polynomial needs --coefficients");
-    if (opt.f.ncoef > 0 && opt.lens != &wp_proj_polynomial)
+    if (opt.f.ncoef > 0 && opt.lens != &wp_proj_polynomial && !opt.lens_file)
         cli_usage_error("--coefficients are for --lens polynomial");
     wp_error err = {0};
     wp_color *color = NULL;

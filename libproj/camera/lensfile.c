@@ -5,9 +5,14 @@
  * object whose values are numbers, strings, arrays of numbers and nested
  * objects (skipped, as is any key it does not know, so files may carry
  * notes and the fit's report). Numbers go through strtod, strings may
- * not hold escapes other than \" and \\. The writer prints one line, every
- * number with 17 significant digits, so a file read back gives the same
- * lens; outputs carry the same line, shorter, as worldproj:lens-file.
+ * not hold escapes other than \" and \\. The files calibration tools
+ * export are read too, told apart by their contents: OpenCV's
+ * cv::FileStorage (YAML or JSON) with K and D, whose pixel centres are on
+ * integers (ours at i + ½: the centre gains ½), and OCamCalib's
+ * calib_results.txt, whose centre is (row, column) from 0. The writer
+ * prints one line, every number with 17 significant digits, so a file
+ * read back gives the same lens; outputs carry the same line, shorter, as
+ * worldproj:lens-file.
  */
 #include "wp_fisheye.h"
 
@@ -189,7 +194,8 @@ wp_status wp_lens_parse(wp_lens *l, const char *text, const char *name, wp_error
             if (!c || !wp_fisheye_is(c))
                 return wp_error_set(err, WP_ERR_DATA,
                                     "%s: unknown lens model '%s' (equidistant, equisolid, "
-                                    "orthographic, stereographic, polynomial)", ps.name, m);
+                                    "orthographic, stereographic, polynomial, "
+                                    "opencv-fisheye, ocamcalib)", ps.name, m);
             l->cls = c;
             model = true;
         } else if (!strcmp(key, "center") || !strcmp(key, "tilt")) {
@@ -223,10 +229,116 @@ wp_status wp_lens_parse(wp_lens *l, const char *text, const char *name, wp_error
     }
     if (!model)
         return bad(&ps, "it has no \"model\"");
+    bool coefs = l->cls == &wp_proj_polynomial || l->cls == &wp_proj_opencv_fisheye ||
+                 l->cls == &wp_proj_ocamcalib;
     if (l->cls == &wp_proj_polynomial && l->f.ncoef == 0)
         return bad(&ps, "a polynomial lens needs \"coefficients\"");
-    if (l->cls != &wp_proj_polynomial)
+    if (!coefs)
         l->f.ncoef = 0;
+    return WP_OK;
+}
+
+/* The numbers of the array after "data" that follows `key` (OpenCV's
+ * FileStorage, YAML or JSON: "K: !!opencv-matrix ... data: [ ... ]" or
+ * "\"K\": { ..., \"data\": [ ... ] }"); false when there is none. */
+static bool opencv_matrix(const char *text, const char *const keys[], double *v, int max,
+                          int *n)
+{
+    for (int k = 0; keys[k]; k++) {
+        size_t len = strlen(keys[k]);
+        for (const char *p = strstr(text, keys[k]); p; p = strstr(p + 1, keys[k])) {
+            bool start = p == text || !(isalnum((unsigned char)p[-1]) || p[-1] == '_');
+            const char *q = p + len;
+            if (*q == '"')
+                q++;
+            while (*q == ' ' || *q == '\t')
+                q++;
+            if (!start || *q != ':')
+                continue;
+            const char *d = strstr(q, "data");
+            const char *br = d ? strchr(d, '[') : NULL;
+            if (!br)
+                return false;
+            parser ps = {br, "", NULL};
+            wp_error e;
+            ps.err = &e;
+            return numbers(&ps, v, max, n) == WP_OK;
+        }
+    }
+    return false;
+}
+
+/* OpenCV's fisheye calibration as cv::FileStorage writes it: K (3×3) and
+ * D (k1 … k4), under those names or camera_matrix /
+ * distortion_coefficients. OpenCV's pixel centres are on integers. */
+static wp_status read_opencv(wp_lens *l, const char *text, const char *name, wp_error *err)
+{
+    static const char *const kk[] = {"K", "camera_matrix", "cameraMatrix", NULL};
+    static const char *const dk[] = {"D", "distortion_coefficients", "dist_coeffs",
+                                     "distCoeffs", NULL};
+    double K[9], D[8];
+    int nk, nd;
+    if (!opencv_matrix(text, kk, K, 9, &nk) || nk != 9 ||
+        !opencv_matrix(text, dk, D, 8, &nd) || nd != 4)
+        return wp_error_set(err, WP_ERR_DATA,
+                            "%s: an OpenCV file without a 3×3 K (camera_matrix) and a "
+                            "fisheye D of four coefficients", name);
+    if (!(K[0] > 0 && K[4] > 0) || K[3] != 0 || K[6] != 0 || K[7] != 0 || K[8] != 1)
+        return wp_error_set(err, WP_ERR_DATA, "%s: K is not a camera matrix", name);
+    wp_lens_init(l);
+    l->cls = &wp_proj_opencv_fisheye;
+    l->center = true;
+    l->f.cx = K[2] + 0.5;
+    l->f.cy = K[5] + 0.5;
+    l->f.ncoef = 7;
+    double c[7] = {K[0], D[0], D[1], D[2], D[3], K[4], K[1]};
+    memcpy(l->f.coef, c, sizeof c);
+    return WP_OK;
+}
+
+/* OCamCalib's calib_results.txt: after '#' comment lines, the direct
+ * polynomial (its length, then a0 a1 …), the inverse one (skipped), the
+ * centre as row and column from 0, the affine c d e, the image size. */
+static wp_status read_ocamcalib(wp_lens *l, const char *text, const char *name,
+                                wp_error *err)
+{
+    double v[64];
+    int n = 0;
+    for (const char *p = text; *p && n < 64;) {
+        if (*p == '#') {
+            p = strchr(p, '\n');
+            if (!p)
+                break;
+            continue;
+        }
+        char *end;
+        double x = strtod(p, &end);
+        if (end == p) {
+            p++;
+            continue;
+        }
+        v[n++] = x;
+        p = end;
+    }
+    int np = n > 0 ? (int)v[0] : 0;
+    int ni = n > np + 1 ? (int)v[np + 1] : -1, at = np + 2 + ni;
+    if (np < 2 || ni < 0 || n < at + 5 || v[0] != np || v[np + 1] != ni)
+        return wp_error_set(err, WP_ERR_DATA, "%s: not an OCamCalib calib_results.txt", name);
+    if (np > 5)
+        return wp_error_set(err, WP_ERR_DATA,
+                            "%s: a direct polynomial of %d terms (up to 5 are read)", name, np);
+    wp_lens_init(l);
+    l->cls = &wp_proj_ocamcalib;
+    l->center = true;
+    l->f.cy = v[at] + 0.5;     /* row */
+    l->f.cx = v[at + 1] + 0.5; /* column */
+    l->f.ncoef = 8;
+    for (int i = 0; i < np; i++)
+        l->f.coef[i] = v[1 + i];
+    l->f.coef[5] = v[at + 2];
+    l->f.coef[6] = v[at + 3];
+    l->f.coef[7] = v[at + 4];
+    l->f.fov = 180;
     return WP_OK;
 }
 
@@ -242,6 +354,11 @@ wp_status wp_lens_read(wp_lens *l, const char *path, wp_error *err)
     if (more)
         return wp_error_set(err, WP_ERR_DATA, "%s: a lens file is under 64 KiB", path);
     buf[n] = 0;
+    /* By their contents: OpenCV's FileStorage, OCamCalib's text, ours. */
+    if (strstr(buf, "opencv-matrix") || !strncmp(buf, "%YAML", 5))
+        return read_opencv(l, buf, path, err);
+    if (strstr(buf, "#polynomial coefficients for the DIRECT mapping function"))
+        return read_ocamcalib(l, buf, path, err);
     return wp_lens_parse(l, buf, path, err);
 }
 
