@@ -23,7 +23,8 @@ enum {
     OPT_TILT,
     OPT_CENTER,
     OPT_RADIUS,
-    OPT_BACKGROUND
+    OPT_BACKGROUND,
+    OPT_LENS_FILE
 };
 
 typedef struct options {
@@ -35,6 +36,7 @@ typedef struct options {
     double coef[WP_FISHEYE_MAX_COEF];
     bool background;
     float bg[3];
+    const char *lens_file;
     seq_opts seq;
 } options;
 
@@ -64,6 +66,9 @@ static const cli_option own[] = {
     {OPT_CENTER, "center", 0, "X,Y",
      "centre of the image circle in pixels of the frame (default: the preset's)"},
     {OPT_RADIUS, "radius", 0, "R", "radius of the image circle in pixels (default: the preset's)"},
+    {OPT_LENS_FILE, "lens-file", 0, "FILE",
+     "the lens from a lens file (JSON, or OpenCV's or OCamCalib's calibration): "
+     "model, coefficients, fov, centre, radius, tilt; options beside it win"},
     {OPT_BACKGROUND, "background", 0, "R,G,B",
      "linear colour outside the circle, opaque (default: transparent, alpha 0)"},
     SEQ_OPTIONS,
@@ -104,7 +109,8 @@ static bool handle(void *ctx, int id, const char *v)
         opt.lens = wp_proj_find(v);
         if (!opt.lens || !wp_fisheye_is(opt.lens))
             cli_usage_error("--lens: unknown lens '%s' (equidistant, equisolid, "
-                            "orthographic, stereographic, polynomial)", v);
+                            "orthographic, stereographic, polynomial, opencv-fisheye, "
+                            "ocamcalib)", v);
         return true;
     case OPT_FOV: opt.fov = seq_number("fov", v, 1, 360); opt.fov_given = true; return true;
     case OPT_COEF: parse_list("coefficients", v, opt.coef, WP_FISHEYE_MAX_COEF, &opt.ncoef); return true;
@@ -126,6 +132,7 @@ static bool handle(void *ctx, int id, const char *v)
             opt.bg[i] = (float)xy[i];
         opt.background = true;
         return true;
+    case OPT_LENS_FILE: opt.lens_file = v; return true;
     default: return seq_handle(&opt.seq, id, v);
     }
 }
@@ -184,6 +191,11 @@ static wp_status tag(wp_image *img, const wp_proj *dst, const wp_dome *d, wp_err
         s = wp_meta_set(&img->meta, "worldproj:north", v[2], err);
     if (s == WP_OK)
         s = wp_meta_set(&img->meta, "worldproj:circle", v[3], err);
+    wp_lens l = {.cls = dst->cls, .f = f, .center = true, .tilt = {d->tilt, 0}};
+    char json[WP_META_VALUE_SIZE];
+    wp_lens_format(&l, NULL, 9, json, sizeof json);
+    if (s == WP_OK)
+        s = wp_meta_set(&img->meta, "worldproj:lens-file", json, err);
     return s;
 }
 
@@ -253,12 +265,39 @@ static wp_status frame(void *ctx, int fr, const char *outp, int threads, bool pr
     return seq_frame_done(&O, s, outp, out, count, &cur, &still, err);
 }
 
+/* A lens file's values where the command line gave none; its north is
+ * not used (a dome master's orientation is fulldome practice's), its
+ * pitch is the dome's tilt. */
+static void apply_lens_file(void)
+{
+    wp_lens l;
+    wp_error err = {0};
+    if (wp_lens_read(&l, opt.lens_file, &err) != WP_OK)
+        cli_fail(&err);
+    if (!opt.lens)
+        opt.lens = l.cls;
+    if (!opt.fov_given && l.f.fov > 0)
+        opt.fov = l.f.fov, opt.fov_given = true;
+    if (!opt.tilt_given && l.tilt[0] != 0)
+        opt.tilt = l.tilt[0], opt.tilt_given = true;
+    if (!opt.center_given && l.center)
+        opt.cx = l.f.cx, opt.cy = l.f.cy, opt.center_given = true;
+    if (!(opt.radius > 0) && l.f.radius > 0 && l.f.ncoef == 0)
+        opt.radius = l.f.radius;
+    if (opt.ncoef == 0 && opt.lens == l.cls) {
+        opt.ncoef = l.f.ncoef;
+        memcpy(opt.coef, l.f.coef, sizeof opt.coef);
+    }
+}
+
 int main(int argc, char **argv)
 {
     cli_parse(&tool, argc, argv, &O);
+    if (opt.lens_file)
+        apply_lens_file();
     if (opt.lens == &wp_proj_polynomial && opt.ncoef == 0)
         cli_usage_error("--lens polynomial needs --coefficients");
-    if (opt.ncoef > 0 && opt.lens != &wp_proj_polynomial)
+    if (opt.ncoef > 0 && opt.lens != &wp_proj_polynomial && !opt.lens_file)
         cli_usage_error("--coefficients are for --lens polynomial");
     return seq_main(&O, &opt.seq, &path, &still, frame);
 }

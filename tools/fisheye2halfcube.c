@@ -328,6 +328,14 @@ static wp_status convert(const char *in, const char *outp, int threads, bool pro
             f.cx = circle ? c[0] : 0.5 * img->width, f.cy = circle ? c[1] : 0.5 * img->height;
         if (!(f.radius > 0))
             f.radius = circle ? c[2] : 0.5 * (img->width < img->height ? img->width : img->height);
+        /* A calibrated lens comes whole, coefficients included. */
+        wp_lens tl;
+        wp_error terr;
+        if (!opt.lens_given && (v = wp_meta_get(&img->meta, "worldproj:lens-file")) &&
+            wp_lens_parse(&tl, v, name, &terr) == WP_OK && tl.cls == lcls && tl.f.ncoef > 0) {
+            f.ncoef = tl.f.ncoef;
+            memcpy(f.coef, tl.f.coef, sizeof f.coef);
+        }
     } else if (f.ncoef == 0 && !(f.radius > 0 && opt.center_given)) {
         if ((s = wp_fisheye_find_circle(img, &found, err)) != WP_OK)
             goto done;

@@ -160,6 +160,12 @@ check "the dome master read back needs no --north" sh -c 'fisheye2halfcube --siz
 fisheye2halfcube --lens equidistant --size 64 dm.exr dm_wrong.exr >/dev/null 2>&1
 checks=$((checks + 1))
 if env WPCHECK_SKIP_BELOW=5 wpcheck directions dm_wrong.exr 2 >/dev/null; then fail "the dome master's own geometry is not what makes it right"; fi
+# cube2omnimax --lens-file: a polynomial dome master, its lens carried
+# whole (worldproj:lens-file), read back with no options.
+printf '{"model": "polynomial", "coefficients": [38, 3, -1.5], "fov": 180}' > poly_lens.json
+check "cube2omnimax --lens-file" cube2omnimax --lens-file poly_lens.json --center 64,64 --size 128 dcube.exr dmp.exr
+check "…tagged with its lens" sh -c 'wpcheck info dmp.exr | grep -q "worldproj:lens-file={\"model\": \"polynomial\".*\"coefficients\": \[38, 3, -1.5\]"'
+check "the polynomial dome master read back with no options" sh -c 'fisheye2halfcube --size 32 dmp.exr dmp_half.exr && env WPCHECK_SKIP_BELOW=5 wpcheck directions dmp_half.exr 0.6'
 # Tilt correction: a camera pitched 10° (or rolled 8°) off the zenith,
 # made by envgen with that rotation, comes back level with the inverse
 # --rotate. Measured: worst 1.0° (rim pixels; the part of the sky the tilted
