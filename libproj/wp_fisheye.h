@@ -169,6 +169,28 @@ size_t wp_lens_format(const wp_lens *l, const wp_calib_error *fit, int digits, c
 wp_status wp_lens_write(const wp_lens *l, const wp_calib_error *fit, const char *path,
                         wp_error *err);
 
+/* The sun's position (sun.c: NREL's SPA, Reda & Andreas 2004, ±0.0003°
+ * from the year −2000 to 6000). A time is its civil date and time in a
+ * zone `timezone` hours east of UT (0 for UTC), with ΔUT1 = UT1 − UTC
+ * (seconds, |ΔUT1| < 1; 0 is within 0.004°) and ΔT = TT − UT1 (seconds;
+ * about 69 s in the 2020s). */
+typedef struct wp_sun_time {
+    int year, month, day, hour, minute;
+    double second, timezone, delta_ut1, delta_t;
+} wp_sun_time;
+
+typedef struct wp_site {
+    double latitude, longitude; /* degrees, north and east positive */
+    double elevation;           /* metres */
+    double pressure;            /* mbar; ≤ 0: 1010 */
+    double temperature;         /* °C; NaN: 10 */
+} wp_site;
+
+/* Fills the topocentric zenith angle (refraction included) and the
+ * azimuth from north through east, degrees. WP_ERR_USAGE out of range. */
+wp_status wp_sun_position(const wp_sun_time *t, const wp_site *site, double *zenith,
+                          double *azimuth, wp_error *err);
+
 /* Adds an alpha channel to img in place (when it has none): 1 where p (of
  * img's size) has a direction at the pixel's centre, 0 elsewhere, with the
  * colour there set to 0 (colour is premultiplied), so that what is

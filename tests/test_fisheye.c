@@ -272,6 +272,29 @@ static void lens_files(void)
     remove_scratch();
 }
 
+/* NREL's SPA against the paper's own example (Reda & Andreas 2004,
+ * Table A5.1): 2003-10-17 12:30:30 at −7 h, ΔUT1 0, ΔT 67 s, lat 39.742476,
+ * lon −105.1786, 1830.14 m, 820 mbar, 11 °C → zenith 50.11162°, azimuth
+ * 194.34024°; and the sun near noon at the equator on an equinox. */
+static void sun(void)
+{
+    wp_sun_time t = {2003, 10, 17, 12, 30, 30, -7, 0, 67};
+    wp_site site = {39.742476, -105.1786, 1830.14, 820, 11};
+    double z, a;
+    wp_error err;
+    CHECK(wp_sun_position(&t, &site, &z, &a, &err) == WP_OK, "%s", err.msg);
+    printf("sun: SPA example zenith %.5f° (paper 50.11162°), azimuth %.5f° (paper 194.34024°)\n",
+           z, a);
+    CHECK(fabs(z - 50.11162) < 1e-5 && fabs(a - 194.34024) < 1e-5,
+          "SPA example: zenith %.6f azimuth %.6f", z, a);
+    wp_sun_time eq = {2024, 3, 20, 12, 7, 0, 0, 0, 69};
+    wp_site e0 = {0, 0, 0, 1010, 10};
+    wp_sun_position(&eq, &e0, &z, &a, &err);
+    CHECK(z < 0.5, "equinox noon at 0°, 0°: zenith %.3f°", z);
+    t.year = 7000;
+    CHECK(wp_sun_position(&t, &site, &z, &a, &err) == WP_ERR_USAGE, "year 7000 refused");
+}
+
 /* A synthetic sky photograph: a disc of centre (cx, cy), radius r in a
  * w × h dark frame, antialiased by 4×4 supersampling, with vignetting,
  * dark trees round part of the horizon, a sun on the rim (its glare
@@ -712,6 +735,7 @@ int main(void)
     hard_circles();
     calibrated_models();
     lens_files();
+    sun();
     reorient();
     skycam();
     return check_finish("fisheye");

@@ -2,13 +2,14 @@
 # circle, circle.c; EXIF orientation and the coverage alpha of a map that
 # does not cover the sphere, photo.c) and frames out (dome presets, camera
 # paths and motion blur, frames.c). The lens from calibration maps:
-# calib.c; lens files (JSON): lensfile.c.
+# calib.c; lens files (JSON): lensfile.c; the sun's position: sun.c.
 # Public headers: wp_fisheye.h (circles, orientation), wp_frames.h.
 # May use: sampling, proj, core.
 libproj_sources += files(
   'circle.c',
   'calib.c',
   'lensfile.c',
+  'sun.c',
   'photo.c',
   'frames.c',
 )
