@@ -191,6 +191,27 @@ typedef struct wp_site {
 wp_status wp_sun_position(const wp_sun_time *t, const wp_site *site, double *zenith,
                           double *azimuth, wp_error *err);
 
+/* Self-calibration from the sun (suncal.c). wp_sun_find: the sun in a
+ * frame, the centroid of the brightest pixels inside circle c when they
+ * form one small disc; WP_ERR_DATA when they do not (cloud, no sun). */
+wp_status wp_sun_find(const wp_image *img, const wp_circle *c, double *x, double *y,
+                      wp_error *err);
+
+/* One frame's sun: where it is in the frame, and where it truly is
+ * (wp_sun_position), degrees. */
+typedef struct wp_sun_obs {
+    double x, y, zenith, azimuth;
+} wp_sun_obs;
+
+/* Fits the camera to m sun observations from frames of width × height:
+ * the polynomial lens of `degree` (1 … 5) coefficients, its centre, north
+ * and tilt (pitch, roll as --rotate 0,PITCH,ROLL corrects it), starting
+ * from *lens (centre, north, tilt, and its coefficients or, without, the
+ * equidistant law of its radius and field); *lens gets the fit and
+ * residual[i] (when not NULL) frame i's error in degrees. */
+wp_status wp_sun_calibrate(const wp_sun_obs *obs, int m, int width, int height, int degree,
+                           wp_lens *lens, double *residual, wp_error *err);
+
 /* Adds an alpha channel to img in place (when it has none): 1 where p (of
  * img's size) has a direction at the pixel's centre, 0 elsewhere, with the
  * colour there set to 0 (colour is premultiplied), so that what is

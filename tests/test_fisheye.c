@@ -295,6 +295,111 @@ static void sun(void)
     CHECK(wp_sun_position(&t, &site, &z, &a, &err) == WP_ERR_USAGE, "year 7000 refused");
 }
 
+/* Self-calibration on a synthetic day: frames of a known tilted camera
+ * (polynomial lens, centre, north, tilt) at Brétigny on 2025-07-06, a sun
+ * every 20 minutes at SPA's positions, drawn as a small bright disc on a
+ * dim sky with noise; the sun found in each, the camera fitted from a
+ * rough start (frame centre, north 15° off, level, equidistant). */
+static void sun_day(void)
+{
+    const int W = 600, H = 500;
+    wp_lens truth;
+    wp_lens_init(&truth);
+    truth.cls = &wp_proj_polynomial;
+    truth.f = (wp_fisheye){.cx = 303.4, .cy = 247.8, .fov = 180, .north = 134.96, .ncoef = 3,
+                           .coef = {150, 4, -3}};
+    truth.tilt[0] = 1.2, truth.tilt[1] = -0.8;
+    wp_proj tp;
+    wp_error err = {0};
+    wp_proj_init(&tp, &wp_proj_polynomial, W, H, &err);
+    wp_fisheye_set(&tp, &truth.f, &err);
+    double R[3][3];
+    wp_rotation_from_ypr(R, 0, truth.tilt[0], truth.tilt[1]);
+    wp_site site = {48.600518, 2.346795, 90, 1010, 20};
+    wp_sun_obs obs[64];
+    int m = 0;
+    double worst_find = 0;
+    wp_circle circle = {.cx = truth.f.cx, .cy = truth.f.cy, .radius = 236};
+    for (int minute = 4 * 60; minute < 20 * 60 && m < 64; minute += 20) {
+        wp_sun_time t = {2025, 7, 6, minute / 60, minute % 60, 0, 0, 0, 69};
+        double z, a;
+        wp_sun_position(&t, &site, &z, &a, &err);
+        if (z > 88)
+            continue;
+        double d[3] = {-sin(z * M_PI / 180) * sin(a * M_PI / 180), cos(z * M_PI / 180),
+                       sin(z * M_PI / 180) * cos(a * M_PI / 180)}, c[3], sx, sy;
+        for (int k = 0; k < 3; k++)
+            c[k] = R[k][0] * d[0] + R[k][1] * d[1] + R[k][2] * d[2];
+        int pl;
+        if (!wp_proj_from_dir(&tp, c, &pl, &sx, &sy, NULL))
+            continue;
+        wp_image *img;
+        wp_image_create(&img, W, H, 3, &err);
+        for (int y = 0; y < H; y++)
+            for (int x = 0; x < W; x++) {
+                double rr = hypot(x + 0.5 - circle.cx, y + 0.5 - circle.cy), v = 0;
+                if (rr < circle.radius)
+                    v = 0.2 + 0.02 * (urand() - 0.5);
+                if (hypot(x + 0.5 - sx, y + 0.5 - sy) < 6)
+                    for (int j = 0; j < 4; j++) /* the sun's disc, 3 px, antialiased */
+                        for (int i = 0; i < 4; i++)
+                            v += hypot(x + (i + 0.5) / 4 - sx, y + (j + 0.5) / 4 - sy) < 3
+                                     ? 0.8 / 16 : 0;
+                for (int k = 0; k < 3; k++)
+                    wp_image_pixel(img, x, y)[k] = (float)fmin(v, 1.0);
+            }
+        double fx, fy;
+        if (wp_sun_find(img, &circle, &fx, &fy, &err) == WP_OK) {
+            worst_find = fmax(worst_find, hypot(fx - sx, fy - sy));
+            obs[m++] = (wp_sun_obs){fx, fy, z, a};
+        }
+        wp_image_destroy(img);
+    }
+    CHECK(m >= 30 && worst_find < 0.5, "sun found in %d frames, worst %.2f px off", m,
+          worst_find);
+    wp_lens fit;
+    wp_lens_init(&fit);
+    fit.f = (wp_fisheye){.cx = W / 2.0, .cy = H / 2.0, .radius = 236, .fov = 180, .north = 120};
+    double res[64];
+    CHECK(wp_sun_calibrate(obs, m, W, H, 3, &fit, res, &err) == WP_OK, "sun fit: %s", err.msg);
+    double worst = 0;
+    for (int i = 0; i < m; i++)
+        worst = fmax(worst, res[i]);
+    printf("sun day: %d frames (sun found within %.2f px); fitted centre (%.2f, %.2f) true "
+           "(%.2f, %.2f), north %.2f° (%.2f°), tilt %.2f°, %.2f° (%.2f°, %.2f°); worst frame "
+           "residual %.4f°\n", m, worst_find, fit.f.cx, fit.f.cy, truth.f.cx, truth.f.cy,
+           fit.f.north, truth.f.north, fit.tilt[0], fit.tilt[1], truth.tilt[0], truth.tilt[1],
+           worst);
+    /* The residuals are the finding's error: up to 0.3 px, 0.11° at this
+     * lens's 2.6 px per degree. */
+    CHECK(worst < 0.15, "sun fit: worst frame residual %.3f°", worst);
+    CHECK(hypot(fit.f.cx - truth.f.cx, fit.f.cy - truth.f.cy) < 0.5 &&
+              fabs(fit.f.north - truth.f.north) < 0.1 &&
+              fabs(fit.tilt[0] - truth.tilt[0]) < 0.15 && fabs(fit.tilt[1] - truth.tilt[1]) < 0.15,
+          "sun fit: the camera recovered");
+    /* Over the sky the sun crossed (zenith 25° … 88°, all azimuths it
+     * took), the fitted camera's directions against the true one's. */
+    wp_proj fp;
+    wp_proj_init(&fp, &wp_proj_polynomial, W, H, &err);
+    wp_fisheye_set(&fp, &fit.f, &err);
+    double Rf[3][3], dev = 0;
+    wp_rotation_from_ypr(Rf, 0, fit.tilt[0], fit.tilt[1]);
+    for (int i = 0; i < m; i++) {
+        double d[3], c[3], x, y, q[3];
+        int pl;
+        double z = obs[i].zenith * M_PI / 180, a = obs[i].azimuth * M_PI / 180;
+        d[0] = -sin(z) * sin(a), d[1] = cos(z), d[2] = sin(z) * cos(a);
+        for (int k = 0; k < 3; k++)
+            c[k] = R[k][0] * d[0] + R[k][1] * d[1] + R[k][2] * d[2];
+        wp_proj_from_dir(&tp, c, &pl, &x, &y, NULL); /* the true pixel */
+        wp_proj_to_dir(&fp, 0, x, y, c, NULL);
+        for (int k = 0; k < 3; k++)
+            q[k] = Rf[0][k] * c[0] + Rf[1][k] * c[1] + Rf[2][k] * c[2];
+        dev = fmax(dev, acos(fmin(1.0, q[0] * d[0] + q[1] * d[1] + q[2] * d[2])) * 180 / M_PI);
+    }
+    CHECK(dev < 0.1, "sun fit against the true camera along the sun's path: %.3f°", dev);
+}
+
 /* A synthetic sky photograph: a disc of centre (cx, cy), radius r in a
  * w × h dark frame, antialiased by 4×4 supersampling, with vignetting,
  * dark trees round part of the horizon, a sun on the rim (its glare
@@ -736,6 +841,7 @@ int main(void)
     calibrated_models();
     lens_files();
     sun();
+    sun_day();
     reorient();
     skycam();
     return check_finish("fisheye");

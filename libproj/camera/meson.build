@@ -2,7 +2,8 @@
 # circle, circle.c; EXIF orientation and the coverage alpha of a map that
 # does not cover the sphere, photo.c) and frames out (dome presets, camera
 # paths and motion blur, frames.c). The lens from calibration maps:
-# calib.c; lens files (JSON): lensfile.c; the sun's position: sun.c.
+# calib.c; lens files (JSON): lensfile.c; the sun's position: sun.c;
+# the camera calibrated from the sun: suncal.c.
 # Public headers: wp_fisheye.h (circles, orientation), wp_frames.h.
 # May use: sampling, proj, core.
 libproj_sources += files(
@@ -10,6 +11,7 @@ libproj_sources += files(
   'calib.c',
   'lensfile.c',
   'sun.c',
+  'suncal.c',
   'photo.c',
   'frames.c',
 )
