@@ -26,7 +26,8 @@
  * Parameters live in wp_proj.param[] at the indices below; wp_proj_init
  * leaves them zero, which means: the circle centred in the image with a
  * radius of half the shorter side, a 180° field, north 0 and, for the
- * polynomial, the equidistant law. Centre and radius are in pixels of the
+ * polynomial, the equidistant law. A lens with coefficients (polynomial,
+ * opencv-fisheye, ocamcalib) always takes its centre from the parameters. Centre and radius are in pixels of the
  * plane they were given for (the border rule is clamping, so mip levels
  * never evaluate them).
  */
@@ -72,21 +73,144 @@ wp_status wp_fisheye_set(wp_proj *p, const wp_fisheye *f, wp_error *err);
  * ρ(θmax)). */
 void wp_fisheye_get(const wp_proj *p, wp_fisheye *f);
 
+/* An image circle found in a photograph. */
+typedef struct wp_circle {
+    double cx, cy, radius; /* pixels, area convention */
+    double rms;            /* RMS distance of the supporting edge points, px */
+    /* The share of the rim, where the frame shows it, on which a sharp
+     * edge was found on this circle (0 … 1): 1 for a clean circle, lower
+     * where trees, buildings, the ground or a sun hide it. */
+    double coverage;
+    /* How far the circle can be trusted (0 … 1): the coverage, lowered
+     * when the edges scatter about it or the supporting arcs are few. */
+    double confidence;
+} wp_circle;
+
+/* Below this confidence wp_fisheye_find_circle refuses the circle. */
+#define WP_CIRCLE_MIN_CONFIDENCE 0.5
+
 /* Finds the image circle of a circular fisheye: the bright disc in a dark
  * surround. The surround's level and noise are taken from the image's
- * corners (which must be outside the circle); every row is scanned from
- * each end and every column from top and bottom for the first run of
- * pixels clearly brighter than the surround, the edge is placed where the
- * brightness crosses half-way to the level just inside, and a circle is
- * fitted to those points, iteratively dropping points far from it (a sun,
- * a bright sky or flare touching the rim, trees, dust). Edges on the
- * frame's own border are not the circle's and are ignored, so circles cut
- * by the frame are found as well. Vignetting only lowers the level inside.
- * Fills the centre (pixels, area convention) and radius; *rms gets the
- * fit's RMS residual in pixels (may be NULL). WP_ERR_DATA when there is no
- * dark surround or too few edge points. */
-wp_status wp_fisheye_find_circle(const wp_image *img, double *cx, double *cy,
-                                 double *radius, double *rms, wp_error *err);
+ * corners (which must be outside the circle). A first circle comes from
+ * the first lit pixels of every row and column (from both ends); then,
+ * along 1440 rays from it, every sharp fall of brightness outward is a
+ * candidate, and the circle that the most rays agree on (RANSAC over the
+ * candidates, each ray counted once, weighted by its edge's sharpness) is
+ * refitted on its own points. A sun, its bloom or a smear column, a halo
+ * round the lens, trees, buildings and the ground hiding parts of the rim
+ * are each a minority of rays the fit ignores; vignetting only lowers the
+ * level inside. Edges on the frame's own border are not the circle's, so
+ * circles cut by the frame are found as well.
+ *
+ * Fills *c (also on WP_ERR_DATA after a fit, for reports). WP_ERR_DATA
+ * when there is no dark surround, too few edge points, or the circle is
+ * doubtful (confidence below WP_CIRCLE_MIN_CONFIDENCE): the message says
+ * so and names --center and --radius. */
+wp_status wp_fisheye_find_circle(const wp_image *img, wp_circle *c, wp_error *err);
+
+/* Calibration maps (calib.c): per pixel, the zenith angle and the azimuth
+ * (from north, through east) in degrees of what it sees, in the first
+ * channel of two images of the photograph's size; a pixel is not
+ * calibrated where either is negative, NaN or out of range. */
+typedef struct wp_calib_error {
+    size_t pixels;           /* calibrated pixels compared (a subsample) */
+    double median, p95, max; /* angle between the maps' and the lens's
+                                directions, degrees */
+} wp_calib_error;
+
+/* Maps read as integers become degrees: value × scale, with the type's
+ * largest value (255, 65535) marking pixels not calibrated (NaN), as
+ * calibration tools write them. Float maps are multiplied by scale when
+ * it is positive and left alone otherwise. WP_ERR_USAGE for an integer
+ * map without a scale. */
+wp_status wp_calibration_scale(wp_image *map, double scale, wp_error *err);
+
+/* The polynomial lens (centre, north, coefficients, field) that best
+ * fits the maps, its axis the zenith; *fit its error against them. */
+wp_status wp_calibration_fit(const wp_image *zen, const wp_image *azi, wp_fisheye *f,
+                             wp_calib_error *fit, wp_error *err);
+
+/* The error of lens p (bound to the maps' size) against the maps. */
+wp_status wp_calibration_measure(const wp_proj *p, const wp_image *zen, const wp_image *azi,
+                                 wp_calib_error *out, wp_error *err);
+
+/* Lens files (lensfile.c): a fisheye's geometry as JSON, what every
+ * fisheye tool reads (--lens-file) and writes (--write-lens):
+ *
+ *   { "model": "polynomial",          equidistant, equisolid, orthographic,
+ *                                     stereographic or polynomial
+ *     "center": [1210.09, 1032.53],   pixels from the top left, area
+ *                                     convention (pixel centres at i + ½)
+ *     "radius": 825.4,                of the image circle at fov / 2, px
+ *     "fov": 180,                     degrees across the circle
+ *     "north": 134.96,                azimuth of the image's up direction
+ *     "tilt": [0, 0],                 pitch and roll of the camera, degrees,
+ *                                     as --rotate 0,PITCH,ROLL corrects it
+ *     "coefficients": [c1, c2, …],    polynomial: ρ px = c1·θ + c2·θ² + …
+ *     "fit": { … } }                  optional: how well it fits (ignored)
+ *
+ * Unknown keys are ignored. */
+typedef struct wp_lens {
+    const wp_proj_class *cls; /* a lens class */
+    wp_fisheye f;
+    bool center;              /* the file gave the centre */
+    double tilt[2];           /* pitch, roll (degrees) */
+} wp_lens;
+
+void wp_lens_init(wp_lens *l); /* equidistant, 180°, nothing given */
+wp_status wp_lens_parse(wp_lens *l, const char *text, const char *name, wp_error *err);
+wp_status wp_lens_read(wp_lens *l, const char *path, wp_error *err);
+/* l (and fit, when not NULL, as "fit") as one line of JSON, numbers with
+ * `digits` significant digits, into buf (snprintf's rules; returns the
+ * length it needs). */
+size_t wp_lens_format(const wp_lens *l, const wp_calib_error *fit, int digits, char *buf,
+                      size_t size);
+/* Writes l (and fit) to path, atomically, with 17 digits. */
+wp_status wp_lens_write(const wp_lens *l, const wp_calib_error *fit, const char *path,
+                        wp_error *err);
+
+/* The sun's position (sun.c: NREL's SPA, Reda & Andreas 2004, ±0.0003°
+ * from the year −2000 to 6000). A time is its civil date and time in a
+ * zone `timezone` hours east of UT (0 for UTC), with ΔUT1 = UT1 − UTC
+ * (seconds, |ΔUT1| < 1; 0 is within 0.004°) and ΔT = TT − UT1 (seconds;
+ * about 69 s in the 2020s). */
+typedef struct wp_sun_time {
+    int year, month, day, hour, minute;
+    double second, timezone, delta_ut1, delta_t;
+} wp_sun_time;
+
+typedef struct wp_site {
+    double latitude, longitude; /* degrees, north and east positive */
+    double elevation;           /* metres */
+    double pressure;            /* mbar; ≤ 0: 1010 */
+    double temperature;         /* °C; NaN: 10 */
+} wp_site;
+
+/* Fills the topocentric zenith angle (refraction included) and the
+ * azimuth from north through east, degrees. WP_ERR_USAGE out of range. */
+wp_status wp_sun_position(const wp_sun_time *t, const wp_site *site, double *zenith,
+                          double *azimuth, wp_error *err);
+
+/* Self-calibration from the sun (suncal.c). wp_sun_find: the sun in a
+ * frame, the centroid of the brightest pixels inside circle c when they
+ * form one small disc; WP_ERR_DATA when they do not (cloud, no sun). */
+wp_status wp_sun_find(const wp_image *img, const wp_circle *c, double *x, double *y,
+                      wp_error *err);
+
+/* One frame's sun: where it is in the frame, and where it truly is
+ * (wp_sun_position), degrees. */
+typedef struct wp_sun_obs {
+    double x, y, zenith, azimuth;
+} wp_sun_obs;
+
+/* Fits the camera to m sun observations from frames of width × height:
+ * the polynomial lens of `degree` (1 … 5) coefficients, its centre, north
+ * and tilt (pitch, roll as --rotate 0,PITCH,ROLL corrects it), starting
+ * from *lens (centre, north, tilt, and its coefficients or, without, the
+ * equidistant law of its radius and field); *lens gets the fit and
+ * residual[i] (when not NULL) frame i's error in degrees. */
+wp_status wp_sun_calibrate(const wp_sun_obs *obs, int m, int width, int height, int degree,
+                           wp_lens *lens, double *residual, wp_error *err);
 
 /* Adds an alpha channel to img in place (when it has none): 1 where p (of
  * img's size) has a direction at the pixel's centre, 0 elsewhere, with the
