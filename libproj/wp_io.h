@@ -11,7 +11,17 @@
  * into memory and written only once encoding has succeeded. Files are
  * written to a unique temporary name in the target's directory, flushed,
  * and renamed over the target only when complete, so a failure never
- * leaves a partial or damaged file.
+ * leaves a partial or damaged file. Every write is checked (a writer of
+ * OpenImageIO's that ignores failures writes through a descriptor that
+ * does not, or its file is read back), so a full disk is WP_ERR_IO.
+ *
+ * What an output name may be, as a shell redirection sees it: a new or
+ * existing regular file (replaced, keeping its mode, and its owner where
+ * the caller may give it; refused when the caller may not write it); a
+ * symbolic link (followed: its final target is replaced, the link stays);
+ * a FIFO or a character device (written to as a stream, like standard
+ * output, in the format its name or the options say, else EXR).
+ * Directories, block devices and sockets are refused (WP_ERR_CANTCREATE).
  *
  * Metadata: the EXR `envmap` attribute maps to "envmap" = "latlong" |
  * "cube"; attributes named "worldproj:*" are carried as strings both ways.
@@ -66,17 +76,26 @@ wp_status wp_image_read_memory(wp_image **out, const void *data, size_t size,
                                const char *name, const wp_read_options *opt,
                                wp_error *err);
 
+/* Outputs written together: files written with a set in their options
+ * stay under their temporary names, complete and flushed, until
+ * wp_output_set_commit renames them all (in the order written); destroy
+ * removes those not committed. Streams (standard output, FIFOs) are
+ * written at once. So a failure on the third of six faces replaces none. */
+typedef struct wp_output_set wp_output_set;
+
 typedef struct wp_write_options {
     wp_pixeltype type;       /* UNKNOWN: follow img->type (float if unknown too) */
     const char *format;      /* for "-" or to override the extension ("exr", "png", ...); NULL: from the name, EXR for "-" */
     const char *compression; /* EXR: "none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab" (another is WP_ERR_USAGE); NULL: "zip" (files), "none" (pipes) */
     bool allow_terminal;     /* false: refuse to write binary to a terminal */
-    /* Called with the name of the temporary file as soon as it exists and
-     * with NULL once it has been renamed or removed, so that a tool's
-     * signal handler can remove it (NULL: no calls). */
-    void (*temp_file)(void *user, const char *name);
+    /* Called with the name of each temporary file, exists true as soon as
+     * it exists and false once it has been renamed or removed, so that a
+     * tool's signal handler can remove it (NULL: no calls). Several may
+     * exist at once (a set, threads). */
+    void (*temp_file)(void *user, const char *name, bool exists);
     void *temp_user;
     int threads; /* encoding threads where the writer is threaded (PNG); 0: one per core */
+    wp_output_set *set; /* NULL: each file renamed when complete */
 } wp_write_options;
 
 void wp_write_options_init(wp_write_options *opt);
@@ -95,10 +114,37 @@ wp_status wp_image_write(const wp_image *img, const char *path,
  * 1 × 1: levels past the n given are 2 × 2 box reductions of the last.
  * When levels[0] has "envmap" = "cube" (an N × 6N strip) the file gets the
  * `envmap` cube attribute ("textureformat" "CubeFace Environment") and an
- * N × N display window. Files only (WP_ERR_CANTCREATE for "-"); written
- * to a temporary name and renamed when complete. */
+ * N × N display window. Written to a temporary name and renamed when
+ * complete; to "-" or another stream through a file in $TMPDIR that has
+ * no name (a tiled file is written by seeking), copied once complete. */
 wp_status wp_image_write_mipmap(wp_image *const levels[], int n, const char *path,
                                 const wp_write_options *opt, wp_error *err);
+
+wp_status wp_output_set_create(wp_output_set **out, wp_error *err);
+/* Renames every file of the set over its target. Only a failing rename
+ * (after every file was written) can leave the set part committed; the
+ * message names the file. */
+wp_status wp_output_set_commit(wp_output_set *set, wp_error *err);
+/* Removes the files not committed and frees the set (NULL: nothing). */
+void wp_output_set_destroy(wp_output_set *set);
+
+/* The checks a write would make before it writes, made before any work:
+ * what the name is (see above: a missing directory, a directory, a file
+ * the caller may not write, a terminal for "-"), and for an image
+ * (image true) whether its format can be written. WP_ERR_CANTCREATE with
+ * the reason. Nothing is created or opened. */
+wp_status wp_output_check(const char *path, bool image, const wp_write_options *opt,
+                          wp_error *err);
+
+/* Writes size bytes (a text file beside an image) to path by the same
+ * rules as an image: "-", a stream, or a temporary file renamed when
+ * complete (with opt->set, when the set is committed). */
+wp_status wp_output_write_bytes(const void *data, size_t size, const char *path,
+                                const wp_write_options *opt, wp_error *err);
+
+/* False when the format of this name (or `format`) cannot hold alpha
+ * (JPEG, Radiance HDR, PNM): the caller decides what to write instead. */
+bool wp_io_holds_alpha(const char *path, const char *format);
 
 /* The pixel type a file of this name (or of `format`, if not NULL) will
  * hold when `requested` is asked for: the nearest the format allows

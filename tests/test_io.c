@@ -711,11 +711,16 @@ static void test_failures(void)
     CHECK(strncmp(err.msg, nodir, strlen(nodir)) == 0, "message: %s", err.msg);
     CHECK(!exists(nodir), "file written without a directory");
 
-    /* A directory, a device, an unknown extension as the target. */
+    /* A directory, a device, an unknown extension as the target: a
+     * character device is written to as a stream (and /dev/full has no
+     * room), never replaced. */
     s = wp_image_write(src, scratch, NULL, &err);
     CHECK(s == WP_ERR_CANTCREATE, "directory target: status %d", s);
     s = wp_image_write(src, "/dev/full", NULL, &err);
-    CHECK(s == WP_ERR_CANTCREATE, "device target: status %d (%s)", s, err.msg);
+    CHECK(s == WP_ERR_IO && strstr(err.msg, "No space left"), "device target: status %d (%s)",
+          s, err.msg);
+    struct stat dev;
+    CHECK(stat("/dev/full", &dev) == 0 && S_ISCHR(dev.st_mode), "/dev/full replaced");
     s = wp_image_write(src, tpath("out.nosuchformat"), NULL, &err);
     CHECK(s == WP_ERR_CANTCREATE, "unknown format: status %d", s);
     CHECK(!wp_io_can_write("x.nosuchformat"), "can write .nosuchformat");
@@ -853,13 +858,15 @@ static void test_data(void)
 static int temp_calls, temp_existed;
 static char temp_seen[512];
 
-static void temp_hook(void *user, const char *name)
+static void temp_hook(void *user, const char *name, bool exists)
 {
     (void)user;
     temp_calls++;
-    if (name) {
+    if (exists) {
         snprintf(temp_seen, sizeof temp_seen, "%s", name);
         temp_existed = access(name, F_OK) == 0;
+    } else if (strcmp(name, temp_seen) != 0) {
+        temp_existed = 0; /* the removal must name the file created */
     }
 }
 
@@ -909,6 +916,104 @@ static void test_limits(void)
     wp_image_destroy(src);
 }
 
+/* A set of outputs: nothing replaced until the commit, then all; a set
+ * destroyed uncommitted leaves the old files and no temporary one. What
+ * output names may be: long names, symlinks, files of other modes, files
+ * that may not be written; the checks made before any work. */
+static void test_outputs(void)
+{
+    wp_error err = {0};
+    wp_image *img = NULL;
+    CHECK(wp_image_create(&img, 8, 4, 3, &err) == WP_OK, "%s", err.msg);
+    if (!img)
+        return;
+    char a[512], b[512], old_a[64] = "old a\n", old_b[64] = "old b\n";
+    snprintf(a, sizeof a, "%s", tpath("set_a.exr"));
+    snprintf(b, sizeof b, "%s", tpath("set_b.json"));
+    for (int commit = 0; commit < 2; commit++) {
+        FILE *f = fopen(a, "w");
+        fputs(old_a, f);
+        fclose(f);
+        f = fopen(b, "w");
+        fputs(old_b, f);
+        fclose(f);
+        wp_output_set *set = NULL;
+        CHECK(wp_output_set_create(&set, &err) == WP_OK, "%s", err.msg);
+        wp_write_options wo;
+        wp_write_options_init(&wo);
+        wo.set = set;
+        CHECK(wp_image_write(img, a, &wo, &err) == WP_OK, "set: %s", err.msg);
+        CHECK(wp_output_write_bytes("{}\n", 3, b, &wo, &err) == WP_OK, "set: %s", err.msg);
+        char got[64] = "";
+        f = fopen(a, "r");
+        CHECK(f && fgets(got, sizeof got, f) && strcmp(got, old_a) == 0,
+              "set: %s replaced before the commit", a);
+        if (f)
+            fclose(f);
+        if (commit)
+            CHECK(wp_output_set_commit(set, &err) == WP_OK, "commit: %s", err.msg);
+        wp_output_set_destroy(set);
+        wp_image *back = NULL;
+        bool read = wp_image_read(&back, a, NULL, &err) == WP_OK;
+        CHECK(read == (commit == 1), "%s: image %s after %s", a, read ? "there" : "not there",
+              commit ? "the commit" : "destroy");
+        wp_image_destroy(back);
+        f = fopen(b, "r");
+        got[0] = 0;
+        CHECK(f && fgets(got, sizeof got, f) && strcmp(got, commit ? "{}\n" : old_b) == 0,
+              "%s after %s: '%s'", b, commit ? "the commit" : "destroy", got);
+        if (f)
+            fclose(f);
+    }
+    /* No temporary file stays in the scratch directory. */
+    DIR *d = opendir(scratch);
+    struct dirent *e;
+    while (d && (e = readdir(d)))
+        CHECK(e->d_name[0] != '.' || !strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."),
+              "temporary file %s left", e->d_name);
+    if (d)
+        closedir(d);
+
+    /* A 255-byte name: the temporary name must fit too. */
+    char longname[600];
+    int k = snprintf(longname, sizeof longname, "%s/", scratch);
+    for (int i = 0; i < 251; i++)
+        longname[k++] = 'n';
+    snprintf(longname + k, sizeof longname - (size_t)k, ".exr");
+    CHECK(wp_image_write(img, longname, NULL, &err) == WP_OK, "255-byte name: %s", err.msg);
+
+    /* A symlink is followed; the mode of a replaced file kept. */
+    char link[512], real[512];
+    snprintf(real, sizeof real, "%s", tpath("real.exr"));
+    snprintf(link, sizeof link, "%s", tpath("link.exr"));
+    CHECK(symlink("real.exr", link) == 0, "symlink: %s", strerror(errno));
+    CHECK(wp_image_write(img, link, NULL, &err) == WP_OK, "through a symlink: %s", err.msg);
+    struct stat st;
+    CHECK(lstat(link, &st) == 0 && S_ISLNK(st.st_mode), "the symlink was replaced");
+    CHECK(stat(real, &st) == 0 && S_ISREG(st.st_mode), "its target was not written");
+    chmod(real, 0604);
+    CHECK(wp_image_write(img, link, NULL, &err) == WP_OK, "over mode 604: %s", err.msg);
+    CHECK(stat(real, &st) == 0 && (st.st_mode & 0777) == 0604, "mode %o, not 604",
+          (unsigned)(st.st_mode & 0777));
+
+    /* Checks before the work: nothing created. */
+    wp_status s = wp_output_check(tpath("no_dir/x.exr"), true, NULL, &err);
+    CHECK(s == WP_ERR_CANTCREATE && strstr(err.msg, "No such file"), "missing dir: %d %s", s,
+          err.msg);
+    s = wp_output_check(scratch, true, NULL, &err);
+    CHECK(s == WP_ERR_CANTCREATE, "a directory: %d %s", s, err.msg);
+    s = wp_output_check(tpath("x.nosuchformat"), true, NULL, &err);
+    CHECK(s == WP_ERR_CANTCREATE, "unknown format: %d %s", s, err.msg);
+    s = wp_output_check(tpath("x.nosuchformat"), false, NULL, &err);
+    CHECK(s == WP_OK, "a text file: %d %s", s, err.msg);
+    CHECK(wp_output_check(tpath("fine.exr"), true, NULL, &err) == WP_OK, "%s", err.msg);
+    CHECK(access(tpath("fine.exr"), F_OK) != 0, "the check created the file");
+    CHECK(!wp_io_holds_alpha("x.hdr", NULL) && !wp_io_holds_alpha("x.jpg", NULL) &&
+              wp_io_holds_alpha("x.exr", NULL) && wp_io_holds_alpha("x.png", NULL),
+          "alpha: which formats hold it");
+    wp_image_destroy(img);
+}
+
 /* Large images have their pages populated by a thread of image.c's while
  * they are filled: the filler's values must all survive it, written
  * from the first row (the thread starts at the last), from the last
@@ -956,6 +1061,7 @@ int main(int argc, char **argv)
     test_failures();
     test_data();
     test_limits();
+    test_outputs();
     test_populate();
     if (!check_failures)
         remove_scratch();

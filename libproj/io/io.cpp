@@ -346,31 +346,166 @@ wp_status read_file(wp_image **out, const char *path,
 
 /* ---- writing ---------------------------------------------------------- */
 
-wp_status write_stdout(const wp_image *img, const wp_write_options &opt,
-                       wp_error *err)
+/* What an output name stands for: a new or an existing regular file (the
+ * one a chain of symbolic links ends at, so that the link stays a link and
+ * its target is replaced), or a stream (a FIFO or a character device),
+ * written to as it is, as a shell redirection writes to it. */
+struct Target {
+    std::string path, dir; /* the file, and its directory with its '/' ("" for .) */
+    enum Kind { NEW, REGULAR, STREAM } kind = NEW;
+    struct stat st = {};
+};
+
+wp_status cant_create(wp_error *err, const char *name, int e)
 {
-    const char *name = "<stdout>";
-    if (!opt.allow_terminal && ::isatty(1))
+    return wp_error_set(err, WP_ERR_CANTCREATE, "%s: %s", name, std::strerror(e));
+}
+
+std::string dir_of(const std::string &path)
+{
+    size_t slash = path.rfind('/');
+    return slash == std::string::npos ? "" : path.substr(0, slash + 1);
+}
+
+/* Follows path's symbolic links and checks what it ends at as a shell
+ * redirection would before writing: a directory, a block device or a
+ * socket is refused, a file or directory the user may not write too
+ * (WP_ERR_CANTCREATE). Nothing is opened. */
+wp_status resolve_target(const char *path, Target &t, wp_error *err)
+{
+    t.path = path;
+    for (int hops = 0;; hops++) {
+        if (hops > 40)
+            return cant_create(err, path, ELOOP);
+        if (::lstat(t.path.c_str(), &t.st) != 0) {
+            if (errno != ENOENT)
+                return cant_create(err, path, errno);
+            t.kind = Target::NEW;
+            break;
+        }
+        if (!S_ISLNK(t.st.st_mode)) {
+            t.kind = S_ISREG(t.st.st_mode) ? Target::REGULAR : Target::STREAM;
+            break;
+        }
+        char link[4096];
+        ssize_t n = ::readlink(t.path.c_str(), link, sizeof link);
+        if (n < 0 || (size_t)n >= sizeof link)
+            return cant_create(err, path, n < 0 ? errno : ENAMETOOLONG);
+        std::string to(link, (size_t)n);
+        t.path = to[0] == '/' ? to : dir_of(t.path) + to;
+    }
+    t.dir = dir_of(t.path);
+    std::string base = t.path.substr(t.dir.size());
+    if (base.empty() || base == "." || base == ".." || S_ISDIR(t.st.st_mode))
+        return cant_create(err, path, EISDIR);
+    if (t.kind == Target::STREAM) {
+        if (S_ISBLK(t.st.st_mode))
+            return wp_error_set(err, WP_ERR_CANTCREATE,
+                                "%s: a block device: refusing to write an image over it",
+                                path);
+        if (S_ISSOCK(t.st.st_mode))
+            return wp_error_set(err, WP_ERR_CANTCREATE, "%s: a socket", path);
+    }
+    if (t.kind != Target::NEW &&
+        ::faccessat(AT_FDCWD, t.path.c_str(), W_OK, AT_EACCESS) != 0)
+        return cant_create(err, path, errno);
+    /* A file is replaced by a new one made in its directory. */
+    if (t.kind != Target::STREAM &&
+        ::faccessat(AT_FDCWD, t.dir.empty() ? "." : t.dir.c_str(), W_OK | X_OK,
+                    AT_EACCESS) != 0)
+        return cant_create(err, path, errno);
+    return WP_OK;
+}
+
+/* The format a stream gets: the one asked for, else the name's when it
+ * has a known extension, else EXR (as for a pipe). */
+const char *stream_format(const wp_write_options &opt, const char *path)
+{
+    if (opt.format)
+        return opt.format;
+    const char *slash = path ? std::strrchr(path, '/') : nullptr;
+    const char *dot = path ? std::strrchr(slash ? slash + 1 : path, '.') : nullptr;
+    return dot && dot[1] ? dot + 1 : "openexr";
+}
+
+/* A binary image is never written to a terminal (unless asked). */
+wp_status refuse_terminal(int fd, const wp_write_options &opt, const char *name,
+                          wp_error *err)
+{
+    if (!opt.allow_terminal && ::isatty(fd))
         return wp_error_set(err, WP_ERR_CANTCREATE,
                             "%s: refusing to write binary image data to a "
                             "terminal",
                             name);
-    const char *fmt = opt.format ? opt.format : "openexr";
-    std::fflush(stdout);
+    return WP_OK;
+}
+
+/* Encodes img into memory and writes it to fd (standard output, a FIFO, a
+ * device) once complete. */
+wp_status write_stream(const wp_image *img, int fd, const char *fmt,
+                       const wp_write_options &opt, const char *name, wp_error *err)
+{
+    if (refuse_terminal(fd, opt, name, err) != WP_OK)
+        return WP_ERR_CANTCREATE;
     if (const Codec *c = writer_codec(fmt, nullptr))
-        return c->write(img, &opt, true, 1, name, err);
+        return c->write(img, &opt, true, fd, name, err);
     const wp__oiio_api *oiio = wp__oiio(name, err);
     if (!oiio)
         return WP_ERR_CONFIG;
-    return oiio->encode(img, fmt, &opt, true, 1, nullptr, name, err);
+    return oiio->encode(img, fmt, &opt, true, fd, nullptr, name, err);
+}
+
+wp_status write_stdout(const wp_image *img, const wp_write_options &opt,
+                       wp_error *err)
+{
+    std::fflush(stdout);
+    return write_stream(img, 1, opt.format ? opt.format : "openexr", opt, "<stdout>", err);
+}
+
+/* Opens a stream target for writing (a FIFO waits for its reader, as it
+ * does for the shell). */
+int open_stream(const Target &t, const char *path, wp_error *err)
+{
+    int fd;
+    do
+        fd = ::open(t.path.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC);
+    while (fd < 0 && errno == EINTR);
+    if (fd < 0)
+        cant_create(err, path, errno);
+    return fd;
+}
+
+/* The temporary files made for one set of outputs, renamed together. */
+struct Pending {
+    std::string tmp, path, dir;
+    void (*hook)(void *, const char *, bool);
+    void *user;
+};
+
+} // namespace
+
+struct wp_output_set {
+    std::vector<Pending> items;
+};
+
+namespace {
+
+void fsync_dir(const std::string &dir)
+{
+    int dfd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dfd >= 0) {
+        (void)::fsync(dfd);
+        ::close(dfd);
+    }
 }
 
 /* A unique temporary file beside a target (named like it, with its
  * extension, so that a writer choosing its format by name sees the same
- * one), which commit() gives the target's mode, fsyncs and renames over
- * the target; until then the destructor removes it. The caller's
- * temp_file hook knows its name while it exists, so that a tool's signal
- * handler can remove it too. */
+ * one; shortened where the name would not fit), which commit() gives the
+ * target's mode and owner, fsyncs and renames over the target (or hands
+ * to opt.set, to be renamed with the others); until then the destructor
+ * removes it. The caller's temp_file hook knows its name while it exists,
+ * so that a tool's signal handler can remove it too. */
 class TempFile {
   public:
     explicit TempFile(const wp_write_options &opt) : opt_(opt) {}
@@ -381,41 +516,37 @@ class TempFile {
         if (!name_.empty()) {
             ::unlink(name_.c_str());
             if (opt_.temp_file)
-                opt_.temp_file(opt_.temp_user, nullptr);
+                opt_.temp_file(opt_.temp_user, name_.c_str(), false);
         }
     }
     TempFile(const TempFile &) = delete;
     TempFile &operator=(const TempFile &) = delete;
 
-    /* Checks what path names and creates the file (WP_ERR_CANTCREATE). */
-    wp_status create(const char *path, wp_error *err)
+    /* Creates the file for a target that resolve_target accepted
+     * (WP_ERR_CANTCREATE). */
+    wp_status create(const Target &t, const char *path, wp_error *err)
     {
-        path_ = path;
-        exists_ = ::stat(path, &st_) == 0;
-        if (exists_ && S_ISDIR(st_.st_mode))
-            return wp_error_set(err, WP_ERR_CANTCREATE, "%s: %s", path,
-                                std::strerror(EISDIR));
-        if (exists_ && !S_ISREG(st_.st_mode))
-            return wp_error_set(err, WP_ERR_CANTCREATE,
-                                "%s: not a regular file", path);
-        size_t slash = path_.rfind('/');
-        dir_ = slash == std::string::npos ? "" : path_.substr(0, slash + 1);
-        std::string base = slash == std::string::npos ? path_ : path_.substr(slash + 1);
-        if (base.empty())
-            return wp_error_set(err, WP_ERR_CANTCREATE, "%s: %s", path,
-                                std::strerror(EISDIR));
+        t_ = t;
+        name_of_ = path;
+        std::string base = t.path.substr(t.dir.size());
         size_t dot = base.rfind('.');
         std::string ext = dot == std::string::npos || dot == 0 ? "" : base.substr(dot);
-        std::string tmpl = dir_ + "." + base + ".XXXXXX" + ext;
+        long max = ::pathconf(t.dir.empty() ? "." : t.dir.c_str(), _PC_NAME_MAX);
+        size_t room = (size_t)(max > 0 ? max : 255);
+        /* "." + base + ".XXXXXX" + ext must fit in a name. */
+        if (ext.size() + 8 >= room)
+            ext.clear();
+        if (1 + base.size() + 7 + ext.size() > room)
+            base.resize(room - 8 - ext.size());
+        std::string tmpl = t.dir + "." + base + ".XXXXXX" + ext;
         std::vector<char> tmp(tmpl.begin(), tmpl.end());
         tmp.push_back('\0');
-        fd_ = ::mkstemps(tmp.data(), (int)ext.size());
+        fd_ = ::mkostemps(tmp.data(), (int)ext.size(), O_CLOEXEC);
         if (fd_ < 0)
-            return wp_error_set(err, WP_ERR_CANTCREATE, "%s: %s", path,
-                                std::strerror(errno));
+            return cant_create(err, path, errno);
         name_ = tmp.data();
         if (opt_.temp_file)
-            opt_.temp_file(opt_.temp_user, name_.c_str());
+            opt_.temp_file(opt_.temp_user, name_.c_str(), true);
         return WP_OK;
     }
     int fd() const { return fd_; }
@@ -423,52 +554,110 @@ class TempFile {
 
     wp_status commit(wp_error *err)
     {
-        const char *path = path_.c_str();
-        mode_t mode = exists_ ? (st_.st_mode & 07777) : (mode_t)wp__new_file_mode();
+        const char *path = name_of_.c_str();
+        mode_t mode = (mode_t)wp__new_file_mode();
+        if (t_.kind == Target::REGULAR) {
+            /* The replaced file's owner (as root) and mode; set-id bits only
+             * where the owner is the same. */
+            mode = t_.st.st_mode & 0777;
+            struct stat now;
+            if ((t_.st.st_uid != ::geteuid() || t_.st.st_gid != ::getegid()) &&
+                ::fchown(fd_, t_.st.st_uid, t_.st.st_gid) != 0) {
+                /* not ours to give away: the new file stays the user's */
+            }
+            if (::fstat(fd_, &now) == 0 && now.st_uid == t_.st.st_uid &&
+                now.st_gid == t_.st.st_gid)
+                mode = t_.st.st_mode & 07777;
+        }
         if (::fchmod(fd_, mode) != 0 || ::fsync(fd_) != 0)
-            return wp_error_set(err, WP_ERR_IO, "%s: %s", path, std::strerror(errno));
+            return wp__write_failed(err, path, errno);
         int rc = ::close(fd_);
         fd_ = -1;
-        if (rc != 0 || ::rename(name_.c_str(), path) != 0)
-            return wp_error_set(err, WP_ERR_IO, "%s: %s", path, std::strerror(errno));
-        name_.clear();
-        if (opt_.temp_file)
-            opt_.temp_file(opt_.temp_user, nullptr);
-        /* Make the rename durable too; a failure here loses nothing written. */
-        int dfd = ::open(dir_.empty() ? "." : dir_.c_str(),
-                         O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-        if (dfd >= 0) {
-            (void)::fsync(dfd);
-            ::close(dfd);
+        if (rc != 0)
+            return wp__write_failed(err, path, errno);
+        Pending p = {name_, t_.path, t_.dir, opt_.temp_file, opt_.temp_user};
+        if (opt_.set) {
+            opt_.set->items.push_back(p);
+            name_.clear();
+            return WP_OK;
         }
+        if (::rename(name_.c_str(), t_.path.c_str()) != 0)
+            return wp_error_set(err, WP_ERR_IO, "%s: %s", path, std::strerror(errno));
+        if (opt_.temp_file)
+            opt_.temp_file(opt_.temp_user, name_.c_str(), false);
+        name_.clear();
+        /* Make the rename durable too; a failure here loses nothing written. */
+        fsync_dir(t_.dir);
         return WP_OK;
     }
 
   private:
     const wp_write_options &opt_;
-    std::string path_, dir_, name_;
-    struct stat st_;
-    bool exists_ = false;
+    Target t_;
+    std::string name_of_, name_;
     int fd_ = -1;
 };
+
+/* Writes an output through write(fd, tname): a stream target directly
+ * (stream(fd) given the opened stream), a file through a TempFile. */
+template <class File, class Stream>
+wp_status write_target(const char *path, const wp_write_options &opt, wp_error *err,
+                       File file, Stream stream)
+{
+    Target t;
+    wp_status s = resolve_target(path, t, err);
+    if (s != WP_OK)
+        return s;
+    if (t.kind == Target::STREAM) {
+        int fd = open_stream(t, path, err);
+        if (fd < 0)
+            return WP_ERR_CANTCREATE;
+        s = stream(fd);
+        if (::close(fd) != 0 && s == WP_OK)
+            s = wp__write_failed(err, path, errno);
+        return s;
+    }
+    TempFile tmp(opt);
+    if ((s = tmp.create(t, path, err)) != WP_OK)
+        return s;
+    s = file(tmp.fd(), tmp.name());
+    return s != WP_OK ? s : tmp.commit(err);
+}
 
 wp_status write_file(const wp_image *img, const char *path,
                      const wp_write_options &opt, wp_error *err)
 {
-    TempFile tmp(opt);
-    wp_status s = tmp.create(path, err);
-    if (s != WP_OK)
-        return s;
-    if (const Codec *c = writer_codec(opt.format, path)) {
-        s = c->write(img, &opt, false, tmp.fd(), path, err);
-        return s != WP_OK ? s : tmp.commit(err);
-    }
-    const wp__oiio_api *oiio = wp__oiio(path, err);
+    return write_target(
+        path, opt, err,
+        [&](int fd, const char *tname) -> wp_status {
+            if (const Codec *c = writer_codec(opt.format, path))
+                return c->write(img, &opt, false, fd, path, err);
+            const wp__oiio_api *oiio = wp__oiio(path, err);
+            if (!oiio)
+                return WP_ERR_CONFIG;
+            return oiio->encode(img, opt.format ? opt.format : path, &opt, false, fd,
+                                tname, path, err);
+        },
+        [&](int fd) { return write_stream(img, fd, stream_format(opt, path), opt, path, err); });
+}
+
+/* What the output checks say about a format: a format we cannot write
+ * (WP_ERR_CANTCREATE). */
+wp_status check_format(const char *format, const char *path, const char *name,
+                       wp_error *err)
+{
+    const char *what = format ? format : path;
+    if (writer_codec(format, path))
+        return WP_OK;
+    const wp__oiio_api *oiio = wp__oiio(name, err);
     if (!oiio)
         return WP_ERR_CONFIG;
-    s = oiio->encode(img, opt.format ? opt.format : path, &opt, false, tmp.fd(),
-                     tmp.name(), path, err);
-    return s != WP_OK ? s : tmp.commit(err);
+    if (oiio->output_type(what, WP_TYPE_FLOAT) == WP_TYPE_UNKNOWN)
+        return format ? wp_error_set(err, WP_ERR_CANTCREATE,
+                                     "%s: cannot write format '%s'", name, format)
+                      : wp_error_set(err, WP_ERR_CANTCREATE,
+                                     "%s: cannot write files of this kind", name);
+    return WP_OK;
 }
 
 wp_status check_image(const wp_image *img, wp_error *err)
@@ -500,6 +689,21 @@ wp_read_options read_options(const wp_read_options *opt)
     return o;
 }
 
+/* Runs f(name, options) for an output path with the caller's options
+ * (defaults for NULL), exceptions stopped. */
+template <class F>
+wp_status guarded_write(const char *path, const wp_write_options *opt, wp_error *err, F f)
+{
+    const char *name = is_stdio(path) ? "<stdout>" : path;
+    return wp__guarded(name, err, [&]() -> wp_status {
+        wp_write_options o;
+        wp_write_options_init(&o);
+        if (opt)
+            o = *opt;
+        return f(name, o);
+    });
+}
+
 } // namespace
 
 extern "C" {
@@ -523,6 +727,7 @@ void wp_write_options_init(wp_write_options *opt)
     opt->allow_terminal = false;
     opt->temp_file = nullptr;
     opt->temp_user = nullptr;
+    opt->set = nullptr;
 }
 
 wp_status wp_image_read(wp_image **out, const char *path,
@@ -553,18 +758,97 @@ wp_status wp_image_read_memory(wp_image **out, const void *data, size_t size,
 wp_status wp_image_write(const wp_image *img, const char *path,
                          const wp_write_options *opt, wp_error *err)
 {
-    const char *name = is_stdio(path) ? "<stdout>" : path;
-    return wp__guarded(name, err, [&]() -> wp_status {
-        wp_write_options o;
-        wp_write_options_init(&o);
-        if (opt)
-            o = *opt;
+    return guarded_write(path, opt, err, [&](const char *name, const wp_write_options &o) -> wp_status {
         wp_status s = check_image(img, err);
         if (s != WP_OK)
             return wp_error_prefix(err, name);
         return is_stdio(path) ? write_stdout(img, o, err)
                               : write_file(img, path, o, err);
     });
+}
+
+wp_status wp_output_check(const char *path, bool image, const wp_write_options *opt,
+                          wp_error *err)
+{
+    return guarded_write(path, opt, err, [&](const char *name, const wp_write_options &o) -> wp_status {
+        if (is_stdio(path)) {
+            if (refuse_terminal(1, o, name, err) != WP_OK)
+                return WP_ERR_CANTCREATE;
+            return !image ? WP_OK : check_format(o.format ? o.format : "openexr", path, name, err);
+        }
+        Target t;
+        wp_status s = resolve_target(path, t, err);
+        if (s != WP_OK || !image)
+            return s;
+        if (t.kind == Target::STREAM)
+            return check_format(stream_format(o, path), nullptr, name, err);
+        return check_format(o.format, path, name, err);
+    });
+}
+
+wp_status wp_output_write_bytes(const void *data, size_t size, const char *path,
+                                const wp_write_options *opt, wp_error *err)
+{
+    return guarded_write(path, opt, err, [&](const char *name, const wp_write_options &o) -> wp_status {
+        if (is_stdio(path)) {
+            std::fflush(stdout);
+            return wp__write_bytes(1, data, size, name, err);
+        }
+        auto bytes = [&](int fd) { return wp__write_bytes(fd, data, size, path, err); };
+        return write_target(path, o, err, [&](int fd, const char *) { return bytes(fd); },
+                            bytes);
+    });
+}
+
+wp_status wp_output_set_create(wp_output_set **out, wp_error *err)
+{
+    *out = nullptr;
+    return wp__guarded("output set", err, [&]() -> wp_status {
+        *out = new wp_output_set;
+        return WP_OK;
+    });
+}
+
+/* Renames every file in order; after a failed rename the rest are
+ * removed (by destroy) and the error names the file. */
+wp_status wp_output_set_commit(wp_output_set *set, wp_error *err)
+{
+    std::vector<std::string> dirs;
+    while (!set->items.empty()) {
+        Pending &p = set->items.front();
+        if (::rename(p.tmp.c_str(), p.path.c_str()) != 0)
+            return wp_error_set(err, WP_ERR_IO, "%s: %s", p.path.c_str(),
+                                std::strerror(errno));
+        if (p.hook)
+            p.hook(p.user, p.tmp.c_str(), false);
+        if (std::find(dirs.begin(), dirs.end(), p.dir) == dirs.end())
+            dirs.push_back(p.dir);
+        set->items.erase(set->items.begin());
+    }
+    for (const std::string &d : dirs)
+        fsync_dir(d);
+    return WP_OK;
+}
+
+void wp_output_set_destroy(wp_output_set *set)
+{
+    if (!set)
+        return;
+    for (const Pending &p : set->items) {
+        ::unlink(p.tmp.c_str());
+        if (p.hook)
+            p.hook(p.user, p.tmp.c_str(), false);
+    }
+    delete set;
+}
+
+bool wp_io_holds_alpha(const char *path, const char *format)
+{
+    const char *fmt = format ? format : (is_stdio(path) ? "openexr" : nullptr);
+    if (const Codec *c = writer_codec(fmt, path))
+        return c != &codecs[2]; /* JPEG */
+    const wp__oiio_api *oiio = wp__oiio(fmt ? fmt : path, nullptr);
+    return !oiio || oiio->holds_alpha(fmt ? fmt : path);
 }
 
 wp_pixeltype wp_io_output_type(const char *path, const char *format,
@@ -618,6 +902,7 @@ wp_status reduce_level(const wp_image *a, wp_image **out, wp_error *err)
 wp_status write_mipmap(wp_image *const levels[], int n, const char *path,
                        const wp_write_options &opt, wp_error *err)
 {
+    const char *fmt = opt.format ? opt.format : is_stdio(path) ? "openexr" : nullptr;
     std::vector<wp_image *> all(levels, levels + n), owned;
     struct Owned {
         std::vector<wp_image *> &v;
@@ -635,20 +920,58 @@ wp_status write_mipmap(wp_image *const levels[], int n, const char *path,
         owned.push_back(r);
         all.push_back(r);
     }
-    TempFile tmp(opt);
-    wp_status s = tmp.create(path, err);
-    if (s != WP_OK)
+    /* Into fd, a file that tname also names. */
+    auto file = [&](int fd, const char *tname) -> wp_status {
+        if (is_exr(fmt, path))
+            return wp__exr_write_mipmap(all.data(), all.size(), &opt, fd, path, err);
+        const wp__oiio_api *oiio = wp__oiio(path, err);
+        if (!oiio)
+            return WP_ERR_CONFIG;
+        return oiio->write_mipmap(all.data(), all.size(), fmt ? fmt : path, tname, &opt,
+                                  path, err);
+    };
+    /* A tiled file is written by seeking: for a stream, into a file in
+     * $TMPDIR that has no name (nothing to leave behind, whatever kills
+     * us), copied to the stream once complete. */
+    auto stream = [&](int out) -> wp_status {
+        const char *name = out == 1 ? "<stdout>" : path;
+        if (refuse_terminal(out, opt, name, err) != WP_OK)
+            return WP_ERR_CANTCREATE;
+        const char *dir = std::getenv("TMPDIR");
+        std::string d = dir && *dir ? dir : "/tmp";
+        int fd = ::open(d.c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0600);
+        if (fd < 0) {
+            std::string tmpl = d + "/worldproj.XXXXXX";
+            std::vector<char> t(tmpl.begin(), tmpl.end());
+            t.push_back('\0');
+            fd = ::mkostemp(t.data(), O_CLOEXEC);
+            if (fd >= 0)
+                ::unlink(t.data());
+        }
+        if (fd < 0)
+            return cant_create(err, d.c_str(), errno);
+        std::string tname = "/proc/self/fd/" + std::to_string(fd);
+        wp_status s = file(fd, tname.c_str());
+        std::vector<unsigned char> buf((size_t)1 << 20);
+        for (off_t at = 0; s == WP_OK;) {
+            ssize_t got = ::pread(fd, buf.data(), buf.size(), at);
+            if (got < 0 && errno == EINTR)
+                continue;
+            if (got < 0)
+                s = wp__write_failed(err, d.c_str(), errno);
+            if (got <= 0)
+                break;
+            s = wp__write_bytes(out, buf.data(), (size_t)got, name, err);
+            at += got;
+        }
+        ::close(fd);
         return s;
-    if (is_exr(opt.format, path)) {
-        s = wp__exr_write_mipmap(all.data(), all.size(), &opt, tmp.fd(), path, err);
-        return s != WP_OK ? s : tmp.commit(err);
+    };
+    if (is_stdio(path)) {
+        std::fflush(stdout);
+        return stream(1);
     }
-    const wp__oiio_api *oiio = wp__oiio(path, err);
-    if (!oiio)
-        return WP_ERR_CONFIG;
-    s = oiio->write_mipmap(all.data(), all.size(), opt.format ? opt.format : path,
-                           tmp.name(), &opt, path, err);
-    return s != WP_OK ? s : tmp.commit(err);
+    return write_target(path, opt, err, file, stream);
 }
 
 } // namespace
@@ -658,21 +981,12 @@ extern "C" wp_status wp_image_write_mipmap(wp_image *const levels[], int n,
                                            const wp_write_options *opt,
                                            wp_error *err)
 {
-    const char *name = is_stdio(path) ? "<stdout>" : path;
-    return wp__guarded(name, err, [&]() -> wp_status {
-        wp_write_options o;
-        wp_write_options_init(&o);
-        if (opt)
-            o = *opt;
+    return guarded_write(path, opt, err, [&](const char *name, const wp_write_options &o) -> wp_status {
         if (n < 1)
             return wp_error_set(err, WP_ERR_USAGE, "%s: no levels to write", name);
         for (int i = 0; i < n; i++)
             if (check_image(levels[i], err) != WP_OK)
                 return wp_error_prefix(err, name);
-        if (is_stdio(path))
-            return wp_error_set(err, WP_ERR_CANTCREATE,
-                                "%s: a tiled mip-mapped file cannot be written to a pipe "
-                                "(use --levels-template or a file name)", name);
         return write_mipmap(levels, n, path, o, err);
     });
 }

@@ -10,12 +10,17 @@
  * an error that OpenImageIO records while decoding (a truncated JPEG)
  * makes the whole read fail.
  *
- * Writing encodes into memory first when the format can (IOVecOutput
- * proxy) and writes the bytes to the caller's descriptor (standard output
- * or the caller's temporary file); formats without working proxy support
- * are written by OpenImageIO to the temporary file's name instead.
- * Samples are clamped to the output type's largest finite value and NaN
- * becomes 0 before conversion.
+ * Writing to a pipe encodes into memory first (IOVecOutput proxy) and
+ * writes the bytes once complete. Writing to the caller's temporary file
+ * goes through FdProxy, a proxy over its descriptor that records the first
+ * failed write: several of OpenImageIO's writers (BMP, Targa) ignore
+ * failed writes, which on a full disk gave a damaged file and success.
+ * Formats whose writers take no proxy (SGI, FITS, ...) are written to the
+ * temporary file's name and then read back whole: a file that does not
+ * read back as the image's size is a failed write, its cause (a full disk,
+ * the file size limit) found from the file system. Samples are clamped to
+ * the output type's largest finite value and NaN becomes 0 before
+ * conversion.
  *
  * Metadata: OpenImageIO reports the EXR `envmap` attribute as
  * "textureformat" = "LatLong Environment" | "CubeFace Environment", and
@@ -49,7 +54,9 @@
 
 #include <fcntl.h>
 #include <strings.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 using OIIO::ImageInput;
@@ -395,6 +402,123 @@ ImageSpec output_spec(const wp_image *img, const char *format, TypeDesc type,
     return spec;
 }
 
+/* A seekable proxy over a file descriptor (pread and pwrite at the
+ * proxy's position) that remembers the first failed write's errno, which
+ * the writers using it may not check. */
+class FdProxy : public OIIO::Filesystem::IOProxy {
+  public:
+    FdProxy(int fd, const std::string &name) : IOProxy(name, Write), fd_(fd) {}
+    const char *proxytype() const override { return "worldproj-fd"; }
+    size_t write(const void *buf, size_t size) override
+    {
+        size_t n = pwrite(buf, size, m_pos);
+        m_pos += (int64_t)n;
+        return n;
+    }
+    size_t pwrite(const void *buf, size_t size, int64_t offset) override
+    {
+        const char *p = static_cast<const char *>(buf);
+        size_t done = 0;
+        while (done < size && !errno_) {
+            ssize_t w = ::pwrite(fd_, p + done, size - done, (off_t)offset + (off_t)done);
+            if (w < 0 && errno == EINTR)
+                continue;
+            if (w <= 0)
+                errno_ = w < 0 ? errno : EIO;
+            else
+                done += (size_t)w;
+        }
+        return done;
+    }
+    size_t read(void *buf, size_t size) override
+    {
+        size_t n = pread(buf, size, m_pos);
+        m_pos += (int64_t)n;
+        return n;
+    }
+    size_t pread(void *buf, size_t size, int64_t offset) override
+    {
+        ssize_t r = ::pread(fd_, buf, size, (off_t)offset);
+        return r > 0 ? (size_t)r : 0;
+    }
+    size_t size() const override
+    {
+        struct stat st;
+        return ::fstat(fd_, &st) == 0 ? (size_t)st.st_size : 0;
+    }
+    int failed() const { return errno_; }
+
+  private:
+    int fd_;
+    int errno_ = 0;
+};
+
+/* Why a file written by name did not read back: the file system's
+ * answer where it has one (no space left, beyond the file size limit),
+ * else EIO. */
+int written_errno(const char *tname)
+{
+    struct statvfs vfs;
+    struct stat st;
+    struct rlimit lim;
+    if (::statvfs(tname, &vfs) == 0 && vfs.f_bavail == 0)
+        return ENOSPC;
+    if (::stat(tname, &st) == 0 && ::getrlimit(RLIMIT_FSIZE, &lim) == 0 &&
+        lim.rlim_cur != RLIM_INFINITY && (rlim_t)st.st_size >= lim.rlim_cur)
+        return EFBIG;
+    return EIO;
+}
+
+/* Reads a file written by name back whole: it must open as an image of
+ * img's size and decode without error (a writer that ignored a failed
+ * write leaves a short or hollow file). */
+bool reads_back(const char *tname, const wp_image *img)
+{
+    auto in = ImageInput::open(tname);
+    if (!in) {
+        OIIO::geterror();
+        return false;
+    }
+    const ImageSpec &spec = in->spec();
+    if (spec.width != img->width || spec.height != img->height) {
+        in->close();
+        return false;
+    }
+    std::vector<float> px((size_t)spec.width * (size_t)spec.height *
+                          (size_t)spec.nchannels);
+    bool ok = in->read_image(0, 0, 0, spec.nchannels, TypeDesc::FLOAT, px.data());
+    ok = ok && in->geterror().empty();
+    in->close();
+    return ok;
+}
+
+/* Formats whose writers give through FdProxy the bytes (or, for DPX,
+ * whose header holds the time, the pixels) they write by name, checked
+ * against OpenImageIO 2.4. Not TIFF (broken files through any proxy),
+ * not JPEG 2000 (an empty file). */
+bool fd_proxy_works(const char *format)
+{
+    static const char *const ok[] = {"hdr", "bmp", "targa", "pnm", "webp", "gif", "dpx"};
+    for (const char *f : ok)
+        if (std::strcmp(format, f) == 0)
+            return true;
+    return false;
+}
+
+/* A file written by name that did not read back: the cause the file
+ * system gives, else the writer's fault (OpenImageIO 2.4's FITS writer
+ * writes RGB files its reader cannot read). */
+wp_status not_read_back(const char *tname, const std::string &format, const char *name,
+                        wp_error *err)
+{
+    int e = written_errno(tname);
+    if (e != EIO)
+        return wp__write_failed(err, name, e);
+    return wp_error_set(err, WP_ERR_IO,
+                        "%s: the %s file written does not read back whole (the writer "
+                        "failed)", name, format.c_str());
+}
+
 /* Formats whose writers work through an IOVecOutput proxy in OpenImageIO
  * 2.4 (its TIFF writer, for one, produces broken files that way). */
 bool proxy_works(const char *format)
@@ -467,13 +591,27 @@ wp_status encode_to(const wp_image *img, const char *what, const wp_write_option
     wp_status s = check_channels(img, out->format_name(), name, err);
     if (s != WP_OK)
         return s;
-    use_proxy = use_proxy && (pipe || out->set_ioproxy(&vec));
+    /* A file: through FdProxy where the writer is known to write through
+     * one what it writes by name, else by name and read back. */
+    FdProxy fdp(fd, tname ? tname : "");
+    bool to_fd = !pipe && out->supports("ioproxy") && fd_proxy_works(out->format_name()) &&
+                 out->set_ioproxy(&fdp);
+    use_proxy = pipe && use_proxy;
     wp_pixeltype want = opt.type ? opt.type : img->type;
     TypeDesc type = choose_type(out->format_name(), want);
     ImageSpec spec = output_spec(img, out->format_name(), type, opt, pipe);
-    std::string oname = use_proxy ? std::string("out.") + out->format_name() : tname;
+    std::string oname = use_proxy || to_fd ? std::string("out.") + out->format_name() : tname;
     s = encode(*out, oname, spec, img, type, name, err);
+    std::string out_format = out->format_name();
     out.reset();
+    /* A writer that reports no cause (TIFF's "Could not open" on a full
+     * disk): the file system's. */
+    if (s != WP_OK && !pipe && !to_fd && written_errno(tname) != EIO)
+        return wp__write_failed(err, name, written_errno(tname));
+    if (to_fd && fdp.failed())
+        return wp__write_failed(err, name, fdp.failed());
+    if (s == WP_OK && !pipe && !to_fd && !reads_back(tname, img))
+        return not_read_back(tname, out_format, name, err);
     if (s != WP_OK || !use_proxy)
         return s;
     const std::vector<unsigned char> &bytes = vec.buffer();
@@ -519,6 +657,8 @@ wp_status mipmap_to(wp_image *const all[], size_t n, const char *what, const cha
     }
     if (!out->close() && s == WP_OK)
         s = wp_error_set(err, WP_ERR_IO, "%s: %s", name, one_line(out->geterror()).c_str());
+    if (s == WP_OK && !reads_back(tname, all[0]))
+        s = not_read_back(tname, out->format_name(), name, err);
     return s;
 }
 
@@ -567,8 +707,22 @@ wp_pixeltype api_output_type(const char *what, wp_pixeltype requested)
     }
 }
 
+bool api_holds_alpha(const char *what)
+{
+    try {
+        auto out = ImageOutput::create(what);
+        if (!out) {
+            OIIO::geterror();
+            return true;
+        }
+        return out->supports("alpha");
+    } catch (...) {
+        return true;
+    }
+}
+
 const wp__oiio_api table = {WP__OIIO_ABI, api_read, api_encode, api_mipmap,
-                            api_output_type};
+                            api_output_type, api_holds_alpha};
 
 } // namespace
 

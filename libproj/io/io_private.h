@@ -22,7 +22,7 @@
 extern "C" {
 #endif
 
-#define WP__OIIO_ABI 1
+#define WP__OIIO_ABI 2
 #define WP__OIIO_MODULE_SYMBOL "wp__oiio_module"
 
 typedef struct wp__oiio_api {
@@ -45,6 +45,8 @@ typedef struct wp__oiio_api {
                               const char *name, wp_error *err);
     /* UNKNOWN when OpenImageIO cannot write what. */
     wp_pixeltype (*output_type)(const char *what, wp_pixeltype requested);
+    /* False when the format named by what has no alpha (Radiance HDR). */
+    bool (*holds_alpha)(const char *what);
 } wp__oiio_api;
 
 /* The loaded module's table, or NULL with a message naming the module
