@@ -101,3 +101,7 @@ benchmark('motionblur', bench_motionblur, suite : 'bench', timeout : 1800)
 png_speed = executable('png_speed', 'bench/png_speed.c', dependencies : [worldproj_dep])
 benchmark('png-speed', png_speed, suite : 'bench', timeout : 600, depends : [oiio_module])
 subdir('fuzz')
+
+# Outputs: full disks (a tmpfs mounted by the test), odd targets, signals.
+test('cli-outputs', find_program('bash'), args : [files('cli/outputs.sh')],
+     env : test_env, suite : 'cli', timeout : 900, depends : [wpcheck] + tools)

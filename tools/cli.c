@@ -9,6 +9,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -80,15 +81,20 @@ _Noreturn void cli_usage_error(const char *fmt, ...)
     exit(64);
 }
 
-_Noreturn void cli_fail(const wp_error *err)
+int cli_report(const wp_error *err)
 {
     cli_progress_done();
     /* The reader of standard output has gone: that is its choice, not
      * something to report (as a tool killed by SIGPIPE would not). */
     if (err->status == WP_ERR_IO && err->sys_errno == EPIPE)
-        exit(wp_status_exit_code(WP_ERR_IO));
+        return wp_status_exit_code(WP_ERR_IO);
     fprintf(stderr, "%s: %s\n", cli_progname, err->msg[0] ? err->msg : "failed");
-    exit(wp_status_exit_code(err->status ? err->status : WP_ERR_INTERNAL));
+    return wp_status_exit_code(err->status ? err->status : WP_ERR_INTERNAL);
+}
+
+_Noreturn void cli_fail(const wp_error *err)
+{
+    exit(cli_report(err));
 }
 
 static const cli_option *shared_by_id(int id)
@@ -279,25 +285,43 @@ static void apply(const cli_tool *t, cli_opts *o, const cli_option *opt,
     }
 }
 
-/* The temporary output file being written, removed by a fatal signal:
- * the handler may only use async-signal-safe calls (unlink, raise). */
-static char temp_name[4096];
-static volatile sig_atomic_t temp_set;
+/* The temporary output files that exist, removed by a fatal signal: a
+ * slot per file (several at once: threads, a set of faces). The handler
+ * may only use async-signal-safe calls (unlink, raise) and reads the
+ * slots without a lock: a slot is marked in use only once its name is
+ * complete, and unmarked before the name changes. */
+#define TEMP_SLOTS 256
+static char temp_name[TEMP_SLOTS][4096];
+static volatile sig_atomic_t temp_used[TEMP_SLOTS];
+static pthread_mutex_t temp_lock = PTHREAD_MUTEX_INITIALIZER;
 
-static void note_temp(void *user, const char *name)
+static void note_temp(void *user, const char *name, bool exists)
 {
     (void)user;
-    temp_set = 0;
-    if (name && strlen(name) < sizeof temp_name) {
-        memcpy(temp_name, name, strlen(name) + 1);
-        temp_set = 1;
-    }
+    size_t n = strlen(name);
+    if (n >= sizeof temp_name[0])
+        return;
+    pthread_mutex_lock(&temp_lock);
+    for (int i = 0; i < TEMP_SLOTS; i++)
+        if (exists ? !temp_used[i] : temp_used[i] && strcmp(temp_name[i], name) == 0) {
+            if (exists)
+                memcpy(temp_name[i], name, n + 1);
+            temp_used[i] = exists;
+            break;
+        }
+    pthread_mutex_unlock(&temp_lock);
+}
+
+static void remove_temps(void)
+{
+    for (int i = 0; i < TEMP_SLOTS; i++)
+        if (temp_used[i])
+            unlink(temp_name[i]);
 }
 
 static void on_signal(int sig)
 {
-    if (temp_set)
-        unlink(temp_name);
+    remove_temps();
     signal(sig, SIG_DFL);
     raise(sig);
 }
@@ -329,10 +353,11 @@ void cli_parse(const cli_tool *t, int argc, char **argv, cli_opts *o)
     o->supersample = 4;
     o->max_pixels = 1ull << 31;
     wp_rotation_identity(o->rotation);
+    /* The positional arguments are gathered at the front of argv itself
+     * (each at or before its own place, so nothing unread is overwritten):
+     * nothing to allocate, nothing to free. */
     static char *none[1];
-    o->args = argc > 0 ? calloc((size_t)argc, sizeof *o->args) : NULL;
-    if (!o->args)
-        o->args = none;
+    o->args = argc > 1 ? argv + 1 : none;
     const cli_option *list[64];
     int n = collect(t, list, 64);
     bool options_done = false;
@@ -394,6 +419,11 @@ void cli_parse(const cli_tool *t, int argc, char **argv, cli_opts *o)
         cli_check_output_size(o, o->size_h ? o->size_w : 2LL * o->size_w,
                               o->size_h ? o->size_h : o->size_w, 1);
     signal(SIGPIPE, SIG_IGN); /* a closed pipe is an error status, quietly */
+    /* Beyond the file size limit a write fails with EFBIG (an error status,
+     * the temporary file removed) rather than killing us. */
+    signal(SIGXFSZ, SIG_IGN);
+    /* cli_fail exits with files of an uncommitted set still there. */
+    atexit(remove_temps);
     const int fatal[] = {SIGINT, SIGTERM, SIGHUP};
     for (int i = 0; i < 3; i++) {
         struct sigaction sa;
@@ -516,6 +546,7 @@ int cli_convert(const cli_opts *o, const cli_conversion *c, const char *in,
     int nout = 0;
     if (c->out_cls->planes == 6 && o->size_h && o->size_h != o->size_w)
         cli_usage_error("--size: cube faces are square (got %dx%d)", o->size_w, o->size_h);
+    cli_check_outputs(o, outp);
     wp_source *src = cli_load(o, in, c->in_projection, c->in_layout, c->in_fallback, &color,
                               inputs);
     int w, h;
@@ -706,11 +737,56 @@ static bool is_integer(wp_pixeltype t)
     return t == WP_TYPE_UINT8 || t == WP_TYPE_UINT16;
 }
 
+/* A format without alpha (JPEG, Radiance HDR) gets the other channels:
+ * with a warning when alpha held anything but 1 (--background, where a
+ * tool has it, has made it 1). */
+static wp_status drop_alpha(wp_image **img, const char *path, wp_error *err)
+{
+    wp_image *a = *img;
+    if (a->alpha < 0 || a->channels < 2)
+        return WP_OK;
+    bool opaque = true;
+    for (int y = 0; y < a->height && opaque; y++)
+        for (int x = 0; x < a->width; x++)
+            if (wp_image_pixel(a, x, y)[a->alpha] != 1.0f) {
+                opaque = false;
+                break;
+            }
+    wp_image *rgb;
+    wp_status s = wp_image_create(&rgb, a->width, a->height, a->channels - 1, err);
+    if (s != WP_OK)
+        return s;
+    rgb->type = a->type;
+    rgb->alpha = -1;
+    memcpy(rgb->colorspace, a->colorspace, sizeof rgb->colorspace);
+    rgb->meta = a->meta;
+    for (int c = 0, k = 0; c < a->channels; c++)
+        if (c != a->alpha)
+            memcpy(rgb->chname[k++], a->chname[c], sizeof rgb->chname[0]);
+    for (int y = 0; y < a->height; y++) {
+        const float *p = wp_image_pixel(a, 0, y);
+        float *q = wp_image_pixel(rgb, 0, y);
+        for (int x = 0; x < a->width; x++, p += a->channels)
+            for (int c = 0; c < a->channels; c++)
+                if (c != a->alpha)
+                    *q++ = p[c];
+    }
+    if (!opaque) {
+        cli_progress_done();
+        fprintf(stderr, "%s: %s: warning: the format holds no alpha: RGB written, the "
+                        "coverage dropped\n", cli_progname, strcmp(path, "-") ? path : "<stdout>");
+    }
+    *img = rgb;
+    return WP_OK;
+}
+
 static wp_status write_one(const cli_opts *o, const wp_color *color,
-                           const char *path, wp_image *img, wp_error *err)
+                           const char *path, wp_image *img, wp_output_set *set,
+                           wp_error *err)
 {
     wp_write_options wo;
     cli_write_options(o, &wo);
+    wo.set = set;
     wp_pixeltype t = wp_io_output_type(path, o->format, o->type ? o->type : img->type);
     char src_cs_buf[WP_META_VALUE_SIZE] = "";
     const char *src_cs = wp_meta_get(&img->meta, "worldproj:source-colorspace");
@@ -725,29 +801,71 @@ static wp_status write_one(const cli_opts *o, const wp_color *color,
                      : "sRGB";
     wp_meta_remove(&img->meta, "worldproj:source-colorspace");
     wp_status s = WP_OK;
-    if (target)
-        s = wp_color_convert_threads(color, img, target, o->threads, err);
+    wp_image *out = img;
+    if (img->alpha >= 0 && !wp_io_holds_alpha(path, o->format))
+        s = drop_alpha(&out, path, err);
+    if (s == WP_OK && target)
+        s = wp_color_convert_threads(color, out, target, o->threads, err);
     if (s == WP_OK)
-        s = wp_image_write(img, path, &wo, err);
+        s = wp_image_write(out, path, &wo, err);
+    if (out != img)
+        wp_image_destroy(out);
+    return s;
+}
+
+wp_status cli_write_set(const cli_opts *o, const wp_color *color, const char *path,
+                        wp_image *const images[], int count, wp_output_set *set,
+                        wp_error *err)
+{
+    if (count == 1)
+        return write_one(o, color, path, images[0], set, err);
+    if (!cli_is_template(path))
+        return wp_error_set(err, WP_ERR_USAGE,
+                            "%s: six faces need a name with %%s (e.g. sky_%%s.exr)", path);
+    /* The six faces replace the old ones together or not at all. */
+    wp_output_set *own = NULL;
+    wp_status s = set ? WP_OK : wp_output_set_create(&own, err);
+    const wp_layout *L = wp_layout_find("faces");
+    for (int f = 0; f < count && s == WP_OK; f++) {
+        char name[4096];
+        s = expand(name, sizeof name, path, wp_face_tag[L->cell[f].col], err);
+        if (s == WP_OK)
+            s = write_one(o, color, name, images[f], set ? set : own, err);
+    }
+    if (s == WP_OK && own)
+        s = wp_output_set_commit(own, err);
+    wp_output_set_destroy(own);
     return s;
 }
 
 wp_status cli_write(const cli_opts *o, const wp_color *color, const char *path,
                     wp_image *const images[], int count, wp_error *err)
 {
-    if (count == 1)
-        return write_one(o, color, path, images[0], err);
-    if (!cli_is_template(path))
-        return wp_error_set(err, WP_ERR_USAGE,
-                            "%s: six faces need a name with %%s (e.g. sky_%%s.exr)", path);
-    const wp_layout *L = wp_layout_find("faces");
-    for (int f = 0; f < count; f++) {
-        char name[4096];
-        wp_status s = expand(name, sizeof name, path, wp_face_tag[L->cell[f].col], err);
-        if (s == WP_OK)
-            s = write_one(o, color, name, images[f], err);
+    return cli_write_set(o, color, path, images, count, NULL, err);
+}
+
+wp_status cli_check_output(const cli_opts *o, const char *path, bool image, wp_error *err)
+{
+    wp_write_options wo;
+    cli_write_options(o, &wo);
+    char name[4096];
+    if (cli_is_template(path)) { /* the six faces: the first stands for them */
+        wp_status s = expand(name, sizeof name, path, wp_face_tag[0], err);
         if (s != WP_OK)
             return s;
+        path = name;
     }
-    return WP_OK;
+    return wp_output_check(path, image, &wo, err);
+}
+
+void cli_check_outputs_as(const cli_opts *o, const char *path, bool image)
+{
+    wp_error err = {0};
+    if (cli_check_output(o, path, image, &err) != WP_OK)
+        cli_fail(&err);
+}
+
+void cli_check_outputs(const cli_opts *o, const char *path)
+{
+    cli_check_outputs_as(o, path, true);
 }

@@ -96,6 +96,10 @@ _Noreturn void cli_usage_error(const char *fmt, ...)
 /* Prints "tool: message" and exits with the status's code. */
 _Noreturn void cli_fail(const wp_error *err);
 
+/* Prints "tool: message" (nothing for a closed output pipe, EPIPE) and
+ * returns the status's exit code. */
+int cli_report(const wp_error *err);
+
 /* Progress bar on standard error when it is a terminal and not --quiet. */
 void cli_progress(void *user, double fraction);
 void cli_progress_done(void);
@@ -126,6 +130,19 @@ wp_status cli_read(const cli_opts *o, const wp_color *color, const char *path,
  * output colour space when the file's type is an integer one. */
 wp_status cli_write(const cli_opts *o, const wp_color *color, const char *path,
                     wp_image *const images[], int count, wp_error *err);
+
+/* cli_write, with the files left for `set` to commit (NULL: committed
+ * before returning; six faces always together). */
+wp_status cli_write_set(const cli_opts *o, const wp_color *color, const char *path,
+                        wp_image *const images[], int count, wp_output_set *set,
+                        wp_error *err);
+
+/* The checks writing `path` would make (wp_output_check; a %s template by
+ * its first face), to be made before any work: cli_check_outputs exits
+ * through cli_fail when one fails. image false: a text file. */
+wp_status cli_check_output(const cli_opts *o, const char *path, bool image, wp_error *err);
+void cli_check_outputs(const cli_opts *o, const char *path);
+void cli_check_outputs_as(const cli_opts *o, const char *path, bool image);
 
 /* A source from the input images (wp_envmap_source), with the mip pyramid
  * the EWA filter reads when that is the filter. */

@@ -260,5 +260,6 @@ int main(int argc, char **argv)
         cli_usage_error("--lens polynomial needs --coefficients");
     if (opt.ncoef > 0 && opt.lens != &wp_proj_polynomial)
         cli_usage_error("--coefficients are for --lens polynomial");
+    cli_check_outputs(&O, O.pos[1]);
     return seq_main(&O, &opt.seq, &path, &still, frame);
 }

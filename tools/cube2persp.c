@@ -135,5 +135,6 @@ int main(int argc, char **argv)
         cli_usage_error("--fov and --vfov: give one field of view");
     if (O.size_w && !O.size_h)
         O.size_h = (int)lround(O.size_w * 9.0 / 16) > 0 ? (int)lround(O.size_w * 9.0 / 16) : 1;
+    cli_check_outputs(&O, O.pos[1]);
     return seq_main(&O, &opt.seq, &path, &still, frame);
 }

@@ -125,32 +125,6 @@ static bool is_json(const char *path)
     return n > 5 && !strcmp(path + n - 5, ".json");
 }
 
-/* Writes text to path (or standard output) through a temporary name. */
-static wp_status write_text(const char *path, const char *text, wp_error *err)
-{
-    size_t n = strlen(text);
-    if (!strcmp(path, "-")) {
-        if (fwrite(text, 1, n, stdout) != n || fflush(stdout) != 0)
-            return wp_error_set(err, WP_ERR_IO, "<stdout>: %s", strerror(errno));
-        return WP_OK;
-    }
-    char tmp[4096];
-    if (snprintf(tmp, sizeof tmp, "%s.tmpXXXXXX", path) >= (int)sizeof tmp)
-        return wp_error_set(err, WP_ERR_USAGE, "%s: name too long", path);
-    int fd = mkstemp(tmp);
-    if (fd < 0)
-        return wp_error_set(err, WP_ERR_CANTCREATE, "%s: %s", path, strerror(errno));
-    FILE *f = fdopen(fd, "w");
-    bool ok = f && fwrite(text, 1, n, f) == n;
-    ok = f && fclose(f) == 0 && ok;
-    if (!ok || rename(tmp, path) != 0) {
-        int e = errno;
-        unlink(tmp);
-        return wp_error_set(err, WP_ERR_IO, "%s: %s", path, strerror(e));
-    }
-    return WP_OK;
-}
-
 /* A frame's name from a pattern: a run of '#' (the number zero-padded to
  * that many digits) or a printf %d / %0Nd. False when there is none. */
 static bool frame_name(char *buf, size_t size, const char *pattern, int frame)
@@ -236,18 +210,30 @@ static void emit(const cli_opts *o, const frame_in *f, const wp_sh *sh, const ch
     wp_image *outputs[6] = {0};
     int nout = 0;
     wp_source *diffuse = NULL;
+    /* The coefficients and the map replace the old ones together. */
+    wp_output_set *set = NULL;
+    if (wp_output_set_create(&set, &err) != WP_OK)
+        cli_fail(&err);
     if (coeffs || is_json(outp)) {
         const char *names[WP_MAX_CHANNELS];
         for (int c = 0; c < f->like->channels; c++)
             names[c] = f->like->chname[c];
         char *json = NULL;
+        wp_write_options wo;
+        cli_write_options(o, &wo);
+        wo.set = set;
         if (wp_sh_to_json(sh, names, &json, &err) != WP_OK ||
-            write_text(is_json(outp) ? outp : coeffs, json, &err) != WP_OK)
+            wp_output_write_bytes(json, strlen(json), is_json(outp) ? outp : coeffs, &wo,
+                                  &err) != WP_OK)
             cli_fail(&err);
         free(json);
     }
-    if (is_json(outp))
+    if (is_json(outp)) {
+        if (wp_output_set_commit(set, &err) != WP_OK)
+            cli_fail(&err);
+        wp_output_set_destroy(set);
         return;
+    }
     wp_layout custom;
     const wp_layout *L = cli_layout(o, &custom);
     if (!L)
@@ -282,8 +268,10 @@ static void emit(const cli_opts *o, const frame_in *f, const wp_sh *sh, const ch
     for (int i = 0; i < nout; i++)
         if (wp_meta_set(&outputs[i]->meta, "worldproj:diffuse", what, &err) != WP_OK)
             cli_fail(&err);
-    if (cli_write(o, f->color, outp, outputs, nout, &err) != WP_OK)
+    if (cli_write_set(o, f->color, outp, outputs, nout, set, &err) != WP_OK ||
+        wp_output_set_commit(set, &err) != WP_OK)
         cli_fail(&err);
+    wp_output_set_destroy(set);
     for (int i = 0; i < 6; i++)
         wp_image_destroy(outputs[i]);
     wp_source_destroy(diffuse);
@@ -335,6 +323,9 @@ int main(int argc, char **argv)
     const char *in = o.pos[0], *outp = o.pos[1];
     if (context.coeffs && !strcmp(context.coeffs, "-") && !strcmp(outp, "-"))
         cli_usage_error("--coeffs and OUTPUT cannot both be standard output");
+    cli_check_outputs_as(&o, outp, !is_json(outp));
+    if (context.coeffs)
+        cli_check_outputs_as(&o, context.coeffs, false);
     frame_in f = {.exact = context.exact && !is_json(outp)};
     f.need_sh = !f.exact || context.coeffs || is_json(outp);
     if (context.every > 1 && !context.sequence)

@@ -98,6 +98,7 @@ int main(int argc, char **argv)
         cli_usage_error("unknown scene '%s' (grid, sky, gradient, directions, detail)", o.pos[0]);
     scene.kind = (wp_scene_kind)k;
     const char *outp = o.pos[1];
+    cli_check_outputs(&o, outp);
     if (o.filter != WP_FILTER_SUPERSAMPLE && o.filter != WP_FILTER_NEAREST)
         cli_usage_error("--filter: a scene is sampled with supersample or nearest");
 

@@ -204,6 +204,7 @@ int main(int argc, char **argv)
     if (o.size_h && o.size_h != o.size_w)
         cli_usage_error("--size: cells are square");
     const char *in = context.chrome ? NULL : o.pos[0], *outp = o.pos[o.npos - 1];
+    cli_check_outputs(&o, outp);
     wp_error err = {0};
     wp_color *color = NULL, *color2 = NULL;
     wp_image *inputs[6] = {0}, *dimgs[6] = {0}, *img = NULL;

@@ -477,6 +477,69 @@ static char *expand(const char *tmpl, const char *in, int index)
     return out;
 }
 
+/* Makes the directories a batch output's name needs (as mkdir -p), so
+ * that -o 'half/{name}.exr' works without making half/ first; false with
+ * errno set when one cannot be made. */
+static bool make_dirs(const char *out)
+{
+    char dir[4096];
+    const char *slash = strrchr(out, '/');
+    if (!slash || slash == out || (size_t)(slash - out) >= sizeof dir)
+        return true;
+    memcpy(dir, out, (size_t)(slash - out));
+    dir[slash - out] = 0;
+    for (char *p = dir + 1;; p++) {
+        bool end = *p == 0;
+        if (*p == '/' || end) {
+            *p = 0;
+            struct stat st;
+            if (stat(dir, &st) != 0 && mkdir(dir, 0777) != 0 && errno != EEXIST)
+                return false;
+            if (end)
+                return true;
+            *p = '/';
+        }
+    }
+}
+
+static int cmp_job_out(const void *a, const void *b)
+{
+    return strcmp((*(job *const *)a)->out, (*(job *const *)b)->out);
+}
+
+/* Every output checked before any work: two inputs that would write one
+ * file are a usage error; each output's directory is made and the
+ * output checked as a write would check it. Returns 0 or the exit code. */
+static int check_batch_outputs(job *jobs, int n)
+{
+    job **by_out = malloc(sizeof *by_out * (size_t)n);
+    if (!by_out) {
+        fprintf(stderr, "%s: out of memory\n", cli_progname);
+        return 70;
+    }
+    for (int i = 0; i < n; i++)
+        by_out[i] = &jobs[i];
+    qsort(by_out, (size_t)n, sizeof *by_out, cmp_job_out);
+    for (int i = 1; i < n; i++)
+        if (!strcmp(by_out[i - 1]->out, by_out[i]->out)) {
+            fprintf(stderr, "%s: %s: %s and %s would both be written there (use {n} in -o)\n",
+                    cli_progname, by_out[i]->out, by_out[i - 1]->in, by_out[i]->in);
+            free(by_out);
+            return 64;
+        }
+    free(by_out);
+    for (int i = 0; i < n; i++) {
+        wp_error err = {0};
+        if (!make_dirs(jobs[i].out)) {
+            fprintf(stderr, "%s: %s: %s\n", cli_progname, jobs[i].out, strerror(errno));
+            return 73;
+        }
+        if (cli_check_output(&O, jobs[i].out, true, &err) != WP_OK)
+            return cli_report(&err);
+    }
+    return 0;
+}
+
 static int run_batch(void)
 {
     char **ins;
@@ -509,6 +572,9 @@ static int run_batch(void)
         if (!strcmp(b.jobs[i].in, "-") || !strcmp(b.jobs[i].out, "-"))
             cli_usage_error("-o: a batch reads and writes files, not '-'");
     }
+    int bad = check_batch_outputs(b.jobs, n);
+    if (bad)
+        return bad;
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     int total = O.threads ? O.threads : (int)(cores > 0 ? cores : 1);
     int workers = total < n ? total : n;
@@ -536,9 +602,9 @@ static int run_batch(void)
                 fprintf(stderr, "%s: %s -> %s\n", cli_progname, j->report, j->out);
             continue;
         }
-        fprintf(stderr, "%s: %s\n", cli_progname, j->err.msg);
+        int c = cli_report(&j->err);
         if (!failed++)
-            code = wp_status_exit_code(j->status);
+            code = c;
     }
     if (failed)
         fprintf(stderr, "%s: %d of %d files failed\n", cli_progname, failed, n);
@@ -574,6 +640,7 @@ int main(int argc, char **argv)
             cli_usage_error("expected INPUT OUTPUT, or -o TEMPLATE and inputs (got %d "
                             "argument%s)", O.npos, O.npos == 1 ? "" : "s");
         char report[512];
+        cli_check_outputs(&O, O.pos[1]);
         if (convert(O.pos[0], O.pos[1], O.threads, true, report, sizeof report, &err) !=
             WP_OK)
             cli_fail(&err);

@@ -90,37 +90,12 @@ static const cli_tool tool = {
     .ctx = &context,
 };
 
-/* The mip-mapped EXR on standard output: OpenEXR writes tiled files by
- * seeking, so it is made in a temporary file first and then copied. */
-static wp_status write_stdout(wp_image *const levels[], int n, const wp_write_options *wo,
-                              wp_error *err)
+/* Level l's file name: the template's %d replaced by l. */
+static const char *level_name(char *buf, size_t size, int l)
 {
-    const char *dir = getenv("TMPDIR");
-    char tdir[4000], tmp[4096];
-    if (snprintf(tdir, sizeof tdir, "%s/mipcube.XXXXXX", dir && *dir ? dir : "/tmp") >=
-        (int)sizeof tdir)
-        return wp_error_set(err, WP_ERR_CANTCREATE, "TMPDIR: name too long");
-    if (!mkdtemp(tdir))
-        return wp_error_set(err, WP_ERR_CANTCREATE, "%s: %s", tdir, strerror(errno));
-    snprintf(tmp, sizeof tmp, "%s/cube.exr", tdir);
-    wp_status s = wp_image_write_mipmap(levels, n, tmp, wo, err);
-    FILE *f = s == WP_OK ? fopen(tmp, "rb") : NULL;
-    if (s == WP_OK && !f)
-        s = wp_error_set(err, WP_ERR_IO, "%s: %s", tmp, strerror(errno));
-    char buf[1 << 16];
-    size_t got;
-    while (f && s == WP_OK && (got = fread(buf, 1, sizeof buf, f)) > 0)
-        if (fwrite(buf, 1, got, stdout) != got)
-            s = wp_error_set(err, WP_ERR_IO, "<stdout>: %s", strerror(errno));
-    if (f && s == WP_OK && ferror(f))
-        s = wp_error_set(err, WP_ERR_IO, "%s: read failed", tmp);
-    if (s == WP_OK && fflush(stdout) != 0)
-        s = wp_error_set(err, WP_ERR_IO, "<stdout>: %s", strerror(errno));
-    if (f)
-        fclose(f);
-    unlink(tmp);
-    rmdir(tdir);
-    return s;
+    const char *t = context.levels_template, *p = strstr(t, "%d");
+    snprintf(buf, size, "%.*s%d%s", (int)(p - t), t, l, p + 2);
+    return buf;
 }
 
 int main(int argc, char **argv)
@@ -147,10 +122,10 @@ int main(int argc, char **argv)
     if (o.size_w && !wp_prefilter_level_count(o.size_w))
         cli_usage_error("--size: %d is not a power of two", o.size_w);
 
-    if (!strcmp(outp, "-") && isatty(1)) {
-        wp_error_set(&err, WP_ERR_CANTCREATE, "<stdout>: refusing to write an image to a terminal");
-        cli_fail(&err);
-    }
+    char name[4096];
+    cli_check_outputs(&o, outp);
+    if (context.levels_template)
+        cli_check_outputs(&o, level_name(name, sizeof name, 0));
     src = cli_load(&o, in, context.in_projection, NULL, &wp_proj_latlong, &color, inputs);
 
     int w = o.size_w ? o.size_w : cli_pow2_face(src, 1024);
@@ -186,13 +161,15 @@ int main(int argc, char **argv)
                 cli_fail(&err);
         }
     }
+    /* The level files and the mip-mapped file replace the old ones
+     * together. */
+    wp_output_set *set = NULL;
+    if (wp_output_set_create(&set, &err) != WP_OK)
+        cli_fail(&err);
     if (context.levels_template) {
         for (int l = 0; l < levels; l++) {
-            char name[4096];
-            const char *p = strstr(context.levels_template, "%d");
-            snprintf(name, sizeof name, "%.*s%d%s", (int)(p - context.levels_template),
-                     context.levels_template, l, p + 2);
-            if (cli_write(&o, color, name, &joined[l], 1, &err) != WP_OK)
+            if (cli_write_set(&o, color, level_name(name, sizeof name, l), &joined[l], 1, set,
+                              &err) != WP_OK)
                 cli_fail(&err);
         }
         if (strcmp(L->name, "exr"))
@@ -207,9 +184,11 @@ int main(int argc, char **argv)
     }
     wp_write_options wo;
     cli_write_options(&o, &wo);
-    if ((strcmp(outp, "-") ? wp_image_write_mipmap(joined, levels, outp, &wo, &err)
-                           : write_stdout(joined, levels, &wo, &err)) != WP_OK)
+    wo.set = set;
+    if (wp_image_write_mipmap(joined, levels, outp, &wo, &err) != WP_OK ||
+        wp_output_set_commit(set, &err) != WP_OK)
         cli_fail(&err);
+    wp_output_set_destroy(set);
     for (int i = 0; i < 6 * 32; i++)
         wp_image_destroy(faces[i]);
     for (int i = 0; i < 32; i++)

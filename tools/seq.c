@@ -407,10 +407,8 @@ int seq_run(const cli_opts *o, const seq_opts *s, const seq_path *path,
         fputc('\n', stderr);
     free(tid);
     free(r.frames);
-    if (r.failed) {
-        fprintf(stderr, "%s: %s\n", cli_progname, r.err.msg);
-        return wp_status_exit_code(r.err.status);
-    }
+    if (r.failed)
+        return cli_report(&r.err);
     return 0;
 }
 
