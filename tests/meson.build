@@ -106,3 +106,7 @@ benchmark('png-speed', png_speed, suite : 'bench', timeout : 600, depends : [oii
 # What decoding in a child costs per file (tests/bench/child_cost.c).
 child_cost = executable('child_cost', 'bench/child_cost.c', dependencies : [worldproj_dep])
 subdir('fuzz')
+
+# Outputs: full disks (a tmpfs mounted by the test), odd targets, signals.
+test('cli-outputs', find_program('bash'), args : [files('cli/outputs.sh')],
+     env : test_env, suite : 'cli', timeout : 900, depends : [wpcheck] + tools)

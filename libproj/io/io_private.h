@@ -48,6 +48,8 @@ typedef struct wp__oiio_api {
                               const char *name, wp_error *err);
     /* UNKNOWN when OpenImageIO cannot write what. */
     wp_pixeltype (*output_type)(const char *what, wp_pixeltype requested);
+    /* False when the format named by what has no alpha (Radiance HDR). */
+    bool (*holds_alpha)(const char *what);
 } wp__oiio_api;
 
 /* The loaded module's table, or NULL with a message naming the module
