@@ -90,7 +90,13 @@ wp_status wp_image_write(const wp_image *img, const char *path,
                          const wp_write_options *opt, wp_error *err);
 
 /* Writes levels[0 … n−1] (each half the size of the one before, rounded
- * down) as one tiled (64 × 64), mip-mapped file (EXR, TIFF), as
+ * down). KTX 2.0 (.ktx2), KTX 1.1 (.ktx) and DDS (.dds) textures hold
+ * exactly those levels: a cube when the levels are N × 6N strips in the
+ * layout wp_io_cube_layout names ("1x6", KTX's face order and
+ * orientation, with the metadata wp_layout_to_meta gives), else a 2D
+ * texture; RGBA half, or float for opt->type float, or RGB9E5 for
+ * opt->compression "rgb9e5". Other formats: one tiled (64 × 64),
+ * mip-mapped file (EXR, TIFF), as
  * OpenImageIO's texture system reads them. OpenEXR's mip-maps go down to
  * 1 × 1: levels past the n given are 2 × 2 box reductions of the last.
  * When levels[0] has "envmap" = "cube" (an N × 6N strip) the file gets the
@@ -106,6 +112,11 @@ wp_status wp_image_write_mipmap(wp_image *const levels[], int n, const char *pat
  * UNKNOWN requested means float. */
 wp_pixeltype wp_io_output_type(const char *path, const char *format,
                                wp_pixeltype requested);
+
+/* The cube layout a cube written to this file must be in ("1x6" for
+ * KTX and DDS textures, whose faces are fixed by their formats), or NULL
+ * when any layout can be written. */
+const char *wp_io_cube_layout(const char *path, const char *format);
 
 /* True if files with this name's extension can be written (all but EXR
  * PNG and JPEG ask the OpenImageIO module, loading it). */

@@ -250,8 +250,9 @@ static void emit(const cli_opts *o, const frame_in *f, const wp_sh *sh, const ch
         return;
     wp_layout custom;
     const wp_layout *L = cli_layout(o, &custom);
+    const char *fixed = wp_io_cube_layout(outp, o->format); /* KTX, DDS: 1x6 */
     if (!L)
-        L = wp_layout_find(cli_is_template(outp) ? "faces" : "exr");
+        L = wp_layout_find(cli_is_template(outp) ? "faces" : fixed ? fixed : "exr");
     const wp_proj_class *cls =
         context.out_projection ? wp_proj_find(context.out_projection) : &wp_proj_latlong;
     int w, h;

@@ -50,8 +50,9 @@ int main(int argc, char **argv)
     cli_parse(&tool, argc, argv, &o);
     wp_layout custom;
     const wp_layout *L = cli_layout(&o, &custom);
+    const char *fixed = wp_io_cube_layout(o.pos[1], o.format); /* KTX, DDS: 1x6 */
     if (!L)
-        L = wp_layout_find(cli_is_template(o.pos[1]) ? "faces" : "exr");
+        L = wp_layout_find(cli_is_template(o.pos[1]) ? "faces" : fixed ? fixed : "exr");
     cli_conversion c = {.in_fallback = &wp_proj_latlong,
                         .in_projection = o.projection,
                         .out_cls = &wp_proj_cube,

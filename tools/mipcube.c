@@ -64,8 +64,12 @@ static bool handle(void *user, int id, const char *v)
     }
     case OPT_LEVELS: c->pf.levels = cli_parse_int("levels", v, 1, 32); return true;
     case OPT_LEVELS_TEMPLATE: {
-        const char *p = strchr(v, '%');
-        if (!p || p[1] != 'd' || strchr(p + 1, '%'))
+        /* one %d, and one %s for --layout faces */
+        const char *p = strstr(v, "%d"), *q = strstr(v, "%s");
+        int percents = 0;
+        for (const char *c = v; (c = strchr(c, '%')); c++)
+            percents++;
+        if (!p || strstr(p + 1, "%d") || (q && strstr(q + 1, "%s")) || percents != 1 + !!q)
             cli_usage_error("--levels-template: '%s' needs one %%d (e.g. level_%%d.exr)", v);
         c->levels_template = v;
         return true;
@@ -123,6 +127,62 @@ static wp_status write_stdout(wp_image *const levels[], int n, const wp_write_op
     return s;
 }
 
+/* Level l's faces joined in layout L, with the input's channels and type
+ * and the level's metadata (kind, roughness or exponent). */
+static wp_image *level_image(wp_image *const faces[6], const wp_layout *L, const wp_image *like,
+                             int l, int face)
+{
+    wp_error err = {0};
+    wp_image *j = NULL;
+    if (wp_layout_join(faces, L, &j, &err) != WP_OK)
+        cli_fail(&err);
+    j->type = like->type == WP_TYPE_FLOAT ? WP_TYPE_FLOAT : WP_TYPE_HALF;
+    memcpy(j->chname, like->chname, sizeof j->chname);
+    j->alpha = like->alpha;
+    if (wp_layout_to_meta(L, &j->meta, &err) != WP_OK ||
+        wp_meta_set(&j->meta, "worldproj:prefilter", wp_prefilter_name(context.pf.kind),
+                    &err) != WP_OK)
+        cli_fail(&err);
+    if (context.pf.kind != WP_PREFILTER_BOX) {
+        char what[64];
+        wp_lobe lobe =
+            wp_prefilter_lobe(context.pf.kind, l, wp_prefilter_level_count(face), face);
+        snprintf(what, sizeof what, "%.9g", lobe.param);
+        if (wp_meta_set(&j->meta,
+                        context.pf.kind == WP_PREFILTER_GGX ? "worldproj:roughness"
+                                                            : "worldproj:exponent",
+                        what, &err) != WP_OK)
+            cli_fail(&err);
+    }
+    return j;
+}
+
+/* --levels-template: level l in layout L, one file (or six, `faces`). */
+static void write_level_file(const cli_opts *o, const wp_color *color, const wp_layout *L,
+                             wp_image *const faces[6], const wp_image *like, int l, int face)
+{
+    wp_error err = {0};
+    char name[4096];
+    const char *p = strstr(context.levels_template, "%d");
+    snprintf(name, sizeof name, "%.*s%d%s", (int)(p - context.levels_template),
+             context.levels_template, l, p + 2);
+    wp_image *img[6] = {0};
+    int n = L->separate ? 6 : 1;
+    if (!L->separate)
+        img[0] = level_image(faces, L, like, l, face);
+    for (int f = 0; f < n && L->separate; f++) {
+        if (wp_layout_orient_face(faces[f], L, f, true, &img[f], &err) != WP_OK)
+            cli_fail(&err);
+        img[f]->type = like->type == WP_TYPE_FLOAT ? WP_TYPE_FLOAT : WP_TYPE_HALF;
+        memcpy(img[f]->chname, like->chname, sizeof img[f]->chname);
+        img[f]->alpha = like->alpha;
+    }
+    if (cli_write(o, color, name, img, n, &err) != WP_OK)
+        cli_fail(&err);
+    for (int f = 0; f < n; f++)
+        wp_image_destroy(img[f]);
+}
+
 int main(int argc, char **argv)
 {
     wp_prefilter_options_init(&context.pf);
@@ -136,12 +196,16 @@ int main(int argc, char **argv)
     wp_source *src = NULL;
     wp_layout custom;
     const wp_layout *L = cli_layout(&o, &custom);
+    /* KTX and DDS fix their faces' order and orientation (1x6); EXR is exr. */
+    const char *fixed = wp_io_cube_layout(outp, NULL);
+    const wp_layout *OL = wp_layout_find(fixed ? fixed : "exr");
     if (!L)
-        L = wp_layout_find("exr");
-    if (L->separate)
-        cli_usage_error("--layout: faces is not available here (one image per level)");
-    if (!context.levels_template && strcmp(L->name, "exr"))
-        cli_usage_error("--layout applies to --levels-template files; OUTPUT is always exr");
+        L = OL;
+    if (L->separate && !(context.levels_template && cli_is_template(context.levels_template)))
+        cli_usage_error("--layout faces: --levels-template needs %%s too (e.g. level_%%d_%%s.exr)");
+    if (!context.levels_template && strcmp(L->name, OL->name))
+        cli_usage_error("--layout applies to --levels-template files; OUTPUT is %s",
+                        fixed ? "a KTX/DDS cube (faces in KTX order)" : "always exr");
     if (o.size_h && o.size_h != o.size_w)
         cli_usage_error("--size: cube faces are square");
     if (o.size_w && !wp_prefilter_level_count(o.size_w))
@@ -162,49 +226,10 @@ int main(int argc, char **argv)
     if (wp_prefilter_cube(src, &context.pf, faces, &levels, &err) != WP_OK)
         cli_fail(&err);
     cli_progress_done();
-    for (int l = 0; l < levels; l++) {
-        const wp_layout *JL = context.levels_template ? L : wp_layout_find("exr");
-        if (wp_layout_join(&faces[l * 6], JL, &joined[l], &err) != WP_OK)
-            cli_fail(&err);
-        wp_image *j = joined[l];
-        j->type = inputs[0]->type == WP_TYPE_FLOAT ? WP_TYPE_FLOAT : WP_TYPE_HALF;
-        memcpy(j->chname, inputs[0]->chname, sizeof j->chname);
-        j->alpha = inputs[0]->alpha;
-        char what[64];
-        snprintf(what, sizeof what, "%s", wp_prefilter_name(context.pf.kind));
-        if (wp_layout_to_meta(JL, &j->meta, &err) != WP_OK ||
-            wp_meta_set(&j->meta, "worldproj:prefilter", what, &err) != WP_OK)
-            cli_fail(&err);
-        if (context.pf.kind != WP_PREFILTER_BOX) {
-            wp_lobe lobe = wp_prefilter_lobe(context.pf.kind, l,
-                                             wp_prefilter_level_count(w), w);
-            snprintf(what, sizeof what, "%.9g", lobe.param);
-            if (wp_meta_set(&j->meta,
-                            context.pf.kind == WP_PREFILTER_GGX ? "worldproj:roughness"
-                                                                : "worldproj:exponent",
-                            what, &err) != WP_OK)
-                cli_fail(&err);
-        }
-    }
-    if (context.levels_template) {
-        for (int l = 0; l < levels; l++) {
-            char name[4096];
-            const char *p = strstr(context.levels_template, "%d");
-            snprintf(name, sizeof name, "%.*s%d%s", (int)(p - context.levels_template),
-                     context.levels_template, l, p + 2);
-            if (cli_write(&o, color, name, &joined[l], 1, &err) != WP_OK)
-                cli_fail(&err);
-        }
-        if (strcmp(L->name, "exr"))
-            for (int l = 0; l < levels; l++) {
-                wp_image_destroy(joined[l]);
-                joined[l] = NULL;
-                if (wp_layout_join(&faces[l * 6], wp_layout_find("exr"), &joined[l], &err) != WP_OK ||
-                    wp_layout_to_meta(wp_layout_find("exr"), &joined[l]->meta, &err) != WP_OK)
-                    cli_fail(&err);
-                joined[l]->type = inputs[0]->type == WP_TYPE_FLOAT ? WP_TYPE_FLOAT : WP_TYPE_HALF;
-            }
-    }
+    for (int l = 0; context.levels_template && l < levels; l++)
+        write_level_file(&o, color, L, &faces[l * 6], inputs[0], l, w);
+    for (int l = 0; l < levels; l++)
+        joined[l] = level_image(&faces[l * 6], OL, inputs[0], l, w);
     wp_write_options wo;
     cli_write_options(&o, &wo);
     if ((strcmp(outp, "-") ? wp_image_write_mipmap(joined, levels, outp, &wo, &err)

@@ -112,6 +112,10 @@ const char *sniff_format(const unsigned char *b, size_t n)
         return "bmp";
     if (starts("GIF87a", 6) || starts("GIF89a", 6))
         return "gif";
+    if (starts("\xabKTX 20\xbb\r\n\x1a\n", 12) || starts("\xabKTX 11\xbb\r\n\x1a\n", 12))
+        return "ktx";
+    if (starts("DDS ", 4)) /* ours when it holds a float format, else the module's */
+        return wp__dds_is_ours(b, n) ? "wp-dds" : "dds";
     if (n >= 12 && std::memcmp(b, "RIFF", 4) == 0 &&
         std::memcmp(b + 8, "WEBP", 4) == 0)
         return "webp";
@@ -200,6 +204,19 @@ wp_status png_write(const wp_image *img, const wp_write_options *opt, bool, int 
 
 wp_pixeltype jpeg_type(wp_pixeltype) { return WP_TYPE_UINT8; }
 
+wp_pixeltype gpu_type(wp_pixeltype t) { return t == WP_TYPE_FLOAT ? t : WP_TYPE_HALF; }
+
+/* A GPU texture writer (io_ktx.c, io_dds.c): the levels given, all of them. */
+typedef wp_status (*levels_writer)(const wp_image *const[], size_t, const wp_write_options *,
+                                   int, const char *, wp_error *);
+
+template <levels_writer W>
+wp_status one_level(const wp_image *img, const wp_write_options *opt, bool, int fd,
+                    const char *name, wp_error *err)
+{
+    return W(&img, 1, opt, fd, name, err);
+}
+
 /* A format read and written here rather than by the OpenImageIO module:
  * its sniffed name, the format names and file extensions that select its
  * writer (NULL-terminated), and its functions. */
@@ -211,6 +228,7 @@ struct Codec {
     wp_status (*write)(const wp_image *, const wp_write_options *, bool pipe, int fd,
                        const char *, wp_error *);
     wp_pixeltype (*type)(wp_pixeltype);
+    levels_writer write_levels; /* for mip-maps: all levels given, no more */
 };
 
 /* "openexr" is a format name, not an extension; the JPEG names are those
@@ -218,11 +236,19 @@ struct Codec {
 const char *const exr_formats[] = {"exr", "openexr", nullptr}, *const exr_exts[] = {"exr", nullptr};
 const char *const png_names[] = {"png", nullptr};
 const char *const jpeg_names[] = {"jpeg", "jpg", "jpe", "jif", "jfif", "jfi", nullptr};
+const char *const ktx2_names[] = {"ktx2", nullptr}, *const ktx1_names[] = {"ktx", nullptr};
+const char *const dds_names[] = {"dds", nullptr};
 
 const Codec codecs[] = {
-    {"openexr", exr_formats, exr_exts, wp__exr_read, wp__exr_write, wp__exr_type},
-    {"png", png_names, png_names, wp__png_read, png_write, wp__png_type},
-    {"jpeg", jpeg_names, jpeg_names, wp__jpeg_read, wp__jpeg_write, jpeg_type},
+    {"openexr", exr_formats, exr_exts, wp__exr_read, wp__exr_write, wp__exr_type, nullptr},
+    {"png", png_names, png_names, wp__png_read, png_write, wp__png_type, nullptr},
+    {"jpeg", jpeg_names, jpeg_names, wp__jpeg_read, wp__jpeg_write, jpeg_type, nullptr},
+    {"ktx", ktx2_names, ktx2_names, wp__ktx_read, one_level<wp__ktx2_write>, gpu_type,
+     wp__ktx2_write},
+    {"ktx", ktx1_names, ktx1_names, wp__ktx_read, one_level<wp__ktx1_write>, gpu_type,
+     wp__ktx1_write},
+    {"wp-dds", dds_names, dds_names, wp__dds_read, one_level<wp__dds_write>, gpu_type,
+     wp__dds_write},
 };
 
 /* The codec for a sniffed format name, or NULL. */
@@ -582,6 +608,12 @@ wp_pixeltype wp_io_output_type(const char *path, const char *format,
     return t ? t : requested ? requested : WP_TYPE_FLOAT;
 }
 
+const char *wp_io_cube_layout(const char *path, const char *format)
+{
+    const Codec *c = writer_codec(format, path);
+    return c && c->write_levels ? "1x6" : nullptr;
+}
+
 bool wp_io_can_write(const char *path)
 {
     if (writer_codec(nullptr, path))
@@ -618,6 +650,14 @@ wp_status reduce_level(const wp_image *a, wp_image **out, wp_error *err)
 wp_status write_mipmap(wp_image *const levels[], int n, const char *path,
                        const wp_write_options &opt, wp_error *err)
 {
+    const Codec *c = writer_codec(opt.format, path);
+    if (c && c->write_levels) {
+        TempFile tmp(opt);
+        wp_status s = tmp.create(path, err);
+        if (s == WP_OK)
+            s = c->write_levels(levels, (size_t)n, &opt, tmp.fd(), path, err);
+        return s != WP_OK ? s : tmp.commit(err);
+    }
     std::vector<wp_image *> all(levels, levels + n), owned;
     struct Owned {
         std::vector<wp_image *> &v;

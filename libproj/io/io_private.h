@@ -14,6 +14,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include "core/pages.h"
 #include "wp_io.h"
@@ -87,6 +88,83 @@ wp_status wp__png_write(const wp_image *img, const wp_write_options *opt, int fd
                         int threads, const char *name, wp_error *err);
 /* The pixel type a PNG gets for a requested one: uint8 or uint16. */
 wp_pixeltype wp__png_type(wp_pixeltype want);
+
+/* GPU textures: KTX 2.0 and 1.1 (io_ktx.c) and DDS (io_dds.c), written
+ * and read directly. A texture is a cube (each level an N × 6N strip in
+ * the 1x6 layout: KTX's face order and orientation, metadata saying so) or
+ * a 2D image; its texels RGBA half, RGBA float or RGB9E5. */
+typedef enum wp__gpu_format { WP__GPU_RGBA16F, WP__GPU_RGBA32F, WP__GPU_RGB9E5 } wp__gpu_format;
+
+typedef struct wp__gpu_texture {
+    int faces;          /* 6 (cube) or 1 */
+    int width, height;  /* one face of level 0 */
+    size_t levels;
+    wp__gpu_format format;
+} wp__gpu_texture;
+
+/* The texture levels[0 … n−1] make (each half the one before, rounded
+ * down, at least 1), its format from opt (type float: RGBA32F, else
+ * RGBA16F; compression "rgb9e5"); WP_ERR_USAGE for a cube in another
+ * layout than 1x6, levels of the wrong size or another compression. */
+wp_status wp__gpu_plan(const wp_image *const levels[], size_t n, const wp_write_options *opt,
+                       wp__gpu_texture *t, const char *name, wp_error *err);
+size_t wp__gpu_texel_bytes(wp__gpu_format f);
+/* One face of a level: its size, its bytes (tightly packed rows). */
+void wp__gpu_level_size(const wp__gpu_texture *t, size_t level, int *w, int *h);
+size_t wp__gpu_face_bytes(const wp__gpu_texture *t, size_t level);
+/* Face `face` of level image img, packed into dst. */
+void wp__gpu_pack(const wp__gpu_texture *t, const wp_image *img, int face, unsigned char *dst);
+/* A level read back: faces face_stride bytes apart at src, into a new
+ * image (a 1x6 cube with its metadata, or 2D). */
+wp_status wp__gpu_unpack(const wp__gpu_texture *t, size_t level, const unsigned char *src,
+                         size_t face_stride, wp_image **out, const char *name, wp_error *err);
+
+/* levels[0 … n−1] as exactly those levels, to fd (encoded in memory first). */
+wp_status wp__ktx2_write(const wp_image *const levels[], size_t n, const wp_write_options *opt,
+                         int fd, const char *name, wp_error *err);
+wp_status wp__ktx1_write(const wp_image *const levels[], size_t n, const wp_write_options *opt,
+                         int fd, const char *name, wp_error *err);
+wp_status wp__dds_write(const wp_image *const levels[], size_t n, const wp_write_options *opt,
+                        int fd, const char *name, wp_error *err);
+/* Level `level` of a KTX (1.1 or 2.0) or DDS file of the formats written
+ * here; the plain readers read level 0. */
+wp_status wp__ktx_read_level(wp_image **out, const unsigned char *data, size_t size,
+                             size_t level, const wp_read_options *opt, const char *name,
+                             wp_error *err);
+wp_status wp__ktx_read(wp_image **out, const unsigned char *data, size_t size,
+                       const wp_read_options *opt, const char *name, wp_error *err);
+wp_status wp__dds_read_level(wp_image **out, const unsigned char *data, size_t size,
+                             size_t level, const wp_read_options *opt, const char *name,
+                             wp_error *err);
+wp_status wp__dds_read(wp_image **out, const unsigned char *data, size_t size,
+                       const wp_read_options *opt, const char *name, wp_error *err);
+/* True for a DDS file wp__dds_read reads (the others go to the module). */
+bool wp__dds_is_ours(const unsigned char *data, size_t size);
+
+/* Little-endian fields. */
+static inline void wp__put16(unsigned char *p, uint32_t v)
+{
+    p[0] = (unsigned char)v;
+    p[1] = (unsigned char)(v >> 8);
+}
+static inline void wp__put32(unsigned char *p, uint32_t v)
+{
+    wp__put16(p, v & 0xffff);
+    wp__put16(p + 2, v >> 16);
+}
+static inline void wp__put64(unsigned char *p, uint64_t v)
+{
+    wp__put32(p, (uint32_t)v);
+    wp__put32(p + 4, (uint32_t)(v >> 32));
+}
+static inline uint32_t wp__get32(const unsigned char *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+static inline uint64_t wp__get64(const unsigned char *p)
+{
+    return wp__get32(p) | (uint64_t)wp__get32(p + 4) << 32;
+}
 
 /* Header checks made before any pixel memory is allocated: size, depth,
  * channel count against opt's limits, and (when file_bytes is known and
