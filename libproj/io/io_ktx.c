@@ -495,11 +495,14 @@ wp_status wp__ktx_read_level(wp_image **out, const unsigned char *data, size_t s
             return bad(err, name, "no such level");
         if (80 + 24 * t.levels > size)
             return bad(err, name, "truncated level index");
-        uint64_t at = wp__get64(data + 80 + 24 * level), len = wp__get64(data + 88 + 24 * level);
+        for (size_t l = 0; l < t.levels; l++) { /* every level, so that damage shows */
+            uint64_t at = wp__get64(data + 80 + 24 * l), len = wp__get64(data + 88 + 24 * l);
+            if (at > size || len > size - at || len != wp__gpu_face_bytes(&t, l) * (size_t)t.faces)
+                return bad(err, name, "a level outside the file or of the wrong size");
+        }
         size_t fb = wp__gpu_face_bytes(&t, level);
-        if (at > size || len > size - at || len != fb * (size_t)t.faces)
-            return bad(err, name, "a level outside the file or of the wrong size");
-        return wp__gpu_unpack(&t, level, data + at, fb, out, name, err);
+        return wp__gpu_unpack(&t, level, data + wp__get64(data + 80 + 24 * level), fb, out,
+                              name, err);
     }
     if (size >= 64 && !memcmp(data, ktx1_id, 12)) {
         if (wp__get32(data + 12) != 0x04030201u)
@@ -521,7 +524,8 @@ wp_status wp__ktx_read_level(wp_image **out, const unsigned char *data, size_t s
         if (kvd > size - at)
             return bad(err, name, "truncated key/value data");
         at += kvd;
-        for (size_t l = 0;; l++) {
+        const unsigned char *found = NULL;
+        for (size_t l = 0; l < t.levels; l++) { /* every level, so that damage shows */
             size_t fb = wp__gpu_face_bytes(&t, l), stride = align_up(fb, 4);
             if (size - at < 4)
                 return bad(err, name, "truncated");
@@ -531,9 +535,11 @@ wp_status wp__ktx_read_level(wp_image **out, const unsigned char *data, size_t s
                 stride * (size_t)t.faces > size - at)
                 return bad(err, name, "a level outside the file or of the wrong size");
             if (l == level)
-                return wp__gpu_unpack(&t, level, data + at, stride, out, name, err);
+                found = data + at;
             at += align_up(stride * (size_t)t.faces, 4);
         }
+        return wp__gpu_unpack(&t, level, found, align_up(wp__gpu_face_bytes(&t, level), 4), out,
+                              name, err);
     }
     return bad(err, name, "not a KTX 1.1 or 2.0 file");
 }
