@@ -74,6 +74,24 @@ wp_lobe wp_prefilter_lobe(wp_prefilter_kind kind, int level, int levels, int fac
 wp_status wp_prefilter_cube(wp_source *src, const wp_prefilter_options *opt,
                             wp_image **out, int *levels, wp_error *err);
 
+/* The split-sum BRDF table (lighting/brdf.c): for cos θv = nv and
+ * perceptual roughness r (GGX α = r², height-correlated Smith
+ * visibility, Schlick's Fresnel), out[0] = A and out[1] = B of the
+ * reflectance F0·A + B under a white environment, and out[2] the
+ * directional albedo of the Charlie sheen lobe (α = r², Neubelt's
+ * visibility), each a deterministic 4096-sample integral. */
+void wp_brdf_dfg(double nv, double roughness, double out[3]);
+
+typedef enum wp_brdf_form {
+    WP_BRDF_SPLIT,       /* R = A, G = B (Karis; glTF-IBL-Sampler) */
+    WP_BRDF_MULTISCATTER /* R = B, G = A + B (Filament's DFG) */
+} wp_brdf_form;
+
+/* A size × size table, float RGB: column i holds nv = (i + ½)/size, row j
+ * (the first row at the top) roughness (j + ½)/size; B is the sheen
+ * albedo. Metadata says so (worldproj:brdf, worldproj:brdf-axes). */
+wp_status wp_brdf_lut(wp_image **out, int size, wp_brdf_form form, wp_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -23,6 +23,7 @@ unit_tests = {
   'frames' : files('test_frames.c'),
   'jpeg' : files('test_jpeg.c'),
   'ktx' : files('test_ktx.c'),
+  'brdf' : files('test_brdf.c'),
 }
 
 foreach name, srcs : unit_tests

@@ -18,15 +18,27 @@ static const int shared[] = {OPT_SIZE, OPT_LAYOUT, OPT_FACE_ORDER, OPT_FACE_ROTA
                              OPT_ROTATE, OPT_TYPE, OPT_COMPRESSION, OPT_CS_IN, OPT_THREADS,
                              OPT_QUIET, OPT_HELP, OPT_VERSION, 0};
 
-enum { OPT_INPUT_PROJECTION = OPT_TOOL_BASE, OPT_KIND, OPT_LEVELS, OPT_LEVELS_TEMPLATE };
+enum {
+    OPT_INPUT_PROJECTION = OPT_TOOL_BASE,
+    OPT_KIND,
+    OPT_LEVELS,
+    OPT_LEVELS_TEMPLATE,
+    OPT_BRDF_LUT,
+    OPT_BRDF_FORM,
+    OPT_BRDF_SIZE
+};
 
 static const cli_option own[] = {
     {OPT_SIZE, "size", 's', "N",
      "face edge of level 0, a power of two (default: the largest power of two "
      "not above the input's natural cube face, at most 1024)"},
     {OPT_LAYOUT, "layout", 'l', "NAME",
-     "cube layout of --levels-template files: exr (default), 6x1, 1x6, 3x2, "
-     "vcross, hcross"},
+     "cube layout of --levels-template files: exr (default; 1x6 when OUTPUT is "
+     "KTX or DDS), 6x1, 1x6, 3x2, vcross, hcross, faces (the template then "
+     "needs %s too)"},
+    {OPT_COMPRESSION, "compression", 0, "NAME",
+     "EXR compression (none, zip, zips, piz, rle, pxr24, b44, dwaa; default "
+     "zip), or for KTX and DDS none (RGBA half or float) or rgb9e5"},
     {OPT_INPUT_PROJECTION, "input-projection", 0, "NAME",
      "input projection: latlong, equalarea, cube, angular or mirrorball "
      "(default: from the file's metadata, else latlong)"},
@@ -36,11 +48,20 @@ static const cli_option own[] = {
     {OPT_LEVELS, "levels", 0, "N", "number of levels (default: all, down to 1x1 faces)"},
     {OPT_LEVELS_TEMPLATE, "levels-template", 0, "NAME",
      "also write each level to its own file, %d replaced by the level"},
+    {OPT_BRDF_LUT, "brdf-lut", 0, "FILE",
+     "also write the split-sum BRDF table (any format; .ktx2 a 2D texture): "
+     "x n.v, y roughness, R scale and G bias of F0, B Charlie sheen albedo"},
+    {OPT_BRDF_FORM, "brdf-form", 0, "NAME",
+     "split (R = A, G = B; default) or multiscatter (R = B, G = A + B, as "
+     "Filament's DFG)"},
+    {OPT_BRDF_SIZE, "brdf-size", 0, "N", "the BRDF table's width and height (default 128)"},
     {0, NULL, 0, NULL, NULL},
 };
 
 typedef struct ctx {
-    const char *in_projection, *levels_template;
+    const char *in_projection, *levels_template, *brdf_lut;
+    wp_brdf_form brdf_form;
+    int brdf_size;
     wp_prefilter_options pf;
 } ctx;
 
@@ -63,6 +84,13 @@ static bool handle(void *user, int id, const char *v)
         return true;
     }
     case OPT_LEVELS: c->pf.levels = cli_parse_int("levels", v, 1, 32); return true;
+    case OPT_BRDF_LUT: c->brdf_lut = v; return true;
+    case OPT_BRDF_SIZE: c->brdf_size = cli_parse_int("brdf-size", v, 1, 4096); return true;
+    case OPT_BRDF_FORM:
+        if (strcmp(v, "split") && strcmp(v, "multiscatter"))
+            cli_usage_error("--brdf-form: '%s' is not split or multiscatter", v);
+        c->brdf_form = strcmp(v, "split") ? WP_BRDF_MULTISCATTER : WP_BRDF_SPLIT;
+        return true;
     case OPT_LEVELS_TEMPLATE: {
         /* one %d, and one %s for --layout faces */
         const char *p = strstr(v, "%d"), *q = strstr(v, "%s");
@@ -85,8 +113,11 @@ static const cli_tool tool = {
     .details = "OUTPUT is a tiled (64x64), mip-mapped OpenEXR cube in the N x 6N layout\n"
                "with the envmap attribute, as OpenImageIO's texture system reads it\n"
                "(below 1x6 OpenEXR's chain goes on to 1x3 and 1x1: box reductions\n"
-               "that are not cubes). INPUT and OUTPUT may be '-' (OUTPUT: the same\n"
-               "EXR, through a temporary file, never to a terminal).\n",
+               "that are not cubes). OUTPUT.ktx2, .ktx (KTX 1.1) and .dds are GPU cube\n"
+               "textures with exactly the levels made, faces in KTX/Vulkan order and\n"
+               "orientation, RGBA half (float with --type float). INPUT and OUTPUT may\n"
+               "be '-' (OUTPUT: the same EXR, through a temporary file, never to a\n"
+               "terminal).\n",
     .shared = shared,
     .own = own,
     .positional = 2,
@@ -187,6 +218,7 @@ int main(int argc, char **argv)
 {
     wp_prefilter_options_init(&context.pf);
     cli_opts o;
+    context.brdf_size = 128;
     cli_parse(&tool, argc, argv, &o);
     const char *in = o.pos[0], *outp = o.pos[1];
     wp_error err = {0};
@@ -230,6 +262,13 @@ int main(int argc, char **argv)
         write_level_file(&o, color, L, &faces[l * 6], inputs[0], l, w);
     for (int l = 0; l < levels; l++)
         joined[l] = level_image(&faces[l * 6], OL, inputs[0], l, w);
+    if (context.brdf_lut) {
+        wp_image *lut = NULL;
+        if (wp_brdf_lut(&lut, context.brdf_size, context.brdf_form, &err) != WP_OK ||
+            cli_write(&o, color, context.brdf_lut, &lut, 1, &err) != WP_OK)
+            cli_fail(&err);
+        wp_image_destroy(lut);
+    }
     wp_write_options wo;
     cli_write_options(&o, &wo);
     if ((strcmp(outp, "-") ? wp_image_write_mipmap(joined, levels, outp, &wo, &err)

@@ -1,7 +1,7 @@
 # lighting/ — illumination from an environment: texel lists, the exact
 # cosine convolution and glossy lobes (convolve.c), spherical harmonics
-# (sh.c), prefiltered cube pyramids (prefilter.c) and Greene's shaded
-# spheres (shade.c).
+# (sh.c), prefiltered cube pyramids (prefilter.c), Greene's shaded
+# spheres (shade.c) and the split-sum BRDF table (brdf.c).
 # Public headers: wp_convolve.h, wp_sh.h, wp_prefilter.h, wp_shade.h.
 # May use: envmap, camera, sampling, proj, core.
 libproj_sources += files(
@@ -9,4 +9,5 @@ libproj_sources += files(
   'sh.c',
   'prefilter.c',
   'shade.c',
+  'brdf.c',
 )

@@ -91,6 +91,25 @@ TOOL=latlong2cube expect_status 64 "another layout into KTX refused" latlong2cub
 TOOL=mipcube expect_status 64 "an unknown KTX compression refused" mipcube --size 16 --compression zip dir.exr bad.ktx2
 check "no partial output left" sh -c '! ls bad.ktx2 .bad* 2>/dev/null'
 
+# The BRDF table beside the cube, as a 2D texture and as EXR.
+check "one command: GGX cube and BRDF table as KTX2" mipcube --size 16 --brdf-lut lut.ktx2 dir.exr spec.ktx2
+check "the BRDF table as EXR" mipcube --size 16 --levels 1 --brdf-lut lut.exr dir.exr spec1.ktx2
+check "BRDF KTX2 is the EXR table" wpcheck diff lut.ktx2 lut.exr 1e-6 1e-6
+check "BRDF KTX2 is a 128x128 2D texture" sh -c 'wpcheck info lut.ktx2 | grep -q "size 128x128"'
+check "multiscatter: G = A + B" sh -c 'mipcube --size 16 --levels 1 --brdf-form multiscatter --brdf-lut ms.exr dir.exr spec2.ktx2 && python3 -c "
+import subprocess
+def px(f, x, y): return [float(v) for v in subprocess.check_output([\"wpcheck\", \"pixel\", f, str(x), str(y)]).split()[-3:]]
+for x, y in ((0, 0), (40, 90), (127, 127)):
+    a, m = px(\"lut.exr\", x, y), px(\"ms.exr\", x, y)
+    assert abs(m[0] - a[1]) < 1e-6 and abs(m[1] - a[0] - a[1]) < 1e-5 and abs(m[2] - a[2]) < 1e-6, (a, m)
+"'
+
+# Per-level files in every layout, faces included.
+check "--layout faces level files" mipcube --size 16 --kind box --layout faces --levels-template 'fl_%d_%s.exr' dir.exr fl.ktx2
+check "face files: level 2, six of them" sh -c 'ls fl_2_px.exr fl_2_nx.exr fl_2_py.exr fl_2_ny.exr fl_2_pz.exr fl_2_nz.exr'
+check "face files read as a cube: directions" sh -c "cube2latlong --size 32 'fl_0_%s.exr' fl.exr && wpcheck directions fl.exr 2"
+TOOL=mipcube expect_status 64 "--layout faces without %s refused" mipcube --size 16 --layout faces --levels-template 'fl_%d.exr' dir.exr fl.ktx2
+
 # ktx-parse, the independent reader.
 if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
     echo "SKIP (KTX2 by ktx-parse): node or npm not installed"
