@@ -1,7 +1,9 @@
 /* mipcube — a prefiltered cube from a world projection: six mip-map
  * pyramids, plain box reductions (Greene's mip-maps) or glossy lobes per
  * level (cosine power or GGX), written as one tiled, mip-mapped OpenEXR
- * cube (what OpenImageIO's texture system reads) or one file per level.
+ * or TIFF cube (what OpenImageIO's texture system reads), a KTX or DDS
+ * cube texture (what engines load), or one file per level; and the
+ * split-sum BRDF table beside it.
  *
  * Parse, read, identify, prefilter in the library (libproj/lighting/prefilter.c),
  * join each level's faces in the layout, write.
@@ -113,7 +115,7 @@ static const cli_tool tool = {
     .details = "OUTPUT is a tiled (64x64), mip-mapped OpenEXR cube in the N x 6N layout\n"
                "with the envmap attribute, as OpenImageIO's texture system reads it\n"
                "(below 1x6 OpenEXR's chain goes on to 1x3 and 1x1: box reductions\n"
-               "that are not cubes). OUTPUT.ktx2, .ktx (KTX 1.1) and .dds are GPU cube\n"
+               "that are not cubes); .tx or .tif: the same as tiled TIFF. OUTPUT.ktx2, .ktx (KTX 1.1) and .dds are GPU cube\n"
                "textures with exactly the levels made, faces in KTX/Vulkan order and\n"
                "orientation, RGBA half (float with --type float). INPUT and OUTPUT may\n"
                "be '-' (OUTPUT: the same EXR, through a temporary file, never to a\n"

@@ -491,9 +491,13 @@ wp_status mipmap_to(wp_image *const all[], size_t n, const char *what, const cha
         oiio_global_error();
         return wp_error_set(err, WP_ERR_CANTCREATE, "%s: OIIO cannot write files of this kind", name);
     }
-    if (!out->supports("mipmap") || !out->supports("tiles"))
+    /* TIFF (.tif, .tx as maketx writes it) keeps its levels as subimages
+     * that the reader takes for MIP levels once "textureformat" is set. */
+    bool as_subimages = !out->supports("mipmap") && out->supports("multiimage") &&
+                        out->supports("appendsubimage");
+    if ((!out->supports("mipmap") && !as_subimages) || !out->supports("tiles"))
         return wp_error_set(err, WP_ERR_CANTCREATE,
-                            "%s: %s files cannot hold tiled mip-maps (use .exr or .tif)",
+                            "%s: %s files cannot hold tiled mip-maps (use .exr, .tx or .tif)",
                             name, out->format_name());
     wp_pixeltype want = opt.type ? opt.type : all[0]->type;
     TypeDesc type = choose_type(out->format_name(), want);
@@ -509,7 +513,11 @@ wp_status mipmap_to(wp_image *const all[], size_t n, const char *what, const cha
             spec.full_height = spec.full_width;
         spec.tile_width = spec.tile_height = 64;
         spec.tile_depth = 1;
-        bool ok = out->open(tname, spec, i ? ImageOutput::AppendMIPLevel : ImageOutput::Create);
+        if (as_subimages)
+            spec.attribute("textureformat", cube ? "CubeFace Environment" : "Plain Texture");
+        ImageOutput::OpenMode next =
+            as_subimages ? ImageOutput::AppendSubimage : ImageOutput::AppendMIPLevel;
+        bool ok = out->open(tname, spec, i ? next : ImageOutput::Create);
         ok = ok && out->write_image(TypeDesc::FLOAT, finite_pixels(all[i], type).data());
         if (!ok) {
             std::string e = one_line(out->geterror());

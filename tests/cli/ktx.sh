@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # GPU textures: KTX 2.0, KTX 1.1 and DDS cubes with all mip levels from
-# mipcube, one level from latlong2cube and diffusemap. Checked by our own
+# mipcube, one level from latlong2cube and diffusemap; the BRDF table;
+# per-level face files; tiled mip-mapped TIFF (.tx). Checked by our own
 # readers (the library reads them back: directions, values against the
 # EXR levels) and, for KTX 2.0, by ktx-parse, the parser three.js uses,
 # installed with npm into this test's folder in the build tree (the KTX2
@@ -109,6 +110,14 @@ check "--layout faces level files" mipcube --size 16 --kind box --layout faces -
 check "face files: level 2, six of them" sh -c 'ls fl_2_px.exr fl_2_nx.exr fl_2_py.exr fl_2_ny.exr fl_2_pz.exr fl_2_nz.exr'
 check "face files read as a cube: directions" sh -c "cube2latlong --size 32 'fl_0_%s.exr' fl.exr && wpcheck directions fl.exr 2"
 TOOL=mipcube expect_status 64 "--layout faces without %s refused" mipcube --size 16 --layout faces --levels-template 'fl_%d.exr' dir.exr fl.ktx2
+
+# Tiled mip-mapped TIFF (.tx, as maketx writes it) through OpenImageIO:
+# the same levels as the EXR, which OpenImageIO reads as MIP levels.
+check "mipcube to .tx" mipcube --size 16 dir.exr s.tx
+check "mipcube to .exr" mipcube --size 16 dir.exr s.exr
+check ".tx: a cube-face environment with 7 MIP levels" sh -c 'iinfo -v s.tx | grep -q "MIP-map levels: 16x96 8x48 4x24 2x12 1x6 1x3 1x1" && iinfo -v s.tx | grep -q "textureformat: \"CubeFace Environment\""'
+check ".tx: every level the EXR's (idiff -a)" idiff -a s.tx s.exr
+check "mipcube to .tif too" sh -c 'mipcube --size 16 dir.exr s.tif && iinfo -v s.tif | grep -q "MIP-map levels: 16x96"'
 
 # ktx-parse, the independent reader.
 if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
