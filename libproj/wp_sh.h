@@ -85,6 +85,35 @@ wp_status wp_sh_diffuse_source(wp_source **out, const wp_sh *sh, wp_error *err);
 wp_status wp_sh_to_json(const wp_sh *sh, const char *const *channel_names,
                         char **out, wp_error *err);
 
+/* The first nine coefficients (order ≥ 2; RGB: one channel is spread to
+ * three, more than three are cut) in the forms engines read, as a
+ * malloc'd string:
+ *
+ *   FILAMENT  cmgen's sh.txt: nine lines "(r, g, b); // L00, irradiance,
+ *             pre-scaled base", in Filament's shader order (1, y, z, x, xy,
+ *             yz, 3z² − 1, xz, x² − y²): each is (A_l/π)·K_lm·L_lm, the
+ *             cosine lobe and the basis constants folded in, so that the
+ *             polynomial sum is D(n) = E(n)/π directly; in the KTX/GL
+ *             cube-map frame of the cubes written here (x = −X).
+ *   THREE     three.js ObjectLoader JSON of a LightProbe: "sh" the 27
+ *             radiance coefficients L_lm (orthonormal basis, nothing
+ *             folded: three.js applies the cosine lobe itself), in
+ *             three.js's world frame, which is ours (its cube textures are
+ *             sampled at (−x, y, z)).
+ *   C, GLSL   an array of nine RGB triples, pre-scaled as FILAMENT but in
+ *             worldproj's frame, the formula in a comment. */
+typedef enum wp_sh_format {
+    WP_SH_FILAMENT,
+    WP_SH_THREE,
+    WP_SH_C,
+    WP_SH_GLSL
+} wp_sh_format;
+
+/* "filament", "three", "c", "glsl"; -1 for another name. */
+int wp_sh_format_parse(const char *name);
+
+wp_status wp_sh_to_engine(const wp_sh *sh, wp_sh_format format, char **out, wp_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -22,7 +22,7 @@ static const int shared[] = {OPT_SIZE, OPT_PROJECTION, OPT_LAYOUT, OPT_FACE_ORDE
                              OPT_COMPRESSION, OPT_FORMAT, OPT_CS_IN, OPT_CS_OUT,
                              OPT_THREADS, OPT_QUIET, OPT_HELP, OPT_VERSION, 0};
 
-enum { OPT_INPUT_PROJECTION = OPT_TOOL_BASE, OPT_METHOD, OPT_ORDER, OPT_COEFFS,
+enum { OPT_INPUT_PROJECTION = OPT_TOOL_BASE, OPT_METHOD, OPT_ORDER, OPT_COEFFS, OPT_COEFFS_FORMAT,
        OPT_EXACT_SIZE, OPT_FRAMES, OPT_EVERY };
 
 static const cli_option own[] = {
@@ -42,7 +42,12 @@ static const cli_option own[] = {
      "convolution itself, for reference)"},
     {OPT_ORDER, "order", 0, "N", "SH order, 0 to 8 (default 2: nine coefficients)"},
     {OPT_COEFFS, "coeffs", 0, "FILE",
-     "also write the SH radiance coefficients as JSON ('-' for standard output)"},
+     "also write the SH coefficients ('-' for standard output), in the form "
+     "--coeffs-format names, else by FILE's extension: .json ours, .txt "
+     "Filament's sh.txt, .h or .c a C array, .glsl a GLSL array"},
+    {OPT_COEFFS_FORMAT, "coeffs-format", 0, "NAME",
+     "json (radiance, any order), filament (cmgen's sh.txt: pre-scaled E/pi), "
+     "three (a three.js LightProbe), c or glsl (pre-scaled arrays)"},
     {OPT_EXACT_SIZE, "exact-size", 0, "N",
      "exact method: convolve a cube of N-pixel faces made from the input "
      "(default 64; 0: every input texel)"},
@@ -57,7 +62,7 @@ static const cli_option own[] = {
 };
 
 typedef struct ctx {
-    const char *in_projection, *out_projection, *coeffs;
+    const char *in_projection, *out_projection, *coeffs, *coeffs_format;
     bool exact, sequence;
     int order, exact_size;
     int first, last, every;
@@ -84,6 +89,11 @@ static bool handle(void *user, int id, const char *v)
         return true;
     case OPT_ORDER: c->order = cli_parse_int("order", v, 0, WP_SH_MAX_ORDER); return true;
     case OPT_COEFFS: c->coeffs = v; return true;
+    case OPT_COEFFS_FORMAT:
+        if (strcmp(v, "json") && wp_sh_format_parse(v) < 0)
+            cli_usage_error("--coeffs-format: '%s' is not json, filament, three, c or glsl", v);
+        c->coeffs_format = v;
+        return true;
     case OPT_EXACT_SIZE: c->exact_size = cli_parse_int("exact-size", v, 0, 4096); return true;
     case OPT_FRAMES: {
         int a, b, n;
@@ -123,6 +133,25 @@ static bool is_json(const char *path)
 {
     size_t n = strlen(path);
     return n > 5 && !strcmp(path + n - 5, ".json");
+}
+
+/* The coefficient form for path: --coeffs-format, else its extension;
+ * -1 for our JSON. */
+static int coeffs_format(const char *path)
+{
+    if (context.coeffs_format)
+        return strcmp(context.coeffs_format, "json") ? wp_sh_format_parse(context.coeffs_format)
+                                                     : -1;
+    const char *dot = strrchr(path, '.');
+    if (!dot || strchr(dot, '/'))
+        return -1;
+    if (!strcmp(dot, ".txt"))
+        return WP_SH_FILAMENT;
+    if (!strcmp(dot, ".h") || !strcmp(dot, ".c"))
+        return WP_SH_C;
+    if (!strcmp(dot, ".glsl") || !strcmp(dot, ".frag") || !strcmp(dot, ".vert"))
+        return WP_SH_GLSL;
+    return -1;
 }
 
 /* Writes text to path (or standard output) through a temporary name. */
@@ -241,9 +270,12 @@ static void emit(const cli_opts *o, const frame_in *f, const wp_sh *sh, const ch
         for (int c = 0; c < f->like->channels; c++)
             names[c] = f->like->chname[c];
         char *json = NULL;
-        if (wp_sh_to_json(sh, names, &json, &err) != WP_OK ||
-            write_text(is_json(outp) ? outp : coeffs, json, &err) != WP_OK)
-            cli_fail(&err);
+        const char *path = is_json(outp) ? outp : coeffs;
+        int form = coeffs_format(path);
+        if ((form < 0 ? wp_sh_to_json(sh, names, &json, &err)
+                      : wp_sh_to_engine(sh, (wp_sh_format)form, &json, &err)) != WP_OK ||
+            write_text(path, json, &err) != WP_OK)
+            cli_fail((wp_error_prefix(&err, path), &err));
         free(json);
     }
     if (is_json(outp))

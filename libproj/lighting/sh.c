@@ -308,3 +308,90 @@ wp_status wp_sh_to_json(const wp_sh *sh, const char *const *names, char **out,
     *out = b.s;
     return WP_OK;
 }
+
+/* The basis constants of l ≤ 2 (Y_lm = K · the polynomial of
+ * wp_sh_to_engine's order). */
+static const double K2[9] = {0.28209479177387814, 0.4886025119029199, 0.4886025119029199,
+                             0.4886025119029199,  1.0925484305920792, 1.0925484305920792,
+                             0.31539156525252005, 1.0925484305920792, 0.5462742152960396};
+static const char *const lm_name[9] = {"L00",  "L1-1", "L10", "L11", "L2-2",
+                                       "L2-1", "L20",  "L21", "L22"};
+
+int wp_sh_format_parse(const char *name)
+{
+    static const char *const names[] = {"filament", "three", "c", "glsl"};
+    for (int i = 0; i < 4; i++)
+        if (!strcmp(name, names[i]))
+            return i;
+    return -1;
+}
+
+/* Coefficient i, channel c of three (one channel spread). */
+static double rgb(const wp_sh *sh, int i, int c)
+{
+    return sh->c[i][sh->channels >= 3 ? c : 0];
+}
+
+wp_status wp_sh_to_engine(const wp_sh *sh, wp_sh_format format, char **out, wp_error *err)
+{
+    *out = NULL;
+    if (sh->order < 2)
+        return wp_error_set(err, WP_ERR_USAGE,
+                            "engine SH formats hold nine coefficients: --order 2 or more");
+    buf b = {0};
+    double pre[9][3];
+    for (int i = 0; i < 9; i++) {
+        int l = i == 0 ? 0 : i < 4 ? 1 : 2;
+        for (int c = 0; c < 3; c++)
+            pre[i][c] = wp_sh_cosine_factor(l) / M_PI * K2[i] * rgb(sh, i, c);
+    }
+    switch (format) {
+    case WP_SH_FILAMENT:
+        for (int i = 0; i < 9; i++) {
+            /* the GL frame's x is −X: terms odd in x change sign */
+            double s = (i == 3 || i == 4 || i == 7) ? -1 : 1;
+            put(&b, "(%.15f, %.15f, %.15f); // %s, irradiance, pre-scaled base\n", s * pre[i][0],
+                s * pre[i][1], s * pre[i][2], lm_name[i]);
+        }
+        break;
+    case WP_SH_THREE:
+        put(&b, "{\n  \"metadata\": {\"version\": 4.6, \"type\": \"Object\", "
+                "\"generator\": \"worldproj diffusemap\"},\n");
+        put(&b, "  \"object\": {\n    \"uuid\": \"2b6e3c2a-8f1d-4c3e-9a57-0d1f2e3a4b5c\",\n"
+                "    \"type\": \"LightProbe\",\n    \"layers\": 1,\n"
+                "    \"matrix\": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1],\n"
+                "    \"intensity\": 1,\n    \"sh\": [");
+        for (int i = 0; i < 9; i++)
+            for (int c = 0; c < 3; c++)
+                put(&b, "%s%.9g", i || c ? ", " : "", rgb(sh, i, c));
+        put(&b, "],\n    \"userData\": {\"worldproj\": \"radiance coefficients L_lm, "
+                "orthonormal real SH (three.js SphericalHarmonics3), cosine lobe not "
+                "folded in; frame: three.js world = worldproj (+Y up, +Z front)\"}\n  }\n}\n");
+        break;
+    case WP_SH_C:
+    case WP_SH_GLSL: {
+        bool c = format == WP_SH_C;
+        put(&b, "/* Diffuse illumination from worldproj diffusemap, nine RGB triples:\n"
+                " * D(n) = E(n)/pi = sh[0] + sh[1] n.y + sh[2] n.z + sh[3] n.x\n"
+                " *      + sh[4] n.x n.y + sh[5] n.y n.z + sh[6] (3 n.z^2 - 1)\n"
+                " *      + sh[7] n.x n.z + sh[8] (n.x^2 - n.y^2)\n"
+                " * for a unit normal n in worldproj's frame (+Y up, +Z front, +X a\n"
+                " * quarter of a panorama's width from its left edge). Pre-scaled: each\n"
+                " * is (A_l/pi) K_lm L_lm, the cosine lobe (A_l) and the orthonormal\n"
+                " * basis constants (K_lm) folded in, as Filament's cmgen does. */\n");
+        put(&b, c ? "static const float worldproj_sh[9][3] = {\n"
+                  : "const vec3 worldproj_sh[9] = vec3[9](\n");
+        for (int i = 0; i < 9; i++)
+            put(&b, c ? "    {%.9gf, %.9gf, %.9gf}%s /* %s */\n" : "    vec3(%.9g, %.9g, %.9g)%s // %s\n",
+                pre[i][0], pre[i][1], pre[i][2], i < 8 ? "," : "", lm_name[i]);
+        put(&b, c ? "};\n" : ");\n");
+        break;
+    }
+    }
+    if (b.failed) {
+        free(b.s);
+        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
+    }
+    *out = b.s;
+    return WP_OK;
+}

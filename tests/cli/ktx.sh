@@ -120,25 +120,17 @@ check ".tx: every level the EXR's (idiff -a)" idiff -a s.tx s.exr
 check "mipcube to .tif too" sh -c 'mipcube --size 16 dir.exr s.tif && iinfo -v s.tif | grep -q "MIP-map levels: 16x96"'
 
 # ktx-parse, the independent reader.
-if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
-    echo "SKIP (KTX2 by ktx-parse): node or npm not installed"
-else
-    NPM="$B/tests/ktx-npm"
-    mkdir -p "$NPM" && cp "$S/tests/cli/ktx/package.json" "$S/tests/cli/ktx/check.mjs" "$NPM/"
-    if [ -d "$NPM/node_modules/ktx-parse" ] ||
-        (cd "$NPM" && timeout 300 npm install --no-audit --no-fund --silent >/dev/null 2>&1); then
-        check "ktx-parse: mipcube KTX2 (float), directions in KTX's convention" \
-            node "$NPM/check.mjs" box.ktx2 rgba32f 32 6 1 kp
-        for l in 0 1 2 3 4 5; do
-            check "ktx-parse: level $l's values are the EXR level's" wpcheck diff kp_$l.pfm lev_$l.exr 1e-6 1e-6
-        done
-        check "ktx-parse: half" node "$NPM/check.mjs" half.ktx2 rgba16f 32 6 1
-        check "ktx-parse: RGB9E5" node "$NPM/check.mjs" e.ktx2 rgb9e5 16 5 0
-        check "ktx-parse: latlong2cube's one level" node "$NPM/check.mjs" one.ktx2 rgba32f 16 1 1
-        check "ggx" mipcube --size 16 dir.exr ggx.ktx2
-        check "ktx-parse: GGX cube, level 0 a mirror" node "$NPM/check.mjs" ggx.ktx2 rgba32f 16 5 1
-    else
-        echo "SKIP (KTX2 by ktx-parse): npm could not install ktx-parse (no registry?)"
-    fi
+. "$(dirname "$0")/npm.sh"
+if npm_readers "KTX2 by ktx-parse"; then
+    check "ktx-parse: mipcube KTX2 (float), directions in KTX's convention" \
+        node "$NPM/check.mjs" box.ktx2 rgba32f 32 6 1 kp
+    for l in 0 1 2 3 4 5; do
+        check "ktx-parse: level $l's values are the EXR level's" wpcheck diff kp_$l.pfm lev_$l.exr 1e-6 1e-6
+    done
+    check "ktx-parse: half" node "$NPM/check.mjs" half.ktx2 rgba16f 32 6 1
+    check "ktx-parse: RGB9E5" node "$NPM/check.mjs" e.ktx2 rgb9e5 16 5 0
+    check "ktx-parse: latlong2cube's one level" node "$NPM/check.mjs" one.ktx2 rgba32f 16 1 1
+    check "ggx" mipcube --size 16 dir.exr ggx.ktx2
+    check "ktx-parse: GGX cube, level 0 a mirror" node "$NPM/check.mjs" ggx.ktx2 rgba32f 16 5 1
 fi
 finish
