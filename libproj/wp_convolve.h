@@ -26,6 +26,11 @@
  *          D = α² / (π ((cos θh)² (α² − 1) + 1)²), α = roughness²
  *          (the GGX/Trowbridge-Reitz distribution with n = v = r, weighted
  *          by n·l: Karis's split-sum prefilter)
+ *   charlie w(c) = D_c(h) · max(0, c), sin² θh = (1 − c)/2,
+ *          D_c = (2 + 1/α) sin(θh)^(1/α) / 2π, α = max(roughness², 0.01)
+ *          (Estevez & Kulla's sheen distribution with n = v = r, weighted
+ *          by n·l, as glTF-IBL-Sampler prefilters it: a ring that moves
+ *          toward the horizon as the roughness falls)
  *
  * and the filtered value is ∫ w L dω / ∫ w dω.
  */
@@ -74,11 +79,11 @@ void wp_convolve_diffuse(const wp_texels *t, const double n[3], float *out);
 wp_status wp_convolve_diffuse_source(wp_source **out, const wp_texels *t,
                                      wp_error *err);
 
-typedef enum wp_lobe_kind { WP_LOBE_PHONG, WP_LOBE_GGX } wp_lobe_kind;
+typedef enum wp_lobe_kind { WP_LOBE_PHONG, WP_LOBE_GGX, WP_LOBE_CHARLIE } wp_lobe_kind;
 
 typedef struct wp_lobe {
     wp_lobe_kind kind;
-    double param; /* phong: exponent s ≥ 0; ggx: roughness in [0, 1] */
+    double param; /* phong: exponent s ≥ 0; ggx, charlie: roughness in [0, 1] */
 } wp_lobe;
 
 /* The lobe's unnormalised weight at c = cos(angle from the axis). */

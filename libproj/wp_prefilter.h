@@ -17,6 +17,10 @@
  *          disagree here: cmft and AMD's CubeMapGen map glossiness to a
  *          cosine power per level instead, and some engines put
  *          roughness = (L/(levels − 1))² or stop the chain early.
+ *   charlie level L holds the Charlie sheen lobe (wp_convolve.h) of
+ *          roughness L/(levels − 1), as glTF-IBL-Sampler's charlie
+ *          distribution (KHR_materials_sheen) prefilters it; α is kept at
+ *          0.01 or more, so level 0 is the lobe of roughness 0.1.
  *
  * Lobes are integrated on the sphere, deterministically, over a work cube
  * of level 0's face made from the input (each texel its area mean): a
@@ -40,10 +44,11 @@ extern "C" {
 typedef enum wp_prefilter_kind {
     WP_PREFILTER_BOX,
     WP_PREFILTER_PHONG,
-    WP_PREFILTER_GGX
+    WP_PREFILTER_GGX,
+    WP_PREFILTER_CHARLIE
 } wp_prefilter_kind;
 
-/* Returns -1 for an unknown name ("box", "phong", "ggx"). */
+/* Returns -1 for an unknown name ("box", "phong", "ggx", "charlie"). */
 int wp_prefilter_parse(const char *name);
 const char *wp_prefilter_name(wp_prefilter_kind k);
 

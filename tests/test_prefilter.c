@@ -1,5 +1,6 @@
 /* test_prefilter.c — prefiltered cubes against the brute-force integral
- * over every input texel: per-level error and energy for phong and ggx,
+ * over every input texel: per-level error and energy for phong, ggx and
+ * charlie,
  * box levels as plain 2×2 reductions, constants kept constant. */
 #include "check.h"
 #include "worldproj.h"
@@ -112,7 +113,7 @@ static void lobes(wp_prefilter_kind kind, int face)
         double rms = sqrt(se / n) / (sv / n), refmean;
         double mean = cube_mean(&out[L * 6], ref, &refmean);
         printf("  level %d (%4d, %s %-8.4g) rms %.4f max %.4f energy %.4f\n", L,
-               face >> L, kind == WP_PREFILTER_GGX ? "roughness" : "exponent",
+               face >> L, kind != WP_PREFILTER_PHONG ? "roughness" : "exponent",
                lobe.param, rms, emax / vmax, mean / refmean);
         /* Measured: rms 0.2-1.2% of the mean and max 0.2-1.0% of the
          * maximum, except ggx level 1 of 64-pixel faces (rms 3.4%, max
@@ -120,12 +121,20 @@ static void lobes(wp_prefilter_kind kind, int face)
          * around a sun 150 times brighter than the sky: resolution, not
          * the tree. (Filtered importance sampling, the method before,
          * gave 1-3.6% rms with 64 samples, 0.7-1.8% with 256.) */
+        /* charlie, level 1 (roughness 0.2-0.25): rms 2.0-2.6%, max
+         * 3.1-5.2%; its ring near the horizon is narrower than the
+         * level's texels and varies fast across the tree's nodes; from
+         * level 2 on under 1%. */
+        bool ring = kind == WP_PREFILTER_CHARLIE && L == 1;
         CHECK(rms < 0.04, "%s level %d: rms error %.4f", wp_prefilter_name(kind), L, rms);
-        CHECK(emax / vmax < 0.02, "%s level %d: max error %.4f of the maximum",
+        CHECK(emax / vmax < (ring ? 0.06 : 0.02), "%s level %d: max error %.4f of the maximum",
               wp_prefilter_name(kind), L, emax / vmax);
         /* Energy from one value per texel: coarse levels sample a
          * smooth function at few points. */
-        CHECK(fabs(mean / refmean - 1) < 0.02, "%s level %d: energy %.4f",
+        /* (charlie's 1-pixel level: six values of a function with a ring
+         * are a poor sample of its mean; measured 1.04) */
+        bool one = kind == WP_PREFILTER_CHARLIE && (face >> L) == 1;
+        CHECK(fabs(mean / refmean - 1) < (one ? 0.05 : 0.02), "%s level %d: energy %.4f",
               wp_prefilter_name(kind), L, mean / refmean);
     }
     for (int i = 0; i < levels * 6; i++)
@@ -172,7 +181,7 @@ static void box_and_constant(void)
         img->data[i] = 0.75f;
     wp_image *imgs[1] = {img};
     wp_source_create(&src, &p, imgs, &err);
-    for (int k = WP_PREFILTER_PHONG; k <= WP_PREFILTER_GGX; k++) {
+    for (int k = WP_PREFILTER_PHONG; k <= WP_PREFILTER_CHARLIE; k++) {
         opt.kind = (wp_prefilter_kind)k;
         CHECK(wp_prefilter_cube(src, &opt, out, &levels, &err) == WP_OK, "%s", err.msg);
         double dev = 0;
@@ -221,5 +230,7 @@ int main(void)
     lobes(WP_PREFILTER_PHONG, 16);
     lobes(WP_PREFILTER_GGX, 16);
     lobes(WP_PREFILTER_GGX, 64);
+    lobes(WP_PREFILTER_CHARLIE, 16);
+    lobes(WP_PREFILTER_CHARLIE, 32);
     return check_finish("prefilter");
 }

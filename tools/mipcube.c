@@ -46,7 +46,8 @@ static const cli_option own[] = {
      "(default: from the file's metadata, else latlong)"},
     {OPT_KIND, "kind", 'k', "NAME",
      "box (2x2 reductions), phong (cosine power N^2 at a level of N-pixel "
-     "faces) or ggx (roughness level/(levels-1); the default)"},
+     "faces), ggx (roughness level/(levels-1); the default) or charlie (the "
+     "sheen lobe, roughness level/(levels-1), at least 0.1)"},
     {OPT_LEVELS, "levels", 0, "N", "number of levels (default: all, down to 1x1 faces)"},
     {OPT_LEVELS_TEMPLATE, "levels-template", 0, "NAME",
      "also write each level to its own file, %d replaced by the level"},
@@ -81,7 +82,7 @@ static bool handle(void *user, int id, const char *v)
     case OPT_KIND: {
         int k = wp_prefilter_parse(v);
         if (k < 0)
-            cli_usage_error("--kind: '%s' is not box, phong or ggx", v);
+            cli_usage_error("--kind: '%s' is not box, phong, ggx or charlie", v);
         c->pf.kind = (wp_prefilter_kind)k;
         return true;
     }
@@ -182,7 +183,7 @@ static wp_image *level_image(wp_image *const faces[6], const wp_layout *L, const
             wp_prefilter_lobe(context.pf.kind, l, wp_prefilter_level_count(face), face);
         snprintf(what, sizeof what, "%.9g", lobe.param);
         if (wp_meta_set(&j->meta,
-                        context.pf.kind == WP_PREFILTER_GGX ? "worldproj:roughness"
+                        context.pf.kind != WP_PREFILTER_PHONG ? "worldproj:roughness"
                                                             : "worldproj:exponent",
                         what, &err) != WP_OK)
             cli_fail(&err);

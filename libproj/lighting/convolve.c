@@ -198,6 +198,13 @@ static double ggx_d(double a2, double ch2)
     return a2 / (M_PI * q * q);
 }
 
+/* The sheen lobe's α, kept where a texel grid can still resolve its ring. */
+static double charlie_alpha(const wp_lobe *lobe)
+{
+    double a = ggx_alpha(lobe);
+    return a < 0.01 ? 0.01 : a;
+}
+
 double wp_lobe_weight(const wp_lobe *lobe, double c)
 {
     if (c <= 0)
@@ -206,6 +213,10 @@ double wp_lobe_weight(const wp_lobe *lobe, double c)
         c = 1;
     if (lobe->kind == WP_LOBE_PHONG)
         return lobe->param <= 0 ? 1 : pow(c, lobe->param);
+    if (lobe->kind == WP_LOBE_CHARLIE) {
+        double a = charlie_alpha(lobe);
+        return (2 + 1 / a) * pow((1 - c) / 2, 0.5 / a) / (2 * M_PI) * c;
+    }
     double a = ggx_alpha(lobe);
     if (a == 0)
         return c >= 1 ? INFINITY : 0;
@@ -219,6 +230,8 @@ double wp_lobe_width(const wp_lobe *lobe)
             return M_PI / 2;
         return acos(exp(-2.0 / lobe->param));
     }
+    if (lobe->kind == WP_LOBE_CHARLIE) /* a ring out to the horizon */
+        return M_PI / 2;
     double a2 = ggx_alpha(lobe) * ggx_alpha(lobe);
     if (a2 * exp(1.0) >= 1)
         return M_PI / 2;

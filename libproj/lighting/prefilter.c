@@ -15,11 +15,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *const names[] = {"box", "phong", "ggx"};
+static const char *const names[] = {"box", "phong", "ggx", "charlie"};
 
 int wp_prefilter_parse(const char *name)
 {
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; i < 4; i++)
         if (!strcmp(name, names[i]))
             return i;
     return -1;
@@ -27,7 +27,7 @@ int wp_prefilter_parse(const char *name)
 
 const char *wp_prefilter_name(wp_prefilter_kind k)
 {
-    return (unsigned)k < 3 ? names[k] : "?";
+    return (unsigned)k < 4 ? names[k] : "?";
 }
 
 void wp_prefilter_options_init(wp_prefilter_options *opt)
@@ -58,8 +58,10 @@ wp_lobe wp_prefilter_lobe(wp_prefilter_kind kind, int level, int levels, int fac
         lobe.kind = WP_LOBE_PHONG;
         lobe.param = n * n;
     } else {
-        lobe.kind = WP_LOBE_GGX;
+        lobe.kind = kind == WP_PREFILTER_CHARLIE ? WP_LOBE_CHARLIE : WP_LOBE_GGX;
         lobe.param = levels > 1 ? (double)level / (levels - 1) : 0;
+        if (kind == WP_PREFILTER_CHARLIE && lobe.param < 0.1) /* α ≥ 0.01 (wp_convolve.h) */
+            lobe.param = 0.1;
     }
     return lobe;
 }
@@ -223,6 +225,8 @@ static inline double weight(const lobe_tree *t, double c)
         return 0;
     if (t->lobe.kind == WP_LOBE_PHONG)
         return t->lobe.param <= 0 ? 1 : pow(c > 1 ? 1 : c, t->lobe.param);
+    if (t->lobe.kind == WP_LOBE_CHARLIE)
+        return wp_lobe_weight(&t->lobe, c);
     double q = (1 + c) / 2 * (t->a2 - 1) + 1;
     return c / (q * q);
 }
@@ -335,7 +339,7 @@ wp_status wp_prefilter_cube(wp_source *src, const wp_prefilter_options *opt,
         if (opt->kind == WP_PREFILTER_BOX && L > 0) {
             for (int f = 0; f < 6; f++)
                 box_reduce(out[(L - 1) * 6 + f], out[L * 6 + f]);
-        } else if (L == 0 && opt->kind != WP_PREFILTER_PHONG) {
+        } else if (L == 0 && (opt->kind == WP_PREFILTER_GGX || opt->kind == WP_PREFILTER_BOX)) {
             ro.filter = src->fn ? WP_FILTER_SUPERSAMPLE : WP_FILTER_EWA;
             s = wp_resample(src, &cube, &out[0], &ro, err);
         } else {

@@ -130,6 +130,8 @@ if npm_readers "KTX2 by ktx-parse"; then
     check "ktx-parse: half" node "$NPM/check.mjs" half.ktx2 rgba16f 32 6 1
     check "ktx-parse: RGB9E5" node "$NPM/check.mjs" e.ktx2 rgb9e5 16 5 0
     check "ktx-parse: latlong2cube's one level" node "$NPM/check.mjs" one.ktx2 rgba32f 16 1 1
+    check "charlie" mipcube --kind charlie --size 16 dir.exr sheen.ktx2
+    check "ktx-parse: the sheen cube" node "$NPM/check.mjs" sheen.ktx2 rgba32f 16 5 0
     check "ggx" mipcube --size 16 dir.exr ggx.ktx2
     check "ktx-parse: GGX cube, level 0 a mirror" node "$NPM/check.mjs" ggx.ktx2 rgba32f 16 5 1
 fi
