@@ -5,7 +5,8 @@
 # readers (the library reads them back: directions, values against the
 # EXR levels) and, for KTX 2.0, by ktx-parse, the parser three.js uses,
 # installed with npm into this test's folder in the build tree (the KTX2
-# part skips, saying so, without node, npm or the registry).
+# part skips, saying so, without node, npm or the registry), and by
+# three.js's KTX2Loader.
 #
 # No independent reader here takes float DDS or uncompressed KTX 1.1:
 # OpenImageIO 2.4 ("Unsupported compression type"), FFmpeg's dds decoder
@@ -130,6 +131,15 @@ if npm_readers "KTX2 by ktx-parse"; then
     check "ktx-parse: half" node "$NPM/check.mjs" half.ktx2 rgba16f 32 6 1
     check "ktx-parse: RGB9E5" node "$NPM/check.mjs" e.ktx2 rgb9e5 16 5 0
     check "ktx-parse: latlong2cube's one level" node "$NPM/check.mjs" one.ktx2 rgba32f 16 1 1
+    # three.js's KTX2Loader (r187): RGBAFormat 1023, FloatType 1015,
+    # HalfFloatType 1016, RGBFormat 1022 with UnsignedInt5999Type 35902,
+    # linear sRGB from the DFD, every level with all six faces' samples.
+    # It makes an uncompressed cube a DataTexture (2D, faces stacked), not
+    # a cube texture: three.js builds cubes only from compressed formats.
+    check "three.js KTX2Loader: float cube, 6 levels" sh -c "node '$NPM/loader.mjs' box.ktx2 | grep -qx 'DataTexture 1023 1015 srgb-linear 6 32,32,24576 16,16,6144 8,8,1536 4,4,384 2,2,96 1,1,24'"
+    check "three.js KTX2Loader: half cube" sh -c "node '$NPM/loader.mjs' half.ktx2 | grep -q '^DataTexture 1023 1016 srgb-linear 6 32,32,24576 '"
+    check "three.js KTX2Loader: RGB9E5 cube" sh -c "node '$NPM/loader.mjs' e.ktx2 | grep -q '^DataTexture 1022 35902 srgb-linear 5 16,16,1536 '"
+    check "three.js KTX2Loader: the BRDF table" sh -c "node '$NPM/loader.mjs' lut.ktx2 | grep -qx 'DataTexture 1023 1015 srgb-linear 1 128,128,65536'"
     check "charlie" mipcube --kind charlie --size 16 dir.exr sheen.ktx2
     check "ktx-parse: the sheen cube" node "$NPM/check.mjs" sheen.ktx2 rgba32f 16 5 0
     check "ggx" mipcube --size 16 dir.exr ggx.ktx2
