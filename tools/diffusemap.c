@@ -33,7 +33,8 @@ static const cli_option own[] = {
      "output projection: latlong (default), equalarea, cube, angular or "
      "mirrorball"},
     {OPT_LAYOUT, "layout", 'l', "NAME",
-     "output cube layout: exr (default), 6x1, 1x6, 3x2, vcross, hcross, faces"},
+     "output cube layout: exr (default; 1x6 for .ktx2, .ktx, .dds), 6x1, 1x6, "
+     "3x2, vcross, hcross, faces"},
     {OPT_INPUT_PROJECTION, "input-projection", 0, "NAME",
      "input projection: latlong, equalarea, cube, angular or mirrorball "
      "(default: from the file's metadata, else latlong)"},
