@@ -17,6 +17,10 @@
  *          disagree here: cmft and AMD's CubeMapGen map glossiness to a
  *          cosine power per level instead, and some engines put
  *          roughness = (L/(levels − 1))² or stop the chain early.
+ *   charlie level L holds the Charlie sheen lobe (wp_convolve.h) of
+ *          roughness L/(levels − 1), as glTF-IBL-Sampler's charlie
+ *          distribution (KHR_materials_sheen) prefilters it; α is kept at
+ *          0.01 or more, so level 0 is the lobe of roughness 0.1.
  *
  * Lobes are integrated on the sphere, deterministically, over a work cube
  * of level 0's face made from the input (each texel its area mean): a
@@ -40,10 +44,11 @@ extern "C" {
 typedef enum wp_prefilter_kind {
     WP_PREFILTER_BOX,
     WP_PREFILTER_PHONG,
-    WP_PREFILTER_GGX
+    WP_PREFILTER_GGX,
+    WP_PREFILTER_CHARLIE
 } wp_prefilter_kind;
 
-/* Returns -1 for an unknown name ("box", "phong", "ggx"). */
+/* Returns -1 for an unknown name ("box", "phong", "ggx", "charlie"). */
 int wp_prefilter_parse(const char *name);
 const char *wp_prefilter_name(wp_prefilter_kind k);
 
@@ -73,6 +78,24 @@ wp_lobe wp_prefilter_lobe(wp_prefilter_kind kind, int level, int levels, int fac
  * none. */
 wp_status wp_prefilter_cube(wp_source *src, const wp_prefilter_options *opt,
                             wp_image **out, int *levels, wp_error *err);
+
+/* The split-sum BRDF table (lighting/brdf.c): for cos θv = nv and
+ * perceptual roughness r (GGX α = r², height-correlated Smith
+ * visibility, Schlick's Fresnel), out[0] = A and out[1] = B of the
+ * reflectance F0·A + B under a white environment, and out[2] the
+ * directional albedo of the Charlie sheen lobe (α = r², Neubelt's
+ * visibility), each a deterministic 4096-sample integral. */
+void wp_brdf_dfg(double nv, double roughness, double out[3]);
+
+typedef enum wp_brdf_form {
+    WP_BRDF_SPLIT,       /* R = A, G = B (Karis; glTF-IBL-Sampler) */
+    WP_BRDF_MULTISCATTER /* R = B, G = A + B (Filament's DFG) */
+} wp_brdf_form;
+
+/* A size × size table, float RGB: column i holds nv = (i + ½)/size, row j
+ * (the first row at the top) roughness (j + ½)/size; B is the sheen
+ * albedo. Metadata says so (worldproj:brdf, worldproj:brdf-axes). */
+wp_status wp_brdf_lut(wp_image **out, int size, wp_brdf_form form, wp_error *err);
 
 #ifdef __cplusplus
 }

@@ -23,6 +23,8 @@ unit_tests = {
   'frames' : files('test_frames.c'),
   'jpeg' : files('test_jpeg.c'),
   'identify' : files('test_identify.c'),
+  'ktx' : files('test_ktx.c'),
+  'brdf' : files('test_brdf.c'),
 }
 
 foreach name, srcs : unit_tests
@@ -59,7 +61,7 @@ test('png', executable('test_png', 'test_png.c', dependencies : [worldproj_dep, 
 # The CLI tests' measuring instrument, and the CLI and pipeline tests:
 # real processes, real files, real pipes. Each script is one test.
 wpcheck = executable('wpcheck', 'wpcheck.c', dependencies : [worldproj_dep])
-cli_tests = ['geometry', 'pipes', 'module', 'errors', 'manpages', 'colour', 'realdata', 'v360', 'lighting', 'fisheye', 'shade']
+cli_tests = ['geometry', 'pipes', 'module', 'errors', 'manpages', 'colour', 'realdata', 'v360', 'lighting', 'fisheye', 'shade', 'ktx', 'shformats']
 cli_tests += ['ident']
 cli_tests += ['untrusted']
 foreach name : cli_tests

@@ -22,7 +22,7 @@ static const int shared[] = {OPT_SIZE, OPT_FROM, OPT_IN_LAYOUT, OPT_IN_FACE_ORDE
                              OPT_COMPRESSION, OPT_FORMAT, OPT_CS_IN, OPT_CS_OUT,
                              OPT_THREADS, OPT_QUIET, OPT_HELP, OPT_VERSION, 0};
 
-enum { OPT_METHOD = OPT_TOOL_BASE, OPT_ORDER, OPT_COEFFS,
+enum { OPT_METHOD = OPT_TOOL_BASE, OPT_ORDER, OPT_COEFFS, OPT_COEFFS_FORMAT,
        OPT_EXACT_SIZE, OPT_FRAMES, OPT_EVERY };
 
 static const cli_option own[] = {
@@ -37,7 +37,12 @@ static const cli_option own[] = {
      "convolution itself, for reference)"},
     {OPT_ORDER, "order", 0, "N", "SH order, 0 to 8 (default 2: nine coefficients)"},
     {OPT_COEFFS, "coeffs", 0, "FILE",
-     "also write the SH radiance coefficients as JSON ('-' for standard output)"},
+     "also write the SH coefficients ('-' for standard output), in the form "
+     "--coeffs-format names, else by FILE's extension: .json ours, .txt "
+     "Filament's sh.txt, .h or .c a C array, .glsl a GLSL array"},
+    {OPT_COEFFS_FORMAT, "coeffs-format", 0, "NAME",
+     "json (radiance, any order), filament (cmgen's sh.txt: pre-scaled E/pi), "
+     "three (a three.js LightProbe), c or glsl (pre-scaled arrays)"},
     {OPT_EXACT_SIZE, "exact-size", 0, "N",
      "exact method: convolve a cube of N-pixel faces made from the input "
      "(default 64; 0: every input texel)"},
@@ -62,7 +67,7 @@ static const cli_alias aliases[] = {
 };
 
 typedef struct ctx {
-    const char *out_projection, *coeffs;
+    const char *out_projection, *coeffs, *coeffs_format;
     bool exact, sequence;
     int order, exact_size;
     int first, last, every;
@@ -87,6 +92,11 @@ static bool handle(void *user, int id, const char *v)
         return true;
     case OPT_ORDER: c->order = cli_parse_int("order", v, 0, WP_SH_MAX_ORDER); return true;
     case OPT_COEFFS: c->coeffs = v; return true;
+    case OPT_COEFFS_FORMAT:
+        if (strcmp(v, "json") && wp_sh_format_parse(v) < 0)
+            cli_usage_error("--coeffs-format: '%s' is not json, filament, three, c or glsl", v);
+        c->coeffs_format = v;
+        return true;
     case OPT_EXACT_SIZE: c->exact_size = cli_parse_int("exact-size", v, 0, 4096); return true;
     case OPT_FRAMES: {
         int a, b, n;
@@ -127,6 +137,25 @@ static bool is_json(const char *path)
 {
     size_t n = strlen(path);
     return n > 5 && !strcmp(path + n - 5, ".json");
+}
+
+/* The coefficient form for path: --coeffs-format, else its extension;
+ * -1 for our JSON. */
+static int coeffs_format(const char *path)
+{
+    if (context.coeffs_format)
+        return strcmp(context.coeffs_format, "json") ? wp_sh_format_parse(context.coeffs_format)
+                                                     : -1;
+    const char *dot = strrchr(path, '.');
+    if (!dot || strchr(dot, '/'))
+        return -1;
+    if (!strcmp(dot, ".txt"))
+        return WP_SH_FILAMENT;
+    if (!strcmp(dot, ".h") || !strcmp(dot, ".c"))
+        return WP_SH_C;
+    if (!strcmp(dot, ".glsl") || !strcmp(dot, ".frag") || !strcmp(dot, ".vert"))
+        return WP_SH_GLSL;
+    return -1;
 }
 
 /* A frame's name from a pattern: a run of '#' (the number zero-padded to
@@ -226,9 +255,11 @@ static void emit(const cli_opts *o, const frame_in *f, const wp_sh *sh, const ch
         wp_write_options wo;
         cli_write_options(o, &wo);
         wo.set = set;
-        if (wp_sh_to_json(sh, names, &json, &err) != WP_OK ||
-            wp_output_write_bytes(json, strlen(json), is_json(outp) ? outp : coeffs, &wo,
-                                  &err) != WP_OK)
+        const char *path = is_json(outp) ? outp : coeffs;
+        int form = coeffs_format(path);
+        if ((form < 0 ? wp_sh_to_json(sh, names, &json, &err)
+                      : wp_sh_to_engine(sh, (wp_sh_format)form, &json, &err)) != WP_OK ||
+            wp_output_write_bytes(json, strlen(json), path, &wo, &err) != WP_OK)
             cli_fail(&err);
         free(json);
     }
@@ -240,8 +271,9 @@ static void emit(const cli_opts *o, const frame_in *f, const wp_sh *sh, const ch
     }
     wp_layout custom;
     const wp_layout *L = cli_out_layout(o, &custom);
+    const char *fixed = wp_io_cube_layout(outp, o->format); /* KTX, DDS: 1x6 */
     if (!L)
-        L = wp_layout_find(cli_is_template(outp) ? "faces" : "exr");
+        L = wp_layout_find(cli_is_template(outp) ? "faces" : fixed ? fixed : "exr");
     const wp_proj_class *cls =
         context.out_projection ? wp_proj_find(context.out_projection) : &wp_proj_latlong;
     int w, h;

@@ -1,7 +1,9 @@
 /* mipcube — a prefiltered cube from a world projection: six mip-map
  * pyramids, plain box reductions (Greene's mip-maps) or glossy lobes per
  * level (cosine power or GGX), written as one tiled, mip-mapped OpenEXR
- * cube (what OpenImageIO's texture system reads) or one file per level.
+ * or TIFF cube (what OpenImageIO's texture system reads), a KTX or DDS
+ * cube texture (what engines load), or one file per level; and the
+ * split-sum BRDF table beside it.
  *
  * Parse, read, identify, prefilter in the library (libproj/lighting/prefilter.c),
  * join each level's faces in the layout, write.
@@ -18,21 +20,40 @@ static const int shared[] = {OPT_SIZE, OPT_FROM, OPT_IN_LAYOUT, OPT_IN_FACE_ORDE
                              OPT_ROTATE, OPT_TYPE, OPT_COMPRESSION, OPT_CS_IN, OPT_THREADS,
                              OPT_QUIET, OPT_HELP, OPT_VERSION, 0};
 
-enum { OPT_KIND = OPT_TOOL_BASE, OPT_LEVELS, OPT_LEVELS_TEMPLATE };
+enum {
+    OPT_KIND = OPT_TOOL_BASE,
+    OPT_LEVELS,
+    OPT_LEVELS_TEMPLATE,
+    OPT_BRDF_LUT,
+    OPT_BRDF_FORM,
+    OPT_BRDF_SIZE
+};
 
 static const cli_option own[] = {
     {OPT_SIZE, "size", 's', "N",
      "face edge of level 0, a power of two (default: the largest power of two "
      "not above the input's natural cube face, at most 1024)"},
     {OPT_OUT_LAYOUT, "out-layout", 0, "NAME",
-     "cube layout of --levels-template files: exr (default), 6x1, 1x6, 3x2, "
-     "vcross, hcross"},
+     "cube layout of --levels-template files: exr (default; 1x6 when OUTPUT is "
+     "KTX or DDS), 6x1, 1x6, 3x2, vcross, hcross, faces (the template then "
+     "needs %s too)"},
+    {OPT_COMPRESSION, "compression", 0, "NAME",
+     "EXR compression (none, zip, zips, piz, rle, pxr24, b44, dwaa; default "
+     "zip), or for KTX and DDS none (RGBA half or float) or rgb9e5"},
     {OPT_KIND, "kind", 'k', "NAME",
      "box (2x2 reductions), phong (cosine power N^2 at a level of N-pixel "
-     "faces) or ggx (roughness level/(levels-1); the default)"},
+     "faces), ggx (roughness level/(levels-1); the default) or charlie (the "
+     "sheen lobe, roughness level/(levels-1), at least 0.1)"},
     {OPT_LEVELS, "levels", 0, "N", "number of levels (default: all, down to 1x1 faces)"},
     {OPT_LEVELS_TEMPLATE, "levels-template", 0, "NAME",
      "also write each level to its own file, %d replaced by the level"},
+    {OPT_BRDF_LUT, "brdf-lut", 0, "FILE",
+     "also write the split-sum BRDF table (any format; .ktx2 a 2D texture): "
+     "x n.v, y roughness, R scale and G bias of F0, B Charlie sheen albedo"},
+    {OPT_BRDF_FORM, "brdf-form", 0, "NAME",
+     "split (R = A, G = B; default) or multiscatter (R = B, G = A + B, as "
+     "Filament's DFG)"},
+    {OPT_BRDF_SIZE, "brdf-size", 0, "N", "the BRDF table's width and height (default 128)"},
     {0, NULL, 0, NULL, NULL},
 };
 
@@ -46,7 +67,9 @@ static const cli_alias aliases[] = {
 };
 
 typedef struct ctx {
-    const char *in_projection, *levels_template;
+    const char *in_projection, *levels_template, *brdf_lut;
+    wp_brdf_form brdf_form;
+    int brdf_size;
     wp_prefilter_options pf;
 } ctx;
 
@@ -60,14 +83,25 @@ static bool handle(void *user, int id, const char *v)
     case OPT_KIND: {
         int k = wp_prefilter_parse(v);
         if (k < 0)
-            cli_usage_error("--kind: '%s' is not box, phong or ggx", v);
+            cli_usage_error("--kind: '%s' is not box, phong, ggx or charlie", v);
         c->pf.kind = (wp_prefilter_kind)k;
         return true;
     }
     case OPT_LEVELS: c->pf.levels = cli_parse_int("levels", v, 1, 32); return true;
+    case OPT_BRDF_LUT: c->brdf_lut = v; return true;
+    case OPT_BRDF_SIZE: c->brdf_size = cli_parse_int("brdf-size", v, 1, 4096); return true;
+    case OPT_BRDF_FORM:
+        if (strcmp(v, "split") && strcmp(v, "multiscatter"))
+            cli_usage_error("--brdf-form: '%s' is not split or multiscatter", v);
+        c->brdf_form = strcmp(v, "split") ? WP_BRDF_MULTISCATTER : WP_BRDF_SPLIT;
+        return true;
     case OPT_LEVELS_TEMPLATE: {
-        const char *p = strchr(v, '%');
-        if (!p || p[1] != 'd' || strchr(p + 1, '%'))
+        /* one %d, and one %s for --layout faces */
+        const char *p = strstr(v, "%d"), *q = strstr(v, "%s");
+        int percents = 0;
+        for (const char *c = v; (c = strchr(c, '%')); c++)
+            percents++;
+        if (!p || strstr(p + 1, "%d") || (q && strstr(q + 1, "%s")) || percents != 1 + !!q)
             cli_usage_error("--levels-template: '%s' needs one %%d (e.g. level_%%d.exr)", v);
         c->levels_template = v;
         return true;
@@ -83,8 +117,11 @@ static const cli_tool tool = {
     .details = "OUTPUT is a tiled (64x64), mip-mapped OpenEXR cube in the N x 6N layout\n"
                "with the envmap attribute, as OpenImageIO's texture system reads it\n"
                "(below 1x6 OpenEXR's chain goes on to 1x3 and 1x1: box reductions\n"
-               "that are not cubes). INPUT and OUTPUT may be '-' (OUTPUT: the same\n"
-               "EXR, through a temporary file, never to a terminal).\n",
+               "that are not cubes); .tx or .tif: the same as tiled TIFF. OUTPUT.ktx2, .ktx (KTX 1.1) and .dds are GPU cube\n"
+               "textures with exactly the levels made, faces in KTX/Vulkan order and\n"
+               "orientation, RGBA half (float with --type float). INPUT and OUTPUT may\n"
+               "be '-' (OUTPUT: the same EXR, through a temporary file, never to a\n"
+               "terminal).\n",
     .shared = shared,
     .own = own,
     .positional = 2,
@@ -101,10 +138,66 @@ static const char *level_name(char *buf, size_t size, int l)
     return buf;
 }
 
+/* Level l's faces joined in layout L, with the input's channels and type
+ * and the level's metadata (kind, roughness or exponent). */
+static wp_image *level_image(wp_image *const faces[6], const wp_layout *L, const wp_image *like,
+                             int l, int face)
+{
+    wp_error err = {0};
+    wp_image *j = NULL;
+    if (wp_layout_join(faces, L, &j, &err) != WP_OK)
+        cli_fail(&err);
+    j->type = like->type == WP_TYPE_FLOAT ? WP_TYPE_FLOAT : WP_TYPE_HALF;
+    memcpy(j->chname, like->chname, sizeof j->chname);
+    j->alpha = like->alpha;
+    if (wp_layout_to_meta(L, &j->meta, &err) != WP_OK ||
+        wp_meta_set(&j->meta, "worldproj:prefilter", wp_prefilter_name(context.pf.kind),
+                    &err) != WP_OK)
+        cli_fail(&err);
+    if (context.pf.kind != WP_PREFILTER_BOX) {
+        char what[64];
+        wp_lobe lobe =
+            wp_prefilter_lobe(context.pf.kind, l, wp_prefilter_level_count(face), face);
+        snprintf(what, sizeof what, "%.9g", lobe.param);
+        if (wp_meta_set(&j->meta,
+                        context.pf.kind != WP_PREFILTER_PHONG ? "worldproj:roughness"
+                                                            : "worldproj:exponent",
+                        what, &err) != WP_OK)
+            cli_fail(&err);
+    }
+    return j;
+}
+
+/* --levels-template: level l in layout L, one file (or six, `faces`). */
+static void write_level_file(const cli_opts *o, const wp_color *color, const wp_layout *L,
+                             wp_image *const faces[6], const wp_image *like, int l, int face,
+                             wp_output_set *set)
+{
+    wp_error err = {0};
+    char name[4096];
+    level_name(name, sizeof name, l);
+    wp_image *img[6] = {0};
+    int n = L->separate ? 6 : 1;
+    if (!L->separate)
+        img[0] = level_image(faces, L, like, l, face);
+    for (int f = 0; f < n && L->separate; f++) {
+        if (wp_layout_orient_face(faces[f], L, f, true, &img[f], &err) != WP_OK)
+            cli_fail(&err);
+        img[f]->type = like->type == WP_TYPE_FLOAT ? WP_TYPE_FLOAT : WP_TYPE_HALF;
+        memcpy(img[f]->chname, like->chname, sizeof img[f]->chname);
+        img[f]->alpha = like->alpha;
+    }
+    if (cli_write_set(o, color, name, img, n, set, &err) != WP_OK)
+        cli_fail(&err);
+    for (int f = 0; f < n; f++)
+        wp_image_destroy(img[f]);
+}
+
 int main(int argc, char **argv)
 {
     wp_prefilter_options_init(&context.pf);
     cli_opts o;
+    context.brdf_size = 128;
     cli_parse(&tool, argc, argv, &o);
     const char *in = o.pos[0], *outp = o.pos[1];
     wp_error err = {0};
@@ -114,12 +207,16 @@ int main(int argc, char **argv)
     wp_source *src = NULL;
     wp_layout custom;
     const wp_layout *L = cli_out_layout(&o, &custom);
+    /* KTX and DDS fix their faces' order and orientation (1x6); EXR is exr. */
+    const char *fixed = wp_io_cube_layout(outp, NULL);
+    const wp_layout *OL = wp_layout_find(fixed ? fixed : "exr");
     if (!L)
-        L = wp_layout_find("exr");
-    if (L->separate)
-        cli_usage_error("--out-layout: faces is not available here (one image per level)");
-    if (!context.levels_template && strcmp(L->name, "exr"))
-        cli_usage_error("--out-layout applies to --levels-template files; OUTPUT is always exr");
+        L = OL;
+    if (L->separate && !(context.levels_template && cli_is_template(context.levels_template)))
+        cli_usage_error("--out-layout faces: --levels-template needs %%s too (e.g. level_%%d_%%s.exr)");
+    if (!context.levels_template && strcmp(L->name, OL->name))
+        cli_usage_error("--out-layout applies to --levels-template files; OUTPUT is %s",
+                        fixed ? "a KTX/DDS cube (faces in KTX order)" : "always exr");
     if (o.size_h && o.size_h != o.size_w)
         cli_usage_error("--size: cube faces are square");
     if (o.size_w && !wp_prefilter_level_count(o.size_w))
@@ -129,6 +226,8 @@ int main(int argc, char **argv)
     cli_check_outputs(&o, outp);
     if (context.levels_template)
         cli_check_outputs(&o, level_name(name, sizeof name, 0));
+    if (context.brdf_lut)
+        cli_check_outputs(&o, context.brdf_lut);
     src = cli_load(&o, in, context.in_projection, NULL, NULL, &color, inputs);
 
     int w = o.size_w ? o.size_w : cli_pow2_face(src, 1024);
@@ -140,50 +239,21 @@ int main(int argc, char **argv)
     if (wp_prefilter_cube(src, &context.pf, faces, &levels, &err) != WP_OK)
         cli_fail(&err);
     cli_progress_done();
-    for (int l = 0; l < levels; l++) {
-        const wp_layout *JL = context.levels_template ? L : wp_layout_find("exr");
-        if (wp_layout_join(&faces[l * 6], JL, &joined[l], &err) != WP_OK)
-            cli_fail(&err);
-        wp_image *j = joined[l];
-        j->type = inputs[0]->type == WP_TYPE_FLOAT ? WP_TYPE_FLOAT : WP_TYPE_HALF;
-        memcpy(j->chname, inputs[0]->chname, sizeof j->chname);
-        j->alpha = inputs[0]->alpha;
-        char what[64];
-        snprintf(what, sizeof what, "%s", wp_prefilter_name(context.pf.kind));
-        if (wp_layout_to_meta(JL, &j->meta, &err) != WP_OK ||
-            wp_meta_set(&j->meta, "worldproj:prefilter", what, &err) != WP_OK)
-            cli_fail(&err);
-        if (context.pf.kind != WP_PREFILTER_BOX) {
-            wp_lobe lobe = wp_prefilter_lobe(context.pf.kind, l,
-                                             wp_prefilter_level_count(w), w);
-            snprintf(what, sizeof what, "%.9g", lobe.param);
-            if (wp_meta_set(&j->meta,
-                            context.pf.kind == WP_PREFILTER_GGX ? "worldproj:roughness"
-                                                                : "worldproj:exponent",
-                            what, &err) != WP_OK)
-                cli_fail(&err);
-        }
-    }
-    /* The level files and the mip-mapped file replace the old ones
-     * together. */
+    /* The level files, the BRDF table and the mip-mapped file replace the
+     * old ones together. */
     wp_output_set *set = NULL;
     if (wp_output_set_create(&set, &err) != WP_OK)
         cli_fail(&err);
-    if (context.levels_template) {
-        for (int l = 0; l < levels; l++) {
-            if (cli_write_set(&o, color, level_name(name, sizeof name, l), &joined[l], 1, set,
-                              &err) != WP_OK)
-                cli_fail(&err);
-        }
-        if (strcmp(L->name, "exr"))
-            for (int l = 0; l < levels; l++) {
-                wp_image_destroy(joined[l]);
-                joined[l] = NULL;
-                if (wp_layout_join(&faces[l * 6], wp_layout_find("exr"), &joined[l], &err) != WP_OK ||
-                    wp_layout_to_meta(wp_layout_find("exr"), &joined[l]->meta, &err) != WP_OK)
-                    cli_fail(&err);
-                joined[l]->type = inputs[0]->type == WP_TYPE_FLOAT ? WP_TYPE_FLOAT : WP_TYPE_HALF;
-            }
+    for (int l = 0; context.levels_template && l < levels; l++)
+        write_level_file(&o, color, L, &faces[l * 6], inputs[0], l, w, set);
+    for (int l = 0; l < levels; l++)
+        joined[l] = level_image(&faces[l * 6], OL, inputs[0], l, w);
+    if (context.brdf_lut) {
+        wp_image *lut = NULL;
+        if (wp_brdf_lut(&lut, context.brdf_size, context.brdf_form, &err) != WP_OK ||
+            cli_write_set(&o, color, context.brdf_lut, &lut, 1, set, &err) != WP_OK)
+            cli_fail(&err);
+        wp_image_destroy(lut);
     }
     wp_write_options wo;
     cli_write_options(&o, &wo);
