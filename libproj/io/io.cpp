@@ -968,12 +968,18 @@ wp_status write_mipmap(wp_image *const levels[], int n, const char *path,
                        const wp_write_options &opt, wp_error *err)
 {
     const Codec *c = writer_codec(opt.format, path);
-    if (c && c->write_levels) {
-        TempFile tmp(opt);
-        wp_status s = tmp.create(path, err);
-        if (s == WP_OK)
-            s = c->write_levels(levels, (size_t)n, &opt, tmp.fd(), path, err);
-        return s != WP_OK ? s : tmp.commit(err);
+    if (c && c->write_levels) { /* exactly the levels given, written in one go */
+        auto to = [&](int fd) -> wp_status {
+            const char *name = fd == 1 ? "<stdout>" : path;
+            if (refuse_terminal(fd, opt, name, err) != WP_OK)
+                return WP_ERR_CANTCREATE;
+            return c->write_levels(levels, (size_t)n, &opt, fd, name, err);
+        };
+        if (is_stdio(path)) {
+            std::fflush(stdout);
+            return to(1);
+        }
+        return write_target(path, opt, err, [&](int fd, const char *) { return to(fd); }, to);
     }
     const char *fmt = opt.format ? opt.format : is_stdio(path) ? "openexr" : nullptr;
     std::vector<wp_image *> all(levels, levels + n), owned;

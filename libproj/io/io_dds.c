@@ -141,7 +141,7 @@ wp_status wp__dds_read_level(wp_image **out, const unsigned char *d, size_t size
     t.height = (int)h;
     t.faces = cube ? 6 : 1;
     t.levels = mips;
-    wp_status s = wp__io_check_header(t.width, t.height * t.faces, 1, 4, false, 0, 0, opt, name,
+    wp_status s = wp__io_check_header(t.width, t.height * t.faces, 1, 4, 0, 0, opt, name,
                                       err);
     if (s != WP_OK)
         return s;

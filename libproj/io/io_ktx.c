@@ -467,7 +467,7 @@ static wp_status check_texture(wp__gpu_texture *t, uint32_t w, uint32_t h, uint3
     t->height = h ? (int)h : 1;
     t->faces = (int)faces;
     t->levels = levels;
-    return wp__io_check_header(t->width, t->height * t->faces, 1, 4, false, 0, 0, opt, name, err);
+    return wp__io_check_header(t->width, t->height * t->faces, 1, 4, 0, 0, opt, name, err);
 }
 
 wp_status wp__ktx_read_level(wp_image **out, const unsigned char *data, size_t size,
