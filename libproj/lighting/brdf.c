@@ -30,6 +30,7 @@
 
 #include <math.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <string.h>
 
 #define SAMPLES 4096
@@ -49,41 +50,62 @@ static double smith_correlated(double nv, double nl, double a2)
     return 0.5 / (nl * sqrt(nv * nv * (1 - a2) + a2) + nv * sqrt(nl * nl * (1 - a2) + a2));
 }
 
-void wp_brdf_dfg(double nv, double roughness, double out[3])
+/* One roughness for n values of n·v: the samples' half vectors (GGX) and
+ * light directions (sheen) depend only on the roughness, so they are made
+ * once for the row. */
+static wp_status dfg_row(double roughness, int n, const double *nvs, double (*out)[3],
+                         wp_error *err)
 {
-    nv = nv < 1e-4 ? 1e-4 : nv > 1 ? 1 : nv;
     double r = roughness < 0 ? 0 : roughness > 1 ? 1 : roughness;
     double a = r * r, a2 = a * a;
-    const double v[3] = {sqrt(1 - nv * nv), 0, nv};
-    double A = 0, B = 0, E = 0;
     double ac = a < 1e-6 ? 1e-6 : a; /* the sheen lobe's α, kept off 0 */
+    double (*h)[3] = malloc(sizeof(double[6]) * SAMPLES);
+    if (!h)
+        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
+    double (*l)[3] = h + SAMPLES;
     for (uint32_t i = 0; i < SAMPLES; i++) {
         double u = (i + 0.5) / SAMPLES, w = radical_inverse(i);
         double phi = 2 * M_PI * u, cp = cos(phi), sp = sin(phi);
         /* GGX: h from D(h)(n·h) */
         double ct = sqrt((1 - w) / (1 + (a2 - 1) * w)), st = sqrt(1 - ct * ct);
-        double h[3] = {st * cp, st * sp, ct};
-        double vh = v[0] * h[0] + v[2] * h[2];
-        double nl = 2 * vh * h[2] - v[2];
-        if (nl > 0 && vh > 0) {
-            double g = smith_correlated(nv, nl, a2) * 4 * vh * nl / ct;
-            double fc = pow(1 - vh, 5);
-            A += (1 - fc) * g;
-            B += fc * g;
-        }
+        h[i][0] = st * cp, h[i][1] = st * sp, h[i][2] = ct;
         /* sheen: l uniform over the hemisphere, pdf 1/2π (the lobe lies
          * near the horizon, where cosine weighting hardly samples) */
         double lc = 1 - w, ls = sqrt(1 - lc * lc);
-        double l[3] = {ls * cp, ls * sp, lc};
-        double hh[3] = {l[0] + v[0], l[1], l[2] + v[2]};
-        double len = sqrt(hh[0] * hh[0] + hh[1] * hh[1] + hh[2] * hh[2]);
-        double nh = hh[2] / len, sin2 = 1 - nh * nh;
-        double d = (2 + 1 / ac) * pow(sin2 > 0 ? sin2 : 0, 0.5 / ac) / (2 * M_PI);
-        E += 2 * M_PI * d * lc / (4 * (lc + nv - lc * nv));
+        l[i][0] = ls * cp, l[i][1] = ls * sp, l[i][2] = lc;
     }
-    out[0] = A / SAMPLES;
-    out[1] = B / SAMPLES;
-    out[2] = E / SAMPLES;
+    for (int k = 0; k < n; k++) {
+        double nv = nvs[k] < 1e-4 ? 1e-4 : nvs[k] > 1 ? 1 : nvs[k];
+        const double v[3] = {sqrt(1 - nv * nv), 0, nv};
+        double A = 0, B = 0, E = 0;
+        for (uint32_t i = 0; i < SAMPLES; i++) {
+            double vh = v[0] * h[i][0] + v[2] * h[i][2];
+            double nl = 2 * vh * h[i][2] - v[2];
+            if (nl > 0 && vh > 0) {
+                double g = smith_correlated(nv, nl, a2) * 4 * vh * nl / h[i][2];
+                double q = 1 - vh, fc = q * q * q * q * q;
+                A += (1 - fc) * g;
+                B += fc * g;
+            }
+            double hh[3] = {l[i][0] + v[0], l[i][1], l[i][2] + v[2]};
+            double nh2 = hh[2] * hh[2] / (hh[0] * hh[0] + hh[1] * hh[1] + hh[2] * hh[2]);
+            double sin2 = 1 - nh2;
+            double d = (2 + 1 / ac) * pow(sin2 > 0 ? sin2 : 0, 0.5 / ac) / (2 * M_PI);
+            E += 2 * M_PI * d * l[i][2] / (4 * (l[i][2] + nv - l[i][2] * nv));
+        }
+        out[k][0] = A / SAMPLES;
+        out[k][1] = B / SAMPLES;
+        out[k][2] = E / SAMPLES;
+    }
+    free(h);
+    return WP_OK;
+}
+
+void wp_brdf_dfg(double nv, double roughness, double out[3])
+{
+    double o[1][3] = {{0, 0, 0}};
+    (void)dfg_row(roughness, 1, &nv, o, NULL);
+    memcpy(out, o[0], sizeof o[0]);
 }
 
 wp_status wp_brdf_lut(wp_image **out, int size, wp_brdf_form form, wp_error *err)
@@ -95,15 +117,30 @@ wp_status wp_brdf_lut(wp_image **out, int size, wp_brdf_form form, wp_error *err
     if (s != WP_OK)
         return s;
     wp_image *img = *out;
-    for (int y = 0; y < size; y++)
-        for (int x = 0; x < size; x++) {
-            double d[3];
-            wp_brdf_dfg((x + 0.5) / size, (y + 0.5) / size, d);
+    double *nv = malloc(sizeof(double[4]) * (size_t)size);
+    double (*d)[3] = (double (*)[3])(nv + size);
+    if (!nv) {
+        wp_image_destroy(img);
+        *out = NULL;
+        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
+    }
+    for (int x = 0; x < size; x++)
+        nv[x] = (x + 0.5) / size;
+    for (int y = 0; y < size && s == WP_OK; y++) {
+        s = dfg_row((y + 0.5) / size, size, nv, d, err);
+        for (int x = 0; s == WP_OK && x < size; x++) {
             float *p = wp_image_pixel(img, x, y);
-            p[0] = (float)(form == WP_BRDF_MULTISCATTER ? d[1] : d[0]);
-            p[1] = (float)(form == WP_BRDF_MULTISCATTER ? d[0] + d[1] : d[1]);
-            p[2] = (float)d[2];
+            p[0] = (float)(form == WP_BRDF_MULTISCATTER ? d[x][1] : d[x][0]);
+            p[1] = (float)(form == WP_BRDF_MULTISCATTER ? d[x][0] + d[x][1] : d[x][1]);
+            p[2] = (float)d[x][2];
         }
+    }
+    free(nv);
+    if (s != WP_OK) {
+        wp_image_destroy(img);
+        *out = NULL;
+        return s;
+    }
     img->type = WP_TYPE_FLOAT;
     s = wp_meta_set(&img->meta, "worldproj:brdf",
                     form == WP_BRDF_MULTISCATTER
