@@ -71,6 +71,9 @@ test('cli-hostile', find_program('bash'), args : [files('cli/hostile.sh')],
 # Frames (cube2omnimax, cube2persp, sequences): many short processes.
 test('cli-frames', find_program('bash'), args : [files('cli/frames.sh')],
      env : test_env, suite : 'cli', timeout : 1200, depends : [wpcheck] + tools)
+# Sequences and streams in every tool, ffmpeg's pipes and remap maps.
+test('cli-seq', find_program('bash'), args : [files('cli/seq.sh')],
+     env : test_env, suite : 'cli', timeout : 900, depends : [wpcheck] + tools)
 
 # Not tests: `meson test -C build --benchmark`, or run the programs.
 ewa_speed = executable('ewa_speed', 'bench/ewa_speed.c',

@@ -10,6 +10,7 @@
  * rest go on, and every failure is named at the end.
  */
 #include "cli.h"
+#include "seq.h"
 
 #include "wp_fisheye.h"
 
@@ -448,35 +449,6 @@ static int collect_inputs(char ***list)
     return n;
 }
 
-static char *expand(const char *tmpl, const char *in, int index)
-{
-    const char *base = strrchr(in, '/') ? strrchr(in, '/') + 1 : in;
-    char name[1024];
-    snprintf(name, sizeof name, "%s", base);
-    char *dot = strrchr(name, '.');
-    if (dot && dot != name)
-        *dot = 0;
-    char num[32];
-    snprintf(num, sizeof num, "%d", index);
-    size_t cap = strlen(tmpl) + 1, len = 0;
-    for (const char *p = tmpl; *p; p++)
-        cap += strlen(name) + strlen(num);
-    char *out = malloc(cap);
-    for (const char *p = tmpl; *p;) {
-        if (!strncmp(p, "{name}", 6)) {
-            len += (size_t)sprintf(out + len, "%s", name);
-            p += 6;
-        } else if (!strncmp(p, "{n}", 3)) {
-            len += (size_t)sprintf(out + len, "%s", num);
-            p += 3;
-        } else {
-            out[len++] = *p++;
-        }
-    }
-    out[len] = 0;
-    return out;
-}
-
 static int run_batch(void)
 {
     char **ins;
@@ -505,7 +477,11 @@ static int run_batch(void)
     b.jobs = calloc((size_t)n, sizeof *b.jobs);
     for (int i = 0; i < n; i++) {
         b.jobs[i].in = ins[i];
-        b.jobs[i].out = expand(opt.output, ins[i], i + 1);
+        b.jobs[i].out = seq_batch_name(opt.output, ins[i], i + 1);
+        if (!b.jobs[i].out) {
+            fprintf(stderr, "%s: out of memory\n", cli_progname);
+            exit(70);
+        }
         if (!strcmp(b.jobs[i].in, "-") || !strcmp(b.jobs[i].out, "-"))
             cli_usage_error("-o: a batch reads and writes files, not '-'");
     }

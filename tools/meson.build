@@ -1,4 +1,5 @@
-cli_lib = static_library('wpcli', 'cli.c', dependencies : [worldproj_dep])
+# seq.c: sequences and streams, for every tool.
+cli_lib = static_library('wpcli', 'cli.c', 'seq.c', dependencies : [worldproj_dep])
 cli_dep = declare_dependency(link_with : cli_lib, dependencies : [worldproj_dep])
 
 tool_names = ['latlong2cube', 'cube2latlong', 'envgen', 'diffusemap', 'mipcube',
@@ -7,7 +8,6 @@ tools = []
 foreach t : tool_names
   tools += executable(t, t + '.c', dependencies : [cli_dep], install : true)
 endforeach
-# Tools that make frames share the sequence handling (seq.c).
 foreach t : ['cube2omnimax', 'cube2persp']
-  tools += executable(t, t + '.c', 'seq.c', dependencies : [cli_dep], install : true)
+  tools += executable(t, t + '.c', dependencies : [cli_dep], install : true)
 endforeach

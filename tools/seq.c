@@ -11,8 +11,10 @@
 #include "seq.h"
 
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <pthread.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,24 +23,28 @@
 
 /* ---- names ---- */
 
-/* Length of a frame-number token at p (0 if none); *width its padding. */
+/* Length of a frame-number token at p (0 if none); *width its padding,
+ * saturated at WIDTH_MAX (no name of a file system holds that many). */
+#define WIDTH_MAX 4096
 static int number_token(const char *p, int *width)
 {
     if (*p == '#') {
         int n = 0;
         while (p[n] == '#')
             n++;
-        *width = n;
+        *width = n < WIDTH_MAX ? n : WIDTH_MAX;
         return n;
     }
     if (p[0] == '%') {
         int n = 1, w = 0;
         if (p[n] == '0')
             n++;
-        while (p[n] >= '0' && p[n] <= '9' && w < 100)
-            w = 10 * w + (p[n++] - '0');
+        while (p[n] >= '0' && p[n] <= '9') {
+            w = w < WIDTH_MAX ? 10 * w + (p[n] - '0') : WIDTH_MAX;
+            n++;
+        }
         if (p[n] == 'd') {
-            *width = w;
+            *width = w < WIDTH_MAX ? w : WIDTH_MAX;
             return n + 1;
         }
     }
@@ -64,59 +70,120 @@ bool seq_name(char *buf, size_t size, const char *pattern, int frame)
     size_t len = 0;
     for (const char *p = pattern; *p;) {
         int w, n = number_token(p, &w);
-        char piece[64];
-        const char *text = piece;
-        size_t tl;
         if (p[0] == '%' && p[1] == '%') {
-            text = "%";
-            tl = 1;
+            if (len + 1 >= size)
+                return false;
+            buf[len++] = '%';
             p += 2;
-        } else if (n) {
-            tl = (size_t)snprintf(piece, sizeof piece, "%0*d", w, frame);
-            p += n;
-        } else {
-            text = p;
-            tl = 1;
-            p++;
+            continue;
         }
-        if (len + tl >= size)
+        if (!n) {
+            if (len + 1 >= size)
+                return false;
+            buf[len++] = *p++;
+            continue;
+        }
+        /* The digits, then as many zeros before them as the width asks:
+         * a token of any width pads, and one too wide does not fit. */
+        char digits[16];
+        long long v = frame;
+        int nd = snprintf(digits, sizeof digits, "%lld", v < 0 ? -v : v);
+        size_t neg = frame < 0, zeros = (size_t)w > nd + neg ? (size_t)w - nd - neg : 0;
+        if (len + neg + zeros + (size_t)nd >= size)
             return false;
-        memcpy(buf + len, text, tl);
-        len += tl;
+        if (neg)
+            buf[len++] = '-';
+        memset(buf + len, '0', zeros);
+        len += zeros;
+        memcpy(buf + len, digits, (size_t)nd);
+        len += (size_t)nd;
+        p += n;
     }
     buf[len] = 0;
     return true;
 }
 
+char *seq_batch_name(const char *tmpl, const char *in, int index)
+{
+    const char *base = strrchr(in, '/') ? strrchr(in, '/') + 1 : in;
+    const char *dot = strrchr(base, '.');
+    size_t nlen = dot && dot != base ? (size_t)(dot - base) : strlen(base);
+    char num[16];
+    size_t klen = (size_t)snprintf(num, sizeof num, "%d", index);
+    /* Each character of the template becomes at most the longer piece. */
+    size_t piece = nlen > klen ? nlen : klen, tl = strlen(tmpl);
+    if (piece && tl > (SIZE_MAX - 1) / piece)
+        return NULL;
+    char *out = malloc(tl * (piece > 1 ? piece : 1) + 1), *o = out;
+    if (!out)
+        return NULL;
+    for (const char *p = tmpl; *p;) {
+        if (!strncmp(p, "{name}", 6)) {
+            memcpy(o, base, nlen);
+            o += nlen;
+            p += 6;
+        } else if (!strncmp(p, "{n}", 3)) {
+            memcpy(o, num, klen);
+            o += klen;
+            p += 3;
+        } else {
+            *o++ = *p++;
+        }
+    }
+    *o = 0;
+    return out;
+}
+
 /* ---- camera paths ---- */
 
-wp_status seq_path_read(seq_path *p, const char *path, wp_error *err)
+/* One keyframe line (its comment cut off); false for anything else than
+ * blank or FRAME YAW PITCH ROLL. */
+static bool key_line(char *line, int *n, double *fr, double a[3])
+{
+    char *hash = strchr(line, '#'), tail[2];
+    if (hash)
+        *hash = 0;
+    *n = sscanf(line, "%lf %lf %lf %lf %1s", fr, &a[0], &a[1], &a[2], tail);
+    return *n <= 0 || (*n == 4 && isfinite(*fr) &&
+                       fabs(a[0]) <= 3600 && fabs(a[1]) <= 3600 && fabs(a[2]) <= 3600);
+}
+
+wp_status seq_path_parse(seq_path *p, const char *text, size_t size, const char *name,
+                         wp_error *err)
 {
     memset(p, 0, sizeof *p);
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return wp_error_set(err, WP_ERR_NOINPUT, "%s: %s", path, strerror(errno));
-    char line[1024];
     int cap = 0, lineno = 0;
     wp_status s = WP_OK;
-    while (s == WP_OK && fgets(line, sizeof line, f)) {
+    for (size_t at = 0; s == WP_OK && at < size;) {
+        const char *nl = memchr(text + at, '\n', size - at);
+        size_t len = nl ? (size_t)(nl - (text + at)) : size - at;
+        char line[1024];
         lineno++;
-        char *hash = strchr(line, '#');
-        if (hash)
-            *hash = 0;
-        double fr, y, pi, r;
-        char tail[2];
-        int n = sscanf(line, "%lf %lf %lf %lf %1s", &fr, &y, &pi, &r, tail);
+        if (len >= sizeof line || memchr(text + at, 0, len)) {
+            s = wp_error_set(err, WP_ERR_DATA, "%s: line %d: not a keyframe line", name,
+                             lineno);
+            break;
+        }
+        memcpy(line, text + at, len);
+        line[len] = 0;
+        at += len + 1;
+        int n;
+        double fr, a[3];
+        if (!key_line(line, &n, &fr, a)) {
+            s = wp_error_set(err, WP_ERR_DATA,
+                             "%s: line %d: expected FRAME YAW PITCH ROLL", name, lineno);
+            break;
+        }
         if (n <= 0)
             continue;
-        if (n != 4 || !isfinite(fr) || !(fabs(y) <= 3600 && fabs(pi) <= 3600 && fabs(r) <= 3600)) {
-            s = wp_error_set(err, WP_ERR_DATA,
-                             "%s: line %d: expected FRAME YAW PITCH ROLL", path, lineno);
+        if (!(fr >= 0 && fr <= SEQ_MAX_FRAME)) {
+            s = wp_error_set(err, WP_ERR_DATA, "%s: line %d: frame %.10g is not from 0 to %d",
+                             name, lineno, fr, SEQ_MAX_FRAME);
             break;
         }
         if (p->count && !(fr > p->key[p->count - 1].frame)) {
             s = wp_error_set(err, WP_ERR_DATA,
-                             "%s: line %d: frame %g does not follow frame %g", path,
+                             "%s: line %d: frame %g does not follow frame %g", name,
                              lineno, fr, p->key[p->count - 1].frame);
             break;
         }
@@ -130,16 +197,55 @@ wp_status seq_path_read(seq_path *p, const char *path, wp_error *err)
             p->key = k;
         }
         p->key[p->count].frame = fr;
-        wp_rotation_from_ypr(p->key[p->count].R, y, pi, r);
+        wp_rotation_from_ypr(p->key[p->count].R, a[0], a[1], a[2]);
         p->count++;
+    }
+    if (s == WP_OK && p->count == 0)
+        s = wp_error_set(err, WP_ERR_DATA, "%s: no keyframes", name);
+    /* A path must name the frames it is for: keyframes 0.2 and 0.8 hold
+     * none, and rendering nothing without a word would look like success. */
+    if (s == WP_OK && ceil(p->key[0].frame) > floor(p->key[p->count - 1].frame))
+        s = wp_error_set(err, WP_ERR_DATA,
+                         "%s: keyframes %g to %g hold no whole frame (give --frames)", name,
+                         p->key[0].frame, p->key[p->count - 1].frame);
+    if (s != WP_OK)
+        seq_path_free(p);
+    return s;
+}
+
+wp_status seq_path_read(seq_path *p, const char *path, wp_error *err)
+{
+    memset(p, 0, sizeof *p);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return wp_error_set(err, WP_ERR_NOINPUT, "%s: %s", path, strerror(errno));
+    /* A path of a key per frame over the whole range is some 300 MB; more
+     * is not a camera path. */
+    size_t cap = 0, size = 0, max = (size_t)512 << 20;
+    char *text = NULL;
+    wp_status s = WP_OK;
+    for (;;) {
+        if (size == cap) {
+            char *t = cap < max ? realloc(text, cap = cap ? 2 * cap : 65536) : NULL;
+            if (!t) {
+                s = wp_error_set(err, cap < max ? WP_ERR_INTERNAL : WP_ERR_DATA,
+                                 cap < max ? "%s: out of memory" : "%s: too large for a camera path",
+                                 path);
+                break;
+            }
+            text = t;
+        }
+        size_t n = fread(text + size, 1, cap - size, f);
+        size += n;
+        if (n == 0)
+            break;
     }
     if (s == WP_OK && ferror(f))
         s = wp_error_set(err, WP_ERR_IO, "%s: %s", path, strerror(errno));
-    if (s == WP_OK && p->count == 0)
-        s = wp_error_set(err, WP_ERR_DATA, "%s: no keyframes", path);
     fclose(f);
-    if (s != WP_OK)
-        seq_path_free(p);
+    if (s == WP_OK)
+        s = seq_path_parse(p, text, size, path, err);
+    free(text);
     return s;
 }
 
@@ -229,7 +335,7 @@ static void parse_frames(seq_opts *s, const char *v)
         else
             end = e2;
     }
-    if (end == v || *end || a < 0 || b < a || b > 9999999)
+    if (end == v || *end || a < 0 || b < a || b > SEQ_MAX_FRAME)
         cli_usage_error("--frames: '%s' is not A-B (whole numbers, 0 <= A <= B) or A", v);
     s->range = true;
     s->first = (int)a;
@@ -257,19 +363,36 @@ typedef struct run {
     const char *out_pattern;
     seq_frame_fn fn;
     void *ctx;
-    int *frames, count, next, done, threads_each;
+    int next, last, count, done, running, threads_each;
     bool failed, progress_each;
     wp_error err;
     pthread_mutex_t lock;
     pthread_cond_t changed;
 } run;
 
+/* True when frame f is left alone: --skip-existing and its output is there. */
+static bool skipped(const seq_opts *s, const char *out_pattern, int f)
+{
+    char name[4096];
+    return s->skip_existing && seq_has_number(out_pattern) &&
+           seq_name(name, sizeof name, out_pattern, f) && access(name, F_OK) == 0;
+}
+
+/* Frames are handed out by number, not from a list, so that a long range
+ * costs no memory. */
 static void *worker(void *arg)
 {
     run *r = arg;
     pthread_mutex_lock(&r->lock);
-    while (!r->failed && r->next < r->count) {
-        int f = r->frames[r->next++];
+    while (!r->failed && r->next <= r->last) {
+        int f = r->next++;
+        pthread_mutex_unlock(&r->lock);
+        if (skipped(r->s, r->out_pattern, f)) {
+            pthread_mutex_lock(&r->lock);
+            continue;
+        }
+        pthread_mutex_lock(&r->lock);
+        r->running++;
         pthread_mutex_unlock(&r->lock);
         char name[4096];
         wp_error err = {0};
@@ -279,6 +402,7 @@ static void *worker(void *arg)
                                           r->out_pattern);
         pthread_mutex_lock(&r->lock);
         r->done++;
+        r->running--;
         if (st != WP_OK && !r->failed) {
             r->failed = true;
             r->err = err;
@@ -331,6 +455,18 @@ static bool input_exists(const char *name)
     return false;
 }
 
+/* True when every component of a path fits in a directory entry. */
+static bool name_fits(const char *name)
+{
+    for (const char *p = name; *p;) {
+        size_t n = strcspn(p, "/");
+        if (n > NAME_MAX)
+            return false;
+        p += n + (p[n] == '/');
+    }
+    return true;
+}
+
 int seq_run(const cli_opts *o, const seq_opts *s, const seq_path *path,
             const char *in_pattern, const char *out_pattern, seq_frame_fn fn,
             void *ctx)
@@ -351,28 +487,24 @@ int seq_run(const cli_opts *o, const seq_opts *s, const seq_path *path,
                         "(# or %%04d)", out_pattern, count);
     if (count > 1 && strcmp(out_pattern, "-") == 0)
         cli_usage_error("several frames cannot go to standard output");
-    run r = {.s = s, .out_pattern = out_pattern, .fn = fn, .ctx = ctx};
-    r.frames = malloc(sizeof *r.frames * (size_t)count);
-    if (!r.frames) {
-        fprintf(stderr, "%s: out of memory\n", cli_progname);
-        return 70;
-    }
     char name[4096];
+    if (!seq_name(name, sizeof name, out_pattern, last) || !name_fits(name))
+        cli_usage_error("%s: a frame's name does not fit in a file name", out_pattern);
+    run r = {.s = s, .out_pattern = out_pattern, .fn = fn, .ctx = ctx,
+             .next = first, .last = last};
     for (int f = first; f <= last; f++) {
-        if (s->skip_existing && seq_has_number(out_pattern) &&
-            seq_name(name, sizeof name, out_pattern, f) && access(name, F_OK) == 0)
+        if (skipped(s, out_pattern, f))
             continue;
         if (in_pattern && seq_has_number(in_pattern)) {
-            if (!seq_name(name, sizeof name, in_pattern, f))
-                cli_usage_error("%s: name too long", in_pattern);
+            if (!seq_name(name, sizeof name, in_pattern, f) || !name_fits(name))
+                cli_usage_error("%s: a frame's name does not fit in a file name", in_pattern);
             if (!input_exists(name)) {
                 fprintf(stderr, "%s: %s: input frame %d is missing\n", cli_progname,
                         name, f);
-                free(r.frames);
                 return 66;
             }
         }
-        r.frames[r.count++] = f;
+        r.count++;
     }
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     int total = o->threads ? o->threads : (int)(cores > 0 ? cores : 1);
@@ -393,7 +525,7 @@ int seq_run(const cli_opts *o, const seq_opts *s, const seq_path *path,
     double t0 = now();
     bool shown = false;
     pthread_mutex_lock(&r.lock);
-    while (r.done < r.count && !(r.failed && r.done >= r.next)) {
+    while (r.done < r.count && !(r.failed && r.running == 0)) {
         if (!r.progress_each)
             bar(o, r.done, r.count, t0, &shown);
         pthread_cond_wait(&r.changed, &r.lock);
@@ -406,7 +538,6 @@ int seq_run(const cli_opts *o, const seq_opts *s, const seq_path *path,
     if (shown)
         fputc('\n', stderr);
     free(tid);
-    free(r.frames);
     if (r.failed) {
         fprintf(stderr, "%s: %s\n", cli_progname, r.err.msg);
         return wp_status_exit_code(r.err.status);

@@ -29,6 +29,11 @@ bool seq_has_number(const char *name);
 /* The name for a frame; false when it does not fit. */
 bool seq_name(char *buf, size_t size, const char *pattern, int frame);
 
+/* A batch output name: `tmpl` with {name} replaced by the input's file
+ * name without directory and extension, {n} by index (malloc'd; NULL when
+ * memory is short). */
+char *seq_batch_name(const char *tmpl, const char *in, int index);
+
 typedef struct seq_key {
     double frame;
     double R[3][3];
@@ -39,9 +44,16 @@ typedef struct seq_path {
     seq_key *key;
 } seq_path;
 
+/* Frame numbers run from 0 to SEQ_MAX_FRAME (--frames, camera paths). */
+#define SEQ_MAX_FRAME 9999999
+
 /* Reads a camera path; WP_ERR_NOINPUT/WP_ERR_DATA with the file and line
- * named. */
+ * named. Keyframes must lie from 0 to SEQ_MAX_FRAME and hold at least one
+ * whole frame between the first and the last. */
 wp_status seq_path_read(seq_path *p, const char *path, wp_error *err);
+/* The same from size bytes of text, messages naming `name`. */
+wp_status seq_path_parse(seq_path *p, const char *text, size_t size, const char *name,
+                         wp_error *err);
 void seq_path_free(seq_path *p);
 /* The orientation at a (real) frame time. */
 void seq_path_at(const seq_path *p, double t, double R[3][3]);

@@ -13,6 +13,8 @@ fuzz_targets = {
   'meta' : [files('fuzz_meta.c'), [], []],
   'options' : [[files('fuzz_options.c'), cli_fuzz_src], ['-Dexit=fuzz_exit'],
                [include_directories('../../tools')]],
+  'seq' : [[files('fuzz_seq.c', '../../tools/seq.c'), cli_fuzz_src], ['-Dexit=fuzz_exit'],
+           [include_directories('../../tools')]],
 }
 
 fuzz_replays = []

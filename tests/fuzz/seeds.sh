@@ -39,3 +39,17 @@ printf -- '--layout\n3x2\n--face-order\nfbudlr\n' > grid
 printf -- '--rotate\n90,-10.5,3\n--type\nhalf\n' > rotate
 printf -- '-r10,20,30\n-tuint8\n--max-pixels\n1000\n--strict\n' > short
 printf -- '--colorspace-in\nsRGB\n--supersample\n8\n-q\n--\n-x\n' > misc
+# tools/seq.c: the first byte picks the reader (fuzz_seq.c).
+mkdir -p "$D/seq"
+cd "$D/seq"
+printf '\x00sky.####.exr' > name-hash
+printf '\x00sky.%%04d.%%s.exr' > name-printf
+printf '\x00%%%%d.%%0300d.exr' > name-wide
+printf '\x00a.######################################################################.exr' > name-long
+printf '\x01# camera\n0 0 0 0\n10 90 10 5\n20.5 180 0 0\n' > path
+printf '\x012147483647 0 0 0\n2147483648 1 0 0\n' > path-big
+printf '\x010.2 0 0 0\n0.8 1 0 0\n' > path-frac
+printf '\x02half/{name}.{n}.exr' > batch
+printf '\x02{name}{name}{n}{n' > batch-odd
+printf '\x030-99' > frames
+printf '\x0399999999999999999999-1' > frames-big
