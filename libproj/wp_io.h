@@ -66,6 +66,28 @@ wp_status wp_image_read_memory(wp_image **out, const void *data, size_t size,
                                const char *name, const wp_read_options *opt,
                                wp_error *err);
 
+/* A stream of images on a file descriptor: PNG, OpenEXR (scanline, one
+ * part), PGM/PPM and PFM files one after another, as ffmpeg's image2pipe
+ * writes and reads them. Each read takes exactly one image's bytes (the
+ * next stays in the descriptor for the next read) and decodes them as
+ * wp_image_read_memory does; memory is that of one image. Any other
+ * format is read to the end of the stream as one image. The descriptor
+ * is the caller's: close does not close it. */
+typedef struct wp_stream wp_stream;
+
+wp_status wp_stream_open(wp_stream **out, int fd, const char *name, wp_error *err);
+void wp_stream_close(wp_stream *s);
+/* True at the end of the stream (blocks for the next byte, which the next
+ * read gets). A read error is left for the next read to report. */
+bool wp_stream_end(wp_stream *s);
+/* The next image; *out NULL (WP_OK) at the end of the stream. Messages
+ * start "NAME: frame N:" (frames counted from 0); max_stdin_bytes bounds
+ * a frame. */
+wp_status wp_stream_read(wp_stream *s, wp_image **out, const wp_read_options *opt,
+                         wp_error *err);
+/* Images read (or tried) so far. */
+int wp_stream_count(const wp_stream *s);
+
 typedef struct wp_write_options {
     wp_pixeltype type;       /* UNKNOWN: follow img->type (float if unknown too) */
     const char *format;      /* for "-" or to override the extension ("exr", "png", ...); NULL: from the name, EXR for "-" */

@@ -482,16 +482,27 @@ wp_source *cli_load(const cli_opts *o, const char *in, const char *projection,
                     const wp_layout *layout, const wp_proj_class *fallback,
                     wp_color **color, wp_image *images[6])
 {
+    wp_envmap_kind kind;
+    int size[2];
+    return cli_load_kind(o, in, projection, layout, fallback, color, images, &kind, size);
+}
+
+wp_source *cli_load_kind(const cli_opts *o, const char *in, const char *projection,
+                         const wp_layout *layout, const wp_proj_class *fallback,
+                         wp_color **color, wp_image *images[6], wp_envmap_kind *kind,
+                         int size[2])
+{
     wp_error err = {0};
     wp_source *src = NULL;
-    wp_envmap_kind kind;
     int n = 0;
     if (cli_color(o, color, &err) != WP_OK || cli_read(o, *color, in, images, &n, &err) != WP_OK)
         cli_fail(&err);
     if (n == 6)
         layout = wp_layout_find("faces");
-    if (wp_envmap_identify(images[0], projection, layout, fallback, &kind, &err) != WP_OK ||
-        cli_source(o, images, n, &kind, &src, &err) != WP_OK)
+    size[0] = images[0]->width;
+    size[1] = images[0]->height;
+    if (wp_envmap_identify(images[0], projection, layout, fallback, kind, &err) != WP_OK ||
+        cli_source(o, images, n, kind, &src, &err) != WP_OK)
         cli_fail((wp_error_prefix(&err, strcmp(in, "-") ? in : "<stdin>"), &err));
     /* From here on the images serve only as metadata (channel names, type,
      * colour space, attributes): keep that in 1 × 1 copies and free their
@@ -505,42 +516,6 @@ wp_source *cli_load(const cli_opts *o, const char *in, const char *projection,
         images[i] = meta;
     }
     return src;
-}
-
-int cli_convert(const cli_opts *o, const cli_conversion *c, const char *in,
-                const char *outp)
-{
-    wp_error err = {0};
-    wp_color *color = NULL;
-    wp_image *inputs[6] = {0}, *outputs[6] = {0};
-    int nout = 0;
-    if (c->out_cls->planes == 6 && o->size_h && o->size_h != o->size_w)
-        cli_usage_error("--size: cube faces are square (got %dx%d)", o->size_w, o->size_h);
-    wp_source *src = cli_load(o, in, c->in_projection, c->in_layout, c->in_fallback, &color,
-                              inputs);
-    int w, h;
-    wp_envmap_default_size(src, c->out_cls, o->size_w, &w, &h);
-    if (o->size_h) {
-        w = o->size_w;
-        h = o->size_h;
-    }
-    cli_check_output_size(o, w, h, c->out_cls->planes);
-    wp_proj dst;
-    wp_resample_options ro;
-    cli_resample_options(o, &ro);
-    if (wp_proj_init(&dst, c->out_cls, w, h, &err) != WP_OK ||
-        wp_envmap_render(src, &dst, c->out_layout, inputs[0], &ro, outputs, &nout, &err) != WP_OK)
-        cli_fail(&err);
-    cli_progress_done();
-    if (cli_write(o, color, outp, outputs, nout, &err) != WP_OK)
-        cli_fail(&err);
-    for (int i = 0; i < 6; i++) {
-        wp_image_destroy(inputs[i]);
-        wp_image_destroy(outputs[i]);
-    }
-    wp_source_destroy(src);
-    wp_color_destroy(color);
-    return 0;
 }
 
 int cli_pow2_face(const wp_source *src, int limit)
@@ -636,7 +611,11 @@ static wp_status read_one(const cli_opts *o, const wp_color *color,
     decode_ctx dc = {color, o->cs_in, NULL, ""};
     ro.decode_table = decode_table;
     ro.decode_user = &dc;
-    wp_status s = wp_image_read(img, path, &ro, err);
+    wp_status s = o->stdin_stream && !strcmp(path, "-")
+                      ? wp_stream_read(o->stdin_stream, img, &ro, err)
+                      : wp_image_read(img, path, &ro, err);
+    if (s == WP_OK && !*img)
+        s = wp_error_set(err, WP_ERR_DATA, "<stdin>: no image left in the stream");
     free(dc.table);
     /* Integer samples are finite whatever they were converted to. */
     if (s == WP_OK && (*img)->type != WP_TYPE_UINT8 && (*img)->type != WP_TYPE_UINT16)

@@ -78,6 +78,7 @@ typedef struct cli_opts {
     const char *pos[4];
     int npos;
     char **args;  /* every positional argument, in order (npos of them) */
+    wp_stream *stdin_stream; /* set (seq.c): "-" reads its next image */
 } cli_opts;
 
 extern const char *cli_progname;
@@ -142,6 +143,13 @@ wp_source *cli_load(const cli_opts *o, const char *in, const char *projection,
                     const wp_layout *layout, const wp_proj_class *fallback,
                     wp_color **color, wp_image *images[6]);
 
+/* cli_load, also giving what the input was identified as and the size of
+ * its (first) file. */
+wp_source *cli_load_kind(const cli_opts *o, const char *in, const char *projection,
+                         const wp_layout *layout, const wp_proj_class *fallback,
+                         wp_color **color, wp_image *images[6], wp_envmap_kind *kind,
+                         int size[2]);
+
 /* A whole number option value from lo to hi, else a usage error. */
 int cli_parse_int(const char *name, const char *value, int lo, int hi);
 
@@ -155,14 +163,6 @@ typedef struct cli_conversion {
     const wp_proj_class *out_cls;
     const wp_layout *out_layout;      /* for a cube output */
 } cli_conversion;
-
-/* Reads INPUT, converts it and writes OUTPUT, as every conversion tool
- * does: colour set-up, reading into linear light, identification, the
- * source (with its pyramid for EWA), the output size (--size, else the
- * input's angular resolution), resampling with progress, writing. Exits
- * through cli_fail on any error; returns 0. */
-int cli_convert(const cli_opts *o, const cli_conversion *c, const char *in,
-                const char *out);
 
 /* Loads the colour configuration and checks --colorspace-in/-out. */
 wp_status cli_color(const cli_opts *o, wp_color **color, wp_error *err);

@@ -1,10 +1,12 @@
 /* cube2latlong — a cube map in any layout (or any other world projection)
  * to a latitude-longitude panorama or Hall's equal-area map.
  *
- * Parse and hand the conversion to cli_convert: the input's layout comes
- * from its metadata or proportions unless --layout names it.
+ * Parse and hand the conversion to seq_convert (one file, a numbered
+ * sequence or a stream): the input's layout comes from its metadata or
+ * proportions unless --layout names it.
  */
 #include "cli.h"
+#include "seq.h"
 
 static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_PROJECTION,
                              OPT_LAYOUT, OPT_FACE_ORDER, OPT_FACE_ROTATION,
@@ -23,11 +25,14 @@ static const cli_option own[] = {
     {OPT_INPUT_PROJECTION, "input-projection", 0, "NAME",
      "input projection: cube, latlong, equalarea, angular or mirrorball "
      "(default: from the file's metadata, else cube)"},
+    SEQ_RANGE_OPTIONS,
+    SEQ_MAP_OPTIONS,
     {0, NULL, 0, NULL, NULL},
 };
 
 typedef struct ctx {
     const char *out_projection, *in_projection;
+    seq_opts seq;
 } ctx;
 
 static bool handle(void *user, int id, const char *v)
@@ -46,7 +51,7 @@ static bool handle(void *user, int id, const char *v)
         c->in_projection = v;
         return true;
     }
-    return false;
+    return seq_handle(&c->seq, id, v);
 }
 
 static ctx context;
@@ -57,7 +62,10 @@ static const cli_tool tool = {
     .usage = "[options] INPUT OUTPUT",
     .details = "INPUT and OUTPUT may be '-' for standard input and output (EXR by\n"
                "default). An INPUT name containing %s reads six face files\n"
-               "px nx py ny pz nz (the faces layout). --size N makes a 2N x N map.\n",
+               "px nx py ny pz nz (the faces layout). --size N makes a 2N x N map.\n"
+               "# or %04d in a name is a frame number (with --frames); '-' to '-'\n"
+               "converts every image of a stream (PNG, EXR, PPM/PFM, as ffmpeg's\n"
+               "image2pipe).\n",
     .shared = shared,
     .own = own,
     .positional = 2,
@@ -75,5 +83,5 @@ int main(int argc, char **argv)
                         .in_layout = cli_layout(&o, &custom),
                         .out_cls = context.out_projection ? wp_proj_find(context.out_projection)
                                                           : &wp_proj_latlong};
-    return cli_convert(&o, &c, o.pos[0], o.pos[1]);
+    return seq_convert(&o, &context.seq, &c);
 }

@@ -2,10 +2,12 @@
  * equal-area map, Debevec's angular map, a mirror ball, or a cube in
  * another layout) to a cube map in any layout.
  *
- * Parse, choose the output layout, and hand the conversion to cli_convert;
- * everything else is in the library and tools/cli.c.
+ * Parse, choose the output layout, and hand the conversion to seq_convert
+ * (one file, a numbered sequence or a stream of frames); everything else
+ * is in the library, tools/cli.c and tools/seq.c.
  */
 #include "cli.h"
+#include "seq.h"
 
 static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_PROJECTION,
                              OPT_LAYOUT, OPT_FACE_ORDER, OPT_FACE_ROTATION,
@@ -17,8 +19,12 @@ static const cli_option own[] = {
     {OPT_PROJECTION, "projection", 'p', "NAME",
      "input projection: latlong, equalarea, angular, mirrorball or cube "
      "(default: from the file's metadata, else latlong)"},
+    SEQ_RANGE_OPTIONS,
+    SEQ_MAP_OPTIONS,
     {0, NULL, 0, NULL, NULL},
 };
+
+static seq_opts seq;
 
 static bool handle(void *ctx, int id, const char *v)
 {
@@ -26,7 +32,7 @@ static bool handle(void *ctx, int id, const char *v)
     if (id == OPT_PROJECTION && !wp_proj_find(v))
         cli_usage_error("--projection: unknown projection '%s' (latlong, "
                         "equalarea, angular, mirrorball, cube)", v);
-    return false;
+    return seq_handle(&seq, id, v);
 }
 
 static const cli_tool tool = {
@@ -37,7 +43,9 @@ static const cli_tool tool = {
     .details = "INPUT and OUTPUT may be '-' for standard input and output (EXR by\n"
                "default). A name containing %s reads or writes six face files\n"
                "px nx py ny pz nz (the faces layout). The default layout is exr\n"
-               "(OpenEXR's N x 6N strip with the envmap attribute).\n",
+               "(OpenEXR's N x 6N strip with the envmap attribute). # or %04d in a\n"
+               "name is a frame number (with --frames); '-' to '-' converts every\n"
+               "image of a stream (PNG, EXR, PPM/PFM, as ffmpeg's image2pipe).\n",
     .shared = shared,
     .own = own,
     .positional = 2,
@@ -56,5 +64,5 @@ int main(int argc, char **argv)
                         .in_projection = o.projection,
                         .out_cls = &wp_proj_cube,
                         .out_layout = L};
-    return cli_convert(&o, &c, o.pos[0], o.pos[1]);
+    return seq_convert(&o, &seq, &c);
 }

@@ -352,6 +352,8 @@ bool seq_handle(seq_opts *s, int id, const char *v)
     case OPT_SEQ_PATH: s->path = v; return true;
     case OPT_SEQ_FRAMES: parse_frames(s, v); return true;
     case OPT_SEQ_SKIP: s->skip_existing = true; return true;
+    case OPT_SEQ_MAP: s->map = v; return true;
+    case OPT_SEQ_FFMPEG_MAPS: s->ffmpeg_maps = v; return true;
     default: return false;
     }
 }
@@ -467,10 +469,59 @@ static bool name_fits(const char *name)
     return true;
 }
 
-int seq_run(const cli_opts *o, const seq_opts *s, const seq_path *path,
+bool seq_is_stream(const seq_opts *s, const char *in, const char *out)
+{
+    return in && !strcmp(in, "-") && (!strcmp(out, "-") || !s->path);
+}
+
+/* Frames from a stream, one after another in the order they come. */
+static int stream_run(cli_opts *o, const seq_opts *s, const char *out_pattern,
+                      seq_frame_fn fn, void *ctx)
+{
+    wp_error err = {0};
+    wp_stream *st;
+    if (wp_stream_open(&st, 0, "<stdin>", &err) != WP_OK)
+        cli_fail(&err);
+    o->stdin_stream = st;
+    int first = s->range ? s->first : 0, f = first;
+    wp_status status = WP_OK;
+    double t0 = now();
+    bool shown = false;
+    for (; status == WP_OK && (!s->range || f <= s->last) && !wp_stream_end(st); f++) {
+        char name[4096];
+        if (f > first && strcmp(out_pattern, "-") && !seq_has_number(out_pattern))
+            cli_usage_error("%s: several frames need a frame number in the output name "
+                            "(# or %%04d)", out_pattern);
+        if (!seq_name(name, sizeof name, out_pattern, f) || !name_fits(name))
+            cli_usage_error("%s: a frame's name does not fit in a file name", out_pattern);
+        if (skipped(s, out_pattern, f)) {
+            /* The frame must still be taken from the stream. */
+            wp_image *img = NULL;
+            status = wp_stream_read(st, &img, NULL, &err);
+            wp_image_destroy(img);
+            continue;
+        }
+        status = fn(ctx, f, name, o->threads, false, &err);
+        if (status == WP_OK && strcmp(out_pattern, "-"))
+            bar(o, f - first + 1, f - first + 1, t0, &shown);
+    }
+    if (shown)
+        fputc('\n', stderr);
+    o->stdin_stream = NULL;
+    wp_stream_close(st);
+    if (status != WP_OK)
+        cli_fail(&err);
+    if (f == first)
+        cli_fail((wp_error_set(&err, WP_ERR_DATA, "<stdin>: no input"), &err));
+    return 0;
+}
+
+int seq_run(cli_opts *o, const seq_opts *s, const seq_path *path,
             const char *in_pattern, const char *out_pattern, seq_frame_fn fn,
             void *ctx)
 {
+    if (seq_is_stream(s, in_pattern, out_pattern))
+        return stream_run(o, s, out_pattern, fn, ctx);
     int first = 0, last = 0;
     if (s->range) {
         first = s->first;
@@ -545,13 +596,13 @@ int seq_run(const cli_opts *o, const seq_opts *s, const seq_path *path,
     return 0;
 }
 
-int seq_main(const cli_opts *o, const seq_opts *s, seq_path *path, seq_input *still,
+int seq_main(cli_opts *o, const seq_opts *s, seq_path *path, seq_input *still,
              seq_frame_fn fn)
 {
     wp_error err = {0};
     if (s->path && seq_path_read(path, s->path, &err) != WP_OK)
         cli_fail(&err);
-    if (!seq_has_number(o->pos[0]))
+    if (!seq_has_number(o->pos[0]) && !seq_is_stream(s, o->pos[0], o->pos[1]))
         seq_input_load(o, o->pos[0], 0, &wp_proj_cube, still);
     int code = seq_run(o, s, path, o->pos[0], o->pos[1], fn, NULL);
     seq_input_free(still);
@@ -570,4 +621,199 @@ wp_status seq_frame_done(const cli_opts *o, wp_status st, const char *outp,
     if (cur->src != still->src)
         seq_input_free(cur);
     return st;
+}
+
+/* ---- conversions and their maps ---- */
+
+/* An image of the input file's size holding its own positions: R, G the
+ * ST coordinates of each pixel's centre, B = 1 (covered). */
+static wp_status position_image(wp_image **out, const int size[2], wp_error *err)
+{
+    wp_status s = wp_image_create(out, size[0], size[1], 3, err);
+    for (int y = 0; s == WP_OK && y < size[1]; y++) {
+        float *p = wp_image_pixel(*out, 0, y);
+        for (int x = 0; x < size[0]; x++, p += 3) {
+            p[0] = (float)((x + 0.5) / size[0]);
+            p[1] = (float)(1 - (y + 0.5) / size[1]);
+            p[2] = 1;
+        }
+    }
+    return s;
+}
+
+/* The engine's positions for dst: nearest gives the texel each pixel
+ * takes, bilinear the position itself, except where the interpolated
+ * texels are not neighbours in the file (across a seam or a cube edge,
+ * where the bilinear positions are a mix of far-apart places): there the
+ * nearest one stands. out[0] gets the ST map, out[1] the nearest. */
+static wp_status positions(const wp_envmap_kind *kind, const int size[2], const wp_proj *dst,
+                           const wp_layout *L, const wp_resample_options *ro,
+                           wp_image *out[2], wp_error *err)
+{
+    wp_image *pos = NULL, *got[2][6] = {{0}};
+    wp_source *src = NULL;
+    int count[2] = {0, 0};
+    wp_status s = position_image(&pos, size, err);
+    if (s == WP_OK)
+        s = wp_envmap_source(&src, &pos, 1, kind, err);
+    for (int k = 0; k < 2 && s == WP_OK; k++) {
+        wp_resample_options r = *ro;
+        r.filter = k ? WP_FILTER_NEAREST : WP_FILTER_BILINEAR;
+        r.progress = NULL;
+        s = wp_envmap_render(src, dst, L, NULL, &r, got[k], &count[k], err);
+    }
+    if (s == WP_OK && count[0] != 1)
+        s = wp_error_set(err, WP_ERR_USAGE, "--write-map: the output must be one image, "
+                         "not six faces");
+    if (s == WP_OK) {
+        wp_image *b = got[0][0], *n = got[1][0];
+        for (int y = 0; y < b->height; y++)
+            for (int x = 0; x < b->width; x++) {
+                float *pb = wp_image_pixel(b, x, y), *pn = wp_image_pixel(n, x, y);
+                if (!(fabsf(pb[0] - pn[0]) * size[0] <= 1 && fabsf(pb[1] - pn[1]) * size[1] <= 1))
+                    memcpy(pb, pn, 3 * sizeof *pb);
+                pb[2] = pn[2];
+            }
+        snprintf(b->chname[2], sizeof b->chname[2], "A");
+        b->alpha = 2;
+        /* Positions, not a world projection. */
+        wp_meta_remove(&b->meta, "worldproj:projection");
+        wp_meta_remove(&b->meta, "worldproj:layout");
+        wp_meta_remove(&b->meta, "envmap");
+        out[0] = b;
+        out[1] = n;
+        got[0][0] = got[1][0] = NULL;
+    }
+    for (int k = 0; k < 2; k++)
+        for (int i = 0; i < 6; i++)
+            wp_image_destroy(got[k][i]);
+    wp_source_destroy(src);
+    wp_image_destroy(pos);
+    return s;
+}
+
+/* One of ffmpeg's remap maps: the source pixel index along axis (0: x,
+ * 1: y, counted from the top) of every output pixel, as 16-bit PGM. */
+static wp_status ffmpeg_map(const cli_opts *o, const wp_image *n, const int size[2], int axis,
+                            const char *prefix, wp_error *err)
+{
+    char name[4096];
+    if (snprintf(name, sizeof name, "%s_%c.pgm", prefix, axis ? 'y' : 'x') >= (int)sizeof name)
+        return wp_error_set(err, WP_ERR_USAGE, "%s: name too long", prefix);
+    wp_image *m = NULL;
+    wp_status s = wp_image_create(&m, n->width, n->height, 1, err);
+    for (int y = 0; s == WP_OK && y < n->height; y++)
+        for (int x = 0; x < n->width; x++) {
+            const float *p = wp_image_pixel(n, x, y);
+            double v = axis ? (1 - p[1]) * size[1] : p[0] * size[0];
+            long i = p[2] > 0.5f ? lround(floor(v)) : 65535;
+            long hi = size[axis] - 1;
+            i = i == 65535 ? i : i < 0 ? 0 : i > hi ? hi : i;
+            *wp_image_pixel(m, x, y) = (float)(i / 65535.0);
+        }
+    wp_write_options wo;
+    cli_write_options(o, &wo);
+    wo.type = WP_TYPE_UINT16;
+    wo.format = "pgm";
+    if (s == WP_OK)
+        s = wp_image_write(m, name, &wo, err);
+    wp_image_destroy(m);
+    return s;
+}
+
+wp_status seq_write_maps(const cli_opts *o, const seq_opts *s, const wp_envmap_kind *kind,
+                         const int size[2], const wp_proj *dst, const wp_layout *out_layout,
+                         const wp_resample_options *ro, wp_error *err)
+{
+    if (!s->map && !s->ffmpeg_maps)
+        return WP_OK;
+    if (kind->layout.separate)
+        return wp_error_set(err, WP_ERR_USAGE, "--write-map: the input must be one file, "
+                            "not six faces");
+    if (s->ffmpeg_maps && (size[0] > 65535 || size[1] > 65535))
+        return wp_error_set(err, WP_ERR_USAGE, "--write-ffmpeg-maps: the input is wider "
+                            "than 16-bit indices reach");
+    wp_image *m[2] = {0};
+    wp_status st = positions(kind, size, dst, out_layout, ro, m, err);
+    if (st == WP_OK && s->map) {
+        wp_write_options wo;
+        cli_write_options(o, &wo);
+        wo.type = WP_TYPE_FLOAT;
+        wo.format = "exr";
+        wo.compression = NULL;
+        st = wp_image_write(m[0], s->map, &wo, err);
+    }
+    for (int axis = 0; axis < 2 && st == WP_OK && s->ffmpeg_maps; axis++)
+        st = ffmpeg_map(o, m[1], size, axis, s->ffmpeg_maps, err);
+    wp_image_destroy(m[0]);
+    wp_image_destroy(m[1]);
+    return st;
+}
+
+typedef struct convert_ctx {
+    cli_opts *o;
+    const seq_opts *s;
+    const cli_conversion *c;
+    int first;
+} convert_ctx;
+
+static wp_status convert_frame(void *user, int frame, const char *outp, int threads,
+                               bool progress, wp_error *err)
+{
+    convert_ctx *x = user;
+    const cli_opts *o = x->o;
+    const cli_conversion *c = x->c;
+    char in[4096];
+    if (!seq_name(in, sizeof in, o->pos[0], frame))
+        return wp_error_set(err, WP_ERR_USAGE, "%s: name too long", o->pos[0]);
+    wp_color *color = NULL;
+    wp_image *inputs[6] = {0}, *outputs[6] = {0};
+    wp_envmap_kind kind;
+    int nout = 0, size[2];
+    wp_source *src = cli_load_kind(o, in, c->in_projection, c->in_layout, c->in_fallback,
+                                   &color, inputs, &kind, size);
+    int w, h;
+    wp_envmap_default_size(src, c->out_cls, o->size_w, &w, &h);
+    if (o->size_h) {
+        w = o->size_w;
+        h = o->size_h;
+    }
+    cli_check_output_size(o, w, h, c->out_cls->planes);
+    wp_proj dst;
+    wp_resample_options ro;
+    cli_resample_options(o, &ro);
+    ro.threads = threads;
+    if (!progress)
+        ro.progress = NULL;
+    wp_status st = wp_proj_init(&dst, c->out_cls, w, h, err);
+    if (st == WP_OK)
+        st = wp_envmap_render(src, &dst, c->out_layout, inputs[0], &ro, outputs, &nout, err);
+    if (progress)
+        cli_progress_done();
+    if (st == WP_OK && frame == x->first)
+        st = seq_write_maps(o, x->s, &kind, size, &dst, c->out_layout, &ro, err);
+    if (st == WP_OK)
+        st = cli_write(o, color, outp, outputs, nout, err);
+    for (int i = 0; i < 6; i++) {
+        wp_image_destroy(inputs[i]);
+        wp_image_destroy(outputs[i]);
+    }
+    wp_source_destroy(src);
+    wp_color_destroy(color);
+    return st;
+}
+
+int seq_convert(cli_opts *o, const seq_opts *s, const cli_conversion *c)
+{
+    if (c->out_cls->planes == 6 && o->size_h && o->size_h != o->size_w)
+        cli_usage_error("--size: cube faces are square (got %dx%d)", o->size_w, o->size_h);
+    bool numbered = seq_has_number(o->pos[0]) || seq_has_number(o->pos[1]);
+    convert_ctx x = {o, s, c, s->range ? s->first : 0};
+    if (!numbered && !s->range && !seq_is_stream(s, o->pos[0], o->pos[1])) {
+        wp_error err = {0};
+        if (convert_frame(&x, 0, o->pos[1], o->threads, true, &err) != WP_OK)
+            cli_fail(&err);
+        return 0;
+    }
+    return seq_run(o, s, NULL, o->pos[0], o->pos[1], convert_frame, &x);
 }

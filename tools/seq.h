@@ -84,7 +84,8 @@ double seq_number(const char *name, const char *value, double lo, double hi);
  * they take (seq_shared, for cli_tool.shared), the rows of their option
  * tables for the input and the sequence (SEQ_INPUT_OPTIONS and
  * SEQ_OPTIONS, placed in the tool's table), and seq_handle for those. */
-enum { OPT_SEQ_PATH = OPT_TOOL_BASE + 50, OPT_SEQ_FRAMES, OPT_SEQ_SKIP };
+enum { OPT_SEQ_PATH = OPT_TOOL_BASE + 50, OPT_SEQ_FRAMES, OPT_SEQ_SKIP, OPT_SEQ_MAP,
+       OPT_SEQ_FFMPEG_MAPS };
 extern const int seq_shared[];
 
 #define SEQ_INPUT_OPTIONS                                                        \
@@ -94,32 +95,53 @@ extern const int seq_shared[];
     {OPT_LAYOUT, "layout", 'l', "NAME",                                          \
      "input cube layout: exr, 6x1, 1x6, 3x2, vcross, hcross, faces "             \
      "(default: from the file's metadata or proportions)"}
+#define SEQ_RANGE_OPTIONS                                                        \
+    {OPT_SEQ_FRAMES, "frames", 0, "A-B",                                         \
+     "frames A to B: # or %04d in the OUTPUT (and a numbered INPUT) name is "    \
+     "the frame number (with a stream on standard input: the first number "     \
+     "and the last frame read)"},                                                \
+    {OPT_SEQ_SKIP, "skip-existing", 0, NULL,                                     \
+     "leave frames whose output exists (resume an interrupted run)"}
 #define SEQ_OPTIONS                                                              \
     {OPT_SEQ_PATH, "path", 0, "FILE",                                            \
      "camera path: lines FRAME YAW PITCH ROLL, slerped between keyframes "       \
-     "(the orientation of each frame, before --rotate)"},                        \
-    {OPT_SEQ_FRAMES, "frames", 0, "A-B",                                         \
-     "frames A to B: # or %04d in the OUTPUT (and a numbered INPUT) name is "    \
-     "the frame number (default: the path's keyframes)"},                        \
-    {OPT_SEQ_SKIP, "skip-existing", 0, NULL,                                     \
-     "leave frames whose output exists (resume an interrupted run)"}
+     "(the orientation of each frame, before --rotate; without --frames its "    \
+     "keyframes' whole frames)"},                                                \
+    SEQ_RANGE_OPTIONS
+#define SEQ_MAP_OPTIONS                                                          \
+    {OPT_SEQ_MAP, "write-map", 0, "FILE",                                        \
+     "also write the mapping as an ST map: a float EXR holding for each output " \
+     "pixel the source position in the input file, (x, y) / size with the "      \
+     "origin at the bottom left (Nuke's STMap), and A = 1 where it has one"},    \
+    {OPT_SEQ_FFMPEG_MAPS, "write-ffmpeg-maps", 0, "PREFIX",                      \
+     "also write the mapping as PREFIX_x.pgm and PREFIX_y.pgm, 16-bit source "   \
+     "pixel indices for ffmpeg's remap filter (65535 where there is no source)"}
 
 typedef struct seq_opts {
     bool range; /* --frames given */
     int first, last;
     bool skip_existing;
     const char *path; /* --path FILE, or NULL */
+    const char *map, *ffmpeg_maps; /* --write-map, --write-ffmpeg-maps */
 } seq_opts;
 
 /* Handles --projection (checked, then left to cli.c: false), --path,
- * --frames A-B (or a single frame A) and --skip-existing; false for other
- * options. Usage errors exit. */
+ * --frames A-B (or a single frame A), --skip-existing and the map
+ * options; false for other options. Usage errors exit. */
 bool seq_handle(seq_opts *s, int id, const char *value);
 
 /* One frame: render frame `frame` into `out` (its name), using `threads`
  * threads; `progress` says whether it may show the per-frame bar. */
 typedef wp_status (*seq_frame_fn)(void *ctx, int frame, const char *out,
                                   int threads, bool progress, wp_error *err);
+
+/* Standard input is a stream of frames (wp_stream) when INPUT is "-" and
+ * OUTPUT is "-" or there is no camera path (with one, standard input is
+ * the still world the path looks at): every image read is a frame,
+ * numbered from the --frames start (0), in order, one at a time (each
+ * with every thread), until the stream ends or the --frames end is
+ * passed. Several frames need an OUTPUT with a number, or "-". */
+bool seq_is_stream(const seq_opts *s, const char *in, const char *out);
 
 /* Runs the frames first … last (the --frames range, else the path's
  * keyframes, else the single frame 0) of `out_pattern`: refuses several
@@ -131,7 +153,7 @@ typedef wp_status (*seq_frame_fn)(void *ctx, int frame, const char *out,
  * and time left. Returns the exit status; the first failure's message is
  * printed, and frames already written stay (a rerun with --skip-existing
  * resumes). */
-int seq_run(const cli_opts *o, const seq_opts *s, const seq_path *path,
+int seq_run(cli_opts *o, const seq_opts *s, const seq_path *path,
             const char *in_pattern, const char *out_pattern, seq_frame_fn fn,
             void *ctx);
 
@@ -139,7 +161,7 @@ int seq_run(const cli_opts *o, const seq_opts *s, const seq_path *path,
  * (--path) into *path, loads the input once into *still when INPUT has no
  * frame number (else each frame loads its own with seq_input_load), runs
  * the frames (seq_run) and frees all. Returns the exit status. */
-int seq_main(const cli_opts *o, const seq_opts *s, seq_path *path, seq_input *still,
+int seq_main(cli_opts *o, const seq_opts *s, seq_path *path, seq_input *still,
              seq_frame_fn fn);
 
 /* The end of a frame: writes out[] (count images) to `outp` when st is
@@ -148,5 +170,19 @@ int seq_main(const cli_opts *o, const seq_opts *s, seq_path *path, seq_input *st
 wp_status seq_frame_done(const cli_opts *o, wp_status st, const char *outp,
                          wp_image *out[6], int count, seq_input *cur,
                          const seq_input *still, wp_error *err);
+
+/* The maps of a conversion (--write-map, --write-ffmpeg-maps) when asked
+ * for: the source position of every pixel of dst (in out_layout, rotated
+ * as ro says) in the input file of `size` that was identified as `kind`,
+ * found by the engine itself from an input holding its own positions. */
+wp_status seq_write_maps(const cli_opts *o, const seq_opts *s, const wp_envmap_kind *kind,
+                         const int size[2], const wp_proj *dst, const wp_layout *out_layout,
+                         const wp_resample_options *ro, wp_error *err);
+
+/* A conversion tool's whole run (latlong2cube, cube2latlong): one file, a
+ * numbered sequence (seq_run) or a stream, each frame read, converted as
+ * cli_conversion says and written; the maps once, from the first frame.
+ * Returns the exit status. */
+int seq_convert(cli_opts *o, const seq_opts *s, const cli_conversion *c);
 
 #endif

@@ -106,6 +106,10 @@ const char *sniff_format(const unsigned char *b, size_t n)
         return "jpeg";
     if (starts("II*\0", 4) || starts("MM\0*", 4))
         return "tiff";
+    if (n >= 3 && b[0] == 'P' && (b[1] == 'f' || b[1] == 'F') && (b[2] <= ' '))
+        return "pfm";
+    if (n >= 3 && b[0] == 'P' && (b[1] == '5' || b[1] == '6') && (b[2] <= ' ' || b[2] == '#'))
+        return "ppm";
     if (starts("#?RADIANCE", 10) || starts("#?RGBE", 6))
         return "hdr";
     if (starts("BM", 2))
@@ -200,6 +204,20 @@ wp_status png_write(const wp_image *img, const wp_write_options *opt, bool, int 
 
 wp_pixeltype jpeg_type(wp_pixeltype) { return WP_TYPE_UINT8; }
 
+wp_status pfm_write(const wp_image *img, const wp_write_options *opt, bool, int fd,
+                    const char *name, wp_error *err)
+{
+    return wp__pnm_write(img, opt, true, fd, name, err);
+}
+
+wp_status ppm_write(const wp_image *img, const wp_write_options *opt, bool, int fd,
+                    const char *name, wp_error *err)
+{
+    return wp__pnm_write(img, opt, false, fd, name, err);
+}
+
+wp_pixeltype pfm_type(wp_pixeltype) { return WP_TYPE_FLOAT; }
+
 /* A format read and written here rather than by the OpenImageIO module:
  * its sniffed name, the format names and file extensions that select its
  * writer (NULL-terminated), and its functions. */
@@ -218,11 +236,15 @@ struct Codec {
 const char *const exr_formats[] = {"exr", "openexr", nullptr}, *const exr_exts[] = {"exr", nullptr};
 const char *const png_names[] = {"png", nullptr};
 const char *const jpeg_names[] = {"jpeg", "jpg", "jpe", "jif", "jfif", "jfi", nullptr};
+const char *const pfm_names[] = {"pfm", nullptr};
+const char *const ppm_names[] = {"ppm", "pgm", "pnm", nullptr};
 
 const Codec codecs[] = {
     {"openexr", exr_formats, exr_exts, wp__exr_read, wp__exr_write, wp__exr_type},
     {"png", png_names, png_names, wp__png_read, png_write, wp__png_type},
     {"jpeg", jpeg_names, jpeg_names, wp__jpeg_read, wp__jpeg_write, jpeg_type},
+    {"pfm", pfm_names, pfm_names, wp__pnm_read, pfm_write, pfm_type},
+    {"ppm", ppm_names, ppm_names, wp__pnm_read, ppm_write, wp__pnm_type},
 };
 
 /* The codec for a sniffed format name, or NULL. */

@@ -88,6 +88,26 @@ wp_status wp__png_write(const wp_image *img, const wp_write_options *opt, int fd
 /* The pixel type a PNG gets for a requested one: uint8 or uint16. */
 wp_pixeltype wp__png_type(wp_pixeltype want);
 
+/* PGM/PPM (P5, P6) and PFM (Pf, PF), read and written directly
+ * (io_pnm.c). The header's fields, the first sample at data_at. */
+typedef struct wp__pnm_header {
+    bool pfm, little;
+    int channels, width, height;
+    double max; /* largest code, or |scale| for PFM */
+    size_t data_at;
+} wp__pnm_header;
+/* Parses the header at the start of n bytes: 0 when complete, 1 when
+ * the bytes end inside what may be a header, −1 when it is none. */
+int wp__pnm_parse(const unsigned char *b, size_t n, wp__pnm_header *h);
+/* Bytes of one sample: 1, 2 (16-bit) or 4 (PFM). */
+size_t wp__pnm_sample_bytes(const wp__pnm_header *h);
+wp_status wp__pnm_read(wp_image **out, const unsigned char *data, size_t size,
+                       const wp_read_options *opt, const char *name, wp_error *err);
+/* PFM when pfm, else PGM/PPM of 8 or 16 bits (wp__pnm_type). */
+wp_status wp__pnm_write(const wp_image *img, const wp_write_options *opt, bool pfm, int fd,
+                        const char *name, wp_error *err);
+wp_pixeltype wp__pnm_type(wp_pixeltype want);
+
 /* Header checks made before any pixel memory is allocated: size, depth,
  * channel count against opt's limits, and (when file_bytes is known and
  * the file is not tiled) a claimed pixel count beyond max_per_byte pixels

@@ -13,6 +13,8 @@ libproj_sources += libproj_io_common + files(
   'io_exr.cpp',
   'io_jpeg.c',
   'io_png.c',
+  'io_pnm.c',
+  'stream.c',
   'io_module.c',
   'color.cpp',
 )

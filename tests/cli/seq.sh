@@ -24,4 +24,49 @@ TOOL=cube2persp expect_status 65 "keyframes holding no whole frame say so" timeo
 check "fractional keyframes around whole frames render them" bash -c "printf '0.5 0 0 0\n2.5 10 0 0\n' > f2.txt && cube2persp -q --size 16x16 --path f2.txt dir.exr 'f2.#.exr' && [ \$(ls f2.*.exr | wc -l) = 2 ] && [ -e f2.1.exr ] && [ -e f2.2.exr ]"
 check "nothing written by the refusals" bash -c '! ls big.* neg.* far.* frac.* 2>/dev/null | grep -q exr'
 
+# ---- sequences in the conversion tools ----
+check "numbered frames" bash -c 'for i in 1 2 3; do envgen --size 16 --rotate $((i * 30)),0,0 --format png --type uint8 directions in_$i.png || exit 1; done'
+check "latlong2cube --frames converts each numbered frame" bash -c "latlong2cube -q --frames 1-3 --layout 3x2 'in_%d.png' 'cube.##.exr' && [ \$(ls cube.*.exr | wc -l) = 3 ] && latlong2cube --layout 3x2 in_2.png one2.exr && wpcheck diff cube.02.exr one2.exr 0 0"
+check "cube2latlong --frames back" bash -c "cube2latlong -q --frames 1-3 'cube.##.exr' 'back.#.exr' && [ -e back.3.exr ]"
+check "--skip-existing leaves a frame" bash -c "touch -d 2000-01-01 cube.02.exr && latlong2cube -q --skip-existing --frames 1-3 --layout 3x2 'in_%d.png' 'cube.##.exr' && [ \$(stat -c %Y cube.02.exr) -lt 1000000000 ]"
+expect_status 66 "a missing numbered input frame" latlong2cube -q --frames 1-4 'in_%d.png' 'miss.#.exr'
+check "nothing written before a missing frame" bash -c '! ls miss.* 2>/dev/null'
+
+# ---- streams on standard input and output ----
+check "a PNG stream: every frame, in order" bash -c "cat in_1.png in_2.png in_3.png | latlong2cube --layout 3x2 - 'st.#.png' && for i in 1 2 3; do latlong2cube --layout 3x2 in_\$i.png one_\$i.png && wpcheck diff st.\$((i - 1)).png one_\$i.png 0 0 || exit 1; done"
+check "a stream to a stream" bash -c "cat in_1.png in_2.png in_3.png | latlong2cube --layout 3x2 --format png - - > out.pngs && [ \$(grep -c IEND out.pngs) = 3 ] && latlong2cube --layout 3x2 - 'ss.#.png' < out.pngs 2>/dev/null; [ -e st.2.png ]"
+check "--frames numbers a stream from A and stops after B" bash -c "cat in_1.png in_2.png in_3.png | latlong2cube --frames 10-11 --layout 3x2 - 'fr.#.png' && [ -e fr.10.png ] && [ -e fr.11.png ] && [ ! -e fr.12.png ]"
+check "an EXR stream" bash -c "for i in 1 2 3; do envgen --size 16 --rotate \$((i * 30)),0,0 directions - || exit 1; done | latlong2cube --layout 3x2 - - | cube2latlong - 'x.#.exr' && [ -e x.2.exr ] && [ ! -e x.3.exr ]"
+check "a PFM stream" bash -c "for i in 1 2 3; do envgen --size 16 --rotate \$((i * 30)),0,0 --format pfm directions - || exit 1; done | latlong2cube --layout 3x2 --format pfm - - | cube2latlong --format pfm - 'pf.#.pfm' && [ -e pf.2.pfm ] && envgen --size 16 --rotate 90,0,0 directions d3.exr && latlong2cube --layout 3x2 d3.exr c3.exr && cube2latlong c3.exr l3.exr && wpcheck diff pf.2.pfm l3.exr 1e-6"
+check "a PPM stream" bash -c "for i in 1 2 3; do envgen --size 16 --rotate \$((i * 30)),0,0 --format ppm --type uint8 directions - || exit 1; done | latlong2cube --layout 3x2 --format ppm - - | cube2latlong --format ppm - 'pp.#.ppm' && [ -e pp.2.ppm ]"
+check "frame tools take streams" bash -c "cat out.pngs | cube2persp --size 32x18 --format png - 'persp.#.png' && [ -e persp.2.png ] && cat out.pngs | cube2omnimax --size 32 --format png - - | latlong2cube --projection equidistant --layout 3x2 - 'dome.#.exr' 2>/dev/null; [ -e persp.2.png ]"
+head -c 300 in_3.png > cut.png
+TOOL=latlong2cube expect_status 65 "a bad frame is named by its index" bash -c "cat in_1.png in_2.png cut.png | latlong2cube --layout 3x2 - 'bad.#.png'"
+check "the message names frame 2" grep -q "frame 2" "$WORK/.stderr"
+check "the good frames before it are written" bash -c '[ -e bad.1.png ] && [ ! -e bad.2.png ]'
+TOOL=latlong2cube expect_status 64 "several frames into one file" bash -c "cat in_1.png in_2.png | latlong2cube - one.png"
+
+# ---- ffmpeg: its image2pipe streams both ways, its remap filter ----
+if command -v ffmpeg >/dev/null; then
+    pano=$DATA/pannellum/examplepano.jpg
+    [ -f "$pano" ] || { envgen --size 256 --format png --type uint8 grid grid.png; pano=grid.png; echo "note: $DATA absent, the clip is made from envgen's grid"; }
+    # Six frames whose hue turns, so that each frame differs (order is checked).
+    check "a clip" ffmpeg -v error -loop 1 -i "$pano" -t 1 -r 6 -vf "scale=512:256,hue=h=60*t" -c:v ffv1 -pix_fmt bgr0 clip.mkv
+    check "ffmpeg PNG stream | latlong2cube | ffmpeg" bash -c 'ffmpeg -v error -i clip.mkv -f image2pipe -c:v png - | latlong2cube --layout 3x2 --format png - - | ffmpeg -v error -f image2pipe -i - -c:v ffv1 out.mkv'
+    check "six 384x256 frames" bash -c '[ "$(ffprobe -v error -count_frames -show_entries stream=width,height,nb_read_frames -of csv=p=0 out.mkv)" = "384,256,6" ]'
+    check "each frame is its own frame converted" bash -c 'ffmpeg -v error -i clip.mkv -c:v png fin_%d.png && ffmpeg -v error -i out.mkv -c:v png fout_%d.png && for i in 1 2 3 4 5 6; do latlong2cube --layout 3x2 fin_$i.png fref_$i.png && wpcheck diff fout_$i.png fref_$i.png 0 0 || exit 1; done && ! wpcheck diff fout_1.png fref_6.png 0 0'
+    check "ffmpeg PFM stream | latlong2cube | ffmpeg" bash -c 'ffmpeg -v error -i clip.mkv -f image2pipe -c:v pfm -pix_fmt gbrpf32le - | latlong2cube --layout 3x2 --format pfm - - | ffmpeg -v error -f image2pipe -c:v pfm -i - -c:v ffv1 -pix_fmt bgr0 outf.mkv && [ "$(ffprobe -v error -count_frames -show_entries stream=nb_read_frames -of csv=p=0 outf.mkv)" = 6 ]'
+    # ffmpeg 5.1 cannot read an EXR stream, even its own (exr_pipe finds no
+    # size): ours is read back by ourselves instead.
+    check "ffmpeg EXR stream | latlong2cube" bash -c "ffmpeg -v error -i clip.mkv -f image2pipe -c:v exr -pix_fmt gbrpf32le - | latlong2cube --layout 3x2 - - | cube2latlong - 'fx.#.exr' && [ -e fx.5.exr ] && [ ! -e fx.6.exr ]"
+    # The maps: ffmpeg's remap with ours is our own nearest-neighbour output.
+    check "a frame for the maps" ffmpeg -v error -i clip.mkv -frames:v 1 -c:v png -update 1 m_in.png
+    check "--write-ffmpeg-maps and --write-map" latlong2cube --filter nearest --layout 3x2 --size 64 --write-ffmpeg-maps mp --write-map st.exr m_in.png near.png
+    check "ffmpeg remap with our maps = our nearest" bash -c 'ffmpeg -v error -i m_in.png -i mp_x.pgm -i mp_y.pgm -lavfi "[0][1][2]remap,format=rgb24" -update 1 -frames:v 1 ff.png && wpcheck diff near.png ff.png 0 0'
+else
+    echo "note: ffmpeg not installed: its pipes and remap are not checked"
+fi
+check "the ST map: float; beside the front face's centre, beside the panorama's (half a pixel of a 64-pixel face off: 0.0025 in s, 0.005 in t)" bash -c 'wpcheck info st.exr | grep -q "type float" && wpcheck pixel st.exr 96 96 | awk "{ exit !(\$1 > 0.502 && \$1 < 0.503 && \$2 > 0.494 && \$2 < 0.496 && \$3 == 1) }"'
+check "the ST map's origin is the bottom left: the bottom face looks down" bash -c 'wpcheck pixel st.exr 32 96 | awk "{ exit !(\$2 < 0.02) }"'
+
 finish
