@@ -10,6 +10,7 @@
  * convolve.c.
  */
 #include "cli.h"
+#include "seq.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -86,14 +87,9 @@ static bool handle(void *user, int id, const char *v)
     case OPT_COEFFS: c->coeffs = v; return true;
     case OPT_EXACT_SIZE: c->exact_size = cli_parse_int("exact-size", v, 0, 4096); return true;
     case OPT_FRAMES: {
-        int a, b, n;
-        char tail;
-        n = sscanf(v, "%d-%d%c", &a, &b, &tail);
-        if (n == 1)
-            b = a;
-        if ((n != 1 && n != 2) || a < 0 || b < a || b > 99999999)
-            cli_usage_error("--frames: '%s' is not A-B (whole numbers, A <= B)", v);
-        c->first = a, c->last = b, c->sequence = true;
+        seq_opts so = {0};
+        seq_handle(&so, OPT_SEQ_FRAMES, v);
+        c->first = so.first, c->last = so.last, c->sequence = true;
         return true;
     }
     case OPT_EVERY: c->every = cli_parse_int("every", v, 1, 1000000); return true;
@@ -151,30 +147,11 @@ static wp_status write_text(const char *path, const char *text, wp_error *err)
     return WP_OK;
 }
 
-/* A frame's name from a pattern: a run of '#' (the number zero-padded to
- * that many digits) or a printf %d / %0Nd. False when there is none. */
+/* A frame's name from a pattern (seq.c's # and %0Nd); false when it has
+ * no frame number or the name does not fit. */
 static bool frame_name(char *buf, size_t size, const char *pattern, int frame)
 {
-    const char *h = strchr(pattern, '#'), *p = strchr(pattern, '%');
-    int pad = 0;
-    const char *after;
-    if (h) {
-        after = h;
-        while (*after == '#')
-            after++;
-        pad = (int)(after - h);
-    } else if (p) {
-        char *end;
-        pad = (int)strtol(p + 1, &end, 10);
-        if (*end != 'd' || (p[1] != '0' && p[1] != 'd'))
-            return false;
-        after = end + 1;
-        h = p;
-    } else {
-        return false;
-    }
-    snprintf(buf, size, "%.*s%0*d%s", (int)(h - pattern), pattern, pad, frame, after);
-    return true;
+    return seq_has_number(pattern) && seq_name(buf, size, pattern, frame);
 }
 
 typedef struct frame_in {
@@ -340,11 +317,16 @@ int main(int argc, char **argv)
     if (context.every > 1 && !context.sequence)
         cli_usage_error("--every needs --frames");
     if (context.sequence) {
-        char tmp[16];
-        if (!frame_name(tmp, sizeof tmp, in, 0) || !frame_name(tmp, sizeof tmp, outp, 0) ||
-            (context.coeffs && !frame_name(tmp, sizeof tmp, context.coeffs, 0)))
+        /* The last frame has the longest names: if they fit, all do. */
+        char tmp[4096];
+        int l = context.last;
+        if (!seq_has_number(in) || !seq_has_number(outp) ||
+            (context.coeffs && !seq_has_number(context.coeffs)))
             cli_usage_error("--frames: INPUT, OUTPUT%s need a frame number pattern "
                             "(# or %%04d)", context.coeffs ? " and --coeffs" : "");
+        if (!frame_name(tmp, sizeof tmp, in, l) || !frame_name(tmp, sizeof tmp, outp, l) ||
+            (context.coeffs && !frame_name(tmp, sizeof tmp, context.coeffs, l)))
+            cli_usage_error("--frames: a frame's name is too long");
         if (f.exact && context.every > 1)
             cli_usage_error("--every interpolates SH coefficients: not with --method exact");
         sequence(&o, in, outp, &f);
