@@ -12,6 +12,9 @@
 
 #include <errno.h>
 #include <limits.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <math.h>
 #include <pthread.h>
 #include <stdint.h>
@@ -483,6 +486,14 @@ static int stream_run(cli_opts *o, const seq_opts *s, const char *out_pattern,
     if (wp_stream_open(&st, 0, "<stdin>", &err) != WP_OK)
         cli_fail(&err);
     o->stdin_stream = st;
+#ifdef __GLIBC__
+    /* Every frame allocates the same large buffers and frees them: kept
+     * in the heap rather than returned to the system and mapped again,
+     * they are not faulted in and zeroed again for each frame (a third
+     * of a frame's time at 3840 × 1920). */
+    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
     int first = s->range ? s->first : 0, f = first;
     wp_status status = WP_OK;
     double t0 = now();

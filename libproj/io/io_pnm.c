@@ -106,16 +106,28 @@ wp_status wp__pnm_read(wp_image **out, const unsigned char *data, size_t size,
     wp__colorspace_from_oiio(im->colorspace, sizeof im->colorspace, "", im->type);
     if (h.channels == 1)
         snprintf(im->chname[0], sizeof im->chname[0], "Y");
+    /* Integer codes linearised as they are decoded, when the caller can
+     * (wp_read_options.decode_table): no second pass over the image. */
+    const float *table = NULL;
+    const char *space = NULL;
+    if (!h.pfm && (h.max == 255 || h.max == 65535) && opt->decode_table &&
+        (table = opt->decode_table(opt->decode_user, im, &space)) != NULL)
+        snprintf(im->colorspace, sizeof im->colorspace, "%s", space);
     float scale = (float)(1.0 / h.max);
     const int n = h.width * h.channels;
     for (int y = 0; y < h.height; y++) {
         const unsigned char *src = data + h.data_at + row * (size_t)(h.pfm ? h.height - 1 - y : y);
         float *dst = wp_image_pixel(im, 0, y);
+        if (sb == 1 && table) { /* the common case: 8-bit video frames */
+            for (int x = 0, C = h.channels; x < h.width; x++, src += C, dst += C)
+                for (int c = 0; c < C; c++)
+                    dst[c] = table[3 * src[c] + c];
+            continue;
+        }
         for (int i = 0; i < n; i++, src += sb) {
-            if (sb == 1) {
-                dst[i] = src[0] * scale;
-            } else if (sb == 2) {
-                dst[i] = (float)(src[0] << 8 | src[1]) * scale;
+            if (sb < 4) {
+                unsigned code = sb == 1 ? src[0] : (unsigned)(src[0] << 8 | src[1]);
+                dst[i] = table ? table[3 * code + (unsigned)(i % h.channels)] : code * scale;
             } else {
                 uint32_t u = h.little ? (uint32_t)src[0] | (uint32_t)src[1] << 8 |
                                             (uint32_t)src[2] << 16 | (uint32_t)src[3] << 24
