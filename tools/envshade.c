@@ -11,6 +11,7 @@
  * (libproj/lighting/shade.c), write.
  */
 #include "cli.h"
+#include "seq.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -54,6 +55,7 @@ static const cli_option own[] = {
     {OPT_BACKGROUND, "background", 'b', "R,G,B",
      "linear colour behind the spheres (default: transparent)"},
     {OPT_EXPOSURE, "exposure", 'e', "EV", "scale the colours by 2^EV (default 0)"},
+    SEQ_RANGE_OPTIONS,
     {0, NULL, 0, NULL, NULL},
 };
 
@@ -64,6 +66,7 @@ typedef struct ctx {
     wp_shade_sphere spheres[WP_SHADE_MAX_SPHERES];
     int count;
     wp_shade_options so;
+    seq_opts seq;
 } ctx;
 
 static ctx context = {.order = 2};
@@ -114,7 +117,7 @@ static bool handle(void *user, int id, const char *v)
         return true;
     case OPT_EXPOSURE: c->so.scale = exp2(parse_number("exposure", v, -64, 64)); return true;
     }
-    return false;
+    return seq_handle(&c->seq, id, v);
 }
 
 static const cli_tool tool = {
@@ -189,21 +192,19 @@ static wp_source *diffuse_table(const wp_source *src, const char *inname)
     return out;
 }
 
-int main(int argc, char **argv)
+static cli_opts o;
+
+/* One frame: the spheres of INPUT's frame `fr` into outp. */
+static wp_status frame(void *user, int fr, const char *outp, int threads, bool progress,
+                       wp_error *err_out)
 {
-    wp_shade_options_init(&context.so);
-    cli_opts o;
-    cli_parse(&tool, argc, argv, &o);
-    if (context.chrome && (context.diffuse || context.in_projection || context.face))
-        cli_usage_error("--chrome shades from its colour table: no --diffuse, "
-                        "--input-projection or --face");
-    if (o.npos != (context.chrome ? 1 : 2))
-        cli_usage_error(context.chrome ? "--chrome takes only OUTPUT" :
-                                         "expected 2 arguments (INPUT OUTPUT), got %d",
-                        o.npos);
-    if (o.size_h && o.size_h != o.size_w)
-        cli_usage_error("--size: cells are square");
-    const char *in = context.chrome ? NULL : o.pos[0], *outp = o.pos[o.npos - 1];
+    (void)user;
+    (void)err_out; /* failures exit through cli_fail */
+    char name[4096];
+    if (!context.chrome && !seq_name(name, sizeof name, o.pos[0], fr))
+        cli_usage_error("%s: name too long", o.pos[0]);
+    const char *in = context.chrome ? NULL : name;
+    wp_shade_options so = context.so; /* frames run in parallel */
     wp_error err = {0};
     wp_color *color = NULL, *color2 = NULL;
     wp_image *inputs[6] = {0}, *dimgs[6] = {0}, *img = NULL;
@@ -211,8 +212,6 @@ int main(int argc, char **argv)
     static wp_scene chrome;
     int colour = 3;
 
-    if (!context.count)
-        context.count = wp_shade_default_spheres(context.spheres);
     if (context.chrome) {
         wp_scene_init(&chrome, WP_SCENE_GRADIENT);
         if (cli_color(&o, &color, &err) != WP_OK ||
@@ -237,13 +236,13 @@ int main(int argc, char **argv)
             diff = diffuse_table(src, inname);
         }
     }
-    context.so.size = o.size_w ? o.size_w : 128;
-    context.so.filter = (wp_filter)o.filter;
-    memcpy(context.so.rotation, o.rotation, sizeof o.rotation);
-    context.so.threads = o.threads;
-    context.so.progress = cli_progress;
-    context.so.progress_user = &o;
-    if (wp_shade_render(diff, spec, context.spheres, context.count, colour, &context.so, &img,
+    so.size = o.size_w ? o.size_w : 128;
+    so.filter = (wp_filter)o.filter;
+    memcpy(so.rotation, o.rotation, sizeof o.rotation);
+    so.threads = threads;
+    so.progress = progress ? cli_progress : NULL;
+    so.progress_user = &o;
+    if (wp_shade_render(diff, spec, context.spheres, context.count, colour, &so, &img,
                         &err) != WP_OK)
         cli_fail(&err);
     cli_progress_done();
@@ -256,7 +255,7 @@ int main(int argc, char **argv)
     }
     char what[WP_META_VALUE_SIZE];
     int len = snprintf(what, sizeof what, "%s%s", context.chrome ? "chrome" : "spheres",
-                       context.so.ior > 0 ? " refract" : "");
+                       so.ior > 0 ? " refract" : "");
     for (int k = 0; k < context.count && len < (int)sizeof what - 40; k++)
         len += snprintf(what + len, sizeof what - (size_t)len, " %g,%g,%g",
                         context.spheres[k].dc, context.spheres[k].sc, context.spheres[k].gloss);
@@ -275,5 +274,24 @@ int main(int argc, char **argv)
     wp_source_destroy(src);
     wp_color_destroy(color);
     wp_color_destroy(color2);
-    return 0;
+    return WP_OK;
+}
+
+int main(int argc, char **argv)
+{
+    wp_shade_options_init(&context.so);
+    cli_parse(&tool, argc, argv, &o);
+    if (context.chrome && (context.diffuse || context.in_projection || context.face))
+        cli_usage_error("--chrome shades from its colour table: no --diffuse, "
+                        "--input-projection or --face");
+    if (o.npos != (context.chrome ? 1 : 2))
+        cli_usage_error(context.chrome ? "--chrome takes only OUTPUT" :
+                                         "expected 2 arguments (INPUT OUTPUT), got %d",
+                        o.npos);
+    if (o.size_h && o.size_h != o.size_w)
+        cli_usage_error("--size: cells are square");
+    if (!context.count)
+        context.count = wp_shade_default_spheres(context.spheres);
+    return seq_run(&o, &context.seq, NULL, context.chrome ? NULL : o.pos[0], o.pos[o.npos - 1],
+                   frame, NULL);
 }

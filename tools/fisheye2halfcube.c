@@ -48,6 +48,7 @@ typedef struct options {
     float colour[3];
     const char *output; /* batch template */
     bool verbose;
+    seq_opts seq;
 } options;
 
 static options opt = {.lens = &wp_proj_equidistant, .f = {.fov = 180}};
@@ -87,6 +88,7 @@ static const cli_option own[] = {
      "{name} is the input's name without extension and {n} its number; a "
      "directory (existing, or a name ending in /) means DIR/{name}.exr"},
     {OPT_VERBOSE, "verbose", 'v', NULL, "report each image circle and file"},
+    SEQ_RANGE_OPTIONS,
     {0, NULL, 0, NULL, NULL},
 };
 
@@ -168,7 +170,7 @@ static bool handle(void *ctx, int id, const char *v)
         return true;
     case OPT_OUTPUT: opt.output = v; return true;
     case OPT_VERBOSE: opt.verbose = true; return true;
-    default: return false;
+    default: return seq_handle(&opt.seq, id, v);
     }
 }
 
@@ -449,6 +451,20 @@ static int collect_inputs(char ***list)
     return n;
 }
 
+/* One frame of a sequence (or the one file): INPUT's frame `fr` into outp. */
+static wp_status frame(void *user, int fr, const char *outp, int threads, bool progress,
+                       wp_error *err)
+{
+    (void)user;
+    char in[4096], report[512];
+    if (!seq_name(in, sizeof in, O.pos[0], fr))
+        return wp_error_set(err, WP_ERR_USAGE, "%s: name too long", O.pos[0]);
+    wp_status s = convert(in, outp, threads, progress, report, sizeof report, err);
+    if (s == WP_OK && opt.verbose)
+        fprintf(stderr, "%s: %s\n", cli_progname, report);
+    return s;
+}
+
 static int run_batch(void)
 {
     char **ins;
@@ -549,12 +565,7 @@ int main(int argc, char **argv)
         if (O.npos != 2)
             cli_usage_error("expected INPUT OUTPUT, or -o TEMPLATE and inputs (got %d "
                             "argument%s)", O.npos, O.npos == 1 ? "" : "s");
-        char report[512];
-        if (convert(O.pos[0], O.pos[1], O.threads, true, report, sizeof report, &err) !=
-            WP_OK)
-            cli_fail(&err);
-        if (opt.verbose)
-            fprintf(stderr, "%s: %s\n", cli_progname, report);
+        code = seq_run(&O, &opt.seq, NULL, O.pos[0], O.pos[1], frame, NULL);
     }
     wp_color_destroy(color);
     return code;

@@ -7,6 +7,7 @@
  * join each level's faces in the layout, write.
  */
 #include "cli.h"
+#include "seq.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -36,12 +37,14 @@ static const cli_option own[] = {
     {OPT_LEVELS, "levels", 0, "N", "number of levels (default: all, down to 1x1 faces)"},
     {OPT_LEVELS_TEMPLATE, "levels-template", 0, "NAME",
      "also write each level to its own file, %d replaced by the level"},
+    SEQ_RANGE_OPTIONS,
     {0, NULL, 0, NULL, NULL},
 };
 
 typedef struct ctx {
     const char *in_projection, *levels_template;
     wp_prefilter_options pf;
+    seq_opts seq;
 } ctx;
 
 static ctx context;
@@ -71,7 +74,7 @@ static bool handle(void *user, int id, const char *v)
         return true;
     }
     }
-    return false;
+    return seq_handle(&c->seq, id, v);
 }
 
 static const cli_tool tool = {
@@ -123,13 +126,19 @@ static wp_status write_stdout(wp_image *const levels[], int n, const wp_write_op
     return s;
 }
 
-int main(int argc, char **argv)
+static cli_opts o;
+
+/* One frame: INPUT's frame `frame` prefiltered into outp. */
+static wp_status frame(void *user, int fr, const char *outp, int threads, bool progress,
+                       wp_error *err_out)
 {
-    wp_prefilter_options_init(&context.pf);
-    cli_opts o;
-    cli_parse(&tool, argc, argv, &o);
-    const char *in = o.pos[0], *outp = o.pos[1];
+    (void)user;
+    (void)err_out; /* failures exit through cli_fail */
+    char in[4096];
+    if (!seq_name(in, sizeof in, o.pos[0], fr))
+        cli_usage_error("%s: name too long", o.pos[0]);
     wp_error err = {0};
+    wp_prefilter_options pf = context.pf; /* frames run in parallel */
     wp_color *color = NULL;
     wp_image *inputs[6] = {0}, *faces[6 * 32] = {0}, *joined[32] = {0};
     int levels = 0;
@@ -144,9 +153,6 @@ int main(int argc, char **argv)
         cli_usage_error("--layout applies to --levels-template files; OUTPUT is always exr");
     if (o.size_h && o.size_h != o.size_w)
         cli_usage_error("--size: cube faces are square");
-    if (o.size_w && !wp_prefilter_level_count(o.size_w))
-        cli_usage_error("--size: %d is not a power of two", o.size_w);
-
     if (!strcmp(outp, "-") && isatty(1)) {
         wp_error_set(&err, WP_ERR_CANTCREATE, "<stdout>: refusing to write an image to a terminal");
         cli_fail(&err);
@@ -154,12 +160,12 @@ int main(int argc, char **argv)
     src = cli_load(&o, in, context.in_projection, NULL, &wp_proj_latlong, &color, inputs);
 
     int w = o.size_w ? o.size_w : cli_pow2_face(src, 1024);
-    context.pf.face = w;
-    context.pf.threads = o.threads;
-    memcpy(context.pf.rotation, o.rotation, sizeof o.rotation);
-    context.pf.progress = cli_progress;
-    context.pf.progress_user = &o;
-    if (wp_prefilter_cube(src, &context.pf, faces, &levels, &err) != WP_OK)
+    pf.face = w;
+    pf.threads = threads;
+    memcpy(pf.rotation, o.rotation, sizeof o.rotation);
+    pf.progress = progress ? cli_progress : NULL;
+    pf.progress_user = &o;
+    if (wp_prefilter_cube(src, &pf, faces, &levels, &err) != WP_OK)
         cli_fail(&err);
     cli_progress_done();
     for (int l = 0; l < levels; l++) {
@@ -171,16 +177,16 @@ int main(int argc, char **argv)
         memcpy(j->chname, inputs[0]->chname, sizeof j->chname);
         j->alpha = inputs[0]->alpha;
         char what[64];
-        snprintf(what, sizeof what, "%s", wp_prefilter_name(context.pf.kind));
+        snprintf(what, sizeof what, "%s", wp_prefilter_name(pf.kind));
         if (wp_layout_to_meta(JL, &j->meta, &err) != WP_OK ||
             wp_meta_set(&j->meta, "worldproj:prefilter", what, &err) != WP_OK)
             cli_fail(&err);
-        if (context.pf.kind != WP_PREFILTER_BOX) {
-            wp_lobe lobe = wp_prefilter_lobe(context.pf.kind, l,
+        if (pf.kind != WP_PREFILTER_BOX) {
+            wp_lobe lobe = wp_prefilter_lobe(pf.kind, l,
                                              wp_prefilter_level_count(w), w);
             snprintf(what, sizeof what, "%.9g", lobe.param);
             if (wp_meta_set(&j->meta,
-                            context.pf.kind == WP_PREFILTER_GGX ? "worldproj:roughness"
+                            pf.kind == WP_PREFILTER_GGX ? "worldproj:roughness"
                                                                 : "worldproj:exponent",
                             what, &err) != WP_OK)
                 cli_fail(&err);
@@ -218,5 +224,14 @@ int main(int argc, char **argv)
         wp_image_destroy(inputs[i]);
     wp_source_destroy(src);
     wp_color_destroy(color);
-    return 0;
+    return WP_OK;
+}
+
+int main(int argc, char **argv)
+{
+    wp_prefilter_options_init(&context.pf);
+    cli_parse(&tool, argc, argv, &o);
+    if (o.size_w && !wp_prefilter_level_count(o.size_w))
+        cli_usage_error("--size: %d is not a power of two", o.size_w);
+    return seq_run(&o, &context.seq, NULL, o.pos[0], o.pos[1], frame, NULL);
 }

@@ -31,6 +31,10 @@ check "cube2latlong --frames back" bash -c "cube2latlong -q --frames 1-3 'cube.#
 check "--skip-existing leaves a frame" bash -c "touch -d 2000-01-01 cube.02.exr && latlong2cube -q --skip-existing --frames 1-3 --layout 3x2 'in_%d.png' 'cube.##.exr' && [ \$(stat -c %Y cube.02.exr) -lt 1000000000 ]"
 expect_status 66 "a missing numbered input frame" latlong2cube -q --frames 1-4 'in_%d.png' 'miss.#.exr'
 check "nothing written before a missing frame" bash -c '! ls miss.* 2>/dev/null'
+check "diffusemap --frames" bash -c "diffusemap -q --frames 1-3 'in_%d.png' 'dm.#.exr' && [ -e dm.3.exr ]"
+check "mipcube --frames" bash -c "mipcube -q --size 8 --frames 1-2 'in_%d.png' 'mc.#.exr' && [ -e mc.2.exr ]"
+check "envshade --frames" bash -c "envshade -q --size 16 --frames 2-3 'in_%d.png' 'es.#.png' && [ -e es.3.png ] && [ ! -e es.1.png ]"
+check "fisheye2halfcube --frames" bash -c "for i in 1 2; do cube2omnimax -q --size 32 cube.0\$i.exr fe_\$i.exr || exit 1; done && fisheye2halfcube -q --frames 1-2 'fe_%d.exr' 'hc.#.exr' && [ -e hc.2.exr ]"
 
 # ---- streams on standard input and output ----
 check "a PNG stream: every frame, in order" bash -c "cat in_1.png in_2.png in_3.png | latlong2cube --layout 3x2 - 'st.#.png' && for i in 1 2 3; do latlong2cube --layout 3x2 in_\$i.png one_\$i.png && wpcheck diff st.\$((i - 1)).png one_\$i.png 0 0 || exit 1; done"
@@ -39,6 +43,7 @@ check "--frames numbers a stream from A and stops after B" bash -c "cat in_1.png
 check "an EXR stream" bash -c "for i in 1 2 3; do envgen --size 16 --rotate \$((i * 30)),0,0 directions - || exit 1; done | latlong2cube --layout 3x2 - - | cube2latlong - 'x.#.exr' && [ -e x.2.exr ] && [ ! -e x.3.exr ]"
 check "a PFM stream" bash -c "for i in 1 2 3; do envgen --size 16 --rotate \$((i * 30)),0,0 --format pfm directions - || exit 1; done | latlong2cube --layout 3x2 --format pfm - - | cube2latlong --format pfm - 'pf.#.pfm' && [ -e pf.2.pfm ] && envgen --size 16 --rotate 90,0,0 directions d3.exr && latlong2cube --layout 3x2 d3.exr c3.exr && cube2latlong c3.exr l3.exr && wpcheck diff pf.2.pfm l3.exr 1e-6"
 check "a PPM stream" bash -c "for i in 1 2 3; do envgen --size 16 --rotate \$((i * 30)),0,0 --format ppm --type uint8 directions - || exit 1; done | latlong2cube --layout 3x2 --format ppm - - | cube2latlong --format ppm - 'pp.#.ppm' && [ -e pp.2.ppm ]"
+check "every tool takes a stream" bash -c "cat in_1.png in_2.png | mipcube -q --size 8 - 'msm.#.exr' && [ -e msm.1.exr ] && cat in_1.png in_2.png | envshade -q --size 16 - 'esm.#.png' && [ -e esm.1.png ] && cat fe_1.exr fe_2.exr | fisheye2halfcube -q - 'hsm.#.exr' && [ -e hsm.1.exr ]"
 check "frame tools take streams" bash -c "cat out.pngs | cube2persp --size 32x18 --format png - 'persp.#.png' && [ -e persp.2.png ] && cat out.pngs | cube2omnimax --size 32 --format png - - | latlong2cube --projection equidistant --layout 3x2 - 'dome.#.exr' 2>/dev/null; [ -e persp.2.png ]"
 head -c 300 in_3.png > cut.png
 TOOL=latlong2cube expect_status 65 "a bad frame is named by its index" bash -c "cat in_1.png in_2.png cut.png | latlong2cube --layout 3x2 - 'bad.#.png'"
