@@ -4,7 +4,8 @@
  * Parse the lens, circle and dome options into a wp_dome (a preset, then
  * the options over it), bind it to the frame (wp_dome_bind: the lens
  * projection in fulldome orientation and the rotation view · tilt), render
- * through the engine, give pixels outside the circle alpha 0 (or the
+ * through the engine (wp_resample_motion when the camera turns while the
+ * shutter is open: --shutter), give pixels outside the circle alpha 0 (or the
  * background), tag and write; frames of a sequence through seq.c.
  */
 #include "cli.h"
@@ -66,6 +67,7 @@ static const cli_option own[] = {
     {OPT_RADIUS, "radius", 0, "R", "radius of the image circle in pixels (default: the preset's)"},
     {OPT_BACKGROUND, "background", 0, "R,G,B",
      "linear colour outside the circle, opaque (default: transparent, alpha 0)"},
+    SEQ_SHUTTER_OPTIONS,
     SEQ_OPTIONS,
     {0, NULL, 0, NULL, NULL},
 };
@@ -230,8 +232,8 @@ static wp_status frame(void *ctx, int fr, const char *outp, int threads, bool pr
     }
     d.f.ncoef = opt.ncoef;
     memcpy(d.f.coef, opt.coef, sizeof d.f.coef);
-    double V[3][3], R[3][3];
-    seq_orientation(&path, fr, (const double(*)[3])O.rotation, V);
+    double V[3][3], V1[3][3], R[3][3], R1[3][3];
+    bool moving = seq_shutter(&opt.seq, &path, fr, (const double(*)[3])O.rotation, V, V1);
     wp_proj dst;
     wp_resample_options ro;
     cli_resample_options(&O, &ro);
@@ -242,8 +244,20 @@ static wp_status frame(void *ctx, int fr, const char *outp, int threads, bool pr
     if (s == WP_OK)
         s = wp_dome_bind(&d, w, h, (const double(*)[3])V, &dst, R, err);
     memcpy(ro.rotation, R, sizeof R);
-    if (s == WP_OK)
+    if (s == WP_OK && moving) {
+        /* The dome at the shutter's closing: the same lens, turned. */
+        wp_proj closing;
+        s = wp_dome_bind(&d, w, h, (const double(*)[3])V1, &closing, R1, err);
+        if (s == WP_OK)
+            s = wp_image_create_like(&out[0], cur.img[0], w, h, err);
+        count = 1;
+        if (s == WP_OK)
+            s = wp_resample_motion(src, &dst, (const double(*)[3])R1, out, &ro, err);
+        if (s == WP_OK)
+            s = wp_envmap_tag(out[0], dst.cls, NULL, err);
+    } else if (s == WP_OK) {
         s = wp_envmap_render(src, &dst, NULL, cur.img[0], &ro, out, &count, err);
+    }
     if (progress)
         cli_progress_done();
     if (s == WP_OK)

@@ -3,8 +3,8 @@
  * camera path, with motion blur over the shutter interval.
  *
  * Parse into a pinhole projection (field of view, frame size) and the
- * camera's orientations; per frame, the orientation at the frame and,
- * with --shutter, the one S frames later on the path; render through the
+ * camera's orientations; per frame, the orientation at the frame or, with
+ * --shutter, those at the shutter's opening and closing; render through the
  * engine (wp_resample_motion when the camera moves while the shutter is
  * open), tag and write; frames of a sequence through seq.c.
  */
@@ -15,10 +15,10 @@
 #include <stdio.h>
 #include <string.h>
 
-enum { OPT_FOV = OPT_TOOL_BASE, OPT_VFOV, OPT_SHUTTER };
+enum { OPT_FOV = OPT_TOOL_BASE, OPT_VFOV };
 
 typedef struct options {
-    double fov, vfov, shutter;
+    double fov, vfov;
     seq_opts seq;
 } options;
 
@@ -34,9 +34,7 @@ static const cli_option own[] = {
      "tilts the camera's up direction to the right (after --path)"},
     {OPT_FOV, "fov", 0, "DEG", "horizontal field of view (default 90)"},
     {OPT_VFOV, "vfov", 0, "DEG", "vertical field of view, instead of --fov"},
-    {OPT_SHUTTER, "shutter", 0, "S",
-     "motion blur: the shutter stays open S frame intervals (0 to 1, default "
-     "0) while the camera moves along the path"},
+    SEQ_SHUTTER_OPTIONS,
     SEQ_OPTIONS,
     {0, NULL, 0, NULL, NULL},
 };
@@ -47,7 +45,6 @@ static bool handle(void *ctx, int id, const char *v)
     switch (id) {
     case OPT_FOV: opt.fov = seq_number("fov", v, 0.01, 179); return true;
     case OPT_VFOV: opt.vfov = seq_number("vfov", v, 0.01, 179); return true;
-    case OPT_SHUTTER: opt.shutter = seq_number("shutter", v, 0, 1); return true;
     default: return seq_handle(&opt.seq, id, v);
     }
 }
@@ -59,9 +56,10 @@ static const cli_tool tool = {
     .usage = "[options] INPUT OUTPUT",
     .details = "The camera looks along +Z with -X on its right and +Y up, turned by\n"
                "--path and --rotate. With --shutter each pixel is the average of what\n"
-               "it sees while the camera turns from the frame's orientation to the one\n"
-               "S frames later. INPUT and OUTPUT may be '-'; a name with %s reads six\n"
-               "face files, and # or %04d a frame number (with --frames or --path).\n",
+               "it sees while the camera turns through the shutter interval (from the\n"
+               "frame's time to S frames later, or around it: --shutter-at). INPUT\n"
+               "and OUTPUT may be '-'; a name with %s reads six face files, and # or\n"
+               "%04d a frame number (with --frames or --path).\n",
     .shared = seq_shared,
     .own = own,
     .positional = 2,
@@ -102,11 +100,11 @@ static wp_status frame(void *ctx, int fr, const char *outp, int threads, bool pr
     if (!progress)
         ro.progress = NULL;
     double R1[3][3];
-    seq_orientation(&path, fr, (const double(*)[3])O.rotation, ro.rotation);
-    seq_orientation(&path, fr + opt.shutter, (const double(*)[3])O.rotation, R1);
+    bool moving = seq_shutter(&opt.seq, &path, fr, (const double(*)[3])O.rotation,
+                              ro.rotation, R1);
     wp_image *out[6] = {0};
     int count = 0;
-    if (s == WP_OK && opt.shutter > 0 && path.count > 1) {
+    if (s == WP_OK && moving) {
         s = wp_image_create_like(&out[0], cur.img[0], w, h, err);
         count = 1;
         if (s == WP_OK)

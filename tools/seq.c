@@ -286,6 +286,20 @@ void seq_orientation(const seq_path *p, double t, const double offset[3][3],
             R[i][j] = P[i][0] * offset[0][j] + P[i][1] * offset[1][j] + P[i][2] * offset[2][j];
 }
 
+bool seq_shutter(const seq_opts *s, const seq_path *p, double t, const double offset[3][3],
+                 double R0[3][3], double R1[3][3])
+{
+    if (!(s->shutter > 0) || !p || p->count < 2) {
+        seq_orientation(p, t, offset, R0);
+        memcpy(R1, R0, sizeof(double[3][3]));
+        return false;
+    }
+    double open = t - s->shutter_at * s->shutter;
+    seq_orientation(p, open, offset, R0);
+    seq_orientation(p, open + s->shutter, offset, R1);
+    return true;
+}
+
 /* ---- inputs ---- */
 
 void seq_input_load(const cli_opts *o, const char *pattern, int frame,
@@ -356,6 +370,12 @@ bool seq_handle(seq_opts *s, int id, const char *v)
     case OPT_SEQ_FRAMES: parse_frames(s, v); return true;
     case OPT_SEQ_SKIP: s->skip_existing = true; return true;
     case OPT_SEQ_MAP: s->map = v; return true;
+    case OPT_SEQ_SHUTTER: s->shutter = seq_number("shutter", v, 0, 1); return true;
+    case OPT_SEQ_SHUTTER_AT:
+        if (strcmp(v, "start") && strcmp(v, "centre") && strcmp(v, "center") && strcmp(v, "end"))
+            cli_usage_error("--shutter-at: '%s' is not start, centre or end", v);
+        s->shutter_at = !strcmp(v, "start") ? 0 : !strcmp(v, "end") ? 1 : 0.5;
+        return true;
     case OPT_SEQ_FFMPEG_MAPS: s->ffmpeg_maps = v; return true;
     default: return false;
     }

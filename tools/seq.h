@@ -85,7 +85,7 @@ double seq_number(const char *name, const char *value, double lo, double hi);
  * tables for the input and the sequence (SEQ_INPUT_OPTIONS and
  * SEQ_OPTIONS, placed in the tool's table), and seq_handle for those. */
 enum { OPT_SEQ_PATH = OPT_TOOL_BASE + 50, OPT_SEQ_FRAMES, OPT_SEQ_SKIP, OPT_SEQ_MAP,
-       OPT_SEQ_FFMPEG_MAPS };
+       OPT_SEQ_FFMPEG_MAPS, OPT_SEQ_SHUTTER, OPT_SEQ_SHUTTER_AT };
 extern const int seq_shared[];
 
 #define SEQ_INPUT_OPTIONS                                                        \
@@ -108,6 +108,13 @@ extern const int seq_shared[];
      "(the orientation of each frame, before --rotate; without --frames its "    \
      "keyframes' whole frames)"},                                                \
     SEQ_RANGE_OPTIONS
+#define SEQ_SHUTTER_OPTIONS                                                      \
+    {OPT_SEQ_SHUTTER, "shutter", 0, "S",                                         \
+     "motion blur: the shutter stays open S frame intervals (0 to 1, default "   \
+     "0) while the camera moves along the path"},                                \
+    {OPT_SEQ_SHUTTER_AT, "shutter-at", 0, "WHEN",                                \
+     "where the open shutter lies around the frame's time t: start (t to t+S, "  \
+     "the default), centre (t-S/2 to t+S/2) or end (t-S to t)"}
 #define SEQ_MAP_OPTIONS                                                          \
     {OPT_SEQ_MAP, "write-map", 0, "FILE",                                        \
      "also write the mapping as an ST map: a float EXR holding for each output " \
@@ -123,7 +130,16 @@ typedef struct seq_opts {
     bool skip_existing;
     const char *path; /* --path FILE, or NULL */
     const char *map, *ffmpeg_maps; /* --write-map, --write-ffmpeg-maps */
+    double shutter;    /* --shutter S */
+    double shutter_at; /* --shutter-at: the opening, S times this before t (0, ½, 1) */
 } seq_opts;
+
+/* The camera's orientations while the shutter is open for frame t: R0 at
+ * the opening, R1 at the closing (seq_orientation at t − shutter_at·S and
+ * S later). False when the camera does not move (no
+ * shutter, or no path that turns): then R0 is the frame's orientation. */
+bool seq_shutter(const seq_opts *s, const seq_path *p, double t, const double offset[3][3],
+                 double R0[3][3], double R1[3][3]);
 
 /* Handles --projection (checked, then left to cli.c: false), --path,
  * --frames A-B (or a single frame A), --skip-existing and the map

@@ -24,6 +24,23 @@ TOOL=cube2persp expect_status 65 "keyframes holding no whole frame say so" timeo
 check "fractional keyframes around whole frames render them" bash -c "printf '0.5 0 0 0\n2.5 10 0 0\n' > f2.txt && cube2persp -q --size 16x16 --path f2.txt dir.exr 'f2.#.exr' && [ \$(ls f2.*.exr | wc -l) = 2 ] && [ -e f2.1.exr ] && [ -e f2.2.exr ]"
 check "nothing written by the refusals" bash -c '! ls big.* neg.* far.* frac.* 2>/dev/null | grep -q exr'
 
+# ---- motion blur: the shutter's position, cube2omnimax's shutter ----
+# A pan at 9 degrees a frame; the same pan half a frame (one frame) later.
+printf '0 0 0 0\n10 90 0 0\n' > pan.txt
+printf '0.5 0 0 0\n10.5 90 0 0\n' > pan_half.txt
+printf '1 0 0 0\n11 90 0 0\n' > pan_one.txt
+printf '0 20 0 0\n10 20 0 0\n' > still.txt
+check "world" bash -c 'envgen --size 64 grid grid.exr'
+for t in "cube2persp --size 48x27" "cube2omnimax --size 48"; do
+    set -- $t
+    check "$1: a centred shutter is the forward one half a shutter earlier" bash -c "$t -q --path pan.txt --frames 5 --shutter 1 --shutter-at centre grid.exr 'c_$1.#.exr' && $t -q --path pan_half.txt --frames 5 --shutter 1 grid.exr 'h_$1.#.exr' && wpcheck diff c_$1.5.exr h_$1.5.exr 1e-6 1e-5"
+    check "$1: a shutter at the end is the forward one a shutter earlier" bash -c "$t -q --path pan.txt --frames 5 --shutter 1 --shutter-at end grid.exr 'e_$1.#.exr' && $t -q --path pan_one.txt --frames 5 --shutter 1 grid.exr 'o_$1.#.exr' && wpcheck diff e_$1.5.exr o_$1.5.exr 1e-6 1e-5"
+    check "$1: centred is not forward" bash -c "$t -q --path pan.txt --frames 5 --shutter 1 grid.exr 'f_$1.#.exr' && ! wpcheck diff c_$1.5.exr f_$1.5.exr 1e-4 >/dev/null"
+    check "$1: the shutter blurs a moving camera" bash -c "$t -q --path pan.txt --frames 5 grid.exr 's_$1.#.exr' && ! wpcheck diff f_$1.5.exr s_$1.5.exr 0.01 >/dev/null"
+    check "$1: a still camera is sharp with any shutter" bash -c "$t -q --path still.txt --frames 5 --shutter 1 --shutter-at centre grid.exr 'st_$1.#.exr' && $t -q --rotate 20,0,0 grid.exr 'sr_$1.exr' && wpcheck diff st_$1.5.exr sr_$1.exr 0 0"
+done
+expect_status 64 "--shutter-at takes start, centre or end" cube2persp --shutter-at middle grid.exr x.exr
+
 # ---- sequences in the conversion tools ----
 check "numbered frames" bash -c 'for i in 1 2 3; do envgen --size 16 --rotate $((i * 30)),0,0 --format png --type uint8 directions in_$i.png || exit 1; done'
 check "latlong2cube --frames converts each numbered frame" bash -c "latlong2cube -q --frames 1-3 --layout 3x2 'in_%d.png' 'cube.##.exr' && [ \$(ls cube.*.exr | wc -l) = 3 ] && latlong2cube --layout 3x2 in_2.png one2.exr && wpcheck diff cube.02.exr one2.exr 0 0"
