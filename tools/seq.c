@@ -6,7 +6,16 @@
  * the time left at that rate) whenever a frame finishes. The first
  * failure stops the hand-out; frames already started finish, so that
  * every output that exists is complete and a rerun with --skip-existing
- * picks up where this one stopped.
+ * picks up where this one stopped. A stream on standard input runs its
+ * frames one after another instead (a pipe has one reading position),
+ * each frame with every thread, read through wp_stream so that the next
+ * image stays in the pipe.
+ *
+ * A conversion's maps are found by the engine itself: the input is
+ * replaced by an image holding its own ST coordinates and converted as
+ * the frame is, once with nearest (the texel each pixel reads) and once
+ * with bilinear (the position between texels), the two joined where they
+ * disagree by more than a texel (a seam).
  */
 #include "seq.h"
 

@@ -1,6 +1,7 @@
-/* seq.h — frame sequences for the tools that make frames (cube2omnimax,
- * cube2persp): frame numbers in names, --frames ranges, camera paths,
- * resuming, and running frames in parallel with a progress bar.
+/* seq.h — frame sequences and streams for every tool: frame numbers in
+ * names, --frames ranges, camera paths and shutters, resuming, running
+ * frames in parallel with a progress bar, image streams on standard input
+ * and output, batch names, and a conversion's exported maps.
  *
  * A name holds a frame number as a run of '#' (one digit each, zero
  * padded: sky.####.exr → sky.0007.exr) or as printf's %d / %0Nd; "%s"

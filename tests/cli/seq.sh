@@ -61,7 +61,13 @@ check "an EXR stream" bash -c "for i in 1 2 3; do envgen --size 16 --rotate \$((
 check "a PFM stream" bash -c "for i in 1 2 3; do envgen --size 16 --rotate \$((i * 30)),0,0 --format pfm directions - || exit 1; done | latlong2cube --layout 3x2 --format pfm - - | cube2latlong --format pfm - 'pf.#.pfm' && [ -e pf.2.pfm ] && envgen --size 16 --rotate 90,0,0 directions d3.exr && latlong2cube --layout 3x2 d3.exr c3.exr && cube2latlong c3.exr l3.exr && wpcheck diff pf.2.pfm l3.exr 1e-6"
 check "a PPM stream" bash -c "for i in 1 2 3; do envgen --size 16 --rotate \$((i * 30)),0,0 --format ppm --type uint8 directions - || exit 1; done | latlong2cube --layout 3x2 --format ppm - - | cube2latlong --format ppm - 'pp.#.ppm' && [ -e pp.2.ppm ]"
 check "every tool takes a stream" bash -c "cat in_1.png in_2.png | mipcube -q --size 8 - 'msm.#.exr' && [ -e msm.1.exr ] && cat in_1.png in_2.png | envshade -q --size 16 - 'esm.#.png' && [ -e esm.1.png ] && cat fe_1.exr fe_2.exr | fisheye2halfcube -q - 'hsm.#.exr' && [ -e hsm.1.exr ]"
-check "frame tools take streams" bash -c "cat out.pngs | cube2persp --size 32x18 --format png - 'persp.#.png' && [ -e persp.2.png ] && cat out.pngs | cube2omnimax --size 32 --format png - - | latlong2cube --projection equidistant --layout 3x2 - 'dome.#.exr' 2>/dev/null; [ -e persp.2.png ]"
+check "frame tools take streams" bash -c "cat out.pngs | cube2persp --size 32x18 --format png - 'persp.#.png' && [ -e persp.2.png ] && [ ! -e persp.3.png ] && cat out.pngs | cube2omnimax --size 32 --format png - - | latlong2cube - 'dome.#.exr' && [ -e dome.2.exr ] && [ ! -e dome.3.exr ]"
+# Constant memory: ten frames take no more than two (the peak is one frame's).
+if [ -x /usr/bin/time ]; then
+    check "a stream's memory does not grow with its length" bash -c 'envgen --size 256 --format ppm --type uint8 grid g.ppm && for i in 1 2; do cat g.ppm; done > g2.ppms && for i in $(seq 10); do cat g.ppm; done > g10.ppms && a=$(/usr/bin/time -f %M latlong2cube -q --layout 3x2 --format ppm - - < g2.ppms 2>&1 >/dev/null | tail -1) && b=$(/usr/bin/time -f %M latlong2cube -q --layout 3x2 --format ppm - - < g10.ppms 2>&1 >/dev/null | tail -1) && echo "$a KB, $b KB" && [ "$b" -le $((a + a / 10 + 2048)) ]'
+else
+    echo "note: /usr/bin/time absent: a stream's memory is not measured"
+fi
 head -c 300 in_3.png > cut.png
 TOOL=latlong2cube expect_status 65 "a bad frame is named by its index" bash -c "cat in_1.png in_2.png cut.png | latlong2cube --layout 3x2 - 'bad.#.png'"
 check "the message names frame 2" grep -q "frame 2" "$WORK/.stderr"

@@ -14,6 +14,9 @@ envgen --size 4 --projection cube --type half directions cube.exr
 envgen --size 4 --projection cube --layout vcross directions vcross.exr
 envgen --size 4 --projection cube --layout 6x1 --format png directions c6x1.png
 envgen --size 8 --format hdr sky sky.hdr
+envgen --size 8 --format pfm sky sky.pfm
+envgen --size 8 --format ppm --type uint8 sky sky.ppm
+envgen --size 8 --format pgm --type uint16 sky sky.pgm
 envgen --size 8 --format jpg --type uint8 sky sky.jpg
 envgen --size 8 --type uint16 --format tif sky sky.tif 2>/dev/null || true
 oiiotool sky.exr --compression piz -o piz.exr >/dev/null 2>&1 || true
