@@ -22,6 +22,7 @@ unit_tests = {
   'shade' : files('test_shade.c'),
   'frames' : files('test_frames.c'),
   'jpeg' : files('test_jpeg.c'),
+  'stream' : files('test_stream.c'),
 }
 
 foreach name, srcs : unit_tests
