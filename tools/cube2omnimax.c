@@ -69,6 +69,7 @@ static const cli_option own[] = {
      "linear colour outside the circle, opaque (default: transparent, alpha 0)"},
     SEQ_SHUTTER_OPTIONS,
     SEQ_OPTIONS,
+    SEQ_MAP_OPTIONS,
     {0, NULL, 0, NULL, NULL},
 };
 
@@ -260,6 +261,8 @@ static wp_status frame(void *ctx, int fr, const char *outp, int threads, bool pr
     }
     if (progress)
         cli_progress_done();
+    if (s == WP_OK)
+        s = seq_write_maps(&O, &opt.seq, &cur.kind, cur.size, &dst, NULL, &ro, fr, err);
     if (s == WP_OK)
         s = finish_alpha(out[0], &dst, err);
     if (s == WP_OK)

@@ -36,6 +36,7 @@ static const cli_option own[] = {
     {OPT_VFOV, "vfov", 0, "DEG", "vertical field of view, instead of --fov"},
     SEQ_SHUTTER_OPTIONS,
     SEQ_OPTIONS,
+    SEQ_MAP_OPTIONS,
     {0, NULL, 0, NULL, NULL},
 };
 
@@ -116,6 +117,8 @@ static wp_status frame(void *ctx, int fr, const char *outp, int threads, bool pr
     }
     if (progress)
         cli_progress_done();
+    if (s == WP_OK)
+        s = seq_write_maps(&O, &opt.seq, &cur.kind, cur.size, &dst, NULL, &ro, fr, err);
     /* The horizontal field, also when the vertical one was given. */
     char fov[32];
     double e[3];

@@ -319,8 +319,8 @@ void seq_input_load(const cli_opts *o, const char *pattern, int frame,
     if (!seq_name(name, sizeof name, pattern, frame))
         cli_usage_error("%s: name too long", pattern);
     wp_layout custom;
-    in->src = cli_load(o, name, o->projection, cli_layout(o, &custom), fallback,
-                       &in->color, in->img);
+    in->src = cli_load_kind(o, name, o->projection, cli_layout(o, &custom), fallback,
+                            &in->color, in->img, &in->kind, in->size);
 }
 
 void seq_input_free(seq_input *in)
@@ -763,10 +763,14 @@ static wp_status ffmpeg_map(const cli_opts *o, const wp_image *n, const int size
 
 wp_status seq_write_maps(const cli_opts *o, const seq_opts *s, const wp_envmap_kind *kind,
                          const int size[2], const wp_proj *dst, const wp_layout *out_layout,
-                         const wp_resample_options *ro, wp_error *err)
+                         const wp_resample_options *ro, int frame, wp_error *err)
 {
     if (!s->map && !s->ffmpeg_maps)
         return WP_OK;
+    char map[4096], ff[4096];
+    if ((s->map && !seq_name(map, sizeof map, s->map, frame)) ||
+        (s->ffmpeg_maps && !seq_name(ff, sizeof ff, s->ffmpeg_maps, frame)))
+        return wp_error_set(err, WP_ERR_USAGE, "--write-map: name too long");
     if (kind->layout.separate)
         return wp_error_set(err, WP_ERR_USAGE, "--write-map: the input must be one file, "
                             "not six faces");
@@ -781,10 +785,10 @@ wp_status seq_write_maps(const cli_opts *o, const seq_opts *s, const wp_envmap_k
         wo.type = WP_TYPE_FLOAT;
         wo.format = "exr";
         wo.compression = NULL;
-        st = wp_image_write(m[0], s->map, &wo, err);
+        st = wp_image_write(m[0], map, &wo, err);
     }
     for (int axis = 0; axis < 2 && st == WP_OK && s->ffmpeg_maps; axis++)
-        st = ffmpeg_map(o, m[1], size, axis, s->ffmpeg_maps, err);
+        st = ffmpeg_map(o, m[1], size, axis, ff, err);
     wp_image_destroy(m[0]);
     wp_image_destroy(m[1]);
     return st;
@@ -830,8 +834,10 @@ static wp_status convert_frame(void *user, int frame, const char *outp, int thre
         st = wp_envmap_render(src, &dst, c->out_layout, inputs[0], &ro, outputs, &nout, err);
     if (progress)
         cli_progress_done();
-    if (st == WP_OK && frame == x->first)
-        st = seq_write_maps(o, x->s, &kind, size, &dst, c->out_layout, &ro, err);
+    bool numbered = (x->s->map && seq_has_number(x->s->map)) ||
+                    (x->s->ffmpeg_maps && seq_has_number(x->s->ffmpeg_maps));
+    if (st == WP_OK && (frame == x->first || numbered))
+        st = seq_write_maps(o, x->s, &kind, size, &dst, c->out_layout, &ro, frame, err);
     if (st == WP_OK)
         st = cli_write(o, color, outp, outputs, nout, err);
     for (int i = 0; i < 6; i++) {

@@ -69,6 +69,8 @@ typedef struct seq_input {
     wp_source *src;
     wp_image *img[6];
     wp_color *color;
+    wp_envmap_kind kind; /* what it was identified as */
+    int size[2];         /* of its (first) file */
 } seq_input;
 
 /* Loads the input of frame `frame` (`pattern` with the number put in; the
@@ -191,10 +193,12 @@ wp_status seq_frame_done(const cli_opts *o, wp_status st, const char *outp,
 /* The maps of a conversion (--write-map, --write-ffmpeg-maps) when asked
  * for: the source position of every pixel of dst (in out_layout, rotated
  * as ro says) in the input file of `size` that was identified as `kind`,
- * found by the engine itself from an input holding its own positions. */
+ * found by the engine itself from an input holding its own positions.
+ * The names may hold a frame number: frame's maps (frames with the same
+ * unnumbered names write the same file, each complete). */
 wp_status seq_write_maps(const cli_opts *o, const seq_opts *s, const wp_envmap_kind *kind,
                          const int size[2], const wp_proj *dst, const wp_layout *out_layout,
-                         const wp_resample_options *ro, wp_error *err);
+                         const wp_resample_options *ro, int frame, wp_error *err);
 
 /* A conversion tool's whole run (latlong2cube, cube2latlong): one file, a
  * numbered sequence (seq_run) or a stream, each frame read, converted as

@@ -91,6 +91,8 @@ if command -v ffmpeg >/dev/null; then
     check "a frame for the maps" ffmpeg -v error -i clip.mkv -frames:v 1 -c:v png -update 1 m_in.png
     check "--write-ffmpeg-maps and --write-map" latlong2cube --filter nearest --layout 3x2 --size 64 --write-ffmpeg-maps mp --write-map st.exr m_in.png near.png
     check "ffmpeg remap with our maps = our nearest" bash -c 'ffmpeg -v error -i m_in.png -i mp_x.pgm -i mp_y.pgm -lavfi "[0][1][2]remap,format=rgb24" -update 1 -frames:v 1 ff.png && wpcheck diff near.png ff.png 0 0'
+    check "cube2persp's maps: ffmpeg remap = our nearest" bash -c 'cube2persp --projection latlong --filter nearest --size 64x36 --rotate 30,10,0 --write-ffmpeg-maps pm m_in.png pnear.png && ffmpeg -v error -i m_in.png -i pm_x.pgm -i pm_y.pgm -lavfi "[0][1][2]remap,format=rgb24" -update 1 -frames:v 1 pff.png && wpcheck diff pnear.png pff.png 0 0'
+    check "numbered maps follow the camera" bash -c "cube2omnimax --projection latlong -q --size 32 --path pan.txt --frames 2-3 --write-map 'om.#.exr' m_in.png 'omf.#.png' && [ -e om.2.exr ] && [ -e om.3.exr ] && ! wpcheck diff om.2.exr om.3.exr 1e-4 >/dev/null && wpcheck pixel om.2.exr 0 0 | awk '{ exit !(\$3 == 0) }' && wpcheck pixel om.2.exr 16 16 | awk '{ exit !(\$3 == 1) }'"
 else
     echo "note: ffmpeg not installed: its pipes and remap are not checked"
 fi
