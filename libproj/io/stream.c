@@ -63,19 +63,26 @@ static int take(wp_stream *s, size_t n)
         errno = EFBIG;
         return -1;
     }
-    if (wp__bytes_reserve(&s->buf, s->buf.size + n) != 0) {
-        errno = ENOMEM;
-        return -1;
-    }
-    unsigned char *p = s->buf.data + s->buf.size;
+    /* The buffer grows with the bytes that arrive, not with what a header
+     * claims: a few bytes claiming gigabytes cost a few bytes. */
+    const size_t step = (size_t)1 << 22;
     if (n && s->ahead >= 0) {
-        *p++ = (unsigned char)s->ahead;
+        if (wp__bytes_reserve(&s->buf, s->buf.size + 1) != 0) {
+            errno = ENOMEM;
+            return -1;
+        }
+        s->buf.data[s->buf.size++] = (unsigned char)s->ahead;
         s->ahead = -1;
-        s->buf.size++;
         n--;
     }
     while (n) {
-        ssize_t got = read(s->fd, p, n);
+        size_t want = n < step ? n : step;
+        if (s->buf.cap - s->buf.size < want &&
+            wp__bytes_reserve(&s->buf, s->buf.size + want) != 0) {
+            errno = ENOMEM;
+            return -1;
+        }
+        ssize_t got = read(s->fd, s->buf.data + s->buf.size, want);
         if (got < 0 && errno == EINTR)
             continue;
         if (got <= 0) {
@@ -83,7 +90,6 @@ static int take(wp_stream *s, size_t n)
                 errno = 0;
             return -1;
         }
-        p += got;
         n -= (size_t)got;
         s->buf.size += (size_t)got;
     }

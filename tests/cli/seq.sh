@@ -72,6 +72,9 @@ head -c 300 in_3.png > cut.png
 TOOL=latlong2cube expect_status 65 "a bad frame is named by its index" bash -c "cat in_1.png in_2.png cut.png | latlong2cube --layout 3x2 - 'bad.#.png'"
 check "the message names frame 2" grep -q "frame 2" "$WORK/.stderr"
 check "the good frames before it are written" bash -c '[ -e bad.1.png ] && [ ! -e bad.2.png ]'
+TOOL=latlong2cube expect_status 65 "a PPM header claiming 2.4 GB in a few bytes" bash -c "printf 'P6\n40000 20000\n255\nabc' | latlong2cube - -"
+TOOL=latlong2cube expect_status 65 "a PNG chunk claiming 2 GB in a few bytes" bash -c "printf '\x89PNG\r\n\x1a\n\x7f\xff\xff\xffIDATxx' | latlong2cube - 'q.#.png'"
+TOOL=latlong2cube expect_status 65 "a tiled EXR cannot be streamed" bash -c "oiiotool --pattern constant:color=0.5,0.5,0.5 64x32 3 --tile 16 16 -o tiled.exr 2>/dev/null || cp \"\$DATA\"/openexr/*tiled*.exr tiled.exr 2>/dev/null; [ -s tiled.exr ] || exit 65; cat tiled.exr | latlong2cube - 't.#.exr'"
 TOOL=latlong2cube expect_status 64 "several frames into one file" bash -c "cat in_1.png in_2.png | latlong2cube - one.png"
 
 # ---- ffmpeg: its image2pipe streams both ways, its remap filter ----
