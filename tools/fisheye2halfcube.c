@@ -10,6 +10,7 @@
  * rest go on, and every failure is named at the end.
  */
 #include "cli.h"
+#include "seq.h"
 
 #include "wp_fisheye.h"
 
@@ -59,6 +60,7 @@ typedef struct options {
     bool fitted;
     bool circle_per_frame;
     int batch_frames;         /* > 0: the circle is the batch's median */
+    seq_opts seq;
 } options;
 
 static options opt = {.lens = &wp_proj_equidistant, .f = {.fov = 180}};
@@ -114,6 +116,7 @@ static const cli_option own[] = {
      "median of the frames' circles for all)"},
     {OPT_WRITE_LENS, "write-lens", 0, "FILE",
      "save the lens used (fitted, found or given) as a lens file"},
+    SEQ_RANGE_OPTIONS,
     {0, NULL, 0, NULL, NULL},
 };
 
@@ -221,7 +224,7 @@ static bool handle(void *ctx, int id, const char *v)
         }
         return true;
     case OPT_OUTPUT: opt.output = v; return true;
-    default: return false;
+    default: return seq_handle(&opt.seq, id, v);
     }
 }
 
@@ -556,33 +559,31 @@ static int collect_inputs(char ***list)
     return n;
 }
 
-static char *expand(const char *tmpl, const char *in, int index)
+/* The lens that --write-lens saves: the first frame's to finish (frames
+ * run in parallel; from one camera they share it). */
+static pthread_mutex_t frame_lens_lock = PTHREAD_MUTEX_INITIALIZER;
+static wp_lens frame_lens;
+static bool frame_lens_set;
+
+/* One frame of a sequence (or the one file): INPUT's frame `fr` into outp. */
+static wp_status frame(void *user, int fr, const char *outp, int threads, bool progress,
+                       wp_error *err)
 {
-    const char *base = strrchr(in, '/') ? strrchr(in, '/') + 1 : in;
-    char name[1024];
-    snprintf(name, sizeof name, "%s", base);
-    char *dot = strrchr(name, '.');
-    if (dot && dot != name)
-        *dot = 0;
-    char num[32];
-    snprintf(num, sizeof num, "%d", index);
-    size_t cap = strlen(tmpl) + 1, len = 0;
-    for (const char *p = tmpl; *p; p++)
-        cap += strlen(name) + strlen(num);
-    char *out = malloc(cap);
-    for (const char *p = tmpl; *p;) {
-        if (!strncmp(p, "{name}", 6)) {
-            len += (size_t)sprintf(out + len, "%s", name);
-            p += 6;
-        } else if (!strncmp(p, "{n}", 3)) {
-            len += (size_t)sprintf(out + len, "%s", num);
-            p += 3;
-        } else {
-            out[len++] = *p++;
-        }
+    (void)user;
+    char in[4096], report[512];
+    if (!seq_name(in, sizeof in, O.pos[0], fr))
+        return wp_error_set(err, WP_ERR_USAGE, "%s: name too long", O.pos[0]);
+    wp_lens used;
+    wp_status s = convert(in, outp, threads, progress, report, sizeof report, &used, err);
+    if (s == WP_OK && opt.verbose)
+        fprintf(stderr, "%s: %s\n", cli_progname, report);
+    if (s == WP_OK) {
+        pthread_mutex_lock(&frame_lens_lock);
+        if (!frame_lens_set)
+            frame_lens = used, frame_lens_set = true;
+        pthread_mutex_unlock(&frame_lens_lock);
     }
-    out[len] = 0;
-    return out;
+    return s;
 }
 
 /* Runs the batch's jobs on `workers` threads, with a bar. */
@@ -764,7 +765,11 @@ static int run_batch(void)
     b.jobs = calloc((size_t)n, sizeof *b.jobs);
     for (int i = 0; i < n; i++) {
         b.jobs[i].in = ins[i];
-        b.jobs[i].out = expand(opt.output, ins[i], i + 1);
+        b.jobs[i].out = seq_batch_name(opt.output, ins[i], i + 1);
+        if (!b.jobs[i].out) {
+            fprintf(stderr, "%s: out of memory\n", cli_progname);
+            exit(70);
+        }
         if (!strcmp(b.jobs[i].in, "-") || !strcmp(b.jobs[i].out, "-"))
             cli_usage_error("-o: a batch reads and writes files, not '-'");
     }
@@ -932,16 +937,10 @@ int main(int argc, char **argv)
         if (O.npos != 2)
             cli_usage_error("expected INPUT OUTPUT, or -o TEMPLATE and inputs (got %d "
                             "argument%s)", O.npos, O.npos == 1 ? "" : "s");
-        char report[512];
-        wp_lens used;
         cli_check_outputs(&O, O.pos[1]);
-        if (convert(O.pos[0], O.pos[1], O.threads, true, report, sizeof report, &used,
-                    &err) != WP_OK)
-            cli_fail(&err);
-        if (opt.write_lens)
-            write_lens(&used);
-        if (opt.verbose)
-            fprintf(stderr, "%s: %s\n", cli_progname, report);
+        code = seq_run(&O, &opt.seq, NULL, O.pos[0], O.pos[1], frame, NULL);
+        if (code == 0 && opt.write_lens && frame_lens_set)
+            write_lens(&frame_lens);
     }
     wp_color_destroy(color);
     return code;

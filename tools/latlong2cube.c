@@ -2,10 +2,12 @@
  * equal-area map, Debevec's angular map, a mirror ball, or a cube in
  * another layout) to a cube map in any layout.
  *
- * Parse, choose the output layout, and hand the conversion to cli_convert;
- * everything else is in the library and tools/cli.c.
+ * Parse, choose the output layout, and hand the conversion to seq_convert
+ * (one file, a numbered sequence or a stream of frames); everything else
+ * is in the library, tools/cli.c and tools/seq.c.
  */
 #include "cli.h"
+#include "seq.h"
 
 static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_FROM, OPT_IN_LAYOUT, OPT_IN_FACE_ORDER, OPT_IN_FACE_ROTATION,
                              OPT_OUT_LAYOUT, OPT_OUT_FACE_ORDER, OPT_OUT_FACE_ROTATION, OPT_VERBOSE,
@@ -22,6 +24,20 @@ static const cli_alias aliases[] = {
     {NULL, 0, 0},
 };
 
+static const cli_option own[] = {
+    SEQ_RANGE_OPTIONS,
+    SEQ_MAP_OPTIONS,
+    {0, NULL, 0, NULL, NULL},
+};
+
+static seq_opts seq;
+
+static bool handle(void *ctx, int id, const char *v)
+{
+    (void)ctx;
+    return seq_handle(&seq, id, v);
+}
+
 static const cli_tool tool = {
     .name = "latlong2cube",
     .summary = "Convert a latitude-longitude panorama (or another world "
@@ -30,9 +46,13 @@ static const cli_tool tool = {
     .details = "INPUT and OUTPUT may be '-' for standard input and output (EXR by\n"
                "default). A name containing %s reads or writes six face files\n"
                "px nx py ny pz nz (the faces layout). The default layout is exr\n"
-               "(OpenEXR's N x 6N strip with the envmap attribute).\n",
+               "(OpenEXR's N x 6N strip with the envmap attribute). # or %04d in a\n"
+               "name is a frame number (with --frames); '-' to '-' converts every\n"
+               "image of a stream (PNG, EXR, PPM/PFM, as ffmpeg's image2pipe).\n",
     .shared = shared,
+    .own = own,
     .positional = 2,
+    .handle = handle,
     .aliases = aliases,
 };
 
@@ -48,5 +68,5 @@ int main(int argc, char **argv)
     cli_conversion c = {.in_projection = o.from,
                         .out_cls = &wp_proj_cube,
                         .out_layout = L};
-    return cli_convert(&o, &c, o.pos[0], o.pos[1]);
+    return seq_convert(&o, &seq, &c);
 }

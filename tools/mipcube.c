@@ -9,6 +9,7 @@
  * join each level's faces in the layout, write.
  */
 #include "cli.h"
+#include "seq.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -54,6 +55,7 @@ static const cli_option own[] = {
      "split (R = A, G = B; default) or multiscatter (R = B, G = A + B, as "
      "Filament's DFG)"},
     {OPT_BRDF_SIZE, "brdf-size", 0, "N", "the BRDF table's width and height (default 128)"},
+    SEQ_RANGE_OPTIONS,
     {0, NULL, 0, NULL, NULL},
 };
 
@@ -71,6 +73,7 @@ typedef struct ctx {
     wp_brdf_form brdf_form;
     int brdf_size;
     wp_prefilter_options pf;
+    seq_opts seq;
 } ctx;
 
 static ctx context;
@@ -107,7 +110,7 @@ static bool handle(void *user, int id, const char *v)
         return true;
     }
     }
-    return false;
+    return seq_handle(&c->seq, id, v);
 }
 
 static const cli_tool tool = {
@@ -193,54 +196,38 @@ static void write_level_file(const cli_opts *o, const wp_color *color, const wp_
         wp_image_destroy(img[f]);
 }
 
-int main(int argc, char **argv)
+static cli_opts o;
+
+/* The output layouts: L for --levels-template files, OL for OUTPUT (KTX
+ * and DDS fix their faces' order and orientation, 1x6; EXR is exr). */
+static const wp_layout *L, *OL;
+
+/* One frame: INPUT's frame `fr` prefiltered into outp (and the level
+ * files and BRDF table), all replacing the old ones together. */
+static wp_status frame(void *user, int fr, const char *outp, int threads, bool progress,
+                       wp_error *err_out)
 {
-    wp_prefilter_options_init(&context.pf);
-    cli_opts o;
-    context.brdf_size = 128;
-    cli_parse(&tool, argc, argv, &o);
-    const char *in = o.pos[0], *outp = o.pos[1];
+    (void)user;
+    (void)err_out; /* failures exit through cli_fail */
+    char in[4096];
+    if (!seq_name(in, sizeof in, o.pos[0], fr))
+        cli_usage_error("%s: name too long", o.pos[0]);
     wp_error err = {0};
+    wp_prefilter_options pf = context.pf; /* frames run in parallel */
     wp_color *color = NULL;
     wp_image *inputs[6] = {0}, *faces[6 * 32] = {0}, *joined[32] = {0};
     int levels = 0;
-    wp_source *src = NULL;
-    wp_layout custom;
-    const wp_layout *L = cli_out_layout(&o, &custom);
-    /* KTX and DDS fix their faces' order and orientation (1x6); EXR is exr. */
-    const char *fixed = wp_io_cube_layout(outp, NULL);
-    const wp_layout *OL = wp_layout_find(fixed ? fixed : "exr");
-    if (!L)
-        L = OL;
-    if (L->separate && !(context.levels_template && cli_is_template(context.levels_template)))
-        cli_usage_error("--out-layout faces: --levels-template needs %%s too (e.g. level_%%d_%%s.exr)");
-    if (!context.levels_template && strcmp(L->name, OL->name))
-        cli_usage_error("--out-layout applies to --levels-template files; OUTPUT is %s",
-                        fixed ? "a KTX/DDS cube (faces in KTX order)" : "always exr");
-    if (o.size_h && o.size_h != o.size_w)
-        cli_usage_error("--size: cube faces are square");
-    if (o.size_w && !wp_prefilter_level_count(o.size_w))
-        cli_usage_error("--size: %d is not a power of two", o.size_w);
-
-    char name[4096];
-    cli_check_outputs(&o, outp);
-    if (context.levels_template)
-        cli_check_outputs(&o, level_name(name, sizeof name, 0));
-    if (context.brdf_lut)
-        cli_check_outputs(&o, context.brdf_lut);
-    src = cli_load(&o, in, context.in_projection, NULL, NULL, &color, inputs);
-
+    wp_source *src = cli_load(&o, in, context.in_projection, NULL, NULL, &color, inputs);
     int w = o.size_w ? o.size_w : cli_pow2_face(src, 1024);
-    context.pf.face = w;
-    context.pf.threads = o.threads;
-    memcpy(context.pf.rotation, o.rotation, sizeof o.rotation);
-    context.pf.progress = cli_progress;
-    context.pf.progress_user = &o;
-    if (wp_prefilter_cube(src, &context.pf, faces, &levels, &err) != WP_OK)
+    pf.face = w;
+    pf.threads = threads;
+    memcpy(pf.rotation, o.rotation, sizeof o.rotation);
+    pf.progress = progress ? cli_progress : NULL;
+    pf.progress_user = &o;
+    if (wp_prefilter_cube(src, &pf, faces, &levels, &err) != WP_OK)
         cli_fail(&err);
-    cli_progress_done();
-    /* The level files, the BRDF table and the mip-mapped file replace the
-     * old ones together. */
+    if (progress)
+        cli_progress_done();
     wp_output_set *set = NULL;
     if (wp_output_set_create(&set, &err) != WP_OK)
         cli_fail(&err);
@@ -270,5 +257,35 @@ int main(int argc, char **argv)
         wp_image_destroy(inputs[i]);
     wp_source_destroy(src);
     wp_color_destroy(color);
-    return 0;
+    return WP_OK;
+}
+
+int main(int argc, char **argv)
+{
+    wp_prefilter_options_init(&context.pf);
+    context.brdf_size = 128;
+    cli_parse(&tool, argc, argv, &o);
+    const char *outp = o.pos[1];
+    static wp_layout custom;
+    L = cli_out_layout(&o, &custom);
+    const char *fixed = wp_io_cube_layout(outp, NULL);
+    OL = wp_layout_find(fixed ? fixed : "exr");
+    if (!L)
+        L = OL;
+    if (L->separate && !(context.levels_template && cli_is_template(context.levels_template)))
+        cli_usage_error("--out-layout faces: --levels-template needs %%s too (e.g. level_%%d_%%s.exr)");
+    if (!context.levels_template && strcmp(L->name, OL->name))
+        cli_usage_error("--out-layout applies to --levels-template files; OUTPUT is %s",
+                        fixed ? "a KTX/DDS cube (faces in KTX order)" : "always exr");
+    if (o.size_h && o.size_h != o.size_w)
+        cli_usage_error("--size: cube faces are square");
+    if (o.size_w && !wp_prefilter_level_count(o.size_w))
+        cli_usage_error("--size: %d is not a power of two", o.size_w);
+    char name[4096];
+    cli_check_outputs(&o, outp);
+    if (context.levels_template)
+        cli_check_outputs(&o, level_name(name, sizeof name, 0));
+    if (context.brdf_lut)
+        cli_check_outputs(&o, context.brdf_lut);
+    return seq_run(&o, &context.seq, NULL, o.pos[0], outp, frame, NULL);
 }

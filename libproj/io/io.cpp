@@ -80,10 +80,10 @@ const Magic formats[] = {
     {"#?RGBE", 6, 0, "hdr"},
     {"II*\0", 4, 0, "tiff"},
     {"MM\0*", 4, 0, "tiff"},
-    {"PF", 2, 0, "pnm"}, /* PFM, colour and grey */
-    {"Pf", 2, 0, "pnm"},
-    {"P5", 2, 0, "pnm"}, /* binary PGM and PPM */
-    {"P6", 2, 0, "pnm"},
+    {"PF", 2, 0, "pfm"}, /* PFM, colour and grey: io_pnm.c */
+    {"Pf", 2, 0, "pfm"},
+    {"P5", 2, 0, "ppm"}, /* binary PGM and PPM: io_pnm.c */
+    {"P6", 2, 0, "ppm"},
     {"BM", 2, 0, "bmp"},
     {"WEBP", 4, 8, "webp"}, /* after "RIFF" and a size, checked below */
     {"\xabKTX 20\xbb\r\n\x1a\n", 12, 0, "ktx"}, /* KTX2 and KTX 1.1: io_ktx.c */
@@ -256,6 +256,20 @@ wp_status one_level(const wp_image *img, const wp_write_options *opt, bool, int 
     return W(&img, 1, opt, fd, name, err);
 }
 
+wp_status pfm_write(const wp_image *img, const wp_write_options *opt, bool, int fd,
+                    const char *name, wp_error *err)
+{
+    return wp__pnm_write(img, opt, true, fd, name, err);
+}
+
+wp_status ppm_write(const wp_image *img, const wp_write_options *opt, bool, int fd,
+                    const char *name, wp_error *err)
+{
+    return wp__pnm_write(img, opt, false, fd, name, err);
+}
+
+wp_pixeltype pfm_type(wp_pixeltype) { return WP_TYPE_FLOAT; }
+
 /* A format read and written here rather than by the OpenImageIO module:
  * its sniffed name, the format names and file extensions that select its
  * writer (NULL-terminated), and its functions. */
@@ -277,6 +291,8 @@ const char *const png_names[] = {"png", nullptr};
 const char *const jpeg_names[] = {"jpeg", "jpg", "jpe", "jif", "jfif", "jfi", nullptr};
 const char *const ktx2_names[] = {"ktx2", nullptr}, *const ktx1_names[] = {"ktx", nullptr};
 const char *const dds_names[] = {"dds", nullptr};
+const char *const pfm_names[] = {"pfm", nullptr};
+const char *const ppm_names[] = {"ppm", "pgm", "pnm", nullptr};
 
 const Codec codecs[] = {
     {"openexr", exr_formats, exr_exts, wp__exr_read, wp__exr_write, wp__exr_type, nullptr},
@@ -288,6 +304,8 @@ const Codec codecs[] = {
      wp__ktx1_write},
     {"wp-dds", dds_names, dds_names, wp__dds_read, one_level<wp__dds_write>, gpu_type,
      wp__dds_write},
+    {"pfm", pfm_names, pfm_names, wp__pnm_read, pfm_write, pfm_type, nullptr},
+    {"ppm", ppm_names, ppm_names, wp__pnm_read, ppm_write, wp__pnm_type, nullptr},
 };
 
 /* The codec for a sniffed format name, or NULL. */

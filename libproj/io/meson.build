@@ -15,6 +15,8 @@ libproj_sources += libproj_io_common + files(
   'io_png.c',
   'io_ktx.c',
   'io_dds.c',
+  'io_pnm.c',
+  'stream.c',
   'io_module.c',
   'io_child.c',
   'color.cpp',
