@@ -170,9 +170,15 @@ static void envmap(void)
     wp_image *img;
     wp_envmap_kind k;
     wp_image_create(&img, 8, 48, 3, &e);
+    /* Uniform: nothing tells the layouts of its proportions apart, so it is
+     * refused with each candidate's options, never guessed. */
+    CHECK(wp_envmap_identify(img, NULL, NULL, &wp_proj_cube, &k, &e) == WP_ERR_DATA &&
+              strstr(e.msg, "--in-layout exr"),
+          "uniform 1:6 image refused with the candidates: %s", e.msg);
+    wp_meta_set(&img->meta, "envmap", "cube", &e);
     CHECK(wp_envmap_identify(img, NULL, NULL, &wp_proj_cube, &k, &e) == WP_OK &&
               k.cls == &wp_proj_cube && !strcmp(k.layout.name, "exr"),
-          "1:6 cube by proportions: %s", e.msg);
+          "1:6 cube by its envmap attribute: %s", e.msg);
     wp_meta_set(&img->meta, "envmap", "latlong", &e);
     CHECK(wp_envmap_identify(img, NULL, NULL, &wp_proj_cube, &k, &e) == WP_OK &&
               k.cls == &wp_proj_latlong,

@@ -86,6 +86,10 @@ const Magic formats[] = {
     {"P6", 2, 0, "ppm"},
     {"BM", 2, 0, "bmp"},
     {"WEBP", 4, 8, "webp"}, /* after "RIFF" and a size, checked below */
+    /* JPEG 2000, as sky-imager calibration maps come: the JP2 signature
+     * box, and a bare codestream (SOC, SIZ). */
+    {"\0\0\0\x0cjP  \r\n\x87\n", 12, 0, "jpeg2000"},
+    {"\xff\x4f\xff\x51", 4, 0, "jpeg2000"},
     {"\xabKTX 20\xbb\r\n\x1a\n", 12, 0, "ktx"}, /* KTX2 and KTX 1.1: io_ktx.c */
     {"\xabKTX 11\xbb\r\n\x1a\n", 12, 0, "ktx"},
     /* DDS by io_dds.c alone, which reads the float and RGB9E5 textures and
@@ -94,7 +98,8 @@ const Magic formats[] = {
     {"DDS ", 4, 0, "wp-dds"},
 };
 const char allowed_names[] =
-    "EXR, PNG, JPEG, Radiance HDR, TIFF, PFM, PPM/PGM, BMP, WebP, KTX, KTX2, float DDS";
+    "EXR, PNG, JPEG, JPEG 2000, Radiance HDR, TIFF, PFM, PPM/PGM, BMP, WebP, KTX, KTX2, "
+    "float DDS";
 /* Enough bytes for every magic number (a shorter input is sniffed whole). */
 const size_t sniff_bytes = 64;
 
