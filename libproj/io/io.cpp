@@ -85,9 +85,14 @@ const Magic formats[] = {
     {"P5", 2, 0, "pnm"}, /* binary PGM and PPM */
     {"P6", 2, 0, "pnm"},
     {"BM", 2, 0, "bmp"},
+    {"\0\0\0\x0cjP  \r\n\x87\n", 12, 0, "jpeg2000"}, /* JP2, and a bare codestream */
+    {"\xff\x4f\xff\x51", 4, 0, "jpeg2000"},
+    {"SDPX", 4, 0, "dpx"}, /* big- and little-endian */
+    {"XPDS", 4, 0, "dpx"},
     {"WEBP", 4, 8, "webp"}, /* after "RIFF" and a size, checked below */
 };
-const char allowed_names[] = "EXR, PNG, JPEG, Radiance HDR, TIFF, PFM, PPM/PGM, BMP, WebP";
+const char allowed_names[] =
+    "EXR, PNG, JPEG, Radiance HDR, TIFF, PFM, PPM/PGM, BMP, WebP, JPEG 2000, DPX";
 /* Enough bytes for every magic number (a shorter input is sniffed whole). */
 const size_t sniff_bytes = 64;
 

@@ -95,8 +95,8 @@ double max_pixels_per_byte(const char *format, const ImageSpec &spec)
      * samples 8 pixels a byte; binary PBM is 8 pixels a byte. */
     if (std::strcmp(format, "tiff") == 0)
         return 3e4;
-    if (std::strcmp(format, "pnm") == 0)
-        return 10;
+    if (std::strcmp(format, "pnm") == 0 || std::strcmp(format, "dpx") == 0)
+        return 10; /* DPX is uncompressed or run-length coded (rarely) */
     if (std::strcmp(format, "png") == 0 || std::strcmp(format, "jpeg") == 0 ||
         std::strcmp(format, "bmp") == 0 || std::strcmp(format, "gif") == 0)
         return 1e4;

@@ -39,10 +39,12 @@ oiiotool sky.exr -d uint8 -o sky.tif >/dev/null 2>&1
 oiiotool sky.exr -d uint8 -o sky.bmp >/dev/null 2>&1
 oiiotool sky.exr -d uint8 -o sky.ppm >/dev/null 2>&1
 oiiotool sky.exr -d uint8 -o sky.tga >/dev/null 2>&1
+oiiotool sky.exr -d uint16 -o sky.dpx >/dev/null 2>&1
+oiiotool sky.exr -d uint8 -o sky.jp2 >/dev/null 2>&1
 oiiotool sky.exr --ch R -o sky.zfile >/dev/null 2>&1
 oiiotool sky.exr -o sky.hdr >/dev/null 2>&1
 oiiotool --pattern checker 64x32 3 --attrib jpeg:progressive 1 -o prog.jpg >/dev/null 2>&1
-for f in sky.tif sky.bmp sky.ppm sky.tga sky.zfile sky.hdr prog.jpg; do
+for f in sky.tif sky.bmp sky.ppm sky.dpx sky.jp2 sky.tga sky.zfile sky.hdr prog.jpg; do
     check "made $f" test -s "$f"
 done
 python3 "$S/tests/cli/untrusted.py" crafted prog.jpg sky.hdr
@@ -57,7 +59,7 @@ head -c 200 sky.zfile > cut.zfile
 refused cut.zfile "a truncated zfile"
 refused crafted/broken_entry.ico "an ICO whose entry is a broken PNG"
 check "the message says what is read" grep -q "EXR, PNG, JPEG" .stderr
-for f in sky.tif sky.bmp sky.ppm sky.hdr prog.jpg crafted/half.pfm crafted/gray.pgm; do
+for f in sky.tif sky.bmp sky.ppm sky.dpx sky.jp2 sky.hdr prog.jpg crafted/half.pfm crafted/gray.pgm; do
     check "allowed: $f" limited latlong2cube -q "$f" o.exr
     check "allowed on stdin: $f" sh -c "latlong2cube -q - o.exr < $f"
 done
