@@ -86,6 +86,9 @@ check "built-in codecs need no child" env WORLDPROJ_TEST_DECODER=fpe latlong2cub
 refused crafted/tiled_40000x20000.exr "a tiled EXR of 40000×20000 in $(wc -c <crafted/tiled_40000x20000.exr) bytes"
 refused crafted/tiled_30000x30000.tif "a tiled TIFF of 30000×30000 in $(wc -c <crafted/tiled_30000x30000.tif) bytes"
 refused crafted/text_2gib.png "a PNG text chunk claiming 2 GiB"
+# (Under ulimit -v libpng's 2 GiB allocation fails fast; without one it
+# took 2.1 GB and 18 s: the chunk must be refused before it is allocated.)
+check "refused for its chunk" grep -q "chunk" .stderr
 refused crafted/scans.jpg "a progressive JPEG of 3000 scans"
 check "refused for its scans" grep -q "scans" .stderr
 
