@@ -39,10 +39,12 @@ oiiotool sky.exr -d uint8 -o sky.tif >/dev/null 2>&1
 oiiotool sky.exr -d uint8 -o sky.bmp >/dev/null 2>&1
 oiiotool sky.exr -d uint8 -o sky.ppm >/dev/null 2>&1
 oiiotool sky.exr -d uint8 -o sky.tga >/dev/null 2>&1
+oiiotool sky.exr -d uint16 -o sky.dpx >/dev/null 2>&1
+oiiotool sky.exr -d uint8 -o sky.jp2 >/dev/null 2>&1
 oiiotool sky.exr --ch R -o sky.zfile >/dev/null 2>&1
 oiiotool sky.exr -o sky.hdr >/dev/null 2>&1
 oiiotool --pattern checker 64x32 3 --attrib jpeg:progressive 1 -o prog.jpg >/dev/null 2>&1
-for f in sky.tif sky.bmp sky.ppm sky.tga sky.zfile sky.hdr prog.jpg; do
+for f in sky.tif sky.bmp sky.ppm sky.dpx sky.jp2 sky.tga sky.zfile sky.hdr prog.jpg; do
     check "made $f" test -s "$f"
 done
 python3 "$S/tests/cli/untrusted.py" crafted prog.jpg sky.hdr
@@ -57,7 +59,7 @@ head -c 200 sky.zfile > cut.zfile
 refused cut.zfile "a truncated zfile"
 refused crafted/broken_entry.ico "an ICO whose entry is a broken PNG"
 check "the message says what is read" grep -q "EXR, PNG, JPEG" .stderr
-for f in sky.tif sky.bmp sky.ppm sky.hdr prog.jpg crafted/half.pfm crafted/gray.pgm; do
+for f in sky.tif sky.bmp sky.ppm sky.dpx sky.jp2 sky.hdr prog.jpg crafted/half.pfm crafted/gray.pgm; do
     check "allowed: $f" limited latlong2cube -q "$f" o.exr
     check "allowed on stdin: $f" sh -c "latlong2cube -q - o.exr < $f"
 done
@@ -84,6 +86,9 @@ check "built-in codecs need no child" env WORLDPROJ_TEST_DECODER=fpe latlong2cub
 refused crafted/tiled_40000x20000.exr "a tiled EXR of 40000×20000 in $(wc -c <crafted/tiled_40000x20000.exr) bytes"
 refused crafted/tiled_30000x30000.tif "a tiled TIFF of 30000×30000 in $(wc -c <crafted/tiled_30000x30000.tif) bytes"
 refused crafted/text_2gib.png "a PNG text chunk claiming 2 GiB"
+# (Under ulimit -v libpng's 2 GiB allocation fails fast; without one it
+# took 2.1 GB and 18 s: the chunk must be refused before it is allocated.)
+check "refused for its chunk" grep -q "chunk" .stderr
 refused crafted/scans.jpg "a progressive JPEG of 3000 scans"
 check "refused for its scans" grep -q "scans" .stderr
 
