@@ -224,6 +224,16 @@ static void try_order(const wp_image *img, int cols, int rows,
     }
     wp_layout L;
     double score = solve(img, &p, cache, &L);
+    /* Nothing to solve the turns by: a built-in layout with these cells
+     * is the likeliest reading, and the one to offer. */
+    for (const wp_layout *const *all = wp_layout_all(); isnan(score) && *all; all++) {
+        const wp_layout *B = *all;
+        bool same = !B->separate && B->cols == cols && B->rows == rows;
+        for (int f = 0; f < 6 && same; f++)
+            same = B->cell[f].row * cols + B->cell[f].col == p.cell[f];
+        if (same)
+            L = *B;
+    }
     /* A cell left empty must hold much less than the cells used hold on
      * average (Debevec's crosses carry a copyright notice in one). */
     if (cols * rows > 6 && !isnan(score)) {
@@ -597,6 +607,10 @@ wp_status wp_envmap_identify_image(const wp_image *img, const char *projection,
                             w, h, cube_only ? " and --in-layout" : "");
     }
     const wp_envmap_candidate *best = &id->cand[0];
+    if (best->kind.cls->planes == 6 && isnan(best->score) &&
+        w / best->kind.layout.cols < 2)
+        return refuse(id, "faces of one pixel have no content to identify "
+                      "their layout by", err);
     id->score = best->score;
     if (id->count > 1)
         id->margin = isnan(id->cand[1].score) ? INFINITY

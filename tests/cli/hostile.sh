@@ -162,7 +162,9 @@ check "beyond half: clamped to 65504, not Inf" sh -c 'wpcheck stats bright_half.
 
 # Shapes: the message gives the sizes; the smallest legal inputs work.
 check "2x1 latlong" latlong2cube -q pixels/latlong_2x1.exr small_cube.exr
-check "1-pixel faces (1x6 strip)" cube2latlong -q pixels/cube_1x6.exr small_ll.exr
+check "1-pixel faces (1x6 strip), named" cube2latlong -q --in-layout exr pixels/cube_1x6.exr small_ll.exr
+expect_status 65 "1-pixel faces, unnamed: nothing to identify them by" cube2latlong -q pixels/cube_1x6.exr small_ll.exr
+check "…the message names the option" grep -q -- "--in-layout exr" .stderr
 for tag in px nx py ny pz nz; do oiiotool --create 1x1 3 -o one_$tag.exr >/dev/null 2>&1; done
 check "1-pixel face files" cube2latlong -q 'one_%s.exr' small_faces.exr
 for tag in px nx py ny pz nz; do oiiotool --create 4x4 3 -o f_$tag.exr >/dev/null 2>&1; done
