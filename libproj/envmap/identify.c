@@ -18,20 +18,24 @@
  * (wp__layout_edge), and each edge depends only on the turns of its two
  * faces, so the 16 turn pairs of each edge are measured once and the 4096
  * turn vectors summed from that table. A placement that leaves a cell
- * empty while that cell has more detail than one it uses is dropped.
+ * empty while that cell holds more than half the mean detail of the cells
+ * it uses is dropped. Where nothing varies (a uniform image, faces of one
+ * pixel) nothing is solved: the built-in layouts of that shape are
+ * offered.
  *
  * Panoramas (2:1) are judged by their wrap-around seam: the left and right
  * columns are neighbours on the sphere (one uniform there is taken too:
- * the shape, not the content, is what says latlong). Latitude-longitude and equal-area
- * maps have the same shape and seam; latlong is taken, and said to be a
- * convention (--from equalarea names the other).
+ * the shape, not the content, is what says latlong). Latitude-longitude
+ * and equal-area maps have the same shape and seam; latlong is taken, and
+ * said to be a convention (--from equalarea names the other).
  *
  * Squares. A disc on a dark surround (corners outside the inscribed
  * circle dark against the disc) is a whole-sphere disc when its rim is
  * one direction (nearly uniform: the angular map and the mirror ball,
  * which the content cannot tell apart, so both are listed) and a 180°
  * fisheye otherwise. A square without one is a half cube if the seams
- * between its folded-out walls join.
+ * between its folded-out walls join, and join clearly better than the
+ * same seams paired the wrong way round.
  */
 #include "wp_envmap.h"
 #include "proj/layout.h"
@@ -45,7 +49,7 @@
  * is at least MARGIN times its own. Measured (tests/test_identify.c): a
  * right layout scores 0.4 to 1.8 on photographs and direction images, 4.2
  * on Hazelden's rendered layouts (their faces meet with a small
- * misregistration); a wrong face order or turn scores 11 and more. */
+ * misregistration); a wrong face order or turn scores 9 and more. */
 #define ACCEPT 6.0
 #define MARGIN 2.0
 #define LISTED 4 /* candidates a refusal lists */
