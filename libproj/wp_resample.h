@@ -25,14 +25,25 @@
  * is f(q.x)·f(q.y), f the pixel's box convolved with the texel's width
  * along that axis (a trapezoid: exact overlaps for an axis-aligned J, the
  * right variance for any). J's singular values are raised to at least one
- * texel, so at 1:1 and in magnification the weights are the unit tent
- * (bilinear interpolation), continuous with the minifying box. Weights
- * are normalised by their sum, so constants stay exactly constant.
+ * texel. Weights are normalised by their sum, so constants stay exactly
+ * constant. Where the footprint is small (its minor axis under 3 texels,
+ * its major under 32), at 1:1 and in magnification above all, the
+ * trapezoids would be the unit tent, bilinear interpolation; there the
+ * weights are instead the pixel's box (σ wide along each of the
+ * ellipse's axes, less the texel's own width: √(σ² − 1)) convolved with
+ * Panorama Tools' spline16, a high-order interpolating kernel, so that
+ * at 1:1 the filter interpolates as nona's spline16 does and grows
+ * continuously into the box as the footprint does (blended over the
+ * last texel of either range); the result is clamped into the range of
+ * the footprint's central texels, which bounds the kernel's ringing
+ * around HDR suns and keeps radiance non-negative.
  *
- * Cost is bounded three ways. The footprint's eccentricity is clamped to
- * 16 (the minor axis is lengthened). For large footprints EWA runs in a
+ * Cost is bounded three ways. The level is chosen as if the footprint's
+ * eccentricity were at most 16 (its own minor axis is kept, raised only
+ * to a texel of that level, so a very eccentric footprint keeps its
+ * flux where it belongs). For large footprints EWA runs in a
  * mip pyramid (wp_source_build_pyramid): with b the minor singular value
- * of J in level-0 texels, level L = ⌊log2(b / 2)⌋ sees 2 … 4 texels per
+ * of J in level-0 texels, level L = ⌊log2(b / 4)⌋ sees 4 … 8 texels per
  * output pixel across; in the last quarter of each octave the next level
  * is blended in (Williams' scheme: the paper's "hybrid" filter), which
  * keeps the result continuous. Magnifications and 1:1 conversions use
@@ -61,6 +72,14 @@ typedef enum wp_filter {
     WP_FILTER_BICUBIC,     /* Catmull-Rom (a = −½) */
     WP_FILTER_SUPERSAMPLE, /* n × n bilinear samples over the output pixel */
     WP_FILTER_EWA,         /* elliptical weighted average in a mip pyramid */
+    /* Separable interpolating kernels, named as FFmpeg v360 and Hugin
+     * nona (Panorama Tools) name them, read at the position alone (no
+     * footprint): */
+    WP_FILTER_LANCZOS,     /* Lanczos, 2 lobes, 4 × 4 taps (v360's lanczos) */
+    WP_FILTER_LANCZOS3,    /* Lanczos, 3 lobes, 6 × 6 taps */
+    WP_FILTER_SPLINE16,    /* Panorama Tools' cubic splines: 4 × 4 taps */
+    WP_FILTER_SPLINE36,    /* 6 × 6 */
+    WP_FILTER_SPLINE64,    /* 8 × 8 */
     WP_FILTER_COUNT
 } wp_filter;
 

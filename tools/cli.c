@@ -25,7 +25,9 @@ static const cli_option shared_options[] = {
      "WIDTHxHEIGHT; default keeps the input's angular resolution"},
     {OPT_FILTER, "filter", 'f', "NAME",
      "ewa (elliptical weighted average over the pixel's footprint, in a mip "
-     "pyramid; the default), nearest, bilinear, bicubic or supersample"},
+     "pyramid; the default), nearest, bilinear, bicubic, supersample, or "
+     "the interpolating kernels lanczos, lanczos3, spline16, spline36, "
+     "spline64"},
     {OPT_SUPERSAMPLE, "supersample", 0, "N",
      "samples per pixel side for the supersample filter (default 4)"},
     {OPT_LAYOUT, "layout", 'l', "NAME",
@@ -233,7 +235,8 @@ static void apply(const cli_tool *t, cli_opts *o, const cli_option *opt,
     case OPT_FILTER:
         if ((o->filter = wp_filter_parse(v)) < 0)
             cli_usage_error("--filter: unknown filter '%s' (ewa, nearest, "
-                            "bilinear, bicubic, supersample)", v);
+                            "bilinear, bicubic, supersample, lanczos, "
+                            "lanczos3, spline16, spline36, spline64)", v);
         return;
     case OPT_SUPERSAMPLE: o->supersample = cli_parse_int("supersample", v, 1, 64); return;
     case OPT_LAYOUT:

@@ -21,14 +21,23 @@
  * Unlike a Gaussian this matches the truth's box, so it needs no
  * reconstruction floor in minification: the sharp edge is the point.
  *
- * Clamps. J's singular values are made at least 1/16 of the major one
- * (the eccentricity clamp) and at least one texel (J' = U·max(Σ, 1)·Vᵀ):
- * in magnification the footprint is a texel, where the trapezoids are
- * the unit tent, and the filter is bilinear interpolation; it changes
- * continuously into the minifying box.
+ * Clamps. J's singular values are made at least one texel of the level
+ * read (J' = U·max(Σ, 1)·Vᵀ); the minor one is not lengthened towards
+ * the major, however eccentric the footprint (near a latlong's poles
+ * they reach 28:1 and more): lengthening it spread a sun 2° from the
+ * pole over pixels that do not see it, +2.5 % of its flux. The cost stays
+ * bounded because the level is chosen as if the minor axis were 1/16 of
+ * the major (below), which keeps the major axis under 128 texels of the
+ * level read: where the footprint is that eccentric, the level's texels
+ * are the probes along it. Small footprints (minor axis under 3 texels,
+ * major under 32) are not weighted by the box-share trapezoids but by
+ * sharp.c's reconstruction, the pixel's box convolved with a high-order
+ * kernel, blended into these over one texel of either axis: at 1:1 and
+ * in magnification the trapezoids are the unit tent, bilinear, which
+ * blurs what the input holds.
  *
  * Levels. The minor singular value b (texels per output pixel across the
- * footprint, after the eccentricity clamp) picks lod = log2(b / 4): level
+ * footprint, raised to 1/16 of the major) picks lod = log2(b / 4): level
  * ⌊lod⌋ sees 4 … 8 texels across the pixel (with 2 … 4 the level's own
  * 2 × 2 box blurred what the weights keep: 1–2 dB lost at 4:1 on the
  * accuracy benchmark, at no saving). Because the weights model the
@@ -40,10 +49,11 @@
  * WP__BORDER: a footprint there that would read beyond it (an elongated
  * one near a plane's edge) is taken from level 1 instead.
  *
- * Reach. At a level chosen by lod, b < 8 texels, so with the clamp the
- * major axis is below 128 and w ≤ 1/(2b) ≤ ⅛; the parallelogram's corners
- * then lie within 128·√2·(½ + ⅛) ≈ 113 texels of its centre
- * (16·√2·(b₀ + 1) for b₀ = WP__EWA_MINOR), inside WP__EWA_BORDER. Only
+ * Reach. At a level chosen by lod, b < 8 texels, so the major axis is
+ * below 128; with the minor axis down to one texel, a texel's width in
+ * the pixel's coordinates is up to a whole pixel, and the support
+ * reaches about 116 texels from the centre (sampling.h), inside
+ * WP__EWA_BORDER. Only
  * at the coarsest level, where lod runs out of levels, and at levels
  * smaller than that border (whose border is their own size, pyramid.c),
  * can a footprint reach beyond; it is then cut at the border and
@@ -193,7 +203,7 @@ bool wp__ewa_setup_of(const wp_source *src, const double J[2][2],
 void wp__ewa_box_of(const wp__ewa_setup *s, double sc, wp__ewa_box *b)
 {
     double o[BOX_N];
-    box(s->major, s->minor, s->minor_signed, s->ux, s->uy, s->vx, s->vy, sc, o);
+    box(s->major, fabs(s->minor_signed), s->minor_signed, s->ux, s->uy, s->vx, s->vy, sc, o);
     memcpy(b->J, o, sizeof b->J);
     memcpy(b->M, o + 4, sizeof b->M);
     b->hx = o[8], b->hy = o[9], b->kx = o[10], b->ky = o[11];
@@ -704,7 +714,7 @@ WP__ROW_CLONES static void svd_rows(batch *B, int n, const double (*J)[2][2])
 static ALWAYS_INLINE void foot(batch *B, int k, int i, float *f, int32_t *n, ptrdiff_t s)
 {
     double bo[BOX_N], pq[PLAN_N];
-    box(B->svd[0][i], B->minor[i], B->svd[1][i], B->svd[2][i], B->svd[3][i],
+    box(B->svd[0][i], fabs(B->svd[1][i]), B->svd[1][i], B->svd[2][i], B->svd[3][i],
         B->svd[4][i], B->svd[5][i], B->sc[k][i], bo);
     plan(B->x[k][i], B->y[k][i], B->w[k][i], B->h[k][i], B->bd[k][i], bo, 1, pq);
     pack(bo, pq, f, n, s);
@@ -745,6 +755,34 @@ static inline void pass_copy(batch *B, int i)
     B->w[1][i] = B->w[0][i], B->h[1][i] = B->h[0][i], B->bd[1][i] = B->bd[0][i];
 }
 
+/* Pixel i of the batch by the box-share weights: its levels walked and
+ * blended, into o. */
+static inline void box_pixel(const wp_source *src, batch *B, int i, int pl, double x,
+                             double y, float *o, int ch, bool avx2)
+{
+    const wp__pyramid *pyr = src->pyramid;
+    if (B->p[0][i] == &src->plane[pl] && pyr->levels > 1 && !B->wn[0][7][i]) {
+        /* Level 0's border is narrow: such a footprint is read
+         * from level 1, alone. */
+        float f1[PACK_F];
+        int32_t n1[PACK_N];
+        pass(B, src, 0, i, 1, pl, x, y);
+        foot(B, 0, i, f1, n1, 1);
+        level_in(B->p[0][i], B->x[0][i], B->y[0][i], f1, n1, 1, o, ch, avx2);
+        return;
+    }
+    level_in(B->p[0][i], B->x[0][i], B->y[0][i], &B->wf[0][0][i], &B->wn[0][0][i],
+             BATCH, o, ch, avx2);
+    float t = B->blend[i];
+    if (t > 0) {
+        float tmp[WP_MAX_CHANNELS];
+        level_in(B->p[1][i], B->x[1][i], B->y[1][i], &B->wf[1][0][i],
+                 &B->wn[1][0][i], BATCH, tmp, ch, avx2);
+        for (int c = 0; c < ch; c++)
+            o[c] = (1 - t) * o[c] + t * tmp[c];
+    }
+}
+
 /* The batch's pixels i0 … i0 + m − 1 (set up): their levels walked and
  * blended. ch and avx2 are constants where this is inlined (see
  * level_in). */
@@ -752,7 +790,6 @@ static inline void pixels(const wp_source *src, batch *B, int i0, int m, const i
                           const double *x, const double *y, const unsigned char *ok,
                           float *out, ptrdiff_t ostep, int ch, bool avx2)
 {
-    const wp__pyramid *pyr = src->pyramid;
     for (int i = 0; i < m; i++) {
         int k = i0 + i;
         float *o = out + (ptrdiff_t)k * ostep;
@@ -764,26 +801,20 @@ static inline void pixels(const wp_source *src, batch *B, int i0, int m, const i
             wp__filter_bilinear(&src->plane[pl[k]], x[k], y[k], o);
             continue;
         }
-        if (B->p[0][i] == &src->plane[pl[k]] && pyr->levels > 1 && !B->wn[0][7][i]) {
-            /* Level 0's border is narrow: such a footprint is read
-             * from level 1, alone. */
-            float f1[PACK_F];
-            int32_t n1[PACK_N];
-            pass(B, src, 0, i, 1, pl[k], x[k], y[k]);
-            foot(B, 0, i, f1, n1, 1);
-            level_in(B->p[0][i], B->x[0][i], B->y[0][i], f1, n1, 1, o, ch, avx2);
-            continue;
+        /* Small footprints take sharp.c's reconstruction, blended with
+         * the box-share weights over one texel of σ. */
+        float sh = wp__ewa_sharp_share(B->svd[0][i], B->svd[1][i]);
+        float tmp[WP_MAX_CHANNELS];
+        if (sh > 0) {
+            wp__ewa_sharp(&src->plane[pl[k]], x[k], y[k], B->svd[0][i], B->svd[1][i],
+                          B->svd[2][i], B->svd[3][i], sh < 1 ? tmp : o);
+            if (sh == 1)
+                continue;
         }
-        level_in(B->p[0][i], B->x[0][i], B->y[0][i], &B->wf[0][0][i], &B->wn[0][0][i],
-                 BATCH, o, ch, avx2);
-        float t = B->blend[i];
-        if (t > 0) {
-            float tmp[WP_MAX_CHANNELS];
-            level_in(B->p[1][i], B->x[1][i], B->y[1][i], &B->wf[1][0][i],
-                     &B->wn[1][0][i], BATCH, tmp, ch, avx2);
+        box_pixel(src, B, i, pl[k], x[k], y[k], o, ch, avx2);
+        if (sh > 0)
             for (int c = 0; c < ch; c++)
-                o[c] = (1 - t) * o[c] + t * tmp[c];
-        }
+                o[c] = sh * tmp[c] + (1 - sh) * o[c];
     }
 }
 

@@ -1,5 +1,15 @@
-/* filter.c — nearest, bilinear and bicubic (Catmull-Rom) reconstruction,
- * and the filters' names.
+/* filter.c — nearest, bilinear, bicubic (Catmull-Rom) and the separable
+ * interpolating kernels (Lanczos, Panorama Tools' splines), and the
+ * filters' names.
+ *
+ * The kernels are data: a row of wp__kernels per filter, a function of
+ * the distance in texels and its radius R (an integer), read with 2R taps
+ * per axis whose weights are normalised to sum to 1 (so constants stay
+ * constant where a truncated kernel's weights do not quite sum to 1).
+ * Lanczos a is sinc(x)·sinc(x/a) on |x| < a; spline16/36/64 are Helmut
+ * Dersch's piecewise cubics of Panorama Tools (nona's spline16, spline36,
+ * spline64), interpolating, exact on linear ramps. EWA (ewa.c) uses the
+ * same table for its reconstruction.
  *
  * Reads are clamped to the padded area, which the source filled with the
  * sphere's neighbouring pixels, so clamping only ever matters for
@@ -12,6 +22,7 @@
 
 static const char *const names[WP_FILTER_COUNT] = {
     "nearest", "bilinear", "bicubic", "supersample", "ewa",
+    "lanczos", "lanczos3", "spline16", "spline36", "spline64",
 };
 
 const char *wp_filter_name(wp_filter f)
@@ -159,9 +170,12 @@ void wp__filter_row(const wp_plane planes[], wp_filter f, int n, const int *pl,
             bilinear_row(planes, ch, n, pl, x, y, valid, out, step);
         return;
     }
+    const wp__kernel *k = wp__kernel_of(f);
     for (int i = 0; i < n; i++, out += step) {
         if (!valid[i])
             memset(out, 0, sizeof(float) * (size_t)ch);
+        else if (k)
+            wp__filter_kernel(&planes[pl[i]], k, x[i], y[i], out);
         else if (f == WP_FILTER_NEAREST)
             wp__filter_nearest(&planes[pl[i]], x[i], y[i], out);
         else
@@ -197,4 +211,105 @@ void wp__filter_bicubic(const wp_plane *p, double x, double y, float *out)
                 out[c] += w * row[i * ch + c];
         }
     }
+}
+
+static double sinc(double x)
+{
+    if (fabs(x) < 1e-9)
+        return 1;
+    double px = M_PI * x;
+    return sin(px) / px;
+}
+
+static double lanczos2(double x)
+{
+    return fabs(x) < 2 ? sinc(x) * sinc(x / 2) : 0;
+}
+
+static double lanczos3(double x)
+{
+    return fabs(x) < 3 ? sinc(x) * sinc(x / 3) : 0;
+}
+
+/* Dersch's splines: a cubic c0 + c1·t + c2·t² + c3·t³ in t = |x| − k on
+ * each unit interval [k, k + 1) of |x|. */
+static const double spline16_poly[][4] = {
+    {1, -1.0 / 5, -9.0 / 5, 1}, {0, -7.0 / 15, 4.0 / 5, -1.0 / 3}};
+static const double spline36_poly[][4] = {
+    {1, -3.0 / 209, -453.0 / 209, 13.0 / 11},
+    {0, -156.0 / 209, 270.0 / 209, -6.0 / 11},
+    {0, 26.0 / 209, -45.0 / 209, 1.0 / 11}};
+static const double spline64_poly[][4] = {
+    {1, -3.0 / 2911, -6387.0 / 2911, 49.0 / 41},
+    {0, -2328.0 / 2911, 4032.0 / 2911, -24.0 / 41},
+    {0, 582.0 / 2911, -1008.0 / 2911, 6.0 / 41},
+    {0, -97.0 / 2911, 168.0 / 2911, -1.0 / 41}};
+
+static inline double piecewise(const double (*c)[4], int radius, double x)
+{
+    x = fabs(x);
+    int k = (int)x;
+    if (k >= radius)
+        return 0;
+    double t = x - k;
+    return ((c[k][3] * t + c[k][2]) * t + c[k][1]) * t + c[k][0];
+}
+
+static double spline16(double x) { return piecewise(spline16_poly, 2, x); }
+static double spline36(double x) { return piecewise(spline36_poly, 3, x); }
+static double spline64(double x) { return piecewise(spline64_poly, 4, x); }
+
+static const wp__kernel kernels[] = {
+    {WP_FILTER_LANCZOS, 2, lanczos2, NULL},
+    {WP_FILTER_LANCZOS3, 3, lanczos3, NULL},
+    {WP_FILTER_SPLINE16, 2, spline16, spline16_poly},
+    {WP_FILTER_SPLINE36, 3, spline36, spline36_poly},
+    {WP_FILTER_SPLINE64, 4, spline64, spline64_poly},
+};
+
+const wp__kernel *wp__kernel_of(wp_filter f)
+{
+    for (size_t i = 0; i < sizeof kernels / sizeof kernels[0]; i++)
+        if (kernels[i].filter == f)
+            return &kernels[i];
+    return NULL;
+}
+
+/* The 2R normalised weights of one axis for position f (texel centres at
+ * integers): w[i] for texel ⌊f⌋ − R + 1 + i. */
+static void kernel_weights(const wp__kernel *k, double t, double *w)
+{
+    int n = 2 * k->radius;
+    double sum = 0;
+    for (int i = 0; i < n; i++)
+        sum += w[i] = k->fn(t + k->radius - 1 - i);
+    for (int i = 0; i < n; i++)
+        w[i] /= sum;
+}
+
+void wp__filter_kernel(const wp_plane *p, const wp__kernel *k, double x, double y,
+                       float *out)
+{
+    int b = p->border, ch = p->channels, R = k->radius, n = 2 * R;
+    double fx = x - 0.5, fy = y - 0.5;
+    int ix = ifloor(fx, -b + R - 1, p->width + b - R - 1);
+    int iy = ifloor(fy, -b + R - 1, p->height + b - R - 1);
+    double wx[2 * WP__KERNEL_MAX_RADIUS], wy[2 * WP__KERNEL_MAX_RADIUS];
+    kernel_weights(k, fmin(fmax(fx - ix, 0.0), 1.0), wx);
+    kernel_weights(k, fmin(fmax(fy - iy, 0.0), 1.0), wy);
+    double acc[WP_MAX_CHANNELS], r[WP_MAX_CHANNELS];
+    for (int c = 0; c < ch; c++)
+        acc[c] = 0;
+    for (int j = 0; j < n; j++) {
+        const float *row = at(p, ix - R + 1, iy - R + 1 + j);
+        for (int c = 0; c < ch; c++)
+            r[c] = 0;
+        for (int i = 0; i < n; i++)
+            for (int c = 0; c < ch; c++)
+                r[c] += wx[i] * row[i * ch + c];
+        for (int c = 0; c < ch; c++)
+            acc[c] += wy[j] * r[c];
+    }
+    for (int c = 0; c < ch; c++)
+        out[c] = (float)acc[c];
 }

@@ -386,8 +386,13 @@ void wp_source_sample(const wp_source *src, wp_filter filter, int plane,
         break;
     case WP_FILTER_BILINEAR:
     case WP_FILTER_SUPERSAMPLE:
-    default:
         wp__filter_bilinear(p, x, y, out);
+        break;
+    default:
+        if (wp__kernel_of(filter))
+            wp__filter_kernel(p, wp__kernel_of(filter), x, y, out);
+        else
+            wp__filter_bilinear(p, x, y, out);
         break;
     }
 }

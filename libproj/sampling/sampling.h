@@ -17,6 +17,23 @@
 void wp__filter_nearest(const wp_plane *p, double x, double y, float *out);
 void wp__filter_bilinear(const wp_plane *p, double x, double y, float *out);
 void wp__filter_bicubic(const wp_plane *p, double x, double y, float *out);
+/* A separable interpolating kernel: weight fn(d) at distance d (texels),
+ * zero from radius on (filter.c's table); a piecewise cubic also gives
+ * its pieces, poly[k] the coefficients of c0 + c1·t + c2·t² + c3·t³ in
+ * t = |d| − k on [k, k + 1) (NULL otherwise). */
+#define WP__KERNEL_MAX_RADIUS 4
+typedef struct wp__kernel {
+    wp_filter filter;
+    int radius;
+    double (*fn)(double d);
+    const double (*poly)[4];
+} wp__kernel;
+/* The kernel of filter f, or NULL for a filter that is not one. */
+const wp__kernel *wp__kernel_of(wp_filter f);
+/* Kernel k at (x, y), 2R × 2R taps with normalised weights (R ≤ the
+ * plane's border). */
+void wp__filter_kernel(const wp_plane *p, const wp__kernel *k, double x, double y,
+                       float *out);
 /* A row of reads by filter f (nearest, bilinear, bicubic; supersample reads
  * bilinearly): out + i·step floats gets plane pl[i]'s value at (x[i], y[i]),
  * or zeros where valid[i] is 0. */
@@ -46,7 +63,7 @@ void wp__fill_border(const wp_proj *proj, wp_plane planes[], int pl);
 
 /* The mip pyramid and EWA (pyramid.c, ewa.c). */
 #define WP__EWA_MAX_LEVELS 32
-#define WP__EWA_MAX_ECC 16.0  /* major / minor axis of J's footprint */
+#define WP__EWA_MAX_ECC 16.0  /* major / minor axis that chooses the level */
 /* Least texels per output pixel across the minor axis at level ⌊lod⌋:
  * 4 … 8 texels across. With 2 … 4 the box-share weights ran on a level
  * whose own box filtering blurred fine detail: 1.0 dB behind supersample
@@ -55,9 +72,14 @@ void wp__fill_border(const wp_proj *proj, wp_plane planes[], int pl);
 #define WP__EWA_MINOR 4.0
 #define WP__EWA_BLEND 0.25    /* the part of each octave of lod blended into the next level */
 /* Border of levels 1 and up: wider than any footprint ewa.c reads at
- * them (see there: 16·√2·(WP__EWA_MINOR + 1) = 113.1, plus 2). Level 0
- * is the source's own plane, border WP__BORDER. */
-#define WP__EWA_BORDER 116
+ * them. The level is chosen with the minor axis raised to 1/16 of the
+ * major (WP__EWA_MAX_ECC), so the major axis there is under
+ * 16·2·WP__EWA_MINOR = 128 texels; the footprint keeps its own minor
+ * axis, raised only to one texel of the level, and the texel's width
+ * then widens the support to at most about 116 texels from the centre
+ * (test_ewa's ellipse() measures 116.4 over 20000 random Jacobians),
+ * so 124. Level 0 is the source's own plane, border WP__BORDER. */
+#define WP__EWA_BORDER 124
 
 typedef struct wp__pyramid {
     int levels;                       /* level 0 is src->plane */
@@ -100,6 +122,18 @@ void wp__ewa_box_of(const wp__ewa_setup *s, double sc, wp__ewa_box *b);
 /* EWA over one level (texels of that level). Writes p->channels floats. */
 void wp__ewa_level(const wp_plane *p, double x, double y, const wp__ewa_box *b,
                    float *out);
+/* EWA's reconstruction for small footprints (sharp.c): the footprint of
+ * axes major ≥ |minor| (texels of plane p, the major along the unit
+ * (ux, uy)) weighted by the output pixel's box convolved with spline16,
+ * clamped into its central texels' range. wp__ewa_sharp_share is its
+ * share of the result: 1 while |minor| < WP__SHARP_MINOR − 1 and major <
+ * WP__SHARP_MAJOR − 1, falling linearly to 0 over the next texel; the
+ * box-share weights make the rest. */
+#define WP__SHARP_MINOR 3.0
+#define WP__SHARP_MAJOR 32.0
+float wp__ewa_sharp_share(double major, double minor);
+void wp__ewa_sharp(const wp_plane *p, double x, double y, double major, double minor,
+                   double ux, double uy, float *out);
 /* Frees the levels (source.c, which owns the pyramid it holds). */
 void wp__pyramid_destroy(wp__pyramid *pyr);
 void wp__filter_ewa(const wp_source *src, int plane, double x, double y,

@@ -1,0 +1,295 @@
+/* sharp.c — EWA's reconstruction where a footprint is small: at, below
+ * and a little above one texel per output pixel, where the box-share
+ * weights (ewa.c) reduce to the tent and blur what the input holds.
+ *
+ * What it computes. Let J = σ₁·u·vᵀ + σ₂·u⊥·v⊥ᵀ be the footprint's SVD
+ * (ewa.c), σ in texels. A texel at offset t from the centre, with
+ * coordinates q₁ = t·u, q₂ = t·u⊥ along the footprint's axes (in texels),
+ * weighs K₁(q₁)·K₂(q₂), where along an axis of σ
+ *     K(q) = (box of width w ∗ k)(q),   w = √(max(σ² − 1, 0)),
+ * k a high-order interpolating kernel: Panorama Tools' spline16, the
+ * piecewise cubic of filter.c (spline36 is 0.4 dB better at 1:1 on the
+ * accuracy benchmark, latlong 4096 → cube 1024, and 0.2 dB from cube
+ * 1024 → latlong 2048, at twice the cost: 6 × 6 texels for 4 × 4;
+ * tests/bench/results-accuracy.md). It is the
+ * output pixel's box carried onto the input (σ wide) with the texel's
+ * own width taken out (the input texel is a box average already, and
+ * box(1) ∗ box(w) has the variance of box(σ)), then reconstructed with k:
+ * at σ ≤ 1 (w = 0, magnification and 1:1) it is k itself along the
+ * footprint's axes, so at 1:1 on aligned grids the filter interpolates
+ * exactly, and as σ grows it tends to the pixel's box with edges as
+ * sharp as k's, the box-share filter's shape. K is exact: k's integral is
+ * a piecewise quartic, so box(w) ∗ k is a difference of it. The footprint
+ * is an ellipse's axes rather than the image's (a cylindrical filter in
+ * the sense of Heckbert's EWA: any orientation, any eccentricity), with
+ * the weights normalised by their sum so that constants stay constant
+ * and a linear ramp stays a ramp (k reproduces both, and the weights are
+ * symmetric about the centre).
+ *
+ * Ringing. k's negative lobes ring beside a step, and around an HDR sun
+ * a ring goes far below the sky, even below zero. The result is clamped
+ * per channel into the range of the central texels: those within one
+ * texel of the box along both axes (|qᵢ| ≤ wᵢ/2 + 1), which at 1:1 are
+ * the 2 × 2 (or 3 × 3) texels bilinear interpolation would blend. It
+ * cannot then go outside its neighbours' values, so it is never negative
+ * on a non-negative input, and a sun's flux moves by no more than the
+ * rings the clamp cuts off (tests/test_ewa.c measures a small sun's).
+ *
+ * Cost. Where both axes are at most a texel the weights are separable
+ * along the image's axes (the box has no width, so any axes are the
+ * ellipse's): 2R + 2R kernel values and (2R)² reads, R = k's radius.
+ * Otherwise the support, w/2 + R along each axis, is walked over its
+ * bounding box in texels; a texel costs two piecewise-cubic or four
+ * piecewise-quartic evaluations. ewa.c uses it only while σ₂ < 3
+ * and σ₁ < 32 (blended into the box-share result over the last texel of
+ * each range, so that the result is continuous), always at level 0.
+ * Reads are clamped to the plane's border; a footprint that reaches
+ * beyond it (only at a plane's edge, and only its outer lobes for σ ≤ 2)
+ * loses those texels and is normalised by the weights it read.
+ */
+#include "sampling/sampling.h"
+
+#include <math.h>
+#include <string.h>
+
+/* One axis: σ's box width w, and k's piecewise pieces. */
+typedef struct axis {
+    double w, hw, iw; /* w, w / 2, 1 / w */
+    bool point;       /* w so small that K = k (to 1e-7) */
+    double reach;     /* w / 2 + R: the support's half-width */
+} axis;
+
+static const wp__kernel *kernel(void)
+{
+    return wp__kernel_of(WP_FILTER_SPLINE16);
+}
+
+/* ∫₀^x k for 0 ≤ x: the whole pieces' integrals (cum[j] = ∫₀^j k), then
+ * the part of the last, c0·t + c1·t²/2 + c2·t³/3 + c3·t⁴/4. */
+typedef struct prim {
+    const double (*c)[4];
+    double cum[WP__KERNEL_MAX_RADIUS + 1];
+    int radius;
+} prim;
+
+static void prim_of(const wp__kernel *k, prim *P)
+{
+    P->c = k->poly, P->radius = k->radius, P->cum[0] = 0;
+    for (int j = 0; j < k->radius; j++) {
+        const double *c = k->poly[j];
+        P->cum[j + 1] = P->cum[j] + c[0] + c[1] / 2 + c[2] / 3 + c[3] / 4;
+    }
+}
+
+static inline double odd_integral(const prim *P, double x)
+{
+    double a = fabs(x);
+    int j = (int)a;
+    if (j >= P->radius)
+        return x < 0 ? -P->cum[P->radius] : P->cum[P->radius];
+    const double *c = P->c[j];
+    double t = a - j;
+    double v = P->cum[j] + t * (c[0] + t * (c[1] / 2 + t * (c[2] / 3 + t * c[3] / 4)));
+    return x < 0 ? -v : v;
+}
+
+static inline double weight(const prim *P, const axis *a, double q)
+{
+    if (a->point) {
+        double x = fabs(q);
+        int j = (int)x;
+        if (j >= P->radius)
+            return 0;
+        const double *c = P->c[j];
+        double t = x - j;
+        return ((c[3] * t + c[2]) * t + c[1]) * t + c[0];
+    }
+    return (odd_integral(P, q + a->hw) - odd_integral(P, q - a->hw)) * a->iw;
+}
+
+static void axis_of(const wp__kernel *k, double sigma, axis *a)
+{
+    double w2 = sigma * sigma - 1;
+    a->w = w2 > 0 ? sqrt(w2) : 0;
+    /* box(w) ∗ k = k + w²·k''/24 + …; k'' < 10 for these kernels */
+    a->point = a->w < 1e-4;
+    a->hw = 0.5 * a->w;
+    a->iw = a->point ? 0 : 1 / a->w;
+    a->reach = a->hw + k->radius;
+}
+
+float wp__ewa_sharp_share(double major, double minor)
+{
+    double a = fabs(minor) - (WP__SHARP_MINOR - 1), b = major - (WP__SHARP_MAJOR - 1);
+    double t = a > b ? a : b;
+    return t <= 0 ? 1.0f : (t >= 1 ? 0.0f : (float)(1 - t));
+}
+
+/* The walk over the support, with ch a constant where it is inlined. */
+static inline void walk(const wp_plane *p, int ch, const prim *P, const axis *a1,
+                        const axis *a2, double x, double y, double ux, double uy,
+                        float *out)
+{
+    int bd = p->border;
+    double rx = fabs(ux) * a1->reach + fabs(uy) * a2->reach;
+    double ry = fabs(uy) * a1->reach + fabs(ux) * a2->reach;
+    /* Texel centres i + ½ within the box, clamped to the padded area. */
+    int i0 = (int)ceil(x - 0.5 - rx), i1 = (int)floor(x - 0.5 + rx);
+    int j0 = (int)ceil(y - 0.5 - ry), j1 = (int)floor(y - 0.5 + ry);
+    i0 = i0 < -bd ? -bd : i0, j0 = j0 < -bd ? -bd : j0;
+    i1 = i1 > p->width + bd - 1 ? p->width + bd - 1 : i1;
+    j1 = j1 > p->height + bd - 1 ? p->height + bd - 1 : j1;
+    double sum[WP_MAX_CHANNELS], ws = 0;
+    float lo[WP_MAX_CHANNELS], hi[WP_MAX_CHANNELS];
+    bool core = false;
+    for (int c = 0; c < ch; c++)
+        sum[c] = 0, lo[c] = INFINITY, hi[c] = -INFINITY;
+    double c1 = a1->hw + 1, c2 = a2->hw + 1;
+    for (int j = j0; j <= j1; j++) {
+        double dy = j + 0.5 - y;
+        /* The row's span: the two strips |q1| < reach1, |q2| < reach2
+         * (ux ≥ 0) intersected, as texel columns. */
+        double lo_x = -rx - 1, hi_x = rx + 1;
+        if (ux > 1e-9) {
+            double a = (-a1->reach - uy * dy) / ux, b = (a1->reach - uy * dy) / ux;
+            lo_x = fmax(lo_x, a), hi_x = fmin(hi_x, b);
+        }
+        if (fabs(uy) > 1e-9) {
+            double a = (ux * dy - a2->reach) / uy, b = (ux * dy + a2->reach) / uy;
+            lo_x = fmax(lo_x, fmin(a, b)), hi_x = fmin(hi_x, fmax(a, b));
+        }
+        int s0 = (int)ceil(lo_x + x - 0.5), s1 = (int)floor(hi_x + x - 0.5);
+        s0 = s0 < i0 ? i0 : s0, s1 = s1 > i1 ? i1 : s1;
+        const float *row = p->origin + (ptrdiff_t)j * (ptrdiff_t)p->stride;
+        for (int i = s0; i <= s1; i++) {
+            double dx = i + 0.5 - x;
+            double q1 = ux * dx + uy * dy, q2 = ux * dy - uy * dx;
+            if (fabs(q1) >= a1->reach || fabs(q2) >= a2->reach)
+                continue;
+            double wt = weight(P, a1, q1) * weight(P, a2, q2);
+            const float *t = row + (ptrdiff_t)i * ch;
+            ws += wt;
+            for (int c = 0; c < ch; c++)
+                sum[c] += wt * t[c];
+            if (fabs(q1) <= c1 && fabs(q2) <= c2) {
+                core = true;
+                for (int c = 0; c < ch; c++) {
+                    lo[c] = t[c] < lo[c] ? t[c] : lo[c];
+                    hi[c] = t[c] > hi[c] ? t[c] : hi[c];
+                }
+            }
+        }
+    }
+    if (!(ws > 0) || !core) {
+        wp__filter_bilinear(p, x, y, out);
+        return;
+    }
+    for (int c = 0; c < ch; c++) {
+        double v = sum[c] / ws;
+        out[c] = (float)(v < lo[c] ? lo[c] : (v > hi[c] ? hi[c] : v));
+    }
+}
+
+/* The footprint along the image's axes, the weights Kx(dx)·Ky(dy) (with
+ * ch a constant where it is inlined): per column and per row, then the
+ * reads. */
+static inline void separable(const wp_plane *p, int ch, const prim *P, const axis *ax,
+                             const axis *ay, double x, double y, float *out)
+{
+    enum { MAXN = 64 };
+    int bd = p->border;
+    int i0 = (int)ceil(x - 0.5 - ax->reach), i1 = (int)floor(x - 0.5 + ax->reach);
+    int j0 = (int)ceil(y - 0.5 - ay->reach), j1 = (int)floor(y - 0.5 + ay->reach);
+    i0 = i0 < -bd ? -bd : i0, j0 = j0 < -bd ? -bd : j0;
+    i1 = i1 > p->width + bd - 1 ? p->width + bd - 1 : i1;
+    j1 = j1 > p->height + bd - 1 ? p->height + bd - 1 : j1;
+    i1 = i1 > i0 + MAXN - 1 ? i0 + MAXN - 1 : i1;
+    j1 = j1 > j0 + MAXN - 1 ? j0 + MAXN - 1 : j1;
+    double wx[MAXN], wy[MAXN], sx = 0, sy = 0;
+    bool cx[MAXN], cy[MAXN];
+    for (int i = i0; i <= i1; i++) {
+        double d = i + 0.5 - x;
+        sx += wx[i - i0] = weight(P, ax, d);
+        cx[i - i0] = fabs(d) <= ax->hw + 1;
+    }
+    for (int j = j0; j <= j1; j++) {
+        double d = j + 0.5 - y;
+        sy += wy[j - j0] = weight(P, ay, d);
+        cy[j - j0] = fabs(d) <= ay->hw + 1;
+    }
+    if (!(sx > 0) || !(sy > 0)) {
+        wp__filter_bilinear(p, x, y, out);
+        return;
+    }
+    double acc[WP_MAX_CHANNELS], r[WP_MAX_CHANNELS];
+    float lo[WP_MAX_CHANNELS], hi[WP_MAX_CHANNELS];
+    for (int c = 0; c < ch; c++)
+        acc[c] = 0, lo[c] = INFINITY, hi[c] = -INFINITY;
+    for (int j = j0; j <= j1; j++) {
+        const float *row = p->origin + (ptrdiff_t)j * (ptrdiff_t)p->stride + (ptrdiff_t)i0 * ch;
+        for (int c = 0; c < ch; c++)
+            r[c] = 0;
+        for (int i = 0; i <= i1 - i0; i++) {
+            const float *t = row + (ptrdiff_t)i * ch;
+            for (int c = 0; c < ch; c++)
+                r[c] += wx[i] * t[c];
+            if (cx[i] && cy[j - j0])
+                for (int c = 0; c < ch; c++) {
+                    lo[c] = t[c] < lo[c] ? t[c] : lo[c];
+                    hi[c] = t[c] > hi[c] ? t[c] : hi[c];
+                }
+        }
+        for (int c = 0; c < ch; c++)
+            acc[c] += wy[j - j0] * r[c];
+    }
+    double n = 1 / (sx * sy);
+    for (int c = 0; c < ch; c++) {
+        double v = acc[c] * n;
+        out[c] = (float)(v < lo[c] ? lo[c] : (v > hi[c] ? hi[c] : v));
+    }
+}
+
+/* The walk or the separable weights for ch channels: blended by t, the
+ * share of the walk. */
+static inline void sharp_ch(const wp_plane *p, int ch, const prim *P, const axis *a1,
+                            const axis *a2, const axis *ax, const axis *ay, double t,
+                            double x, double y, double ux, double uy, float *out)
+{
+    if (t < 1)
+        separable(p, ch, P, ax, ay, x, y, out);
+    if (t > 0) {
+        float tmp[WP_MAX_CHANNELS];
+        walk(p, ch, P, a1, a2, x, y, ux, uy, t < 1 ? tmp : out);
+        if (t < 1)
+            for (int c = 0; c < ch; c++)
+                out[c] = (float)((1 - t) * out[c] + t * tmp[c]);
+    }
+}
+
+void wp__ewa_sharp(const wp_plane *p, double x, double y, double major, double minor,
+                   double ux, double uy, float *out)
+{
+    const wp__kernel *k = kernel();
+    prim P;
+    prim_of(k, &P);
+    axis a1, a2, ax, ay;
+    double s1 = major * major, s2 = minor * minor;
+    axis_of(k, major, &a1);
+    axis_of(k, fabs(minor), &a2);
+    /* The footprint's covariance in the image's axes: where it is nearly
+     * diagonal, its diagonal gives the axes' widths and the weights are
+     * separable (exactly so for an aligned or round footprint), which
+     * costs a small part of the walk; the walk takes over, blended, as
+     * the off-diagonal term grows from SEP to 2·SEP texels². */
+    const double SEP = 0.25;
+    double sxy = fabs((s1 - s2) * ux * uy);
+    double t = sxy <= SEP ? 0 : (sxy >= 2 * SEP ? 1 : (sxy - SEP) / SEP);
+    axis_of(k, sqrt(s1 * ux * ux + s2 * uy * uy), &ax);
+    axis_of(k, sqrt(s1 * uy * uy + s2 * ux * ux), &ay);
+    switch (p->channels) {
+    case 1: sharp_ch(p, 1, &P, &a1, &a2, &ax, &ay, t, x, y, ux, uy, out); break;
+    case 3: sharp_ch(p, 3, &P, &a1, &a2, &ax, &ay, t, x, y, ux, uy, out); break;
+    case 4: sharp_ch(p, 4, &P, &a1, &a2, &ax, &ay, t, x, y, ux, uy, out); break;
+    default: sharp_ch(p, p->channels, &P, &a1, &a2, &ax, &ay, t, x, y, ux, uy, out); break;
+    }
+}
