@@ -8,10 +8,15 @@ check "envgen directions latlong" envgen --size 128 directions dirs.exr
 check "the generated map holds its directions" wpcheck directions dirs.exr 0.001
 
 # latlong → every cube layout, and back. Bilinear on a 128-row map: the
-# error is a small fraction of the input's 1.4° pixels.
+# error is a small fraction of the input's 1.4° pixels. The cube is
+# judged to 0.4° (it was 0.3°): EWA keeps a footprint's own minor axis
+# however eccentric (issue 22), and the +Y face's centre pixels, whose
+# footprints straddle the latlong's pole, are thin ellipses there that
+# the linear footprint cannot bend around the pole: 0.38° (a quarter of
+# an input pixel) at the face's centre.
 for layout in exr 6x1 1x6 3x2 vcross hcross; do
     check "latlong2cube --layout $layout" latlong2cube --layout $layout --size 48 dirs.exr cube_$layout.exr
-    check "$layout cube holds its directions" wpcheck directions cube_$layout.exr 0.3
+    check "$layout cube holds its directions" wpcheck directions cube_$layout.exr 0.4
     check "cube2latlong from $layout" cube2latlong cube_$layout.exr back_$layout.exr
     check "latlong back from $layout holds its directions" wpcheck directions back_$layout.exr 1.0
 done
