@@ -54,6 +54,15 @@
  *       that steps at an edge and that the bands miss: a cube face made
  *       10 % brighter moves edge / inside by 2 % and across / beside
  *       thirtyfold (tests/cli/instrument.sh).
+ *       Then the worst pixel (the largest |test − truth| of a channel, in
+ *       linear light), the number of negative values in TEST, and for each
+ *       of the scene's suns the relative error of the flux (Σ value · solid
+ *       angle over the pixels whose centres lie within 1° of the sun, or 4
+ *       pixels where that is more, sum
+ *       of the channels) of TEST against TRUTH: a filter that spreads a
+ *       sun or rings around it keeps its flux in that cap, one that gains
+ *       or loses energy (an anisotropy clamp that lengthens footprints, a
+ *       clamp that cuts negative lobes) does not.
  *   accuracy quantize IN OUT VMAX
  *       OUT = IN / VMAX in [0, 1], written as 16-bit integers (rounded).
  *   accuracy strip OUT N F0 T0 F1 T1 … F5 T5
@@ -188,6 +197,19 @@ static void cube_pixel(const wp_layout *L, int N, const double d[3], int *x, int
     *y = py < 0 ? 0 : py >= N ? N - 1 : py;
 }
 
+/* The solid angle of pixel (x, y): a latlong's exactly, a cube face's
+ * to second order (the gnomonic area element at its centre). */
+static double solid_angle(bool cube, int N, int W, int H, int x, int y)
+{
+    if (cube) {
+        double u = 2 * (x % N + 0.5) / N - 1, v = 2 * (y + 0.5) / N - 1;
+        double r = 1 + u * u + v * v;
+        return (4.0 / ((double)N * N)) / (r * sqrt(r));
+    }
+    double a = M_PI * (0.5 - (double)y / H), b = M_PI * (0.5 - (y + 1.0) / H);
+    return 2 * M_PI / W * (sin(a) - sin(b));
+}
+
 typedef struct cell_info {
     float e[3];    /* tone-mapped test − truth */
     float de;      /* pixels to the nearest cube edge */
@@ -210,8 +232,12 @@ static int compare(const char *kind, const char *tp, const char *sp, double scal
      * an edge, 6 the jumps beside one. */
     double sum[7] = {0};
     long cnt[7] = {0};
-    double se = 0, stm = 0, sun[8][3], sun_r;
+    double se = 0, stm = 0, sun[8][3], sun_r, worst = 0;
+    double flux_t[8] = {0}, flux_s[8] = {0};
+    long negatives = 0;
     int suns = wp_scene_detail_suns(sun, 8, &sun_r);
+    double pitch = cube ? M_PI / 2 / N : M_PI / H;
+    const double in_cap = cos(fmax(M_PI / 180, 4 * pitch));
     const double near_sun = cos(3 * M_PI / 180);
     cell_info *info = calloc((size_t)W * (size_t)H, sizeof *info);
     if (!info)
@@ -222,8 +248,19 @@ static int compare(const char *kind, const char *tp, const char *sp, double scal
             cell_info *ci = &info[(size_t)y * W + x];
             ci->face = -1;
             double ae = 0;
+            int cell0 = cube ? x / N : 0;
+            double d0[3];
+            direction(cube, L, N, W, H, cell0, x + 0.5, y + 0.5, d0);
+            for (int k = 0; k < suns; k++)
+                if (d0[0] * sun[k][0] + d0[1] * sun[k][1] + d0[2] * sun[k][2] > in_cap) {
+                    double om = solid_angle(cube, N, W, H, x, y);
+                    for (int c = 0; c < 3; c++)
+                        flux_t[k] += om * a[c], flux_s[k] += om * b[c] * scale;
+                }
             for (int c = 0; c < 3; c++) {
                 double u = a[c], v = b[c] * scale;
+                worst = fmax(worst, fabs(u - v));
+                negatives += b[c] < 0;
                 se += (u - v) * (u - v);
                 double tu = u / (1 + fabs(u)), tv = v / (1 + fabs(v));
                 stm += (tu - tv) * (tu - tv);
@@ -314,8 +351,12 @@ static int compare(const char *kind, const char *tp, const char *sp, double scal
     for (int k = 0; k < 7; k++)
         mean[k] = cnt[k] ? sum[k] / (double)cnt[k] : -1.0;
     double n = 3.0 * W * H, r = sqrt(se / n), rt = sqrt(stm / n);
-    printf("%.5f %.2f %.5f %.2f %.5f %.5f %.5f %.5f %.5f %.5f %.5f\n", r, -20 * log10(r), rt,
-           -20 * log10(rt), mean[0], mean[1], mean[2], mean[3], mean[4], mean[5], mean[6]);
+    printf("%.5f %.2f %.5f %.2f %.5f %.5f %.5f %.5f %.5f %.5f %.5f %.3f %ld", r, -20 * log10(r),
+           rt, -20 * log10(rt), mean[0], mean[1], mean[2], mean[3], mean[4], mean[5], mean[6],
+           worst, negatives);
+    for (int k = 0; k < suns; k++)
+        printf(" %.4f", flux_t[k] > 0 ? 100 * (flux_s[k] - flux_t[k]) / flux_t[k] : 0.0);
+    printf("\n");
     wp_image_destroy(t);
     wp_image_destroy(s);
     return 0;

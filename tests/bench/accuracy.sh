@@ -37,6 +37,17 @@
 # run (nona: the sum and maximum of its six single-face runs). Prints a
 # Markdown table; redirect it to keep it.
 #
+# The issue-22 columns: "worst" is the largest |error| of a pixel's
+# channel in linear light, "negative" the number of negative values in
+# the output, "sun flux %" each of the scene's five suns' flux error
+# (Σ value · solid angle within 1° of the sun, or 4 output pixels where
+# that is more), in wp_scene_detail_suns' order: +X/+Z edge, the corner
+# +X+Y+Z, the latlong seam, 1.3° from the north pole, the horizon.
+# The four cases the issue names are labelled A (latlong 4096 → cube
+# 1024, about 1:1), B (→ cube 256, 4:1), C (cube 1024 → latlong 2048,
+# mild) and D (→ latlong 512, 8:1); MAGNIFY=0 leaves out the fifth,
+# cube 256 → latlong 2048.
+#
 # FILTERS="ewa bilinear" limits our rows to those filters, and PEERS=0
 # leaves out v360 and nona (to rerun only what a change to our filters
 # can move; the other rows of a committed table stay valid).
@@ -83,16 +94,21 @@ row() { # CASE PROGRAM KIND TRUTH OUTPUT SCALE
     set -- "$1" "$2" $m
     awk -v c="$1" -v p="$2" -v r="$3" -v pl="$4" -v rt="$5" -v pt="$6" \
         -v b="$7" -v i="$8" -v w="$9" -v l="${10}" -v po="${11}" \
-        -v ja="${12}" -v jb="${13}" -v tm="$tm" -v mem="$mem" 'BEGIN {
+        -v ja="${12}" -v jb="${13}" -v worst="${14}" -v neg="${15}" \
+        -v suns="${*:16}" -v tm="$tm" -v mem="$mem" 'BEGIN {
         pole = po < 0 ? "–" : sprintf("%.4f", po)
-        printf "| %s | %s | %.4f | %.2f | %.4f | %.2f | %.4f | %.4f | %.2f | %.2f | %.2f | %s | %.2f | %d |\n",
-               c, p, r, pl, rt, pt, b, i, b / i, ja / jb, w / l, pole, tm, mem }'
+        n = split(suns, f, " ")
+        flux = ""
+        for (k = 1; k <= n; k++)
+            flux = flux (k > 1 ? " " : "") sprintf("%+.2f", f[k])
+        printf "| %s | %s | %.4f | %.2f | %.4f | %.2f | %.4f | %.4f | %.2f | %.2f | %.2f | %s | %.1f | %d | %s | %.2f | %d |\n",
+               c, p, r, pl, rt, pt, b, i, b / i, ja / jb, w / l, pole, worst, neg, flux, tm, mem }'
 }
 
 ours() { # CASE TOOL KIND TRUTH INPUT SUPERSAMPLE ARGS...
     local c=$1 tool=$2 kind=$3 truth=$4 in=$5 n=$6 f
     shift 6
-    for f in ${FILTERS:-nearest bilinear bicubic supersample ewa}; do
+    for f in ${FILTERS:-nearest bilinear bicubic lanczos lanczos3 spline16 spline36 spline64 supersample ewa}; do
         local extra=() name=$f
         [ $f = supersample ] && extra=(--supersample "$n") name="$f $n"
         run o.exr "$T/$tool" --quiet --colorspace-in raw --type float \
@@ -143,13 +159,14 @@ PTO
 
 echo "Scene: envgen detail; inputs 16-bit (linear / $VMAX); $(nproc) cores; one run each."
 echo
-echo "| case | program | RMSE | PSNR dB | RMSE tm | PSNR tm dB | edge | inside | edge / inside | jump across / beside | wrap / like | poles | wall s | peak MiB |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| case | program | RMSE | PSNR dB | RMSE tm | PSNR tm dB | edge | inside | edge / inside | jump across / beside | wrap / like | poles | worst | negative | sun flux % | wall s | peak MiB |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 # The 4:1 cases first: they hold the targets.
 for n in 256 1024; do
     truth=truth_c$n.exr
     [ $n = 1024 ] && truth=in_c1024.exr
     c="latlong 4096×2048 → cube $n"
+    [ $n = 1024 ] && c="A: $c" || c="B: $c"
     ss=4
     [ $n = 256 ] && ss=16
     ours "$c" latlong2cube cube $truth in_ll.png $ss --size $n
@@ -161,7 +178,9 @@ for s in 1024 256; do
         [ $s = 256 ] && [ $h = 256 ] && continue
         w=$((2 * h))
         c="cube $s → latlong $w×$h"
-        [ $s = 256 ] && c="$c (magnification)"
+        [ $s = 256 ] && { [ "${MAGNIFY:-1}" = 0 ] && continue; c="$c (magnification)"; }
+        [ $s = 1024 ] && [ $h = 1024 ] && c="C: $c"
+        [ $s = 1024 ] && [ $h = 256 ] && c="D: $c"
         truth=truth_l$w.exr
         ss=4
         [ $s = 1024 ] && [ $h = 256 ] && ss=16
