@@ -924,6 +924,8 @@ static void sun_flux(void)
         {0, 30, 1.5, 512, 256, 0.008},
         {88, 40, 0.6, 1024, 256, 0.002}, /* 2048 × 1024 → 256: the pole */
         {88, 40, 0.6, 512, 512, 0.005},
+        {88, 40, 0.6, 1024, 128, 0.005},   /* 4:1 */
+        {88.7, 40, 0.25, 1024, 128, 0.006}, /* the detail scene's polar sun */
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
         sun_field sf;
