@@ -206,18 +206,21 @@ static inline void separable(const wp_plane *p, int ch, const prim *P, const axi
     i1 = i1 > i0 + MAXN - 1 ? i0 + MAXN - 1 : i1;
     j1 = j1 > j0 + MAXN - 1 ? j0 + MAXN - 1 : j1;
     double wx[MAXN], wy[MAXN], sx = 0, sy = 0;
-    bool cx[MAXN], cy[MAXN];
+    /* The central texels, |d| ≤ w/2 + 1 along each axis: a block. */
+    int ci0 = i1 + 1, ci1 = i0 - 1, cj0 = j1 + 1, cj1 = j0 - 1;
     for (int i = i0; i <= i1; i++) {
         double d = i + 0.5 - x;
         sx += wx[i - i0] = weight(P, ax, d);
-        cx[i - i0] = fabs(d) <= ax->hw + 1;
+        if (fabs(d) <= ax->hw + 1)
+            ci0 = i < ci0 ? i : ci0, ci1 = i;
     }
     for (int j = j0; j <= j1; j++) {
         double d = j + 0.5 - y;
         sy += wy[j - j0] = weight(P, ay, d);
-        cy[j - j0] = fabs(d) <= ay->hw + 1;
+        if (fabs(d) <= ay->hw + 1)
+            cj0 = j < cj0 ? j : cj0, cj1 = j;
     }
-    if (!(sx > 0) || !(sy > 0)) {
+    if (!(sx > 0) || !(sy > 0) || ci1 < ci0 || cj1 < cj0) {
         wp__filter_bilinear(p, x, y, out);
         return;
     }
@@ -229,18 +232,19 @@ static inline void separable(const wp_plane *p, int ch, const prim *P, const axi
         const float *row = p->origin + (ptrdiff_t)j * (ptrdiff_t)p->stride + (ptrdiff_t)i0 * ch;
         for (int c = 0; c < ch; c++)
             r[c] = 0;
-        for (int i = 0; i <= i1 - i0; i++) {
-            const float *t = row + (ptrdiff_t)i * ch;
+        for (int i = 0; i <= i1 - i0; i++)
             for (int c = 0; c < ch; c++)
-                r[c] += wx[i] * t[c];
-            if (cx[i] && cy[j - j0])
-                for (int c = 0; c < ch; c++) {
-                    lo[c] = t[c] < lo[c] ? t[c] : lo[c];
-                    hi[c] = t[c] > hi[c] ? t[c] : hi[c];
-                }
-        }
+                r[c] += wx[i] * row[(ptrdiff_t)i * ch + c];
         for (int c = 0; c < ch; c++)
             acc[c] += wy[j - j0] * r[c];
+    }
+    for (int j = cj0; j <= cj1; j++) {
+        const float *t = p->origin + (ptrdiff_t)j * (ptrdiff_t)p->stride + (ptrdiff_t)ci0 * ch;
+        for (int i = 0; i <= ci1 - ci0; i++, t += ch)
+            for (int c = 0; c < ch; c++) {
+                lo[c] = t[c] < lo[c] ? t[c] : lo[c];
+                hi[c] = t[c] > hi[c] ? t[c] : hi[c];
+            }
     }
     double n = 1 / (sx * sy);
     for (int c = 0; c < ch; c++) {
