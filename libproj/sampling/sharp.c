@@ -22,9 +22,10 @@
  * a piecewise quartic, so box(w) ∗ k is a difference of it. The footprint
  * is an ellipse's axes rather than the image's (a cylindrical filter in
  * the sense of Heckbert's EWA: any orientation, any eccentricity), with
- * the weights normalised by their sum so that constants stay constant
- * and a linear ramp stays a ramp (k reproduces both, and the weights are
- * symmetric about the centre).
+ * the weights normalised by their sum so that constants stay constant;
+ * linear ramps too where the axes are the image's (k reproduces them),
+ * and turned off them within a few hundredths of a texel's step
+ * (test_ewa's kernels()).
  *
  * Ringing. k's negative lobes ring beside a step, and around an HDR sun
  * a ring goes far below the sky, even below zero. The result is clamped
@@ -35,12 +36,16 @@
  * on a non-negative input, and a sun's flux moves by no more than the
  * rings the clamp cuts off (tests/test_ewa.c measures a small sun's).
  *
- * Cost. Where both axes are at most a texel the weights are separable
- * along the image's axes (the box has no width, so any axes are the
- * ellipse's): 2R + 2R kernel values and (2R)² reads, R = k's radius.
- * Otherwise the support, w/2 + R along each axis, is walked over its
- * bounding box in texels; a texel costs two piecewise-cubic or four
- * piecewise-quartic evaluations. ewa.c uses it only while σ₂ < 3
+ * Cost. Where the footprint's covariance in the image's axes is nearly
+ * diagonal (its off-diagonal term under ¼ texel², the walk blended in up
+ * to ½) the weights are taken separable along the image's axes, with
+ * the diagonal's widths: exact for an aligned or a round footprint
+ * (at σ ≤ 1 any axes are the ellipse's, the box having no width), about
+ * a third of the walk's cost, and at 1:1 no worse (35.19 dB against the
+ * walk's 35.02 on latlong 4096 → cube 1024). Otherwise the support,
+ * w/2 + R along each axis (R = k's radius), is walked row by row over
+ * the two strips' intersection; a texel costs two piecewise-cubic or
+ * four piecewise-quartic evaluations. ewa.c uses it only while σ₂ < 3
  * and σ₁ < 32 (blended into the box-share result over the last texel of
  * each range, so that the result is continuous), always at level 0.
  * Reads are clamped to the plane's border; a footprint that reaches
