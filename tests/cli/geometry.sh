@@ -7,6 +7,17 @@
 check "envgen directions latlong" envgen --size 128 directions dirs.exr
 check "the generated map holds its directions" wpcheck directions dirs.exr 0.001
 
+# The interpolating kernels by name (v360's and nona's): the splines
+# reproduce linear functions, so a direction map stays within 0.001°
+# (measured 0.0008°); Lanczos's weights are not a partition of unity
+# (0.06°, 0.04°).
+for f in lanczos:0.1 lanczos3:0.1 spline16:0.005 spline36:0.005 spline64:0.005; do
+    tol=${f#*:} f=${f%:*}
+    check "latlong2cube --filter $f" latlong2cube --filter $f --size 48 dirs.exr k_$f.exr
+    check "the $f cube holds its directions" wpcheck directions k_$f.exr $tol
+done
+expect_status 64 "an unknown --filter is a usage error" latlong2cube --filter sinc9 dirs.exr x.exr
+
 # latlong → every cube layout, and back. Bilinear on a 128-row map: the
 # error is a small fraction of the input's 1.4° pixels. The cube is
 # judged to 0.4° (it was 0.3°): EWA keeps a footprint's own minor axis
