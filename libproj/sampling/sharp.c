@@ -279,6 +279,11 @@ void wp__ewa_sharp(const wp_plane *p, double x, double y, double major, double m
                    double ux, double uy, float *out)
 {
     const wp__kernel *k = kernel();
+    /* A position beyond the padded area is clamped to it (as ewa.c's
+     * plan does), so that no texel index overflows. */
+    double bd = p->border;
+    x = x < -bd ? -bd : (x > p->width + bd ? p->width + bd : x);
+    y = y < -bd ? -bd : (y > p->height + bd ? p->height + bd : y);
     prim P;
     prim_of(k, &P);
     axis a1, a2, ax, ay;
