@@ -61,9 +61,8 @@ static int info(const char *path)
     return 0;
 }
 
-static int diff(int argc, char **argv)
+static int diff_images(int argc, char **argv, const wp_image *a, const wp_image *b)
 {
-    wp_image *a = load(argv[2]), *b = load(argv[3]);
     bool logd = !strcmp(argv[1], "logdiff");
     if (logd && a->width == b->width && a->height == b->height) {
         int ch = a->channels < b->channels ? a->channels : b->channels;
@@ -103,6 +102,15 @@ static int diff(int argc, char **argv)
     double rmse = sqrt(se / (double)n);
     printf("rmse %.6g max %.6g psnr %.2f\n", rmse, mx, rmse > 0 ? -20 * log10(rmse) : 999.0);
     int bad = (argc > 4 && rmse > atof(argv[4])) || (argc > 5 && mx > atof(argv[5]));
+    return bad;
+}
+
+static int diff(int argc, char **argv)
+{
+    wp_image *a = load(argv[2]), *b = load(argv[3]);
+    int bad = diff_images(argc, argv, a, b);
+    wp_image_destroy(a);
+    wp_image_destroy(b);
     return bad;
 }
 

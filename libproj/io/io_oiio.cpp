@@ -41,12 +41,14 @@
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
+#include <OpenImageIO/thread.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <string>
@@ -724,9 +726,23 @@ bool api_holds_alpha(const char *what)
 const wp__oiio_api table = {WP__OIIO_ABI, api_read, api_encode, api_mipmap,
                             api_output_type, api_holds_alpha};
 
+/* OpenImageIO's thread pool (its writers use it) is otherwise torn down
+ * by static destructors at exit, its threads ending while
+ * LeakSanitizer's end-of-run check stops the world (whose tracer then
+ * crashes, a quarter of the runs): join them in an exit handler, which
+ * runs before that check. */
+void join_pool()
+{
+    OIIO::default_thread_pool()->resize(0);
+}
+
 } // namespace
 
 extern "C" __attribute__((visibility("default"))) const wp__oiio_api *wp__oiio_module(void)
 {
+    /* The pool made first, so that its destructor is registered before
+     * (and runs after) the handler. */
+    static const bool registered = OIIO::default_thread_pool() && std::atexit(join_pool) == 0;
+    (void)registered;
     return &table;
 }

@@ -189,11 +189,13 @@ expect_status 64 "--size beyond the limit (envgen)" envgen --size 50000x50000 sk
 expect_status 64 "bad --max-pixels" latlong2cube --max-pixels -3 sky.exr o.exr
 check "no output after refused sizes" test ! -e o.exr
 
-# Outputs: a directory or a device is refused; a failed run leaves an
+# Outputs: a directory is refused, a character device written to (as a
+# shell redirection would), never replaced; a failed run leaves an
 # existing output byte-identical; signals remove the temporary file.
 mkdir -p adir
 expect_status 73 "output names a directory" latlong2cube sky.exr adir
-expect_status 73 "output names a device" latlong2cube sky.exr /dev/null
+check "output names a device: written to" latlong2cube sky.exr /dev/null
+check "output names a device: still a device" test -c /dev/null
 cp sky_cube.exr keep.exr
 expect_status 65 "failed run over an existing file" latlong2cube cut/sky_cut60.exr keep.exr
 check "existing output byte-identical" cmp keep.exr sky_cube.exr
