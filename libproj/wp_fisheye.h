@@ -206,8 +206,9 @@ typedef struct wp_sun_obs {
 /* Fits the camera to m sun observations from frames of width × height:
  * the polynomial lens of `degree` (1 … 5) coefficients, its centre, north
  * and tilt (pitch, roll as --rotate 0,PITCH,ROLL corrects it), starting
- * from *lens (centre, north, tilt, and its coefficients or, without, the
- * equidistant law of its radius and field); *lens gets the fit and
+ * from *lens (centre, north (NaN: unknown, searched), tilt, and its
+ * coefficients or, without, the equidistant law of its radius and
+ * field); *lens gets the fit and
  * residual[i] (when not NULL) frame i's error in degrees. */
 wp_status wp_sun_calibrate(const wp_sun_obs *obs, int m, int width, int height, int degree,
                            wp_lens *lens, double *residual, wp_error *err);

@@ -307,8 +307,27 @@ static int pixel(char **argv)
     return 0;
 }
 
+/* wpcheck sun YYYYMMDDhhmmss LAT LON: the sun's zenith angle and azimuth
+ * (degrees, SPA) at that UTC time and site. */
+static int sun(char **argv)
+{
+    wp_sun_time t = {0, 0, 0, 0, 0, 0, 0, 0, 69};
+    double lat = atof(argv[3]), lon = atof(argv[4]), z, a;
+    if (sscanf(argv[2], "%4d%2d%2d%2d%2d%2lf", &t.year, &t.month, &t.day, &t.hour, &t.minute,
+               &t.second) != 6)
+        return 2;
+    wp_site site = {lat, lon, 0, 1010, 10};
+    wp_error err;
+    if (wp_sun_position(&t, &site, &z, &a, &err) != WP_OK)
+        return 2;
+    printf("%.6f %.6f\n", z, a);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc >= 5 && !strcmp(argv[1], "sun"))
+        return sun(argv);
     if (argc >= 5 && !strcmp(argv[1], "pixel"))
         return pixel(argv);
     if (argc >= 3 && !strcmp(argv[1], "info"))
@@ -325,6 +344,6 @@ int main(int argc, char **argv)
         return spheremean(argv[2]);
     if (argc >= 4 && !strcmp(argv[1], "halve"))
         return halve(argc, argv);
-    fprintf(stderr, "usage: wpcheck info|diff|directions|stats|seam|spheremean|halve FILE ...\n");
+    fprintf(stderr, "usage: wpcheck info|diff|directions|stats|seam|spheremean|halve FILE ... | sun TIME LAT LON\n");
     return 2;
 }

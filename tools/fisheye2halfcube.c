@@ -38,7 +38,10 @@ enum {
     OPT_CALIBRATION,
     OPT_CALIB_SCALE,
     OPT_WRITE_LENS,
-    OPT_CIRCLE_PER_FRAME
+    OPT_CIRCLE_PER_FRAME,
+    OPT_SITE,
+    OPT_TIME_PATTERN,
+    OPT_SUN_CALIBRATE
 };
 
 typedef enum { GROUND_ALPHA, GROUND_BLACK, GROUND_COLOUR, GROUND_MIRROR } ground_mode;
@@ -60,6 +63,9 @@ typedef struct options {
     bool fitted;
     bool circle_per_frame;
     int batch_frames;         /* > 0: the circle is the batch's median */
+    bool site_given, sun_calibrate;
+    wp_site site;
+    const char *time_pattern;
 } options;
 
 static options opt = {.lens = &wp_proj_equidistant, .f = {.fov = 180}};
@@ -113,6 +119,16 @@ static const cli_option own[] = {
     {OPT_CIRCLE_PER_FRAME, "circle-per-frame", 0, NULL,
      "batch: each frame's own image circle (default: one fixed camera, the "
      "median of the frames' circles for all)"},
+    {OPT_SITE, "site", 0, "LAT,LON[,ELEV]",
+     "the camera's site for --sun-calibrate: latitude and longitude in degrees "
+     "(north, east positive), elevation in metres"},
+    {OPT_TIME_PATTERN, "time-pattern", 0, "PATTERN",
+     "each frame's UTC time from its file name: %Y %m %d %H %M %S among literal "
+     "characters, found anywhere in the name (e.g. image_%Y%m%d%H%M%S)"},
+    {OPT_SUN_CALIBRATE, "sun-calibrate", 0, NULL,
+     "batch: fit the camera (polynomial lens, centre, north, tilt) to the sun found "
+     "in each frame at its true position (NREL's SPA), report each frame's "
+     "residual, and convert with it"},
     {OPT_WRITE_LENS, "write-lens", 0, "FILE",
      "save the lens used (fitted, found or given) as a lens file"},
     {0, NULL, 0, NULL, NULL},
@@ -165,6 +181,18 @@ static bool handle(void *ctx, int id, const char *v)
     case OPT_LENS_FILE: opt.lens_file = v; return true;
     case OPT_WRITE_LENS: opt.write_lens = v; return true;
     case OPT_CIRCLE_PER_FRAME: opt.circle_per_frame = true; return true;
+    case OPT_SUN_CALIBRATE: opt.sun_calibrate = true; return true;
+    case OPT_TIME_PATTERN: opt.time_pattern = v; return true;
+    case OPT_SITE: {
+        int k = sscanf(v, "%lf,%lf,%lf%c", &opt.site.latitude, &opt.site.longitude,
+                       &opt.site.elevation, &tail);
+        if ((k != 2 && k != 3) || !(fabs(opt.site.latitude) <= 90) ||
+            !(fabs(opt.site.longitude) <= 180) || !isfinite(opt.site.elevation))
+            cli_usage_error("--site: '%s' is not LAT,LON[,ELEV] (degrees, metres)", v);
+        opt.site.temperature = NAN;
+        opt.site_given = true;
+        return true;
+    }
     case OPT_CALIBRATION: {
         static char buf[8192];
         snprintf(buf, sizeof buf, "%s", v);
@@ -442,6 +470,8 @@ typedef struct job {
     char report[512];
     wp_circle circle; /* its own, in the first pass */
     bool tagged;      /* a worldproj fisheye: no circle to find */
+    bool sun;         /* --sun-calibrate: its sun was found at sx, sy */
+    double sx, sy;
 } job;
 
 typedef struct batch {
@@ -463,8 +493,13 @@ static void find_own(job *j)
     if (j->status == WP_OK) {
         const char *mp = wp_meta_get(&in[0]->meta, "worldproj:projection");
         j->tagged = mp && wp_proj_find(mp) && wp_fisheye_is(wp_proj_find(mp));
-        if (!j->tagged)
+        if (!j->tagged && !(opt.center_given && opt.f.radius > 0))
             j->status = wp_fisheye_find_circle(in[0], &j->circle, &j->err);
+        else if (!j->tagged)
+            j->circle = (wp_circle){opt.f.cx, opt.f.cy, opt.f.radius, 0, 1, 1};
+        wp_error e;
+        if (opt.sun_calibrate && j->status == WP_OK && !j->tagged)
+            j->sun = wp_sun_find(in[0], &j->circle, &j->sx, &j->sy, &e) == WP_OK;
     }
     for (int i = 0; i < n; i++)
         wp_image_destroy(in[i]);
@@ -674,6 +709,117 @@ static void batch_circle(batch *b, int workers)
                 cli_progname, k, n, med[0], med[1], med[2]);
 }
 
+/* A UTC time from a file name by the pattern: %Y (4 digits), %m %d %H %M
+ * %S (2 each) among literal characters, at the first place it matches. */
+static bool name_time(const char *path, const char *pat, wp_sun_time *t)
+{
+    const char *base = strrchr(path, '/') ? strrchr(path, '/') + 1 : path;
+    for (const char *start = base; *start; start++) {
+        int v[6] = {0, 1, 1, 0, 0, 0};
+        const char *p = pat, *q = start;
+        bool ok = true;
+        for (; *p && ok; p++) {
+            if (*p != '%') {
+                ok = *q++ == *p;
+                continue;
+            }
+            const char *f = strchr("YmdHMS", *++p);
+            if (!*p || !f) {
+                ok = false;
+                break;
+            }
+            int digits = *p == 'Y' ? 4 : 2, x = 0;
+            for (int k = 0; k < digits && ok; k++, q++) {
+                ok = *q >= '0' && *q <= '9';
+                x = 10 * x + (*q - '0');
+            }
+            v[f - "YmdHMS"] = x;
+        }
+        if (ok) {
+            *t = (wp_sun_time){v[0], v[1], v[2], v[3], v[4], v[5], 0, 0, 69};
+            return true;
+        }
+    }
+    return false;
+}
+
+/* The camera from the frames' suns: each frame's sun (found in the first
+ * pass) against SPA's position at its time; the fit replaces the lens,
+ * and each frame's residual is reported. */
+static void sun_calibrate(batch *b)
+{
+    int n = b->count, m = 0;
+    wp_sun_obs *obs = calloc((size_t)n, sizeof *obs);
+    int *of = calloc((size_t)n, sizeof *of);
+    double *res = calloc((size_t)n, sizeof *res);
+    wp_error err = {0};
+    for (int i = 0; i < n; i++) {
+        job *j = &b->jobs[i];
+        wp_sun_time t;
+        double z, a;
+        if (!j->sun || !name_time(j->in, opt.time_pattern, &t) ||
+            wp_sun_position(&t, &opt.site, &z, &a, &err) != WP_OK || z > 89) {
+            if (opt.verbose)
+                fprintf(stderr, "%s: %s: no sun, or no time in its name, or the sun is "
+                        "down: not used for the fit\n", cli_progname, j->in);
+            continue;
+        }
+        obs[m] = (wp_sun_obs){j->sx, j->sy, z, a};
+        of[m++] = i;
+    }
+    wp_lens l;
+    wp_lens_init(&l);
+    if (opt.center_given && opt.f.radius > 0) {
+        l.f = opt.f;
+    } else {
+        l.f.cx = opt.f.cx, l.f.cy = opt.f.cy, l.f.radius = opt.f.radius;
+        l.f.fov = opt.fov_given ? opt.f.fov : 180;
+    }
+    l.f.north = opt.north_given ? opt.f.north : NAN;
+    memcpy(l.tilt, opt.tilt, sizeof l.tilt);
+    if (!(l.f.radius > 0)) {
+        fprintf(stderr, "%s: --sun-calibrate: no image circle to start from (give "
+                "--center and --radius)\n", cli_progname);
+        exit(65);
+    }
+    /* Frames are of one size: the first one's. */
+    int w = 0, h = 0;
+    {
+        wp_image *in[6] = {0};
+        int cnt = 0;
+        if (m > 0 && cli_read(&O, colour_cfg, b->jobs[of[0]].in, in, &cnt, &err) == WP_OK)
+            w = in[0]->width, h = in[0]->height;
+        for (int k = 0; k < cnt; k++)
+            wp_image_destroy(in[k]);
+    }
+    if (m == 0 || w == 0 || wp_sun_calibrate(obs, m, w, h, 3, &l, res, &err) != WP_OK) {
+        fprintf(stderr, "%s: --sun-calibrate: %s\n", cli_progname,
+                m ? err.msg : "no frame has a sun at a known time");
+        exit(65);
+    }
+    for (int k = 0; k < m; k++)
+        if (!O.quiet || opt.verbose)
+            fprintf(stderr, "%s: %s: sun at (%.2f, %.2f), true zenith %.3f° azimuth %.3f°: "
+                    "residual %.4f°\n", cli_progname, b->jobs[of[k]].in, obs[k].x, obs[k].y,
+                    obs[k].zenith, obs[k].azimuth, res[k]);
+    if (!O.quiet || opt.verbose)
+        fprintf(stderr, "%s: camera from %d suns: centre (%.2f, %.2f), north %.2f°, tilt "
+                "%.2f°, %.2f°, polynomial %g, %g, %g\n", cli_progname, m, l.f.cx, l.f.cy,
+                l.f.north, l.tilt[0], l.tilt[1], l.f.coef[0], l.f.coef[1], l.f.coef[2]);
+    opt.lens = l.cls;
+    opt.f = l.f;
+    opt.lens_given = opt.center_given = true;
+    memcpy(opt.tilt, l.tilt, sizeof opt.tilt);
+    if (!O.rotated) {
+        wp_rotation_from_ypr(O.rotation, 0, l.tilt[0], l.tilt[1]);
+        O.rotated = true;
+    }
+    opt.batch_frames = 0;
+    free(obs);
+    free(of);
+    free(res);
+}
+
 static int run_batch(void)
 {
     char **ins;
@@ -712,9 +858,12 @@ static int run_batch(void)
     b.threads_each = total / workers > 0 ? total / workers : 1;
     pthread_mutex_init(&b.lock, NULL);
     pthread_cond_init(&b.changed, NULL);
-    if (n > 1 && !opt.circle_per_frame && !opt.center_given && !(opt.f.radius > 0) &&
-        opt.f.ncoef == 0)
+    if (opt.sun_calibrate ||
+        (n > 1 && !opt.circle_per_frame && !opt.center_given && !(opt.f.radius > 0) &&
+         opt.f.ncoef == 0))
         batch_circle(&b, workers);
+    if (opt.sun_calibrate)
+        sun_calibrate(&b);
     run_workers(&b, workers);
     int failed = 0, code = 0;
     for (int i = 0; i < n; i++) {
@@ -831,6 +980,8 @@ static void write_lens(const wp_lens *l)
 int main(int argc, char **argv)
 {
     cli_parse(&tool, argc, argv, &O);
+    if (opt.sun_calibrate && (!opt.site_given || !opt.time_pattern || !opt.output))
+        cli_usage_error("--sun-calibrate needs --site, --time-pattern and a batch (-o)");
     if (opt.lens_file && opt.calibration[0])
         cli_usage_error("--lens-file and --calibration both give the lens: choose one");
     if (opt.lens_file)

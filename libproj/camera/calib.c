@@ -15,6 +15,7 @@
  * error of a lens against the maps is the angle between the direction the
  * maps give a pixel's centre and the one the lens gives it.
  */
+#include "camera/solve.h"
 #include "wp_fisheye.h"
 
 #include <math.h>
@@ -36,37 +37,34 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-/* Solves the n × n system A x = b (Gaussian elimination, partial
- * pivoting); false when singular. A and b are destroyed. */
-static bool solve(int n, double A[6][6], double b[6], double x[6])
+bool wp__solve(int n, double *A, double *b)
 {
     for (int i = 0; i < n; i++) {
         int p = i;
         for (int k = i + 1; k < n; k++)
-            if (fabs(A[k][i]) > fabs(A[p][i]))
+            if (fabs(A[k * n + i]) > fabs(A[p * n + i]))
                 p = k;
-        if (!(fabs(A[p][i]) > 1e-300))
+        if (!(fabs(A[p * n + i]) > 1e-300))
             return false;
         for (int j = 0; j < n; j++) {
-            double t = A[i][j];
-            A[i][j] = A[p][j];
-            A[p][j] = t;
+            double t = A[i * n + j];
+            A[i * n + j] = A[p * n + j];
+            A[p * n + j] = t;
         }
         double t = b[i];
         b[i] = b[p];
         b[p] = t;
         for (int k = i + 1; k < n; k++) {
-            double f = A[k][i] / A[i][i];
+            double f = A[k * n + i] / A[i * n + i];
             for (int j = i; j < n; j++)
-                A[k][j] -= f * A[i][j];
+                A[k * n + j] -= f * A[i * n + j];
             b[k] -= f * b[i];
         }
     }
     for (int i = n - 1; i >= 0; i--) {
-        double s = b[i];
         for (int j = i + 1; j < n; j++)
-            s -= A[i][j] * x[j];
-        x[i] = s / A[i][i];
+            b[i] -= A[i * n + j] * b[j];
+        b[i] /= A[i * n + i];
     }
     return true;
 }
@@ -75,19 +73,20 @@ static bool solve(int n, double A[6][6], double b[6], double x[6])
  * squared residuals in pixels (INFINITY when singular). */
 static double fit_poly(const sample *s, size_t m, double cx, double cy, int n, double c[6])
 {
-    double A[6][6] = {{0}}, b[6] = {0};
+    double A[36] = {0}, b[6] = {0};
     for (size_t i = 0; i < m; i++) {
         double rho = hypot(s[i].x - cx, s[i].y - cy), v[6], t = s[i].th;
         for (int k = 0; k < n; k++, t *= s[i].th)
             v[k] = t;
         for (int r = 0; r < n; r++) {
             for (int k = 0; k < n; k++)
-                A[r][k] += v[r] * v[k];
+                A[r * n + k] += v[r] * v[k];
             b[r] += v[r] * rho;
         }
     }
-    if (!solve(n, A, b, c))
+    if (!wp__solve(n, A, b))
         return INFINITY;
+    memcpy(c, b, (size_t)n * sizeof *b);
     double e = 0;
     for (size_t i = 0; i < m; i++) {
         double rho = hypot(s[i].x - cx, s[i].y - cy), g = 0;

@@ -17,6 +17,7 @@
  * zenith angles it crosses, and the fit is only as good beyond them as
  * the starting lens; frames from different seasons widen the range.
  */
+#include "camera/solve.h"
 #include "wp_fisheye.h"
 
 #include <math.h>
@@ -72,14 +73,15 @@ static void sun_dir(double zen, double az, double d[3])
 
 enum { FIXED = 5 }; /* cx, cy, north, pitch, roll; then c1 … cn */
 
-/* The lens of parameter vector v. */
-static bool bind(const double *v, int n, int w, int h, wp_proj *p, double R[3][3])
+/* The lens of parameter vector v, its field `fov` or, where the
+ * polynomial stops growing before, less. */
+static bool bind(const double *v, int n, double fov, int w, int h, wp_proj *p,
+                 double R[3][3])
 {
-    wp_fisheye f = {.cx = v[0], .cy = v[1], .north = v[2], .fov = 360, .ncoef = n};
+    wp_fisheye f = {.cx = v[0], .cy = v[1], .north = v[2], .ncoef = n};
     memcpy(f.coef, v + FIXED, (size_t)n * sizeof *v);
     wp_error e;
-    /* The field: as far as the polynomial grows, up to 200°. */
-    for (f.fov = 200; f.fov > 20; f.fov -= 10)
+    for (f.fov = fov; f.fov > 20; f.fov -= 10)
         if (wp_proj_init(p, &wp_proj_polynomial, w, h, &e) == WP_OK &&
             wp_fisheye_set(p, &f, &e) == WP_OK)
             break;
@@ -95,7 +97,7 @@ static bool residuals(const wp_sun_obs *o, int m, const double *v, int n, int w,
 {
     wp_proj p;
     double R[3][3];
-    if (!bind(v, n, w, h, &p, R))
+    if (!bind(v, n, 200, w, h, &p, R))
         return false;
     for (int i = 0; i < m; i++) {
         double d[3], c[3], x, y;
@@ -111,38 +113,6 @@ static bool residuals(const wp_sun_obs *o, int m, const double *v, int n, int w,
     return true;
 }
 
-static bool solve(int n, double *A, double *b)
-{
-    for (int i = 0; i < n; i++) {
-        int p = i;
-        for (int k = i + 1; k < n; k++)
-            if (fabs(A[k * n + i]) > fabs(A[p * n + i]))
-                p = k;
-        if (!(fabs(A[p * n + i]) > 1e-300))
-            return false;
-        for (int j = 0; j < n; j++) {
-            double t = A[i * n + j];
-            A[i * n + j] = A[p * n + j];
-            A[p * n + j] = t;
-        }
-        double t = b[i];
-        b[i] = b[p];
-        b[p] = t;
-        for (int k = i + 1; k < n; k++) {
-            double f = A[k * n + i] / A[i * n + i];
-            for (int j = i; j < n; j++)
-                A[k * n + j] -= f * A[i * n + j];
-            b[k] -= f * b[i];
-        }
-    }
-    for (int i = n - 1; i >= 0; i--) {
-        for (int j = i + 1; j < n; j++)
-            b[i] -= A[i * n + j] * b[j];
-        b[i] /= A[i * n + i];
-    }
-    return true;
-}
-
 wp_status wp_sun_calibrate(const wp_sun_obs *obs, int m, int width, int height, int degree,
                            wp_lens *lens, double *residual, wp_error *err)
 {
@@ -152,6 +122,7 @@ wp_status wp_sun_calibrate(const wp_sun_obs *obs, int m, int width, int height, 
                             "%d sun positions are too few for a lens of degree %d (at least "
                             "%d)", m, degree, (np + 1) / 2 + 1);
     double v[FIXED + 5] = {lens->f.cx, lens->f.cy, lens->f.north, lens->tilt[0], lens->tilt[1]};
+    double fov = lens->f.fov > 0 ? lens->f.fov : 180;
     if (lens->f.ncoef >= 1) {
         for (int k = 0; k < n; k++)
             v[FIXED + k] = k < lens->f.ncoef ? lens->f.coef[k] : 0;
@@ -164,6 +135,21 @@ wp_status wp_sun_calibrate(const wp_sun_obs *obs, int m, int width, int height, 
     if (!r || !J) {
         st = wp_error_set(err, WP_ERR_INTERNAL, "out of memory fitting the sun");
         goto done;
+    }
+    if (!isfinite(v[2])) {
+        /* North unknown: the best of every 5°, as a start. */
+        double best = INFINITY, north = 0;
+        for (int k = 0; k < 72; k++) {
+            v[2] = 5.0 * k;
+            double c = 0;
+            if (!residuals(obs, m, v, n, width, height, r))
+                continue;
+            for (int i = 0; i < 2 * m; i++)
+                c += r[i] * r[i];
+            if (c < best)
+                best = c, north = v[2];
+        }
+        v[2] = north;
     }
     if (!residuals(obs, m, v, n, width, height, r)) {
         st = wp_error_set(err, WP_ERR_DATA,
@@ -204,7 +190,7 @@ wp_status wp_sun_calibrate(const wp_sun_obs *obs, int m, int width, int height, 
                 A[a * np + a] *= 1 + lambda;
             }
             double trial[FIXED + 5];
-            if (!solve(np, A, g))
+            if (!wp__solve(np, A, g))
                 break;
             for (int a = 0; a < np; a++)
                 trial[a] = v[a] + g[a];
@@ -230,7 +216,7 @@ wp_status wp_sun_calibrate(const wp_sun_obs *obs, int m, int width, int height, 
     }
     wp_proj p;
     double R[3][3];
-    bind(v, n, width, height, &p, R);
+    bind(v, n, fov, width, height, &p, R);
     /* Each frame's residual: the angle between the sun's true direction
      * and the direction the fitted camera gives its pixel. */
     for (int i = 0; i < m && residual; i++) {

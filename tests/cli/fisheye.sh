@@ -77,6 +77,25 @@ if command -v oiiotool >/dev/null 2>&1; then
     check "…the hidden frame with the camera's circle" sh -c 'fisheye2halfcube --center 230,140 --radius 100 fixed/c.png fixed_c.exr && wpcheck diff fixed_out/c.exr fixed_c.exr 0.03'
     checks=$((checks + 1))
     if fisheye2halfcube -q --circle-per-frame -o fixed_own/ fixed 2>/dev/null; then fail "--circle-per-frame: the hidden frame converts"; fi
+    # Self-calibration from the sun: a day of envgen skies (equidistant,
+    # 384 px, north up) with the sun at SPA's positions for Brétigny on
+    # 2025-07-06 from 06:00 to 18:00 UTC, named by their UTC times, the
+    # lens tags removed.
+    mkdir -p sunf
+    for h in 06 07 08 10 12 14 16 17 18; do
+        read -r z a <<EOF_SUN
+$(wpcheck sun 20250706${h}0000 48.600518 2.346795)
+EOF_SUN
+        el=$(awk "BEGIN{print 90 - $z}")
+        envgen --projection equidistant --size 384 --sun "$a,$el" --sun-radius 1.5 sky sun_t.exr &&
+            oiiotool sun_t.exr --eraseattrib "worldproj:.*" -o sunf/sky_20250706${h}0000.exr ||
+            fail "sun frame $h"
+    done
+    check "--sun-calibrate" sh -c "fisheye2halfcube --sun-calibrate --site 48.600518,2.346795 --time-pattern 'sky_%Y%m%d%H%M%S' --write-lens sun_lens.json -o sunout/ sunf 2> sun.txt || { cat sun.txt; false; }"
+    check "…9 frames, each residual under 0.1°" sh -c 'test "$(grep -c "residual" sun.txt)" = 9 && sed -n "s/.*residual \([0-9.]*\)°.*/\1/p" sun.txt | awk "\$1 >= 0.1 {bad = 1} END {exit bad}" || { cat sun.txt; false; }'
+    check "…the camera: north 0, centre (192, 192)" sh -c 'sed -n "s/.*camera from 9 suns: centre (\([0-9.]*\), \([0-9.]*\)), north \([0-9.]*\)°.*/\1 \2 \3/p" sun.txt | awk "{n = \$3 > 180 ? \$3 - 360 : \$3; exit !(\$1 > 191.5 && \$1 < 192.5 && \$2 > 191.5 && \$2 < 192.5 && n > -0.2 && n < 0.2)}" || { cat sun.txt; false; }'
+    check "…the converted frames hold the sky" test -s sunout/sky_20250706120000.exr
+    expect_status 64 "--sun-calibrate without --site" fisheye2halfcube --sun-calibrate --time-pattern 'sky_%Y' -o sunout2/ sunf
     check "a grey frame" oiiotool --pattern constant:color=0.5,0.5,0.5 64x64 3 -d uint8 -o grey.png
     expect_status 65 "no dark surround: no circle" fisheye2halfcube grey.png x.exr
 fi
