@@ -27,7 +27,8 @@
  * leaves them zero, which means: the circle centred in the image with a
  * radius of half the shorter side, a 180° field, north 0 and, for the
  * polynomial, the equidistant law. A lens with coefficients (polynomial,
- * opencv-fisheye, ocamcalib) always takes its centre from the parameters. Centre and radius are in pixels of the
+ * opencv-fisheye, ocamcalib) ignores the radius, but a positive one still
+ * marks its centre as given (else it is the image's centre). Centre and radius are in pixels of the
  * plane they were given for (the border rule is clamping, so mip levels
  * never evaluate them).
  */

@@ -106,7 +106,7 @@ static void calibrated_models(void)
     const double k[4] = {0.05, -0.01, 0.002, -0.0003};
     wp_proj p;
     wp_proj_init(&p, &wp_proj_opencv_fisheye, 800, 600, &err);
-    wp_fisheye f = {.cx = cxo + 0.5, .cy = cyo + 0.5, .fov = 180, .ncoef = 7,
+    wp_fisheye f = {.cx = cxo + 0.5, .cy = cyo + 0.5, .radius = 1, .fov = 180, .ncoef = 7,
                     .coef = {fx, k[0], k[1], k[2], k[3], fy, k01}};
     CHECK(wp_fisheye_set(&p, &f, &err) == WP_OK, "opencv-fisheye: %s", err.msg);
     double worst = 0, worst_back = 0;
@@ -137,7 +137,7 @@ static void calibrated_models(void)
     const double pol[5] = {-160.4316, 0, 2.880306e-3, -7.262963e-6, 1.416045e-8};
     const double xr = 383.625312, yc0 = 517.187075, c = 0.999614, dd = 0.000307, e = -0.000397;
     wp_proj_init(&p, &wp_proj_ocamcalib, 1024, 768, &err);
-    wp_fisheye o = {.cx = yc0 + 0.5, .cy = xr + 0.5, .fov = 190, .ncoef = 8,
+    wp_fisheye o = {.cx = yc0 + 0.5, .cy = xr + 0.5, .radius = 1, .fov = 190, .ncoef = 8,
                     .coef = {pol[0], pol[1], pol[2], pol[3], pol[4], c, dd, e}};
     CHECK(wp_fisheye_set(&p, &o, &err) == WP_OK, "ocamcalib: %s", err.msg);
     worst = worst_back = 0;
@@ -306,8 +306,8 @@ static void sun_day(void)
     wp_lens truth;
     wp_lens_init(&truth);
     truth.cls = &wp_proj_polynomial;
-    truth.f = (wp_fisheye){.cx = 303.4, .cy = 247.8, .fov = 180, .north = 134.96, .ncoef = 3,
-                           .coef = {150, 4, -3}};
+    truth.f = (wp_fisheye){.cx = 303.4, .cy = 247.8, .radius = 1, .fov = 180,
+                           .north = 134.96, .ncoef = 3, .coef = {150, 4, -3}};
     truth.tilt[0] = 1.2, truth.tilt[1] = -0.8;
     wp_proj tp;
     wp_error err = {0};

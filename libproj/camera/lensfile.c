@@ -290,6 +290,7 @@ static wp_status read_opencv(wp_lens *l, const char *text, const char *name, wp_
     l->center = true;
     l->f.cx = K[2] + 0.5;
     l->f.cy = K[5] + 0.5;
+    l->f.radius = 1; /* unused by the law; marks the centre as given */
     l->f.ncoef = 7;
     double c[7] = {K[0], D[0], D[1], D[2], D[3], K[4], K[1]};
     memcpy(l->f.coef, c, sizeof c);
@@ -332,6 +333,7 @@ static wp_status read_ocamcalib(wp_lens *l, const char *text, const char *name,
     l->center = true;
     l->f.cy = v[at] + 0.5;     /* row */
     l->f.cx = v[at + 1] + 0.5; /* column */
+    l->f.radius = 1;           /* unused by the law; marks the centre as given */
     l->f.ncoef = 8;
     for (int i = 0; i < np; i++)
         l->f.coef[i] = v[1 + i];

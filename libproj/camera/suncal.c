@@ -78,7 +78,7 @@ enum { FIXED = 5 }; /* cx, cy, north, pitch, roll; then c1 … cn */
 static bool bind(const double *v, int n, double fov, int w, int h, wp_proj *p,
                  double R[3][3])
 {
-    wp_fisheye f = {.cx = v[0], .cy = v[1], .north = v[2], .ncoef = n};
+    wp_fisheye f = {.cx = v[0], .cy = v[1], .radius = 1, .north = v[2], .ncoef = n};
     memcpy(f.coef, v + FIXED, (size_t)n * sizeof *v);
     wp_error e;
     for (f.fov = fov; f.fov > 20; f.fov -= 10)

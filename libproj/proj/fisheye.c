@@ -36,8 +36,7 @@ typedef struct geom {
 static void resolve(const wp__lens *lens, const wp_proj *p, geom *G)
 {
     const double *q = p->param;
-    /* A calibrated law (coefficients in pixels) has its centre given. */
-    if (q[WP_FISHEYE_RADIUS] > 0 || (lens->absolute && q[WP_FISHEYE_NCOEF] > 0)) {
+    if (q[WP_FISHEYE_RADIUS] > 0) {
         G->cx = q[WP_FISHEYE_CX];
         G->cy = q[WP_FISHEYE_CY];
         G->R = q[WP_FISHEYE_RADIUS];
