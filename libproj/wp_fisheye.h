@@ -27,7 +27,8 @@
  * leaves them zero, which means: the circle centred in the image with a
  * radius of half the shorter side, a 180° field, north 0 and, for the
  * polynomial, the equidistant law. A lens with coefficients (polynomial,
- * opencv-fisheye, ocamcalib) always takes its centre from the parameters. Centre and radius are in pixels of the
+ * opencv-fisheye, ocamcalib) ignores the radius, but a positive one still
+ * marks its centre as given (else it is the image's centre). Centre and radius are in pixels of the
  * plane they were given for (the border rule is clamping, so mip levels
  * never evaluate them).
  */
@@ -206,8 +207,9 @@ typedef struct wp_sun_obs {
 /* Fits the camera to m sun observations from frames of width × height:
  * the polynomial lens of `degree` (1 … 5) coefficients, its centre, north
  * and tilt (pitch, roll as --rotate 0,PITCH,ROLL corrects it), starting
- * from *lens (centre, north, tilt, and its coefficients or, without, the
- * equidistant law of its radius and field); *lens gets the fit and
+ * from *lens (centre, north (NaN: unknown, searched), tilt, and its
+ * coefficients or, without, the equidistant law of its radius and
+ * field); *lens gets the fit and
  * residual[i] (when not NULL) frame i's error in degrees. */
 wp_status wp_sun_calibrate(const wp_sun_obs *obs, int m, int width, int height, int degree,
                            wp_lens *lens, double *residual, wp_error *err);
