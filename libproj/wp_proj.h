@@ -137,6 +137,15 @@ extern const wp_proj_class wp_proj_polynomial;    /* proj_fisheye_polynomial.c *
 /* The pinhole perspective camera (backgrounds): param[0] horizontal field
  * of view in degrees (≤ 0: from param[1], else 90), param[1] vertical. */
 extern const wp_proj_class wp_proj_persp;         /* proj_persp.c */
+/* 360° camera and video formats, and other world maps (FFmpeg v360's
+ * where it has them; each file says its layout and parameters). */
+extern const wp_proj_class wp_proj_eac;            /* proj_eac.c: equi-angular cubemap */
+extern const wp_proj_class wp_proj_dfisheye;       /* proj_dfisheye.c: dual fisheye */
+extern const wp_proj_class wp_proj_dualparaboloid; /* proj_dfisheye.c: Heidrich–Seidel */
+extern const wp_proj_class wp_proj_hequirect;      /* proj_hequirect.c: VR180 */
+extern const wp_proj_class wp_proj_mercator;       /* proj_mercator.c */
+extern const wp_proj_class wp_proj_sinusoidal;     /* proj_sinusoidal.c */
+extern const wp_proj_class wp_proj_hammer;         /* proj_hammer.c */
 
 const wp_proj_class *wp_proj_find(const char *name);
 /* NULL-terminated list of every class, for help texts and tests. */

@@ -47,6 +47,11 @@ test('layout-ffmpeg',
   executable('test_layout_ffmpeg', 'test_layout_ffmpeg.c',
              dependencies : [worldproj_dep]),
   env : test_env, suite : 'unit', timeout : 300)
+# The projections v360 shares (EAC, dual fisheye, ...) against FFmpeg
+# itself, both ways (skips without ffmpeg).
+test('proj-ffmpeg',
+  executable('test_proj_ffmpeg', 'test_proj_ffmpeg.c', dependencies : [worldproj_dep]),
+  env : test_env, suite : 'unit', timeout : 300)
 
 # The direct PNG codec against the OpenImageIO module (loaded by the test).
 # The module's reader allocates 64 MB a read (OpenImageIO's scanline

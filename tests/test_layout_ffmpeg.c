@@ -24,6 +24,7 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "raw48.h"
 #include "wp_layout.h"
 
 #ifndef M_PI
@@ -64,55 +65,6 @@ static void latlong_dir(int x, int y, int w, int h, double d[3])
     d[0] = sin(lon) * cos(lat);
     d[1] = sin(lat);
     d[2] = cos(lon) * cos(lat);
-}
-
-static int write_raw(const char *path, const wp_image *img)
-{
-    FILE *f = fopen(path, "wb");
-    if (!f)
-        return -1;
-    for (int y = 0; y < img->height; y++)
-        for (int x = 0; x < img->width; x++) {
-            const float *p = wp_image_pixel(img, x, y);
-            unsigned char b[6];
-            for (int c = 0; c < 3; c++) {
-                double v = (p[c] + 1) / 2;
-                long q = lrint(fmin(fmax(v, 0), 1) * 65535);
-                b[2 * c] = (unsigned char)(q & 255);
-                b[2 * c + 1] = (unsigned char)(q >> 8);
-            }
-            fwrite(b, 1, 6, f);
-        }
-    return fclose(f);
-}
-
-/* Reads raw rgb48le into a 3-channel image of decoded directions. */
-static wp_image *read_raw(const char *path, int w, int h)
-{
-    wp_image *img;
-    wp_error err;
-    if (wp_image_create(&img, w, h, 3, &err) != WP_OK)
-        return NULL;
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        wp_image_destroy(img);
-        return NULL;
-    }
-    size_t ok = 0;
-    for (int y = 0; y < h; y++)
-        for (int x = 0; x < w; x++) {
-            unsigned char b[6];
-            ok += fread(b, 1, 6, f) == 6;
-            for (int c = 0; c < 3; c++)
-                wp_image_pixel(img, x, y)[c] =
-                    (float)((b[2 * c] | b[2 * c + 1] << 8) / 65535.0 * 2 - 1);
-        }
-    fclose(f);
-    if (ok != (size_t)w * (size_t)h) {
-        wp_image_destroy(img);
-        return NULL;
-    }
-    return img;
 }
 
 static int run(const char *cmd)

@@ -22,5 +22,12 @@ libproj_sources += files(
   'proj_fisheye_stereographic.c',
   'proj_fisheye_polynomial.c',
   'proj_persp.c',
+  'lonlat.c',
+  'proj_eac.c',
+  'proj_dfisheye.c',
+  'proj_hequirect.c',
+  'proj_mercator.c',
+  'proj_sinusoidal.c',
+  'proj_hammer.c',
   'layout.c',
 )

@@ -13,6 +13,8 @@ static const wp_proj_class *const all[] = {
     &wp_proj_equidistant, &wp_proj_equisolid, &wp_proj_orthographic,
     &wp_proj_stereographic, &wp_proj_polynomial,
     &wp_proj_persp,
+    &wp_proj_eac, &wp_proj_dfisheye, &wp_proj_hequirect, &wp_proj_dualparaboloid,
+    &wp_proj_mercator, &wp_proj_sinusoidal, &wp_proj_hammer,
     NULL,
 };
 

@@ -1,0 +1,147 @@
+/* proj_eac.c — the equi-angular cubemap (EAC): a cube whose faces are
+ * sampled uniformly in angle rather than on the face's plane, in the 3×2
+ * layout YouTube and the GoPro MAX exchange, as FFmpeg's v360 `eac` lays
+ * it out (Google's "Equi-Angular Cubemap" description: the face position
+ * s ∈ [−½, ½] shows the tangent-plane coordinate tan(π/2 · s)).
+ *
+ * One plane of W × H pixels, two rows of three faces. The top row holds
+ * left, front, right (our +X, +Z, −X) upright; the bottom row down, back,
+ * up (−Y, −Z, +Y), each turned a quarter turn so that the row is one
+ * continuous strip around the cube. As v360 writes it, the image has a
+ * margin of 2 pixels at its left and right edges (none between the faces
+ * of a row) and at the top and bottom of each row: a face is (W − 4)/3
+ * pixels wide and H/2 − 4 high, and the margins continue the face
+ * linearly (the tangent coordinate 2s for |s| > ½) as v360's do, so
+ * filters reading a face's edge see its neighbour's continuation.
+ *
+ * Per cell, with a = tan(π/2·s) to the right and b = tan(π/2·t) down:
+ *
+ *     cell          face  direction
+ *     top left      +X    +X + a·(+Z) + b·(−Y)
+ *     top middle    +Z    +Z + a·(−X) + b·(−Y)
+ *     top right     −X    −X + a·(−Z) + b·(−Y)
+ *     bottom left   −Y    −Y + a·(−Z) + b·(+X)
+ *     bottom middle −Z    −Z + a·(+Y) + b·(+X)
+ *     bottom right  +Y    +Y + a·(+Z) + b·(+X)
+ *
+ * checked pixel for pixel against ffmpeg (tests/test_proj_ffmpeg.c). The
+ * inverse picks the face of the largest component, as the cube does.
+ * Jacobians chain d = q/|q| (q = F + a·U + b·V) with a'(s), s'(x).
+ */
+#include "wp_proj.h"
+
+#include <math.h>
+
+#define PAD 2.0 /* pixels, v360's margin */
+
+/* Face index (as enumerated in wp_proj.h), F, U, V of each cell, row by
+ * row. */
+static const struct {
+    int face;
+    double F[3], U[3], V[3];
+} cell[6] = {
+    {WP_FACE_PX, {1, 0, 0}, {0, 0, 1}, {0, -1, 0}},
+    {WP_FACE_PZ, {0, 0, 1}, {-1, 0, 0}, {0, -1, 0}},
+    {WP_FACE_NX, {-1, 0, 0}, {0, 0, -1}, {0, -1, 0}},
+    {WP_FACE_NY, {0, -1, 0}, {0, 0, -1}, {1, 0, 0}},
+    {WP_FACE_NZ, {0, 0, -1}, {0, 1, 0}, {1, 0, 0}},
+    {WP_FACE_PY, {0, 1, 0}, {0, 0, 1}, {1, 0, 0}},
+};
+
+static void default_size(int size, int *w, int *h)
+{
+    *w = 3 * size;
+    *h = 2 * size;
+}
+
+static double dot(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+/* The face's tangent coordinate of s and its derivative. */
+static double tangent(double s, double *ds)
+{
+    if (fabs(s) <= 0.5) {
+        double t = tan(M_PI_2 * s);
+        *ds = M_PI_2 * (1 + t * t);
+        return t;
+    }
+    *ds = 2;
+    return 2 * s;
+}
+
+static bool to_dir(const wp_proj *p, int plane, double x, double y, double d[3],
+                   double J[3][2])
+{
+    (void)plane;
+    double W = p->width, H = p->height;
+    double cw = (W - 2 * PAD) / 3, ch = 0.5 * H - 2 * PAD;
+    double u = (x - PAD) / cw;
+    int col = u < 0 ? 0 : u >= 3 ? 2 : (int)u;
+    int row = y < 0.5 * H ? 0 : 1;
+    double s = u - col - 0.5;
+    double t = (y - PAD - 0.5 * H * row) / ch - 0.5;
+    if (!(fabs(s) < 4 && fabs(t) < 4)) /* far beyond the image: nothing */
+        return false;
+    double da, db, a = tangent(s, &da), b = tangent(t, &db);
+    const double *F = cell[3 * row + col].F, *U = cell[3 * row + col].U,
+                 *V = cell[3 * row + col].V;
+    double q[3];
+    for (int i = 0; i < 3; i++)
+        q[i] = F[i] + a * U[i] + b * V[i];
+    double inv = 1 / sqrt(dot(q, q));
+    for (int i = 0; i < 3; i++)
+        d[i] = q[i] * inv;
+    if (J) {
+        /* ∂d = (I − d dᵀ) ∂q / |q|, ∂q/∂x = U·a'(s)/cw, ∂q/∂y = V·b'(t)/ch. */
+        double du = dot(d, U), dv = dot(d, V), kx = da / cw * inv, ky = db / ch * inv;
+        for (int i = 0; i < 3; i++) {
+            J[i][0] = (U[i] - d[i] * du) * kx;
+            J[i][1] = (V[i] - d[i] * dv) * ky;
+        }
+    }
+    return true;
+}
+
+static bool from_dir(const wp_proj *p, const double d[3], int *plane, double *x,
+                     double *y, double J[2][3])
+{
+    double ax = fabs(d[0]), ay = fabs(d[1]), az = fabs(d[2]);
+    int face = ax >= ay && ax >= az ? (d[0] >= 0 ? WP_FACE_PX : WP_FACE_NX)
+               : ay >= az          ? (d[1] >= 0 ? WP_FACE_PY : WP_FACE_NY)
+                                   : (d[2] >= 0 ? WP_FACE_PZ : WP_FACE_NZ);
+    int k = 0;
+    while (cell[k].face != face)
+        k++;
+    const double *F = cell[k].F, *U = cell[k].U, *V = cell[k].V;
+    double f = dot(d, F);
+    if (!(f > 0))
+        return false;
+    double a = dot(d, U) / f, b = dot(d, V) / f;
+    double W = p->width, H = p->height;
+    double cw = (W - 2 * PAD) / 3, ch = 0.5 * H - 2 * PAD;
+    int col = k % 3, row = k / 3;
+    *plane = 0;
+    *x = PAD + cw * (col + 0.5 + M_2_PI * atan(a));
+    *y = PAD + 0.5 * H * row + ch * (0.5 + M_2_PI * atan(b));
+    if (J) {
+        /* ∂a/∂d = (U − a F)/f, then ∂x/∂a = cw · (2/π)/(1 + a²). */
+        double ka = cw * M_2_PI / (1 + a * a) / f, kb = ch * M_2_PI / (1 + b * b) / f;
+        for (int i = 0; i < 3; i++) {
+            J[0][i] = (U[i] - a * F[i]) * ka;
+            J[1][i] = (V[i] - b * F[i]) * kb;
+        }
+    }
+    return true;
+}
+
+const wp_proj_class wp_proj_eac = {
+    .name = "eac",
+    .description = "equi-angular cubemap, 3x2 as YouTube and FFmpeg v360 lay it out",
+    .planes = 1,
+    .border = WP_BORDER_CLAMP,
+    .default_size = default_size,
+    .to_dir = to_dir,
+    .from_dir = from_dir,
+};
