@@ -19,6 +19,9 @@ extern "C" {
 typedef struct wp_envmap_kind {
     const wp_proj_class *cls;
     wp_layout layout; /* for the cube */
+    /* The projection's parameters (wp_proj.param; zero: its defaults),
+     * which wp_envmap_source gives the input's projection. */
+    double param[WP_PROJ_MAX_PARAMS];
 } wp_envmap_kind;
 
 /* Decides what img holds: the projection named by `projection` if not
@@ -58,6 +61,33 @@ wp_status wp_envmap_render(const wp_source *src, const wp_proj *dst,
 /* Sets the metadata that says what an image holds. */
 wp_status wp_envmap_tag(wp_image *img, const wp_proj_class *cls,
                         const wp_layout *L, wp_error *err);
+
+/* The projection (and for the cube, layout) a user's name means: a
+ * class name (wp_proj_find), "cube:LAYOUT", or one of FFmpeg v360's names
+ * (e, equirect, c3x2, c6x1, c1x6, hequirect, he, flat, ball, og, fisheye,
+ * ...; names.c has the table). *has_layout says whether the name fixed a
+ * cube layout. A usage error for an unknown name. */
+wp_status wp_envmap_kind_find(const char *name, wp_envmap_kind *kind, bool *has_layout,
+                              wp_error *err);
+
+/* Sets the field of view (degrees) of a kind whose projection has one:
+ * a fisheye lens, each lens of a dual fisheye, a perspective camera's
+ * horizontal one. A usage error for the others. */
+wp_status wp_envmap_set_fov(wp_envmap_kind *kind, double fov, wp_error *err);
+
+/* Stereo pairs: two eyes of one projection in one image, left eye first,
+ * on top (tb) or on the left (sbs), as v360 and YouTube store them. */
+typedef enum wp_stereo { WP_STEREO_MONO, WP_STEREO_TB, WP_STEREO_SBS } wp_stereo;
+
+wp_status wp_stereo_parse(const char *name, wp_stereo *mode, wp_error *err);
+const char *wp_stereo_name(wp_stereo mode);
+/* Copies the eyes out of img (each with img's metadata but the stereo
+ * tag, and room for a source to sample it in place). */
+wp_status wp_stereo_split(const wp_image *img, wp_stereo mode, wp_image *eyes[2],
+                          wp_error *err);
+/* Joins two alike eyes into *out, tagged worldproj:stereo. */
+wp_status wp_stereo_join(wp_image *const eyes[2], wp_stereo mode, wp_image **out,
+                         wp_error *err);
 
 #ifdef __cplusplus
 }

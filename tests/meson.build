@@ -63,7 +63,7 @@ test('png', executable('test_png', 'test_png.c', dependencies : [worldproj_dep, 
 # The CLI tests' measuring instrument, and the CLI and pipeline tests:
 # real processes, real files, real pipes. Each script is one test.
 wpcheck = executable('wpcheck', 'wpcheck.c', dependencies : [worldproj_dep])
-cli_tests = ['geometry', 'pipes', 'module', 'errors', 'manpages', 'colour', 'realdata', 'v360', 'lighting', 'fisheye', 'shade']
+cli_tests = ['geometry', 'pipes', 'module', 'errors', 'manpages', 'colour', 'realdata', 'v360', 'lighting', 'fisheye', 'shade', 'envconvert']
 foreach name : cli_tests
   test('cli-' + name, find_program('bash'), args : [files('cli' / name + '.sh')],
        env : test_env, suite : 'cli', timeout : 600,

@@ -2,7 +2,7 @@ cli_lib = static_library('wpcli', 'cli.c', dependencies : [worldproj_dep])
 cli_dep = declare_dependency(link_with : cli_lib, dependencies : [worldproj_dep])
 
 tool_names = ['latlong2cube', 'cube2latlong', 'envgen', 'diffusemap', 'mipcube',
-              'fisheye2halfcube', 'envshade']
+              'fisheye2halfcube', 'envshade', 'envconvert']
 tools = []
 foreach t : tool_names
   tools += executable(t, t + '.c', dependencies : [cli_dep], install : true)

@@ -78,6 +78,7 @@ wp_status wp_envmap_source(wp_source **out, wp_image *const images[],
             return s;
         if ((s = wp_proj_init(&proj, cls, img->width, img->height, err)) != WP_OK)
             return s;
+        memcpy(proj.param, kind->param, sizeof proj.param);
         if (cls->solid_angle > 0 &&
             (s = wp_image_add_coverage_alpha(images[0], &proj, err)) != WP_OK)
             return s;
@@ -118,6 +119,30 @@ done:
     return s;
 }
 
+/* The degrees that one unit of default_size's size spans, for the
+ * projections whose size is not a cube face, a latlong's height or a
+ * disc's diameter over the whole sphere (0 for those). */
+static double size_span(const wp_proj_class *cls)
+{
+    if (cls == &wp_proj_eac)
+        return 90; /* a face */
+    if (cls == &wp_proj_hequirect || cls == &wp_proj_sinusoidal || cls == &wp_proj_hammer)
+        return 180; /* the height, pole to pole */
+    if (cls == &wp_proj_dfisheye)
+        return 190; /* a lens's circle, at the default field of view */
+    if (cls == &wp_proj_dualparaboloid)
+        return 180;
+    return 0;
+}
+
+/* The size unit of a plane: the size default_size would have made it from. */
+static double size_unit(const wp_proj *p)
+{
+    int w, h;
+    p->cls->default_size(1000, &w, &h);
+    return p->height * 1000.0 / h;
+}
+
 void wp_envmap_default_size(const wp_source *src, const wp_proj_class *cls,
                             int size, int *w, int *h)
 {
@@ -127,7 +152,9 @@ void wp_envmap_default_size(const wp_source *src, const wp_proj_class *cls,
         double deg_per_px = 0.25;
         if (src && src->planes) {
             const wp_proj *p = &src->proj;
-            if (p->cls->planes == 6)
+            if (size_span(p->cls) > 0)
+                deg_per_px = size_span(p->cls) / size_unit(p);
+            else if (p->cls->planes == 6)
                 deg_per_px = 90.0 / p->width;
             else if (p->cls == &wp_proj_halfcube)
                 deg_per_px = 180.0 / p->width;
@@ -141,7 +168,8 @@ void wp_envmap_default_size(const wp_source *src, const wp_proj_class *cls,
             else
                 deg_per_px = 360.0 / (p->width < p->height ? p->width : p->height);
         }
-        double span = cls->planes == 6 || cls == &wp_proj_halfcube ? 90.0
+        double span = size_span(cls) > 0 ? size_span(cls)
+                      : cls->planes == 6 || cls == &wp_proj_halfcube ? 90.0
                       : (cls == &wp_proj_latlong || cls == &wp_proj_equalarea) ? 180.0
                                                                                : 360.0;
         size = (int)lround(span / deg_per_px);

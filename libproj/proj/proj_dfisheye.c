@@ -4,9 +4,10 @@
  * independent Environment Maps", 1998), which is the same picture with the
  * paraboloid's law, r = tan(θ/2), over exactly 180° each.
  *
- * The left half holds the front lens, looking along +Z with its right −X
- * and its up +Y; the right half the back lens, looking along −Z with its
- * right +X and up +Y: each seen from inside, never mirrored. Each lens is
+ * As v360 lays them out, the left half holds the lens looking along −Z
+ * (its right +X, its up +Y) and the right half the lens looking along +Z
+ * (its right −X, up +Y), so the right circle's centre is a panorama's
+ * centre: each seen from inside, never mirrored. Each lens is
  * one of the fisheye projections (fisheye.c: centre, radius, field of
  * view, lens law) on its half of the plane, turned from the fisheyes' sky
  * frame (axis +Y) into its own frame and then by its own rotation
@@ -15,7 +16,7 @@
  * wider than 180°) goes to the lens it is relatively nearer the axis of,
  * θ/θmax the smaller.
  *
- * Parameters, lens k = 0 (front, left) or 1 (back, right) at 7k: centre
+ * Parameters, lens k = 0 (left, −Z) or 1 (right, +Z) at 7k: centre
  * x, y in pixels of its half (radius ≤ 0: centred in the half), radius,
  * field of view in degrees (≤ 0: 190 for the dual fisheye, 180 for the
  * paraboloids), yaw, pitch, roll; param[14] the lens law (0 equidistant,
@@ -122,7 +123,7 @@ static bool from_dir(const wp_proj *p, const double d[3], int *plane, double *x,
 
 const wp_proj_class wp_proj_dfisheye = {
     .name = "dfisheye",
-    .description = "dual fisheye: two lenses side by side, front on the left (190° each)",
+    .description = "dual fisheye: two lenses side by side, front (+Z) on the right, 190° each",
     .planes = 1,
     .border = WP_BORDER_CLAMP,
     .default_size = default_size,

@@ -3,7 +3,7 @@
 # EXAMPLES in the man page run as written. --help and --version exit 0.
 . "$(dirname "$0")/lib.sh"
 
-tools="latlong2cube cube2latlong envgen diffusemap mipcube fisheye2halfcube envshade cube2omnimax cube2persp"
+tools="latlong2cube cube2latlong envgen diffusemap mipcube fisheye2halfcube envshade cube2omnimax cube2persp envconvert"
 for tool in $tools; do
     page="$S/man/$tool.1"
     check "$tool has a man page" test -f "$page"

@@ -1,0 +1,90 @@
+#!/usr/bin/env bash
+# envconvert: every projection there and back on a direction-encoded
+# panorama (wpcheck directions: each pixel's value is its own direction);
+# v360 as the oracle on whole images (a real panorama through v360's dual
+# fisheye and EAC, converted back by us, and our EAC against v360's);
+# stereo pairs there and back; the usage errors. test_proj_ffmpeg.c
+# checks the same geometry pixel by pixel.
+. "$(dirname "$0")/lib.sh"
+
+envgen --size 256 directions d.exr
+check "directions panorama" test -s d.exr
+# Worst angle after a round trip, in degrees: a pixel of the 512×256
+# panorama is 0.7°. The rims of the maps that end inside their frame
+# (sinusoidal, Hammer) are read with black beyond them, and Hall's map
+# has rows of several degrees at its poles: 1.5° there.
+for p in eac:0.2 dfisheye:0.2 dualparaboloid:0.5 hequirect:0.1 mercator:0.1 \
+         sinusoidal:1.5 hammer:1.5 c3x2:0.2 c6x1:0.2 cube:0.2 flat:0.2 equalarea:1.5; do
+    name=${p%%:*} tol=${p#*:}
+    check "envconvert --to $name" envconvert --to "$name" d.exr "to_$name.exr"
+    check "…and back" envconvert --to latlong --size 256 "to_$name.exr" "back_$name.exr"
+    check "…holds its directions within $tol°" wpcheck directions "back_$name.exr" "$tol"
+done
+# v360's names, and what the file says, need no --from.
+check "v360 name e" envconvert --from e --to c1x6 d.exr c1x6.exr
+check "cube:LAYOUT" envconvert --to cube:vcross d.exr vcross.exr
+check "…read back from its metadata" envconvert --to equirect --size 256 vcross.exr vb.exr
+check "…right" wpcheck directions vb.exr 0.2
+check "flat input" envconvert --from flat --in-fov 120 --to e --size 256 to_flat.exr flat_e.exr
+
+# Stereo: two different eyes, top-bottom and side by side, there and
+# back: each eye must come out as the same conversion of it alone does.
+envgen --size 128 --type uint8 grid left.png
+envgen --size 128 --type uint8 sky right.png
+for e in left right; do
+    envconvert --to eac $e.png eac_$e.png
+    envconvert --to e --size 128 eac_$e.png back_$e.png
+done
+if command -v oiiotool >/dev/null 2>&1; then
+    oiiotool left.png right.png --mosaic 1x2 -o tb.png >/dev/null 2>&1
+    oiiotool left.png right.png --mosaic 2x1 -o sbs.png >/dev/null 2>&1
+    oiiotool back_left.png back_right.png --mosaic 1x2 -o want_tb.png >/dev/null 2>&1
+    oiiotool back_left.png back_right.png --mosaic 2x1 -o want_sbs.png >/dev/null 2>&1
+    for m in tb sbs; do
+        check "stereo $m to eac" envconvert --stereo $m --to eac $m.png eac_$m.png
+        check "…tagged" sh -c "wpcheck info eac_$m.png | grep -q 'worldproj:stereo=$m'"
+        check "…and back, from the metadata" envconvert --to e --size 128 eac_$m.png back_$m.png
+        check "…is each eye converted alone" wpcheck diff back_$m.png want_$m.png 0.002
+        check "…left eye alone" envconvert --in-stereo $m --out-stereo 2d --to e --size 128 eac_$m.png left_$m.png
+        check "…is the left eye" wpcheck diff left_$m.png back_left.png 0.002
+    done
+else
+    echo "note: oiiotool not installed, stereo pairs not checked"
+fi
+
+expect_status 64 "no --to" envconvert d.exr out.exr
+expect_status 64 "unknown projection" envconvert --to nonesuch d.exr out.exr
+expect_status 64 "unknown v360 layout" envconvert --to cube:nonesuch d.exr out.exr
+expect_status 64 "stereo out of a mono input" envconvert --out-stereo tb --to e d.exr out.exr
+expect_status 64 "a field of view the map has not" envconvert --to mercator --out-fov 90 d.exr out.exr
+expect_status 64 "bad stereo mode" envconvert --stereo lr --to e d.exr out.exr
+check "nothing written by the refusals" test ! -e out.exr
+
+# v360 as the oracle on a real panorama.
+if ! command -v ffmpeg >/dev/null 2>&1; then
+    echo "note: ffmpeg not installed, v360 comparisons skipped"
+    finish
+fi
+if [ -f "$DATA/openexr/StageEnvLatLong.jpg" ]; then
+    oiiotool "$DATA/openexr/StageEnvLatLong.jpg" --resize 1024x512 -o pano.png >/dev/null 2>&1
+else
+    echo "note: shared images not found, the grid chart stands in for a panorama"
+    envgen --size 512 --type uint8 grid pano.png
+fi
+ff() { ffmpeg -v error -y -i "$1" -vf "$2" -frames:v 1 -pix_fmt rgb24 "$3"; }
+check "v360 e→dfisheye" ff pano.png "v360=e:dfisheye:interp=cubic:w=1024:h=512" ff_df.png
+check "envconvert of v360's dual fisheye" envconvert --from dfisheye --in-fov 180 --to e --size 512 --filter bicubic ff_df.png df_back.png
+check "…gives the panorama back" wpcheck diff df_back.png pano.png 0.05
+# v360 fills the corners outside its circles; we leave them empty, so our
+# dual fisheye is judged by what v360 reads back from it.
+check "our dual fisheye at 180°" envconvert --to dfisheye --out-fov 180 --size 512 --filter bicubic pano.png our_df.png
+check "v360 reads our dual fisheye" ff our_df.png "v360=dfisheye:e:interp=cubic:ih_fov=180:iv_fov=180:w=1024:h=512" ffback_df.png
+check "…as the panorama" wpcheck diff ffback_df.png pano.png 0.05
+check "v360 e→eac" ff pano.png "v360=e:eac:interp=cubic:w=768:h=512" ff_eac.png
+check "envconvert of v360's EAC" envconvert --from eac --to e --size 512 --filter bicubic ff_eac.png eac_back.png
+check "…gives the panorama back" wpcheck diff eac_back.png pano.png 0.04
+check "our EAC" envconvert --to eac --size 256 --filter bicubic pano.png our_eac.png
+check "…is v360's" wpcheck diff our_eac.png ff_eac.png 0.03
+check "v360 reads our EAC" ff our_eac.png "v360=eac:e:interp=cubic:w=1024:h=512" ffback_eac.png
+check "…as the panorama" wpcheck diff ffback_eac.png pano.png 0.04
+finish
