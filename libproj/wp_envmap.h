@@ -71,8 +71,9 @@ wp_status wp_envmap_kind_find(const char *name, wp_envmap_kind *kind, bool *has_
                               wp_error *err);
 
 /* Sets the field of view (degrees) of a kind whose projection has one:
- * a fisheye lens, each lens of a dual fisheye, a perspective camera's
- * horizontal one. A usage error for the others. */
+ * a fisheye lens, each lens of a dual fisheye, the horizontal one of a
+ * perspective camera, a cylindrical map or a whole-sphere stereographic
+ * map. A usage error for the others. */
 wp_status wp_envmap_set_fov(wp_envmap_kind *kind, double fov, wp_error *err);
 
 /* Stereo pairs: two eyes of one projection in one image, left eye first,

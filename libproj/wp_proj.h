@@ -146,6 +146,9 @@ extern const wp_proj_class wp_proj_hequirect;      /* proj_hequirect.c: VR180 */
 extern const wp_proj_class wp_proj_mercator;       /* proj_mercator.c */
 extern const wp_proj_class wp_proj_sinusoidal;     /* proj_sinusoidal.c */
 extern const wp_proj_class wp_proj_hammer;         /* proj_hammer.c */
+extern const wp_proj_class wp_proj_octahedral;     /* proj_octahedral.c */
+extern const wp_proj_class wp_proj_sphstereo;      /* proj_sphstereo.c: v360's sg */
+extern const wp_proj_class wp_proj_cylindrical;    /* proj_cylindrical.c */
 
 const wp_proj_class *wp_proj_find(const char *name);
 /* NULL-terminated list of every class, for help texts and tests. */

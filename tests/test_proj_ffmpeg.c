@@ -91,7 +91,8 @@ typedef struct pair {
     const char *ours, *v360;
     int w, h;
     const char *in_opts, *out_opts; /* v360 options when it reads / writes P */
-    /* How v360 5.1 turns a position u of ours into the texel it reads:
+    /* How v360 5.1 turns a position u of ours into the texel it reads (found
+     * by these measurements, each model right to 0.01 pixel where it applies):
      * AREA, ours (the texel whose centre is nearest u); EDGES, with the
      * first and last pixel centres on the image's edges, as it reads
      * panoramas (the texel nearest 0.5 + u·(W − 1)/W); SHIFT, half a
@@ -239,6 +240,8 @@ int main(void)
         {"mercator", "mercator", 256, 256, "", "", EDGES, 0, {0}},
         {"sinusoidal", "sinusoidal", 512, 256, "", "", EDGES, 0, {0}},
         {"hammer", "hammer", 512, 256, "", "", SHIFT, 0, {0}},
+        {"sphstereo", "sg", 256, 256, ":ih_fov=300:iv_fov=300", ":h_fov=300:v_fov=300", EDGES, 0, {0}},
+        {"cylindrical", "cylindrical", 512, 256, ":ih_fov=360:iv_fov=90", ":h_fov=360:v_fov=90", EDGES, 0, {0}},
     };
     printf("| projection | v360 | e → P (v360 writes) | P → e (v360 reads) |\n");
     printf("|---|---|---|---|\n");

@@ -46,7 +46,8 @@ static const cli_option own[] = {
      "(default: the input's)"},
     {OPT_IN_FOV, "in-fov", 0, "DEG",
      "field of view of the input's lens (fisheye, each of a dual fisheye's "
-     "lenses; default 180, 190 for dfisheye) or perspective view (default 90)"},
+     "lenses; default 180, 190 for dfisheye), perspective view (default 90), "
+     "or across a sg (300) or cylindrical (360) map"},
     {OPT_OUT_FOV, "out-fov", 0, "DEG", "field of view of the output's, as --in-fov"},
     {0, NULL, 0, NULL, NULL},
 };
@@ -99,7 +100,7 @@ static const cli_tool tool = {
                "default). A name containing %s reads or writes six face files\n"
                "px nx py ny pz nz (the faces layout). Names: every projection's\n"
                "own (latlong, cube, eac, dfisheye, hequirect, ...), cube:LAYOUT,\n"
-               "and FFmpeg v360's (e, equirect, c3x2, c6x1, c1x6, he, flat, ball,\n"
+               "and FFmpeg v360's (e, equirect, c3x2, c6x1, c1x6, he, flat, sg, ball,\n"
                "og, fisheye).\n",
     .shared = shared,
     .own = own,

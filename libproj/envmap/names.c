@@ -26,7 +26,7 @@ static const struct {
     {"rectilinear", "persp", NULL},  {"gnomonic", "persp", NULL},
     {"perspective", "persp", NULL},  {"ball", "mirrorball", NULL},
     {"og", "orthographic", NULL},    {"fisheye", "equidistant", NULL},
-    {"dualparaboloid", "dualparaboloid", NULL},
+    {"sg", "sphstereo", NULL},
 };
 
 wp_status wp_envmap_kind_find(const char *name, wp_envmap_kind *kind, bool *has_layout,
@@ -131,6 +131,8 @@ wp_status wp_envmap_set_fov(wp_envmap_kind *kind, double fov, wp_error *err)
         kind->param[WP_FISHEYE_FOV] = fov;
     else if (c == &wp_proj_dfisheye || c == &wp_proj_dualparaboloid)
         kind->param[3] = kind->param[10] = fov; /* each lens's (proj_dfisheye.c) */
+    else if (c == &wp_proj_sphstereo || c == &wp_proj_cylindrical)
+        kind->param[0] = fov; /* across the frame */
     else if (c == &wp_proj_persp && fov < 180)
         kind->param[0] = fov;
     else if (c == &wp_proj_persp)

@@ -29,5 +29,8 @@ libproj_sources += files(
   'proj_mercator.c',
   'proj_sinusoidal.c',
   'proj_hammer.c',
+  'proj_octahedral.c',
+  'proj_sphstereo.c',
+  'proj_cylindrical.c',
   'layout.c',
 )
