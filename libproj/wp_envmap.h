@@ -48,6 +48,9 @@ wp_status wp_envmap_source(wp_source **out, wp_image *const images[],
  * of twice a face's height, ...). */
 void wp_envmap_default_size(const wp_source *src, const wp_proj_class *cls,
                             int size, int *w, int *h);
+/* The same from the input's projection (NULL: 0.25° a pixel). */
+void wp_envmap_default_size_of(const wp_proj *in, const wp_proj_class *cls, int size,
+                               int *w, int *h);
 
 /* Renders src into dst and returns the file images: one (in layout L for a
  * cube) or, for the `faces` layout, six in file orientation; *count says
@@ -75,6 +78,18 @@ wp_status wp_envmap_kind_find(const char *name, wp_envmap_kind *kind, bool *has_
  * perspective camera, a cylindrical map or a whole-sphere stereographic
  * map. A usage error for the others. */
 wp_status wp_envmap_set_fov(wp_envmap_kind *kind, double fov, wp_error *err);
+
+/* Renders a dual fisheye image (kind->cls wp_proj_dfisheye) into dst as
+ * wp_envmap_render does, with its two lenses blended where both see:
+ * each lens's weight falls from 1 to 0 over the last `band` degrees of
+ * its field (band < 0: the whole overlap, where both see; 0: none, an
+ * equal mean), and the output is the weighted mean (blend.c). `pyramid`:
+ * build the mip pyramids EWA reads. img is not changed. */
+wp_status wp_envmap_render_blended(const wp_image *img, const wp_envmap_kind *kind,
+                                   double band, bool pyramid, const wp_proj *dst,
+                                   const wp_layout *L, const wp_image *like,
+                                   const wp_resample_options *opt, wp_image *out[6],
+                                   int *count, wp_error *err);
 
 /* Stereo pairs: two eyes of one projection in one image, left eye first,
  * on top (tb) or on the left (sbs), as v360 and YouTube store them. */

@@ -19,7 +19,8 @@ enum {
     OPT_IN_STEREO,
     OPT_OUT_STEREO,
     OPT_IN_FOV,
-    OPT_OUT_FOV
+    OPT_OUT_FOV,
+    OPT_BLEND
 };
 
 static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_LAYOUT,
@@ -49,15 +50,18 @@ static const cli_option own[] = {
      "lenses; default 180, 190 for dfisheye), perspective view (default 90), "
      "or across a sg (300) or cylindrical (360) map"},
     {OPT_OUT_FOV, "out-fov", 0, "DEG", "field of view of the output's, as --in-fov"},
+    {OPT_BLEND, "blend", 0, "DEG",
+     "a dual fisheye input's lenses are blended over the last DEG degrees of "
+     "each field (default: the whole overlap; 0: an equal mean)"},
     {0, NULL, 0, NULL, NULL},
 };
 
 typedef struct ctx {
     const char *from, *to, *in_stereo, *out_stereo;
-    double in_fov, out_fov;
+    double in_fov, out_fov, blend;
 } ctx;
 
-static ctx context;
+static ctx context = {.blend = -1};
 
 static double parse_fov(const char *name, const char *v)
 {
@@ -88,6 +92,9 @@ static bool handle(void *user, int id, const char *v)
     case OPT_OUT_STEREO: c->out_stereo = v; return true;
     case OPT_IN_FOV: c->in_fov = parse_fov("in-fov", v); return true;
     case OPT_OUT_FOV: c->out_fov = parse_fov("out-fov", v); return true;
+    case OPT_BLEND:
+        c->blend = v[0] == '0' && !v[1] ? 0 : parse_fov("blend", v);
+        return true;
     default: return false;
     }
 }
@@ -171,11 +178,18 @@ int main(int argc, char **argv)
                                &kind, &err) != WP_OK ||
             (c->in_fov > 0 && wp_envmap_set_fov(&kind, c->in_fov, &err) != WP_OK))
             cli_fail((wp_error_prefix(&err, in_name), &err));
-        wp_source *src;
-        if (cli_source(&o, inputs, ninputs, &kind, &src, &err) != WP_OK)
+        /* A dual fisheye's lenses are blended where both see, not cut: it
+         * is rendered from the image itself (blend.c), the others from a
+         * source. */
+        bool blend = kind.cls == &wp_proj_dfisheye;
+        wp_source *src = NULL;
+        wp_proj inp;
+        if (blend ? wp_proj_init(&inp, kind.cls, inputs[0]->width, inputs[0]->height, &err)
+                  : cli_source(&o, inputs, ninputs, &kind, &src, &err))
             cli_fail((wp_error_prefix(&err, in_name), &err));
+        memcpy(inp.param, kind.param, sizeof inp.param);
         int w, h;
-        wp_envmap_default_size(src, out.cls, o.size_w, &w, &h);
+        wp_envmap_default_size_of(blend ? &inp : &src->proj, out.cls, o.size_w, &w, &h);
         if (o.size_h) {
             w = o.size_w;
             h = o.size_h;
@@ -187,7 +201,11 @@ int main(int argc, char **argv)
         if (wp_proj_init(&dst, out.cls, w, h, &err) != WP_OK)
             cli_fail(&err);
         memcpy(dst.param, out.param, sizeof dst.param);
-        if (wp_envmap_render(src, &dst, L, inputs[0], &ro, results[e], &count[e], &err) != WP_OK)
+        if (blend ? wp_envmap_render_blended(inputs[0], &kind, c->blend,
+                                             o.filter == WP_FILTER_EWA, &dst, L, inputs[0],
+                                             &ro, results[e], &count[e], &err)
+                  : wp_envmap_render(src, &dst, L, inputs[0], &ro, results[e], &count[e],
+                                     &err))
             cli_fail(&err);
         cli_progress_done();
         wp_source_destroy(src);

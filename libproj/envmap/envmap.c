@@ -146,12 +146,17 @@ static double size_unit(const wp_proj *p)
 void wp_envmap_default_size(const wp_source *src, const wp_proj_class *cls,
                             int size, int *w, int *h)
 {
+    wp_envmap_default_size_of(src && src->planes ? &src->proj : NULL, cls, size, w, h);
+}
+
+void wp_envmap_default_size_of(const wp_proj *p, const wp_proj_class *cls, int size,
+                               int *w, int *h)
+{
     if (size <= 0) {
         /* Keep the angular resolution at the horizon: a cube face spans
          * 90°, a latlong's height 180°, a disc's diameter 360°. */
         double deg_per_px = 0.25;
-        if (src && src->planes) {
-            const wp_proj *p = &src->proj;
+        if (p) {
             if (size_span(p->cls) > 0)
                 deg_per_px = size_span(p->cls) / size_unit(p);
             else if (p->cls->planes == 6)

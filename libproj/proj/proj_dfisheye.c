@@ -21,8 +21,12 @@
  * field of view in degrees (≤ 0: 190 for the dual fisheye, 180 for the
  * paraboloids), yaw, pitch, roll; param[14] the lens law (0 equidistant,
  * 1 equisolid, 2 stereographic, 3 orthographic; the paraboloids:
- * stereographic).
+ * stereographic); param[15] (WP__DFISHEYE_ONLY) 1 or 2 keeps one lens,
+ * the left or the right, as the projection (the other half and what only
+ * it sees have no direction or position), which is how an input's two
+ * lenses are rendered apart and blended (envmap/blend.c).
  */
+#include "proj/dfisheye.h"
 #include "proj/fisheye.h"
 #include "wp_proj.h"
 
@@ -78,7 +82,9 @@ static bool to_dir(const wp_proj *p, int plane, double x, double y, double d[3],
                    double J[3][2])
 {
     (void)plane;
-    int half = p->width / 2, k = x >= half ? 1 : 0;
+    int half = p->width / 2, k = x >= half ? 1 : 0, only = (int)p->param[WP__DFISHEYE_ONLY];
+    if (only && k != only - 1)
+        return false;
     wp_proj q;
     double M[3][3], e[3], K[3][2];
     lens(p, k, &q, M);
@@ -107,7 +113,8 @@ static bool from_dir(const wp_proj *p, const double d[3], int *plane, double *x,
     double M[2][3][3];
     lens(p, 0, &q[0], M[0]);
     lens(p, 1, &q[1], M[1]);
-    int k = reach(&q[1], M[1], d) < reach(&q[0], M[0], d) ? 1 : 0;
+    int only = (int)p->param[WP__DFISHEYE_ONLY];
+    int k = only ? only - 1 : reach(&q[1], M[1], d) < reach(&q[0], M[0], d) ? 1 : 0;
     double e[3], K[2][3];
     for (int i = 0; i < 3; i++) /* Mᵀ·d */
         e[i] = M[k][0][i] * d[0] + M[k][1][i] * d[1] + M[k][2][i] * d[2];
@@ -119,6 +126,18 @@ static bool from_dir(const wp_proj *p, const double d[3], int *plane, double *x,
         for (int i = 0; i < 3; i++)
             J[a][i] = K[a][0] * M[k][i][0] + K[a][1] * M[k][i][1] + K[a][2] * M[k][i][2];
     return true;
+}
+
+double wp__dfisheye_reach(const wp_proj *p, double x, double y, double *half_field)
+{
+    int k = x >= p->width / 2 ? 1 : 0;
+    wp_proj q;
+    double M[3][3], d[3];
+    lens(p, k, &q, M);
+    *half_field = q.param[WP_FISHEYE_FOV] * M_PI / 360;
+    if (!to_dir(p, 0, x, y, d, NULL))
+        return -1;
+    return reach(&q, M, d) * *half_field;
 }
 
 const wp_proj_class wp_proj_dfisheye = {

@@ -49,8 +49,21 @@ if command -v oiiotool >/dev/null 2>&1; then
         check "…left eye alone" envconvert --in-stereo $m --out-stereo 2d --to e --size 128 eac_$m.png left_$m.png
         check "…is the left eye" wpcheck diff left_$m.png back_left.png 0.002
     done
+    # A dual fisheye whose lenses disagree (1 on the left, ½ on the right)
+    # at 190° each: across the 10° both see (longitude 90°, x = 128 of 512,
+    # ±3.6 pixels) the panorama must ramp from one to the other, the mean
+    # at the middle, never step.
+    oiiotool --pattern constant:color=1,1,1 270x270 3 \
+             --pattern constant:color=0.5,0.5,0.5 270x270 3 --mosaic 2x1 -o halves.exr
+    check "blended dual fisheye" envconvert --from dfisheye --to e --size 256 halves.exr blend.exr
+    ramp() { wpcheck pixel blend.exr "$1" 128 | awk -v lo="$2" -v hi="$3" '{exit !($1 >= lo && $1 <= hi)}'; }
+    check "…the left lens alone at 100°" ramp 114 0.999 1.001
+    check "…a quarter in at 92.8°" ramp 124 0.8 0.95
+    check "…the mean at 90°" ramp 128 0.7 0.8
+    check "…three quarters in at 87.2°" ramp 132 0.55 0.7
+    check "…the right lens alone at 80°" ramp 142 0.499 0.501
 else
-    echo "note: oiiotool not installed, stereo pairs not checked"
+    echo "note: oiiotool not installed, stereo pairs and blending not checked"
 fi
 
 expect_status 64 "no --to" envconvert d.exr out.exr
