@@ -149,6 +149,7 @@ extern const wp_proj_class wp_proj_hammer;         /* proj_hammer.c */
 extern const wp_proj_class wp_proj_octahedral;     /* proj_octahedral.c */
 extern const wp_proj_class wp_proj_sphstereo;      /* proj_sphstereo.c: v360's sg */
 extern const wp_proj_class wp_proj_cylindrical;    /* proj_cylindrical.c */
+extern const wp_proj_class wp_proj_barrel;         /* proj_barrel.c: Facebook's */
 
 const wp_proj_class *wp_proj_find(const char *name);
 /* NULL-terminated list of every class, for help texts and tests. */

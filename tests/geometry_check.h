@@ -12,18 +12,41 @@
 /* Whether an input covers d with room for a filter: the half cube and the
  * fisheyes cover part of the sphere, and within a couple of pixels of
  * their edge (the horizon, the image circle) there is nothing to
- * interpolate with. */
+ * interpolate with; maps whose one plane holds pieces that do not touch
+ * on the sphere where they touch in the image (EAC's two rows, the
+ * octahedral map's folds, a dual fisheye's two circles, the sinusoidal
+ * and Hammer maps' outlines) have seams inside the plane that the
+ * interpolating filters read across (their margins, where the format has
+ * them, are 2 pixels): there the neighbours' directions jump. Nor where
+ * the map's scale changes by more than a tenth within 2 pixels (a fold's
+ * kink, Mercator's last rows, a paraboloid's rim): the tolerances are for
+ * interpolating a smooth field. */
 static inline bool covered(const wp_proj *in, const double d[3])
 {
-    double x, y, e[3];
+    double x, y, e[3], c[3], J[3][2];
     int pl;
     if (!wp_proj_from_dir(in, d, &pl, &x, &y, NULL))
         return false;
-    if (in->cls->solid_angle <= 0)
+    if (in->cls->solid_angle <= 0 && in->cls->border != WP_BORDER_CLAMP)
         return true;
-    for (int k = 0; k < 4; k++)
-        if (!wp_proj_to_dir(in, pl, x + (k & 1 ? 2 : -2), y + (k & 2 ? 2 : -2), e, NULL))
+    if (!wp_proj_to_dir(in, pl, x, y, c, J))
+        return false;
+    double step = 0;
+    for (int k = 0; k < 2; k++)
+        step = fmax(step, sqrt(J[0][k] * J[0][k] + J[1][k] * J[1][k] + J[2][k] * J[2][k]));
+    for (int k = 0; k < 4; k++) {
+        double K[3][2], s2 = 0;
+        if (!wp_proj_to_dir(in, pl, x + (k & 1 ? 2 : -2), y + (k & 2 ? 2 : -2), e, K))
             return false;
+        for (int a = 0; a < 2; a++)
+            s2 = fmax(s2, sqrt(K[0][a] * K[0][a] + K[1][a] * K[1][a] + K[2][a] * K[2][a]));
+        if (fabs(s2 / step - 1) > 0.1)
+            return false;
+        double g = sqrt((c[0] - e[0]) * (c[0] - e[0]) + (c[1] - e[1]) * (c[1] - e[1]) +
+                        (c[2] - e[2]) * (c[2] - e[2]));
+        if (g > 8 * step) /* 2√2 pixels away: a jump, not the map's own stretch */
+            return false;
+    }
     return true;
 }
 

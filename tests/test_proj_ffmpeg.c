@@ -113,6 +113,24 @@ static void init(wp_proj *p, const pair *c, int w, int h)
     memcpy(p->param, c->param, sizeof p->param);
 }
 
+/* The error between positions (ax, ay) and (bx, by) of P, in pixels: their
+ * distance, or where P shows a direction twice (a margin's continuation,
+ * the barrel's strip beyond ±180°) and the two are copies of one
+ * direction, the angle between what they show in pixels at a. */
+static double apart(const wp_proj *p, double ax, double ay, double bx, double by)
+{
+    double e = fmax(fabs(ax - bx), fabs(ay - by)), da[3], db[3], J[3][2];
+    if (e <= TOL_PX || !wp_proj_to_dir(p, 0, ax, ay, da, J) ||
+        !wp_proj_to_dir(p, 0, bx, by, db, NULL))
+        return e;
+    double step = 0, g = 0;
+    for (int k = 0; k < 2; k++)
+        step = fmax(step, sqrt(J[0][k] * J[0][k] + J[1][k] * J[1][k] + J[2][k] * J[2][k]));
+    for (int i = 0; i < 3; i++)
+        g += (da[i] - db[i]) * (da[i] - db[i]);
+    return fmin(e, sqrt(g) / step);
+}
+
 /* img through v360 from projection `from` to `to` with interpolation
  * `interp` at w × h and extra options; NULL (recorded) on failure. */
 static wp_image *v360(const wp_image *img, const char *from, const char *to,
@@ -169,7 +187,7 @@ static double to_p(const pair *c)
                 worst = fmax(worst, 1e6);
                 continue;
             }
-            double e = fmax(fabs(px - ox), fabs(py - oy));
+            double e = apart(&p, ox, oy, px, py);
             if (e > worst && getenv("WP_PROJ_FFMPEG_VERBOSE"))
                 printf("  to %s: (%d, %d) holds a direction we put at (%.2f, %.2f)\n", c->ours, x, y, px, py);
             worst = fmax(worst, e);
@@ -212,7 +230,7 @@ static double from_p(const pair *c)
                 ex += 0.5;
                 ey += 0.5;
             }
-            double er = fmax(fabs(gx - ex), fabs(gy - ey));
+            double er = apart(&p, ex, ey, gx, gy);
             if (er > worst && getenv("WP_PROJ_FFMPEG_VERBOSE"))
                 printf("  from %s: pano (%d, %d) is at (%.2f, %.2f), holds (%.2f, %.2f)\n", c->ours, x, y, ex, ey, gx, gy);
             worst = fmax(worst, er);
@@ -240,7 +258,8 @@ int main(void)
         {"mercator", "mercator", 256, 256, "", "", EDGES, 0, {0}},
         {"sinusoidal", "sinusoidal", 512, 256, "", "", EDGES, 0, {0}},
         {"hammer", "hammer", 512, 256, "", "", SHIFT, 0, {0}},
-        {"sphstereo", "sg", 256, 256, ":ih_fov=300:iv_fov=300", ":h_fov=300:v_fov=300", EDGES, 0, {0}},
+        {"sphstereo", "sg", 256, 256, ":ih_fov=300:iv_fov=300", ":h_fov=300:v_fov=300", EDGES, 0, {300}},
+        {"barrel", "barrel", 640, 256, "", "", SHIFT, 0, {0}},
         {"cylindrical", "cylindrical", 512, 256, ":ih_fov=360:iv_fov=90", ":h_fov=360:v_fov=90", EDGES, 0, {0}},
     };
     printf("| projection | v360 | e → P (v360 writes) | P → e (v360 reads) |\n");

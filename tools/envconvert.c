@@ -48,7 +48,7 @@ static const cli_option own[] = {
     {OPT_IN_FOV, "in-fov", 0, "DEG",
      "field of view of the input's lens (fisheye, each of a dual fisheye's "
      "lenses; default 180, 190 for dfisheye), perspective view (default 90), "
-     "or across a sg (300) or cylindrical (360) map"},
+     "or across a sg (180) or cylindrical (360) map"},
     {OPT_OUT_FOV, "out-fov", 0, "DEG", "field of view of the output's, as --in-fov"},
     {OPT_BLEND, "blend", 0, "DEG",
      "a dual fisheye input's lenses are blended over the last DEG degrees of "

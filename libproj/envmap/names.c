@@ -26,7 +26,7 @@ static const struct {
     {"rectilinear", "persp", NULL},  {"gnomonic", "persp", NULL},
     {"perspective", "persp", NULL},  {"ball", "mirrorball", NULL},
     {"og", "orthographic", NULL},    {"fisheye", "equidistant", NULL},
-    {"sg", "sphstereo", NULL},
+    {"sg", "sphstereo", NULL},       {"fb", "barrel", NULL},
 };
 
 wp_status wp_envmap_kind_find(const char *name, wp_envmap_kind *kind, bool *has_layout,

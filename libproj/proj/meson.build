@@ -1,8 +1,10 @@
 # proj/ — pure geometry: the projection class and one file per projection
 # (proj.c holds the table, proj_*.c the projections), the azimuthal disc
 # that the angular map, mirror ball and lenses share (azimuthal.c), the
-# fisheye lens laws (fisheye.c), rotations (rotation.c), and the one table
-# of cube layouts with their assembly into images (layout.c).
+# fisheye lens laws (fisheye.c), the longitude-latitude maps' shared
+# geometry (lonlat.c) and perspective faces' (face.c), rotations
+# (rotation.c), and the one table of cube layouts with their assembly
+# into images (layout.c).
 # Public headers: wp_proj.h, wp_layout.h (wp_fisheye.h's lens model).
 # May use: core.
 libproj_sources += files(
@@ -23,6 +25,7 @@ libproj_sources += files(
   'proj_fisheye_polynomial.c',
   'proj_persp.c',
   'lonlat.c',
+  'face.c',
   'proj_eac.c',
   'proj_dfisheye.c',
   'proj_hequirect.c',
@@ -32,5 +35,6 @@ libproj_sources += files(
   'proj_octahedral.c',
   'proj_sphstereo.c',
   'proj_cylindrical.c',
+  'proj_barrel.c',
   'layout.c',
 )

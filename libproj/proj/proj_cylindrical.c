@@ -35,7 +35,7 @@ static bool to_ll(const wp_proj *p, double x, double y, double *lon, double *lat
     fields(p, &L, &T);
     *lon = L * (1 - 2 * x / p->width);
     *lat = atan(T * (1 - 2 * y / p->height));
-    return fabs(*lon) <= M_PI;
+    return fabs(*lon) <= M_PI && y >= 0 && y <= p->height;
 }
 
 static bool from_ll(const wp_proj *p, double lon, double lat, double *x, double *y)

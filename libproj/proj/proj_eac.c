@@ -26,8 +26,9 @@
  *
  * checked pixel for pixel against ffmpeg (tests/test_proj_ffmpeg.c). The
  * inverse picks the face of the largest component, as the cube does.
- * Jacobians chain d = q/|q| (q = F + a·U + b·V) with a'(s), s'(x).
+ * Jacobians chain the face's (face.c) with a'(s), s'(x).
  */
+#include "proj/face.h"
 #include "wp_proj.h"
 
 #include <math.h>
@@ -52,11 +53,6 @@ static void default_size(int size, int *w, int *h)
 {
     *w = 3 * size;
     *h = 2 * size;
-}
-
-static double dot(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
 /* The face's tangent coordinate of s and its derivative. */
@@ -85,22 +81,8 @@ static bool to_dir(const wp_proj *p, int plane, double x, double y, double d[3],
     if (!(fabs(s) < 4 && fabs(t) < 4)) /* far beyond the image: nothing */
         return false;
     double da, db, a = tangent(s, &da), b = tangent(t, &db);
-    const double *F = cell[3 * row + col].F, *U = cell[3 * row + col].U,
-                 *V = cell[3 * row + col].V;
-    double q[3];
-    for (int i = 0; i < 3; i++)
-        q[i] = F[i] + a * U[i] + b * V[i];
-    double inv = 1 / sqrt(dot(q, q));
-    for (int i = 0; i < 3; i++)
-        d[i] = q[i] * inv;
-    if (J) {
-        /* ∂d = (I − d dᵀ) ∂q / |q|, ∂q/∂x = U·a'(s)/cw, ∂q/∂y = V·b'(t)/ch. */
-        double du = dot(d, U), dv = dot(d, V), kx = da / cw * inv, ky = db / ch * inv;
-        for (int i = 0; i < 3; i++) {
-            J[i][0] = (U[i] - d[i] * du) * kx;
-            J[i][1] = (V[i] - d[i] * dv) * ky;
-        }
-    }
+    int k = 3 * row + col;
+    wp__face_dir(cell[k].F, cell[k].U, cell[k].V, a, b, da / cw, db / ch, d, J);
     return true;
 }
 
@@ -114,24 +96,20 @@ static bool from_dir(const wp_proj *p, const double d[3], int *plane, double *x,
     int k = 0;
     while (cell[k].face != face)
         k++;
-    const double *F = cell[k].F, *U = cell[k].U, *V = cell[k].V;
-    double f = dot(d, F);
-    if (!(f > 0))
+    double a, b, G[2][3];
+    if (!wp__face_coords(cell[k].F, cell[k].U, cell[k].V, d, &a, &b, J ? G : NULL))
         return false;
-    double a = dot(d, U) / f, b = dot(d, V) / f;
     double W = p->width, H = p->height;
     double cw = (W - 2 * PAD) / 3, ch = 0.5 * H - 2 * PAD;
     int col = k % 3, row = k / 3;
     *plane = 0;
     *x = PAD + cw * (col + 0.5 + M_2_PI * atan(a));
     *y = PAD + 0.5 * H * row + ch * (0.5 + M_2_PI * atan(b));
-    if (J) {
-        /* ∂a/∂d = (U − a F)/f, then ∂x/∂a = cw · (2/π)/(1 + a²). */
-        double ka = cw * M_2_PI / (1 + a * a) / f, kb = ch * M_2_PI / (1 + b * b) / f;
-        for (int i = 0; i < 3; i++) {
-            J[0][i] = (U[i] - a * F[i]) * ka;
-            J[1][i] = (V[i] - b * F[i]) * kb;
-        }
+    /* ∂x/∂a = cw · (2/π)/(1 + a²), the same for y and b. */
+    double ka = cw * M_2_PI / (1 + a * a), kb = ch * M_2_PI / (1 + b * b);
+    for (int i = 0; J && i < 3; i++) {
+        J[0][i] = G[0][i] * ka;
+        J[1][i] = G[1][i] * kb;
     }
     return true;
 }

@@ -25,7 +25,7 @@ static bool to_ll(const wp_proj *p, double x, double y, double *lon, double *lat
 {
     *lon = M_PI * (1 - 2 * x / p->width);
     *lat = atan(sinh(M_PI * (1 - 2 * y / p->height)));
-    return true;
+    return y >= 0 && y <= p->height; /* beyond: the caps it leaves out */
 }
 
 static bool from_ll(const wp_proj *p, double lon, double lat, double *x, double *y)

@@ -10,8 +10,9 @@
  *
  *     d = (−2u, 2v, 1 − r²) / (1 + r²),  u = −d_x/(1 + d_z), v = d_y/(1 + d_z)
  *
- * param[0]: the field of view across the frame in degrees (≤ 0: 300,
- * the frame's edges 150° from the centre). Positions outside the frame,
+ * param[0]: the field of view across the frame in degrees (≤ 0: 180,
+ * the frame's edges 90° from the centre; a little planet wants 300 or
+ * so). Positions outside the frame,
  * and the point behind, have no direction or position; the solid angle
  * given is the default frame's (4/(1 + r²)² integrated over the square).
  */
@@ -27,7 +28,7 @@ static void default_size(int size, int *w, int *h)
 
 static double half_width(const wp_proj *p)
 {
-    double fov = p->param[0] > 0 ? p->param[0] : 300;
+    double fov = p->param[0] > 0 ? p->param[0] : 180;
     return tan(fmin(fov, 359) * M_PI / 720);
 }
 
@@ -87,7 +88,7 @@ const wp_proj_class wp_proj_sphstereo = {
     .description = "stereographic whole-sphere map, front at the centre (little planet pitched down)",
     .planes = 1,
     .border = WP_BORDER_CLAMP,
-    .solid_angle = 4 * M_PI * 0.94461164854, /* the default 300° frame */
+    .solid_angle = 4 * M_PI * 0.55412642854, /* the default 180° frame */
     .default_size = default_size,
     .to_dir = to_dir,
     .from_dir = from_dir,

@@ -15,7 +15,7 @@ check "directions panorama" test -s d.exr
 # has rows of several degrees at its poles: 1.5° there.
 for p in eac:0.2 dfisheye:0.2 dualparaboloid:0.5 hequirect:0.1 mercator:0.1 \
          sinusoidal:1.5 hammer:1.5 c3x2:0.2 c6x1:0.2 cube:0.2 flat:0.2 equalarea:1.5 \
-         octahedral:0.3 sg:0.3 cylindrical:0.1; do
+         octahedral:0.3 sg:0.3 cylindrical:0.1 barrel:0.2; do
     name=${p%%:*} tol=${p#*:}
     check "envconvert --to $name" envconvert --to "$name" d.exr "to_$name.exr"
     check "…and back" envconvert --to latlong --size 256 "to_$name.exr" "back_$name.exr"
