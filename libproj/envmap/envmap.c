@@ -69,6 +69,7 @@ wp_status wp_envmap_source(wp_source **out, wp_image *const images[],
             return s;
         if ((s = wp_proj_init(&proj, cls, img->width, img->height, err)) != WP_OK)
             return s;
+        memcpy(proj.param, kind->param, sizeof proj.param);
         if (cls->solid_angle > 0 &&
             (s = wp_image_add_coverage_alpha(images[0], &proj, err)) != WP_OK)
             return s;
@@ -109,8 +110,34 @@ done:
     return s;
 }
 
+/* The degrees that one unit of default_size's size spans, for the
+ * projections whose size is not a cube face, a latlong's height or a
+ * disc's diameter over the whole sphere (0 for those). */
+static double size_span(const wp_proj_class *cls)
+{
+    if (cls == &wp_proj_eac)
+        return 90; /* a face */
+    if (cls == &wp_proj_hequirect || cls == &wp_proj_sinusoidal || cls == &wp_proj_hammer)
+        return 180; /* the height, pole to pole */
+    if (cls == &wp_proj_dfisheye)
+        return 190; /* a lens's circle, at the default field of view */
+    if (cls == &wp_proj_dualparaboloid)
+        return 180;
+    return 0;
+}
+
+/* The size unit of a plane: the size default_size would have made it from. */
+static double size_unit(const wp_proj *p)
+{
+    int w, h;
+    p->cls->default_size(1000, &w, &h);
+    return p->height * 1000.0 / h;
+}
+
 double wp_envmap_degrees_per_pixel(const wp_proj *p)
 {
+    if (size_span(p->cls) > 0)
+        return size_span(p->cls) / size_unit(p);
     /* At the horizon: a cube face spans 90°, a latlong's height 180°, a
      * disc's diameter 360°. */
     if (p->cls->planes == 6)
@@ -130,12 +157,19 @@ double wp_envmap_degrees_per_pixel(const wp_proj *p)
 void wp_envmap_default_size(const wp_source *src, const wp_proj_class *cls,
                             int size, int *w, int *h)
 {
+    wp_envmap_default_size_of(src && src->planes ? &src->proj : NULL, cls, size, w, h);
+}
+
+void wp_envmap_default_size_of(const wp_proj *p, const wp_proj_class *cls, int size,
+                               int *w, int *h)
+{
     if (size <= 0) {
         /* Keep the input's angular resolution at the horizon. */
         double deg_per_px = 0.25;
-        if (src && src->planes)
-            deg_per_px = wp_envmap_degrees_per_pixel(&src->proj);
-        double span = cls->planes == 6 || cls == &wp_proj_halfcube ? 90.0
+        if (p)
+            deg_per_px = wp_envmap_degrees_per_pixel(p);
+        double span = size_span(cls) > 0 ? size_span(cls)
+                      : cls->planes == 6 || cls == &wp_proj_halfcube ? 90.0
                       : (cls == &wp_proj_latlong || cls == &wp_proj_equalarea) ? 180.0
                                                                                : 360.0;
         size = (int)lround(span / deg_per_px);

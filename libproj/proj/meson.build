@@ -1,8 +1,10 @@
 # proj/ — pure geometry: the projection class and one file per projection
 # (proj.c holds the table, proj_*.c the projections), the azimuthal disc
 # that the angular map, mirror ball and lenses share (azimuthal.c), the
-# fisheye lens laws (fisheye.c), rotations (rotation.c), and the one table
-# of cube layouts with their assembly into images (layout.c).
+# fisheye lens laws (fisheye.c), the longitude-latitude maps' shared
+# geometry (lonlat.c) and perspective faces' (face.c), rotations
+# (rotation.c), and the one table of cube layouts with their assembly
+# into images (layout.c).
 # Public headers: wp_proj.h, wp_layout.h (wp_fisheye.h's lens model).
 # May use: core.
 libproj_sources += files(
@@ -24,5 +26,17 @@ libproj_sources += files(
   'proj_fisheye_opencv.c',
   'proj_fisheye_ocamcalib.c',
   'proj_persp.c',
+  'lonlat.c',
+  'face.c',
+  'proj_eac.c',
+  'proj_dfisheye.c',
+  'proj_hequirect.c',
+  'proj_mercator.c',
+  'proj_sinusoidal.c',
+  'proj_hammer.c',
+  'proj_octahedral.c',
+  'proj_sphstereo.c',
+  'proj_cylindrical.c',
+  'proj_barrel.c',
   'layout.c',
 )

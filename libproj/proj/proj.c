@@ -14,6 +14,9 @@ static const wp_proj_class *const all[] = {
     &wp_proj_stereographic, &wp_proj_polynomial,
     &wp_proj_opencv_fisheye, &wp_proj_ocamcalib,
     &wp_proj_persp,
+    &wp_proj_eac, &wp_proj_dfisheye, &wp_proj_hequirect, &wp_proj_dualparaboloid,
+    &wp_proj_mercator, &wp_proj_sinusoidal, &wp_proj_hammer,
+    &wp_proj_octahedral, &wp_proj_sphstereo, &wp_proj_cylindrical, &wp_proj_barrel,
     NULL,
 };
 
