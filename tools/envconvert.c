@@ -13,9 +13,7 @@
 #include <string.h>
 
 enum {
-    OPT_FROM = OPT_TOOL_BASE,
-    OPT_TO,
-    OPT_STEREO,
+    OPT_STEREO = OPT_TOOL_BASE,
     OPT_IN_STEREO,
     OPT_OUT_STEREO,
     OPT_IN_FOV,
@@ -23,8 +21,10 @@ enum {
     OPT_BLEND
 };
 
-static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_LAYOUT,
-                             OPT_FACE_ORDER, OPT_FACE_ROTATION, OPT_ROTATE, OPT_TYPE,
+static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_FROM, OPT_TO, OPT_IN_LAYOUT,
+                             OPT_IN_FACE_ORDER, OPT_IN_FACE_ROTATION, OPT_OUT_LAYOUT,
+                             OPT_OUT_FACE_ORDER, OPT_OUT_FACE_ROTATION, OPT_VERBOSE,
+                             OPT_ROTATE, OPT_TYPE,
                              OPT_COMPRESSION, OPT_FORMAT, OPT_CS_IN, OPT_CS_OUT,
                              OPT_THREADS, OPT_QUIET, OPT_HELP, OPT_VERSION, 0};
 
@@ -33,7 +33,7 @@ static const cli_option own[] = {
      "input projection, by its name or v360's (see the man page's table; "
      "default: from the file's metadata, else latlong)"},
     {OPT_TO, "to", 0, "NAME", "output projection (required), named as for --from"},
-    {OPT_LAYOUT, "layout", 'l', "NAME",
+    {OPT_OUT_LAYOUT, "out-layout", 0, "NAME",
      "output cube layout: exr, 6x1, 1x6, 3x2, vcross, hcross, faces (default: "
      "the one --to names, else exr)"},
     {OPT_STEREO, "stereo", 0, "MODE",
@@ -99,6 +99,14 @@ static bool handle(void *user, int id, const char *v)
     }
 }
 
+/* --layout and the face options name the output's, as in latlong2cube. */
+static const cli_alias aliases[] = {
+    {"layout", 'l', OPT_OUT_LAYOUT},
+    {"face-order", 0, OPT_OUT_FACE_ORDER},
+    {"face-rotation", 0, OPT_OUT_FACE_ROTATION},
+    {NULL, 0, 0},
+};
+
 static const cli_tool tool = {
     .name = "envconvert",
     .summary = "Convert any world projection or cube layout to any other.",
@@ -114,6 +122,7 @@ static const cli_tool tool = {
     .positional = 2,
     .handle = handle,
     .ctx = &context,
+    .aliases = aliases,
 };
 
 static wp_stereo stereo_of(const char *name, const wp_image *img)
@@ -142,7 +151,7 @@ int main(int argc, char **argv)
     if (c->out_fov > 0 && wp_envmap_set_fov(&out, c->out_fov, &err) != WP_OK)
         cli_usage_error("--out-fov: %s", err.msg);
     wp_layout custom;
-    const wp_layout *L = cli_layout(&o, &custom);
+    const wp_layout *L = cli_out_layout(&o, &custom);
     if (!L)
         L = out_has_layout ? &out.layout
                            : wp_layout_find(cli_is_template(o.pos[1]) ? "faces" : "exr");
@@ -173,7 +182,10 @@ int main(int argc, char **argv)
         wp_image *const *inputs = neyes == 2 ? &eyes[e] : images;
         int ninputs = neyes == 2 ? 1 : n;
         wp_envmap_kind kind;
-        const wp_layout *inL = n == 6 ? wp_layout_find("faces") : in_has_layout ? &in.layout : NULL;
+        wp_layout named;
+        const wp_layout *inL = n == 6          ? wp_layout_find("faces")
+                               : in_has_layout ? &in.layout
+                                               : cli_in_layout(&o, &named);
         if (wp_envmap_identify(inputs[0], c->from ? in.cls->name : NULL, inL, &wp_proj_latlong,
                                &kind, &err) != WP_OK ||
             (c->in_fov > 0 && wp_envmap_set_fov(&kind, c->in_fov, &err) != WP_OK))
