@@ -566,6 +566,16 @@ struct Pending {
 
 } // namespace
 
+extern "C" bool wp__io_allowed(const unsigned char *b, size_t n)
+{
+    return sniff_format(b, n) != nullptr;
+}
+
+extern "C" wp_status wp__io_not_allowed(const char *name, wp_error *err)
+{
+    return not_allowed(name, err);
+}
+
 struct wp_output_set {
     std::vector<Pending> items;
 };

@@ -673,12 +673,37 @@ wp_status mipmap_to(wp_image *const all[], size_t n, const char *what, const cha
 
 /* ---- the module's table ----------------------------------------------- */
 
+/* OpenImageIO's thread pool (its writers use it) is otherwise torn down
+ * by static destructors at exit, its threads ending while
+ * LeakSanitizer's end-of-run check stops the world (whose tracer then
+ * crashes, a quarter of the runs): join them in an exit handler, which
+ * runs before that check. */
+void join_pool()
+{
+    OIIO::default_thread_pool()->resize(0);
+}
+
+/* The writers' pool, made by the first write (never at loading: reads
+ * decode in a forked child, io_child.c, where a pool made by the parent
+ * has no threads and OpenImageIO would wait on them for ever). The pool is
+ * made first, so that its destructor is registered before (and runs
+ * after) the handler. */
+void writer_pool()
+{
+    static const bool registered = OIIO::default_thread_pool() && std::atexit(join_pool) == 0;
+    (void)registered;
+}
+
+
 wp_status api_read(wp_image **out, const unsigned char *data, size_t size,
                    const char *format, const wp_read_options *opt,
                    void (*sized)(void *, int, int, int), void *user, const char *name,
                    wp_error *err)
 {
     *out = nullptr;
+    /* In the child: this thread alone (a pool the parent made has no
+     * threads here). */
+    OIIO::attribute("threads", 1);
     return wp__guarded(name, err, [&]() -> wp_status {
         return read_memory(out, data, size, format, *opt, sized, user, name, err);
     });
@@ -688,6 +713,7 @@ wp_status api_encode(const wp_image *img, const char *what, const wp_write_optio
                      bool pipe, int fd, const char *tname, const char *name,
                      wp_error *err)
 {
+    writer_pool();
     return wp__guarded(name, err, [&]() -> wp_status {
         return encode_to(img, what, *opt, pipe, fd, tname, name, err);
     });
@@ -697,6 +723,7 @@ wp_status api_mipmap(wp_image *const levels[], size_t n, const char *what,
                      const char *tname, const wp_write_options *opt, const char *name,
                      wp_error *err)
 {
+    writer_pool();
     return wp__guarded(name, err, [&]() -> wp_status {
         return mipmap_to(levels, n, what, tname, *opt, name, err);
     });
@@ -733,23 +760,10 @@ bool api_holds_alpha(const char *what)
 const wp__oiio_api table = {WP__OIIO_ABI, api_read, api_encode, api_mipmap,
                             api_output_type, api_holds_alpha};
 
-/* OpenImageIO's thread pool (its writers use it) is otherwise torn down
- * by static destructors at exit, its threads ending while
- * LeakSanitizer's end-of-run check stops the world (whose tracer then
- * crashes, a quarter of the runs): join them in an exit handler, which
- * runs before that check. */
-void join_pool()
-{
-    OIIO::default_thread_pool()->resize(0);
-}
 
 } // namespace
 
 extern "C" __attribute__((visibility("default"))) const wp__oiio_api *wp__oiio_module(void)
 {
-    /* The pool made first, so that its destructor is registered before
-     * (and runs after) the handler. */
-    static const bool registered = OIIO::default_thread_pool() && std::atexit(join_pool) == 0;
-    (void)registered;
     return &table;
 }

@@ -198,6 +198,11 @@ wp_status wp__pnm_write(const wp_image *img, const wp_write_options *opt, bool p
                         const char *name, wp_error *err);
 wp_pixeltype wp__pnm_type(wp_pixeltype want);
 
+/* Whether the first n bytes of an input are a format of the allow-list
+ * (io.cpp), and the refusal that names the formats read (WP_ERR_DATA). */
+bool wp__io_allowed(const unsigned char *b, size_t n);
+wp_status wp__io_not_allowed(const char *name, wp_error *err);
+
 /* Header checks made before any pixel memory is allocated: size, depth,
  * channel count against opt's limits, and (when file_bytes is known) a
  * claimed pixel count beyond max_per_byte pixels a byte of file, tiled

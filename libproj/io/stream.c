@@ -10,7 +10,8 @@
  * wp_image_read_memory, so a frame is checked and decoded as a file would
  * be, and freed with the next one: memory is that of one frame. A format
  * without such a structure (JPEG, TIFF, ...) is read to the end of the
- * stream as one image. wp_stream_end peeks one byte (kept for the next
+ * stream as one image, once its first bytes show it is on io.cpp's
+ * allow-list. wp_stream_end peeks one byte (kept for the next
  * read) to tell a clean end from a next frame.
  */
 #include "io/io_private.h"
@@ -284,8 +285,18 @@ wp_status wp_stream_read(wp_stream *s, wp_image **out, const wp_read_options *op
             r = exr_frame(s);
         else if (b[0] == 'P' && strchr("56fF", b[1]) && b[1])
             r = pnm_frame(s);
-        else
-            r = rest(s);
+        else {
+            /* Any other format must be one of the allow-list's, known by
+             * its first bytes, before the rest is read (a stream of zeros
+             * is refused at once). A shorter image is sniffed whole. */
+            int k = take(s, 60);
+            if ((k == 0 || errno == 0) && !wp__io_allowed(s->buf.data, s->buf.size)) {
+                char name[300];
+                snprintf(name, sizeof name, "%s: frame %d", s->name, frame);
+                return wp__io_not_allowed(name, err);
+            }
+            r = k != 0 && errno != 0 ? k : rest(s);
+        }
     }
     if (r != 0) {
         int e = errno;

@@ -60,8 +60,8 @@ refused cut.zfile "a truncated zfile"
 refused crafted/broken_entry.ico "an ICO whose entry is a broken PNG"
 check "the message says what is read" grep -q "EXR, PNG, JPEG" .stderr
 for f in sky.tif sky.bmp sky.ppm sky.dpx sky.jp2 sky.hdr prog.jpg crafted/half.pfm crafted/gray.pgm; do
-    check "allowed: $f" limited latlong2cube -q "$f" o.exr
-    check "allowed on stdin: $f" sh -c "latlong2cube -q - o.exr < $f"
+    check "allowed: $f" limited latlong2cube -q --from latlong "$f" o.exr
+    check "allowed on stdin: $f" sh -c "latlong2cube -q --from latlong - o.exr < $f"
 done
 cp sky.exr named.tif
 check "an EXR named .tif is read as EXR" limited latlong2cube -q named.tif o.exr
