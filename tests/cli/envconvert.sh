@@ -12,8 +12,11 @@ check "directions panorama" test -s d.exr
 # Worst angle after a round trip, in degrees: a pixel of the 512×256
 # panorama is 0.7°. The rims of the maps that end inside their frame
 # (sinusoidal, Hammer) are read with black beyond them, and Hall's map
-# has rows of several degrees at its poles: 1.5° there.
-for p in eac:0.2 dfisheye:0.2 dualparaboloid:0.5 hequirect:0.1 mercator:0.1 \
+# has rows of several degrees at its poles: 1.5° there. The dual
+# paraboloid's two discs meet at the equator, and EWA's footprints there
+# (spline16 inside, since the sharper default) read a texel across the
+# rim: 0.67° at its worst, so 0.7.
+for p in eac:0.2 dfisheye:0.2 dualparaboloid:0.7 hequirect:0.1 mercator:0.1 \
          sinusoidal:1.5 hammer:1.5 c3x2:0.2 c6x1:0.2 cube:0.2 flat:0.2 equalarea:1.5 \
          octahedral:0.3 sg:0.3 cylindrical:0.1 barrel:0.2; do
     name=${p%%:*} tol=${p#*:}
