@@ -83,7 +83,8 @@ static void frames(void)
     CHECK(wp_fisheye_set(&p, &f, &err) == WP_ERR_USAGE, "orthographic refuses 200°");
     wp_proj_init(&p, &wp_proj_polynomial, 10, 10, &err);
     wp_fisheye bad = {.cx = 5, .cy = 5, .radius = 1, .fov = 180, .ncoef = 2, .coef = {1, -1}};
-    CHECK(wp_fisheye_set(&p, &bad, &err) == WP_ERR_USAGE, "a polynomial that turns back is refused");
+    CHECK(wp_fisheye_set(&p, &bad, &err) == WP_ERR_USAGE,
+          "a polynomial that turns back is refused");
 }
 
 static unsigned rng = 12345;
@@ -283,8 +284,8 @@ static void sun(void)
     double z, a;
     wp_error err;
     CHECK(wp_sun_position(&t, &site, &z, &a, &err) == WP_OK, "%s", err.msg);
-    printf("sun: SPA example zenith %.5f° (paper 50.11162°), azimuth %.5f° (paper 194.34024°)\n",
-           z, a);
+    printf("sun: SPA example zenith %.5f° (paper 50.11162°), azimuth %.5f° "
+           "(paper 194.34024°)\n", z, a);
     CHECK(fabs(z - 50.11162) < 1e-5 && fabs(a - 194.34024) < 1e-5,
           "SPA example: zenith %.6f azimuth %.6f", z, a);
     wp_sun_time eq = {2024, 3, 20, 12, 7, 0, 0, 0, 69};

@@ -386,7 +386,11 @@ static wp_status convert(const char *in, const char *outp, int threads, bool pro
     snprintf(report, report_size,
              "%s: %d×%d, image circle centre (%.2f, %.2f) radius %.2f px%s%s, %s lens, "
              "fov %g°, north %g°", name, img->width, img->height, f.cx, f.cy, f.radius,
-             found.rms >= 0 ? " (found" : opt.batch_frames ? " (the batch's median" : tagged ? " (from the file" : " (given", ")", lcls->name,
+             found.rms >= 0      ? " (found"
+             : opt.batch_frames  ? " (the batch's median"
+             : tagged            ? " (from the file"
+                                 : " (given",
+             ")", lcls->name,
              f.fov, f.north);
     if (found.rms >= 0) {
         size_t k = strlen(report);
