@@ -1295,6 +1295,11 @@ static void geometry(void)
             /* The orthographic fisheye squeezes its rim the same way. */
             double tol = in.cls == &wp_proj_equalarea || out.cls == &wp_proj_orthographic
                              ? 0.5 : 0.35;
+            /* The dual paraboloid's two discs meet at its equator, where
+             * the default's spline16 taps reach a texel across the rim
+             * (0.40 at worst, into the barrel). */
+            if (in.cls == &wp_proj_dualparaboloid)
+                tol = 0.45;
             /* Known gap (issue 17's open work), printed, not failed: EWA's
              * footprints and mip levels on the one-plane cube layouts (EAC,
              * the barrel) read across the seams between their pieces,

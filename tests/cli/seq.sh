@@ -63,7 +63,8 @@ check "a PPM stream" bash -c "for i in 1 2 3; do envgen --size 16 --rotate \$((i
 check "every tool takes a stream" bash -c "cat in_1.png in_2.png | mipcube -q --size 8 - 'msm.#.exr' && [ -e msm.1.exr ] && cat in_1.png in_2.png | envshade -q --size 16 - 'esm.#.png' && [ -e esm.1.png ] && cat fe_1.exr fe_2.exr | fisheye2halfcube -q - 'hsm.#.exr' && [ -e hsm.1.exr ]"
 check "frame tools take streams" bash -c "cat out.pngs | cube2persp --size 32x18 --format png - 'persp.#.png' && [ -e persp.2.png ] && [ ! -e persp.3.png ] && cat out.pngs | cube2omnimax --size 32 --format png - - | latlong2cube - 'dome.#.exr' && [ -e dome.2.exr ] && [ ! -e dome.3.exr ]"
 # Constant memory: ten frames take no more than two (the peak is one frame's).
-if [ -x /usr/bin/time ]; then
+# (Not under AddressSanitizer, whose quarantine keeps freed frames.)
+if [ -x /usr/bin/time ] && ! ldd "$B/tools/latlong2cube" 2>/dev/null | grep -q libasan; then
     check "a stream's memory does not grow with its length" bash -c 'envgen --size 256 --format ppm --type uint8 grid g.ppm && for i in 1 2; do cat g.ppm; done > g2.ppms && for i in $(seq 10); do cat g.ppm; done > g10.ppms && a=$(/usr/bin/time -f %M latlong2cube -q --layout 3x2 --format ppm - - < g2.ppms 2>&1 >/dev/null | tail -1) && b=$(/usr/bin/time -f %M latlong2cube -q --layout 3x2 --format ppm - - < g10.ppms 2>&1 >/dev/null | tail -1) && echo "$a KB, $b KB" && [ "$b" -le $((a + a / 10 + 2048)) ]'
 else
     echo "note: /usr/bin/time absent: a stream's memory is not measured"

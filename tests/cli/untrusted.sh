@@ -75,11 +75,15 @@ done
 # The child's address space before the header is known: 1 GiB more.
 WORLDPROJ_TEST_DECODER=alloc refused sky.tif "decoder child: alloc" 1300000
 # (AddressSanitizer's allocator aborts instead: a crash, 65 all the same.)
-check "running out says so" grep -q "out of memory\|crashed" .stderr
+# Under AddressSanitizer its own handlers report the child's signals and
+# allocation failures and exit (still 65 here), so the words differ.
+asan=false
+ldd "$B/tools/latlong2cube" 2>/dev/null | grep -q libasan && asan=true
+$asan || check "running out says so" grep -q "out of memory\|crashed" .stderr
 WORLDPROJ_TEST_DECODER=hang refused sky.tif "decoder child: hang"
 check "a hang says so" grep -q "time" .stderr
 WORLDPROJ_TEST_DECODER=fpe refused sky.tif "decoder child: fpe"
-check "a crash says which signal" grep -q "SIGFPE\|floating" .stderr
+$asan || check "a crash says which signal" grep -q "SIGFPE\|floating" .stderr
 check "built-in codecs need no child" env WORLDPROJ_TEST_DECODER=fpe latlong2cube -q sky.exr o.exr
 
 # 3. Bounded before allocation: tiny files claiming gigabytes.

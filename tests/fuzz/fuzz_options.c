@@ -47,8 +47,7 @@ static void parse(int argc, char **argv)
         wp_layout storage;
         (void)cli_layout(&o, &storage);
     }
-    free(o.args);
-    o.args = NULL;
+    /* cli_parse allocates nothing: its positional arguments are argv's. */
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
