@@ -1,7 +1,7 @@
 # libproj/ — the library, a folder per subsystem. Each folder's
 # meson.build lists its files and says what it holds and which folders it
 # may use; the public headers (wp_*.h, and worldproj.h that includes them
-# all) stay here, at the top, and are installed under worldproj/. Private
+# all) are together in include/ and are installed under worldproj/. Private
 # headers sit beside their code and are included by their folder's name
 # ("sampling/sampling.h"). The calls run one way, never back:
 #
@@ -11,24 +11,25 @@
 # tests/tree.py holds every include and every call between files to it.
 
 libproj_headers = files(
-  'worldproj.h',
-  'wp_error.h',
-  'wp_image.h',
-  'wp_proj.h',
-  'wp_layout.h',
-  'wp_resample.h',
-  'wp_io.h',
-  'wp_color.h',
-  'wp_scene.h',
-  'wp_envmap.h',
-  'wp_convolve.h',
-  'wp_sh.h',
-  'wp_prefilter.h',
-  'wp_shade.h',
-  'wp_fisheye.h',
-  'wp_frames.h',
+  'include/worldproj.h',
+  'include/wp_error.h',
+  'include/wp_image.h',
+  'include/wp_proj.h',
+  'include/wp_layout.h',
+  'include/wp_resample.h',
+  'include/wp_io.h',
+  'include/wp_color.h',
+  'include/wp_scene.h',
+  'include/wp_envmap.h',
+  'include/wp_convolve.h',
+  'include/wp_sh.h',
+  'include/wp_prefilter.h',
+  'include/wp_shade.h',
+  'include/wp_fisheye.h',
+  'include/wp_frames.h',
 )
 
+libproj_inc = include_directories('.', 'include')
 libproj_sources = []
 foreach d : ['core', 'io', 'proj', 'sampling', 'camera', 'envmap', 'lighting', 'scene']
   subdir(d)
@@ -38,13 +39,13 @@ endforeach
 # to the module below, loaded on first use (io_module.c finds it).
 module_dir = get_option('prefix') / get_option('libdir') / 'worldproj'
 libworldproj = both_libraries('worldproj', libproj_sources,
+  include_directories : libproj_inc,
   c_args : ['-DWP_MODULE_DIR="' + module_dir + '"'],
   dependencies : [openexr_dep, jpeg_dep, ocio_dep, png_dep, zlib_dep, thread_dep, m_dep, dl_dep],
   version : meson.project_version(),
   gnu_symbol_visibility : 'default',
   install : true)
 
-libproj_inc = include_directories('.')
 worldproj_dep = declare_dependency(link_with : libworldproj.get_static_lib(),
   include_directories : libproj_inc,
   dependencies : [openexr_dep, jpeg_dep, ocio_dep, png_dep, zlib_dep, thread_dep, m_dep, dl_dep])
@@ -52,6 +53,7 @@ worldproj_dep = declare_dependency(link_with : libworldproj.get_static_lib(),
 # The OpenImageIO backend, with its own copies of the few state-free
 # helpers it uses.
 oiio_module = shared_module('worldproj-oiio', libproj_oiio_source,
+  include_directories : libproj_inc,
   objects : libworldproj.get_shared_lib().extract_objects(libproj_core + libproj_io_common),
   name_prefix : '',
   dependencies : [oiio_dep, m_dep],

@@ -3,11 +3,11 @@
 
 libproj/ is a folder per subsystem. Each folder's meson.build opens with
 a comment whose lines "# Public headers: ..." and "# May use: ..." name
-the public headers (at the top of libproj/) it implements and the
+the public headers (in libproj/include/) it implements and the
 folders it may use. This checks that the tree obeys them:
 
-- libproj/ itself holds only the public headers, meson.build and the
-  folders, and every public header is installed and claimed by a folder;
+- libproj/ itself holds only meson.build and the folders, the public
+  headers are in libproj/include/, and every public header is installed and claimed by a folder;
 - every .c and .cpp file of a folder is listed in that folder's
   meson.build, and nothing listed is missing;
 - every #include "…" of a folder names a header of its own folder, of a
@@ -30,8 +30,10 @@ root, lib = sys.argv[1], sys.argv[2]
 libdir = os.path.join(root, "libproj")
 problems = []
 
-folders = sorted(d for d in os.listdir(libdir) if os.path.isdir(os.path.join(libdir, d)))
-public = sorted(f for f in os.listdir(libdir) if f.endswith(".h"))
+incdir = os.path.join(libdir, "include")
+folders = sorted(d for d in os.listdir(libdir)
+                 if os.path.isdir(os.path.join(libdir, d)) and d != "include")
+public = sorted(f for f in os.listdir(incdir) if f.endswith(".h"))
 may_use, owners, listed = {}, {}, {}
 for d in folders:
     build = os.path.join(libdir, d, "meson.build")
@@ -55,11 +57,11 @@ for d, uses in may_use.items():
 
 for f in os.listdir(libdir):
     p = os.path.join(libdir, f)
-    if not os.path.isdir(p) and f != "meson.build" and not f.endswith(".h"):
-        problems.append(f"libproj/{f}: only public headers and meson.build belong at the top")
+    if not os.path.isdir(p) and f != "meson.build":
+        problems.append(f"libproj/{f}: only meson.build and the folders belong at the top")
 top_build = open(os.path.join(libdir, "meson.build")).read()
 for h in public:
-    if f"'{h}'" not in top_build:
+    if f"'include/{h}'" not in top_build:
         problems.append(f"libproj/{h} is not installed (libproj/meson.build's libproj_headers)")
     if h != "worldproj.h" and h not in owners:
         problems.append(f"libproj/{h} is claimed by no folder's '# Public headers:' line")
@@ -106,7 +108,7 @@ for h in public:
     if h == "worldproj.h":
         continue
     reach = set().union(*(allowed(o) for o in owners.get(h, set()))) if owners.get(h) else set()
-    for inc in includes(os.path.join(libdir, h)):
+    for inc in includes(os.path.join(incdir, h)):
         if inc not in public:
             problems.append(f"libproj/{h} (public) includes the private \"{inc}\"")
         elif not owners.get(inc, set()) & reach:
