@@ -39,4 +39,13 @@ void wp__fisheye_default_size(int size, int *w, int *h);
 /* The lens of a class (NULL for other classes). */
 const wp__lens *wp__fisheye_lens(const wp_proj_class *cls);
 
+/* What every lens class shares (one plane, clamped borders, the lens's
+ * law through this file's forms); a lens file adds its name and
+ * description. */
+#define WP__LENS_CLASS_FIELDS(law_)                                            \
+    .planes = 1, .border = WP_BORDER_CLAMP,                                    \
+    .solid_angle = 2 * M_PI, /* at the default 180° */                         \
+    .default_size = wp__fisheye_default_size, .to_dir = wp__fisheye_class_to_dir, \
+    .from_dir = wp__fisheye_class_from_dir, .law = &(law_)
+
 #endif

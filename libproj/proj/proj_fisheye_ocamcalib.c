@@ -99,11 +99,5 @@ static const wp__lens lens = {g, ginv, 360, true, affine};
 const wp_proj_class wp_proj_ocamcalib = {
     .name = "ocamcalib",
     .description = "fisheye, Scaramuzza's OCamCalib model: polynomial, centre, affine c d e",
-    .planes = 1,
-    .border = WP_BORDER_CLAMP,
-    .solid_angle = 2 * M_PI, /* at the default 180° */
-    .default_size = wp__fisheye_default_size,
-    .to_dir = wp__fisheye_class_to_dir,
-    .from_dir = wp__fisheye_class_from_dir,
-    .law = &lens,
+    WP__LENS_CLASS_FIELDS(lens),
 };

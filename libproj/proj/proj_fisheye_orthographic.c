@@ -32,11 +32,5 @@ static const wp__lens lens = {g, ginv, 180, false, NULL};
 const wp_proj_class wp_proj_orthographic = {
     .name = "orthographic",
     .description = "fisheye, orthographic: radius ∝ sin θ (at most 180°)",
-    .planes = 1,
-    .border = WP_BORDER_CLAMP,
-    .solid_angle = 2 * M_PI, /* at the default 180° */
-    .default_size = wp__fisheye_default_size,
-    .to_dir = wp__fisheye_class_to_dir,
-    .from_dir = wp__fisheye_class_from_dir,
-    .law = &lens,
+    WP__LENS_CLASS_FIELDS(lens),
 };
