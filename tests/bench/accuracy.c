@@ -1,10 +1,15 @@
 /* accuracy.c — the measuring instrument of tests/bench/accuracy.sh.
  *
- *   accuracy compare cube|latlong TRUTH TEST SCALE
+ *   accuracy compare cube|latlong TRUTH TEST SCALE [cube|latlong INPUT INSCALE]
  *       TEST × SCALE against TRUTH (both RGB, same size; a cube is a 6x1
  *       strip of faces N wide). Prints, space-separated: RMSE and PSNR in
  *       linear light, RMSE and PSNR of the tone-mapped copies x / (1 + x),
- *       both with peak 1 (the sky's white), then the mean |error| of the
+ *       both with peak 1 (the sky's white), the squared errors weighted by
+ *       each pixel's solid angle (exact: a latlong's band, a cube face's
+ *       gnomonic rectangle), so that a pixel counts by the part of the
+ *       sphere it covers (a latlong's pole rows, many pixels on little of
+ *       the sphere, count little; unweighted they weighed as much as the
+ *       equator's), then the mean |error| of the
  *       tone-mapped copies in four bands and in the pole rows:
  *         edge    pixels within 2 pixels of a cube edge: a cube output's
  *                 face edges, or where a latlong output crosses the edges
@@ -57,9 +62,16 @@
  *       Then the worst pixel (the largest |test − truth| of a channel, in
  *       linear light), the number of negative values in TEST, and for each
  *       of the scene's suns the relative error of the flux (Σ value · solid
- *       angle over the pixels whose centres lie within 1° of the sun, or 4
- *       pixels where that is more, sum
- *       of the channels) of TEST against TRUTH: a filter that spreads a
+ *       angle over the pixels whose centres lie within R = 1° of the sun, or
+ *       4 pixels where that is more, and with weights falling linearly to 0
+ *       from R to 2R, sum
+ *       of the channels) of TEST against INPUT × INSCALE when it is given
+ *       (its own pixels' centres in the same cap), else against TRUTH. The
+ *       input is what a filter can conserve: TRUTH and INPUT are each a
+ *       supersampled estimate of the scene (8 × 8 samples for the large
+ *       images), whose sun discs, 2.8 pixels in radius at 1:1, carry
+ *       sampling noise of about 0.2 % of their flux, above the 0.1 % a
+ *       filter is asked to keep. A filter that spreads a
  *       sun or rings around it keeps its flux in that cap, one that gains
  *       or loses energy (an anisotropy clamp that lengthens footprints, a
  *       clamp that cuts negative lobes) does not.
@@ -197,17 +209,57 @@ static void cube_pixel(const wp_layout *L, int N, const double d[3], int *x, int
     *y = py < 0 ? 0 : py >= N ? N - 1 : py;
 }
 
-/* The solid angle of pixel (x, y): a latlong's exactly, a cube face's
- * to second order (the gnomonic area element at its centre). */
+/* The solid angle of pixel (x, y), exactly: a latlong's band, or a
+ * cube face's gnomonic rectangle [u0, u1] × [v0, v1] of the face's
+ * coordinates, F(u1, v1) − F(u0, v1) − F(u1, v0) + F(u0, v0) with
+ * F(u, v) = atan(u·v / √(1 + u² + v²)). */
+static double gnomonic_f(double u, double v)
+{
+    return atan2(u * v, sqrt(1 + u * u + v * v));
+}
+
 static double solid_angle(bool cube, int N, int W, int H, int x, int y)
 {
     if (cube) {
-        double u = 2 * (x % N + 0.5) / N - 1, v = 2 * (y + 0.5) / N - 1;
-        double r = 1 + u * u + v * v;
-        return (4.0 / ((double)N * N)) / (r * sqrt(r));
+        double u0 = 2.0 * (x % N) / N - 1, u1 = 2.0 * (x % N + 1) / N - 1;
+        double v0 = 2.0 * y / N - 1, v1 = 2.0 * (y + 1) / N - 1;
+        return gnomonic_f(u1, v1) - gnomonic_f(u0, v1) - gnomonic_f(u1, v0) +
+               gnomonic_f(u0, v0);
     }
     double a = M_PI * (0.5 - (double)y / H), b = M_PI * (0.5 - (y + 1.0) / H);
     return 2 * M_PI / W * (sin(a) - sin(b));
+}
+
+/* Each sun's flux in image im (× scale; a 6x1 cube strip or a latlong):
+ * Σ value · solid angle · window, over the channels, the window 1 for
+ * pixel centres within the cap cos θ > in_cap (angle R) around the sun
+ * and falling linearly to 0 at 2R. A hard cap would count a line of the
+ * scene that crosses its rim by which pixel centres fall inside, which
+ * differs between two grids by a tenth of a percent of a sun's flux; the
+ * window's ramp makes that difference second order. */
+static void cap_flux(const wp_image *im, bool cube, double scale, int suns,
+                     double (*sun)[3], double in_cap, double *flux)
+{
+    const wp_layout *L = wp_layout_find("6x1");
+    int W = im->width, H = im->height, N = H;
+    double R = acos(in_cap), out_cap = cos(2 * R);
+    for (int k = 0; k < suns; k++)
+        flux[k] = 0;
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            double d[3];
+            direction(cube, L, N, W, H, cube ? x / N : 0, x + 0.5, y + 0.5, d);
+            for (int k = 0; k < suns; k++) {
+                double c = d[0] * sun[k][0] + d[1] * sun[k][1] + d[2] * sun[k][2];
+                if (!(c > out_cap))
+                    continue;
+                double th = acos(c > 1 ? 1 : c), w = th <= R ? 1 : 2 - th / R;
+                const float *a = pix(im, x, y);
+                double om = solid_angle(cube, N, W, H, x, y) * w;
+                for (int ch = 0; ch < 3; ch++)
+                    flux[k] += om * a[ch] * scale;
+            }
+        }
 }
 
 typedef struct cell_info {
@@ -216,7 +268,8 @@ typedef struct cell_info {
     signed char face; /* the cube face of its centre; −1 when left out */
 } cell_info;
 
-static int compare(const char *kind, const char *tp, const char *sp, double scale)
+static int compare(const char *kind, const char *tp, const char *sp, double scale,
+                   const char *in_kind, const char *ip, double in_scale)
 {
     wp_image *t = load(tp), *s = load(sp);
     int W = t->width, H = t->height;
@@ -232,7 +285,7 @@ static int compare(const char *kind, const char *tp, const char *sp, double scal
      * an edge, 6 the jumps beside one. */
     double sum[7] = {0};
     long cnt[7] = {0};
-    double se = 0, stm = 0, sun[8][3], sun_r, worst = 0;
+    double se = 0, stm = 0, omega = 0, sun[8][3], sun_r, worst = 0;
     double flux_t[8] = {0}, flux_s[8] = {0};
     long negatives = 0;
     int suns = wp_scene_detail_suns(sun, 8, &sun_r);
@@ -248,22 +301,15 @@ static int compare(const char *kind, const char *tp, const char *sp, double scal
             cell_info *ci = &info[(size_t)y * W + x];
             ci->face = -1;
             double ae = 0;
-            int cell0 = cube ? x / N : 0;
-            double d0[3];
-            direction(cube, L, N, W, H, cell0, x + 0.5, y + 0.5, d0);
-            for (int k = 0; k < suns; k++)
-                if (d0[0] * sun[k][0] + d0[1] * sun[k][1] + d0[2] * sun[k][2] > in_cap) {
-                    double om = solid_angle(cube, N, W, H, x, y);
-                    for (int c = 0; c < 3; c++)
-                        flux_t[k] += om * a[c], flux_s[k] += om * b[c] * scale;
-                }
+            double om = solid_angle(cube, N, W, H, x, y);
+            omega += om;
             for (int c = 0; c < 3; c++) {
                 double u = a[c], v = b[c] * scale;
                 worst = fmax(worst, fabs(u - v));
                 negatives += b[c] < 0;
-                se += (u - v) * (u - v);
+                se += om * (u - v) * (u - v);
                 double tu = u / (1 + fabs(u)), tv = v / (1 + fabs(v));
-                stm += (tu - tv) * (tu - tv);
+                stm += om * (tu - tv) * (tu - tv);
                 ae += fabs(tu - tv);
                 ci->e[c] = (float)(tv - tu);
             }
@@ -350,7 +396,15 @@ static int compare(const char *kind, const char *tp, const char *sp, double scal
     double mean[7];
     for (int k = 0; k < 7; k++)
         mean[k] = cnt[k] ? sum[k] / (double)cnt[k] : -1.0;
-    double n = 3.0 * W * H, r = sqrt(se / n), rt = sqrt(stm / n);
+    double n = 3.0 * omega, r = sqrt(se / n), rt = sqrt(stm / n);
+    cap_flux(s, cube, scale, suns, sun, in_cap, flux_s);
+    if (ip) {
+        wp_image *in = load(ip);
+        cap_flux(in, strcmp(in_kind, "cube") == 0, in_scale, suns, sun, in_cap, flux_t);
+        wp_image_destroy(in);
+    } else {
+        cap_flux(t, cube, 1, suns, sun, in_cap, flux_t);
+    }
     printf("%.5f %.2f %.5f %.2f %.5f %.5f %.5f %.5f %.5f %.5f %.5f %.3f %ld", r, -20 * log10(r),
            rt, -20 * log10(rt), mean[0], mean[1], mean[2], mean[3], mean[4], mean[5], mean[6],
            worst, negatives);
@@ -445,14 +499,18 @@ static int orient(const char *tp, int k, const char *fp)
 int main(int argc, char **argv)
 {
     if (argc == 6 && !strcmp(argv[1], "compare"))
-        return compare(argv[2], argv[3], argv[4], atof(argv[5]));
+        return compare(argv[2], argv[3], argv[4], atof(argv[5]), NULL, NULL, 1);
+    if (argc == 9 && !strcmp(argv[1], "compare"))
+        return compare(argv[2], argv[3], argv[4], atof(argv[5]), argv[6], argv[7],
+                       atof(argv[8]));
     if (argc == 5 && !strcmp(argv[1], "quantize"))
         return quantize(argv[2], argv[3], atof(argv[4]));
     if (argc == 16 && !strcmp(argv[1], "strip"))
         return strip(argv + 2);
     if (argc == 5 && !strcmp(argv[1], "orient"))
         return orient(argv[2], atoi(argv[3]), argv[4]);
-    fprintf(stderr, "usage: accuracy compare cube|latlong TRUTH TEST SCALE\n"
+    fprintf(stderr, "usage: accuracy compare cube|latlong TRUTH TEST SCALE "
+                    "[cube|latlong INPUT INPUT_SCALE]\n"
                     "       accuracy quantize IN OUT VMAX\n"
                     "       accuracy strip OUT N FACE0 T0 ... FACE5 T5\n"
                     "       accuracy orient TRUTH_STRIP K FACE\n");

@@ -24,7 +24,7 @@
 # v360 writes 16-bit PNG (rgb48); nona writes 16-bit TIFF. Every output is
 # multiplied back by VMAX and compared with the float truth: RMSE and PSNR
 # (peak 1, the sky's white) in linear light and after tone-mapping
-# x / (1 + x), and the mean tone-mapped |error| along the cube's edges
+# x / (1 + x), both weighted by each pixel's solid angle, and the mean tone-mapped |error| along the cube's edges
 # (within 2 pixels of one: a cube output's face edges, a latlong output's
 # crossings of its input cube's edges) against the band just inside them
 # (2 to 8 pixels from an edge: about the same pixel size, scene and input
@@ -41,12 +41,14 @@
 # channel in linear light, "negative" the number of negative values in
 # the output, "sun flux %" each of the scene's five suns' flux error
 # (Σ value · solid angle within 1° of the sun, or 4 output pixels where
-# that is more), in wp_scene_detail_suns' order: +X/+Z edge, the corner
-# +X+Y+Z, the latlong seam, 1.3° from the north pole, the horizon.
-# The four cases the issue names are labelled A (latlong 4096 → cube
+# that is more) against the same cap's flux in the input the program
+# read (what a filter can keep; the truth's own 8 × 8 sampling of a sun
+# differs from the input's by tenths of a percent), in
+# wp_scene_detail_suns' order: +X/+Z edge, the corner +X+Y+Z, the
+# latlong seam, 1.3° from the north pole, the horizon.
+# The four cases are the issue's, at its sizes: A (latlong 4096 → cube
 # 1024, about 1:1), B (→ cube 256, 4:1), C (cube 1024 → latlong 2048,
-# mild) and D (→ latlong 512, 8:1); MAGNIFY=0 leaves out the fifth,
-# cube 256 → latlong 2048.
+# mild) and D (→ latlong 512, 8:1).
 #
 # FILTERS="ewa bilinear" limits our rows to those filters, and PEERS=0
 # leaves out v360 and nona (to rerun only what a change to our filters
@@ -71,11 +73,10 @@ gen() { # N OUT ENVGEN_ARGS...: a cached pixel-area integral of the scene
 }
 gen 16 truth_l512.exr --size 256
 gen 16 truth_c256.exr --projection cube --layout 6x1 --size 256
-gen 16 in_c256.exr --projection cube --layout 6x1 --size 256
 gen 8 in_ll.exr --size 2048
 gen 8 truth_l2048.exr --size 1024
 gen 8 in_c1024.exr --projection cube --layout 6x1 --size 1024
-for f in in_ll in_c1024 in_c256; do
+for f in in_ll in_c1024; do
     [ -f $f.png ] || "$A" quantize $f.exr $f.png $VMAX
     [ -f $f.tif ] || oiiotool $f.png -d uint16 -o $f.tif
 done
@@ -88,9 +89,9 @@ run() {
     mem=$((mem / 1024))
 }
 
-row() { # CASE PROGRAM KIND TRUTH OUTPUT SCALE
+row() { # CASE PROGRAM KIND TRUTH OUTPUT SCALE: the case's input is $inkind $input
     local m
-    m=$("$A" compare "$3" "$4" "$5" "$6")
+    m=$("$A" compare "$3" "$4" "$5" "$6" "$inkind" "$input" $VMAX)
     set -- "$1" "$2" $m
     awk -v c="$1" -v p="$2" -v r="$3" -v pl="$4" -v rt="$5" -v pt="$6" \
         -v b="$7" -v i="$8" -v w="$9" -v l="${10}" -v po="${11}" \
@@ -169,22 +170,17 @@ for n in 256 1024; do
     [ $n = 1024 ] && c="A: $c" || c="B: $c"
     ss=4
     [ $n = 256 ] && ss=16
+    inkind=latlong input=in_ll.png
     ours "$c" latlong2cube cube $truth in_ll.png $ss --size $n
     v360 "$c" cube $truth in_ll.png "e:c6x1:w=$((6 * n)):h=$n"
     nona_cube "$c" $truth in_ll.tif 4096 2048 $n
 done
-for s in 1024 256; do
-    for h in 256 1024; do
-        [ $s = 256 ] && [ $h = 256 ] && continue
-        w=$((2 * h))
-        c="cube $s → latlong $w×$h"
-        [ $s = 256 ] && { [ "${MAGNIFY:-1}" = 0 ] && continue; c="$c (magnification)"; }
-        [ $s = 1024 ] && [ $h = 1024 ] && c="C: $c"
-        [ $s = 1024 ] && [ $h = 256 ] && c="D: $c"
-        truth=truth_l$w.exr
-        ss=4
-        [ $s = 1024 ] && [ $h = 256 ] && ss=16
-        ours "$c" cube2latlong latlong $truth in_c$s.png $ss --size ${w}x$h
-        v360 "$c" latlong $truth in_c$s.png "c6x1:e:w=$w:h=$h"
-    done
+for h in 1024 256; do
+    w=$((2 * h))
+    c="cube 1024 → latlong $w×$h"
+    [ $h = 1024 ] && c="C: $c" ss=4
+    [ $h = 256 ] && c="D: $c" ss=16
+    truth=truth_l$w.exr inkind=cube input=in_c1024.png
+    ours "$c" cube2latlong latlong $truth in_c1024.png $ss --size ${w}x$h
+    v360 "$c" latlong $truth in_c1024.png "c6x1:e:w=$w:h=$h"
 done
