@@ -914,14 +914,15 @@ static void sun_eval(const void *user, const double d[3], float *out)
 static void sun_flux(void)
 {
     /* tol: the flux error allowed. The polar suns were +4.4 % and
-     * +1.7 % with the minor axis lengthened to 1/16 of the major. On the
-     * horizon the clamp of sharp.c's rings adds flux where a ring of the
-     * sun would go below the black sky: +3.6 % for a sun of 1.7 texels'
-     * radius, +0.6 % for one of 4.3 (the box-share weights alone: −0.24
-     * and −0.27 %); the issue's 0.1 % is not reached there. */
+     * +1.7 % with the minor axis lengthened to 1/16 of the major; they
+     * read −0.11 % and +0.47 % (the 4:1 one above the issue's 0.1 %).
+     * On the horizon the clamp of sharp.c's rings added flux where a
+     * ring of the sun would go below the black sky, +3.6 % for a sun of
+     * 1.7 texels' radius and +0.6 % for one of 4.3; with the tent's area
+     * weights near highlights (sharp.c) both are within 0.002 %. */
     struct { double lat, lon, r; int ll, cube; double tol; } cases[] = {
-        {0, 30, 0.6, 512, 256, 0.04},  /* 1024 × 512 → 256: 1:1 */
-        {0, 30, 1.5, 512, 256, 0.008},
+        {0, 30, 0.6, 512, 256, 0.0005},  /* 1024 × 512 → 256: 1:1 */
+        {0, 30, 1.5, 512, 256, 0.0005},
         {88, 40, 0.6, 1024, 256, 0.002}, /* 2048 × 1024 → 256: the pole */
         {88, 40, 0.6, 512, 512, 0.005},
         {88, 40, 0.6, 1024, 128, 0.005},   /* 4:1 */

@@ -8,9 +8,11 @@
  * weighs K₁(q₁)·K₂(q₂), where along an axis of σ
  *     K(q) = (box of width w ∗ k)(q),   w = √(max(σ² − 1, 0)),
  * k a high-order interpolating kernel: Panorama Tools' spline16, the
- * piecewise cubic of filter.c (spline36 is 0.4 dB better at 1:1 on the
- * accuracy benchmark, latlong 4096 → cube 1024, and 0.2 dB from cube
- * 1024 → latlong 2048, at twice the cost: 6 × 6 texels for 4 × 4;
+ * piecewise cubic of filter.c (spline36 is 0.54 dB better at 1:1 on the
+ * accuracy benchmark, latlong 4096 → cube 1024, 36.51 against 35.97 dB
+ * tone-mapped and solid-angle weighted, and 0.25 dB from cube 1024 →
+ * latlong 2048, at twice the cost: 6 × 6 texels for 4 × 4, where the
+ * default already costs 2× bilinear in instructions;
  * tests/bench/results-accuracy.md). It is the
  * output pixel's box carried onto the input (σ wide) with the texel's
  * own width taken out (the input texel is a box average already, and
@@ -33,8 +35,24 @@
  * texel of the box along both axes (|qᵢ| ≤ wᵢ/2 + 1), which at 1:1 are
  * the 2 × 2 (or 3 × 3) texels bilinear interpolation would blend. It
  * cannot then go outside its neighbours' values, so it is never negative
- * on a non-negative input, and a sun's flux moves by no more than the
- * rings the clamp cuts off (tests/test_ewa.c measures a small sun's).
+ * on a non-negative input. A clamp adds flux, though, where it cuts a
+ * ring below the sky (+2 % of a sun's at 1:1 on the accuracy benchmark,
+ * +3.6 % for a sun of 1.7 texels on a black sky), so near highlights the
+ * kernel changes: where the support's brightest texel (by its channels'
+ * mean) is over HDR_LO = 32 times its darkest, the result is blended
+ * into, and from HDR_HI = 64 times on replaced by, the same footprint
+ * weighted by the output pixel's whole box (σ wide, not w) convolved
+ * with the tent: positive weights, so no ring and nothing to clamp, and
+ * area sampling of a reconstruction whose integral is the input's, so
+ * the flux is kept (the pixels' boxes tile the sphere): a sun at 1:1
+ * keeps it within 0.002 % on a black sky (test_ewa's sun_flux), and the
+ * detail scene's suns within 0.2 % of the input's (accuracy.sh). The
+ * threshold is a ratio, not a level, because an image's scale is its
+ * own (the benchmark's inputs hold the scene divided by 128): the
+ * scene's checks are 2.2:1 and its lines 15:1 at most, so only the suns
+ * and their rims take the tent. The tent blurs the sun's edge a little
+ * (the tone-mapped PSNR at 1:1 moves by 0.02 dB, the linear one, which
+ * the suns' edges dominate, by 2 dB).
  *
  * Cost. Where the footprint's covariance in the image's axes is nearly
  * diagonal (its off-diagonal term under ¼ texel², the walk blended in up
@@ -63,6 +81,11 @@ typedef struct axis {
     bool point;       /* w so small that K = k (to 1e-7) */
     double reach;     /* w / 2 + R: the support's half-width */
 } axis;
+
+/* The contrast at which highlights start to take the tent, and where
+ * they take it alone (see wp__ewa_sharp). */
+#define HDR_LO 32.0
+#define HDR_HI 64.0
 
 static const wp__kernel *kernel(void)
 {
@@ -112,7 +135,7 @@ static inline double weight(const prim *P, const axis *a, double q)
     return (odd_integral(P, q + a->hw) - odd_integral(P, q - a->hw)) * a->iw;
 }
 
-static void axis_of(const wp__kernel *k, double sigma, axis *a)
+static void axis_of(int radius, double sigma, axis *a)
 {
     double w2 = sigma * sigma - 1;
     a->w = w2 > 0 ? sqrt(w2) : 0;
@@ -120,7 +143,7 @@ static void axis_of(const wp__kernel *k, double sigma, axis *a)
     a->point = a->w < 1e-4;
     a->hw = 0.5 * a->w;
     a->iw = a->point ? 0 : 1 / a->w;
-    a->reach = a->hw + k->radius;
+    a->reach = a->hw + radius;
 }
 
 float wp__ewa_sharp_share(double major, double minor)
@@ -133,7 +156,7 @@ float wp__ewa_sharp_share(double major, double minor)
 /* The walk over the support, with ch a constant where it is inlined. */
 static inline void walk(const wp_plane *p, int ch, const prim *P, const axis *a1,
                         const axis *a2, double x, double y, double ux, double uy,
-                        float *out)
+                        float *out, float range[2])
 {
     int bd = p->border;
     double rx = fabs(ux) * a1->reach + fabs(uy) * a2->reach;
@@ -174,8 +197,11 @@ static inline void walk(const wp_plane *p, int ch, const prim *P, const axis *a1
             double wt = weight(P, a1, q1) * weight(P, a2, q2);
             const float *t = row + (ptrdiff_t)i * ch;
             ws += wt;
+            float m = 0;
             for (int c = 0; c < ch; c++)
-                sum[c] += wt * t[c];
+                sum[c] += wt * t[c], m += t[c];
+            range[0] = m < range[0] ? m : range[0];
+            range[1] = m > range[1] ? m : range[1];
             if (fabs(q1) <= c1 && fabs(q2) <= c2) {
                 core = true;
                 for (int c = 0; c < ch; c++) {
@@ -199,7 +225,8 @@ static inline void walk(const wp_plane *p, int ch, const prim *P, const axis *a1
  * ch a constant where it is inlined): per column and per row, then the
  * reads. */
 static inline void separable(const wp_plane *p, int ch, const prim *P, const axis *ax,
-                             const axis *ay, double x, double y, float *out)
+                             const axis *ay, double x, double y, float *out,
+                             float range[2])
 {
     enum { MAXN = 64 };
     int bd = p->border;
@@ -237,9 +264,13 @@ static inline void separable(const wp_plane *p, int ch, const prim *P, const axi
         const float *row = p->origin + (ptrdiff_t)j * (ptrdiff_t)p->stride + (ptrdiff_t)i0 * ch;
         for (int c = 0; c < ch; c++)
             r[c] = 0;
-        for (int i = 0; i <= i1 - i0; i++)
+        for (int i = 0; i <= i1 - i0; i++) {
+            float m = 0;
             for (int c = 0; c < ch; c++)
-                r[c] += wx[i] * row[(ptrdiff_t)i * ch + c];
+                r[c] += wx[i] * row[(ptrdiff_t)i * ch + c], m += row[(ptrdiff_t)i * ch + c];
+            range[0] = m < range[0] ? m : range[0];
+            range[1] = m > range[1] ? m : range[1];
+        }
         for (int c = 0; c < ch; c++)
             acc[c] += wy[j - j0] * r[c];
     }
@@ -262,18 +293,51 @@ static inline void separable(const wp_plane *p, int ch, const prim *P, const axi
  * share of the walk. */
 static inline void sharp_ch(const wp_plane *p, int ch, const prim *P, const axis *a1,
                             const axis *a2, const axis *ax, const axis *ay, double t,
-                            double x, double y, double ux, double uy, float *out)
+                            double x, double y, double ux, double uy, float *out,
+                            float range[2])
 {
+    range[0] = INFINITY, range[1] = -INFINITY;
     if (t < 1)
-        separable(p, ch, P, ax, ay, x, y, out);
+        separable(p, ch, P, ax, ay, x, y, out, range);
     if (t > 0) {
         float tmp[WP_MAX_CHANNELS];
-        walk(p, ch, P, a1, a2, x, y, ux, uy, t < 1 ? tmp : out);
+        walk(p, ch, P, a1, a2, x, y, ux, uy, t < 1 ? tmp : out, range);
         if (t < 1)
             for (int c = 0; c < ch; c++)
                 out[c] = (float)((1 - t) * out[c] + t * tmp[c]);
     }
 }
+
+/* The footprint's result with kernel (P, radius) into out, and the range
+ * of its texels' channel sums in range. */
+static void footprint(const wp_plane *p, const prim *P, int radius, double x, double y,
+                      double major, double minor, double ux, double uy, float *out,
+                      float range[2])
+{
+    axis a1, a2, ax, ay;
+    double s1 = major * major, s2 = minor * minor;
+    axis_of(radius, major, &a1);
+    axis_of(radius, fabs(minor), &a2);
+    /* The footprint's covariance in the image's axes: where it is nearly
+     * diagonal, its diagonal gives the axes' widths and the weights are
+     * separable (exactly so for an aligned or round footprint), which
+     * costs a small part of the walk; the walk takes over, blended, as
+     * the off-diagonal term grows from SEP to 2·SEP texels². */
+    const double SEP = 0.25;
+    double sxy = fabs((s1 - s2) * ux * uy);
+    double t = sxy <= SEP ? 0 : (sxy >= 2 * SEP ? 1 : (sxy - SEP) / SEP);
+    axis_of(radius, sqrt(s1 * ux * ux + s2 * uy * uy), &ax);
+    axis_of(radius, sqrt(s1 * uy * uy + s2 * ux * ux), &ay);
+    switch (p->channels) {
+    case 1: sharp_ch(p, 1, P, &a1, &a2, &ax, &ay, t, x, y, ux, uy, out, range); break;
+    case 3: sharp_ch(p, 3, P, &a1, &a2, &ax, &ay, t, x, y, ux, uy, out, range); break;
+    case 4: sharp_ch(p, 4, P, &a1, &a2, &ax, &ay, t, x, y, ux, uy, out, range); break;
+    default: sharp_ch(p, p->channels, P, &a1, &a2, &ax, &ay, t, x, y, ux, uy, out, range); break;
+    }
+}
+
+/* The tent, 1 − |x| on |x| < 1: the positive kernel near highlights. */
+static const double tent_poly[1][4] = {{1, -1, 0, 0}};
 
 void wp__ewa_sharp(const wp_plane *p, double x, double y, double major, double minor,
                    double ux, double uy, float *out)
@@ -286,24 +350,23 @@ void wp__ewa_sharp(const wp_plane *p, double x, double y, double major, double m
     y = y < -bd ? -bd : (y > p->height + bd ? p->height + bd : y);
     prim P;
     prim_of(k, &P);
-    axis a1, a2, ax, ay;
-    double s1 = major * major, s2 = minor * minor;
-    axis_of(k, major, &a1);
-    axis_of(k, fabs(minor), &a2);
-    /* The footprint's covariance in the image's axes: where it is nearly
-     * diagonal, its diagonal gives the axes' widths and the weights are
-     * separable (exactly so for an aligned or round footprint), which
-     * costs a small part of the walk; the walk takes over, blended, as
-     * the off-diagonal term grows from SEP to 2·SEP texels². */
-    const double SEP = 0.25;
-    double sxy = fabs((s1 - s2) * ux * uy);
-    double t = sxy <= SEP ? 0 : (sxy >= 2 * SEP ? 1 : (sxy - SEP) / SEP);
-    axis_of(k, sqrt(s1 * ux * ux + s2 * uy * uy), &ax);
-    axis_of(k, sqrt(s1 * uy * uy + s2 * ux * ux), &ay);
-    switch (p->channels) {
-    case 1: sharp_ch(p, 1, &P, &a1, &a2, &ax, &ay, t, x, y, ux, uy, out); break;
-    case 3: sharp_ch(p, 3, &P, &a1, &a2, &ax, &ay, t, x, y, ux, uy, out); break;
-    case 4: sharp_ch(p, 4, &P, &a1, &a2, &ax, &ay, t, x, y, ux, uy, out); break;
-    default: sharp_ch(p, p->channels, &P, &a1, &a2, &ax, &ay, t, x, y, ux, uy, out); break;
-    }
+    float range[2];
+    footprint(p, &P, k->radius, x, y, major, minor, ux, uy, out, range);
+    /* Highlights: where the support's brightest texel (by its channels'
+     * mean) is more than HDR_LO times its darkest, the kernel turns into
+     * the tent's positive version, all of it from HDR_HI times on. */
+    int ch = p->channels;
+    double lo = range[0] / ch, hi = range[1] / ch;
+    if (!(hi > 0))
+        return;
+    double c = hi / (lo > 1e-6 * hi ? lo : 1e-6 * hi);
+    if (!(c > HDR_LO))
+        return;
+    double h = c >= HDR_HI ? 1 : (c - HDR_LO) / (HDR_HI - HDR_LO);
+    prim T = {.c = tent_poly, .cum = {0, 0.5}, .radius = 1};
+    float tmp[WP_MAX_CHANNELS], r2[2];
+    footprint(p, &T, 1, x, y, hypot(major, 1), hypot(minor, 1), ux, uy, h < 1 ? tmp : out, r2);
+    if (h < 1)
+        for (int i = 0; i < ch; i++)
+            out[i] = (float)((1 - h) * out[i] + h * tmp[i]);
 }
