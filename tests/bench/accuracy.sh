@@ -50,8 +50,10 @@
 # 1024, about 1:1), B (→ cube 256, 4:1), C (cube 1024 → latlong 2048,
 # mild) and D (→ latlong 512, 8:1).
 #
-# FILTERS="ewa bilinear" limits our rows to those filters, and PEERS=0
-# leaves out v360 and nona (to rerun only what a change to our filters
+# FILTERS="ewa bilinear" limits our rows to those filters, V360="cubic
+# lanczos" and NONA="1 2 4 7" (PanoTools' interpolator numbers: 1
+# spline16, 2 spline36, 4 spline64, 3 sinc256, 7 sinc1024, 0 poly3, 5
+# bilinear, 6 nearest) the peers', and PEERS=0 leaves out v360 and nona (to rerun only what a change to our filters
 # can move; the other rows of a committed table stay valid).
 set -eu
 src=$(cd "$(dirname "$0")/../.." && pwd)
@@ -121,7 +123,7 @@ ours() { # CASE TOOL KIND TRUTH INPUT SUPERSAMPLE ARGS...
 v360() { # CASE KIND TRUTH INPUT FILTERSPEC
     [ "${PEERS:-1}" = 0 ] && return
     local c=$1 kind=$2 truth=$3 in=$4 spec=$5 i
-    for i in near line lagrange9 cubic lanczos spline16 gauss mitchell; do
+    for i in ${V360:-near line lagrange9 cubic lanczos spline16 gauss mitchell}; do
         run o.png ffmpeg -v error -y -i "$in" -vf "v360=$spec:interp=$i" \
             -pix_fmt rgb48be o.png
         row "$c" "v360 $i" "$kind" "$truth" o.png $VMAX
@@ -136,7 +138,7 @@ nona_cube() { # CASE TRUTH INPUT W H N
     # strip (found with "accuracy orient").
     local names=(poly3 spline16 spline36 sinc256 spline64 bilinear nearest sinc1024)
     local views=("-90 0" "90 0" "0 -90" "0 90" "0 0" "180 0") turn=(0 0 0 0 0 0)
-    for i in 6 5 0 1 2 4 3 7; do
+    for i in ${NONA:-6 5 0 1 2 4 3 7}; do
         t0=0 m0=0
         for k in 0 1 2 3 4 5; do
             set -- ${views[$k]}
