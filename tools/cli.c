@@ -94,6 +94,23 @@ static const cli_option shared_options[] = {
      "quarter turns of each output face (FFmpeg's out_frot)"},
     {OPT_VERBOSE, "verbose", 'v', NULL,
      "say what each input was identified as, and why"},
+    {OPT_IN_PAD, "in-pad", 0, "FRACTION",
+     "the input cube's cells have a rim of this fraction of the cell (half "
+     "on each side) continuing each face beyond its edges, as FFmpeg's "
+     "in_pad (0 to 0.5; default: the file's metadata, else 0)"},
+    {OPT_OUT_PAD, "out-pad", 0, "FRACTION",
+     "give the output cube's cells such a rim, as FFmpeg's out_pad (default 0)"},
+    {OPT_IN_FLIP, "in-flip", 0, "h|v|hv",
+     "the input is mirrored left for right (h) and/or top for bottom (v), as "
+     "FFmpeg's ih_flip, iv_flip: the whole picture, or each cube face in its "
+     "cell"},
+    {OPT_OUT_FLIP, "out-flip", 0, "[h][v][d]",
+     "mirror the output's world in x (h), y (v) and/or depth z (d), as "
+     "FFmpeg's h_flip, v_flip, d_flip"},
+    {OPT_IN_TRANSPOSE, "in-transpose", 0, NULL,
+     "the input picture is transposed (rows for columns), as FFmpeg's in_trans"},
+    {OPT_OUT_TRANSPOSE, "out-transpose", 0, NULL,
+     "write the output picture transposed, as FFmpeg's out_trans"},
     {0, NULL, 0, NULL, NULL},
 };
 
@@ -361,6 +378,30 @@ static void apply(const cli_tool *t, cli_opts *o, const cli_option *opt,
     case OPT_OUT_FACE_ORDER: o->out_face_order = o->face_order = v; return;
     case OPT_OUT_FACE_ROTATION: o->out_face_rotation = o->face_rotation = v; return;
     case OPT_VERBOSE: o->verbose = true; return;
+    case OPT_IN_PAD:
+    case OPT_OUT_PAD: {
+        char *end;
+        double x = strtod(v, &end);
+        if (end == v || *end || !(x >= 0 && x <= WP_LAYOUT_MAX_PAD))
+            cli_usage_error("--%s: '%s' is not a fraction of the face from 0 to %g",
+                            opt->name, v, WP_LAYOUT_MAX_PAD);
+        *(opt->id == OPT_IN_PAD ? &o->in_pad : &o->out_pad) = x;
+        return;
+    }
+    case OPT_IN_FLIP:
+        if (!*v || strspn(v, "hv") != strlen(v) || strlen(v) > 2 || (v[1] && v[0] == v[1]))
+            cli_usage_error("--in-flip: '%s' is not h, v or hv", v);
+        o->in_hflip = strchr(v, 'h') != NULL;
+        o->in_vflip = strchr(v, 'v') != NULL;
+        return;
+    case OPT_OUT_FLIP:
+        if (!*v || strspn(v, "hvd") != strlen(v) || strlen(v) > 3)
+            cli_usage_error("--out-flip: '%s' is not some of h, v and d", v);
+        for (int k = 0; k < 3; k++)
+            o->out_flip[k] = strchr(v, "hvd"[k]) != NULL;
+        return;
+    case OPT_IN_TRANSPOSE: o->in_transpose = true; return;
+    case OPT_OUT_TRANSPOSE: o->out_transpose = true; return;
     case OPT_HELP: help(t); exit(0);
     case OPT_VERSION: printf("%s (worldproj) %s\n", t->name, WORLDPROJ_VERSION); exit(0);
     case OPT_PROJECTION:
@@ -449,6 +490,7 @@ void cli_parse(const cli_tool *t, int argc, char **argv, cli_opts *o)
                                   : WP_FILTER_EWA;
     o->supersample = 4;
     o->max_pixels = 1ull << 31;
+    o->in_pad = o->out_pad = -1;
     wp_rotation_identity(o->rotation);
     /* The positional arguments are gathered at the front of argv itself
      * (each at or before its own place, so nothing unread is overwritten):
@@ -572,6 +614,11 @@ void cli_resample_options(const cli_opts *o, wp_resample_options *r)
     r->filter = (wp_filter)o->filter;
     r->supersample = o->supersample;
     memcpy(r->rotation, o->rotation, sizeof r->rotation);
+    /* --out-flip mirrors the direction after the rotation, as v360 does:
+     * the input is sampled at M·R·d. */
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3 && o->out_flip[i]; j++)
+            r->rotation[i][j] = -r->rotation[i][j];
     r->threads = o->threads;
     r->progress = cli_progress;
     r->progress_user = (void *)o;
@@ -632,14 +679,39 @@ const wp_layout *cli_in_layout(const cli_opts *o, wp_layout *storage)
 
 const wp_layout *cli_out_layout(const cli_opts *o, wp_layout *storage)
 {
-    return make_layout(o->out_layout, o->out_face_order, o->out_face_rotation, "out-",
-                       storage);
+    const wp_layout *L = make_layout(o->out_layout, o->out_face_order,
+                                     o->out_face_rotation, "out-", storage);
+    return L ? cli_out_padded(o, L, storage) : NULL;
+}
+
+const wp_layout *cli_out_padded(const cli_opts *o, const wp_layout *L,
+                                wp_layout *storage)
+{
+    if (!L || o->out_pad < 0 || L->pad == o->out_pad)
+        return L;
+    if (L->separate)
+        cli_usage_error("--out-pad: the faces layout has no cells to pad");
+    if (L != storage)
+        *storage = *L;
+    storage->pad = o->out_pad;
+    return storage;
 }
 
 wp_status cli_source(const cli_opts *o, wp_image *const images[], int count,
                      const wp_envmap_kind *kind, wp_source **src, wp_error *err)
 {
-    wp_status s = wp_envmap_source(src, images, count, kind, err);
+    /* --in-pad and --in-flip: on a cube, properties of its cells (v360
+     * flips each face within its cell); else the picture is mirrored. */
+    wp_envmap_kind k = *kind;
+    if (k.cls->planes == 6) {
+        if (o->in_pad >= 0 && !k.layout.separate)
+            k.layout.pad = o->in_pad;
+        wp_layout_flip_cells(&k.layout, o->in_hflip, o->in_vflip);
+    } else if (o->in_hflip || o->in_vflip) {
+        for (int i = 0; i < count; i++)
+            wp_image_flip(images[i], o->in_hflip, o->in_vflip);
+    }
+    wp_status s = wp_envmap_source(src, images, count, &k, err);
     if (s == WP_OK && o->filter == WP_FILTER_EWA &&
         (s = wp_source_build_pyramid(*src, err)) != WP_OK) {
         wp_source_destroy(*src);
@@ -859,6 +931,12 @@ wp_status cli_read(const cli_opts *o, const wp_color *color, const char *path,
     *count = 0;
     if (!cli_is_template(path)) {
         wp_status s = read_one(o, color, path, &images[0], err);
+        if (s == WP_OK && o->in_transpose) { /* before identification */
+            wp_image *t;
+            s = wp_image_transpose(&t, images[0], WP_IMAGE_PAD, err);
+            wp_image_destroy(images[0]);
+            images[0] = s == WP_OK ? t : NULL;
+        }
         if (s == WP_OK)
             *count = 1;
         return s;
@@ -970,6 +1048,20 @@ wp_status cli_write_set(const cli_opts *o, const wp_color *color, const char *pa
                         wp_image *const images[], int count, wp_output_set *set,
                         wp_error *err)
 {
+    if (o->out_transpose) {
+        wp_image *t[6] = {NULL};
+        wp_status s = WP_OK;
+        for (int i = 0; i < count && s == WP_OK; i++)
+            s = wp_image_transpose(&t[i], images[i], 0, err);
+        if (s == WP_OK) {
+            cli_opts plain = *o;
+            plain.out_transpose = false;
+            s = cli_write_set(&plain, color, path, t, count, set, err);
+        }
+        for (int i = 0; i < count; i++)
+            wp_image_destroy(t[i]);
+        return s;
+    }
     if (count == 1)
         return write_one(o, color, path, images[0], set, err);
     if (!cli_is_template(path))

@@ -44,6 +44,14 @@ enum cli_opt_id {
     OPT_OUT_FACE_ORDER,
     OPT_OUT_FACE_ROTATION,
     OPT_VERBOSE,          /* --verbose: what each input was identified as */
+    /* v360's cube padding, flips and transposes (in_pad, out_pad, ih_flip,
+     * iv_flip, h_flip, v_flip, d_flip, in_trans, out_trans) */
+    OPT_IN_PAD,
+    OPT_OUT_PAD,
+    OPT_IN_FLIP,
+    OPT_OUT_FLIP,
+    OPT_IN_TRANSPOSE,
+    OPT_OUT_TRANSPOSE,
     OPT_TOOL_BASE = 100 /* tools number their own options from here */
 };
 
@@ -107,6 +115,10 @@ typedef struct cli_opts {
     const char *from, *to, *in_layout, *out_layout;
     const char *in_face_order, *in_face_rotation, *out_face_order, *out_face_rotation;
     bool verbose;
+    double in_pad, out_pad;          /* -1: not given */
+    bool in_hflip, in_vflip;         /* --in-flip: the picture, as read */
+    bool out_flip[3];                /* --out-flip: mirrors x, y, z */
+    bool in_transpose, out_transpose;
     const char *pos[4];
     int npos;
     char **args;  /* every positional argument, in order (npos of them) */
@@ -159,6 +171,10 @@ const wp_layout *cli_layout(const cli_opts *o, wp_layout *storage);
  * (6x1 when none): 6x1, 1x6, 3x2, 2x3, 4x3 (as hcross) or 3x4 (vcross). */
 const wp_layout *cli_in_layout(const cli_opts *o, wp_layout *storage);
 const wp_layout *cli_out_layout(const cli_opts *o, wp_layout *storage);
+/* L with --out-pad applied (a copy in storage when the pad changes it);
+ * for tools that choose a default layout after cli_out_layout. */
+const wp_layout *cli_out_padded(const cli_opts *o, const wp_layout *L,
+                                wp_layout *storage);
 
 /* Reads an input ("-" for standard input; a name with %s reads the six
  * faces px nx py ny pz nz) into linear light: images[] gets 1 or 6 images,

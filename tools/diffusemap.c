@@ -21,7 +21,8 @@
 static const int shared[] = {OPT_SIZE, OPT_FROM, OPT_IN_LAYOUT, OPT_IN_FACE_ORDER, OPT_IN_FACE_ROTATION, OPT_TO,
                              OPT_OUT_LAYOUT, OPT_OUT_FACE_ORDER, OPT_OUT_FACE_ROTATION, OPT_VERBOSE, OPT_ROTATE, OPT_TYPE,
                              OPT_COMPRESSION, OPT_FORMAT, OPT_CS_IN, OPT_CS_OUT,
-                             OPT_THREADS, OPT_QUIET, OPT_HELP, OPT_VERSION, 0};
+                             OPT_THREADS, OPT_QUIET, OPT_HELP, OPT_VERSION,
+                             OPT_IN_PAD, OPT_IN_FLIP, OPT_IN_TRANSPOSE, OPT_OUT_PAD, 0};
 
 enum { OPT_METHOD = OPT_TOOL_BASE, OPT_ORDER, OPT_COEFFS, OPT_COEFFS_FORMAT,
        OPT_EXACT_SIZE, OPT_FRAMES, OPT_EVERY };
@@ -251,6 +252,7 @@ static void emit(const cli_opts *o, const frame_in *f, const wp_sh *sh, const ch
     const char *fixed = wp_io_cube_layout(outp, o->format); /* KTX, DDS: 1x6 */
     if (!L)
         L = wp_layout_find(cli_is_template(outp) ? "faces" : fixed ? fixed : "exr");
+    L = cli_out_padded(o, L, &custom);
     const wp_proj_class *cls =
         context.out_projection ? wp_proj_find(context.out_projection) : &wp_proj_latlong;
     int w, h;

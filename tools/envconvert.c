@@ -26,7 +26,8 @@ static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_FROM, OP
                              OPT_OUT_FACE_ORDER, OPT_OUT_FACE_ROTATION, OPT_VERBOSE,
                              OPT_ROTATE, OPT_TYPE,
                              OPT_COMPRESSION, OPT_FORMAT, OPT_CS_IN, OPT_CS_OUT,
-                             OPT_THREADS, OPT_QUIET, OPT_HELP, OPT_VERSION, 0};
+                             OPT_THREADS, OPT_QUIET, OPT_HELP, OPT_VERSION,
+                             OPT_IN_PAD, OPT_IN_FLIP, OPT_IN_TRANSPOSE, OPT_OUT_PAD, OPT_OUT_FLIP, OPT_OUT_TRANSPOSE, 0};
 
 static const cli_option own[] = {
     {OPT_FROM, "from", 0, "NAME",
@@ -155,6 +156,7 @@ int main(int argc, char **argv)
     if (!L)
         L = out_has_layout ? &out.layout
                            : wp_layout_find(cli_is_template(o.pos[1]) ? "faces" : "exr");
+    L = cli_out_padded(&o, L, &custom);
     if (out.cls->planes == 6 && o.size_h && o.size_h != o.size_w)
         cli_usage_error("--size: cube faces are square (got %dx%d)", o.size_w, o.size_h);
 

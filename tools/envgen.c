@@ -15,7 +15,8 @@ static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_TO,
                              OPT_OUT_LAYOUT, OPT_OUT_FACE_ORDER, OPT_OUT_FACE_ROTATION,
                              OPT_ROTATE, OPT_TYPE, OPT_COMPRESSION, OPT_FORMAT,
                              OPT_CS_OUT, OPT_THREADS, OPT_QUIET, OPT_HELP,
-                             OPT_VERSION, 0};
+                             OPT_VERSION,
+                             OPT_OUT_PAD, 0};
 
 enum { OPT_SUN = OPT_TOOL_BASE, OPT_SUN_RADIUS, OPT_SUN_RADIANCE };
 
@@ -113,6 +114,7 @@ int main(int argc, char **argv)
     const wp_layout *L = cli_out_layout(&o, &custom);
     if (!L)
         L = wp_layout_find(cli_is_template(outp) ? "faces" : "exr");
+    L = cli_out_padded(&o, L, &custom);
     int w, h;
     wp_envmap_default_size(NULL, cls, o.size_w ? o.size_w : 512, &w, &h);
     if (o.size_h) {

@@ -13,7 +13,8 @@ static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_FROM, OP
                              OPT_OUT_LAYOUT, OPT_OUT_FACE_ORDER, OPT_OUT_FACE_ROTATION, OPT_VERBOSE,
                              OPT_ROTATE, OPT_TYPE, OPT_COMPRESSION, OPT_FORMAT,
                              OPT_CS_IN, OPT_CS_OUT, OPT_THREADS, OPT_QUIET,
-                             OPT_HELP, OPT_VERSION, 0};
+                             OPT_HELP, OPT_VERSION,
+                             OPT_IN_PAD, OPT_IN_FLIP, OPT_IN_TRANSPOSE, OPT_OUT_PAD, OPT_OUT_FLIP, OPT_OUT_TRANSPOSE, 0};
 
 /* The spellings this tool had before every tool spelled them alike. */
 static const cli_alias aliases[] = {
@@ -65,6 +66,7 @@ int main(int argc, char **argv)
     const char *fixed = wp_io_cube_layout(o.pos[1], o.format); /* KTX, DDS: 1x6 */
     if (!L)
         L = wp_layout_find(cli_is_template(o.pos[1]) ? "faces" : fixed ? fixed : "exr");
+    L = cli_out_padded(&o, L, &custom);
     cli_conversion c = {.in_projection = o.from,
                         .out_cls = &wp_proj_cube,
                         .out_layout = L};

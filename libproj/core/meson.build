@@ -1,5 +1,6 @@
 # core/ — what every other folder stands on: error codes and messages
-# (error.c), owned float images with their metadata and the overflow-checked
+# (error.c), owned float images with their metadata, flipped and
+# transposed (orient.c), and the overflow-checked
 # size arithmetic (image.c, wp_image.h), page advice for large buffers
 # (pages.h) and the fast approximations the hot loops share (fastmath.h).
 # Public headers: wp_error.h, wp_image.h.
@@ -8,5 +9,6 @@
 libproj_core = files(
   'error.c',
   'image.c',
+  'orient.c',
 )
 libproj_sources += libproj_core

@@ -24,7 +24,7 @@
 
 static const char *const projection_keys[] = {
     "envmap", "worldproj:projection", "worldproj:layout",
-    "worldproj:face-order", "worldproj:face-rotation",
+    "worldproj:face-order", "worldproj:face-rotation", "worldproj:cube-pad",
 };
 
 wp_status wp_envmap_identify(const wp_image *img, const char *projection,
@@ -102,8 +102,10 @@ wp_status wp_envmap_source(wp_source **out, wp_image *const images[],
     } else if ((s = wp_layout_split(images[0], L, faces, err)) != WP_OK) {
         return s;
     }
-    if ((s = wp_proj_init(&proj, cls, faces[0]->width, faces[0]->height, err)) == WP_OK)
+    if ((s = wp_proj_init(&proj, cls, faces[0]->width, faces[0]->height, err)) == WP_OK) {
+        proj.param[0] = L->pad; /* proj_cube.c: the cells' rims */
         s = wp_source_create(out, &proj, faces, err);
+    }
 done:
     for (int f = 0; f < 6; f++)
         wp_image_destroy(faces[f]);
@@ -239,8 +241,11 @@ wp_status wp_envmap_render(const wp_source *src, const wp_proj *dst,
             s = wp__layout_map(L, i, out[L->separate ? i : 0], &map[i], err);
         }
     }
+    wp_proj padded = *dst; /* a padded layout's cells show more than 90° */
+    if (planes == 6 && L)
+        padded.param[0] = L->pad;
     if (s == WP_OK)
-        s = wp__resample_mapped(src, dst, map, opt, err);
+        s = wp__resample_mapped(src, &padded, map, opt, err);
     if (s != WP_OK) {
         for (int i = 0; i < *count; i++) {
             wp_image_destroy(out[i]);

@@ -12,6 +12,7 @@
 #ifndef WP_IMAGE_H
 #define WP_IMAGE_H
 
+#include <stdbool.h>
 #include <stddef.h>
 
 #include "wp_error.h"
@@ -89,6 +90,13 @@ wp_status wp_image_create_padded_like(wp_image **out, const wp_image *like,
 wp_status wp_image_clone(wp_image **out, const wp_image *img, wp_error *err);
 
 void wp_image_destroy(wp_image *img); /* accepts NULL */
+
+/* Mirrors img in place, left for right and/or top for bottom (orient.c). */
+void wp_image_flip(wp_image *img, bool horizontal, bool vertical);
+/* *out = the transpose of img (pixel (x, y) at (y, x); img's channels,
+ * type and metadata) with `border` pixels of room (orient.c). */
+wp_status wp_image_transpose(wp_image **out, const wp_image *img, int border,
+                             wp_error *err);
 
 static inline float *wp_image_pixel(const wp_image *img, int x, int y)
 {

@@ -48,7 +48,17 @@ typedef struct wp_layout {
     int cols, rows;        /* grid size in faces (1 × 1 for `faces`) */
     bool separate;         /* six files rather than one image */
     wp_layout_cell cell[6];/* indexed by face */
+    /* Cube padding, FFmpeg v360's in_pad / out_pad: the fraction of each
+     * cell (0 ≤ pad ≤ 0.5) that is a rim continuing the face's plane
+     * beyond its edges, half of it on each side; the face's 90° fill the
+     * central 1 − pad. 0 in every built-in layout. Recorded in metadata
+     * as "worldproj:cube-pad". The cube projection takes it as its
+     * param[0] (proj_cube.c). */
+    double pad;
 } wp_layout;
+
+/* The largest pad accepted. */
+#define WP_LAYOUT_MAX_PAD 0.5
 
 /* The built-in layouts by name ("exr", "6x1", ...); NULL if unknown. */
 const wp_layout *wp_layout_find(const char *name);
@@ -62,6 +72,11 @@ const wp_layout *const *wp_layout_all(void);
  * v360's own orientation for that face. */
 wp_status wp_layout_custom(wp_layout *out, int cols, int rows,
                            const char *order, const int rot[6], wp_error *err);
+
+/* Mirrors every cell of L in place, left for right (horizontal) and/or
+ * top for bottom: FFmpeg v360's ih_flip / iv_flip on a cube, which flip
+ * each face within its cell, as the cell shows it. */
+void wp_layout_flip_cells(wp_layout *L, bool horizontal, bool vertical);
 
 /* Which layout an image holds: from its metadata ("envmap" = "cube" means
  * `exr`; "worldproj:layout" names any layout, with "worldproj:face-order"

@@ -80,31 +80,31 @@ static const wp_layout layouts[] = {
     {"exr", 1, 6, false,
      {CELL(WP_FACE_PX, 0, 0, ZP, YN), CELL(WP_FACE_NX, 0, 1, ZN, YN),
       CELL(WP_FACE_PY, 0, 2, XP, ZN), CELL(WP_FACE_NY, 0, 3, XP, ZP),
-      CELL(WP_FACE_PZ, 0, 4, XN, YN), CELL(WP_FACE_NZ, 0, 5, XP, YN)}},
+      CELL(WP_FACE_PZ, 0, 4, XN, YN), CELL(WP_FACE_NZ, 0, 5, XP, YN)}, 0},
     {"6x1", 6, 1, false,
      {CELL(WP_FACE_NX, 0, 0, ZN, YN), CELL(WP_FACE_PX, 1, 0, ZP, YN),
       CELL(WP_FACE_PY, 2, 0, XN, ZP), CELL(WP_FACE_NY, 3, 0, XN, ZN),
-      CELL(WP_FACE_PZ, 4, 0, XN, YN), CELL(WP_FACE_NZ, 5, 0, XP, YN)}},
+      CELL(WP_FACE_PZ, 4, 0, XN, YN), CELL(WP_FACE_NZ, 5, 0, XP, YN)}, 0},
     {"1x6", 1, 6, false,
      {CELL(WP_FACE_NX, 0, 0, ZN, YN), CELL(WP_FACE_PX, 0, 1, ZP, YN),
       CELL(WP_FACE_PY, 0, 2, XN, ZP), CELL(WP_FACE_NY, 0, 3, XN, ZN),
-      CELL(WP_FACE_PZ, 0, 4, XN, YN), CELL(WP_FACE_NZ, 0, 5, XP, YN)}},
+      CELL(WP_FACE_PZ, 0, 4, XN, YN), CELL(WP_FACE_NZ, 0, 5, XP, YN)}, 0},
     {"3x2", 3, 2, false,
      {CELL(WP_FACE_NX, 0, 0, ZN, YN), CELL(WP_FACE_PX, 1, 0, ZP, YN),
       CELL(WP_FACE_PY, 2, 0, XN, ZP), CELL(WP_FACE_NY, 0, 1, XN, ZN),
-      CELL(WP_FACE_PZ, 1, 1, XN, YN), CELL(WP_FACE_NZ, 2, 1, XP, YN)}},
+      CELL(WP_FACE_PZ, 1, 1, XN, YN), CELL(WP_FACE_NZ, 2, 1, XP, YN)}, 0},
     {"vcross", 3, 4, false,
      {CELL(WP_FACE_PY, 1, 0, XN, ZP), CELL(WP_FACE_PX, 0, 1, ZP, YN),
       CELL(WP_FACE_PZ, 1, 1, XN, YN), CELL(WP_FACE_NX, 2, 1, ZN, YN),
-      CELL(WP_FACE_NY, 1, 2, XN, ZN), CELL(WP_FACE_NZ, 1, 3, XN, YP)}},
+      CELL(WP_FACE_NY, 1, 2, XN, ZN), CELL(WP_FACE_NZ, 1, 3, XN, YP)}, 0},
     {"hcross", 4, 3, false,
      {CELL(WP_FACE_PY, 1, 0, XN, ZP), CELL(WP_FACE_PX, 0, 1, ZP, YN),
       CELL(WP_FACE_PZ, 1, 1, XN, YN), CELL(WP_FACE_NX, 2, 1, ZN, YN),
-      CELL(WP_FACE_NZ, 3, 1, XP, YN), CELL(WP_FACE_NY, 1, 2, XN, ZN)}},
+      CELL(WP_FACE_NZ, 3, 1, XP, YN), CELL(WP_FACE_NY, 1, 2, XN, ZN)}, 0},
     {"faces", 1, 1, true,
      {CELL(WP_FACE_NX, 0, 0, ZN, YN), CELL(WP_FACE_PX, 1, 0, ZP, YN),
       CELL(WP_FACE_PY, 2, 0, XN, ZP), CELL(WP_FACE_NY, 3, 0, XN, ZN),
-      CELL(WP_FACE_PZ, 4, 0, XN, YN), CELL(WP_FACE_NZ, 5, 0, XP, YN)}},
+      CELL(WP_FACE_PZ, 4, 0, XN, YN), CELL(WP_FACE_NZ, 5, 0, XP, YN)}, 0},
 };
 
 #define NLAYOUTS (sizeof layouts / sizeof layouts[0])
@@ -119,7 +119,7 @@ static const signed char mem_V[6][3] = {YN, YN, ZN, ZP, YN, YN};
 
 static const char *const layout_keys[] = {
     "envmap", "worldproj:projection", "worldproj:layout",
-    "worldproj:face-order", "worldproj:face-rotation"};
+    "worldproj:face-order", "worldproj:face-rotation", "worldproj:cube-pad"};
 
 const wp_layout *wp_layout_find(const char *name)
 {
@@ -165,6 +165,10 @@ static wp_status check_layout(const wp_layout *L, wp_error *err)
         return wp_error_set(err, WP_ERR_USAGE,
                             "layout %s: a %d×%d grid of faces is not a cube "
                             "layout", L->name, L->cols, L->rows);
+    if (!(L->pad >= 0 && L->pad <= WP_LAYOUT_MAX_PAD))
+        return wp_error_set(err, WP_ERR_USAGE,
+                            "layout %s: a cube pad of %g is not a fraction of the "
+                            "face from 0 to %g", L->name, L->pad, WP_LAYOUT_MAX_PAD);
     for (int f = 0; f < 6; f++) {
         const wp_layout_cell *c = &L->cell[f];
         signed char F[3];
@@ -311,6 +315,17 @@ wp_status wp_layout_custom(wp_layout *out, int cols, int rows,
             turn_clockwise(c->U, c->V);
     }
     return WP_OK;
+}
+
+void wp_layout_flip_cells(wp_layout *L, bool horizontal, bool vertical)
+{
+    for (int f = 0; f < 6; f++)
+        for (int i = 0; i < 3; i++) {
+            if (horizontal)
+                L->cell[f].U[i] = (signed char)-L->cell[f].U[i];
+            if (vertical)
+                L->cell[f].V[i] = (signed char)-L->cell[f].V[i];
+        }
 }
 
 void wp__layout_turn(wp_layout_cell *c)
@@ -467,7 +482,26 @@ static wp_status custom_from_meta(const wp_image *img, wp_layout *out,
     return WP_OK;
 }
 
+static wp_status detect_layout(const wp_image *img, wp_layout *out, wp_error *err);
+
 wp_status wp_layout_detect(const wp_image *img, wp_layout *out, wp_error *err)
+{
+    wp_status s = detect_layout(img, out, err);
+    const char *pad = wp_meta_get(&img->meta, "worldproj:cube-pad");
+    if (s != WP_OK || !pad)
+        return s;
+    char *end;
+    double v = strtod(pad, &end);
+    if (end == pad || *end || !(v >= 0 && v <= WP_LAYOUT_MAX_PAD))
+        return wp_error_set(err, WP_ERR_DATA,
+                            "worldproj:cube-pad \"%s\" is not a fraction of the "
+                            "face from 0 to %g (--in-pad gives another)", pad,
+                            WP_LAYOUT_MAX_PAD);
+    out->pad = v;
+    return WP_OK;
+}
+
+static wp_status detect_layout(const wp_image *img, wp_layout *out, wp_error *err)
 {
     const char *env = wp_meta_get(&img->meta, "envmap");
     if (env && strcmp(env, "cube") == 0) {
@@ -715,6 +749,13 @@ wp_status wp_layout_to_meta(const wp_layout *L, wp_meta *meta, wp_error *err)
 {
     for (size_t k = 0; k < sizeof layout_keys / sizeof layout_keys[0]; k++)
         wp_meta_remove(meta, layout_keys[k]);
+    if (L->pad != 0) {
+        char v[32];
+        snprintf(v, sizeof v, "%.9g", L->pad);
+        wp_status s = wp_meta_set(meta, "worldproj:cube-pad", v, err);
+        if (s != WP_OK)
+            return s;
+    }
     if (strcmp(L->name, "exr") == 0)
         return wp_meta_set(meta, "envmap", "cube", err);
     wp_status s = wp_meta_set(meta, "worldproj:projection", "cube", err);

@@ -7,6 +7,12 @@
  * edge extends the face's plane, which is how borders are copied from the
  * neighbouring faces.
  *
+ * A padded cube (FFmpeg v360's in_pad / out_pad, param[0] = pad, a
+ * fraction of the face) draws the face's 90° into the central (1 − pad)
+ * of each plane, and the plane's outer rim continues the face's own plane:
+ * plane position (u·(1 − pad) + 1)·N/2 shows F + u·U + v·V, u beyond ±1 in
+ * the rim. With pad 0 this is the plain cube.
+ *
  * The row forms are the implementation (the scalar forms are rows of one):
  * a row of directions is worked in its face's own axes, each written to
  * the component it lies along; a row of positions picks each direction's
@@ -41,7 +47,7 @@ static void default_size(int size, int *w, int *h)
  * x, y, z, so the row's results go to the arrays of those components with
  * those signs: no products by the basis's zeros, and a loop that
  * vectorises. */
-static inline void face_row(double su, double sv, double v, double x0, double step,
+static inline void face_row(double su, double sv, double v, double u0, double x0, double step,
                             int n, const double sg[3], double *restrict dF,
                             double *restrict dU, double *restrict dV, bool jac,
                             double *restrict xF, double *restrict xU,
@@ -52,9 +58,9 @@ static inline void face_row(double su, double sv, double v, double x0, double st
     /* With jac, u first in a loop of its own: converting i to a double in
      * the main loop halves its vectors' length, and spills registers */
     for (int i = 0; jac && i < n; i++)
-        dU[i] = (x0 + i * step) * su - 1.0;
+        dU[i] = (x0 + i * step) * su - u0;
     for (int i = 0; i < n; i++) {
-        double u = jac ? dU[i] : (x0 + i * step) * su - 1.0;
+        double u = jac ? dU[i] : (x0 + i * step) * su - u0;
         double inv = 1.0 / sqrt(vv + u * u);
         dF[i] = sF * inv;
         dU[i] = sU * u * inv;
@@ -80,7 +86,9 @@ __attribute__((always_inline))
 static inline void dirs(const wp_proj *p, int plane, double x0, double step, double y,
                         int n, double *dx, double *dy, double *dz, const wp_jac_row *J)
 {
-    double su = 2.0 / p->width, sv = 2.0 / p->height, v = y * sv - 1.0;
+    /* u0 = 1/c: the face's u at the plane's left edge */
+    double c = 1.0 - p->param[0], u0 = 1.0 / c;
+    double su = 2.0 / (p->width * c), sv = 2.0 / (p->height * c), v = y * sv - u0;
     /* F, U, V: the component each is along, and its sign */
     int ax[3];
     double sg[3];
@@ -91,11 +99,11 @@ static inline void dirs(const wp_proj *p, int plane, double x0, double step, dou
     }
     double *d[3] = {dx, dy, dz};
     if (J)
-        face_row(su, sv, v, x0, step, n, sg, d[ax[0]], d[ax[1]], d[ax[2]], true,
+        face_row(su, sv, v, u0, x0, step, n, sg, d[ax[0]], d[ax[1]], d[ax[2]], true,
                  J->v[0][ax[0]], J->v[0][ax[1]], J->v[0][ax[2]], J->v[1][ax[0]],
                  J->v[1][ax[1]], J->v[1][ax[2]]);
     else
-        face_row(su, sv, v, x0, step, n, sg, d[ax[0]], d[ax[1]], d[ax[2]], false,
+        face_row(su, sv, v, u0, x0, step, n, sg, d[ax[0]], d[ax[1]], d[ax[2]], false,
                  NULL, NULL, NULL, NULL, NULL, NULL);
 }
 
@@ -146,7 +154,7 @@ int wp__cube_face_of(const double d[3]) { return face_of(d); }
  * branches, so that it vectorises. The face's F, U and V are ± unit axes,
  * picked by comparisons instead of read from the table, and enter the same
  * arithmetic as there (d·F is ±d's major component, exactly). */
-static inline void positions_row(double hx, double hy, int n,
+static inline void positions_row(double hx, double hy, double c, int n,
                                  const double *restrict dx, const double *restrict dy,
                                  const double *restrict dz, int *restrict plane,
                                  double *restrict x, double *restrict y,
@@ -174,15 +182,15 @@ static inline void positions_row(double hx, double hy, int n,
         nu = fx ? s * d2 : nu;
         double nv = fy ? -(s * d2) : -d1;
         double u = nu * inv, v = nv * inv;
-        x[i] = (u + 1.0) * hx;
-        y[i] = (v + 1.0) * hy;
+        x[i] = (u * c + 1.0) * hx;
+        y[i] = (v * c + 1.0) * hy;
         if (!jac)
             continue;
         /* hx/ma·(U − u·F) and hy/ma·(V − v·F), with F, U and V from the
          * face's one-hot axis weights: arithmetic, as selects that store
          * become branches */
         double ex = fx ? 1.0 : 0.0, ey = fy ? 1.0 : 0.0, ez = 1.0 - ex - ey;
-        double cx = hx * inv, cy = hy * inv, px = -(cx * u * s), py = -(cy * v * s);
+        double cx = hx * c * inv, cy = hy * c * inv, px = -(cx * u * s), py = -(cy * v * s);
         jx0[i] = cx * (ey - s * ez) + px * ex;
         jx1[i] = px * ey;
         jx2[i] = cx * s * ex + px * ez;
@@ -197,25 +205,25 @@ WP__ROW_CLONES static void from_dir_row(const wp_proj *p, int n, const double *d
                          double *x, double *y, unsigned char *valid,
                          const wp_jac_row *J)
 {
-    double hx = 0.5 * p->width, hy = 0.5 * p->height;
+    double hx = 0.5 * p->width, hy = 0.5 * p->height, c = 1.0 - p->param[0];
     if (J)
-        positions_row(hx, hy, n, dx, dy, dz, plane, x, y, valid, true, J->v[0][0],
+        positions_row(hx, hy, c, n, dx, dy, dz, plane, x, y, valid, true, J->v[0][0],
                       J->v[0][1], J->v[0][2], J->v[1][0], J->v[1][1], J->v[1][2]);
     else
-        positions_row(hx, hy, n, dx, dy, dz, plane, x, y, valid, false, NULL, NULL,
+        positions_row(hx, hy, c, n, dx, dy, dz, plane, x, y, valid, false, NULL, NULL,
                       NULL, NULL, NULL, NULL);
 }
 
 static bool from_dir(const wp_proj *p, const double d[3], int *plane, double *x,
                      double *y, double J[2][3])
 {
-    double hx = 0.5 * p->width, hy = 0.5 * p->height;
+    double hx = 0.5 * p->width, hy = 0.5 * p->height, c = 1.0 - p->param[0];
     unsigned char ok;
     if (J)
-        positions_row(hx, hy, 1, &d[0], &d[1], &d[2], plane, x, y, &ok, true, &J[0][0],
+        positions_row(hx, hy, c, 1, &d[0], &d[1], &d[2], plane, x, y, &ok, true, &J[0][0],
                       &J[0][1], &J[0][2], &J[1][0], &J[1][1], &J[1][2]);
     else
-        positions_row(hx, hy, 1, &d[0], &d[1], &d[2], plane, x, y, &ok, false, NULL,
+        positions_row(hx, hy, c, 1, &d[0], &d[1], &d[2], plane, x, y, &ok, false, NULL,
                       NULL, NULL, NULL, NULL, NULL);
     return ok;
 }
