@@ -51,6 +51,11 @@ test('layout-ffmpeg',
   executable('test_layout_ffmpeg', 'test_layout_ffmpeg.c',
              dependencies : [worldproj_dep]),
   env : test_env, suite : 'unit', timeout : 300)
+# Cube padding, flips and transposes against FFmpeg's v360 (skips
+# without ffmpeg).
+test('v360-options',
+  executable('test_v360_options', 'test_v360_options.c', dependencies : [worldproj_dep]),
+  env : test_env, suite : 'unit', timeout : 300)
 # The projections v360 shares (EAC, dual fisheye, ...) against FFmpeg
 # itself, both ways (skips without ffmpeg).
 test('proj-ffmpeg',
@@ -71,6 +76,7 @@ cli_tests = ['geometry', 'pipes', 'module', 'errors', 'manpages', 'colour', 'rea
 cli_tests += ['ident']
 cli_tests += ['untrusted']
 cli_tests += ['envconvert']
+cli_tests += ['v360opts']
 foreach name : cli_tests
   test('cli-' + name, find_program('bash'), args : [files('cli' / name + '.sh')],
        env : test_env, suite : 'cli', timeout : 600,

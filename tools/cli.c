@@ -101,9 +101,8 @@ static const cli_option shared_options[] = {
     {OPT_OUT_PAD, "out-pad", 0, "FRACTION",
      "give the output cube's cells such a rim, as FFmpeg's out_pad (default 0)"},
     {OPT_IN_FLIP, "in-flip", 0, "h|v|hv",
-     "the input is mirrored left for right (h) and/or top for bottom (v), as "
-     "FFmpeg's ih_flip, iv_flip: the whole picture, or each cube face in its "
-     "cell"},
+     "the input picture is mirrored left for right (h) and/or top for bottom "
+     "(v), as FFmpeg's ih_flip, iv_flip"},
     {OPT_OUT_FLIP, "out-flip", 0, "[h][v][d]",
      "mirror the output's world in x (h), y (v) and/or depth z (d), as "
      "FFmpeg's h_flip, v_flip, d_flip"},
@@ -700,17 +699,14 @@ const wp_layout *cli_out_padded(const cli_opts *o, const wp_layout *L,
 wp_status cli_source(const cli_opts *o, wp_image *const images[], int count,
                      const wp_envmap_kind *kind, wp_source **src, wp_error *err)
 {
-    /* --in-pad and --in-flip: on a cube, properties of its cells (v360
-     * flips each face within its cell); else the picture is mirrored. */
-    wp_envmap_kind k = *kind;
-    if (k.cls->planes == 6) {
-        if (o->in_pad >= 0 && !k.layout.separate)
-            k.layout.pad = o->in_pad;
-        wp_layout_flip_cells(&k.layout, o->in_hflip, o->in_vflip);
-    } else if (o->in_hflip || o->in_vflip) {
-        for (int i = 0; i < count; i++)
-            wp_image_flip(images[i], o->in_hflip, o->in_vflip);
-    }
+    wp_envmap_kind k = *kind; /* --in-pad: a property of the cube's cells */
+    if (o->in_pad > 0 && (k.cls->planes != 6 || k.layout.separate))
+        return wp_error_set(err, WP_ERR_USAGE,
+                            "--in-pad: a %s has no cube cells to pad (v360 "
+                            "ignores in_pad there too)",
+                            k.cls->planes != 6 ? k.cls->name : "faces layout");
+    if (k.cls->planes == 6 && o->in_pad >= 0 && !k.layout.separate)
+        k.layout.pad = o->in_pad;
     wp_status s = wp_envmap_source(src, images, count, &k, err);
     if (s == WP_OK && o->filter == WP_FILTER_EWA &&
         (s = wp_source_build_pyramid(*src, err)) != WP_OK) {
@@ -931,7 +927,12 @@ wp_status cli_read(const cli_opts *o, const wp_color *color, const char *path,
     *count = 0;
     if (!cli_is_template(path)) {
         wp_status s = read_one(o, color, path, &images[0], err);
-        if (s == WP_OK && o->in_transpose) { /* before identification */
+        /* The picture as v360's ih_flip / iv_flip / in_trans take it (a
+         * cube's as a whole too, as FFmpeg 5.1 does), before it is
+         * identified. */
+        if (s == WP_OK)
+            wp_image_flip(images[0], o->in_hflip, o->in_vflip);
+        if (s == WP_OK && o->in_transpose) {
             wp_image *t;
             s = wp_image_transpose(&t, images[0], WP_IMAGE_PAD, err);
             wp_image_destroy(images[0]);
@@ -953,6 +954,8 @@ wp_status cli_read(const cli_opts *o, const wp_color *color, const char *path,
         wp_status s = expand(name, sizeof name, path, tags[L->cell[f].col], err);
         if (s == WP_OK)
             s = read_one(o, color, name, &images[f], err);
+        if (s == WP_OK)
+            wp_image_flip(images[f], o->in_hflip, o->in_vflip);
         if (s != WP_OK) {
             for (int i = 0; i < f; i++)
                 wp_image_destroy(images[i]);

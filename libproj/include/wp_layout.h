@@ -73,11 +73,6 @@ const wp_layout *const *wp_layout_all(void);
 wp_status wp_layout_custom(wp_layout *out, int cols, int rows,
                            const char *order, const int rot[6], wp_error *err);
 
-/* Mirrors every cell of L in place, left for right (horizontal) and/or
- * top for bottom: FFmpeg v360's ih_flip / iv_flip on a cube, which flip
- * each face within its cell, as the cell shows it. */
-void wp_layout_flip_cells(wp_layout *L, bool horizontal, bool vertical);
-
 /* Which layout an image holds: from its metadata ("envmap" = "cube" means
  * `exr`; "worldproj:layout" names any layout, with "worldproj:face-order"
  * and "worldproj:face-rotation" for custom ones), else from its

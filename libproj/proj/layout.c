@@ -317,17 +317,6 @@ wp_status wp_layout_custom(wp_layout *out, int cols, int rows,
     return WP_OK;
 }
 
-void wp_layout_flip_cells(wp_layout *L, bool horizontal, bool vertical)
-{
-    for (int f = 0; f < 6; f++)
-        for (int i = 0; i < 3; i++) {
-            if (horizontal)
-                L->cell[f].U[i] = (signed char)-L->cell[f].U[i];
-            if (vertical)
-                L->cell[f].V[i] = (signed char)-L->cell[f].V[i];
-        }
-}
-
 void wp__layout_turn(wp_layout_cell *c)
 {
     turn_clockwise(c->U, c->V);

@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# The tools' --in-pad / --out-pad, --in-flip / --out-flip and
+# --in-transpose / --out-transpose against FFmpeg's v360 options of the
+# same meaning (in_pad, out_pad, ih_flip, iv_flip, h_flip, v_flip, d_flip,
+# in_trans, out_trans), on whole images through both programs, and each
+# against the result without the option, which must differ.
+# (tests/test_v360_options.c checks the geometry on direction-encoded
+# images.)
+. "$(dirname "$0")/lib.sh"
+if ! command -v ffmpeg >/dev/null 2>&1; then
+    echo "SKIP: ffmpeg not installed"
+    exit 77
+fi
+# A real panorama when the shared images are there (a detailed but not
+# razor-sharp one, as v360.sh takes), else the grid chart enlarged
+# (softened) from a small one.
+if [ -f "$DATA/openexr/StageEnvLatLong.jpg" ]; then
+    oiiotool "$DATA/openexr/StageEnvLatLong.jpg" --resize 512x256 -o pano.png >/dev/null 2>&1
+else
+    envgen --size 48 grid small.exr &&
+        envconvert --to latlong --size 256 --filter bicubic --type uint8 small.exr pano.png
+fi
+check "panorama ready" test -s pano.png
+ff() { ffmpeg -v error -y -i "$1" -vf "$2" -frames:v 1 -pix_fmt rgb24 "$3"; }
+differs() { ! wpcheck diff "$1" "$2" 0.03 >/dev/null 2>&1; }
+
+# Padding, written and read.
+check "v360 e→c3x2 out_pad" ff pano.png "v360=e:c3x2:interp=cubic:out_pad=0.1:w=384:h=256" ff_pad.png
+check "latlong2cube --out-pad" latlong2cube --out-layout 3x2 --out-pad 0.1 --size 128 \
+    --filter bicubic pano.png our_pad.png
+check "our padded cube matches v360's" wpcheck diff our_pad.png ff_pad.png 0.03
+check "…and says it is padded" sh -c "wpcheck info our_pad.png | grep -q 'worldproj:cube-pad=0.1'"
+check "latlong2cube unpadded" latlong2cube --out-layout 3x2 --size 128 --filter bicubic pano.png plain.png
+check "…differs" differs plain.png ff_pad.png
+check "cube2latlong --in-pad of v360's padded cube" cube2latlong --in-layout 3x2 --in-pad 0.1 \
+    --size 256 --filter bicubic ff_pad.png back.png
+check "…gives the panorama back" wpcheck diff back.png pano.png 0.05
+check "v360 c3x2→e in_pad of ours" ff our_pad.png "v360=c3x2:e:interp=cubic:in_pad=0.1:w=512:h=256" ffback.png
+check "…gives the panorama back" wpcheck diff ffback.png pano.png 0.05
+expect_status 64 "--in-pad on a panorama is refused" \
+    envconvert --to cube --in-pad 0.1 pano.png x.png
+
+# Flips of the output (the world mirrored after the rotation) and of the
+# input (the picture).
+for f in h v hd; do
+    opts="h_flip=0:v_flip=0:d_flip=0"
+    case $f in h) opts="h_flip=1" ;; v) opts="v_flip=1" ;; hd) opts="h_flip=1:d_flip=1" ;; esac
+    check "v360 e→c3x2 $opts" ff pano.png "v360=e:c3x2:interp=cubic:$opts:yaw=30:w=384:h=256" ff_$f.png
+    check "envconvert --out-flip $f" envconvert --to cube --out-layout 3x2 --out-flip $f \
+        --rotate 30,0,0 --size 128 --filter bicubic pano.png our_$f.png
+    check "…matches v360's" wpcheck diff our_$f.png ff_$f.png 0.03
+done
+check "envconvert without the flip differs" envconvert --to cube --out-layout 3x2 \
+    --rotate 30,0,0 --size 128 --filter bicubic pano.png noflip.png
+check "…from v360's h_flip" differs noflip.png ff_h.png
+check "v360 c3x2→e ih_flip" ff plain.png "v360=c3x2:e:interp=cubic:ih_flip=1:w=512:h=256" ff_ih.png
+check "cube2latlong --in-flip h" cube2latlong --in-layout 3x2 --in-flip h --size 256 \
+    --filter bicubic plain.png our_ih.png
+check "…matches v360's" wpcheck diff our_ih.png ff_ih.png 0.04
+check "…and differs from the unflipped" sh -c "cube2latlong --in-layout 3x2 --size 256 \
+    --filter bicubic plain.png unflipped.png && ! wpcheck diff unflipped.png ff_ih.png 0.04 >/dev/null"
+
+# Transposes: the picture's rows for its columns, in and out.
+check "v360 e→e out_trans" ff pano.png "v360=e:e:interp=cubic:out_trans=1:w=256:h=512" ff_ot.png
+check "envconvert --out-transpose" envconvert --to latlong --out-transpose --size 256 \
+    --filter bicubic pano.png our_ot.png
+check "…matches v360's" wpcheck diff our_ot.png ff_ot.png 0.03
+check "v360 transposes back with in_trans" ff our_ot.png "v360=e:e:interp=cubic:in_trans=1:w=512:h=256" ff_it.png
+check "…the panorama" wpcheck diff ff_it.png pano.png 0.05
+check "envconvert --in-transpose" envconvert --to latlong --in-transpose --size 256 \
+    --filter bicubic ff_ot.png our_it.png
+check "…the panorama" wpcheck diff our_it.png pano.png 0.05
+finish
