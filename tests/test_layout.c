@@ -685,6 +685,67 @@ static void test_meta(void)
         wp_image_destroy(faces[f]);
 }
 
+/* Grids spelled cell by cell: the crosses come out as the table's rows,
+ * every tee (up and down at any column of the ring l f r b, or left and
+ * right at any row of the ring u f d b) joins all its seams, digits are the turns given, a padded tee
+ * survives join → detect, and bad specs are refused. */
+static void test_parse(void)
+{
+    wp_layout L, D;
+    wp_error err;
+    CHECK(wp_layout_parse(&L, "4x3:.u../lfrb/.d..", &err) == WP_OK, "%s", err.msg);
+    CHECK(same_cells(&L, wp_layout_find("hcross")), "4x3:.u../lfrb/.d.. is hcross");
+    CHECK(wp_layout_parse(&L, "3x4:.u./lfr/.d./.b.", &err) == WP_OK, "%s", err.msg);
+    CHECK(same_cells(&L, wp_layout_find("vcross")), "3x4:.u./lfr/.d./.b. is vcross");
+    for (int up = 0; up < 4; up++)
+        for (int down = 0; down < 4; down++) {
+            char spec[64], r0[5] = "....", r2[5] = "....";
+            r0[up] = 'u';
+            r2[down] = 'd';
+            snprintf(spec, sizeof spec, "4x3:%s/lfrb/%s", r0, r2);
+            int joined, pairs;
+            CHECK(wp_layout_parse(&L, spec, &err) == WP_OK, "%s: %s", spec, err.msg);
+            pairs = seams(&L, &joined);
+            CHECK(pairs == 5 && joined == 5, "%s: %d of %d seams join", spec, joined, pairs);
+        }
+    /* Vertical tees: the ring u f d b down the middle, l and r beside
+     * any of it. */
+    const char *vtees[] = {"3x4:lu./.f./.d./.br", "3x4:.u./.f./ld./.br", "3x4:.ur/.f./.d./lb."};
+    for (int k = 0; k < 3; k++) {
+        int joined, pairs;
+        CHECK(wp_layout_parse(&L, vtees[k], &err) == WP_OK, "%s: %s", vtees[k], err.msg);
+        pairs = seams(&L, &joined);
+        CHECK(pairs == 5 && joined == 5, "%s: %d of %d seams join", vtees[k], joined, pairs);
+    }
+    double d[3];
+    wp_layout_parse(&L, "4x3:u.../lfrb/d...", &err);
+    cell_dir_uv(&L.cell[WP_FACE_PZ], 0, -1, d);
+    CHECK(d[1] > 0.5, "tee: the front stays upright");
+    /* Digits are quarter turns from v360's orientation, as in
+     * wp_layout_custom, and a face with one is not turned again. */
+    const int rot[6] = {0, 0, 0, 0, 1, 0};
+    CHECK(wp_layout_parse(&L, "3x2:r0l0u0/d0f1b0", &err) == WP_OK, "%s", err.msg);
+    CHECK(wp_layout_custom(&D, 3, 2, "rludfb", rot, &err) == WP_OK &&
+              same_cells(&L, &D), "3x2:r0l0u0/d0f1b0 is rludfb turned 0,0,0,0,1,0");
+    /* Written and read back, padded. */
+    CHECK(wp_layout_parse(&L, "4x3:...u/lfrb/..d.", &err) == WP_OK, "%s", err.msg);
+    L.pad = 0.125;
+    wp_image *faces[6], *img;
+    for (int f = 0; f < 6; f++)
+        faces[f] = random_image(8, 8, 3);
+    CHECK(wp_layout_join(faces, &L, &img, &err) == WP_OK, "%s", err.msg);
+    CHECK(wp_layout_detect(img, &D, &err) == WP_OK && same_cells(&L, &D) && D.pad == 0.125,
+          "a padded tee detected back (pad %g): %s", D.pad, err.msg);
+    for (int f = 0; f < 6; f++)
+        wp_image_destroy(faces[f]);
+    wp_image_destroy(img);
+    const char *bad[] = {"4x3", "4x3:.u../lfrb", "4x3:.u../lfrb/.d..x", "4x3:.u../lfrx/.d..",
+                         "4x3:.u../lfrb/.u..", "5x3:.u.../lfrb./.d...", "4x3:.u4../lfrb/.d..",
+                         "4x3:.u../lfrbf/.d.."};
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++)
+        CHECK(wp_layout_parse(&L, bad[k], &err) == WP_ERR_USAGE, "\"%s\" refused", bad[k]);
+}
+
 static void dir_rgb(const void *user, const double d[3], float *out)
 {
     (void)user;
@@ -755,6 +816,7 @@ int main(void)
     test_custom();
     test_detect();
     test_meta();
+    test_parse();
     test_render_in_place();
     return check_finish("test_layout");
 }

@@ -75,12 +75,14 @@ static const cli_option shared_options[] = {
      "content; see --verbose)"},
     {OPT_TO, "to", 0, "NAME", "output projection"},
     {OPT_IN_LAYOUT, "in-layout", 0, "NAME",
-     "input cube layout: exr, 6x1, 1x6, 3x2, vcross, hcross, faces, or the "
-     "grid 2x3, 4x3 or 3x4 of --in-face-order (default: the file's metadata, "
+     "input cube layout: exr, 6x1, 1x6, 3x2, vcross, hcross, faces, the "
+     "grid 2x3, 4x3 or 3x4 of --in-face-order, or a grid spelled cell by cell "
+     "such as the tee 4x3:u.../lfrb/d... (default: the file's metadata, "
      "else identified from its content)"},
     {OPT_OUT_LAYOUT, "out-layout", 0, "NAME",
      "output cube layout: exr (the default), 6x1, 1x6, 3x2, vcross, hcross, "
-     "faces, or the grid of --out-face-order"},
+     "faces, the grid of --out-face-order, or a grid spelled cell by cell, "
+     "e.g. 4x3:u.../lfrb/d..."},
     {OPT_IN_FACE_ORDER, "in-face-order", 0, "ORDER",
      "input cells' faces, row by row, as letters of rludfb (FFmpeg's "
      "in_forder), '.' for an empty cell of a 4x3 or 3x4 grid"},
@@ -629,6 +631,16 @@ static const wp_layout *make_layout(const char *name, const char *order,
                                     const char *rotation, const char *side,
                                     wp_layout *storage)
 {
+    if (name && strchr(name, ':')) { /* a grid spelled cell by cell */
+        wp_error err = {0};
+        if (order || rotation)
+            cli_usage_error("--%slayout %s names every cell's face and turn: no "
+                            "--%sface-order or --%sface-rotation with it", side, name,
+                            side, side);
+        if (wp_layout_parse(storage, name, &err) != WP_OK)
+            cli_usage_error("--%slayout: %s", side, err.msg);
+        return storage;
+    }
     if (order || rotation) {
         int rot[6] = {0};
         if (!order)

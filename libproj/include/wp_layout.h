@@ -73,6 +73,19 @@ const wp_layout *const *wp_layout_all(void);
 wp_status wp_layout_custom(wp_layout *out, int cols, int rows,
                            const char *order, const int rot[6], wp_error *err);
 
+/* A grid layout spelled cell by cell, as the tools' --in-layout and
+ * --out-layout take it: "COLSxROWS:ROW/ROW/...", each ROW its cells left
+ * to right: a letter of rludfb for a face, optionally followed by a digit
+ * 0-3, its quarter turns clockwise from v360's orientation of that face
+ * (as --face-rotation counts them), or '.' for an empty cell. A face
+ * without a digit is turned so that it joins the faces beside it in the
+ * grid across their shared cube edge, as the crosses do; the front face
+ * f, without a digit, stays upright. So "4x3:.u../lfrb/.d.." is hcross,
+ * "3x4:.u./lfr/.d./.b." vcross, and "4x3:u.../lfrb/d..." the horizontal
+ * tee with the up and down faces at the left face. The grids are those of
+ * wp_layout_custom. A usage error, naming the problem, for a bad spec. */
+wp_status wp_layout_parse(wp_layout *out, const char *spec, wp_error *err);
+
 /* Which layout an image holds: from its metadata ("envmap" = "cube" means
  * `exr`; "worldproj:layout" names any layout, with "worldproj:face-order"
  * and "worldproj:face-rotation" for custom ones), else from its

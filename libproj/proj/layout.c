@@ -317,6 +317,140 @@ wp_status wp_layout_custom(wp_layout *out, int cols, int rows,
     return WP_OK;
 }
 
+static bool same(const signed char a[3], const signed char b[3])
+{
+    return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+}
+
+static bool opposite(const signed char a[3], const signed char b[3])
+{
+    return a[0] == -b[0] && a[1] == -b[1] && a[2] == -b[2];
+}
+
+/* Whether cell a, left of (dx = 1) or above (dx = 0) cell b, shares its
+ * cube edge with b there: the face beyond a's right (bottom) side is b's
+ * and the other way round, and the edge runs the same way in both. */
+static bool joins(const wp_layout_cell *a, const wp_layout_cell *b, bool dx)
+{
+    signed char Fa[3], Fb[3];
+    face_axis(a->face, Fa);
+    face_axis(b->face, Fb);
+    if (dx)
+        return same(a->U, Fb) && opposite(b->U, Fa) && same(a->V, b->V);
+    return same(a->V, Fb) && opposite(b->V, Fa) && same(a->U, b->U);
+}
+
+/* The number of decided cells beside cell c (face f) that it joins. */
+static int joined(const wp_layout *L, const int at[12], const bool decided[6], int f)
+{
+    const wp_layout_cell *c = &L->cell[f];
+    static const int step[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    int n = 0;
+    for (int k = 0; k < 4; k++) {
+        int col = c->col + step[k][0], row = c->row + step[k][1];
+        if (col < 0 || col >= L->cols || row < 0 || row >= L->rows)
+            continue;
+        int g = at[row * L->cols + col];
+        if (g < 0 || !decided[g])
+            continue;
+        const wp_layout_cell *d = &L->cell[g];
+        n += k % 2 == 0 ? joins(c, d, k == 0) : joins(d, c, k == 1);
+    }
+    return n;
+}
+
+wp_status wp_layout_parse(wp_layout *out, const char *spec, wp_error *err)
+{
+    int cols, rows, used;
+    if (sscanf(spec, "%dx%d:%n", &cols, &rows, &used) != 2 || spec[used - 1] != ':' ||
+        cols < 1 || rows < 1 || cols * rows > 12)
+        return wp_error_set(err, WP_ERR_USAGE,
+                            "layout \"%s\" is not COLSxROWS:ROW/ROW/... (e.g. "
+                            "4x3:.u../lfrb/.d..)", spec);
+    char order[13];
+    int rot[6] = {0}, faces = 0, cells = 0, row = 0, col = 0;
+    bool given[6] = {false};
+    for (const char *p = spec + used;; p++) {
+        if (*p == '/' || *p == '\0') {
+            if (col != cols)
+                return wp_error_set(err, WP_ERR_USAGE,
+                                    "layout \"%s\": row %d has %d cells, not %d",
+                                    spec, row + 1, col, cols);
+            row++;
+            col = 0;
+            if (*p == '\0')
+                break;
+            continue;
+        }
+        if (row >= rows || col >= cols)
+            return wp_error_set(err, WP_ERR_USAGE, "layout \"%s\": more than %d×%d cells",
+                                spec, cols, rows);
+        const char *letter = strchr(face_letters, *p);
+        if (*p != '.' && (!letter || !*p))
+            return wp_error_set(err, WP_ERR_USAGE,
+                                "layout \"%s\": '%c' is not a face letter (rludfb), a "
+                                "quarter-turn digit after one, or '.'", spec, *p);
+        order[cells++] = *p;
+        col++;
+        if (*p == '.')
+            continue;
+        if (faces == 6)
+            return wp_error_set(err, WP_ERR_USAGE, "layout \"%s\": more than six faces",
+                                spec);
+        if (p[1] >= '0' && p[1] <= '3') {
+            rot[faces] = p[1] - '0';
+            given[letter - face_letters] = true;
+            p++;
+        }
+        faces++;
+    }
+    if (row != rows)
+        return wp_error_set(err, WP_ERR_USAGE, "layout \"%s\": %d rows, not %d", spec, row,
+                            rows);
+    order[cells] = '\0';
+    wp_status s = wp_layout_custom(out, cols, rows, order, rot, err);
+    if (s != WP_OK)
+        return s;
+    /* Faces without a digit, turned to join their decided neighbours,
+     * from the ones with a digit (or the front, upright) outwards. */
+    int at[12];
+    for (int i = 0; i < 12; i++)
+        at[i] = -1;
+    for (int f = 0; f < 6; f++)
+        at[out->cell[f].row * cols + out->cell[f].col] = f;
+    bool decided[6];
+    bool any = false;
+    for (int f = 0; f < 6; f++)
+        any |= decided[f] = given[f];
+    if (!any)
+        decided[WP_FACE_PZ] = true;
+    for (bool grew = true; grew;) {
+        grew = false;
+        int best = -1, best_n = 0;
+        wp_layout_cell best_cell;
+        for (int f = 0; f < 6; f++) {
+            if (decided[f])
+                continue;
+            wp_layout_cell keep = out->cell[f];
+            for (int r = 0; r < 4; r++) {
+                int n = joined(out, at, decided, f);
+                if (n > best_n) {
+                    best = f;
+                    best_n = n;
+                    best_cell = out->cell[f];
+                }
+                turn_clockwise(out->cell[f].U, out->cell[f].V);
+            }
+            out->cell[f] = keep;
+        }
+        if (best >= 0) {
+            out->cell[best] = best_cell;
+            decided[best] = grew = true;
+        }
+    }
+    return WP_OK;
+}
+
 void wp__layout_turn(wp_layout_cell *c)
 {
     turn_clockwise(c->U, c->V);

@@ -70,4 +70,22 @@ check "…the panorama" wpcheck diff ff_it.png pano.png 0.05
 check "envconvert --in-transpose" envconvert --to latlong --in-transpose --size 256 \
     --filter bicubic ff_ot.png our_it.png
 check "…the panorama" wpcheck diff our_it.png pano.png 0.05
+
+# Grids spelled cell by cell: a horizontal and a vertical tee, written,
+# recorded in the metadata, read back with no options, and read from a
+# file without metadata by the same spec.
+for tee in "4x3:u.../lfrb/d... 200" "3x4:.ur/.f./.d./lb. 50"; do
+    spec=${tee% *} empty=${tee#* }
+    check "latlong2cube --out-layout $spec" latlong2cube --out-layout "$spec" --size 128 \
+        --filter bicubic pano.png tee.png
+    check "…with its empty cells black" sh -c "wpcheck pixel tee.png $empty 50 | grep -qx '0 0 0'"
+    check "cube2latlong reads it back from its metadata" cube2latlong --size 256 --filter bicubic \
+        tee.png tee_back.png
+    check "…as the panorama" wpcheck diff tee_back.png pano.png 0.05
+    check "…and by the spec, without metadata" sh -c "oiiotool tee.png --eraseattrib '.*' -o tee.ppm \
+        >/dev/null 2>&1 && cube2latlong --in-layout '$spec' --size 256 --filter bicubic tee.ppm tee_back2.png \
+        && wpcheck diff tee_back2.png pano.png 0.05"
+done
+expect_status 64 "a spec naming a face twice is refused" \
+    latlong2cube --out-layout "4x3:u.../lfrb/u..." pano.png x.png
 finish
