@@ -469,9 +469,12 @@ void wp_envmap_describe(const wp_envmap_kind *k, char *name, size_t name_size,
         snprintf(option, option_size, "--from %s", k->cls->name);
         return;
     }
+    char pad[48] = "";
+    if (L->pad != 0)
+        snprintf(pad, sizeof pad, " --in-pad %g", L->pad);
     if (strcmp(L->name, "custom") != 0) {
-        snprintf(name, name_size, "cube, layout %s", L->name);
-        snprintf(option, option_size, "--from cube --in-layout %s", L->name);
+        snprintf(name, name_size, "cube, layout %s%s", L->name, pad[0] ? ", padded" : "");
+        snprintf(option, option_size, "--from cube --in-layout %s%s", L->name, pad);
         return;
     }
     wp_meta meta = {0};
@@ -485,8 +488,8 @@ void wp_envmap_describe(const wp_envmap_kind *k, char *name, size_t name_size,
              L->cols, L->rows, order ? order : "?", rot ? rot : "?");
     snprintf(option, option_size,
              "--from cube --in-layout %dx%d --in-face-order %s "
-             "--in-face-rotation %s", L->cols, L->rows, order ? order : "?",
-             rot ? rot : "?");
+             "--in-face-rotation %s%s", L->cols, L->rows, order ? order : "?",
+             rot ? rot : "?", pad);
 }
 
 /* The failure that lists every candidate with the options that pick it. */
