@@ -954,6 +954,10 @@ wp_status cli_read(const cli_opts *o, const wp_color *color, const char *path,
             *count = 1;
         return s;
     }
+    if (o->in_transpose)
+        return wp_error_set(err, WP_ERR_USAGE,
+                            "%s: --in-transpose takes one picture, not six face files",
+                            path);
     const wp_layout *L = wp_layout_find("faces");
     char name[4096];
     const char *const *tags = wp_face_tag;
