@@ -28,12 +28,18 @@ static double len3(const double d[3])
     return sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
 }
 
+/* The pad of the cube's cells (param[0], v360's in_pad / out_pad) for
+ * the property tests: 0, then again padded. */
+static double cube_pad;
+
 static void init(wp_proj *p, const wp_proj_class *cls)
 {
     int w, h;
     cls->default_size(64, &w, &h);
     wp_error err;
     wp_proj_init(p, cls, w, h, &err);
+    if (cls == &wp_proj_cube)
+        p->param[0] = cube_pad;
 }
 
 static void round_trip(const wp_proj_class *cls)
@@ -378,6 +384,20 @@ int main(void)
         CHECK(wp_proj_find((*c)->name) == *c, "lookup of %s", (*c)->name);
     }
     CHECK(wp_proj_find("nonesuch") == NULL, "unknown projection");
+    /* A padded cube: its planes reach past the faces' edges, the same
+     * plane of each face continued (so no total of 4π). */
+    cube_pad = 0.1;
+    round_trip(&wp_proj_cube);
+    jacobians(&wp_proj_cube);
+    rows(&wp_proj_cube);
+    wp_proj pc;
+    init(&pc, &wp_proj_cube);
+    double d[3];
+    wp_proj_to_dir(&pc, WP_FACE_PZ, 0.05 * pc.width, 0.5 * pc.height, d, NULL);
+    CHECK(fabs(d[0] / d[2] - 1) < 1e-12, "the rim of a 0.1-padded cube ends at the face's edge");
+    wp_proj_to_dir(&pc, WP_FACE_PZ, 0.0, 0.5 * pc.height, d, NULL);
+    CHECK(fabs(d[0] / d[2] - 1 / 0.9) < 1e-12, "…and its plane reaches 1/(1 − pad)");
+    cube_pad = 0;
     conventions();
     rotations();
     return check_finish("proj");
