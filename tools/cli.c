@@ -695,6 +695,12 @@ const wp_layout *cli_out_layout(const cli_opts *o, wp_layout *storage)
     return L ? cli_out_padded(o, L, storage) : NULL;
 }
 
+void cli_check_out_pad(const cli_opts *o, const wp_proj_class *cls)
+{
+    if (o->out_pad > 0 && cls->planes != 6)
+        cli_usage_error("--out-pad: a %s output has no cube cells to pad", cls->name);
+}
+
 const wp_layout *cli_out_padded(const cli_opts *o, const wp_layout *L,
                                 wp_layout *storage)
 {

@@ -175,6 +175,9 @@ const wp_layout *cli_out_layout(const cli_opts *o, wp_layout *storage);
  * for tools that choose a default layout after cli_out_layout. */
 const wp_layout *cli_out_padded(const cli_opts *o, const wp_layout *L,
                                 wp_layout *storage);
+/* A usage error (64) for --out-pad on an output of projection cls that
+ * has no cube cells (v360 ignores out_pad there). */
+void cli_check_out_pad(const cli_opts *o, const wp_proj_class *cls);
 
 /* Reads an input ("-" for standard input; a name with %s reads the six
  * faces px nx py ny pz nz) into linear light: images[] gets 1 or 6 images,

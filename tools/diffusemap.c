@@ -256,6 +256,7 @@ static void emit(const cli_opts *o, const frame_in *f, const wp_sh *sh, const ch
     const wp_proj_class *cls =
         context.out_projection ? wp_proj_find(context.out_projection) : &wp_proj_latlong;
     int w, h;
+    cli_check_out_pad(o, cls);
     int dflt = cls == &wp_proj_cube ? 16 : 32;
     wp_envmap_default_size(NULL, cls, o->size_w ? o->size_w : dflt, &w, &h);
     if (o->size_h) {

@@ -157,6 +157,7 @@ int main(int argc, char **argv)
         L = out_has_layout ? &out.layout
                            : wp_layout_find(cli_is_template(o.pos[1]) ? "faces" : "exr");
     L = cli_out_padded(&o, L, &custom);
+    cli_check_out_pad(&o, out.cls);
     if (out.cls->planes == 6 && o.size_h && o.size_h != o.size_w)
         cli_usage_error("--size: cube faces are square (got %dx%d)", o.size_w, o.size_h);
 

@@ -115,6 +115,7 @@ int main(int argc, char **argv)
     if (!L)
         L = wp_layout_find(cli_is_template(outp) ? "faces" : "exr");
     L = cli_out_padded(&o, L, &custom);
+    cli_check_out_pad(&o, cls);
     int w, h;
     wp_envmap_default_size(NULL, cls, o.size_w ? o.size_w : 512, &w, &h);
     if (o.size_h) {

@@ -39,6 +39,8 @@ check "v360 c3x2→e in_pad of ours" ff our_pad.png "v360=c3x2:e:interp=cubic:in
 check "…gives the panorama back" wpcheck diff ffback.png pano.png 0.05
 expect_status 64 "--in-pad on a panorama is refused" \
     envconvert --to cube --in-pad 0.1 pano.png x.png
+expect_status 64 "--out-pad on an EAC output is refused" \
+    envconvert --to eac --out-pad 0.1 pano.png x.png
 
 # Flips of the output (the world mirrored after the rotation) and of the
 # input (the picture).
