@@ -361,8 +361,8 @@ static int joined(const wp_layout *L, const int at[12], const bool decided[6], i
 
 wp_status wp_layout_parse(wp_layout *out, const char *spec, wp_error *err)
 {
-    int cols, rows, used;
-    if (sscanf(spec, "%dx%d:%n", &cols, &rows, &used) != 2 || spec[used - 1] != ':' ||
+    int cols, rows, used = 0; /* %n is left alone when the ':' is missing */
+    if (sscanf(spec, "%dx%d:%n", &cols, &rows, &used) != 2 || used == 0 ||
         cols < 1 || rows < 1 || cols * rows > 12)
         return wp_error_set(err, WP_ERR_USAGE,
                             "layout \"%s\" is not COLSxROWS:ROW/ROW/... (e.g. "
