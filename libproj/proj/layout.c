@@ -80,31 +80,31 @@ static const wp_layout layouts[] = {
     {"exr", 1, 6, false,
      {CELL(WP_FACE_PX, 0, 0, ZP, YN), CELL(WP_FACE_NX, 0, 1, ZN, YN),
       CELL(WP_FACE_PY, 0, 2, XP, ZN), CELL(WP_FACE_NY, 0, 3, XP, ZP),
-      CELL(WP_FACE_PZ, 0, 4, XN, YN), CELL(WP_FACE_NZ, 0, 5, XP, YN)}},
+      CELL(WP_FACE_PZ, 0, 4, XN, YN), CELL(WP_FACE_NZ, 0, 5, XP, YN)}, 0},
     {"6x1", 6, 1, false,
      {CELL(WP_FACE_NX, 0, 0, ZN, YN), CELL(WP_FACE_PX, 1, 0, ZP, YN),
       CELL(WP_FACE_PY, 2, 0, XN, ZP), CELL(WP_FACE_NY, 3, 0, XN, ZN),
-      CELL(WP_FACE_PZ, 4, 0, XN, YN), CELL(WP_FACE_NZ, 5, 0, XP, YN)}},
+      CELL(WP_FACE_PZ, 4, 0, XN, YN), CELL(WP_FACE_NZ, 5, 0, XP, YN)}, 0},
     {"1x6", 1, 6, false,
      {CELL(WP_FACE_NX, 0, 0, ZN, YN), CELL(WP_FACE_PX, 0, 1, ZP, YN),
       CELL(WP_FACE_PY, 0, 2, XN, ZP), CELL(WP_FACE_NY, 0, 3, XN, ZN),
-      CELL(WP_FACE_PZ, 0, 4, XN, YN), CELL(WP_FACE_NZ, 0, 5, XP, YN)}},
+      CELL(WP_FACE_PZ, 0, 4, XN, YN), CELL(WP_FACE_NZ, 0, 5, XP, YN)}, 0},
     {"3x2", 3, 2, false,
      {CELL(WP_FACE_NX, 0, 0, ZN, YN), CELL(WP_FACE_PX, 1, 0, ZP, YN),
       CELL(WP_FACE_PY, 2, 0, XN, ZP), CELL(WP_FACE_NY, 0, 1, XN, ZN),
-      CELL(WP_FACE_PZ, 1, 1, XN, YN), CELL(WP_FACE_NZ, 2, 1, XP, YN)}},
+      CELL(WP_FACE_PZ, 1, 1, XN, YN), CELL(WP_FACE_NZ, 2, 1, XP, YN)}, 0},
     {"vcross", 3, 4, false,
      {CELL(WP_FACE_PY, 1, 0, XN, ZP), CELL(WP_FACE_PX, 0, 1, ZP, YN),
       CELL(WP_FACE_PZ, 1, 1, XN, YN), CELL(WP_FACE_NX, 2, 1, ZN, YN),
-      CELL(WP_FACE_NY, 1, 2, XN, ZN), CELL(WP_FACE_NZ, 1, 3, XN, YP)}},
+      CELL(WP_FACE_NY, 1, 2, XN, ZN), CELL(WP_FACE_NZ, 1, 3, XN, YP)}, 0},
     {"hcross", 4, 3, false,
      {CELL(WP_FACE_PY, 1, 0, XN, ZP), CELL(WP_FACE_PX, 0, 1, ZP, YN),
       CELL(WP_FACE_PZ, 1, 1, XN, YN), CELL(WP_FACE_NX, 2, 1, ZN, YN),
-      CELL(WP_FACE_NZ, 3, 1, XP, YN), CELL(WP_FACE_NY, 1, 2, XN, ZN)}},
+      CELL(WP_FACE_NZ, 3, 1, XP, YN), CELL(WP_FACE_NY, 1, 2, XN, ZN)}, 0},
     {"faces", 1, 1, true,
      {CELL(WP_FACE_NX, 0, 0, ZN, YN), CELL(WP_FACE_PX, 1, 0, ZP, YN),
       CELL(WP_FACE_PY, 2, 0, XN, ZP), CELL(WP_FACE_NY, 3, 0, XN, ZN),
-      CELL(WP_FACE_PZ, 4, 0, XN, YN), CELL(WP_FACE_NZ, 5, 0, XP, YN)}},
+      CELL(WP_FACE_PZ, 4, 0, XN, YN), CELL(WP_FACE_NZ, 5, 0, XP, YN)}, 0},
 };
 
 #define NLAYOUTS (sizeof layouts / sizeof layouts[0])
@@ -119,7 +119,7 @@ static const signed char mem_V[6][3] = {YN, YN, ZN, ZP, YN, YN};
 
 static const char *const layout_keys[] = {
     "envmap", "worldproj:projection", "worldproj:layout",
-    "worldproj:face-order", "worldproj:face-rotation"};
+    "worldproj:face-order", "worldproj:face-rotation", "worldproj:cube-pad"};
 
 const wp_layout *wp_layout_find(const char *name)
 {
@@ -165,6 +165,10 @@ static wp_status check_layout(const wp_layout *L, wp_error *err)
         return wp_error_set(err, WP_ERR_USAGE,
                             "layout %s: a %d×%d grid of faces is not a cube "
                             "layout", L->name, L->cols, L->rows);
+    if (!(L->pad >= 0 && L->pad <= WP_LAYOUT_MAX_PAD))
+        return wp_error_set(err, WP_ERR_USAGE,
+                            "layout %s: a cube pad of %g is not a fraction of the "
+                            "face from 0 to %g", L->name, L->pad, WP_LAYOUT_MAX_PAD);
     for (int f = 0; f < 6; f++) {
         const wp_layout_cell *c = &L->cell[f];
         signed char F[3];
@@ -309,6 +313,140 @@ wp_status wp_layout_custom(wp_layout *out, int cols, int rows,
                                 "3 quarter turns", r, k);
         for (int k = 0; k < r; k++)
             turn_clockwise(c->U, c->V);
+    }
+    return WP_OK;
+}
+
+static bool same(const signed char a[3], const signed char b[3])
+{
+    return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+}
+
+static bool opposite(const signed char a[3], const signed char b[3])
+{
+    return a[0] == -b[0] && a[1] == -b[1] && a[2] == -b[2];
+}
+
+/* Whether cell a, left of (dx = 1) or above (dx = 0) cell b, shares its
+ * cube edge with b there: the face beyond a's right (bottom) side is b's
+ * and the other way round, and the edge runs the same way in both. */
+static bool joins(const wp_layout_cell *a, const wp_layout_cell *b, bool dx)
+{
+    signed char Fa[3], Fb[3];
+    face_axis(a->face, Fa);
+    face_axis(b->face, Fb);
+    if (dx)
+        return same(a->U, Fb) && opposite(b->U, Fa) && same(a->V, b->V);
+    return same(a->V, Fb) && opposite(b->V, Fa) && same(a->U, b->U);
+}
+
+/* The number of decided cells beside cell c (face f) that it joins. */
+static int joined(const wp_layout *L, const int at[12], const bool decided[6], int f)
+{
+    const wp_layout_cell *c = &L->cell[f];
+    static const int step[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    int n = 0;
+    for (int k = 0; k < 4; k++) {
+        int col = c->col + step[k][0], row = c->row + step[k][1];
+        if (col < 0 || col >= L->cols || row < 0 || row >= L->rows)
+            continue;
+        int g = at[row * L->cols + col];
+        if (g < 0 || !decided[g])
+            continue;
+        const wp_layout_cell *d = &L->cell[g];
+        n += k % 2 == 0 ? joins(c, d, k == 0) : joins(d, c, k == 1);
+    }
+    return n;
+}
+
+wp_status wp_layout_parse(wp_layout *out, const char *spec, wp_error *err)
+{
+    int cols, rows, used = 0; /* %n is left alone when the ':' is missing */
+    if (sscanf(spec, "%dx%d:%n", &cols, &rows, &used) != 2 || used == 0 ||
+        cols < 1 || rows < 1 || cols * rows > 12)
+        return wp_error_set(err, WP_ERR_USAGE,
+                            "layout \"%s\" is not COLSxROWS:ROW/ROW/... (e.g. "
+                            "4x3:.u../lfrb/.d..)", spec);
+    char order[13];
+    int rot[6] = {0}, faces = 0, cells = 0, row = 0, col = 0;
+    bool given[6] = {false};
+    for (const char *p = spec + used;; p++) {
+        if (*p == '/' || *p == '\0') {
+            if (col != cols)
+                return wp_error_set(err, WP_ERR_USAGE,
+                                    "layout \"%s\": row %d has %d cells, not %d",
+                                    spec, row + 1, col, cols);
+            row++;
+            col = 0;
+            if (*p == '\0')
+                break;
+            continue;
+        }
+        if (row >= rows || col >= cols)
+            return wp_error_set(err, WP_ERR_USAGE, "layout \"%s\": more than %d×%d cells",
+                                spec, cols, rows);
+        const char *letter = strchr(face_letters, *p);
+        if (*p != '.' && (!letter || !*p))
+            return wp_error_set(err, WP_ERR_USAGE,
+                                "layout \"%s\": '%c' is not a face letter (rludfb), a "
+                                "quarter-turn digit after one, or '.'", spec, *p);
+        order[cells++] = *p;
+        col++;
+        if (*p == '.')
+            continue;
+        if (faces == 6)
+            return wp_error_set(err, WP_ERR_USAGE, "layout \"%s\": more than six faces",
+                                spec);
+        if (p[1] >= '0' && p[1] <= '3') {
+            rot[faces] = p[1] - '0';
+            given[letter - face_letters] = true;
+            p++;
+        }
+        faces++;
+    }
+    if (row != rows)
+        return wp_error_set(err, WP_ERR_USAGE, "layout \"%s\": %d rows, not %d", spec, row,
+                            rows);
+    order[cells] = '\0';
+    wp_status s = wp_layout_custom(out, cols, rows, order, rot, err);
+    if (s != WP_OK)
+        return s;
+    /* Faces without a digit, turned to join their decided neighbours,
+     * from the ones with a digit (or the front, upright) outwards. */
+    int at[12];
+    for (int i = 0; i < 12; i++)
+        at[i] = -1;
+    for (int f = 0; f < 6; f++)
+        at[out->cell[f].row * cols + out->cell[f].col] = f;
+    bool decided[6];
+    bool any = false;
+    for (int f = 0; f < 6; f++)
+        any |= decided[f] = given[f];
+    if (!any)
+        decided[WP_FACE_PZ] = true;
+    for (bool grew = true; grew;) {
+        grew = false;
+        int best = -1, best_n = 0;
+        wp_layout_cell best_cell;
+        for (int f = 0; f < 6; f++) {
+            if (decided[f])
+                continue;
+            wp_layout_cell keep = out->cell[f];
+            for (int r = 0; r < 4; r++) {
+                int n = joined(out, at, decided, f);
+                if (n > best_n) {
+                    best = f;
+                    best_n = n;
+                    best_cell = out->cell[f];
+                }
+                turn_clockwise(out->cell[f].U, out->cell[f].V);
+            }
+            out->cell[f] = keep;
+        }
+        if (best >= 0) {
+            out->cell[best] = best_cell;
+            decided[best] = grew = true;
+        }
     }
     return WP_OK;
 }
@@ -467,7 +605,26 @@ static wp_status custom_from_meta(const wp_image *img, wp_layout *out,
     return WP_OK;
 }
 
+static wp_status detect_layout(const wp_image *img, wp_layout *out, wp_error *err);
+
 wp_status wp_layout_detect(const wp_image *img, wp_layout *out, wp_error *err)
+{
+    wp_status s = detect_layout(img, out, err);
+    const char *pad = wp_meta_get(&img->meta, "worldproj:cube-pad");
+    if (s != WP_OK || !pad)
+        return s;
+    char *end;
+    double v = strtod(pad, &end);
+    if (end == pad || *end || !(v >= 0 && v <= WP_LAYOUT_MAX_PAD))
+        return wp_error_set(err, WP_ERR_DATA,
+                            "worldproj:cube-pad \"%s\" is not a fraction of the "
+                            "face from 0 to %g (--in-pad gives another)", pad,
+                            WP_LAYOUT_MAX_PAD);
+    out->pad = v;
+    return WP_OK;
+}
+
+static wp_status detect_layout(const wp_image *img, wp_layout *out, wp_error *err)
 {
     const char *env = wp_meta_get(&img->meta, "envmap");
     if (env && strcmp(env, "cube") == 0) {
@@ -715,6 +872,13 @@ wp_status wp_layout_to_meta(const wp_layout *L, wp_meta *meta, wp_error *err)
 {
     for (size_t k = 0; k < sizeof layout_keys / sizeof layout_keys[0]; k++)
         wp_meta_remove(meta, layout_keys[k]);
+    if (L->pad != 0) {
+        char v[32];
+        snprintf(v, sizeof v, "%.9g", L->pad);
+        wp_status s = wp_meta_set(meta, "worldproj:cube-pad", v, err);
+        if (s != WP_OK)
+            return s;
+    }
     if (strcmp(L->name, "exr") == 0)
         return wp_meta_set(meta, "envmap", "cube", err);
     wp_status s = wp_meta_set(meta, "worldproj:projection", "cube", err);
