@@ -14,6 +14,8 @@ openexr_dep = dependency('OpenEXR', version : '>= 3.1')
 jpeg_dep = dependency('libjpeg')
 ocio_dep = dependency('OpenColorIO', version : '>= 2.1')
 png_dep = dependency('libpng', version : '>= 1.6')
+# TIFFOpenOptionsSetMaxSingleMemAlloc and the per-file error handlers: 4.5.
+tiff_dep = dependency('libtiff-4', version : '>= 4.5')
 zlib_dep = dependency('zlib')
 
 add_project_arguments('-D_XOPEN_SOURCE=700', language : 'c')

@@ -33,6 +33,12 @@ foreach name, srcs : unit_tests
   test(name, exe, env : test_env, suite : 'unit', timeout : 300)
 endforeach
 
+# The direct copy of uncompressed EXR against OpenEXR's reader, damaged
+# files included (files written with OpenEXR itself).
+test('exr-read', executable('test_exr_read', 'test_exr_read.cpp',
+                            dependencies : [worldproj_dep, openexr_dep]),
+     env : test_env, suite : 'unit', timeout : 300)
+
 # The tree's rules: every include and every call between the library's
 # files goes the way libproj/'s folders say (tests/tree.py).
 test('tree', find_program('python3'),
@@ -117,6 +123,9 @@ png_speed = executable('png_speed', 'bench/png_speed.c', dependencies : [worldpr
 benchmark('png-speed', png_speed, suite : 'bench', timeout : 600, depends : [oiio_module])
 # What decoding in a child costs per file (tests/bench/child_cost.c).
 child_cost = executable('child_cost', 'bench/child_cost.c', dependencies : [worldproj_dep])
+# The direct EXR codec alone: GB/s of float pixels decoded and encoded,
+# each compression's size (tests/bench/exr_speed.c).
+exr_speed = executable('exr_speed', 'bench/exr_speed.c', dependencies : [worldproj_dep])
 subdir('fuzz')
 
 # Outputs: full disks (a tmpfs mounted by the test), odd targets, signals.

@@ -11,7 +11,7 @@
  * never from a file name; anything else is refused as soon as its first
  * bytes are in (/dev/zero costs 64 KiB). An OpenEXR header's attribute
  * sizes are checked against the file's size before any codec sees it.
- * EXR, PNG and JPEG are decoded here; the rest by the OpenImageIO module
+ * EXR, PNG, JPEG and most TIFF are decoded here; the rest by the OpenImageIO module
  * (io_oiio.cpp, loaded on first use: io_module.c) in a limited child
  * process (io_child.c), which checks the header and reads every pixel as
  * float. An allocation failure inside a decoder, after the header checks
@@ -298,6 +298,7 @@ const char *const ktx2_names[] = {"ktx2", nullptr}, *const ktx1_names[] = {"ktx"
 const char *const dds_names[] = {"dds", nullptr};
 const char *const pfm_names[] = {"pfm", nullptr};
 const char *const ppm_names[] = {"ppm", "pgm", "pnm", nullptr};
+const char *const no_names[] = {nullptr};
 
 const Codec codecs[] = {
     {"openexr", exr_formats, exr_exts, wp__exr_read, wp__exr_write, wp__exr_type, nullptr},
@@ -311,6 +312,8 @@ const Codec codecs[] = {
      wp__dds_write},
     {"pfm", pfm_names, pfm_names, wp__pnm_read, pfm_write, pfm_type, nullptr},
     {"ppm", ppm_names, ppm_names, wp__pnm_read, ppm_write, wp__pnm_type, nullptr},
+    /* Read only (io_tiff.c): no name selects it for writing. */
+    {"tiff", no_names, no_names, wp__tiff_read, nullptr, nullptr, nullptr},
 };
 
 /* The codec for a sniffed format name, or NULL. */

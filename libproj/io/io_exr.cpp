@@ -49,6 +49,7 @@
 #include <cstring>
 #include <mutex>
 #include <string>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -193,6 +194,87 @@ struct Channel {
     int rank, order;
 };
 
+/* The common pipe and benchmark case read without OpenEXR's scanline
+ * machinery, which converts every sample through a call of its own (49
+ * instructions a sample: 0.3 GB/s): a single-part, uncompressed scanline
+ * file of half and float channels is one line a chunk, each line its
+ * channels one after the other in file order, little-endian. Its line
+ * offset table (at table_at) and every chunk's header are checked first;
+ * then the lines are copied straight into img's interleaved rows by
+ * threads (a band of rows each). False, with img untouched, when the file
+ * is not of that kind or any offset or chunk header is not exactly what
+ * OpenEXR itself writes: OpenEXR then reads it (and handles damage). */
+bool read_uncompressed(const unsigned char *data, size_t size, size_t table_at,
+                       const Imf::Header &h, const std::vector<Channel> &ch, wp_image *img)
+{
+    if (h.compression() != Imf::NO_COMPRESSION || h.hasTileDescription())
+        return false;
+    const Imath::Box2i dw = h.dataWindow();
+    const size_t W = (size_t)img->width, H = (size_t)img->height, C = ch.size();
+    struct Src {
+        size_t at;   /* byte offset of the channel's samples within a line */
+        bool half;
+        size_t dst;  /* its channel in img */
+    };
+    std::vector<Src> src(C);
+    size_t line = 0;
+    for (size_t f = 0; f < C; f++) { /* ch is in our order; o.order is the file's */
+        size_t c = 0;
+        while (ch[c].order != (int)f)
+            c++;
+        if (ch[c].type != Imf::HALF && ch[c].type != Imf::FLOAT)
+            return false;
+        src[f] = {line, ch[c].type == Imf::HALF, c};
+        line += W * (ch[c].type == Imf::HALF ? 2 : 4);
+    }
+    if (table_at > size || H > (size - table_at) / 8)
+        return false;
+    std::vector<const unsigned char *> rows(H);
+    for (size_t i = 0; i < H; i++) {
+        uint64_t off = wp__get64(data + table_at + 8 * i);
+        if (off < table_at + 8 * H || off > size || size - off < 8 || size - off - 8 < line)
+            return false;
+        int32_t y = (int32_t)wp__get32(data + off), n = (int32_t)wp__get32(data + off + 4);
+        if ((int64_t)y != (int64_t)dw.min.y + (int64_t)i || n < 0 || (size_t)n != line)
+            return false;
+        rows[i] = data + off + 8;
+    }
+    auto band = [&](size_t y0, size_t y1) {
+        for (size_t y = y0; y < y1; y++)
+            for (const Src &s : src) {
+                const unsigned char *p = rows[y] + s.at;
+                float *d = wp_image_pixel(img, 0, (int)y) + s.dst;
+                if (s.half)
+                    for (size_t x = 0; x < W; x++, p += 2, d += C) {
+                        half v;
+                        v.setBits((unsigned short)(p[0] | p[1] << 8));
+                        *d = v;
+                    }
+                else
+                    for (size_t x = 0; x < W; x++, p += 4, d += C) {
+                        uint32_t b = wp__get32(p);
+                        std::memcpy(d, &b, 4);
+                    }
+            }
+    };
+    unsigned n = std::thread::hardware_concurrency();
+    size_t threads = std::min<size_t>(std::max(1u, std::min(n, 64u)), (H + 63) / 64);
+    std::vector<std::thread> pool;
+    size_t per = (H + threads - 1) / threads;
+    try {
+        for (size_t t = 1; t < threads; t++)
+            pool.emplace_back(band, std::min(H, t * per), std::min(H, (t + 1) * per));
+    } catch (const std::system_error &) {
+        /* no more threads: this one does the rest */
+        for (size_t t = pool.size() + 1; t < threads; t++)
+            band(std::min(H, t * per), std::min(H, (t + 1) * per));
+    }
+    band(0, std::min(H, per));
+    for (std::thread &t : pool)
+        t.join();
+    return true;
+}
+
 wp_status read_exr(wp_image **out, const unsigned char *data, size_t size,
                    const wp_read_options &opt, const char *name, wp_error *err)
 {
@@ -200,6 +282,7 @@ wp_status read_exr(wp_image **out, const unsigned char *data, size_t size,
     MemIStream is(data, size, name);
     Imf::Header h;
     int version = 0;
+    size_t table_at = SIZE_MAX; /* the line offset table of a single-part file */
     try {
         int magic;
         is.read(reinterpret_cast<char *>(&magic), 4);
@@ -212,6 +295,8 @@ wp_status read_exr(wp_image **out, const unsigned char *data, size_t size,
             return wp_error_set(err, WP_ERR_DATA, "%s: deep OpenEXR files are not supported",
                                 name);
         h.readFrom(is, version);
+        if (!Imf::isMultiPart(version))
+            table_at = (size_t)is.tellg();
     } catch (const std::exception &e) {
         return wp_error_set(err, WP_ERR_DATA, "%s: damaged OpenEXR header: %s", name, e.what());
     }
@@ -257,18 +342,20 @@ wp_status read_exr(wp_image **out, const unsigned char *data, size_t size,
     if ((s = wp_image_create_padded(&img, (int)w, (int)ht, C, WP_IMAGE_PAD, err)) != WP_OK)
         return wp_error_prefix(err, name);
     bool any_wide = false;
+    for (int c = 0; c < C; c++)
+        any_wide = any_wide || ch[c].type != Imf::HALF;
     try {
-        Imf::FrameBuffer fb;
-        for (int c = 0; c < C; c++) {
-            fb.insert(ch[c].name, Imf::Slice::Make(Imf::FLOAT, img->data + c, dw,
-                                                   sizeof(float) * (size_t)C,
-                                                   sizeof(float) * img->stride));
-            any_wide = any_wide || ch[c].type != Imf::HALF;
+        if (!read_uncompressed(data, size, table_at, h, ch, img)) {
+            Imf::FrameBuffer fb;
+            for (int c = 0; c < C; c++)
+                fb.insert(ch[c].name, Imf::Slice::Make(Imf::FLOAT, img->data + c, dw,
+                                                       sizeof(float) * (size_t)C,
+                                                       sizeof(float) * img->stride));
+            is.seekg(0);
+            Imf::InputFile in(is);
+            in.setFrameBuffer(fb);
+            in.readPixels(dw.min.y, dw.max.y);
         }
-        is.seekg(0);
-        Imf::InputFile in(is);
-        in.setFrameBuffer(fb);
-        in.readPixels(dw.min.y, dw.max.y);
     } catch (const std::bad_alloc &) {
         wp_image_destroy(img);
         throw;

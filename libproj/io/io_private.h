@@ -91,6 +91,12 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
 wp_status wp__jpeg_write(const wp_image *img, const wp_write_options *opt, bool pipe,
                          int fd, const char *name, wp_error *err);
 
+/* TIFF, read directly (io_tiff.c) with the module's results: what it
+ * does not decode (palette, YCbCr, CMYK, other depths) goes to the
+ * module. Reading takes the whole file in memory. */
+wp_status wp__tiff_read(wp_image **out, const unsigned char *data, size_t size,
+                        const wp_read_options *opt, const char *name, wp_error *err);
+
 /* PNG, read and written directly (io_png.c), giving what the module
  * gives. Reading takes the whole file in memory; writing encodes
  * everything (in parallel: threads 0 means one per online core) before

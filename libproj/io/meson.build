@@ -1,5 +1,5 @@
 # io/ — image files and colour: EXR, PNG and JPEG read and written directly
-# (io_exr.cpp, io_png.c, io_jpeg.c), KTX and DDS textures (io_ktx.c, io_dds.c), every other format through the
+# (io_exr.cpp, io_png.c, io_jpeg.c), TIFF read directly (io_tiff.c), KTX and DDS textures (io_ktx.c, io_dds.c), every other format through the
 # OpenImageIO module loaded on first use (io_module.c finds it, io_oiio.cpp
 # is it), the dispatch and the temp-file-and-rename writes (io.cpp,
 # io_common.c), and OpenColorIO conversions (color.cpp). The only C++ of
@@ -16,6 +16,7 @@ libproj_sources += libproj_io_common + files(
   'io_ktx.c',
   'io_dds.c',
   'io_pnm.c',
+  'io_tiff.c',
   'stream.c',
   'io_module.c',
   'io_child.c',

@@ -1,0 +1,234 @@
+// test_exr_read.cpp — the direct copy of uncompressed EXR files
+// (libproj/io/io_exr.cpp, read_uncompressed) against OpenEXR's own reader.
+//
+// Files are written here with OpenEXR itself, uncompressed and with ZIP
+// (which the library reads through OpenEXR): half, float and mixed
+// channels, several layers, a data window off the origin, both line
+// orders, widths of 1 and odd sizes, a single row. Both files must read
+// as the same image, every float bit for bit, and as the values written.
+// Then the uncompressed file is damaged (an offset, a chunk's line number
+// or size, a truncation at every length near its end): each read must
+// either give the written values (OpenEXR recovering) or fail with
+// WP_ERR_DATA, never anything else.
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfIO.h>
+#include <ImfOutputFile.h>
+#include <half.h>
+
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <vector>
+
+extern "C" {
+#include "check.h"
+#include "wp_io.h"
+}
+
+namespace {
+
+class MemOStream : public Imf::OStream {
+  public:
+    MemOStream() : Imf::OStream("mem") {}
+    void write(const char c[], int n) override
+    {
+        if (pos_ + (size_t)n > bytes.size())
+            bytes.resize(pos_ + (size_t)n);
+        std::memcpy(bytes.data() + pos_, c, (size_t)n);
+        pos_ += (size_t)n;
+    }
+    uint64_t tellp() override { return pos_; }
+    void seekp(uint64_t p) override { pos_ = p; }
+    std::vector<unsigned char> bytes;
+
+  private:
+    size_t pos_ = 0;
+};
+
+struct Case {
+    const char *what;
+    int x0, y0, w, h;
+    std::vector<std::pair<std::string, Imf::PixelType>> ch;
+    Imf::LineOrder order;
+};
+
+// The value of channel c at (x, y): distinct, exact in half.
+float value(int c, int x, int y)
+{
+    return (float)half((float)(c * 7 + 1) * 0.125f + (float)x * 0.5f - (float)y * 0.25f);
+}
+
+std::vector<unsigned char> write(const Case &k, Imf::Compression comp)
+{
+    Imf::Header h(Imath::Box2i(Imath::V2i(k.x0, k.y0), Imath::V2i(k.x0, k.y0)),
+                  Imath::Box2i(Imath::V2i(k.x0, k.y0),
+                               Imath::V2i(k.x0 + k.w - 1, k.y0 + k.h - 1)));
+    h.compression() = comp;
+    h.lineOrder() = k.order;
+    const size_t n = (size_t)k.w * (size_t)k.h;
+    std::vector<std::vector<float>> f(k.ch.size(), std::vector<float>(n));
+    std::vector<std::vector<half>> hv(k.ch.size(), std::vector<half>(n));
+    Imf::FrameBuffer fb;
+    for (size_t c = 0; c < k.ch.size(); c++) {
+        h.channels().insert(k.ch[c].first, Imf::Channel(k.ch[c].second));
+        for (int y = 0; y < k.h; y++)
+            for (int x = 0; x < k.w; x++) {
+                f[c][(size_t)y * k.w + x] = value((int)c, x, y);
+                hv[c][(size_t)y * k.w + x] = half(value((int)c, x, y));
+            }
+        bool isHalf = k.ch[c].second == Imf::HALF;
+        char *base = isHalf ? reinterpret_cast<char *>(hv[c].data())
+                            : reinterpret_cast<char *>(f[c].data());
+        size_t s = isHalf ? 2 : 4;
+        fb.insert(k.ch[c].first,
+                  Imf::Slice(k.ch[c].second, base - (k.x0 + (ptrdiff_t)k.y0 * k.w) * s, s,
+                             s * k.w));
+    }
+    MemOStream os;
+    {
+        Imf::OutputFile out(os, h);
+        out.setFrameBuffer(fb);
+        out.writePixels(k.h);
+    }
+    return os.bytes;
+}
+
+wp_status read(wp_image **img, const std::vector<unsigned char> &b, wp_error *err)
+{
+    return wp_image_read_memory(img, b.data(), b.size(), "test", nullptr, err);
+}
+
+// Channel `name`'s index in img, or -1.
+int find(const wp_image *img, const std::string &name)
+{
+    for (int c = 0; c < img->channels; c++)
+        if (name == img->chname[c])
+            return c;
+    return -1;
+}
+
+bool holds_values(const wp_image *img, const Case &k)
+{
+    if (img->width != k.w || img->height != k.h || img->channels != (int)k.ch.size())
+        return false;
+    for (size_t c = 0; c < k.ch.size(); c++) {
+        int i = find(img, k.ch[c].first);
+        if (i < 0)
+            return false;
+        for (int y = 0; y < k.h; y++)
+            for (int x = 0; x < k.w; x++)
+                if (wp_image_pixel(img, x, y)[i] != value((int)c, x, y))
+                    return false;
+    }
+    return true;
+}
+
+bool same(const wp_image *a, const wp_image *b)
+{
+    if (a->width != b->width || a->height != b->height || a->channels != b->channels ||
+        a->type != b->type || a->alpha != b->alpha)
+        return false;
+    for (int c = 0; c < a->channels; c++)
+        if (std::strcmp(a->chname[c], b->chname[c]) != 0)
+            return false;
+    for (int y = 0; y < a->height; y++)
+        if (std::memcmp(wp_image_pixel(a, 0, y), wp_image_pixel(b, 0, y),
+                        sizeof(float) * (size_t)a->width * (size_t)a->channels) != 0)
+            return false;
+    return true;
+}
+
+void check_case(const Case &k)
+{
+    std::vector<unsigned char> none = write(k, Imf::NO_COMPRESSION),
+                               zip = write(k, Imf::ZIP_COMPRESSION);
+    wp_image *a = nullptr, *b = nullptr;
+    wp_error err;
+    CHECK(read(&a, none, &err) == WP_OK, "%s, uncompressed: %s", k.what, err.msg);
+    CHECK(read(&b, zip, &err) == WP_OK, "%s, zip: %s", k.what, err.msg);
+    if (a && b) {
+        CHECK(same(a, b), "%s: uncompressed and zip read differently", k.what);
+        CHECK(holds_values(a, k), "%s: not the values written", k.what);
+    }
+    wp_image_destroy(a);
+    wp_image_destroy(b);
+}
+
+// Damage at byte `at` (4 bytes set to v) or a truncation to `cut` bytes:
+// the written image or WP_ERR_DATA.
+void check_damaged(const Case &k)
+{
+    const std::vector<unsigned char> good = write(k, Imf::NO_COMPRESSION);
+    // The offset table follows the header: find it from the first offset's
+    // target, the first chunk (y = y0 for increasing order).
+    size_t table = 0;
+    for (size_t p = 8; p + 8 <= good.size() && !table; p++) {
+        uint64_t off = 0;
+        std::memcpy(&off, good.data() + p, 8);
+        int32_t y = 0;
+        if (off + 8 < good.size() && off > p)
+            std::memcpy(&y, good.data() + off, 4);
+        if (off > p && off + 8 < good.size() && off == p + 8 * (size_t)k.h && y == k.y0)
+            table = p;
+    }
+    CHECK(table > 0, "%s: no offset table found", k.what);
+    if (!table)
+        return;
+    uint64_t first = 0;
+    std::memcpy(&first, good.data() + table, 8);
+    struct Edit {
+        size_t at;
+        uint32_t v;
+        const char *what;
+    } edits[] = {
+        {table, 0xffffff00u, "an offset past the end"},
+        {table + 8, 3, "an offset into the header"},
+        {(size_t)first, (uint32_t)(k.y0 + 1), "a chunk's line number"},
+        {(size_t)first + 4, 4, "a chunk's size"},
+        {(size_t)first + 4, 0x7fffffffu, "a huge chunk size"},
+    };
+    for (const Edit &e : edits) {
+        std::vector<unsigned char> bad = good;
+        std::memcpy(bad.data() + e.at, &e.v, 4);
+        wp_image *img = nullptr;
+        wp_error err;
+        wp_status s = read(&img, bad, &err);
+        CHECK(s == WP_ERR_DATA || (s == WP_OK && holds_values(img, k)),
+              "%s, %s: status %d %s", k.what, e.what, (int)s, s ? err.msg : "(wrong values)");
+        wp_image_destroy(img);
+    }
+    for (size_t cut = good.size() - std::min<size_t>(good.size() - table, 40);
+         cut < good.size(); cut++) {
+        std::vector<unsigned char> bad(good.begin(), good.begin() + (ptrdiff_t)cut);
+        wp_image *img = nullptr;
+        wp_error err;
+        wp_status s = read(&img, bad, &err);
+        CHECK(s == WP_ERR_DATA || (s == WP_OK && holds_values(img, k)),
+              "%s, cut to %zu bytes: status %d", k.what, cut, (int)s);
+        wp_image_destroy(img);
+    }
+}
+
+} // namespace
+
+int main()
+{
+    const Imf::PixelType H = Imf::HALF, F = Imf::FLOAT;
+    const Case cases[] = {
+        {"RGB float", 0, 0, 37, 21, {{"R", F}, {"G", F}, {"B", F}}, Imf::INCREASING_Y},
+        {"RGBA half", 0, 0, 64, 9, {{"R", H}, {"G", H}, {"B", H}, {"A", H}}, Imf::INCREASING_Y},
+        {"mixed, layers, window off the origin", -3, 5, 13, 70,
+         {{"A", H}, {"B", F}, {"G", H}, {"R", F}, {"diffuse.R", H}, {"z", F}},
+         Imf::INCREASING_Y},
+        {"decreasing lines", 2, -4, 9, 300, {{"Y", F}, {"A", H}}, Imf::DECREASING_Y},
+        {"one column", 0, 0, 1, 130, {{"R", F}, {"G", F}, {"B", F}}, Imf::INCREASING_Y},
+        {"one row", 0, 0, 500, 1, {{"Y", H}}, Imf::INCREASING_Y},
+    };
+    for (const Case &k : cases)
+        check_case(k);
+    check_damaged(cases[0]);
+    check_damaged(cases[2]);
+    return check_finish("test_exr_read");
+}
