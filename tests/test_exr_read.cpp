@@ -1,5 +1,6 @@
-// test_exr_read.cpp — the direct copy of uncompressed EXR files
-// (libproj/io/io_exr.cpp, read_uncompressed) against OpenEXR's own reader.
+// test_exr_read.cpp — the direct copies of uncompressed EXR files
+// (libproj/io/io_exr.cpp: read_uncompressed, write_uncompressed) against
+// OpenEXR's own reader and writer.
 //
 // Files are written here with OpenEXR itself, uncompressed and with ZIP
 // (which the library reads through OpenEXR): half, float and mixed
@@ -10,21 +11,34 @@
 // or size, a truncation at every length near its end): each read must
 // either give the written values (OpenEXR recovering) or fail with
 // WP_ERR_DATA, never anything else.
+// Writing: images of half and float type, with NaN, infinities and values
+// beyond half's range, unnamed and duplicate channels, metadata with long
+// names, written uncompressed to a file and to a pipe's memory, must be
+// read by OpenEXR as the clamped values, and OpenEXR writing what it read
+// with the header it read must give the same bytes.
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfIO.h>
+#include <ImfInputFile.h>
 #include <ImfOutputFile.h>
 #include <half.h>
+#include <Iex.h>
 
+#include <cfloat>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
+
+#include <sys/mman.h>
+#include <unistd.h>
 #include <string>
 #include <vector>
 
+#include "io/io_private.h"
+
 extern "C" {
 #include "check.h"
-#include "wp_io.h"
 }
 
 namespace {
@@ -211,6 +225,146 @@ void check_damaged(const Case &k)
     }
 }
 
+class MemIStream : public Imf::IStream {
+  public:
+    explicit MemIStream(const std::vector<unsigned char> &b) : Imf::IStream("mem"), b_(b) {}
+    bool read(char c[], int n) override
+    {
+        if (pos_ + (size_t)n > b_.size())
+            throw Iex::InputExc("past the end");
+        std::memcpy(c, b_.data() + pos_, (size_t)n);
+        pos_ += (size_t)n;
+        return pos_ < b_.size();
+    }
+    uint64_t tellg() override { return pos_; }
+    void seekg(uint64_t p) override { pos_ = p; }
+
+  private:
+    const std::vector<unsigned char> &b_;
+    size_t pos_ = 0;
+};
+
+// img written by the library, uncompressed, to a file or a pipe.
+std::vector<unsigned char> lib_write(const wp_image *img, wp_pixeltype type, bool pipe)
+{
+    wp_write_options opt;
+    wp_write_options_init(&opt);
+    opt.type = type;
+    opt.compression = "none";
+    int fd = memfd_create("exr", 0);
+    wp_error err;
+    wp_status s = wp__exr_write(img, &opt, pipe, fd, "test", &err);
+    CHECK(s == WP_OK, "write: %s", err.msg);
+    std::vector<unsigned char> b((size_t)lseek(fd, 0, SEEK_END));
+    if (!b.empty() && pread(fd, b.data(), b.size(), 0) != (ssize_t)b.size())
+        b.clear();
+    close(fd);
+    return b;
+}
+
+void check_write(int w, int h, int channels, wp_pixeltype type, bool pipe)
+{
+    wp_image *img = nullptr;
+    wp_error err;
+    if (wp_image_create(&img, w, h, channels, &err) != WP_OK)
+        return;
+    const float odd[] = {NAN, INFINITY, -INFINITY, 1e6f, -7e4f, FLT_MAX, 1e-8f, -0.0f};
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++)
+            for (int c = 0; c < channels; c++)
+                wp_image_pixel(img, x, y)[c] = (x + y + c) % 5 == 0
+                                                   ? odd[(x * 3 + y + c) % 8]
+                                                   : value(c, x, y) * 1.001f;
+    if (channels > 4) {
+        std::snprintf(img->chname[1], WP_CHANNEL_NAME_SIZE, "R"); // a duplicate: C1
+        img->chname[3][0] = 0;                                     // unnamed: C3
+        std::snprintf(img->chname[4], WP_CHANNEL_NAME_SIZE, "diffuse.A");
+    }
+    wp_meta_set(&img->meta, "envmap", "latlong", &err);
+    wp_meta_set(&img->meta, "worldproj:a-rather-long-attribute-name-of-40",
+                "a value", &err);
+    std::vector<unsigned char> b = lib_write(img, type, pipe);
+    char what[96];
+    std::snprintf(what, sizeof what, "write %d×%d×%d %s%s", w, h, channels,
+                  wp_pixeltype_name(type), pipe ? " (pipe)" : "");
+    const bool hf = type == WP_TYPE_HALF;
+    try {
+        MemIStream is(b);
+        Imf::InputFile in(is);
+        const Imf::Header &hd = in.header();
+        CHECK(hd.compression() == Imf::NO_COMPRESSION, "%s: compression", what);
+        Imf::FrameBuffer fb;
+        std::vector<std::vector<float>> f((size_t)channels, std::vector<float>((size_t)w * h));
+        std::vector<std::vector<half>> hv((size_t)channels, std::vector<half>((size_t)w * h));
+        int n = 0;
+        for (auto i = hd.channels().begin(); i != hd.channels().end(); ++i, n++) {
+            CHECK(i.channel().type == (hf ? Imf::HALF : Imf::FLOAT), "%s: %s's type", what,
+                  i.name());
+            int c = -1;
+            for (int k = 0; k < channels; k++) {
+                char def[16];
+                std::snprintf(def, sizeof def, "C%d", k);
+                bool dup = !img->chname[k][0];
+                for (int j = 0; j < k && !dup; j++)
+                    dup = std::strcmp(img->chname[j], img->chname[k]) == 0;
+                if (std::strcmp(dup ? def : img->chname[k], i.name()) == 0)
+                    c = k;
+            }
+            CHECK(c >= 0, "%s: channel %s is none of ours", what, i.name());
+            if (c < 0)
+                continue;
+            fb.insert(i.name(), Imf::Slice(Imf::FLOAT, reinterpret_cast<char *>(f[c].data()),
+                                           4, 4 * (size_t)w));
+        }
+        CHECK(n == channels, "%s: %d channels", what, n);
+        in.setFrameBuffer(fb);
+        in.readPixels(0, h - 1);
+        float lim = hf ? 65504.0f : FLT_MAX;
+        int bad = 0;
+        for (int c = 0; c < channels; c++)
+            for (int y = 0; y < h; y++)
+                for (int x = 0; x < w; x++) {
+                    float v = wp_image_pixel(img, x, y)[c];
+                    v = std::isnan(v) ? 0.0f : v < -lim ? -lim : v > lim ? lim : v;
+                    if (hf)
+                        v = half(v);
+                    float got = f[(size_t)c][(size_t)y * w + x];
+                    bad += std::memcmp(&got, &v, 4) != 0;
+                    hv[(size_t)c][(size_t)y * w + x] = half(got);
+                }
+        CHECK(bad == 0, "%s: %d samples not the clamped values", what, bad);
+        // OpenEXR writing the same header and pixels.
+        Imf::FrameBuffer out;
+        n = 0;
+        for (auto i = hd.channels().begin(); i != hd.channels().end(); ++i) {
+            const Imf::Slice *sl = fb.findSlice(i.name());
+            if (!sl)
+                continue;
+            size_t c = 0;
+            while (c < f.size() && reinterpret_cast<char *>(f[c].data()) != sl->base)
+                c++;
+            if (c == f.size())
+                continue;
+            out.insert(i.name(),
+                       hf ? Imf::Slice(Imf::HALF, reinterpret_cast<char *>(hv[c].data()), 2,
+                                       2 * (size_t)w)
+                          : Imf::Slice(Imf::FLOAT, reinterpret_cast<char *>(f[c].data()), 4,
+                                       4 * (size_t)w));
+        }
+        MemOStream os;
+        {
+            Imf::OutputFile of(os, hd);
+            of.setFrameBuffer(out);
+            of.writePixels(h);
+        }
+        CHECK(os.bytes == b, "%s: %zu bytes, OpenEXR writes %zu (or others)", what, b.size(),
+              os.bytes.size());
+    } catch (const std::exception &e) {
+        CHECK(false, "%s: OpenEXR: %s", what, e.what());
+    }
+    wp_image_destroy(img);
+}
+
 } // namespace
 
 int main()
@@ -230,5 +384,12 @@ int main()
         check_case(k);
     check_damaged(cases[0]);
     check_damaged(cases[2]);
+    for (int pipe = 0; pipe < 2; pipe++) {
+        check_write(37, 300, 3, WP_TYPE_FLOAT, pipe);
+        check_write(37, 300, 3, WP_TYPE_HALF, pipe);
+        check_write(1, 1, 1, WP_TYPE_FLOAT, pipe);
+        check_write(200, 3, 6, WP_TYPE_HALF, pipe);
+        check_write(5, 1000, 4, WP_TYPE_FLOAT, pipe);
+    }
     return check_finish("test_exr_read");
 }

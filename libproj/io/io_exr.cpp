@@ -42,6 +42,7 @@
 #include <Iex.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cfloat>
 #include <cmath>
@@ -126,6 +127,45 @@ class FdOStream : public Imf::OStream {
     void seekp(uint64_t pos) override { pos_ = pos; }
     const wp__bytes &bytes() const { return buf_; }
     int error() const { return errno_; }
+    /* The stream's bytes end at n or later (in memory: its buffer holds n
+     * bytes, zeros where not yet written); false when out of memory. */
+    bool extend(size_t n)
+    {
+        if (fd_ >= 0)
+            return true;
+        if (wp__bytes_reserve(&buf_, n) != 0)
+            return false;
+        if (n > buf_.size) {
+            std::memset(buf_.data + buf_.size, 0, n - buf_.size);
+            buf_.size = n;
+        }
+        return true;
+    }
+    /* Writes n bytes at offset off (within what extend made room for),
+     * callable from several threads at once; false (errno recorded) when
+     * a write fails. */
+    bool put_at(uint64_t off, const void *p, size_t n)
+    {
+        if (fd_ < 0) {
+            std::memcpy(buf_.data + off, p, n);
+            return true;
+        }
+        const char *c = static_cast<const char *>(p);
+        for (size_t done = 0; done < n;) {
+            ssize_t w = ::pwrite(fd_, c + done, n - done, (off_t)(off + done));
+            if (w < 0 && errno == EINTR)
+                continue;
+            if (w <= 0) {
+                int e = w < 0 ? errno : EIO, none = 0;
+                put_errno_.compare_exchange_strong(none, e);
+                return false;
+            }
+            done += (size_t)w;
+        }
+        return true;
+    }
+    int put_error() const { return put_errno_.load(); }
+    void record(int e) { errno_ = e; }
     /* Room for n bytes in memory at once, so that the buffer is not
      * copied as it grows (a guess: a failure here only means growing),
      * faulted in at once. */
@@ -140,6 +180,7 @@ class FdOStream : public Imf::OStream {
     uint64_t pos_ = 0;
     wp__bytes buf_ = {nullptr, 0, 0};
     int errno_ = 0;
+    std::atomic<int> put_errno_{0};
 };
 
 /* OpenEXR's thread pool (the library's only global setting, as
@@ -204,6 +245,18 @@ struct Channel {
  * threads (a band of rows each). False, with img untouched, when the file
  * is not of that kind or any offset or chunk header is not exactly what
  * OpenEXR itself writes: OpenEXR then reads it (and handles damage). */
+/* W pixels of N float channels into an interleaved row: channel f's
+ * little-endian samples at p[f] go to channel d[f]. */
+template <size_t N>
+void copy_pixels(float *row, const unsigned char *const p[], const size_t d[], size_t W)
+{
+    for (size_t x = 0; x < W; x++, row += N)
+        for (size_t f = 0; f < N; f++) {
+            uint32_t b = wp__get32(p[f] + 4 * x);
+            std::memcpy(row + d[f], &b, 4);
+        }
+}
+
 bool read_uncompressed(const unsigned char *data, size_t size, size_t table_at,
                        const Imf::Header &h, const std::vector<Channel> &ch, wp_image *img)
 {
@@ -239,8 +292,23 @@ bool read_uncompressed(const unsigned char *data, size_t size, size_t table_at,
             return false;
         rows[i] = data + off + 8;
     }
+    bool all_float = true;
+    for (const Src &s : src)
+        all_float = all_float && !s.half;
     auto band = [&](size_t y0, size_t y1) {
-        for (size_t y = y0; y < y1; y++)
+        for (size_t y = y0; y < y1; y++) {
+            float *row = wp_image_pixel(img, 0, (int)y);
+            if (all_float && (C == 3 || C == 4)) { /* RGB(A): a pixel at a time */
+                const unsigned char *p[4];
+                size_t d[4];
+                for (size_t f = 0; f < C; f++)
+                    p[f] = rows[y] + src[f].at, d[f] = src[f].dst;
+                if (C == 3)
+                    copy_pixels<3>(row, p, d, W);
+                else
+                    copy_pixels<4>(row, p, d, W);
+                continue;
+            }
             for (const Src &s : src) {
                 const unsigned char *p = rows[y] + s.at;
                 float *d = wp_image_pixel(img, 0, (int)y) + s.dst;
@@ -256,6 +324,7 @@ bool read_uncompressed(const unsigned char *data, size_t size, size_t table_at,
                         std::memcpy(d, &b, 4);
                     }
             }
+        }
     };
     unsigned n = std::thread::hardware_concurrency();
     size_t threads = std::min<size_t>(std::max(1u, std::min(n, 64u)), (H + 63) / 64);
@@ -541,6 +610,143 @@ wp_status io_failure(const FdOStream &os, const std::exception &e, const char *n
     return wp_error_set(err, WP_ERR_IO, "%s: %s", name, e.what());
 }
 
+/* Uncompressed scanline output without OpenEXR's per-sample copies and
+ * the band of clamped rows: the header as OpenEXR writes it (magic,
+ * version, attributes), the line offset table (every line's size is
+ * known, so every offset), then each line's channels in the file's
+ * (alphabetical) order, clamped and converted by threads that each pack a
+ * range of rows and write them at their offsets. The bytes are those
+ * OpenEXR writes for the same header and pixels (test_exr_read). */
+/* NaN as 0, the rest within ±lim (wp__clamp_finite's rule), branch-free. */
+inline float clamp(float v, float lim)
+{
+    v = v == v ? v : 0.0f;
+    return std::min(std::max(v, -lim), lim);
+}
+
+constexpr bool little_endian()
+{
+    return __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
+}
+
+/* A line of W pixels of N float channels from an interleaved row: file
+ * channel f (img's channel order[f]) at o + 4·W·f, clamped. */
+template <size_t N>
+void pack_floats(unsigned char *o, const float *row, const int *order, size_t W, float lim)
+{
+    float *d[N];
+    for (size_t f = 0; f < N; f++)
+        d[f] = reinterpret_cast<float *>(o + 4 * W * f);
+    for (size_t x = 0; x < W; x++, row += N)
+        for (size_t f = 0; f < N; f++) {
+            float v = clamp(row[order[f]], lim);
+            std::memcpy(d[f] + x, &v, 4);
+        }
+}
+
+void write_uncompressed(const wp_image *img, const Imf::Header &h, Imf::PixelType type,
+                        FdOStream &os)
+{
+    h.sanityCheck();
+    int version = Imf::EXR_VERSION;
+    for (auto i = h.begin(); i != h.end(); ++i)
+        if (std::strlen(i.name()) > 31 || std::strlen(i.attribute().typeName()) > 31)
+            version |= Imf::LONG_NAMES_FLAG;
+    const size_t W = (size_t)img->width, H = (size_t)img->height, S = type == Imf::HALF ? 2 : 4;
+    std::vector<int> order; /* img's channel of each file channel */
+    for (auto i = h.channels().begin(); i != h.channels().end(); ++i) {
+        if (std::strlen(i.name()) > 31)
+            version |= Imf::LONG_NAMES_FLAG;
+        for (int c = 0; c < img->channels; c++) {
+            char def[16];
+            if (std::strcmp(channel_name(img, c, def), i.name()) == 0)
+                order.push_back(c);
+        }
+    }
+    if (order.size() != (size_t)img->channels)
+        throw Iex::ArgExc("channel names do not match the header");
+    unsigned char head[8];
+    wp__put32(head, (uint32_t)Imf::MAGIC);
+    wp__put32(head + 4, (uint32_t)version);
+    os.write(reinterpret_cast<const char *>(head), 8);
+    h.writeTo(os);
+    const uint64_t table = os.tellp(), first = table + 8 * (uint64_t)H;
+    const size_t line = W * S * order.size(), chunk = line + 8;
+    if (!os.extend((size_t)(first + chunk * H)))
+        throw std::bad_alloc();
+    {
+        std::vector<unsigned char> t(8 * H);
+        for (size_t y = 0; y < H; y++)
+            wp__put64(t.data() + 8 * y, first + chunk * y);
+        if (H && !os.put_at(table, t.data(), t.size()))
+            throw Iex::IoExc("write failed");
+    }
+    const float lim = type == Imf::HALF ? 65504.0f : FLT_MAX;
+    const size_t C = (size_t)img->channels;
+    std::atomic<bool> failed{false};
+    auto band = [&](size_t y0, size_t y1) {
+        /* Up to 1 MiB of chunks packed, then written. */
+        const size_t rows = std::max<size_t>(1, ((size_t)1 << 20) / chunk);
+        std::vector<unsigned char> buf(chunk * std::min(rows, y1 - y0 + 1));
+        for (size_t a = y0; a < y1 && !failed; a += rows) {
+            size_t b = std::min(y1, a + rows);
+            for (size_t y = a; y < b; y++) {
+                unsigned char *o = buf.data() + chunk * (y - a);
+                wp__put32(o, (uint32_t)y);
+                wp__put32(o + 4, (uint32_t)line);
+                o += 8;
+                const float *row = wp_image_pixel(img, 0, (int)y);
+                if (S == 4 && little_endian() && (C == 3 || C == 4)) {
+                    if (C == 3)
+                        pack_floats<3>(o, row, order.data(), W, lim);
+                    else
+                        pack_floats<4>(o, row, order.data(), W, lim);
+                    continue;
+                }
+                for (size_t f = 0; f < order.size(); f++, o += W * S) {
+                    const float *p = row + order[f];
+                    if (S == 2)
+                        for (size_t x = 0; x < W; x++, p += C)
+                            wp__put16(o + 2 * x, half(clamp(*p, lim)).bits());
+                    else if (little_endian())
+                        for (size_t x = 0; x < W; x++, p += C) {
+                            float v = clamp(*p, lim);
+                            std::memcpy(o + 4 * x, &v, 4);
+                        }
+                    else
+                        for (size_t x = 0; x < W; x++, p += C) {
+                            float v = clamp(*p, lim);
+                            uint32_t u;
+                            std::memcpy(&u, &v, 4);
+                            wp__put32(o + 4 * x, u);
+                        }
+                }
+            }
+            if (!os.put_at(first + chunk * a, buf.data(), chunk * (b - a)))
+                failed = true;
+        }
+    };
+    unsigned n = std::thread::hardware_concurrency();
+    size_t threads = std::min<size_t>(std::max(1u, std::min(n, 64u)), (H + 63) / 64);
+    size_t per = threads ? (H + threads - 1) / threads : 0;
+    std::vector<std::thread> pool;
+    size_t t = 1;
+    try {
+        for (; t < threads; t++)
+            pool.emplace_back(band, std::min(H, t * per), std::min(H, (t + 1) * per));
+    } catch (const std::system_error &) {
+        for (; t < threads; t++) /* no more threads: this one does the rest */
+            band(std::min(H, t * per), std::min(H, (t + 1) * per));
+    }
+    band(0, std::min(H, per));
+    for (std::thread &th : pool)
+        th.join();
+    if (failed) {
+        os.record(os.put_error());
+        throw Iex::IoExc("write failed");
+    }
+}
+
 } // namespace
 
 extern "C" {
@@ -573,6 +779,11 @@ wp_status wp__exr_write(const wp_image *img, const wp_write_options *opt, bool p
         wp_status s = make_header(h, img, *opt, pipe, name, err);
         if (s != WP_OK)
             return s;
+        if (h.compression() == Imf::NO_COMPRESSION) {
+            write_uncompressed(img, h, pixel_type(img, *opt), os);
+            return pipe ? wp__write_bytes(fd, os.bytes().data, os.bytes().size, name, err)
+                        : WP_OK;
+        }
         const size_t row = (size_t)img->width * (size_t)img->channels;
         /* Bands of at least 64 rows keep OpenEXR's threaded compression
          * busy; 8 MiB bounds the copy. */
