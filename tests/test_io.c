@@ -298,8 +298,8 @@ static void test_metadata(void)
         CHECK(exr_attr(path, "capDate", type, v, 4) <= 0,
               "%s: has a capDate (a timestamp)", name);
         unsigned char comp = 0xff;
-        CHECK(exr_attr(path, "compression", type, &comp, 1) == 1 && comp == 3,
-              "%s: compression %d (3 is zip)", name, comp);
+        CHECK(exr_attr(path, "compression", type, &comp, 1) == 1 && comp == 4,
+              "%s: compression %d (4 is piz, the default)", name, comp);
         wp_image *back = NULL;
         if (wp_image_read(&back, path, NULL, &err) == WP_OK) {
             const char *e = wp_meta_get(&back->meta, "envmap");
@@ -941,7 +941,8 @@ static void test_untrusted(void)
     CHECK(s == WP_ERR_DATA && !img && strstr(err.msg, "/dev/zero"),
           "/dev/zero: status %d (%s)", s, err.msg);
 
-    const char *tif = tpath("child.tif");
+    /* Radiance HDR: read by the module alone (TIFF is read directly now). */
+    const char *tif = tpath("child.hdr");
     CHECK(wp_image_write(src, tif, NULL, &err) == WP_OK, "%s", err.msg);
     static const char *const hows[] = {"fpe", "abort", "bus", "hang", "alloc"};
     for (size_t i = 0; i < sizeof hows / sizeof *hows; i++) {
@@ -955,12 +956,16 @@ static void test_untrusted(void)
     }
     s = wp_image_read(&img, tif, NULL, &err);
     CHECK(s == WP_OK && img && img->width == 16 && img->height == 8 && img->channels == 3,
-          "TIFF through the child: status %d (%s)", s, err.msg);
+          "HDR through the child: status %d (%s)", s, err.msg);
     long differ = 0;
     for (int y = 0; img && y < 8; y++)
-        for (int x = 0; x < 16 * 3; x++)
-            differ += wp_image_pixel(img, 0, y)[x] != wp_image_pixel(src, 0, y)[x];
-    CHECK(differ == 0, "TIFF through the child: %ld samples differ", differ);
+        for (int x = 0; x < 16 * 3; x++) { /* RGBE: 8 bits of mantissa, shared */
+            float a = wp_image_pixel(img, 0, y)[x], b = wp_image_pixel(src, 0, y)[x];
+            const float *p = wp_image_pixel(src, x / 3, y);
+            float big = fmaxf(fmaxf(fabsf(p[0]), fabsf(p[1])), fabsf(p[2]));
+            differ += !(fabsf(a - b) <= big / 128.0f);
+        }
+    CHECK(differ == 0, "HDR through the child: %ld samples differ", differ);
     wp_image_destroy(img);
     img = NULL;
 

@@ -107,7 +107,7 @@ int wp_stream_count(const wp_stream *s);
 typedef struct wp_write_options {
     wp_pixeltype type;       /* UNKNOWN: follow img->type (float if unknown too) */
     const char *format;      /* for "-" or to override the extension ("exr", "png", ...); NULL: from the name, EXR for "-" */
-    const char *compression; /* EXR: "none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab" (another is WP_ERR_USAGE); NULL: "zip" (files), "none" (pipes) */
+    const char *compression; /* EXR: "none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab" (another is WP_ERR_USAGE); NULL: "piz" (files), "none" (pipes) */
     bool allow_terminal;     /* false: refuse to write binary to a terminal */
     /* Called with the name of each temporary file, exists true as soon as
      * it exists and false once it has been renamed or removed, so that a

@@ -571,15 +571,19 @@ class PackedRows {
 wp_status make_header(Imf::Header &h, const wp_image *img, const wp_write_options &opt,
                       bool pipe, const char *name, wp_error *err)
 {
-    Imf::Compression comp = pipe ? Imf::NO_COMPRESSION : Imf::ZIP_COMPRESSION;
+    /* PIZ by default: lossless, and on real panoramas (float and half)
+     * 15–35 % smaller than zip at zlib's fastest level and written with
+     * a third to a half of its CPU time (tests/bench/exr_speed). */
+    Imf::Compression comp = pipe ? Imf::NO_COMPRESSION : Imf::PIZ_COMPRESSION;
     if (opt.compression && !compression(opt.compression, &comp))
         return wp_error_set(err, WP_ERR_USAGE,
                             "%s: unknown EXR compression '%s' (none, rle, zips, zip, piz, "
                             "pxr24, b44, b44a, dwaa, dwab)",
                             name, opt.compression);
     h.compression() = comp;
-    /* zlib's fastest level: a file 4 % larger than OpenEXR's default (4)
-     * is written in 0.7 of the time (a 6 × 1024² strip of halves). */
+    /* For zip, zlib's fastest level: a file 4 % larger than OpenEXR's
+     * default (4) is written in 0.7 of the time (a 6 × 1024² strip of
+     * halves). */
     h.zipCompressionLevel() = 1;
     Imf::PixelType t = pixel_type(img, opt);
     for (int c = 0; c < img->channels; c++) {

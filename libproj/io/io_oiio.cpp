@@ -378,7 +378,7 @@ ImageSpec output_spec(const wp_image *img, const char *format, TypeDesc type,
     bool exr = std::strcmp(format, "openexr") == 0;
     if (exr)
         spec.attribute("compression",
-                       opt.compression ? opt.compression : pipe ? "none" : "zip");
+                       opt.compression ? opt.compression : pipe ? "none" : "piz");
     else if (opt.compression)
         spec.attribute("compression", opt.compression);
     /* zlib's level 6 (libpng's default) cost a fifth of a whole
