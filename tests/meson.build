@@ -70,6 +70,10 @@ png_env = environment({'MALLOC_PERTURB_' : '0'})
 test('png', executable('test_png', 'test_png.c', dependencies : [worldproj_dep, png_dep, zlib_dep]),
      env : png_env, suite : 'unit', timeout : 300, depends : [oiio_module])
 
+# The direct TIFF reader against the module (TIFFs written with libtiff).
+test('tiff', executable('test_tiff', 'test_tiff.c', dependencies : [worldproj_dep, tiff_dep]),
+     env : png_env, suite : 'unit', timeout : 300, depends : [oiio_module])
+
 # The CLI tests' measuring instrument, and the CLI and pipeline tests:
 # real processes, real files, real pipes. Each script is one test.
 wpcheck = executable('wpcheck', 'wpcheck.c', dependencies : [worldproj_dep])

@@ -8,14 +8,15 @@
  * RGB), 8- or 16-bit unsigned integers or 16- or 32-bit floats. The
  * samples become float as the module converts them (code / 255 or
  * / 65535, or through the caller's decode table when there is no alpha);
- * unassociated alpha on floats is associated (colour × alpha), as the
- * module's reader does. Channels are named R G B A, or Y (and A) for
+ * unassociated alpha on 32-bit floats is associated (colour × alpha), as
+ * the module's reader does. Channels are named R G B A, or Y (and A) for
  * grey; the type is uint8, uint16, half or float; the colour space is
  * that of an unlabelled file (sRGB for integers, linear for floats); the
  * private tag that OpenImageIO writes for environment maps (33302,
  * "textureformat") gives the "envmap" metadata. Everything else (palette,
  * YCbCr, CMYK, other depths, signed or 32-bit integers, unassociated
- * alpha on integers, other extra samples) goes to the module, which reads
+ * alpha on integers and halves, other extra samples, the floating-point
+ * predictor in big-endian files) goes to the module, which reads
  * it in its child process.
  *
  * Hostile input: libtiff reads from the bytes in memory (as a mapped
@@ -185,6 +186,12 @@ static bool layout_of(TIFF *tif, layout *l)
     int colour = photo == PHOTOMETRIC_RGB ? 3 : photo == PHOTOMETRIC_MINISBLACK ? 1 : 0;
     if (!colour || spp < colour || spp > colour + 1 || nextra != spp - colour)
         return false;
+    /* libtiff's floating-point predictor on big-endian files did not give
+     * back the samples written (tests/test_tiff.c): the module's reading. */
+    uint16_t pred = PREDICTOR_NONE;
+    TIFFGetFieldDefaulted(tif, TIFFTAG_PREDICTOR, &pred);
+    if (pred == PREDICTOR_FLOATINGPOINT && TIFFIsBigEndian(tif))
+        return false;
     if (!(fmt == SAMPLEFORMAT_UINT && (bits == 8 || bits == 16)) &&
         !(fmt == SAMPLEFORMAT_IEEEFP && (bits == 16 || bits == 32)))
         return false;
@@ -194,8 +201,8 @@ static bool layout_of(TIFF *tif, layout *l)
             return false;
         l->alpha = colour;
         l->unassoc = extra[0] == EXTRASAMPLE_UNASSALPHA;
-        if (l->unassoc && fmt == SAMPLEFORMAT_UINT)
-            return false; /* associated on the integers by the module */
+        if (l->unassoc && bits != 32)
+            return false; /* associated in the file's type by the module */
     }
     l->spp = spp;
     l->bits = bits;
@@ -314,12 +321,20 @@ wp_status wp__tiff_read(wp_image **out, const unsigned char *data, size_t size,
         snprintf(img->chname[c], sizeof img->chname[c], "%s",
                  l.spp - (l.alpha >= 0) == 1 ? ya[c] : rgba[c]);
     wp__colorspace_from_oiio(img->colorspace, sizeof img->colorspace, "", img->type);
+    /* libtiff keeps an unknown ASCII tag as a string (4.5: no count
+     * passed; with one, the string must end within it). */
     uint32_t tfn = 0;
     const char *tf = NULL;
     const TIFFField *fi = TIFFFindField(tif, TAG_TEXTUREFORMAT, TIFF_ANY);
-    if (fi && TIFFFieldDataType(fi) == TIFF_ASCII && TIFFFieldPassCount(fi) &&
-        TIFFGetField(tif, TAG_TEXTUREFORMAT, &tfn, &tf) && tf && tfn > 0 &&
-        memchr(tf, 0, tfn)) {
+    bool got = false;
+    if (fi && TIFFFieldDataType(fi) == TIFF_ASCII) {
+        if (TIFFFieldPassCount(fi))
+            got = TIFFGetField(tif, TAG_TEXTUREFORMAT, &tfn, &tf) && tf && tfn > 0 &&
+                  memchr(tf, 0, tfn);
+        else
+            got = TIFFGetField(tif, TAG_TEXTUREFORMAT, &tf) && tf;
+    }
+    if (got) {
         const char *env = strcasecmp(tf, "LatLong Environment") == 0   ? "latlong"
                           : strcasecmp(tf, "CubeFace Environment") == 0 ? "cube"
                                                                         : NULL;
