@@ -14,8 +14,9 @@
 #     one thread against two (gather_floor);
 #  3. peak memory against 1.5 × (input + output images in float);
 #  4. a three-tool pipeline against the sum of its tools run on files.
-# cmft is not packaged in Debian, so it is not in the tables; diffusemap and
-# mipcube accuracy and times against brute force are in lighting.c's
+# cmft (not packaged in Debian, built from its source) and issue 24's
+# cases A–F in each program's fastest format are tests/bench/peers.sh's
+# report (tests/bench/results-perf2.md); diffusemap and mipcube accuracy and times against brute force are in lighting.c's
 # report (tests/bench/lighting-results.txt).
 set -eu
 src=$(cd "$(dirname "$0")/../.." && pwd)

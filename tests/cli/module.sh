@@ -63,9 +63,14 @@ PY
 fi
 unset WORLDPROJ_OIIO_MODULE
 check "TIFF written with the module" cube2latlong -q cube.exr ll.tif
-WORLDPROJ_OIIO_MODULE=$WORK/no-such-module.so expect_status 78 "TIFF input needs the module" \
-    latlong2cube -q ll.tif c.exr
-check "no output" test ! -e c.exr
+check "TIFF read without the module (libproj/io/io_tiff.c)" \
+    env WORLDPROJ_OIIO_MODULE=$WORK/no-such-module.so latlong2cube -q ll.tif c.exr
+check "TIFF input does not load the module" sh -c \
+    'LD_DEBUG=files latlong2cube -q ll.tif c.exr 2>&1 | grep -c worldproj-oiio | grep -qx 0'
+check "Radiance HDR written with the module" cube2latlong -q cube.exr ll.hdr
+WORLDPROJ_OIIO_MODULE=$WORK/no-such-module.so expect_status 78 "Radiance HDR input needs the module" \
+    latlong2cube -q ll.hdr c2.exr
+check "no output" test ! -e c2.exr
 # Found and loadable, the module is still not loaded for PNG.
 check "PNG in and out do not load the module" sh -c \
     'LD_DEBUG=files cube2latlong -q cube.png out.png 2>&1 | grep -c worldproj-oiio | grep -qx 0'

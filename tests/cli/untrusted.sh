@@ -66,23 +66,23 @@ done
 cp sky.exr named.tif
 check "an EXR named .tif is read as EXR" limited latlong2cube -q named.tif o.exr
 
-# 2. Containment: the plugins decode in a child; its death is 65 naming the
-# file (WORLDPROJ_TEST_DECODER makes the child crash, hang or allocate
+# 2. Containment: the plugins decode in a child (BMP here; TIFF is read
+# directly now, io_tiff.c); its death is 65 naming the file (WORLDPROJ_TEST_DECODER makes the child crash, hang or allocate
 # without end), never ours.
 for how in fpe abort bus hang; do
-    WORLDPROJ_TEST_DECODER=$how refused sky.tif "decoder child: $how"
+    WORLDPROJ_TEST_DECODER=$how refused sky.bmp "decoder child: $how"
 done
 # The child's address space before the header is known: 1 GiB more.
-WORLDPROJ_TEST_DECODER=alloc refused sky.tif "decoder child: alloc" 1300000
+WORLDPROJ_TEST_DECODER=alloc refused sky.bmp "decoder child: alloc" 1300000
 # (AddressSanitizer's allocator aborts instead: a crash, 65 all the same.)
 # Under AddressSanitizer its own handlers report the child's signals and
 # allocation failures and exit (still 65 here), so the words differ.
 asan=false
 ldd "$B/tools/latlong2cube" 2>/dev/null | grep -q libasan && asan=true
 $asan || check "running out says so" grep -q "out of memory\|crashed" .stderr
-WORLDPROJ_TEST_DECODER=hang refused sky.tif "decoder child: hang"
+WORLDPROJ_TEST_DECODER=hang refused sky.bmp "decoder child: hang"
 check "a hang says so" grep -q "time" .stderr
-WORLDPROJ_TEST_DECODER=fpe refused sky.tif "decoder child: fpe"
+WORLDPROJ_TEST_DECODER=fpe refused sky.bmp "decoder child: fpe"
 $asan || check "a crash says which signal" grep -q "SIGFPE\|floating" .stderr
 check "built-in codecs need no child" env WORLDPROJ_TEST_DECODER=fpe latlong2cube -q sky.exr o.exr
 
