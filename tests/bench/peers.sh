@@ -9,7 +9,8 @@
 # built here with its own makefiles into $CMFT_BUILD, default
 # BUILD_DIR/cmft); without either, or when the build fails, cmft is
 # skipped, saying so. RUNS_SMALL / RUNS_BIG: runs per case, median shown
-# (default 5 for A–D, 3 for E–F). SCALE=8 divides every size by 8 (a
+# (default 5 for A–D, 3 for E–F); RUNS_SAME: runs of the peers in the
+# same formats (default 1: nona alone takes minutes a case). SCALE=8 divides every size by 8 (a
 # quick check of the script, not a measurement).
 #
 # Cases (the input is ../shared/data/pannellum's examplepano.jpg, a real
@@ -35,7 +36,7 @@ build=$(cd "${1:-$src/build}" && pwd)
 T=$build/tools
 data=${WORLDPROJ_DATA:-$src/../shared/data}
 scale=${SCALE:-1}
-rs=${RUNS_SMALL:-5} rb=${RUNS_BIG:-3}
+rs=${RUNS_SMALL:-5} rb=${RUNS_BIG:-3} rsame=${RUNS_SAME:-1}
 work=$(mktemp -d "${TMPDIR:-/tmp}/wppeers.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 
@@ -147,10 +148,10 @@ run_case() { # CASE RUNS KIND IN OUT_FACE_OR_WIDTH
         row "$c" fast "ours default, PIZ out" "$(wall $r "$T/latlong2cube" --quiet --layout 6x1 --size $f $in.exr o.exr)"
         for i in nearest linear; do
             row "$c" fast "v360 $i" "$(wall $r ffmpeg -v error -y -f rawvideo -pix_fmt gbrp16le -s ${w}x$h -i $in.raw -vf v360=e:c6x1:interp=$i:w=$ow:h=$oh -f rawvideo -pix_fmt gbrp16le o.raw)"
-            row "$c" same "v360 $i" "$(wall $r ffmpeg -v error -y -i $in.exr -vf v360=e:c6x1:interp=$i:w=$ow:h=$oh -c:v exr -compression none -format float o.exr)"
+            row "$c" same "v360 $i" "$(wall $rsame ffmpeg -v error -y -i $in.exr -vf v360=e:c6x1:interp=$i:w=$ow:h=$oh -c:v exr -compression none -format float o.exr)"
         done
         row "$c" fast "nona (6 runs)" "$(wall $r bash -c "nona_to_cube $in.tif $w $h $f 'TIFF_m'")"
-        row "$c" same "nona (6 runs)" "$(wall $r bash -c "nona_to_cube $in.exr $w $h $f 'EXR_m'")"
+        row "$c" same "nona (6 runs)" "$(wall $rsame bash -c "nona_to_cube $in.exr $w $h $f 'EXR_m'")"
         [ -z "$cmft" ] || row "$c" fast "cmft" "$(wall $r "$cmft" --input $in.dds --filter none --srcFaceSize $f --outputNum 1 --output0 o --output0params dds,rgba32f,cubemap --silent)"
     else
         ow=$(s $o) oh=$(($(s $o) / 2)) f=$(cut -d' ' -f2 $in.size)
@@ -159,10 +160,10 @@ run_case() { # CASE RUNS KIND IN OUT_FACE_OR_WIDTH
         row "$c" fast "ours default, PIZ out" "$(wall $r "$T/cube2latlong" --quiet --size ${ow}x$oh $in.exr o.exr)"
         for i in nearest linear; do
             row "$c" fast "v360 $i" "$(wall $r ffmpeg -v error -y -f rawvideo -pix_fmt gbrp16le -s ${w}x$h -i $in.raw -vf v360=c6x1:e:interp=$i:w=$ow:h=$oh -f rawvideo -pix_fmt gbrp16le o.raw)"
-            row "$c" same "v360 $i" "$(wall $r ffmpeg -v error -y -i $in.exr -vf v360=c6x1:e:interp=$i:w=$ow:h=$oh -c:v exr -compression none -format float o.exr)"
+            row "$c" same "v360 $i" "$(wall $rsame ffmpeg -v error -y -i $in.exr -vf v360=c6x1:e:interp=$i:w=$ow:h=$oh -c:v exr -compression none -format float o.exr)"
         done
         row "$c" fast "nona" "$(wall $r bash -c "nona_to_latlong $in $f $ow $oh TIFF tif")"
-        row "$c" same "nona" "$(wall $r bash -c "nona_to_latlong $in $f $ow $oh EXR exr")"
+        row "$c" same "nona" "$(wall $rsame bash -c "nona_to_latlong $in $f $ow $oh EXR exr")"
         [ -z "$cmft" ] || row "$c" fast "cmft" "$(wall $r "$cmft" --input $in.dds --filter none --srcFaceSize $((ow / 4)) --outputNum 1 --output0 o --output0params dds,rgba32f,latlong --silent)"
     fi
 }
@@ -205,5 +206,5 @@ table() { # SET TITLE
     echo
 }
 table fast "Each program in its fastest format (ours: uncompressed float EXR; v360: raw 16-bit planar; nona: float TIFF; cmft: DDS RGBA32F)"
-table same "The same formats for all: float EXR in and out (cmft: DDS RGBA32F, it has no EXR reader or writer); ours as above"
+table same "The same formats for all: float EXR in and out (cmft: DDS RGBA32F, it has no EXR reader or writer; v360 and nona $rsame run(s) each); ours as above"
 echo "Ratios above 1 are ours faster (the issue's targets: default ≥ 2, bilinear ≥ 4)."
