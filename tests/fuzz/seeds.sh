@@ -22,6 +22,13 @@ envgen --size 8 --type uint16 --format tif sky sky.tif 2>/dev/null || true
 oiiotool sky.exr --compression piz -o piz.exr >/dev/null 2>&1 || true
 oiiotool sky.exr --tile 8 8 -o tiled.exr >/dev/null 2>&1 || true
 oiiotool sky.exr --ch R -o gray.png >/dev/null 2>&1 || true
+# TIFF kinds the direct reader takes (io_tiff.c): tiles, planes, half,
+# float with the floating-point predictor, grey with alpha.
+oiiotool sky.exr -d float --tile 16 16 --compression zip -o tiled.tif >/dev/null 2>&1 || true
+oiiotool sky.exr -d uint16 --planarconfig separate --compression lzw -o planar.tif >/dev/null 2>&1 || true
+oiiotool sky.exr -d half --compression none -o half.tif >/dev/null 2>&1 || true
+oiiotool sky.exr -d float --compression zip --attrib tiff:Predictor 3 -o fpred.tif >/dev/null 2>&1 || true
+oiiotool sky.exr --ch R,G --chnames Y,A -d uint8 -o ya.tif >/dev/null 2>&1 || true
 python3 "$S/tests/cli/hostile.py" forged . 
 # The other formats of the allow-list, and the crafted untrusted inputs.
 oiiotool sky.exr -d uint8 -o sky.ppm >/dev/null 2>&1 || true
