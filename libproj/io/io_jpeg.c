@@ -5,9 +5,11 @@
  * The result is the one the module gives, bit for bit (tests/test_jpeg.c
  * compares them): libjpeg's default decoding (islow DCT, fancy
  * upsampling), gray as one channel "Y", YCbCr and RGB files as R, G, B,
- * every sample v · (1/255) in float, type uint8, colour space "sRGB", no
- * metadata (a JPEG carries neither `envmap` nor `worldproj:` attributes;
- * the EXIF orientation is photo.c's business). What the module reads that
+ * every sample v · (1/255) in float, type uint8, colour space "sRGB", and
+ * the metadata of the first XMP packet (GPano, `envmap` and `worldproj:`
+ * attributes: xmp.c), found by walking the segments before the first
+ * scan in the file's bytes (the EXIF orientation is photo.c's business).
+ * What the module reads that
  * this file does not (CMYK and YCCK, 12-bit samples, unusual component
  * sets) is handed to it.
  *
@@ -24,7 +26,9 @@
  * 98 (N for a compression option "jpeg:N"), 4:2:0 chroma, a JFIF header
  * and the small Exif block it writes (colour space 1 for sRGB), samples
  * clamped to [0, 1] (NaN as 0) and rounded, alpha dropped, one row at a
- * time from the float image. A file is written as it is encoded; a pipe
+ * time from the float image; then, for an image with metadata, an APP1
+ * segment holding its XMP packet (GPano for a panorama, worldproj's tags),
+ * which OpenImageIO's writer does not write. A file is written as it is encoded; a pipe
  * gets the bytes once complete.
  */
 #include "io/io_private.h"
@@ -206,6 +210,35 @@ static void decode_rows(struct jpeg_decompress_struct *ci, wp_image *img, unsign
     }
 }
 
+/* The first XMP packet among the segments before the first scan of a
+ * JPEG's n bytes at d (each segment's length checked against the file). */
+static bool find_xmp(const unsigned char *d, size_t n, const char **xml, size_t *len)
+{
+    static const char head[] = WP__XMP_JPEG_HEADER; /* and its NUL */
+    size_t i = 2;
+    if (n < 4 || d[0] != 0xFF || d[1] != 0xD8)
+        return false;
+    while (i + 4 <= n && d[i] == 0xFF) {
+        unsigned m = d[i + 1];
+        if (m == 0xFF) { /* fill byte */
+            i++;
+            continue;
+        }
+        if (m == 0xDA || m == 0xD9) /* the first scan, or the end */
+            return false;
+        size_t seg = (size_t)d[i + 2] << 8 | d[i + 3];
+        if (seg < 2 || n - i - 2 < seg)
+            return false;
+        if (m == 0xE1 && seg - 2 > sizeof head && memcmp(d + i + 4, head, sizeof head) == 0) {
+            *xml = (const char *)d + i + 4 + sizeof head;
+            *len = seg - 2 - sizeof head;
+            return true;
+        }
+        i += 2 + seg;
+    }
+    return false;
+}
+
 /* The image is allocated, and its pages populated by another thread,
  * before jpeg_start_decompress, which for a progressive file decodes every
  * scan (the longest serial step of a read). */
@@ -261,6 +294,13 @@ wp_status wp__jpeg_read(wp_image **out, const unsigned char *data, size_t size,
         img->type = WP_TYPE_UINT8;
         img->alpha = -1;
         snprintf(img->colorspace, sizeof img->colorspace, "sRGB");
+        const char *xml;
+        size_t xl;
+        if (find_xmp(data, size, &xml, &xl) &&
+            (s = wp__xmp_read(xml, xl, &img->meta, err)) != WP_OK)
+            wp_error_prefix(err, name);
+    }
+    if (s == WP_OK) {
         const char *space = NULL;
         if (opt->decode_table && (lut = opt->decode_table(opt->decode_user, img, &space)))
             snprintf(img->colorspace, sizeof img->colorspace, "%s", space);
@@ -402,13 +442,33 @@ wp_status wp__jpeg_write(const wp_image *img, const wp_write_options *opt, bool 
                             "%s: JPEG images are at most %d pixels a side, not %d×%d", name,
                             (int)JPEG_MAX_DIMENSION, img->width, img->height);
     int keep = C == 1 ? 1 : 3;
+    /* The XMP segment: its header, then the packet. */
+    char *packet;
+    size_t plen;
+    wp_status s = wp__xmp_make(img, true, &packet, &plen, err);
+    if (s != WP_OK)
+        return wp_error_prefix(err, name);
+    const size_t hl = sizeof WP__XMP_JPEG_HEADER;
+    if (packet && plen > 65533 - hl) {
+        free(packet);
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: the metadata is too long for a JPEG's XMP segment", name);
+    }
+    unsigned char *volatile seg = packet ? malloc(hl + plen) : NULL;
+    if (seg) {
+        memcpy(seg, WP__XMP_JPEG_HEADER, hl);
+        memcpy(seg + hl, packet, plen);
+    }
+    bool has_xmp = packet != NULL;
+    free(packet);
     struct jpeg_compress_struct ci;
     quiet_err q;
     dest *volatile d = calloc(1, sizeof(dest));
     unsigned char *volatile row = malloc((size_t)img->width * (size_t)keep);
-    if (!d || !row) {
+    if (!d || !row || (has_xmp && !seg)) {
         free(d);
         free(row);
+        free(seg);
         return wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
     }
     ci.err = quiet_errors(&q);
@@ -417,6 +477,7 @@ wp_status wp__jpeg_write(const wp_image *img, const wp_write_options *opt, bool 
         free(d->whole.data);
         free(d);
         free(row);
+        free(seg);
         if (q.write_errno == ENOMEM)
             return wp_error_set(err, WP_ERR_INTERNAL, "%s: out of memory", name);
         if (q.write_errno)
@@ -441,6 +502,8 @@ wp_status wp__jpeg_write(const wp_image *img, const wp_write_options *opt, bool 
         jpeg_write_marker(&ci, JPEG_APP0 + 1, exif_srgb, sizeof exif_srgb);
     else
         jpeg_write_marker(&ci, JPEG_APP0 + 1, exif_none, sizeof exif_none);
+    if (seg)
+        jpeg_write_marker(&ci, JPEG_APP0 + 1, seg, (unsigned)(hl + plen));
     JSAMPROW rows[1] = {row};
     for (int y = 0; y < img->height; y++) {
         quantise_row(row, wp_image_pixel(img, 0, y), img->width, C, keep);
@@ -448,7 +511,7 @@ wp_status wp__jpeg_write(const wp_image *img, const wp_write_options *opt, bool 
     }
     jpeg_finish_compress(&ci);
     jpeg_destroy_compress(&ci);
-    wp_status s = WP_OK;
+    free(seg);
     if (pipe)
         s = wp__write_bytes(fd, d->whole.data, d->whole.size, name, err);
     free(d->whole.data);

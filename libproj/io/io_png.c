@@ -12,12 +12,14 @@
  *   (sRGB chunk, or nothing said), "linear" or "Gamma<g>" from
  *   gAMA, unless an "oiio:ColorSpace" text chunk names one; text chunks
  *   before the image data give "textureformat" (the envmap) and
- *   "worldproj:*". Rows are decoded one at a time straight into the
+ *   "worldproj:*", an iTXt "XML:com.adobe.xmp" the GPano fields (xmp.c).
+ *   Rows are decoded one at a time straight into the
  *   image; an interlaced file is decoded whole first (libpng's passes).
  * - writing quantises as OpenImageIO's conversion does (round half away
  *   from zero after clamping to [0, 1]), de-associates alpha on the
  *   integers (the last of 2 or 4 channels is alpha), and writes the chunks the module's writer writes (gAMA,
- *   sRGB and cHRM or gAMA alone, oFFs, tEXt). The image data is filtered
+ *   sRGB and cHRM or gAMA alone, oFFs, tEXt), and for a panorama an iTXt
+ *   XMP packet with its GPano fields (which the module does not). The image data is filtered
  *   (per row, the filter with the least sum of absolute values) and
  *   compressed at zlib level 1 in one strip of rows per thread: each strip
  *   is a raw deflate stream ending on a byte boundary (Z_SYNC_FLUSH; the
@@ -132,6 +134,13 @@ static wp_status file_text(wp_image *img, png_structp png, png_infop info, char 
             wp_meta_set(&img->meta, text[i].key, text[i].text ? text[i].text : "",
                         err) != WP_OK)
             return wp_error_prefix(err, name);
+    /* The XMP packet (GPano): the first one. */
+    for (int i = 0; i < count; i++)
+        if (strcmp(text[i].key, "XML:com.adobe.xmp") == 0 && text[i].text) {
+            if (wp__xmp_read(text[i].text, strlen(text[i].text), &img->meta, err) != WP_OK)
+                return wp_error_prefix(err, name);
+            break;
+        }
     return WP_OK;
 }
 
@@ -603,6 +612,29 @@ static int header_chunks(wp__bytes *b, const wp_image *img, int bits, int ctype,
         memcpy(t, keys[i], kl + 1);
         memcpy(t + kl + 1, vals[i], vl);
         if (add_chunk(b, "tEXt", t, kl + 1 + vl) != 0)
+            return -1;
+    }
+    /* iTXt "XML:com.adobe.xmp" (keyword, NUL, uncompressed, method, empty
+     * language and translated keyword, the packet): GPano for a panorama;
+     * the tags are in tEXt already. */
+    char *xmp;
+    size_t xl;
+    wp_error e;
+    if (wp__xmp_make(img, false, &xmp, &xl, &e) != WP_OK)
+        return -1;
+    if (xmp) {
+        static const char key[] = "XML:com.adobe.xmp";
+        unsigned char *t = malloc(sizeof key + 4 + xl);
+        int r = -1;
+        if (t) {
+            memcpy(t, key, sizeof key);
+            memset(t + sizeof key, 0, 4);
+            memcpy(t + sizeof key + 4, xmp, xl);
+            r = add_chunk(b, "iTXt", t, sizeof key + 4 + xl);
+        }
+        free(t);
+        free(xmp);
+        if (r != 0)
             return -1;
     }
     return 0;

@@ -251,6 +251,28 @@ wp_status wp__write_failed(wp_error *err, const char *name, int e);
 /* The mode a newly created file gets: 0666 less the umask. */
 unsigned wp__new_file_mode(void);
 
+/* XMP packets (xmp.c), shared by the formats that carry them. */
+#define WP__XMP_NS "urn:worldproj:xmp:1.0/"
+/* JPEG's APP1 segment of an XMP packet opens with this (29 bytes with its NUL). */
+#define WP__XMP_JPEG_HEADER "http://ns.adobe.com/xap/1.0/"
+/* The packet for img: GPano for a latlong ("envmap" = "latlong", a whole
+ * panorama of the image's size) and, with tags, "envmap" and every
+ * "worldproj:*" attribute in worldproj's namespace. *out (malloc'd, NUL
+ * terminated, *len bytes) is NULL when there is nothing to say. */
+wp_status wp__xmp_make(const wp_image *img, bool tags, char **out, size_t *len,
+                       wp_error *err);
+/* Adds a packet's GPano fields ("GPano:<field>"), worldproj's
+ * ("worldproj:*", "envmap") to meta; everything else is ignored, and
+ * damaged markup ends the scan with what came before it. */
+wp_status wp__xmp_read(const char *xml, size_t len, wp_meta *meta, wp_error *err);
+/* The XMP packet (tag 700) in the first directory of a classic TIFF
+ * file's n bytes at d: false when there is none. */
+bool wp__tiff_xmp(const unsigned char *d, size_t n, const char **xml, size_t *len);
+/* Sets (or replaces) tag 700 of the first directory of the classic TIFF
+ * file open read-write as fd. */
+wp_status wp__tiff_set_xmp(int fd, const char *xml, size_t len, const char *name,
+                           wp_error *err);
+
 #ifdef __cplusplus
 }
 

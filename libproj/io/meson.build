@@ -6,8 +6,9 @@
 # the library is here, behind a C interface.
 # Public headers: wp_io.h, wp_color.h.
 # May use: core.
-# io_common.c also goes into the OpenImageIO module (../meson.build).
-libproj_io_common = files('io_common.c')
+# io_common.c and xmp.c (the XMP packets every format that has them
+# shares) also go into the OpenImageIO module (../meson.build).
+libproj_io_common = files('io_common.c', 'xmp.c')
 libproj_sources += libproj_io_common + files(
   'io.cpp',
   'io_exr.cpp',
