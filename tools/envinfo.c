@@ -108,10 +108,14 @@ static void measure(facts *f)
             snprintf(f->rotation, sizeof f->rotation, "%s", r ? r : "");
         }
     }
+    if (k->full_w > 0) /* a cropped panorama: the whole one's pixels */
+        w = k->full_w, h = k->full_h;
     wp_proj p;
     wp_error err;
-    if (wp_proj_init(&p, k->cls, w, h, &err) == WP_OK)
+    if (wp_proj_init(&p, k->cls, w, h, &err) == WP_OK) {
+        memcpy(p.param, k->param, sizeof p.param);
         f->degrees = wp_envmap_degrees_per_pixel(&p);
+    }
 }
 
 static void print_text(const facts *f)

@@ -25,6 +25,11 @@
 static const char *const projection_keys[] = {
     "envmap", "worldproj:projection", "worldproj:layout",
     "worldproj:face-order", "worldproj:face-rotation",
+    /* GPano's fields describe the input image, not what is made of it */
+    "GPano:ProjectionType", "GPano:UsePanoramaViewer", "GPano:FullPanoWidthPixels",
+    "GPano:FullPanoHeightPixels", "GPano:CroppedAreaImageWidthPixels",
+    "GPano:CroppedAreaImageHeightPixels", "GPano:CroppedAreaLeftPixels",
+    "GPano:CroppedAreaTopPixels", "GPano:PoseHeadingDegrees",
 };
 
 wp_status wp_envmap_identify(const wp_image *img, const char *projection,
@@ -54,6 +59,41 @@ static wp_status check_latlong_shape(const wp_proj_class *cls, int w, int h,
     return WP_OK;
 }
 
+/* A cropped panorama (kind->full_w > 0) placed in its whole one: the
+ * window copied to (left, top), wrapping past the right edge, and an alpha
+ * channel (added if img has none) 1 there and 0 elsewhere. */
+static wp_status place_crop(const wp_image *img, const wp_envmap_kind *kind,
+                            wp_image **out, wp_error *err)
+{
+    int C = img->channels + (img->alpha < 0);
+    if (C > WP_MAX_CHANNELS)
+        return wp_error_set(err, WP_ERR_DATA, "no room for an alpha channel beside %d",
+                            img->channels);
+    wp_status s = wp_image_create_padded(out, kind->full_w, kind->full_h, C, WP_IMAGE_PAD, err);
+    if (s != WP_OK)
+        return s;
+    wp_image *f = *out;
+    f->type = img->type;
+    memcpy(f->colorspace, img->colorspace, sizeof f->colorspace);
+    f->meta = img->meta;
+    memcpy(f->chname, img->chname, sizeof f->chname);
+    f->alpha = img->alpha >= 0 ? img->alpha : img->channels;
+    if (img->alpha < 0)
+        snprintf(f->chname[f->alpha], sizeof f->chname[0], "A");
+    for (int y = 0; y < img->height; y++) {
+        int fy = kind->top + y;
+        if (fy < 0 || fy >= f->height)
+            continue;
+        const float *p = wp_image_pixel(img, 0, y);
+        for (int x = 0; x < img->width; x++, p += img->channels) {
+            float *q = wp_image_pixel(f, (kind->left + x) % f->width, fy);
+            memcpy(q, p, sizeof(float) * (size_t)img->channels);
+            q[f->alpha] = img->alpha >= 0 ? p[img->alpha] : 1.0f;
+        }
+    }
+    return WP_OK;
+}
+
 wp_status wp_envmap_source(wp_source **out, wp_image *const images[],
                            int count, const wp_envmap_kind *kind,
                            wp_error *err)
@@ -62,6 +102,15 @@ wp_status wp_envmap_source(wp_source **out, wp_image *const images[],
     const wp_proj_class *cls = kind->cls;
     wp_proj proj;
     wp_status s;
+    if (cls == &wp_proj_latlong && kind->full_w > 0) {
+        wp_image *whole = NULL;
+        wp_envmap_kind k = *kind;
+        k.full_w = 0;
+        if ((s = place_crop(images[0], kind, &whole, err)) == WP_OK)
+            s = wp_envmap_source(out, &whole, 1, &k, err);
+        wp_image_destroy(whole);
+        return s;
+    }
     if (cls->planes == 1) {
         const wp_image *img = images[0];
         if ((cls == &wp_proj_latlong || cls == &wp_proj_equalarea) &&
@@ -191,6 +240,28 @@ wp_status wp_envmap_tag(wp_image *img, const wp_proj_class *cls,
     return wp_meta_set(&img->meta, "worldproj:projection", cls->name, err);
 }
 
+/* The parameters of dst that identification gives back to the next tool:
+ * the field of view where one was set, a fisheye's image circle. The
+ * input's are removed first (copied from `like`, they describe it). */
+static wp_status tag_params(wp_image *img, const wp_proj *dst, wp_error *err)
+{
+    wp_meta_remove(&img->meta, "worldproj:fov");
+    wp_meta_remove(&img->meta, "worldproj:circle");
+    char v[96];
+    double fov = wp_envmap_fov(dst->cls, dst->param);
+    wp_status s = WP_OK;
+    if (fov > 0) {
+        snprintf(v, sizeof v, "%.9g", fov);
+        s = wp_meta_set(&img->meta, "worldproj:fov", v, err);
+    }
+    if (s == WP_OK && wp_fisheye_is(dst->cls) && dst->param[WP_FISHEYE_RADIUS] > 0) {
+        snprintf(v, sizeof v, "%.9g,%.9g,%.9g", dst->param[WP_FISHEYE_CX],
+                 dst->param[WP_FISHEYE_CY], dst->param[WP_FISHEYE_RADIUS]);
+        s = wp_meta_set(&img->meta, "worldproj:circle", v, err);
+    }
+    return s;
+}
+
 static void copy_like(wp_image *img, const wp_image *like)
 {
     if (!like || like->channels != img->channels)
@@ -228,6 +299,8 @@ wp_status wp_envmap_render(const wp_source *src, const wp_proj *dst,
             *count = i + 1;
             copy_like(out[i], like);
             s = wp_envmap_tag(out[i], dst->cls, L, err);
+            if (s == WP_OK)
+                s = tag_params(out[i], dst, err);
         }
     }
     wp__out_map map[6];

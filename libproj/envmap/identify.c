@@ -38,12 +38,14 @@
  * same seams paired the wrong way round.
  */
 #include "wp_envmap.h"
+#include "wp_fisheye.h"
 #include "proj/layout.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 /* A candidate is taken when its score is at most ACCEPT and the next one's
  * is at least MARGIN times its own. Measured (tests/test_identify.c): a
@@ -513,6 +515,107 @@ static wp_status refuse(const wp_envmap_identity *id, const char *problem,
                         more);
 }
 
+/* GPano field f ("GPano:<f>") as a whole number in [0, 2^30]: -1 when
+ * absent, -2 when it is not one. */
+static long gpano_int(const wp_image *img, const char *f)
+{
+    char key[WP_META_NAME_SIZE];
+    snprintf(key, sizeof key, "GPano:%s", f);
+    const char *v = wp_meta_get(&img->meta, key);
+    if (!v)
+        return -1;
+    char *end;
+    while (*v == ' ')
+        v++;
+    long n = strtol(v, &end, 10);
+    while (*end == ' ')
+        end++;
+    return end == v || *end || n < 0 || n > (1L << 30) ? -2 : n;
+}
+
+/* A latlong's GPano cropped area (Google's Photo Sphere XMP): the full
+ * panorama's size and the window's place, scaled to the image's pixels
+ * when it was resized after the fields were written. A whole panorama
+ * leaves kind->full_w 0. */
+static wp_status gpano_crop(const wp_image *img, wp_envmap_kind *kind, char *why,
+                            size_t why_size, wp_error *err)
+{
+    static const char *const f[6] = {"FullPanoWidthPixels",         "FullPanoHeightPixels",
+                                     "CroppedAreaImageWidthPixels", "CroppedAreaImageHeightPixels",
+                                     "CroppedAreaLeftPixels",       "CroppedAreaTopPixels"};
+    long v[6];
+    int present = 0;
+    for (int i = 0; i < 6; i++) {
+        v[i] = gpano_int(img, f[i]);
+        if (v[i] == -2)
+            return wp_error_set(err, WP_ERR_DATA,
+                                "GPano:%s is not a pixel count (--from latlong reads "
+                                "the image as a whole panorama)", f[i]);
+        present += v[i] >= 0;
+    }
+    if (present == 0)
+        return WP_OK;
+    if (present < 6) {
+        for (int i = 0; i < 6; i++)
+            if (v[i] < 0)
+                return wp_error_set(err, WP_ERR_DATA,
+                                    "GPano metadata without GPano:%s (--from latlong reads "
+                                    "the image as a whole panorama)", f[i]);
+    }
+    long fw = v[0], fh = v[1], cw = v[2], ch = v[3], cl = v[4], ct = v[5];
+    if (cl == 0 && ct == 0 && cw == fw && ch == fh)
+        return WP_OK; /* the whole panorama (whatever its size now) */
+    if (fw < 2 || fh < 1 || !wp_envmap_is_2to1((int)fw, (int)fh) || cw < 1 || ch < 1 ||
+        cw > fw || ch > fh || cl >= fw || ct + ch > fh)
+        return wp_error_set(err, WP_ERR_DATA,
+                            "GPano's cropped area (%ld×%ld at %ld,%ld of a %ld×%ld panorama) "
+                            "is not a window of a 2:1 panorama (--from latlong reads the "
+                            "image as a whole one)", cw, ch, cl, ct, fw, fh);
+    double sx = (double)img->width / (double)cw, sy = (double)img->height / (double)ch;
+    if (fabs(sx - sy) > 0.01 * sx + 1.0 / ch)
+        return wp_error_set(err, WP_ERR_DATA,
+                            "a %d×%d image cannot be GPano's %ld×%ld cropped area (another "
+                            "aspect ratio; --from latlong reads it as a whole panorama)",
+                            img->width, img->height, cw, ch);
+    double full_h = floor(fh * sx + 0.5), full_w = 2 * full_h;
+    double image_px = (double)img->width * img->height;
+    if (full_w * full_h > 2147483648.0 || full_w * full_h > 1024 * image_px)
+        return wp_error_set(err, WP_ERR_DATA,
+                            "GPano's full panorama of %ld×%ld is too large for a cropped "
+                            "area of %ld×%ld (--from latlong reads the image as a whole "
+                            "panorama)", fw, fh, cw, ch);
+    kind->full_w = (int)full_w;
+    kind->full_h = (int)full_h;
+    kind->left = (int)floor(cl * sx + 0.5) % kind->full_w;
+    kind->top = (int)floor(ct * sx + 0.5);
+    snprintf(why, why_size,
+             "GPano's cropped area: %ld×%ld at (%ld, %ld) of a %ld×%ld panorama", cw, ch, cl,
+             ct, fw, fh);
+    return WP_OK;
+}
+
+/* The parameters an output's metadata gives back (envmap.c writes them):
+ * "worldproj:fov" for a projection with a field of view, and a fisheye's
+ * "worldproj:circle" (centre x, y and radius in pixels). Values that do not
+ * parse or do not fit are left to the defaults. */
+static void params_from_meta(const wp_image *img, wp_envmap_kind *kind)
+{
+    const char *v = wp_meta_get(&img->meta, "worldproj:fov");
+    char tail;
+    double fov, c[3];
+    wp_error ignored;
+    if (v && sscanf(v, "%lf%c", &fov, &tail) == 1 && wp_envmap_fov(kind->cls, kind->param) == 0)
+        (void)wp_envmap_set_fov(kind, fov, &ignored);
+    v = wp_meta_get(&img->meta, "worldproj:circle");
+    if (v && wp_fisheye_is(kind->cls) &&
+        sscanf(v, "%lf,%lf,%lf%c", &c[0], &c[1], &c[2], &tail) == 3 && isfinite(c[0]) &&
+        isfinite(c[1]) && c[2] > 0 && isfinite(c[2])) {
+        kind->param[WP_FISHEYE_CX] = c[0];
+        kind->param[WP_FISHEYE_CY] = c[1];
+        kind->param[WP_FISHEYE_RADIUS] = c[2];
+    }
+}
+
 /* The projection and, for a cube, the layout named by the caller or the
  * metadata; *done false when the pixels must decide. */
 static wp_status named(const wp_image *img, const char *projection,
@@ -521,7 +624,9 @@ static wp_status named(const wp_image *img, const char *projection,
 {
     const char *env = wp_meta_get(&img->meta, "envmap");
     const char *wp = wp_meta_get(&img->meta, "worldproj:projection");
-    const char *name = projection ? projection : wp ? wp : env;
+    const char *gp = wp_meta_get(&img->meta, "GPano:ProjectionType");
+    bool gpano = gp && strcasecmp(gp, "equirectangular") == 0;
+    const char *name = projection ? projection : wp ? wp : env ? env : gpano ? "latlong" : NULL;
     *done = false;
     if (!name) {
         if (!layout)
@@ -535,9 +640,14 @@ static wp_status named(const wp_image *img, const char *projection,
                             projection ? "" : " in the file's metadata (--from names another)");
     id->how = projection ? "named" : "metadata";
     snprintf(id->why, sizeof id->why, "%s", projection ? "named by the caller"
-             : wp ? "the worldproj:projection attribute" : "the envmap attribute");
+             : wp ? "the worldproj:projection attribute" : env ? "the envmap attribute"
+             : "GPano's ProjectionType equirectangular (XMP)");
     if (id->kind.cls->planes != 6) {
         *done = true;
+        if (!projection)
+            params_from_meta(img, &id->kind);
+        if (!projection && gpano && id->kind.cls == &wp_proj_latlong)
+            return gpano_crop(img, &id->kind, id->why, sizeof id->why, err);
         return WP_OK;
     }
     if (layout) {

@@ -143,3 +143,14 @@ wp_status wp_envmap_set_fov(wp_envmap_kind *kind, double fov, wp_error *err)
                             c->name);
     return WP_OK;
 }
+
+double wp_envmap_fov(const wp_proj_class *c, const double param[WP_PROJ_MAX_PARAMS])
+{
+    if (wp_fisheye_is(c))
+        return param[WP_FISHEYE_FOV];
+    if (c == &wp_proj_dfisheye || c == &wp_proj_dualparaboloid)
+        return param[3];
+    if (c == &wp_proj_sphstereo || c == &wp_proj_cylindrical || c == &wp_proj_persp)
+        return param[0];
+    return 0;
+}

@@ -22,6 +22,12 @@ typedef struct wp_envmap_kind {
     /* The projection's parameters (wp_proj.param; zero: its defaults),
      * which wp_envmap_source gives the input's projection. */
     double param[WP_PROJ_MAX_PARAMS];
+    /* A partial latlong panorama (GPano's cropped area, which
+     * identification reads): the image is the window at pixel (left, top)
+     * of a whole panorama of full_w × full_h pixels, wrapping past its
+     * right edge; full_w 0 for a whole image. wp_envmap_source places the
+     * window on the sphere, alpha 0 (nothing seen) elsewhere. */
+    int full_w, full_h, left, top;
 } wp_envmap_kind;
 
 /* One interpretation of an image, as identification weighed it. */
@@ -50,7 +56,8 @@ typedef struct wp_envmap_identity {
 
 /* Decides what img holds, the same way for every tool (identify.c): the
  * projection named by `projection` if not NULL, else the one its metadata
- * names ("envmap", "worldproj:projection"); for a cube the layout `layout`
+ * names ("envmap", "worldproj:projection", then GPano's ProjectionType
+ * equirectangular, with its cropped area: kind.full_w …); for a cube the layout `layout`
  * if not NULL, else its metadata's. Without either, the interpretations
  * its proportions allow (2:1 panorama; 1:6, 6:1, 3:2, 2:3 strips and grids
  * in the common face orders; 4:3 and 3:4 crosses and tees; square discs
@@ -130,6 +137,10 @@ wp_status wp_envmap_kind_find(const char *name, wp_envmap_kind *kind, bool *has_
  * perspective camera, a cylindrical map or a whole-sphere stereographic
  * map. A usage error for the others. */
 wp_status wp_envmap_set_fov(wp_envmap_kind *kind, double fov, wp_error *err);
+/* The field of view (degrees) that wp_envmap_set_fov sets in param for
+ * projection c; 0 when c has none or it is the projection's default.
+ * Outputs carry it as "worldproj:fov", and identification gives it back. */
+double wp_envmap_fov(const wp_proj_class *c, const double param[WP_PROJ_MAX_PARAMS]);
 
 /* Renders a dual fisheye image (kind->cls wp_proj_dfisheye) into dst as
  * wp_envmap_render does, with its two lenses blended where both see:

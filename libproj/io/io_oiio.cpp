@@ -29,7 +29,9 @@
  * writes `envmap` when given that "textureformat"; this file translates
  * that to and from meta "envmap" = "latlong" | "cube". "worldproj:*"
  * attributes travel as strings (EXR keeps them; other formats as far as
- * OpenImageIO's writers do, TIFF keeps "textureformat" but not them).
+ * OpenImageIO's writers do, TIFF keeps "textureformat" but not them):
+ * TIFF gets them, with GPano for a panorama, in an XMP packet (tag 700)
+ * that this file sets after the writer and reads itself (xmp.c).
  * Nothing time-dependent is written (an empty DateTime stops the EXR and
  * TIFF writers stamping the time), so the same image gives the same bytes.
  *
@@ -298,8 +300,41 @@ wp_status read_memory(wp_image **out, const unsigned char *data, size_t size,
         return wp_error_set(err, WP_ERR_DATA,
                             "%s: %s data cannot be read from a pipe", name,
                             fmt);
-    return read_input(out, *in, std::string("stdin.") + fmt, config, opt,
-                      size, sized, user, name, err);
+    wp_status s = read_input(out, *in, std::string("stdin.") + fmt, config, opt,
+                             size, sized, user, name, err);
+    /* OpenImageIO keeps none of TIFF's XMP packet that we read: tag 700
+     * is read here (xmp.c). */
+    const char *xml;
+    size_t xl;
+    if (s == WP_OK && std::strcmp(in->format_name(), "tiff") == 0 &&
+        wp__tiff_xmp(data, size, &xml, &xl) &&
+        (s = wp__xmp_read(xml, xl, &(*out)->meta, err)) != WP_OK) {
+        wp_error_prefix(err, name);
+        wp_image_destroy(*out);
+        *out = nullptr;
+    }
+    return s;
+}
+
+/* TIFF's XMP packet (GPano, worldproj's tags: xmp.c), which OpenImageIO's
+ * writer makes only of the attributes it knows, set in the file written
+ * by name to tname. */
+wp_status tiff_xmp(const wp_image *img, const char *tname, const char *name, wp_error *err)
+{
+    char *xml;
+    size_t xl;
+    wp_status s = wp__xmp_make(img, true, &xml, &xl, err);
+    if (s != WP_OK || !xml)
+        return s;
+    int fd = ::open(tname, O_RDWR | O_CLOEXEC);
+    if (fd < 0)
+        s = wp__write_failed(err, name, errno);
+    else
+        s = wp__tiff_set_xmp(fd, xml, xl, name, err);
+    if (fd >= 0 && ::close(fd) != 0 && s == WP_OK)
+        s = wp__write_failed(err, name, errno);
+    std::free(xml);
+    return s;
 }
 
 /* ---- writing ---------------------------------------------------------- */
@@ -611,6 +646,8 @@ wp_status encode_to(const wp_image *img, const char *what, const wp_write_option
         return wp__write_failed(err, name, written_errno(tname));
     if (to_fd && fdp.failed())
         return wp__write_failed(err, name, fdp.failed());
+    if (s == WP_OK && !pipe && !to_fd && out_format == "tiff")
+        s = tiff_xmp(img, tname, name, err);
     if (s == WP_OK && !pipe && !to_fd && !reads_back(tname, img))
         return not_read_back(tname, out_format, name, err);
     if (s != WP_OK || !use_proxy)
