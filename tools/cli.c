@@ -933,6 +933,59 @@ static wp_status drop_alpha(wp_image **img, const char *path, wp_error *err)
     return WP_OK;
 }
 
+/* A format that keeps no tags (PPM, PFM, DDS, BMP, ...): a warning, once
+ * a run, naming the tags that say how to read the image and the options
+ * that give them back on reading. A latlong is not named (its 2:1 shape
+ * says it), nor is anything written to a stream (image2pipe's PPM frames
+ * are read with options anyway). */
+static void warn_lost_tags(const char *path, const char *format, const wp_image *img)
+{
+    static bool warned;
+    if (warned || !strcmp(path, "-") || wp_io_holds_tags(path, format))
+        return;
+    char lost[512] = "";
+    size_t used = 0;
+    const char *proj = wp_meta_get(&img->meta, "worldproj:projection");
+    const char *env = wp_meta_get(&img->meta, "envmap");
+    const char *layout = wp_meta_get(&img->meta, "worldproj:layout");
+    const char *fixed = wp_io_cube_layout(path, format);
+    bool cube_file = fixed && proj && !strcmp(proj, "cube") && layout && !strcmp(layout, fixed);
+    if (cube_file)
+        proj = layout = NULL;
+    /* What says how to read the pixels (not what made them: scene, ...). */
+    static const char *const reading[] = {
+        "projection", "layout", "face-order", "face-rotation", "fov", "circle",
+        "lens", "north", "tilt", "stereo", "lens-file"};
+    for (int i = 0; i < img->meta.count && used + 1 < sizeof lost; i++) {
+        const wp_attr *a = &img->meta.attr[i];
+        bool keep = strcmp(a->name, "envmap") == 0 && strcmp(a->value, "latlong") != 0;
+        for (size_t r = 0; !keep && r < sizeof reading / sizeof reading[0]; r++)
+            keep = !strncmp(a->name, "worldproj:", 10) && !strcmp(a->name + 10, reading[r]);
+        /* A DDS cube map says it is one (the 1x6 layout of texture files). */
+        if (cube_file && (!strcmp(a->name, "worldproj:projection") ||
+                          !strcmp(a->name, "worldproj:layout")))
+            keep = false;
+        if (!keep)
+            continue;
+        int k = snprintf(lost + used, sizeof lost - used, "%s%s=%s", used ? ", " : "",
+                         a->name, a->value);
+        if (k < 0)
+            break;
+        used += (size_t)k < sizeof lost - used ? (size_t)k : sizeof lost - used - 1;
+    }
+    if (!used)
+        return;
+    warned = true;
+    char hint[160] = "";
+    if (proj || (env && !strcmp(env, "cube")))
+        snprintf(hint, sizeof hint, " (--from %s%s%s names it on reading)",
+                 proj ? proj : "cube", layout ? " --in-layout " : env ? " --in-layout exr" : "",
+                 layout ? layout : "");
+    cli_progress_done();
+    fprintf(stderr, "%s: %s: warning: the format keeps no metadata: %s lost%s\n",
+            cli_progname, path, lost, hint);
+}
+
 static wp_status write_one(const cli_opts *o, const wp_color *color,
                            const char *path, wp_image *img, wp_output_set *set,
                            wp_error *err)
@@ -959,6 +1012,8 @@ static wp_status write_one(const cli_opts *o, const wp_color *color,
         s = drop_alpha(&out, path, err);
     if (s == WP_OK && target)
         s = wp_color_convert_threads(color, out, target, o->threads, err);
+    if (s == WP_OK)
+        warn_lost_tags(path, o->format, out);
     if (s == WP_OK)
         s = wp_image_write(out, path, &wo, err);
     if (out != img)

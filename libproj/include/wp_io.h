@@ -173,6 +173,13 @@ wp_status wp_output_write_bytes(const void *data, size_t size, const char *path,
  * (JPEG, Radiance HDR, PNM): the caller decides what to write instead. */
 bool wp_io_holds_alpha(const char *path, const char *format);
 
+/* False when the format of this name (or `format`) keeps no tags ("envmap",
+ * "worldproj:*"): PPM/PFM, DDS, BMP and the other formats OpenImageIO
+ * writes without text metadata. EXR (attributes), PNG (text chunks), JPEG
+ * and TIFF (XMP), KTX (key/values) and Radiance HDR (header lines) keep
+ * them, and JPEG, PNG and TIFF a panorama's GPano XMP. */
+bool wp_io_holds_tags(const char *path, const char *format);
+
 /* The pixel type a file of this name (or of `format`, if not NULL) will
  * hold when `requested` is asked for: the nearest the format allows
  * (uint8 for JPEG, float for Radiance HDR, half for integers in EXR, ...).

@@ -943,6 +943,15 @@ bool wp_io_holds_alpha(const char *path, const char *format)
     return !oiio || oiio->holds_alpha(fmt ? fmt : path);
 }
 
+bool wp_io_holds_tags(const char *path, const char *format)
+{
+    const char *fmt = format ? format : (is_stdio(path) ? "openexr" : nullptr);
+    if (const Codec *c = writer_codec(fmt, path))
+        return c != &codecs[5] && c != &codecs[6] && c != &codecs[7]; /* DDS, PFM, PPM */
+    static const char *const keep[] = {"tif", "tiff", "hdr", "rgbe", nullptr};
+    return names_format(fmt, path, keep);
+}
+
 wp_pixeltype wp_io_output_type(const char *path, const char *format,
                                wp_pixeltype requested)
 {

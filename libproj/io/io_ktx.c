@@ -20,7 +20,8 @@
  * 1. The whole file is encoded into memory and then written.
  *
  * KTX 2.0: header, level index, data format descriptor, key/value data
- * (KTXorientation "rd", KTXwriter), then the levels from the smallest to
+ * (KTXorientation "rd", KTXwriter, the image's "worldproj:*" tags and
+ * its envmap as "worldproj:envmap", read back), then the levels from the smallest to
  * the largest, each at an offset aligned to lcm(texel size, 4); faces of a
  * level follow each other, rows tightly packed. KTX 1.1: header, key/value
  * data (KTXorientation "S=r,T=d"), then from the largest level each level's
@@ -30,6 +31,7 @@
 
 #include <math.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -321,11 +323,71 @@ static size_t kv_entry(unsigned char *dst, const char *key, const char *value)
     return padded;
 }
 
-/* Key/value data, sorted by key as KTX 2.0 requires. */
-static size_t kv_data(unsigned char *dst, const char *orientation)
+static int by_key(const void *a, const void *b)
+{
+    return strcmp((*(const wp_attr *const *)a)->name, (*(const wp_attr *const *)b)->name);
+}
+
+/* Key/value data, sorted by key as KTX 2.0 requires: the orientation, the
+ * writer, and the image's tags ("worldproj:*", its envmap as
+ * "worldproj:envmap"), which the reader gives back. */
+static size_t kv_data(unsigned char *dst, const char *orientation, const wp_meta *meta)
 {
     size_t n = kv_entry(dst, "KTXorientation", orientation);
-    return n + kv_entry(dst ? dst + n : NULL, "KTXwriter", "worldproj");
+    n += kv_entry(dst ? dst + n : NULL, "KTXwriter", "worldproj");
+    wp_attr env = {"worldproj:envmap", ""};
+    const wp_attr *tags[WP_META_MAX + 1];
+    int k = 0;
+    for (int i = 0; i < meta->count; i++)
+        if (strncmp(meta->attr[i].name, "worldproj:", 10) == 0 &&
+            strcmp(meta->attr[i].name, "worldproj:envmap") != 0)
+            tags[k++] = &meta->attr[i];
+    const char *e = wp_meta_get(meta, "envmap");
+    if (e) {
+        snprintf(env.value, sizeof env.value, "%s", e);
+        tags[k++] = &env;
+    }
+    qsort(tags, (size_t)k, sizeof tags[0], by_key);
+    for (int i = 0; i < k; i++)
+        n += kv_entry(dst ? dst + n : NULL, tags[i]->name, tags[i]->value);
+    return n;
+}
+
+/* The tags in key/value data (kv_data's) into meta; other keys, and
+ * entries that are not a key and a value, are skipped. */
+static wp_status kv_read(const unsigned char *d, size_t n, wp_meta *meta, wp_error *err)
+{
+    for (size_t at = 0; n - at >= 4;) {
+        size_t len = wp__get32(d + at);
+        at += 4;
+        if (len > n - at)
+            break;
+        const char *k = (const char *)d + at;
+        const char *nul = memchr(k, '\0', len);
+        size_t kl = nul ? (size_t)(nul - k) : len;
+        char key[WP_META_NAME_SIZE], value[WP_META_VALUE_SIZE];
+        size_t vl = nul ? len - kl - 1 : 0;
+        if (vl && k[kl + vl] == '\0')
+            vl--; /* the value's own NUL */
+        if (nul && kl > 10 && kl < sizeof key && vl < sizeof value &&
+            strncmp(k, "worldproj:", 10) == 0 && !memchr(k + kl + 1, '\0', vl)) {
+            memcpy(key, k, kl);
+            key[kl] = '\0';
+            memcpy(value, k + kl + 1, vl);
+            value[vl] = '\0';
+            wp_status s = strcmp(key, "worldproj:envmap") != 0
+                              ? wp_meta_set(meta, key, value, err)
+                          : !strcmp(value, "latlong") || !strcmp(value, "cube")
+                              ? wp_meta_set(meta, "envmap", value, err)
+                              : WP_OK;
+            if (s != WP_OK)
+                return s;
+        }
+        at += (len + 3) & ~(size_t)3;
+        if (at > n)
+            break;
+    }
+    return WP_OK;
 }
 
 static size_t align_up(size_t x, size_t a)
@@ -341,7 +403,7 @@ static wp_status encode(const wp_image *const levels[], size_t n, const wp_write
     if (s != WP_OK)
         return s;
     const size_t tb = wp__gpu_texel_bytes(t.format);
-    size_t total, data_at, kvd_at, kvd_len = kv_data(NULL, v2 ? "rd" : "S=r,T=d");
+    size_t total, data_at, kvd_at, kvd_len = kv_data(NULL, v2 ? "rd" : "S=r,T=d", &levels[0]->meta);
     size_t dfd_at = 0, dfd_len = 0;
     if (v2) {
         dfd_at = 80 + 24 * n;
@@ -374,7 +436,7 @@ static wp_status encode(const wp_image *const levels[], size_t n, const wp_write
         wp__put32(b + 56, (uint32_t)kvd_at);
         wp__put32(b + 60, (uint32_t)kvd_len);
         ktx2_dfd(t.format, b + dfd_at);
-        kv_data(b + kvd_at, "rd");
+        kv_data(b + kvd_at, "rd", &levels[0]->meta);
         data_at = kvd_at + kvd_len;
         for (size_t l = n; l-- > 0;) {
             data_at = align_up(data_at, tb % 4 ? 4 * tb : tb);
@@ -401,7 +463,7 @@ static wp_status encode(const wp_image *const levels[], size_t n, const wp_write
         wp__put32(b + 52, (uint32_t)t.faces);
         wp__put32(b + 56, (uint32_t)n);
         wp__put32(b + 60, (uint32_t)kvd_len);
-        kv_data(b + kvd_at, "S=r,T=d");
+        kv_data(b + kvd_at, "S=r,T=d", &levels[0]->meta);
         data_at = kvd_at + kvd_len;
         for (size_t l = 0; l < n; l++) {
             size_t fb = wp__gpu_face_bytes(&t, l);
@@ -470,6 +532,19 @@ static wp_status check_texture(wp__gpu_texture *t, uint32_t w, uint32_t h, uint3
     return wp__io_check_header(t->width, t->height * t->faces, 1, 4, 0, 0, opt, name, err);
 }
 
+/* The tags of a file read (kv_read), or the image freed and the error. */
+static wp_status tags(wp_image **out, const unsigned char *kv, size_t n, const char *name,
+                      wp_error *err)
+{
+    wp_status s = kv_read(kv, n, &(*out)->meta, err);
+    if (s != WP_OK) {
+        wp_image_destroy(*out);
+        *out = NULL;
+        wp_error_prefix(err, name);
+    }
+    return s;
+}
+
 wp_status wp__ktx_read_level(wp_image **out, const unsigned char *data, size_t size,
                              size_t level, const wp_read_options *opt, const char *name,
                              wp_error *err)
@@ -501,8 +576,12 @@ wp_status wp__ktx_read_level(wp_image **out, const unsigned char *data, size_t s
                 return bad(err, name, "a level outside the file or of the wrong size");
         }
         size_t fb = wp__gpu_face_bytes(&t, level);
-        return wp__gpu_unpack(&t, level, data + wp__get64(data + 80 + 24 * level), fb, out,
-                              name, err);
+        s = wp__gpu_unpack(&t, level, data + wp__get64(data + 80 + 24 * level), fb, out,
+                           name, err);
+        uint32_t kv_at = wp__get32(data + 56), kv_len = wp__get32(data + 60);
+        if (s == WP_OK && kv_at <= size && kv_len <= size - kv_at)
+            s = tags(out, data + kv_at, kv_len, name, err);
+        return s;
     }
     if (size >= 64 && !memcmp(data, ktx1_id, 12)) {
         if (wp__get32(data + 12) != 0x04030201u)
@@ -538,8 +617,11 @@ wp_status wp__ktx_read_level(wp_image **out, const unsigned char *data, size_t s
                 found = data + at;
             at += align_up(stride * (size_t)t.faces, 4);
         }
-        return wp__gpu_unpack(&t, level, found, align_up(wp__gpu_face_bytes(&t, level), 4), out,
-                              name, err);
+        s = wp__gpu_unpack(&t, level, found, align_up(wp__gpu_face_bytes(&t, level), 4), out,
+                           name, err);
+        if (s == WP_OK)
+            s = tags(out, data + 64, kvd, name, err);
+        return s;
     }
     return bad(err, name, "not a KTX 1.1 or 2.0 file");
 }

@@ -302,13 +302,15 @@ wp_status read_memory(wp_image **out, const unsigned char *data, size_t size,
                             fmt);
     wp_status s = read_input(out, *in, std::string("stdin.") + fmt, config, opt,
                              size, sized, user, name, err);
-    /* OpenImageIO keeps none of TIFF's XMP packet that we read: tag 700
-     * is read here (xmp.c). */
+    /* OpenImageIO keeps none of TIFF's XMP packet and of a Radiance
+     * header's lines that we read: they are read here (xmp.c). */
     const char *xml;
     size_t xl;
-    if (s == WP_OK && std::strcmp(in->format_name(), "tiff") == 0 &&
-        wp__tiff_xmp(data, size, &xml, &xl) &&
-        (s = wp__xmp_read(xml, xl, &(*out)->meta, err)) != WP_OK) {
+    if (s == WP_OK && ((std::strcmp(in->format_name(), "tiff") == 0 &&
+                        wp__tiff_xmp(data, size, &xml, &xl) &&
+                        (s = wp__xmp_read(xml, xl, &(*out)->meta, err)) != WP_OK) ||
+                       (std::strcmp(in->format_name(), "hdr") == 0 &&
+                        (s = wp__hdr_read_tags(data, size, &(*out)->meta, err)) != WP_OK))) {
         wp_error_prefix(err, name);
         wp_image_destroy(*out);
         *out = nullptr;
@@ -603,6 +605,16 @@ wp_status encode(ImageOutput &out, const std::string &oname,
 }
 
 
+/* True when img has tags a Radiance header is given (wp__hdr_add_tags). */
+bool has_tags(const wp_image *img)
+{
+    for (int i = 0; i < img->meta.count; i++)
+        if (std::strncmp(img->meta.attr[i].name, "worldproj:", 10) == 0 ||
+            std::strcmp(img->meta.attr[i].name, "envmap") == 0)
+            return true;
+    return false;
+}
+
 /* Encodes into a memory proxy and writes the bytes to fd, or (a format
  * whose writer cannot use one) by name to tname. */
 wp_status encode_to(const wp_image *img, const char *what, const wp_write_options &opt,
@@ -630,9 +642,12 @@ wp_status encode_to(const wp_image *img, const char *what, const wp_write_option
     /* A file: through FdProxy where the writer is known to write through
      * one what it writes by name, else by name and read back. */
     FdProxy fdp(fd, tname ? tname : "");
-    bool to_fd = !pipe && out->supports("ioproxy") && fd_proxy_works(out->format_name()) &&
-                 out->set_ioproxy(&fdp);
-    use_proxy = pipe && use_proxy;
+    /* Radiance HDR: encoded into memory, its header then given the tags. */
+    bool hdr = std::strcmp(out->format_name(), "hdr") == 0 && has_tags(img) &&
+               out->supports("ioproxy") && (pipe || out->set_ioproxy(&vec));
+    bool to_fd = !pipe && !hdr && out->supports("ioproxy") &&
+                 fd_proxy_works(out->format_name()) && out->set_ioproxy(&fdp);
+    use_proxy = (pipe && use_proxy) || hdr;
     wp_pixeltype want = opt.type ? opt.type : img->type;
     TypeDesc type = choose_type(out->format_name(), want);
     ImageSpec spec = output_spec(img, out->format_name(), type, opt, pipe);
@@ -642,18 +657,27 @@ wp_status encode_to(const wp_image *img, const char *what, const wp_write_option
     out.reset();
     /* A writer that reports no cause (TIFF's "Could not open" on a full
      * disk): the file system's. */
-    if (s != WP_OK && !pipe && !to_fd && written_errno(tname) != EIO)
+    bool by_name = !pipe && !to_fd && !hdr;
+    if (s != WP_OK && by_name && written_errno(tname) != EIO)
         return wp__write_failed(err, name, written_errno(tname));
     if (to_fd && fdp.failed())
         return wp__write_failed(err, name, fdp.failed());
-    if (s == WP_OK && !pipe && !to_fd && out_format == "tiff")
+    if (s == WP_OK && by_name && out_format == "tiff")
         s = tiff_xmp(img, tname, name, err);
-    if (s == WP_OK && !pipe && !to_fd && !reads_back(tname, img))
+    if (s == WP_OK && by_name && !reads_back(tname, img))
         return not_read_back(tname, out_format, name, err);
     if (s != WP_OK || !use_proxy)
         return s;
     const std::vector<unsigned char> &bytes = vec.buffer();
-    return wp__write_bytes(fd, bytes.data(), bytes.size(), name, err);
+    if (!hdr)
+        return wp__write_bytes(fd, bytes.data(), bytes.size(), name, err);
+    unsigned char *tagged;
+    size_t n;
+    if ((s = wp__hdr_add_tags(&img->meta, bytes.data(), bytes.size(), &tagged, &n, err)) != WP_OK)
+        return wp_error_prefix(err, name);
+    s = wp__write_bytes(fd, tagged, n, name, err);
+    std::free(tagged);
+    return s;
 }
 
 /* Each level is opened as a MIP level of the first (AppendMIPLevel) in

@@ -272,6 +272,12 @@ bool wp__tiff_xmp(const unsigned char *d, size_t n, const char **xml, size_t *le
  * file open read-write as fd. */
 wp_status wp__tiff_set_xmp(int fd, const char *xml, size_t len, const char *name,
                            wp_error *err);
+/* A Radiance HDR file's n bytes at in with meta's tags added to its
+ * header as lines "worldproj:NAME=VALUE" (*out malloc'd); and those lines
+ * of a file's header read back into meta. */
+wp_status wp__hdr_add_tags(const wp_meta *meta, const unsigned char *in, size_t n,
+                           unsigned char **out, size_t *out_len, wp_error *err);
+wp_status wp__hdr_read_tags(const unsigned char *d, size_t n, wp_meta *meta, wp_error *err);
 
 #ifdef __cplusplus
 }

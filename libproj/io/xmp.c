@@ -1,7 +1,8 @@
-/* xmp.c — XMP packets (Adobe's Extensible Metadata Platform, ISO 16684-1),
- * the one writer and reader every format that carries XMP shares: JPEG
- * (an APP1 segment), PNG (an iTXt chunk "XML:com.adobe.xmp") and TIFF
- * (tag 700, XMLPacket).
+/* xmp.c — metadata as text: XMP packets (Adobe's Extensible Metadata
+ * Platform, ISO 16684-1), the one writer and reader every format that
+ * carries XMP shares: JPEG (an APP1 segment), PNG (an iTXt chunk
+ * "XML:com.adobe.xmp") and TIFF (tag 700, XMLPacket); and the same tags as
+ * Radiance HDR header lines (at the end).
  *
  * Written: for a latitude-longitude panorama ("envmap" = "latlong") the
  * GPano fields of Google's Photo Sphere XMP (ProjectionType
@@ -656,4 +657,85 @@ done:
     free(dir);
     free(oldd);
     return s;
+}
+
+/* ---- Radiance HDR header lines ---------------------------------------- */
+
+/* Radiance's header is text lines up to a blank one; a program skips the
+ * lines it does not know (Photoshop writes "# Made with Adobe Photoshop",
+ * Radiance's tools their command lines). The tags go there as lines
+ * "worldproj:NAME=VALUE", the envmap as "worldproj:envmap=...". */
+wp_status wp__hdr_add_tags(const wp_meta *meta, const unsigned char *in, size_t n,
+                           unsigned char **out, size_t *out_len, wp_error *err)
+{
+    *out = NULL;
+    *out_len = 0;
+    /* The header's end: the first empty line. */
+    size_t end = 0;
+    while (end + 1 < n && !(in[end] == '\n' && in[end + 1] == '\n'))
+        end++;
+    if (end + 1 >= n)
+        return wp_error_set(err, WP_ERR_INTERNAL, "a Radiance header without its end");
+    end++; /* just after the last header line's newline */
+    buf b = {0};
+    put(&b, (const char *)in, end);
+    const char *e = wp_meta_get(meta, "envmap");
+    if (e) {
+        puts_(&b, "worldproj:envmap=");
+        puts_(&b, e);
+        puts_(&b, "\n");
+    }
+    for (int i = 0; i < meta->count; i++) {
+        const wp_attr *a = &meta->attr[i];
+        if (strncmp(a->name, "worldproj:", 10) != 0 || !xml_name(a->name + 10) ||
+            strcmp(a->name, "worldproj:envmap") == 0)
+            continue;
+        puts_(&b, a->name);
+        puts_(&b, "=");
+        for (const char *v = a->value; *v; v++)
+            put(&b, (unsigned char)*v < 0x20 ? " " : v, 1);
+        puts_(&b, "\n");
+    }
+    put(&b, (const char *)in + end, n - end);
+    if (b.failed) {
+        free(b.p);
+        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
+    }
+    *out = (unsigned char *)b.p;
+    *out_len = b.n;
+    return WP_OK;
+}
+
+wp_status wp__hdr_read_tags(const unsigned char *d, size_t n, wp_meta *meta, wp_error *err)
+{
+    size_t i = 0;
+    if (n > 65536)
+        n = 65536; /* a header is a few lines */
+    while (i < n) {
+        const unsigned char *nl = memchr(d + i, '\n', n - i);
+        size_t len = nl ? (size_t)(nl - (d + i)) : n - i;
+        if (len == 0 || !nl)
+            break; /* the header's end */
+        const char *line = (const char *)d + i;
+        const char *eq = memchr(line, '=', len);
+        if (len > 10 && eq && strncmp(line, "worldproj:", 10) == 0) {
+            size_t kl = (size_t)(eq - line), vl = len - kl - 1;
+            char key[WP_META_NAME_SIZE], value[WP_META_VALUE_SIZE];
+            if (kl < sizeof key && vl < sizeof value && !memchr(line, '\0', len)) {
+                memcpy(key, line, kl);
+                key[kl] = '\0';
+                memcpy(value, eq + 1, vl);
+                value[vl] = '\0';
+                wp_status s = WP_OK;
+                if (strcmp(key, "worldproj:envmap") != 0)
+                    s = xml_name(key + 10) ? wp_meta_set(meta, key, value, err) : WP_OK;
+                else if (!strcmp(value, "latlong") || !strcmp(value, "cube"))
+                    s = wp_meta_set(meta, "envmap", value, err);
+                if (s != WP_OK)
+                    return s;
+            }
+        }
+        i += len + 1;
+    }
+    return WP_OK;
 }
