@@ -71,6 +71,7 @@ cli_tests = ['geometry', 'pipes', 'module', 'errors', 'manpages', 'colour', 'rea
 cli_tests += ['ident']
 cli_tests += ['untrusted']
 cli_tests += ['envconvert']
+cli_tests += ['meta']
 foreach name : cli_tests
   test('cli-' + name, find_program('bash'), args : [files('cli' / name + '.sh')],
        env : test_env, suite : 'cli', timeout : 600,

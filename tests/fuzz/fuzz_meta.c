@@ -1,18 +1,23 @@
-/* fuzz_meta.c — our metadata parsing: the input is lines NAME=VALUE set on
- * images of every proportion a world projection can have (2:1, 1:6, 6:1,
- * 3:2, 2:3, crosses, odd ones), then identified (envmap,
+/* fuzz_meta.c — our metadata parsing: the input is lines NAME=VALUE and,
+ * the same bytes, an XMP packet (GPano, worldproj's namespace: io/xmp.c),
+ * a Radiance header's lines and a TIFF file's tag 700, all set on images of
+ * every proportion a world projection can have (2:1, 1:6, 6:1, 3:2, 2:3,
+ * crosses, odd ones, GPano crops), then identified (envmap,
  * worldproj:projection, worldproj:layout, worldproj:face-order,
- * worldproj:face-rotation) and split into a source as a tool would. */
+ * worldproj:face-rotation, worldproj:fov, worldproj:circle, GPano's
+ * cropped area) and made into a source as a tool would. */
 #include "fuzz.h"
 
 #include <string.h>
 
+#include "io/io_private.h"
 #include "worldproj.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     static const int shape[][2] = {{8, 4}, {2, 12}, {12, 2}, {6, 4}, {4, 6},
-                                   {6, 8}, {8, 6}, {5, 3}, {1, 1}, {2, 1}};
+                                   {6, 8}, {8, 6}, {5, 3}, {1, 1}, {2, 1},
+                                   {3, 2}, {7, 3}, {16, 16}};
     wp_meta meta = {0};
     wp_error err = {0};
     char line[2 * WP_META_VALUE_SIZE];
@@ -29,6 +34,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         *eq = '\0';
         (void)wp_meta_set(&meta, line, eq + 1, &err);
     }
+    (void)wp__xmp_read((const char *)data, size, &meta, &err);
+    (void)wp__hdr_read_tags(data, size, &meta, &err);
+    const char *xml;
+    size_t xl;
+    if (wp__tiff_xmp(data, size, &xml, &xl))
+        (void)wp__xmp_read(xml, xl, &meta, &err);
     for (size_t k = 0; k < sizeof shape / sizeof shape[0]; k++) {
         wp_image *img = NULL;
         if (wp_image_create(&img, shape[k][0], shape[k][1], 3, &err) != WP_OK)

@@ -39,6 +39,14 @@ printf 'worldproj:projection=cube\nworldproj:layout=3x2\n' > layout
 printf 'worldproj:projection=cube\nworldproj:layout=custom\nworldproj:face-order=rludfb\nworldproj:face-rotation=0,1,2,3,0,1\n' > custom
 printf 'worldproj:projection=halfcube\n' > halfcube
 printf 'worldproj:projection=angular\n' > angular
+printf 'worldproj:projection=equisolid\nworldproj:fov=200\nworldproj:circle=8,8,7.5\n' > fisheye
+# XMP packets: a cropped GPano panorama (as attributes and as elements),
+# worldproj's namespace, and a Radiance header.
+printf '<x:xmpmeta xmlns:x="adobe:ns:meta/"><rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#"><rdf:Description xmlns:GPano="http://ns.google.com/photos/1.0/panorama/" GPano:ProjectionType="equirectangular" GPano:FullPanoWidthPixels="16" GPano:FullPanoHeightPixels="8" GPano:CroppedAreaImageWidthPixels="3" GPano:CroppedAreaImageHeightPixels="2" GPano:CroppedAreaLeftPixels="14" GPano:CroppedAreaTopPixels="3"/></rdf:RDF></x:xmpmeta>' > gpano_attr
+printf '<rdf:Description xmlns:G="http://ns.google.com/photos/1.0/panorama/"><G:ProjectionType>equirectangular</G:ProjectionType><G:FullPanoWidthPixels>14</G:FullPanoWidthPixels><G:FullPanoHeightPixels>7</G:FullPanoHeightPixels><G:CroppedAreaImageWidthPixels>7</G:CroppedAreaImageWidthPixels><G:CroppedAreaImageHeightPixels>3</G:CroppedAreaImageHeightPixels><G:CroppedAreaLeftPixels>10</G:CroppedAreaLeftPixels><G:CroppedAreaTopPixels>4</G:CroppedAreaTopPixels></rdf:Description>' > gpano_elem
+printf '<rdf:Description xmlns:worldproj="urn:worldproj:xmp:1.0/" worldproj:projection="cube" worldproj:layout="custom" worldproj:face-order="rludfb" worldproj:face-rotation="0,1,2,3,0,1" worldproj:envmap="cube" worldproj:fov="&#x31;80&amp;"/>' > wp_xmp
+cp "$D/read/sky.tif" "$D/read/sky.jpg" . 2>/dev/null || true
+printf '#?RADIANCE\nFORMAT=32-bit_rle_rgbe\nworldproj:projection=equisolid\nworldproj:fov=190\n\n-Y 8 +X 8\n' > hdr_lines
 cd "$D/options"
 printf -- '--size\n64\n--filter\nbilinear\n' > size
 printf -- '--size=128x64\n-j\n2\nIN\nOUT\n' > sizewh
