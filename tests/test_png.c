@@ -300,7 +300,8 @@ static buf decode_raw(const unsigned char *data, size_t size)
     png_textp t;
     int nt = png_get_text(png, info, &t, NULL);
     for (int i = 0; i < nt && n < (int)sizeof head - 1; i++)
-        n += snprintf(head + n, sizeof head - (size_t)n, "%s=%s|", t[i].key, t[i].text);
+        if (strcmp(t[i].key, "XML:com.adobe.xmp") != 0) /* ours alone: check_gpano */
+            n += snprintf(head + n, sizeof head - (size_t)n, "%s=%s|", t[i].key, t[i].text);
     buf_append(&out, head, strlen(head));
     size_t rb = png_get_rowbytes(png, info);
     row = malloc(rb);
@@ -395,6 +396,17 @@ static wp_image *make_float(int w, int h, int ch, int alpha, bool sixteen)
     return img;
 }
 
+/* Removes the GPano attributes (which only the direct codec keeps). */
+static void strip_gpano(wp_image *img)
+{
+    for (int i = img->meta.count - 1; i >= 0; i--)
+        if (strncmp(img->meta.attr[i].name, "GPano:", 6) == 0) {
+            char name[WP_META_NAME_SIZE];
+            memcpy(name, img->meta.attr[i].name, sizeof name);
+            wp_meta_remove(&img->meta, name);
+        }
+}
+
 static void test_write_kinds(void)
 {
     static const char *const spaces[] = {"sRGB", "linear", "gamma22", "ACEScg", "Gamma1.8"};
@@ -438,6 +450,16 @@ static void test_write_kinds(void)
                 wp_image *dd = NULL, *dm = NULL, *md = NULL, *mm = NULL;
                 if (read_direct(&dd, &d, &e1) == WP_OK && read_module(&dm, &d, &e1) == WP_OK &&
                     read_direct(&md, &m, &e1) == WP_OK && read_module(&mm, &m, &e1) == WP_OK) {
+                    /* The GPano XMP of a panorama: written and read by the
+                     * direct codec alone (the module's writer writes none,
+                     * its reader reads none). */
+                    bool pano = cs % 2 == 0;
+                    const char *pt = wp_meta_get(&dd->meta, "GPano:ProjectionType");
+                    const char *fw = wp_meta_get(&dd->meta, "GPano:FullPanoWidthPixels");
+                    CHECK(pano ? pt && !strcmp(pt, "equirectangular") && fw && !strcmp(fw, "61")
+                               : !pt,
+                          "%s: GPano %s, width %s", what, pt ? pt : "(none)", fw ? fw : "(none)");
+                    strip_gpano(dd);
                     same_image(dd, dm, what);
                     same_image(dd, md, what);
                     same_image(dd, mm, what);
