@@ -933,11 +933,12 @@ static wp_status drop_alpha(wp_image **img, const char *path, wp_error *err)
     return WP_OK;
 }
 
-/* A format that keeps no tags (PPM, PFM, DDS, BMP, ...): a warning, once
- * a run, naming the tags that say how to read the image and the options
- * that give them back on reading. A latlong is not named (its 2:1 shape
- * says it), nor is anything written to a stream (image2pipe's PPM frames
- * are read with options anyway). */
+/* A file written in a format that keeps no tags (PPM, PFM, DDS, BMP, ...):
+ * a warning, once a run, naming the tags that say how to read the image
+ * and the options that give them back on reading. A latlong and an exr
+ * cube are not named (their 2:1 and 1:6 shapes say them), nor is anything
+ * written to a stream (image2pipe's PPM frames are read with options
+ * anyway). */
 static void warn_lost_tags(const char *path, const char *format, const wp_image *img)
 {
     static bool warned;
@@ -946,7 +947,6 @@ static void warn_lost_tags(const char *path, const char *format, const wp_image 
     char lost[512] = "";
     size_t used = 0;
     const char *proj = wp_meta_get(&img->meta, "worldproj:projection");
-    const char *env = wp_meta_get(&img->meta, "envmap");
     const char *layout = wp_meta_get(&img->meta, "worldproj:layout");
     const char *fixed = wp_io_cube_layout(path, format);
     bool cube_file = fixed && proj && !strcmp(proj, "cube") && layout && !strcmp(layout, fixed);
@@ -958,7 +958,7 @@ static void warn_lost_tags(const char *path, const char *format, const wp_image 
         "lens", "north", "tilt", "stereo", "lens-file"};
     for (int i = 0; i < img->meta.count && used + 1 < sizeof lost; i++) {
         const wp_attr *a = &img->meta.attr[i];
-        bool keep = strcmp(a->name, "envmap") == 0 && strcmp(a->value, "latlong") != 0;
+        bool keep = false; /* "envmap": a latlong's 2:1, an exr cube's 1:6 say it */
         for (size_t r = 0; !keep && r < sizeof reading / sizeof reading[0]; r++)
             keep = !strncmp(a->name, "worldproj:", 10) && !strcmp(a->name + 10, reading[r]);
         /* A DDS cube map says it is one (the 1x6 layout of texture files). */
@@ -977,10 +977,9 @@ static void warn_lost_tags(const char *path, const char *format, const wp_image 
         return;
     warned = true;
     char hint[160] = "";
-    if (proj || (env && !strcmp(env, "cube")))
-        snprintf(hint, sizeof hint, " (--from %s%s%s names it on reading)",
-                 proj ? proj : "cube", layout ? " --in-layout " : env ? " --in-layout exr" : "",
-                 layout ? layout : "");
+    if (proj)
+        snprintf(hint, sizeof hint, " (--from %s%s%s names it on reading)", proj,
+                 layout ? " --in-layout " : "", layout ? layout : "");
     cli_progress_done();
     fprintf(stderr, "%s: %s: warning: the format keeps no metadata: %s lost%s\n",
             cli_progname, path, lost, hint);
@@ -1013,9 +1012,9 @@ static wp_status write_one(const cli_opts *o, const wp_color *color,
     if (s == WP_OK && target)
         s = wp_color_convert_threads(color, out, target, o->threads, err);
     if (s == WP_OK)
-        warn_lost_tags(path, o->format, out);
-    if (s == WP_OK)
         s = wp_image_write(out, path, &wo, err);
+    if (s == WP_OK)
+        warn_lost_tags(path, o->format, out);
     if (out != img)
         wp_image_destroy(out);
     return s;

@@ -24,7 +24,10 @@
  * Directories, block devices and sockets are refused (WP_ERR_CANTCREATE).
  *
  * Metadata: the EXR `envmap` attribute maps to "envmap" = "latlong" |
- * "cube"; attributes named "worldproj:*" are carried as strings both ways.
+ * "cube"; attributes named "worldproj:*" are carried as strings both ways,
+ * in every format that has room for text (wp_io_holds_tags says which);
+ * a panorama's GPano XMP (JPEG, PNG, TIFF) is written from "envmap" and
+ * the image's size, and read as "GPano:<field>" attributes.
  * The file's pixel type is recorded in img->type, its colour space (as
  * OpenImageIO reports it, "sRGB" for 8-bit JPEG and PNG, "linear" for
  * float formats) in img->colorspace.

@@ -357,6 +357,7 @@ static size_t kv_data(unsigned char *dst, const char *orientation, const wp_meta
  * entries that are not a key and a value, are skipped. */
 static wp_status kv_read(const unsigned char *d, size_t n, wp_meta *meta, wp_error *err)
 {
+    (void)err;
     for (size_t at = 0; n - at >= 4;) {
         size_t len = wp__get32(d + at);
         at += 4;
@@ -375,13 +376,11 @@ static wp_status kv_read(const unsigned char *d, size_t n, wp_meta *meta, wp_err
             key[kl] = '\0';
             memcpy(value, k + kl + 1, vl);
             value[vl] = '\0';
-            wp_status s = strcmp(key, "worldproj:envmap") != 0
-                              ? wp_meta_set(meta, key, value, err)
-                          : !strcmp(value, "latlong") || !strcmp(value, "cube")
-                              ? wp_meta_set(meta, "envmap", value, err)
-                              : WP_OK;
-            if (s != WP_OK)
-                return s;
+            wp_error ignored; /* one that does not fit is skipped */
+            if (strcmp(key, "worldproj:envmap") != 0)
+                (void)wp_meta_set(meta, key, value, &ignored);
+            else if (!strcmp(value, "latlong") || !strcmp(value, "cube"))
+                (void)wp_meta_set(meta, "envmap", value, &ignored);
         }
         at += (len + 3) & ~(size_t)3;
         if (at > n)

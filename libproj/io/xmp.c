@@ -471,8 +471,12 @@ wp_status wp__xmp_read(const char *xml, size_t len, wp_meta *meta, wp_error *err
     if (!s.props)
         return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
     run(&s);
+    /* An attribute that does not fit (the list full) is skipped: a file
+     * with too many is still an image. */
     wp_status st = WP_OK;
-    for (int k = 0; k < s.count && st == WP_OK; k++) {
+    wp_error ignored;
+    (void)err;
+    for (int k = 0; k < s.count; k++) {
         const prop *p = &s.props[k];
         char name[WP_META_NAME_SIZE];
         int ns = ns_of(&s, p->prefix);
@@ -480,14 +484,14 @@ wp_status wp__xmp_read(const char *xml, size_t len, wp_meta *meta, wp_error *err
             for (size_t f = 0; f < sizeof gpano_fields / sizeof gpano_fields[0]; f++)
                 if (strcmp(p->local, gpano_fields[f]) == 0) {
                     snprintf(name, sizeof name, "GPano:%s", p->local);
-                    st = wp_meta_set(meta, name, p->value, err);
+                    (void)wp_meta_set(meta, name, p->value, &ignored);
                 }
         } else if (ns == 2 && strcmp(p->local, "envmap") == 0) {
             if (strcmp(p->value, "latlong") == 0 || strcmp(p->value, "cube") == 0)
-                st = wp_meta_set(meta, "envmap", p->value, err);
+                (void)wp_meta_set(meta, "envmap", p->value, &ignored);
         } else if (ns == 2 && xml_name(p->local)) {
             snprintf(name, sizeof name, "worldproj:%s", p->local);
-            st = wp_meta_set(meta, name, p->value, err);
+            (void)wp_meta_set(meta, name, p->value, &ignored);
         }
     }
     free(s.props);
@@ -594,8 +598,10 @@ wp_status wp__tiff_set_xmp(int fd, const char *xml, size_t len, const char *name
     unsigned char h[8];
     bool be;
     off_t end = lseek(fd, 0, SEEK_END);
-    if (end < 8 || !pread_all(fd, h, 8, 0) || !tiff_header(h, 8, &be))
-        return wp_error_set(err, WP_ERR_IO, "%s: not a classic TIFF file to add XMP to", name);
+    if (end < 8 || !pread_all(fd, h, 8, 0))
+        return wp_error_set(err, WP_ERR_IO, "%s: the TIFF file written cannot be read", name);
+    if (!tiff_header(h, 8, &be))
+        return WP_OK; /* BigTIFF (over 4 GiB): without XMP */
     uint32_t ifd = get32(h + 4, be);
     unsigned char c2[2];
     if ((off_t)ifd + 2 > end || !pread_all(fd, c2, 2, ifd))
@@ -610,7 +616,7 @@ wp_status wp__tiff_set_xmp(int fd, const char *xml, size_t len, const char *name
     off_t data_at = (end + 1) & ~(off_t)1;
     off_t dir_at = (data_at + (off_t)len + 1) & ~(off_t)1;
     if (dir_at + 2 + (off_t)old + 12 > (off_t)0xffffffff)
-        return wp_error_set(err, WP_ERR_IO, "%s: too large a TIFF file for its XMP", name);
+        return WP_OK; /* no room left in 32-bit offsets: without XMP */
     unsigned char *dir = malloc(2 + old + 12);
     unsigned char *oldd = malloc(old);
     if (!dir || !oldd) {
@@ -708,6 +714,7 @@ wp_status wp__hdr_add_tags(const wp_meta *meta, const unsigned char *in, size_t 
 
 wp_status wp__hdr_read_tags(const unsigned char *d, size_t n, wp_meta *meta, wp_error *err)
 {
+    (void)err;
     size_t i = 0;
     if (n > 65536)
         n = 65536; /* a header is a few lines */
@@ -726,13 +733,13 @@ wp_status wp__hdr_read_tags(const unsigned char *d, size_t n, wp_meta *meta, wp_
                 key[kl] = '\0';
                 memcpy(value, eq + 1, vl);
                 value[vl] = '\0';
-                wp_status s = WP_OK;
-                if (strcmp(key, "worldproj:envmap") != 0)
-                    s = xml_name(key + 10) ? wp_meta_set(meta, key, value, err) : WP_OK;
-                else if (!strcmp(value, "latlong") || !strcmp(value, "cube"))
-                    s = wp_meta_set(meta, "envmap", value, err);
-                if (s != WP_OK)
-                    return s;
+                wp_error ignored; /* one that does not fit is skipped */
+                if (strcmp(key, "worldproj:envmap") != 0) {
+                    if (xml_name(key + 10))
+                        (void)wp_meta_set(meta, key, value, &ignored);
+                } else if (!strcmp(value, "latlong") || !strcmp(value, "cube")) {
+                    (void)wp_meta_set(meta, "envmap", value, &ignored);
+                }
             }
         }
         i += len + 1;

@@ -129,6 +129,7 @@ check "…warned: the tag lost and the option that gives it back" \
     grep -q "^envconvert: half.ppm: warning: .*worldproj:projection=halfcube lost (--from halfcube" .stderr
 check "…which reads it back" sh -c 'envconvert --from halfcube --to latlong --size 16 half.ppm hb.exr'
 check "a panorama as PFM: no warning (2:1 says it)" sh -c 'envgen --size 16 directions p.pfm 2>w.err && test ! -s w.err'
+check "an exr cube as PFM: no warning (1:6 says it)" sh -c 'latlong2cube --size 8 dir.exr c.pfm 2>w.err && test ! -s w.err'
 check "a cube as a DDS texture: no warning (DDS says cube)" sh -c 'latlong2cube --size 8 dir.exr c.dds 2>w.err && test ! -s w.err'
 check "to a stream: no warning" sh -c 'envconvert --to halfcube --size 16 --format ppm dir.exr - 2>w.err >/dev/null && test ! -s w.err'
 finish
