@@ -48,7 +48,17 @@ typedef struct wp_layout {
     int cols, rows;        /* grid size in faces (1 × 1 for `faces`) */
     bool separate;         /* six files rather than one image */
     wp_layout_cell cell[6];/* indexed by face */
+    /* Cube padding, FFmpeg v360's in_pad / out_pad: the fraction of each
+     * cell (0 ≤ pad ≤ 0.5) that is a rim continuing the face's plane
+     * beyond its edges, half of it on each side; the face's 90° fill the
+     * central 1 − pad. 0 in every built-in layout. Recorded in metadata
+     * as "worldproj:cube-pad". The cube projection takes it as its
+     * param[0] (proj_cube.c). */
+    double pad;
 } wp_layout;
+
+/* The largest pad accepted. */
+#define WP_LAYOUT_MAX_PAD 0.5
 
 /* The built-in layouts by name ("exr", "6x1", ...); NULL if unknown. */
 const wp_layout *wp_layout_find(const char *name);
@@ -62,6 +72,19 @@ const wp_layout *const *wp_layout_all(void);
  * v360's own orientation for that face. */
 wp_status wp_layout_custom(wp_layout *out, int cols, int rows,
                            const char *order, const int rot[6], wp_error *err);
+
+/* A grid layout spelled cell by cell, as the tools' --in-layout and
+ * --out-layout take it: "COLSxROWS:ROW/ROW/...", each ROW its cells left
+ * to right: a letter of rludfb for a face, optionally followed by a digit
+ * 0-3, its quarter turns clockwise from v360's orientation of that face
+ * (as --face-rotation counts them), or '.' for an empty cell. A face
+ * without a digit is turned so that it joins the faces beside it in the
+ * grid across their shared cube edge, as the crosses do; the front face
+ * f, without a digit, stays upright. So "4x3:.u../lfrb/.d.." is hcross,
+ * "3x4:.u./lfr/.d./.b." vcross, and "4x3:u.../lfrb/d..." the horizontal
+ * tee with the up and down faces at the left face. The grids are those of
+ * wp_layout_custom. A usage error, naming the problem, for a bad spec. */
+wp_status wp_layout_parse(wp_layout *out, const char *spec, wp_error *err);
 
 /* Which layout an image holds: from its metadata ("envmap" = "cube" means
  * `exr`; "worldproj:layout" names any layout, with "worldproj:face-order"
