@@ -86,6 +86,7 @@ cli_tests = ['geometry', 'pipes', 'module', 'errors', 'manpages', 'colour', 'rea
 cli_tests += ['ident']
 cli_tests += ['untrusted']
 cli_tests += ['envconvert']
+cli_tests += ['meta']
 cli_tests += ['v360opts']
 foreach name : cli_tests
   test('cli-' + name, find_program('bash'), args : [files('cli' / name + '.sh')],

@@ -24,7 +24,10 @@
  * Directories, block devices and sockets are refused (WP_ERR_CANTCREATE).
  *
  * Metadata: the EXR `envmap` attribute maps to "envmap" = "latlong" |
- * "cube"; attributes named "worldproj:*" are carried as strings both ways.
+ * "cube"; attributes named "worldproj:*" are carried as strings both ways,
+ * in every format that has room for text (wp_io_holds_tags says which);
+ * a panorama's GPano XMP (JPEG, PNG, TIFF) is written from "envmap" and
+ * the image's size, and read as "GPano:<field>" attributes.
  * The file's pixel type is recorded in img->type, its colour space (as
  * OpenImageIO reports it, "sRGB" for 8-bit JPEG and PNG, "linear" for
  * float formats) in img->colorspace.
@@ -172,6 +175,13 @@ wp_status wp_output_write_bytes(const void *data, size_t size, const char *path,
 /* False when the format of this name (or `format`) cannot hold alpha
  * (JPEG, Radiance HDR, PNM): the caller decides what to write instead. */
 bool wp_io_holds_alpha(const char *path, const char *format);
+
+/* False when the format of this name (or `format`) keeps no tags ("envmap",
+ * "worldproj:*"): PPM/PFM, DDS, BMP and the other formats OpenImageIO
+ * writes without text metadata. EXR (attributes), PNG (text chunks), JPEG
+ * and TIFF (XMP), KTX (key/values) and Radiance HDR (header lines) keep
+ * them, and JPEG, PNG and TIFF a panorama's GPano XMP. */
+bool wp_io_holds_tags(const char *path, const char *format);
 
 /* The pixel type a file of this name (or of `format`, if not NULL) will
  * hold when `requested` is asked for: the nearest the format allows
