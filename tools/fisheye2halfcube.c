@@ -738,9 +738,52 @@ static bool make_dirs(const char *out)
     }
 }
 
-static int cmp_job_out(const void *a, const void *b)
+/* Which file an output name stands for, however it is spelled ("./a",
+ * "d//a", "d/../d/a", through a symlinked directory): the file itself
+ * when it exists, else its directory and its name there. */
+typedef struct out_id {
+    dev_t dev;
+    ino_t ino;
+    const char *name; /* NULL: (dev, ino) is the file's own */
+    job *j;
+} out_id;
+
+static bool identify_output(job *j, out_id *id)
 {
-    return strcmp((*(job *const *)a)->out, (*(job *const *)b)->out);
+    struct stat st;
+    *id = (out_id){.j = j};
+    if (stat(j->out, &st) == 0) {
+        id->dev = st.st_dev;
+        id->ino = st.st_ino;
+        return true;
+    }
+    const char *slash = strrchr(j->out, '/');
+    char dir[4096];
+    size_t len = slash ? (size_t)(slash - j->out) : 0;
+    if (len >= sizeof dir)
+        return false;
+    if (slash && len == 0)
+        len = 1; /* "/name" */
+    memcpy(dir, slash ? j->out : ".", slash ? len : 1);
+    dir[slash ? len : 1] = 0;
+    if (stat(dir, &st) != 0)
+        return false;
+    id->dev = st.st_dev;
+    id->ino = st.st_ino;
+    id->name = slash ? slash + 1 : j->out;
+    return true;
+}
+
+static int cmp_out_id(const void *pa, const void *pb)
+{
+    const out_id *a = pa, *b = pb;
+    if (a->dev != b->dev)
+        return a->dev < b->dev ? -1 : 1;
+    if (a->ino != b->ino)
+        return a->ino < b->ino ? -1 : 1;
+    if (!a->name || !b->name)
+        return !!a->name - !!b->name;
+    return strcmp(a->name, b->name);
 }
 
 /* Every output checked before any work: two inputs that would write one
@@ -748,32 +791,37 @@ static int cmp_job_out(const void *a, const void *b)
  * output checked as a write would check it. Returns 0 or the exit code. */
 static int check_batch_outputs(job *jobs, int n)
 {
-    job **by_out = malloc(sizeof *by_out * (size_t)n);
-    if (!by_out) {
+    out_id *ids = malloc(sizeof *ids * (size_t)n);
+    if (!ids) {
         fprintf(stderr, "%s: out of memory\n", cli_progname);
         return 70;
     }
-    for (int i = 0; i < n; i++)
-        by_out[i] = &jobs[i];
-    qsort(by_out, (size_t)n, sizeof *by_out, cmp_job_out);
-    for (int i = 1; i < n; i++)
-        if (!strcmp(by_out[i - 1]->out, by_out[i]->out)) {
-            fprintf(stderr, "%s: %s: %s and %s would both be written there (use {n} in -o)\n",
-                    cli_progname, by_out[i]->out, by_out[i - 1]->in, by_out[i]->in);
-            free(by_out);
-            return 64;
-        }
-    free(by_out);
-    for (int i = 0; i < n; i++) {
+    int code = 0;
+    for (int i = 0; i < n && !code; i++) {
         wp_error err = {0};
         if (!make_dirs(jobs[i].out)) {
             fprintf(stderr, "%s: %s: %s\n", cli_progname, jobs[i].out, strerror(errno));
-            return 73;
+            code = 73;
+        } else if (cli_check_output(&O, jobs[i].out, true, &err) != WP_OK) {
+            code = cli_report(&err);
+        } else if (!identify_output(&jobs[i], &ids[i])) {
+            fprintf(stderr, "%s: %s: %s\n", cli_progname, jobs[i].out, strerror(errno));
+            code = 73;
         }
-        if (cli_check_output(&O, jobs[i].out, true, &err) != WP_OK)
-            return cli_report(&err);
     }
-    return 0;
+    if (!code) {
+        qsort(ids, (size_t)n, sizeof *ids, cmp_out_id);
+        for (int i = 1; i < n && !code; i++)
+            if (!cmp_out_id(&ids[i - 1], &ids[i])) {
+                fprintf(stderr,
+                        "%s: %s and %s would both write one file (%s, %s; use {n} in -o)\n",
+                        cli_progname, ids[i - 1].j->in, ids[i].j->in, ids[i - 1].j->out,
+                        ids[i].j->out);
+                code = 64;
+            }
+    }
+    free(ids);
+    return code;
 }
 
 /* A UTC time from a file name by the pattern: %Y (4 digits), %m %d %H %M

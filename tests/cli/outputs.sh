@@ -187,6 +187,20 @@ TOOL=fisheye2halfcube expect_status 64 "batch: two inputs, one output" \
     fisheye2halfcube -q -o 'coll/{name}.exr' sky1/a.exr sky2/a.exr
 check "batch: the collision message names the output" grep -q "coll/a.exr" .stderr
 check "batch: nothing written after a collision" test ! -e coll/a.exr
+# The same file spelled differently: through two symlinks to one
+# directory, through ".." (compared as (device, inode) of the directory
+# and the name in it, so "./" and "//" are the same too).
+mkdir -p real p q d
+ln -s real l1
+ln -s real l2
+cp fish.exr p.exr
+cp fish.exr q.exr
+TOOL=fisheye2halfcube expect_status 64 "batch: outputs collide through symlinked directories" \
+    fisheye2halfcube -q -o 'l{n}/x.exr' sky1/a.exr sky1/b.exr
+check "batch: nothing written through the symlinks" test ! -e real/x.exr
+TOOL=fisheye2halfcube expect_status 64 "batch: outputs collide through .." \
+    fisheye2halfcube -q -o '{name}/../d/x.exr' p.exr q.exr
+check "batch: nothing written through .." test ! -e d/x.exr
 touch afile
 TOOL=fisheye2halfcube expect_status 73 "batch: output directory is a file, before reading" \
     fisheye2halfcube -q -o 'afile/{name}.exr' missing1.exr missing2.exr
