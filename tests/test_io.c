@@ -1083,6 +1083,55 @@ static void test_outputs(void)
     wp_image_destroy(img);
 }
 
+/* A set whose third rename fails (its target became a directory after
+ * the files were written): the commit replaces nothing. The first target
+ * is new (it must not appear), the second existed (it must keep its old
+ * bytes and mode); no temporary or backup file is left. */
+static void test_set_atomic(void)
+{
+    wp_error err = {0};
+    wp_image *img = NULL;
+    CHECK(wp_image_create(&img, 8, 4, 3, &err) == WP_OK, "%s", err.msg);
+    if (!img)
+        return;
+    char one[512], two[512], three[512];
+    snprintf(one, sizeof one, "%s", tpath("atomic_1.exr"));
+    snprintf(two, sizeof two, "%s", tpath("atomic_2.exr"));
+    snprintf(three, sizeof three, "%s", tpath("atomic_3.exr"));
+    FILE *f = fopen(two, "w");
+    fputs("old two\n", f);
+    fclose(f);
+    chmod(two, 0640);
+    wp_output_set *set = NULL;
+    CHECK(wp_output_set_create(&set, &err) == WP_OK, "%s", err.msg);
+    wp_write_options wo;
+    wp_write_options_init(&wo);
+    wo.set = set;
+    CHECK(wp_image_write(img, one, &wo, &err) == WP_OK, "set: %s", err.msg);
+    CHECK(wp_image_write(img, two, &wo, &err) == WP_OK, "set: %s", err.msg);
+    CHECK(wp_image_write(img, three, &wo, &err) == WP_OK, "set: %s", err.msg);
+    CHECK(mkdir(three, 0755) == 0, "mkdir %s: %s", three, strerror(errno));
+    wp_status s = wp_output_set_commit(set, &err);
+    CHECK(s == WP_ERR_IO && strstr(err.msg, "atomic_3.exr"),
+          "commit over a directory: status %d (%s)", s, err.msg);
+    wp_output_set_destroy(set);
+    CHECK(!exists(one), "%s: written by a failed commit", one);
+    char got[64] = "";
+    struct stat st;
+    f = fopen(two, "r");
+    CHECK(f && fgets(got, sizeof got, f) && strcmp(got, "old two\n") == 0,
+          "%s replaced by a failed commit: '%s'", two, got);
+    if (f)
+        fclose(f);
+    CHECK(stat(two, &st) == 0 && (st.st_mode & 0777) == 0640, "%s: mode %o after the failure",
+          two, (unsigned)(st.st_mode & 0777));
+    CHECK(count_prefixed(".atomic") == 0, "%d temporary or backup files left",
+          count_prefixed(".atomic"));
+    rmdir(three);
+    unlink(two);
+    wp_image_destroy(img);
+}
+
 /* Large images have their pages populated by a thread of image.c's while
  * they are filled: the filler's values must all survive it, written
  * from the first row (the thread starts at the last), from the last
@@ -1132,6 +1181,7 @@ int main(int argc, char **argv)
     test_limits();
     test_untrusted();
     test_outputs();
+    test_set_atomic();
     test_populate();
     if (!check_failures)
         remove_scratch();

@@ -148,9 +148,10 @@ wp_status wp_image_write_mipmap(wp_image *const levels[], int n, const char *pat
                                 const wp_write_options *opt, wp_error *err);
 
 wp_status wp_output_set_create(wp_output_set **out, wp_error *err);
-/* Renames every file of the set over its target. Only a failing rename
- * (after every file was written) can leave the set part committed; the
- * message names the file. */
+/* Renames every file of the set over its target, all or none: each
+ * existing target is first hard-linked aside, and when a rename fails
+ * the ones done are undone, so every target is as it was (WP_ERR_IO, the
+ * message names the file). */
 wp_status wp_output_set_commit(wp_output_set *set, wp_error *err);
 /* Removes the files not committed and frees the set (NULL: nothing). */
 void wp_output_set_destroy(wp_output_set *set);

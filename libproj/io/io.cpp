@@ -901,25 +901,106 @@ wp_status wp_output_set_create(wp_output_set **out, wp_error *err)
     });
 }
 
-/* Renames every file in order; after a failed rename the rest are
- * removed (by destroy) and the error names the file. */
+namespace {
+
+/* A hard link to an existing target beside it (".NAME.XXXXXX.old"), the
+ * target staying in place; "" when the target does not exist. False
+ * (errno set) when it exists but cannot be linked. */
+bool link_aside(const Pending &p, std::string &backup)
+{
+    backup.clear();
+    struct stat st;
+    if (::lstat(p.path.c_str(), &st) != 0)
+        return errno == ENOENT;
+    if (S_ISDIR(st.st_mode))
+        return true; /* the rename over it fails, touching nothing */
+    if (!S_ISREG(st.st_mode)) {
+        errno = EEXIST; /* it became a FIFO, a device, ...: never replaced */
+        return false;
+    }
+    std::string base = p.path.substr(p.dir.size());
+    long max = ::pathconf(p.dir.empty() ? "." : p.dir.c_str(), _PC_NAME_MAX);
+    size_t room = (size_t)(max > 0 ? max : 255);
+    if (1 + base.size() + 11 > room)
+        base.resize(room - 12);
+    for (unsigned k = 0; k < 100; k++) {
+        char suffix[16];
+        std::snprintf(suffix, sizeof suffix, ".%06x.old",
+                      (unsigned)((unsigned)::getpid() * 2654435761u + k * 40503u) & 0xffffff);
+        backup = p.dir + "." + base + suffix;
+        if (::link(p.path.c_str(), backup.c_str()) == 0) {
+            if (p.hook)
+                p.hook(p.user, backup.c_str(), true);
+            return true;
+        }
+        if (errno != EEXIST)
+            break;
+    }
+    int e = errno;
+    backup.clear();
+    errno = e;
+    return false;
+}
+
+void drop_backup(const Pending &p, const std::string &backup)
+{
+    if (backup.empty())
+        return;
+    ::unlink(backup.c_str());
+    if (p.hook)
+        p.hook(p.user, backup.c_str(), false);
+}
+
+} // namespace
+
+/* All or nothing: every existing target gets a hard link beside it
+ * first; then the files are renamed in order; when a rename fails, the
+ * ones already renamed are undone (the old file linked back, a new name
+ * removed), so every target is as it was, and the rest are removed (by
+ * destroy). The links go at the end. */
 wp_status wp_output_set_commit(wp_output_set *set, wp_error *err)
 {
-    std::vector<std::string> dirs;
-    while (!set->items.empty()) {
-        Pending &p = set->items.front();
-        if (::rename(p.tmp.c_str(), p.path.c_str()) != 0)
-            return wp_error_set(err, WP_ERR_IO, "%s: %s", p.path.c_str(),
-                                std::strerror(errno));
+    std::vector<Pending> &items = set->items;
+    std::vector<std::string> backups(items.size());
+    wp_status s = WP_OK;
+    size_t linked = 0, done = 0;
+    for (; linked < items.size(); linked++)
+        if (!link_aside(items[linked], backups[linked])) {
+            s = wp_error_set(err, WP_ERR_IO, "%s: %s (keeping the old file aside)",
+                             items[linked].path.c_str(), std::strerror(errno));
+            break;
+        }
+    for (; s == WP_OK && done < items.size(); done++) {
+        const Pending &p = items[done];
+        if (::rename(p.tmp.c_str(), p.path.c_str()) != 0) {
+            s = wp_error_set(err, WP_ERR_IO, "%s: %s (no file of the set replaced)",
+                             p.path.c_str(), std::strerror(errno));
+            break;
+        }
         if (p.hook)
             p.hook(p.user, p.tmp.c_str(), false);
-        if (std::find(dirs.begin(), dirs.end(), p.dir) == dirs.end())
-            dirs.push_back(p.dir);
-        set->items.erase(set->items.begin());
     }
+    if (s != WP_OK)
+        while (done > 0) {
+            const Pending &p = items[--done];
+            const std::string &b = backups[done];
+            if (b.empty() ? ::unlink(p.path.c_str()) : ::rename(b.c_str(), p.path.c_str()))
+                continue; /* nothing more to do than try the others */
+            if (!b.empty() && p.hook)
+                p.hook(p.user, b.c_str(), false);
+            backups[done].clear();
+        }
+    std::vector<std::string> dirs;
+    for (size_t i = 0; i < items.size(); i++) {
+        drop_backup(items[i], backups[i]);
+        if (std::find(dirs.begin(), dirs.end(), items[i].dir) == dirs.end())
+            dirs.push_back(items[i].dir);
+    }
+    if (s == WP_OK)
+        items.clear();
     for (const std::string &d : dirs)
         fsync_dir(d);
-    return WP_OK;
+    return s;
 }
 
 void wp_output_set_destroy(wp_output_set *set)
