@@ -23,11 +23,15 @@
  *
  * $WORLDPROJ_TEST_DECODER (fpe, abort, bus, hang, alloc) makes the child
  * crash, hang or allocate without end before decoding, so that the
- * containment itself is tested whatever the installed plugins do.
+ * containment itself is tested whatever the installed plugins do; "limits"
+ * makes it fail with a message saying what it runs under: its open
+ * descriptors (/proc/self/fd), its address-space and CPU limits and its
+ * alarm.
  */
 #define _GNU_SOURCE
 #include "io/io_private.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <poll.h>
@@ -118,6 +122,43 @@ static void sized(void *user, int width, int height, int channels)
           HEADER_SECONDS + (double)width * (double)height / PIXELS_PER_SECOND);
 }
 
+/* What the child runs under, as a message: "fds 0 1 2 3; address space
+ * N MiB; cpu N s; alarm N s" (a limit that is none says "unlimited"). */
+static void describe_limits(char *msg, size_t size)
+{
+    size_t n = (size_t)snprintf(msg, size, "fds");
+    DIR *d = opendir("/proc/self/fd");
+    int own = d ? dirfd(d) : -1;
+    struct dirent *e;
+    int fds[64], count = 0;
+    while (d && (e = readdir(d)) && count < 64)
+        if (e->d_name[0] != '.' && atoi(e->d_name) != own)
+            fds[count++] = atoi(e->d_name);
+    if (d)
+        closedir(d);
+    for (int i = 0; i < count; i++) /* in order, for the reader */
+        for (int j = i + 1; j < count; j++)
+            if (fds[j] < fds[i]) {
+                int t = fds[i];
+                fds[i] = fds[j];
+                fds[j] = t;
+            }
+    for (int i = 0; i < count && n < size; i++)
+        n += (size_t)snprintf(msg + n, size - n, " %d", fds[i]);
+    struct rlimit as = {0, 0}, cpu = {0, 0};
+    (void)getrlimit(RLIMIT_AS, &as);
+    (void)getrlimit(RLIMIT_CPU, &cpu);
+    unsigned left = alarm(0);
+    alarm(left);
+    char a[32] = "unlimited", c[32] = "unlimited";
+    if (as.rlim_cur != RLIM_INFINITY)
+        snprintf(a, sizeof a, "%llu MiB", (unsigned long long)as.rlim_cur >> 20);
+    if (cpu.rlim_cur != RLIM_INFINITY)
+        snprintf(c, sizeof c, "%llu s", (unsigned long long)cpu.rlim_cur);
+    if (n < size)
+        snprintf(msg + n, size - n, "; address space %s; cpu %s; alarm %u s", a, c, left);
+}
+
 /* True when the decode is to fail as a decoder out of memory does. */
 static bool test_hook(void)
 {
@@ -170,7 +211,7 @@ static _Noreturn void child(int fd, const wp__oiio_api *api, const unsigned char
     if (fd < 0)
         _exit(1);
     /* The tool's handlers (removing its temporary files) are the parent's. */
-    const int sigs[] = {SIGPIPE, SIGINT, SIGTERM, SIGHUP, SIGXFSZ};
+    const int sigs[] = {SIGPIPE, SIGINT, SIGTERM, SIGHUP, SIGXFSZ, SIGABRT};
     for (size_t i = 0; i < sizeof sigs / sizeof *sigs; i++)
         signal(sigs[i], SIG_DFL);
     /* A crashing plugin leaves no core of this whole process behind. */
@@ -181,7 +222,12 @@ static _Noreturn void child(int fd, const wp__oiio_api *api, const unsigned char
     wp_error e;
     wp_error_clear(&e);
     wp_image *img = NULL;
-    if (test_hook())
+    const char *how = getenv("WORLDPROJ_TEST_DECODER");
+    if (how && strcmp(how, "limits") == 0) {
+        char lim[200];
+        describe_limits(lim, sizeof lim);
+        r.status = wp_error_set(&e, WP_ERR_DATA, "%s: decoder child: %s", name, lim);
+    } else if (test_hook())
         r.status = wp_error_set(&e, WP_ERR_INTERNAL, "%s: out of memory", name);
     else
         r.status = api->read(&img, data, size, format, opt, sized, NULL, name, &e);

@@ -2,13 +2,15 @@
 """untrusted.py — makes the crafted inputs of tests/cli/untrusted.sh from
 nothing but the standard library (and hostile.py's EXR and PNG pieces).
 
-    untrusted.py DIR [PROGRESSIVE.jpg HDR]
+    untrusted.py DIR [PROGRESSIVE.jpg HDR [DPX]]
 
 Tiny files whose headers ask for gigabytes (a tiled EXR, a tiled TIFF, a
 PNG text chunk of 2 GiB), an ICO whose entry is a broken PNG, a PFM and
 PGM made by hand, PNGs declaring gamma 2.2 and 1.8 without an sRGB chunk,
 and, from the given files, a progressive JPEG with thousands of scans and a
-Radiance file with a GAMMA= line.
+Radiance file with a GAMMA= line; tiny Radiance, BMP, strip TIFF and
+(from the given DPX) DPX files claiming 30000×30000 or so, for the
+decoder child.
 """
 import os
 import struct
@@ -91,6 +93,46 @@ def hdr_gamma(hdr, gamma):
     return hdr[:i] + b"\nGAMMA=%g" % gamma + hdr[i:]
 
 
+def huge_hdr(w, h):
+    """A Radiance header claiming w×h, then 8 bytes of pixels."""
+    return b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y %d +X %d\n" % (h, w) + bytes(8)
+
+
+def huge_bmp(w, h):
+    """A 24-bit BMP claiming w×h, then 16 bytes of pixels."""
+    info = struct.pack("<IiiHHIIiiII", 40, w, h, 1, 24, 0, 0, 2835, 2835, 0, 0)
+    return b"BM" + struct.pack("<IHHI", 14 + 40 + 16, 0, 0, 14 + 40) + info + bytes(16)
+
+
+def huge_strip_tiff(w, h):
+    """A little-endian 8-bit RGB TIFF claiming w×h in one strip of 16 bytes."""
+    tags = [(256, 4, 1, w), (257, 4, 1, h), (258, 3, 1, 8), (259, 3, 1, 1),
+            (262, 3, 1, 2), (273, 4, 1, 0), (277, 3, 1, 3), (278, 4, 1, h),
+            (279, 4, 1, 16), (284, 3, 1, 1)]
+    data_at = 8 + 2 + 12 * len(tags) + 4
+    out = b"II*\0" + struct.pack("<I", 8) + struct.pack("<H", len(tags))
+    for tag, typ, count, value in tags:
+        if tag == 273:
+            value = data_at
+        if typ == 3:
+            out += struct.pack("<HHIHH", tag, typ, count, value, 0)
+        else:
+            out += struct.pack("<HHII", tag, typ, count, value)
+    return out + struct.pack("<I", 0) + bytes(16)
+
+
+def huge_dpx(dpx, w, h):
+    """A real DPX file (its pixels cut to 16 bytes) whose image header
+    claims w×h: pixels per line and lines per element at 772 and 776, in
+    the file's byte order ("SDPX" big-endian, "XPDS" little)."""
+    order = ">" if dpx[:4] == b"SDPX" else "<"
+    start = struct.unpack(order + "I", dpx[4:8])[0]
+    out = bytearray(dpx[:start + 16])
+    out[772:780] = struct.pack(order + "II", w, h)
+    out[16:20] = struct.pack(order + "I", len(out))  # the file size field
+    return bytes(out)
+
+
 def main():
     d = sys.argv[1]
     os.makedirs(d, exist_ok=True)
@@ -103,7 +145,12 @@ def main():
         "gamma18.png": png_gamma(1.8),
         "half.pfm": pfm(8, 4, 0.5),
         "gray.pgm": pgm(8, 4, 128),
+        "huge_40000x20000.hdr": huge_hdr(40000, 20000),
+        "huge_30000x30000.bmp": huge_bmp(30000, 30000),
+        "strip_30000x30000.tif": huge_strip_tiff(30000, 30000),
     }
+    if len(sys.argv) > 4:
+        files["huge_30000x30000.dpx"] = huge_dpx(open(sys.argv[4], "rb").read(), 30000, 30000)
     if len(sys.argv) > 3:
         files["scans.jpg"] = many_scans(open(sys.argv[2], "rb").read(), 3000)
         files["gamma22.hdr"] = hdr_gamma(open(sys.argv[3], "rb").read(), 2.2)

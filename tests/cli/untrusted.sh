@@ -47,7 +47,7 @@ oiiotool --pattern checker 64x32 3 --attrib jpeg:progressive 1 -o prog.jpg >/dev
 for f in sky.tif sky.bmp sky.ppm sky.dpx sky.jp2 sky.tga sky.zfile sky.hdr prog.jpg; do
     check "made $f" test -s "$f"
 done
-python3 "$S/tests/cli/untrusted.py" crafted prog.jpg sky.hdr
+python3 "$S/tests/cli/untrusted.py" crafted prog.jpg sky.hdr sky.dpx
 
 # 1. The allow-list: formats by their bytes. A pseudo-format chosen by a
 # name, a format no environment map comes in, a truncated zfile: refused.
@@ -85,10 +85,26 @@ check "a hang says so" grep -q "time" .stderr
 WORLDPROJ_TEST_DECODER=fpe refused sky.tif "decoder child: fpe"
 $asan || check "a crash says which signal" grep -q "SIGFPE\|floating" .stderr
 check "built-in codecs need no child" env WORLDPROJ_TEST_DECODER=fpe latlong2cube -q sky.exr o.exr
+# What the child runs under: only descriptors 0-3 (a descriptor the tool
+# inherited, 7 here, is not passed on), a finite address space and CPU
+# time, an alarm.
+WORLDPROJ_TEST_DECODER=limits TOOL=latlong2cube expect_status 65 "decoder child: its limits" \
+    bash -c 'exec 7<sky.exr; exec latlong2cube -q sky.tif o.exr'
+check "decoder child: descriptors 0-3 only" grep -q "fds 0 1 2 3;" .stderr
+check "decoder child: a limited address space" grep -q "address space [0-9]* MiB" .stderr
+check "decoder child: limited CPU time" grep -q "cpu [0-9]* s" .stderr
+check "decoder child: an alarm" grep -q "alarm [1-9][0-9]* s" .stderr
 
 # 3. Bounded before allocation: tiny files claiming gigabytes.
 refused crafted/tiled_40000x20000.exr "a tiled EXR of 40000×20000 in $(wc -c <crafted/tiled_40000x20000.exr) bytes"
 refused crafted/tiled_30000x30000.tif "a tiled TIFF of 30000×30000 in $(wc -c <crafted/tiled_30000x30000.tif) bytes"
+# The same through the decoder child, real files of OpenImageIO's formats
+# claiming 30000×30000 or so: refused before the pixels, from the header.
+for f in crafted/huge_40000x20000.hdr crafted/huge_30000x30000.bmp \
+    crafted/strip_30000x30000.tif crafted/huge_30000x30000.dpx; do
+    refused $f "$(basename $f) in $(wc -c <$f) bytes"
+    check "$(basename $f): refused for its size" grep -q "header claims\|exceeds" .stderr
+done
 refused crafted/text_2gib.png "a PNG text chunk claiming 2 GiB"
 # (Under ulimit -v libpng's 2 GiB allocation fails fast; without one it
 # took 2.1 GB and 18 s: the chunk must be refused before it is allocated.)
