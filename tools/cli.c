@@ -528,8 +528,10 @@ void cli_parse(const cli_tool *t, int argc, char **argv, cli_opts *o)
     signal(SIGXFSZ, SIG_IGN);
     /* cli_fail exits with files of an uncommitted set still there. */
     atexit(remove_temps);
-    const int fatal[] = {SIGINT, SIGTERM, SIGHUP};
-    for (int i = 0; i < 3; i++) {
+    /* SIGABRT too: a library's failed assertion (an OpenImageIO writer's)
+     * still leaves no temporary file. */
+    const int fatal[] = {SIGINT, SIGTERM, SIGHUP, SIGABRT};
+    for (int i = 0; i < 4; i++) {
         struct sigaction sa;
         memset(&sa, 0, sizeof sa);
         sa.sa_handler = on_signal;

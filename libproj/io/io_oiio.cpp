@@ -533,15 +533,22 @@ bool proxy_works(const char *format)
 
 /* The JPEG writer silently keeps only 3 of any number of channels: refuse
  * rather than lose data, except for RGBA, whose alpha JPEG conventionally
- * drops. */
+ * drops. OpenImageIO 2.4's DPX writer aborts (an assertion) on any count
+ * but 1, 3 and 4, its ICO writer on 1: refused before they see them. */
 wp_status check_channels(const wp_image *img, const char *format,
                          const char *name, wp_error *err)
 {
-    if (std::strcmp(format, "jpeg") == 0 && img->channels != 1 &&
-        img->channels != 3 && !(img->channels == 4 && img->alpha == 3))
+    int n = img->channels;
+    if (std::strcmp(format, "jpeg") == 0 && n != 1 && n != 3 &&
+        !(n == 4 && img->alpha == 3))
         return wp_error_set(err, WP_ERR_CANTCREATE,
-                            "%s: JPEG holds 1 or 3 channels, not %d", name,
-                            img->channels);
+                            "%s: JPEG holds 1 or 3 channels, not %d", name, n);
+    if (std::strcmp(format, "dpx") == 0 && n != 1 && n != 3 && n != 4)
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: DPX holds 1, 3 or 4 channels, not %d", name, n);
+    if (std::strcmp(format, "ico") == 0 && n == 1)
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: ICO holds 2 to 4 channels, not 1", name);
     return WP_OK;
 }
 

@@ -205,6 +205,22 @@ touch afile
 TOOL=fisheye2halfcube expect_status 73 "batch: output directory is a file, before reading" \
     fisheye2halfcube -q -o 'afile/{name}.exr' missing1.exr missing2.exr
 
+# Channel counts an OpenImageIO writer cannot hold (its DPX writer asserts
+# on 2 or 5 and more, its ICO writer on 1): refused (73) before the
+# writer sees them, naming the format; no file, no temporary file.
+mkdir -p chans
+for n in 1 2 5; do
+    oiiotool --pattern constant:color=0.5 16x8 $n -o chans/c$n.exr >/dev/null 2>&1
+done
+for case in "2 dpx" "5 dpx" "1 ico"; do
+    set -- $case
+    TOOL=latlong2cube expect_status 73 "$1 channels as .$2: refused" \
+        latlong2cube -q --from latlong --size 4 chans/c$1.exr chans/o.$2
+    check "$1 channels as .$2: the message says how many" grep -q "channels" .stderr
+    check "$1 channels as .$2: no output" test ! -e chans/o.$2
+    no_leftovers "$1 channels as .$2" chans
+done
+
 # ---- signals -------------------------------------------------------------
 # kill_mid TEMP-DIR SIG COMMAND...: start the command, send SIG once a
 # temporary file exists in TEMP-DIR (or after a while), wait.
