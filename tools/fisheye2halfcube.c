@@ -935,12 +935,23 @@ static void sun_calibrate(batch *b)
     free(res);
 }
 
+static void free_batch(batch *b, char **ins, int n)
+{
+    for (int i = 0; i < n; i++) {
+        free(b->jobs ? b->jobs[i].out : NULL);
+        free(ins[i]);
+    }
+    free(b->jobs);
+    free(ins);
+}
+
 static int run_batch(void)
 {
     char **ins;
     int n = collect_inputs(&ins);
     if (n == 0) {
         fprintf(stderr, "%s: no input images found\n", cli_progname);
+        free(ins);
         return 66;
     }
     static char dir_template[4096];
@@ -972,8 +983,10 @@ static int run_batch(void)
             cli_usage_error("-o: a batch reads and writes files, not '-'");
     }
     int bad = check_batch_outputs(b.jobs, n);
-    if (bad)
+    if (bad) {
+        free_batch(&b, ins, n);
         return bad;
+    }
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     int total = O.threads ? O.threads : (int)(cores > 0 ? cores : 1);
     int workers = total < n ? total : n;
@@ -1001,12 +1014,7 @@ static int run_batch(void)
     }
     if (failed)
         fprintf(stderr, "%s: %d of %d files failed\n", cli_progname, failed, n);
-    for (int i = 0; i < n; i++) {
-        free(b.jobs[i].in);
-        free(b.jobs[i].out);
-    }
-    free(b.jobs);
-    free(ins);
+    free_batch(&b, ins, n);
     return code;
 }
 
