@@ -11,6 +11,7 @@ cli_fuzz_src = files('../../tools/cli.c')
 fuzz_targets = {
   'read' : [files('fuzz_read.c'), [], []],
   'meta' : [files('fuzz_meta.c'), [], []],
+  'write' : [files('fuzz_write.c'), [], []],
   'options' : [[files('fuzz_options.c'), cli_fuzz_src], ['-Dexit=fuzz_exit'],
                [include_directories('../../tools')]],
   'seq' : [[files('fuzz_seq.c', '../../tools/seq.c'), cli_fuzz_src], ['-Dexit=fuzz_exit'],

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # seeds.sh DIR — writes the seed corpora of the fuzz targets into
-# DIR/read, DIR/meta and DIR/options: small real files of every format
-# the tools read (made by envgen and oiiotool), the hostile files of
-# tests/cli/hostile.py, metadata lines and command lines. Needs the built
-# tools on PATH.
+# DIR/read, DIR/meta, DIR/options, DIR/seq and DIR/write: small real
+# files of every format the tools read (made by envgen and oiiotool), the
+# hostile files of tests/cli/hostile.py, metadata lines, command lines,
+# sequence patterns, paths and templates, and small images for each
+# output extension. Needs the built tools on PATH.
 set -eu
 S=$(cd "$(dirname "$0")/../.." && pwd)
 D=$(mkdir -p "$1" && cd "$1" && pwd)
@@ -61,3 +62,11 @@ printf '\x02half/{name}.{n}.exr' > batch
 printf '\x02{name}{name}{n}{n' > batch-odd
 printf '\x030-99' > frames
 printf '\x0399999999999999999999-1' > frames-big
+# fuzz_write.c: extension, width, height, channels, type, alpha, samples;
+# one seed per extension (index 0 to 27), 2×2 and 3 channels.
+mkdir -p "$D/write"
+cd "$D/write"
+for i in $(seq 0 27); do
+    printf "\\x$(printf %02x $i)\\x01\\x01\\x02\\x00\\x00\\x00\\x00\\x00\\x3f\\x00\\x00\\x80\\x3f" > "ext$i"
+done
+printf '\x07\x05\x03\x01\x03\x00\x00\x00\xc0\x7f' > dpx-2ch-half-nan
