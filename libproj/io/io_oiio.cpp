@@ -534,8 +534,9 @@ bool proxy_works(const char *format)
 /* The JPEG writer silently keeps only 3 of any number of channels: refuse
  * rather than lose data, except for RGBA, whose alpha JPEG conventionally
  * drops. OpenImageIO 2.4's DPX writer aborts (an assertion) on any count
- * but 1, 3 and 4, its ICO writer on 1, and its HEIF writer reads past
- * the rows it is given: refused before they see them. */
+ * but 1, 3 and 4, its ICO writer on 1, its HEIF writer reads past the
+ * rows it is given, its ICO reader (checking an ICO written) frees with
+ * the wrong delete: refused before they see them. */
 wp_status check_channels(const wp_image *img, const char *format,
                          const char *name, wp_error *err)
 {
@@ -555,6 +556,12 @@ wp_status check_channels(const wp_image *img, const char *format,
     if (std::strcmp(format, "ico") == 0 && n == 1)
         return wp_error_set(err, WP_ERR_CANTCREATE,
                             "%s: ICO holds 2 to 4 channels, not 1", name);
+    if (std::strcmp(format, "ico") == 0) /* fuzz_write: tests/fuzz/corpus/write */
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: ICO is not written here (OpenImageIO 2.4's ICO reader, "
+                            "which checks the file written, frees memory wrongly); write "
+                            "PNG",
+                            name);
     return WP_OK;
 }
 
