@@ -548,6 +548,10 @@ wp_status check_channels(const wp_image *img, const char *format,
     if (std::strcmp(format, "dpx") == 0 && n != 1 && n != 3 && n != 4)
         return wp_error_set(err, WP_ERR_CANTCREATE,
                             "%s: DPX holds 1, 3 or 4 channels, not %d", name, n);
+    if (std::strcmp(format, "webp") == 0 && n != 3 && n != 4) /* its open fails, then its
+                                                               * close frees twice */
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: WebP holds 3 or 4 channels, not %d", name, n);
     if (std::strcmp(format, "heif") == 0) /* fuzz_write: tests/fuzz/corpus/write */
         return wp_error_set(err, WP_ERR_CANTCREATE,
                             "%s: HEIF is not written here (OpenImageIO 2.4's HEIF writer "
