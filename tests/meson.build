@@ -28,9 +28,17 @@ unit_tests = {
   'stream' : files('test_stream.c'),
 }
 
+# test_png calls OpenImageIO's PNG plugin in-process, whose leak is
+# suppressed by name in tests/lsan.supp: the name is only on the stack when
+# LeakSanitizer unwinds malloc's callers slowly (libstdc++ has no frame
+# pointers), so there alone.
+png_env = environment()
+png_env.set('WORLDPROJ_BUILD', meson.project_build_root())
+png_env.set('WORLDPROJ_SOURCE', meson.project_source_root())
+png_env.append('LSAN_OPTIONS', 'fast_unwind_on_malloc=0', separator : ':')
 foreach name, srcs : unit_tests
   exe = executable('test_' + name, srcs, dependencies : [worldproj_dep])
-  test(name, exe, env : test_env, suite : 'unit', timeout : 300)
+  test(name, exe, env : name == 'png' ? png_env : test_env, suite : 'unit', timeout : 300)
 endforeach
 
 # The tree's rules: every include and every call between the library's
