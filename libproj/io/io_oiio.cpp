@@ -570,15 +570,39 @@ bool proxy_works(const char *format)
 
 /* The JPEG writer silently keeps only 3 of any number of channels: refuse
  * rather than lose data, except for RGBA, whose alpha JPEG conventionally
- * drops. */
+ * drops. OpenImageIO 2.4's DPX writer aborts (an assertion) on any count
+ * but 1, 3 and 4, its ICO writer on 1, its HEIF writer reads past the
+ * rows it is given, its ICO reader (checking an ICO written) frees with
+ * the wrong delete: refused before they see them. */
 wp_status check_channels(const wp_image *img, const char *format,
                          const char *name, wp_error *err)
 {
-    if (std::strcmp(format, "jpeg") == 0 && img->channels != 1 &&
-        img->channels != 3 && !(img->channels == 4 && img->alpha == 3))
+    int n = img->channels;
+    if (std::strcmp(format, "jpeg") == 0 && n != 1 && n != 3 &&
+        !(n == 4 && img->alpha == 3))
         return wp_error_set(err, WP_ERR_CANTCREATE,
-                            "%s: JPEG holds 1 or 3 channels, not %d", name,
-                            img->channels);
+                            "%s: JPEG holds 1 or 3 channels, not %d", name, n);
+    if (std::strcmp(format, "dpx") == 0 && n != 1 && n != 3 && n != 4)
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: DPX holds 1, 3 or 4 channels, not %d", name, n);
+    if (std::strcmp(format, "webp") == 0 && n != 3 && n != 4) /* its open fails, then its
+                                                               * close frees twice */
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: WebP holds 3 or 4 channels, not %d", name, n);
+    if (std::strcmp(format, "heif") == 0) /* fuzz_write: tests/fuzz/corpus/write */
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: HEIF is not written here (OpenImageIO 2.4's HEIF writer "
+                            "overruns its buffers); write EXR, PNG or TIFF",
+                            name);
+    if (std::strcmp(format, "ico") == 0 && n == 1)
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: ICO holds 2 to 4 channels, not 1", name);
+    if (std::strcmp(format, "ico") == 0) /* fuzz_write: tests/fuzz/corpus/write */
+        return wp_error_set(err, WP_ERR_CANTCREATE,
+                            "%s: ICO is not written here (OpenImageIO 2.4's ICO reader, "
+                            "which checks the file written, frees memory wrongly); write "
+                            "PNG",
+                            name);
     return WP_OK;
 }
 

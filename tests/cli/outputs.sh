@@ -187,9 +187,39 @@ TOOL=fisheye2halfcube expect_status 64 "batch: two inputs, one output" \
     fisheye2halfcube -q -o 'coll/{name}.exr' sky1/a.exr sky2/a.exr
 check "batch: the collision message names the output" grep -q "coll/a.exr" .stderr
 check "batch: nothing written after a collision" test ! -e coll/a.exr
+# The same file spelled differently: through two symlinks to one
+# directory, through ".." (compared as (device, inode) of the directory
+# and the name in it, so "./" and "//" are the same too).
+mkdir -p real p q d
+ln -s real l1
+ln -s real l2
+cp fish.exr p.exr
+cp fish.exr q.exr
+TOOL=fisheye2halfcube expect_status 64 "batch: outputs collide through symlinked directories" \
+    fisheye2halfcube -q -o 'l{n}/x.exr' sky1/a.exr sky1/b.exr
+check "batch: nothing written through the symlinks" test ! -e real/x.exr
+TOOL=fisheye2halfcube expect_status 64 "batch: outputs collide through .." \
+    fisheye2halfcube -q -o '{name}/../d/x.exr' p.exr q.exr
+check "batch: nothing written through .." test ! -e d/x.exr
 touch afile
 TOOL=fisheye2halfcube expect_status 73 "batch: output directory is a file, before reading" \
     fisheye2halfcube -q -o 'afile/{name}.exr' missing1.exr missing2.exr
+
+# Channel counts an OpenImageIO writer cannot hold (its DPX writer asserts
+# on 2 or 5 and more, its ICO writer on 1): refused (73) before the
+# writer sees them, naming the format; no file, no temporary file.
+mkdir -p chans
+for n in 1 2 5; do
+    oiiotool --pattern constant:color=0.5 16x8 $n -o chans/c$n.exr >/dev/null 2>&1
+done
+for case in "2 dpx" "5 dpx" "1 ico"; do
+    set -- $case
+    TOOL=latlong2cube expect_status 73 "$1 channels as .$2: refused" \
+        latlong2cube -q --from latlong --size 4 chans/c$1.exr chans/o.$2
+    check "$1 channels as .$2: the message says how many" grep -q "channels" .stderr
+    check "$1 channels as .$2: no output" test ! -e chans/o.$2
+    no_leftovers "$1 channels as .$2" chans
+done
 
 # ---- signals -------------------------------------------------------------
 # kill_mid TEMP-DIR SIG COMMAND...: start the command, send SIG once a
