@@ -26,6 +26,7 @@ unit_tests = {
   'ktx' : files('test_ktx.c'),
   'brdf' : files('test_brdf.c'),
   'stream' : files('test_stream.c'),
+  'sky' : files('test_sky.c'),
 }
 
 foreach name, srcs : unit_tests
@@ -71,6 +72,7 @@ cli_tests = ['geometry', 'pipes', 'module', 'errors', 'manpages', 'colour', 'rea
 cli_tests += ['ident']
 cli_tests += ['untrusted']
 cli_tests += ['envconvert']
+cli_tests += ['sky']
 foreach name : cli_tests
   test('cli-' + name, find_program('bash'), args : [files('cli' / name + '.sh')],
        env : test_env, suite : 'cli', timeout : 600,

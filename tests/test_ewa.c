@@ -1297,9 +1297,10 @@ static void geometry(void)
                              ? 0.5 : 0.35;
             /* The dual paraboloid's two discs meet at its equator, where
              * the default's spline16 taps reach a texel across the rim
-             * (0.40 at worst, into the barrel). */
+             * (0.40 at worst, into the barrel; 0.50 into the horizon band,
+             * whose lowest row runs along that rim). */
             if (in.cls == &wp_proj_dualparaboloid)
-                tol = 0.45;
+                tol = out.cls == &wp_proj_horizon ? 0.55 : 0.45;
             /* Known gap (issue 17's open work), printed, not failed: EWA's
              * footprints and mip levels on the one-plane cube layouts (EAC,
              * the barrel) read across the seams between their pieces,

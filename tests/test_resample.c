@@ -103,12 +103,15 @@ static void direct(void)
  * coarser than 0.2 pixels (at most 0.7) from the dual paraboloid's rims,
  * Mercator's last rows and the octahedral map's folds into the maps with
  * seams or rims of their own (EAC, Hammer, barrel, the stereographic
- * sphere, the dual paraboloid). */
+ * sphere, the dual paraboloid), and into the horizon band, whose lowest
+ * row runs along the dual paraboloid's rim and whose fine columns sample
+ * Mercator's clamped seam closely. */
 static bool known_gap(const wp_proj_class *a, const wp_proj_class *b, int f, double e)
 {
     bool from = a == &wp_proj_dualparaboloid || a == &wp_proj_mercator || a == &wp_proj_octahedral;
     bool to = b == &wp_proj_eac || b == &wp_proj_hammer || b == &wp_proj_barrel ||
-              b == &wp_proj_sphstereo || b == &wp_proj_dualparaboloid;
+              b == &wp_proj_sphstereo || b == &wp_proj_dualparaboloid ||
+              b == &wp_proj_horizon;
     double limit = f == WP_FILTER_NEAREST ? 160 : 0.7;
     if (!from || !to || e > limit)
         return false;

@@ -41,7 +41,11 @@ enum {
     OPT_CIRCLE_PER_FRAME,
     OPT_SITE,
     OPT_TIME_PATTERN,
-    OPT_SUN_CALIBRATE
+    OPT_SUN_CALIBRATE,
+    OPT_ALTITUDES,
+    OPT_CLOUD_HEIGHT,
+    OPT_EXTENT,
+    OPT_MPP
 };
 
 typedef enum { GROUND_ALPHA, GROUND_BLACK, GROUND_COLOUR, GROUND_MIRROR } ground_mode;
@@ -67,6 +71,8 @@ typedef struct options {
     bool site_given, sun_calibrate;
     wp_site site;
     const char *time_pattern;
+    wp_sky_view sky;          /* cls set: --to horizon, cloudplane or keogram */
+    bool keogram;
 } options;
 
 static options opt = {.lens = &wp_proj_equidistant, .f = {.fov = 180}};
@@ -80,7 +86,20 @@ static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_TO,
 static const cli_option own[] = {
     {OPT_TO, "to", 0, "NAME",
      "output projection: halfcube (the default), cube, latlong, equalarea, "
-     "angular or mirrorball; --out-layout alone means cube"},
+     "angular, mirrorball, horizon (a band of altitudes, --altitudes), cloudplane "
+     "(the sky on a plane at --cloud-height) or keogram (a batch's north-south "
+     "meridians side by side in time, into the one file -o names); --out-layout "
+     "alone means cube"},
+    {OPT_ALTITUDES, "altitudes", 0, "LOW,HIGH",
+     "--to horizon: the band's lower and upper altitude in degrees (default 0,45)"},
+    {OPT_CLOUD_HEIGHT, "cloud-height", 0, "METRES",
+     "--to cloudplane: the plane's height above the camera (default 1000)"},
+    {OPT_EXTENT, "extent", 0, "METRES",
+     "--to cloudplane: the width of the plane shown, centred on the camera (default "
+     "10 heights)"},
+    {OPT_MPP, "metres-per-pixel", 0, "METRES",
+     "--to cloudplane: the plane's scale (default: the extent over the size); "
+     "with --extent it sets the size"},
     {OPT_ROTATE, "rotate", 'r', "YAW,PITCH,ROLL",
      "correct the camera's tilt, in degrees: the output's zenith looks at "
      "the photograph's direction pitched and rolled by these angles"},
@@ -125,7 +144,8 @@ static const cli_option own[] = {
      "(north, east positive), elevation in metres"},
     {OPT_TIME_PATTERN, "time-pattern", 0, "PATTERN",
      "each frame's UTC time from its file name: %Y %m %d %H %M %S among literal "
-     "characters, found anywhere in the name (e.g. image_%Y%m%d%H%M%S)"},
+     "characters, found anywhere in the name (e.g. image_%Y%m%d%H%M%S); without "
+     "it, the EXIF DateTimeOriginal (with OffsetTimeOriginal, else taken as UTC)"},
     {OPT_SUN_CALIBRATE, "sun-calibrate", 0, NULL,
      "batch: fit the camera (polynomial lens, centre, north, tilt) to the sun found "
      "in each frame at its true position (NREL's SPA), report each frame's "
@@ -135,6 +155,9 @@ static const cli_option own[] = {
     SEQ_RANGE_OPTIONS,
     {0, NULL, 0, NULL, NULL},
 };
+
+/* The sky views' options, applied to opt.sky once --to is known. */
+static double sky_altitudes[2] = {NAN, NAN}, sky_height, sky_extent, sky_mpp;
 
 static double number(const char *name, const char *v, double lo, double hi)
 {
@@ -152,9 +175,16 @@ static bool handle(void *ctx, int id, const char *v)
     switch (id) {
     case OPT_TO: {
         const wp_proj_class *c = wp_proj_find(v);
+        opt.keogram = !strcmp(v, "keogram");
+        if (opt.keogram)
+            c = &wp_proj_meridian;
+        wp_sky_view_init(&opt.sky, c && wp_sky_view_is(c) ? c : NULL);
+        if (opt.sky.cls)
+            return true;
         if (!c || wp_fisheye_is(c))
             cli_usage_error("--to: '%s' is not an output projection (halfcube, "
-                            "cube, latlong, equalarea, angular, mirrorball)", v);
+                            "cube, latlong, equalarea, angular, mirrorball, horizon, "
+                            "cloudplane, keogram)", v);
         return false;
     }
     case OPT_LENS:
@@ -252,6 +282,16 @@ static bool handle(void *ctx, int id, const char *v)
         }
         return true;
     case OPT_OUTPUT: opt.output = v; return true;
+    case OPT_ALTITUDES:
+        if (sscanf(v, "%lf,%lf%c", &sky_altitudes[0], &sky_altitudes[1], &tail) != 2 ||
+            !(sky_altitudes[0] >= -90 && sky_altitudes[1] <= 90 &&
+              sky_altitudes[0] < sky_altitudes[1]))
+            cli_usage_error("--altitudes: '%s' is not LOW,HIGH in degrees from -90 to 90, "
+                            "the lower first", v);
+        return true;
+    case OPT_CLOUD_HEIGHT: sky_height = number("cloud-height", v, 1e-3, 1e9); return true;
+    case OPT_EXTENT: sky_extent = number("extent", v, 1e-3, 1e12); return true;
+    case OPT_MPP: sky_mpp = number("metres-per-pixel", v, 1e-6, 1e9); return true;
     default: return seq_handle(&opt.seq, id, v);
     }
 }
@@ -312,8 +352,11 @@ static wp_status composite_ground(wp_image *const out[], wp_image *const mir[],
     return WP_OK;
 }
 
+/* One photograph into outp, or (keep not NULL: a keogram's column) into
+ * *keep. */
 static wp_status convert(const char *in, const char *outp, int threads, bool progress,
-                         char *report, size_t report_size, wp_lens *lens_out, wp_error *err)
+                         char *report, size_t report_size, wp_lens *lens_out,
+                         wp_image **keep, wp_error *err)
 {
     const char *name = strcmp(in, "-") ? in : "<stdin>";
     wp_image *inputs[6] = {0}, *outputs[6] = {0}, *mirrored[6] = {0};
@@ -408,10 +451,11 @@ static wp_status convert(const char *in, const char *outp, int threads, bool pro
     /* The output. */
     wp_layout custom;
     const wp_layout *L = cli_out_layout(&O, &custom);
-    const wp_proj_class *cls = O.projection ? wp_proj_find(O.projection)
+    const wp_proj_class *cls = opt.sky.cls                ? opt.sky.cls
+                               : O.projection              ? wp_proj_find(O.projection)
                                : L || cli_is_template(outp) ? &wp_proj_cube
                                                             : &wp_proj_halfcube;
-    if (!L && cli_is_template(outp))
+    if (!L && !opt.sky.cls && cli_is_template(outp))
         L = wp_layout_find("faces");
     if (!L)
         L = wp_layout_find("exr");
@@ -427,8 +471,13 @@ static wp_status convert(const char *in, const char *outp, int threads, bool pro
     ro.threads = threads;
     if (!progress)
         ro.progress = NULL;
-    if ((s = wp_proj_init(&dst, cls, w, h, err)) != WP_OK ||
-        (s = wp_envmap_render(src, &dst, L, img, &ro, outputs, &nout, err)) != WP_OK)
+    if (opt.sky.cls)
+        s = wp_sky_view_proj(&opt.sky, &lens, O.size_w, O.size_h, &dst, err);
+    else
+        s = wp_proj_init(&dst, cls, w, h, err);
+    if (s != WP_OK ||
+        (s = wp_envmap_render(src, &dst, L, img, &ro, outputs, &nout, err)) != WP_OK ||
+        (opt.sky.cls && (s = wp_sky_view_tag(&dst, &outputs[0]->meta, err)) != WP_OK))
         goto done;
     if (opt.ground != GROUND_ALPHA && cls != &wp_proj_halfcube) {
         /* Reflect in the horizon: d samples the photograph at R·F·d. */
@@ -453,8 +502,12 @@ static wp_status convert(const char *in, const char *outp, int threads, bool pro
             s = wp_meta_set(&outputs[i]->meta, "worldproj:lens-file", lensjson, err);
     if (s == WP_OK && lens_out)
         *lens_out = used;
-    if (s == WP_OK)
+    if (s == WP_OK && keep) {
+        *keep = outputs[0];
+        outputs[0] = NULL;
+    } else if (s == WP_OK) {
         s = cli_write(&O, colour_cfg, outp, outputs, nout, err);
+    }
 done:
     if (s != WP_OK && strncmp(err->msg, name, strlen(name)) != 0)
         wp_error_prefix(err, name);
@@ -478,6 +531,7 @@ typedef struct job {
     bool tagged;      /* a worldproj fisheye: no circle to find */
     bool sun;         /* --sun-calibrate: its sun was found at sx, sy */
     double sx, sy;
+    wp_image *column; /* --to keogram: its meridian */
 } job;
 
 typedef struct batch {
@@ -525,7 +579,8 @@ static void *worker(void *arg)
             find_own(j);
         else
             j->status = convert(j->in, j->out, b->threads_each, false, j->report,
-                                sizeof j->report, NULL, &j->err);
+                                sizeof j->report, NULL, opt.keogram ? &j->column : NULL,
+                                &j->err);
         pthread_mutex_lock(&b->lock);
         b->done++;
         pthread_cond_signal(&b->changed);
@@ -613,7 +668,8 @@ static wp_status frame(void *user, int fr, const char *outp, int threads, bool p
     if (!seq_name(in, sizeof in, O.pos[0], fr))
         return wp_error_set(err, WP_ERR_USAGE, "%s: name too long", O.pos[0]);
     wp_lens used;
-    wp_status s = convert(in, outp, threads, progress, report, sizeof report, &used, err);
+    wp_status s =
+        convert(in, outp, threads, progress, report, sizeof report, &used, NULL, err);
     if (s == WP_OK && opt.verbose)
         fprintf(stderr, "%s: %s\n", cli_progname, report);
     if (s == WP_OK) {
@@ -810,6 +866,21 @@ static bool name_time(const char *path, const char *pat, wp_sun_time *t)
     return false;
 }
 
+/* A frame's UTC time: from its name by --time-pattern, else from its
+ * EXIF DateTimeOriginal (with its offset and fraction when given). */
+static bool frame_time(const char *path, wp_sun_time *t)
+{
+    if (opt.time_pattern)
+        return name_time(path, opt.time_pattern, t);
+    bool zoned;
+    if (!wp_exif_time(path, t, &zoned))
+        return false;
+    if (!zoned && opt.verbose)
+        fprintf(stderr, "%s: %s: its EXIF time has no OffsetTimeOriginal: taken as UTC\n",
+                cli_progname, path);
+    return true;
+}
+
 /* The camera from the frames' suns: each frame's sun (found in the first
  * pass) against SPA's position at its time; the fit replaces the lens,
  * and each frame's residual is reported. */
@@ -824,11 +895,11 @@ static void sun_calibrate(batch *b)
         job *j = &b->jobs[i];
         wp_sun_time t;
         double z, a;
-        if (!j->sun || !name_time(j->in, opt.time_pattern, &t) ||
+        if (!j->sun || !frame_time(j->in, &t) ||
             wp_sun_position(&t, &opt.site, &z, &a, &err) != WP_OK || z > 89) {
             if (opt.verbose)
-                fprintf(stderr, "%s: %s: no sun, or no time in its name, or the sun is "
-                        "down: not used for the fit\n", cli_progname, j->in);
+                fprintf(stderr, "%s: %s: no sun, or no time (in its name or EXIF), or the "
+                        "sun is down: not used for the fit\n", cli_progname, j->in);
             continue;
         }
         obs[m] = (wp_sun_obs){j->sx, j->sy, z, a};
@@ -887,6 +958,59 @@ static void sun_calibrate(batch *b)
     free(res);
 }
 
+/* --to keogram: the frames' meridians (the batch's columns), in the
+ * order of their times, into the one file -o names. */
+static int write_keogram(batch *b)
+{
+    int n = b->count;
+    wp_image **cols = calloc((size_t)n, sizeof *cols);
+    double *times = calloc((size_t)n, sizeof *times);
+    int *order = calloc((size_t)n, sizeof *order);
+    if (!cols || !times || !order) {
+        fprintf(stderr, "%s: out of memory\n", cli_progname);
+        exit(70);
+    }
+    int m = 0, code = 0;
+    for (int i = 0; i < n; i++) {
+        job *j = &b->jobs[i];
+        wp_sun_time t;
+        if (j->status != WP_OK)
+            continue;
+        if (!frame_time(j->in, &t)) {
+            fprintf(stderr, "%s: %s: no time for the keogram: %s\n", cli_progname, j->in,
+                    opt.time_pattern ? "its name does not match --time-pattern"
+                                     : "no EXIF DateTimeOriginal (give --time-pattern)");
+            code = 65;
+            continue;
+        }
+        cols[m] = j->column;
+        times[m] = wp_sun_time_unix(&t);
+        order[m++] = i;
+    }
+    wp_error err = {0};
+    wp_image *k = NULL;
+    int *pos = calloc((size_t)(m ? m : 1), sizeof *pos);
+    if (!code && m && wp_keogram_assemble(&k, cols, times, m, pos, &err) == WP_OK) {
+        if (opt.verbose)
+            for (int i = 0; i < m; i++) {
+                char iso[40];
+                wp_time_iso(times[pos[i]], iso, sizeof iso);
+                fprintf(stderr, "%s: keogram column %d: %s (%s)\n", cli_progname, i, iso,
+                        b->jobs[order[pos[i]]].in);
+            }
+        if (cli_write(&O, colour_cfg, opt.output, &k, 1, &err) != WP_OK)
+            code = cli_report(&err);
+    } else if (!code && m) {
+        code = cli_report(&err);
+    }
+    wp_image_destroy(k);
+    free(pos);
+    free(cols);
+    free(times);
+    free(order);
+    return code;
+}
+
 static int run_batch(void)
 {
     char **ins;
@@ -898,7 +1022,15 @@ static int run_batch(void)
     static char dir_template[4096];
     size_t len = strlen(opt.output);
     struct stat st;
-    if (len && (opt.output[len - 1] == '/' ||
+    if (opt.keogram) {
+        if (!strcmp(opt.output, "-"))
+            cli_usage_error("-o: the keogram is written to a file, not '-'");
+        if (!make_dirs(opt.output)) {
+            fprintf(stderr, "%s: %s: %s\n", cli_progname, opt.output, strerror(errno));
+            return 73;
+        }
+        cli_check_outputs(&O, opt.output);
+    } else if (len && (opt.output[len - 1] == '/' ||
                 (stat(opt.output, &st) == 0 && S_ISDIR(st.st_mode)))) {
         if (mkdir(opt.output, 0777) != 0 && errno != EEXIST) {
             fprintf(stderr, "%s: %s: %s\n", cli_progname, opt.output, strerror(errno));
@@ -909,13 +1041,14 @@ static int run_batch(void)
             cli_usage_error("-o: '%s' is too long", opt.output);
         opt.output = dir_template;
     }
-    if (n > 1 && !strstr(opt.output, "{name}") && !strstr(opt.output, "{n}"))
+    if (n > 1 && !opt.keogram && !strstr(opt.output, "{name}") && !strstr(opt.output, "{n}"))
         cli_usage_error("-o: '%s' needs {name} or {n} for %d inputs", opt.output, n);
     batch b = {.count = n};
     b.jobs = calloc((size_t)n, sizeof *b.jobs);
     for (int i = 0; i < n; i++) {
         b.jobs[i].in = ins[i];
-        b.jobs[i].out = seq_batch_name(opt.output, ins[i], i + 1);
+        b.jobs[i].out = opt.keogram ? xstrdup(opt.output)
+                                    : seq_batch_name(opt.output, ins[i], i + 1);
         if (!b.jobs[i].out) {
             fprintf(stderr, "%s: out of memory\n", cli_progname);
             exit(70);
@@ -923,7 +1056,7 @@ static int run_batch(void)
         if (!strcmp(b.jobs[i].in, "-") || !strcmp(b.jobs[i].out, "-"))
             cli_usage_error("-o: a batch reads and writes files, not '-'");
     }
-    int bad = check_batch_outputs(b.jobs, n);
+    int bad = opt.keogram ? 0 : check_batch_outputs(b.jobs, n);
     if (bad)
         return bad;
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
@@ -943,7 +1076,7 @@ static int run_batch(void)
     for (int i = 0; i < n; i++) {
         job *j = &b.jobs[i];
         if (j->status == WP_OK) {
-            if (opt.verbose)
+            if (opt.verbose && !opt.keogram)
                 fprintf(stderr, "%s: %s -> %s\n", cli_progname, j->report, j->out);
             continue;
         }
@@ -953,9 +1086,14 @@ static int run_batch(void)
     }
     if (failed)
         fprintf(stderr, "%s: %d of %d files failed\n", cli_progname, failed, n);
+    if (opt.keogram) {
+        int k = write_keogram(&b);
+        code = code ? code : k;
+    }
     for (int i = 0; i < n; i++) {
         free(b.jobs[i].in);
         free(b.jobs[i].out);
+        wp_image_destroy(b.jobs[i].column);
     }
     free(b.jobs);
     free(ins);
@@ -1055,8 +1193,28 @@ int main(int argc, char **argv)
 {
     cli_parse(&tool, argc, argv, &O);
     opt.verbose = O.verbose;
-    if (opt.sun_calibrate && (!opt.site_given || !opt.time_pattern || !opt.output))
-        cli_usage_error("--sun-calibrate needs --site, --time-pattern and a batch (-o)");
+    if (opt.sun_calibrate && (!opt.site_given || !opt.output))
+        cli_usage_error("--sun-calibrate needs --site and a batch (-o); frame times come "
+                        "from --time-pattern or EXIF");
+    if (!isnan(sky_altitudes[0]) && opt.sky.cls != &wp_proj_horizon)
+        cli_usage_error("--altitudes is for --to horizon");
+    if ((sky_height > 0 || sky_extent > 0 || sky_mpp > 0) && opt.sky.cls != &wp_proj_cloudplane)
+        cli_usage_error("--cloud-height, --extent and --metres-per-pixel are for --to "
+                        "cloudplane");
+    if (!isnan(sky_altitudes[0]))
+        memcpy(opt.sky.altitudes, sky_altitudes, sizeof sky_altitudes);
+    if (sky_height > 0)
+        opt.sky.cloud_height = sky_height;
+    opt.sky.extent = sky_extent;
+    opt.sky.metres_per_pixel = sky_mpp;
+    if (opt.sky.cls == &wp_proj_cloudplane && O.size_w > 0 && sky_extent > 0 && sky_mpp > 0)
+        cli_usage_error("--size, --extent and --metres-per-pixel: give at most two");
+    if (opt.keogram && !opt.output)
+        cli_usage_error("--to keogram makes one image of a batch: give -o FILE and the "
+                        "frames");
+    if (opt.sky.cls && (O.layout || opt.ground != GROUND_ALPHA))
+        cli_usage_error("--to %s: one plane, no layout and no ground (--out-layout, --ground)",
+                        opt.keogram ? "keogram" : opt.sky.cls->name);
     if (opt.lens_file && opt.calibration[0])
         cli_usage_error("--lens-file and --calibration both give the lens: choose one");
     if (opt.lens_file)

@@ -3,7 +3,8 @@
 # does not cover the sphere, photo.c) and frames out (dome presets, camera
 # paths and motion blur, frames.c). The lens from calibration maps:
 # calib.c; lens files (JSON): lensfile.c; the sun's position: sun.c;
-# the camera calibrated from the sun: suncal.c.
+# the camera calibrated from the sun: suncal.c; the sky batches' outputs
+# (horizon band, cloud plane, keogram) and frame times: sky.c.
 # Public headers: wp_fisheye.h (circles, orientation), wp_frames.h.
 # May use: sampling, proj, core.
 libproj_sources += files(
@@ -12,6 +13,7 @@ libproj_sources += files(
   'lensfile.c',
   'sun.c',
   'suncal.c',
+  'sky.c',
   'photo.c',
   'frames.c',
 )

@@ -4,9 +4,11 @@
  * cover the sphere has directions (see wp_fisheye.h).
  *
  * The EXIF reader walks the JPEG's markers to the first APP1 "Exif"
- * segment and reads tag 0x0112 of its first IFD, in either byte order; it
- * reads at most the file's first 256 KiB and gives 1 for anything it does
- * not understand.
+ * segment (or takes a TIFF file's own header) and reads tag 0x0112 of its
+ * first IFD, and the times (DateTimeOriginal, SubSecTimeOriginal,
+ * OffsetTimeOriginal) of its Exif IFD, in either byte order; it reads at
+ * most the file's first 256 KiB and gives 1 (or no time) for anything it
+ * does not understand.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "wp_fisheye.h"
@@ -68,65 +70,151 @@ static unsigned long rd32(const unsigned char *p, int le)
                     (unsigned long)p[1] << 16 | (unsigned long)p[0] << 24;
 }
 
-static int exif_tiff(const unsigned char *t, size_t len)
+/* The entry of `tag` in the IFD at offset ifd of TIFF block t, or 0. */
+static size_t ifd_entry(const unsigned char *t, size_t len, int le, unsigned long ifd,
+                        unsigned tag)
 {
-    if (len < 8)
-        return 1;
-    int le = t[0] == 'I' && t[1] == 'I';
-    if (!le && !(t[0] == 'M' && t[1] == 'M'))
-        return 1;
-    unsigned long ifd = rd32(t + 4, le);
     if (ifd + 2 > len)
-        return 1;
+        return 0;
     unsigned count = rd16(t + ifd, le);
     for (unsigned i = 0; i < count; i++) {
         size_t e = ifd + 2 + 12 * (size_t)i;
         if (e + 12 > len)
-            return 1;
-        if (rd16(t + e, le) == 0x0112 && rd16(t + e + 2, le) == 3) {
-            unsigned o = rd16(t + e + 8, le);
-            return o >= 1 && o <= 8 ? (int)o : 1;
-        }
+            return 0;
+        if (rd16(t + e, le) == tag)
+            return e;
     }
-    return 1;
+    return 0;
+}
+
+static int exif_tiff(const unsigned char *t, size_t len)
+{
+    if (len < 8)
+        return 1;
+    int le = t[0] == 'I';
+    size_t e = ifd_entry(t, len, le, rd32(t + 4, le), 0x0112);
+    if (!e || rd16(t + e + 2, le) != 3)
+        return 1;
+    unsigned o = rd16(t + e + 8, le);
+    return o >= 1 && o <= 8 ? (int)o : 1;
+}
+
+/* An ASCII entry's text (at most size − 1 characters) into buf. */
+static bool ifd_ascii(const unsigned char *t, size_t len, int le, unsigned long ifd,
+                      unsigned tag, char *buf, size_t size)
+{
+    size_t e = ifd_entry(t, len, le, ifd, tag);
+    if (!e || rd16(t + e + 2, le) != 2)
+        return false;
+    unsigned long n = rd32(t + e + 4, le);
+    size_t at = n <= 4 ? e + 8 : rd32(t + e + 8, le);
+    if (n == 0 || at > len || n > len - at)
+        return false;
+    size_t k = n < size ? n : size - 1;
+    memcpy(buf, t + at, k);
+    buf[k] = 0;
+    return true;
+}
+
+static bool exif_time(const unsigned char *t, size_t len, wp_sun_time *out, bool *zoned)
+{
+    if (len < 8)
+        return false;
+    int le = t[0] == 'I';
+    size_t e = ifd_entry(t, len, le, rd32(t + 4, le), 0x8769); /* the Exif IFD */
+    if (!e)
+        return false;
+    unsigned long exif = rd32(t + e + 8, le);
+    char dt[32], sub[16], off[16];
+    int Y, M, D, h, m, sec, oh, om;
+    char sign, tail;
+    if (!ifd_ascii(t, len, le, exif, 0x9003, dt, sizeof dt) ||
+        sscanf(dt, "%4d:%2d:%2d %2d:%2d:%2d%c", &Y, &M, &D, &h, &m, &sec, &tail) != 6 ||
+        M < 1 || M > 12 || D < 1 || D > 31 || h > 23 || m > 59 || sec > 60)
+        return false;
+    *out = (wp_sun_time){Y, M, D, h, m, sec, 0, 0, 69};
+    if (ifd_ascii(t, len, le, exif, 0x9291, sub, sizeof sub)) {
+        double scale = 0.1;
+        for (const char *p = sub; *p >= '0' && *p <= '9'; p++, scale /= 10)
+            out->second += (*p - '0') * scale;
+    }
+    *zoned = ifd_ascii(t, len, le, exif, 0x9011, off, sizeof off) &&
+             sscanf(off, "%c%2d:%2d", &sign, &oh, &om) == 3 && (sign == '+' || sign == '-');
+    if (*zoned)
+        out->timezone = (sign == '-' ? -1 : 1) * (oh + om / 60.0);
+    return true;
+}
+
+/* The first 256 KiB of a regular file (not a FIFO: its writer is gone once
+ * the image has been read, and opening it again would wait for ever; not a
+ * device, which gives other bytes), or NULL. */
+static unsigned char *head(const char *path, size_t *n)
+{
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    struct stat st;
+    if (fd < 0)
+        return NULL;
+    FILE *f = fstat(fd, &st) == 0 && S_ISREG(st.st_mode) ? fdopen(fd, "rb") : NULL;
+    if (!f) {
+        close(fd);
+        return NULL;
+    }
+    enum { MAX = 256 * 1024 };
+    unsigned char *b = malloc(MAX);
+    *n = b ? fread(b, 1, MAX, f) : 0;
+    fclose(f);
+    return b;
+}
+
+/* The EXIF TIFF block in b: a JPEG's first APP1 "Exif" segment, or a TIFF
+ * file itself. */
+static const unsigned char *tiff_block(const unsigned char *b, size_t n, size_t *len)
+{
+    if (n >= 8 && ((b[0] == 'I' && b[1] == 'I' && b[2] == 42 && b[3] == 0) ||
+                   (b[0] == 'M' && b[1] == 'M' && b[2] == 0 && b[3] == 42))) {
+        *len = n;
+        return b;
+    }
+    if (n < 4 || b[0] != 0xFF || b[1] != 0xD8)
+        return NULL;
+    size_t i = 2;
+    while (i + 4 <= n && b[i] == 0xFF) {
+        unsigned m = b[i + 1];
+        size_t seg = (size_t)b[i + 2] << 8 | b[i + 3];
+        if (m == 0xDA || m == 0xD9 || seg < 2)
+            break;
+        if (m == 0xE1 && i + 4 + seg - 2 <= n && seg >= 8 &&
+            memcmp(b + i + 4, "Exif\0\0", 6) == 0) {
+            const unsigned char *t = b + i + 10;
+            if (t[0] != 'I' && t[0] != 'M')
+                return NULL;
+            *len = seg - 8;
+            return t;
+        }
+        i += 2 + seg;
+    }
+    return NULL;
 }
 
 int wp_exif_orientation(const char *path)
 {
-    /* Only a regular file is read a second time: a FIFO's writer is gone
-     * once the image has been read (opening it again would wait for ever),
-     * and a device gives other bytes. */
-    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-    struct stat st;
-    if (fd < 0)
-        return 1;
-    FILE *f = fstat(fd, &st) == 0 && S_ISREG(st.st_mode) ? fdopen(fd, "rb") : NULL;
-    if (!f) {
-        close(fd);
-        return 1;
-    }
-    enum { MAX = 256 * 1024 };
-    unsigned char *b = malloc(MAX);
-    size_t n = b ? fread(b, 1, MAX, f) : 0;
-    fclose(f);
-    int o = 1;
-    if (n >= 4 && b[0] == 0xFF && b[1] == 0xD8) {
-        size_t i = 2;
-        while (i + 4 <= n && b[i] == 0xFF) {
-            unsigned m = b[i + 1];
-            size_t seg = (size_t)b[i + 2] << 8 | b[i + 3];
-            if (m == 0xDA || m == 0xD9 || seg < 2)
-                break;
-            if (m == 0xE1 && i + 4 + seg - 2 <= n && seg >= 8 &&
-                memcmp(b + i + 4, "Exif\0\0", 6) == 0) {
-                o = exif_tiff(b + i + 10, seg - 8);
-                break;
-            }
-            i += 2 + seg;
-        }
-    }
+    size_t n = 0, len = 0;
+    unsigned char *b = head(path, &n);
+    const unsigned char *t = b ? tiff_block(b, n, &len) : NULL;
+    /* A TIFF's orientation is applied by its reader already. */
+    int o = t && t != b ? exif_tiff(t, len) : 1;
     free(b);
     return o;
+}
+
+bool wp_exif_time(const char *path, wp_sun_time *t, bool *zoned)
+{
+    size_t n = 0, len = 0;
+    unsigned char *b = head(path, &n);
+    const unsigned char *tb = b ? tiff_block(b, n, &len) : NULL;
+    bool ok = tb && exif_time(tb, len, t, zoned);
+    free(b);
+    return ok;
 }
 
 wp_status wp_image_reorient(wp_image *img, int o, wp_error *err)

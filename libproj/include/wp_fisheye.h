@@ -214,6 +214,53 @@ typedef struct wp_sun_obs {
 wp_status wp_sun_calibrate(const wp_sun_obs *obs, int m, int width, int height, int degree,
                            wp_lens *lens, double *residual, wp_error *err);
 
+/* The outputs of sky batches (sky.c): the horizon panorama (wp_proj_horizon,
+ * a latlong band between two altitudes), the cloud plane (wp_proj_cloudplane,
+ * the sky on a horizontal plane `cloud_height` metres up, seen from below:
+ * north up, east left) and the keogram's column (wp_proj_meridian). */
+typedef struct wp_sky_view {
+    const wp_proj_class *cls;
+    double altitudes[2];     /* horizon: lower, upper, degrees (0, 45) */
+    double cloud_height;     /* cloud plane: metres (1000) */
+    double extent;           /* cloud plane: metres across the width; 0: 10 heights */
+    double metres_per_pixel; /* cloud plane: 0: extent / width */
+} wp_sky_view;
+
+void wp_sky_view_init(wp_sky_view *v, const wp_proj_class *cls);
+bool wp_sky_view_is(const wp_proj_class *cls);
+/* Binds *out to v's parameters and size: size_w × size_h when given (> 0;
+ * the horizon: size_w alone is its height, the width keeping pixels
+ * square; the cloud plane: square), else from the cloud plane's extent
+ * and metres per pixel, else keeping the resolution of lens (a fisheye
+ * projection, or NULL) at the horizon. The meridian is one pixel wide.
+ * WP_ERR_USAGE for parameters out of range, naming the option. */
+wp_status wp_sky_view_proj(const wp_sky_view *v, const wp_proj *lens, int size_w, int size_h,
+                           wp_proj *out, wp_error *err);
+/* worldproj:altitudes (horizon: "LOW,HIGH" degrees); worldproj:cloud-height,
+ * worldproj:metres-per-pixel and worldproj:extent ("WIDTH,HEIGHT" metres)
+ * for the cloud plane. */
+wp_status wp_sky_view_tag(const wp_proj *p, wp_meta *meta, wp_error *err);
+
+/* A keogram: n columns (renders of wp_proj_meridian, of one height and
+ * channel count) side by side in the order of their times (UTC seconds;
+ * equal times keep their order). order_out (n ints, may be NULL) gets the
+ * column index at each position. Its metadata label the time axis:
+ * worldproj:keogram-start, -end (ISO 8601 UTC) and -ticks ("X=TIME,..."
+ * for up to five columns, X the column's centre in pixels). */
+wp_status wp_keogram_assemble(wp_image **out, wp_image *const columns[], const double times[],
+                              int n, int *order_out, wp_error *err);
+
+/* Seconds since 1970-01-01 UTC of t (its timezone applied); and a UTC
+ * time as ISO 8601 ("2026-06-21T04:30:05Z", milliseconds when not whole). */
+double wp_sun_time_unix(const wp_sun_time *t);
+void wp_time_iso(double unix_seconds, char *buf, size_t size);
+
+/* A photograph's time from its EXIF DateTimeOriginal, with
+ * SubSecTimeOriginal's fraction and OffsetTimeOriginal's zone (JPEG or
+ * TIFF files): true when it has one; *zoned says whether the offset was
+ * there (without it the time is the camera clock's, taken as UTC). */
+bool wp_exif_time(const char *path, wp_sun_time *t, bool *zoned);
+
 /* Adds an alpha channel to img in place (when it has none): 1 where p (of
  * img's size) has a direction at the pixel's centre, 0 elsewhere, with the
  * colour there set to 0 (colour is premultiplied), so that what is

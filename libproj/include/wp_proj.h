@@ -152,6 +152,10 @@ extern const wp_proj_class wp_proj_octahedral;     /* proj_octahedral.c */
 extern const wp_proj_class wp_proj_sphstereo;      /* proj_sphstereo.c: v360's sg */
 extern const wp_proj_class wp_proj_cylindrical;    /* proj_cylindrical.c */
 extern const wp_proj_class wp_proj_barrel;         /* proj_barrel.c: Facebook's */
+/* Sky cameras' outputs (each file says its parameters). */
+extern const wp_proj_class wp_proj_horizon;    /* proj_horizon.c: a band of altitudes */
+extern const wp_proj_class wp_proj_cloudplane; /* proj_cloudplane.c: metres on a cloud layer */
+extern const wp_proj_class wp_proj_meridian;   /* proj_meridian.c: a keogram's column */
 
 const wp_proj_class *wp_proj_find(const char *name);
 /* NULL-terminated list of every class, for help texts and tests. */

@@ -38,5 +38,8 @@ libproj_sources += files(
   'proj_sphstereo.c',
   'proj_cylindrical.c',
   'proj_barrel.c',
+  'proj_horizon.c',
+  'proj_cloudplane.c',
+  'proj_meridian.c',
   'layout.c',
 )

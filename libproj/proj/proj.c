@@ -17,6 +17,7 @@ static const wp_proj_class *const all[] = {
     &wp_proj_eac, &wp_proj_dfisheye, &wp_proj_hequirect, &wp_proj_dualparaboloid,
     &wp_proj_mercator, &wp_proj_sinusoidal, &wp_proj_hammer,
     &wp_proj_octahedral, &wp_proj_sphstereo, &wp_proj_cylindrical, &wp_proj_barrel,
+    &wp_proj_horizon, &wp_proj_cloudplane, &wp_proj_meridian,
     NULL,
 };
 
