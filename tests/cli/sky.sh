@@ -54,6 +54,27 @@ if command -v exiftool >/dev/null 2>&1; then
     check "keogram by name: b's frame first" sh -c 'wpcheck info keo3.exr | grep -q "keogram-start=2026-06-21T04:00:00Z" && x=$(wpcheck pixel keo3.exr 0 64) y=$(wpcheck pixel keo3.exr 1 64) && echo $x $y | awk "{exit !(\$6 > 2.9 * \$2)}"'
     check "a frame without a time" oiiotool sky.exr -d float -o notime.tif
     expect_status 65 "keogram with a frame without time" fisheye2halfcube --to keogram --center 64,64 --radius 64 -o keo4.exr notime.tif
+    # The sun self-calibration from EXIF times: a day of envgen skies
+    # (equidistant, 384 px, north up) with the sun at SPA's positions for
+    # Brétigny on 2025-07-06, named without times, each carrying its time
+    # in EXIF as the local clock (UTC+02:00) with OffsetTimeOriginal.
+    mkdir -p sunx
+    i=0
+    for h in 06 07 08 10 12 14 16 17 18; do
+        i=$((i + 1))
+        read -r z a <<EOF_SUN
+$(wpcheck sun 20250706${h}0000 48.600518 2.346795)
+EOF_SUN
+        el=$(awk "BEGIN{print 90 - $z}")
+        local_h=$(printf %02d $((10#$h + 2)))
+        envgen --projection equidistant --size 384 --sun "$a,$el" --sun-radius 1.5 sky sun_t.exr &&
+            oiiotool sun_t.exr --eraseattrib "worldproj:.*" -d float -o sunx/frame$i.tif &&
+            exiftool -q -overwrite_original -DateTimeOriginal="2025:07:06 $local_h:00:00" \
+                -OffsetTimeOriginal="+02:00" sunx/frame$i.tif || fail "sun frame $h"
+    done
+    check "--sun-calibrate from EXIF times" sh -c "fisheye2halfcube --sun-calibrate --site 48.600518,2.346795 -o sunxout/ sunx 2> sunx.txt || { cat sunx.txt; false; }"
+    check "…9 frames, each residual under 0.1°" sh -c 'test "$(grep -c "residual" sunx.txt)" = 9 && sed -n "s/.*residual \([0-9.]*\)°.*/\1/p" sunx.txt | awk "\$1 >= 0.1 {bad = 1} END {exit bad}" || { cat sunx.txt; false; }'
+    check "…the camera: north 0, centre (192, 192)" sh -c 'sed -n "s/.*camera from 9 suns: centre (\([0-9.]*\), \([0-9.]*\)), north \([0-9.]*\)°.*/\1 \2 \3/p" sunx.txt | awk "{n = \$3 > 180 ? \$3 - 360 : \$3; exit !(\$1 > 191.5 && \$1 < 192.5 && \$2 > 191.5 && \$2 < 192.5 && n > -0.2 && n < 0.2)}" || { cat sunx.txt; false; }'
     expect_status 64 "keogram without -o" fisheye2halfcube --to keogram --center 64,64 --radius 64 a.tif keo5.exr
 else
     echo "SKIP: exiftool not installed (Debian: libimage-exiftool-perl): keogram checks"
