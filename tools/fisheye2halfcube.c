@@ -373,42 +373,34 @@ static wp_status convert(const char *in, const char *outp, int threads, bool pro
         goto done;
 
     /* A fisheye made by a worldproj tool says which lens it is, and its
-     * circle is the default one. */
+     * geometry (circle, field, north, tilt: cube2omnimax's dome masters)
+     * is the default; options given win. */
     const wp_proj_class *lcls = opt.lens;
-    const char *mp = wp_meta_get(&img->meta, "worldproj:projection");
-    const wp_proj_class *mc = mp ? wp_proj_find(mp) : NULL;
-    bool tagged = mc && wp_fisheye_is(mc);
-    if (tagged && !opt.lens_given)
-        lcls = mc;
+    wp_lens tl;
+    bool tagged = wp_lens_from_meta(&img->meta, img->width, img->height, &tl);
+    bool own = tagged && !opt.lens_given; /* the file's lens is the one used */
+    if (own)
+        lcls = tl.cls;
     wp_fisheye f = opt.f;
+    double tilt[2] = {opt.tilt[0], opt.tilt[1]};
     wp_circle found = {.rms = -1};
     if (tagged && f.ncoef == 0) {
-        /* Its geometry as the tool that made it wrote it (cube2omnimax:
-         * circle, field, north), else the default circle. */
-        double c[3];
-        char tail;
-        const char *v = wp_meta_get(&img->meta, "worldproj:circle");
-        bool circle = !opt.lens_given && v &&
-                      sscanf(v, "%lf,%lf,%lf%c", &c[0], &c[1], &c[2], &tail) == 3 &&
-                      c[2] > 0;
-        if ((v = wp_meta_get(&img->meta, "worldproj:north")) && !opt.lens_given &&
-            !opt.north_given)
-            f.north = atof(v);
-        if ((v = wp_meta_get(&img->meta, "worldproj:fov")) && !opt.lens_given &&
-            !opt.fov_given && atof(v) >= 1 && atof(v) <= 360)
-            f.fov = atof(v);
+        if (own && !opt.north_given)
+            f.north = tl.f.north;
+        if (own && !opt.fov_given)
+            f.fov = tl.f.fov;
         if (!opt.center_given)
-            f.cx = circle ? c[0] : 0.5 * img->width, f.cy = circle ? c[1] : 0.5 * img->height;
+            f.cx = own ? tl.f.cx : 0.5 * img->width, f.cy = own ? tl.f.cy : 0.5 * img->height;
         if (!(f.radius > 0))
-            f.radius = circle ? c[2] : 0.5 * (img->width < img->height ? img->width : img->height);
-        /* A calibrated lens comes whole, coefficients included. */
-        wp_lens tl;
-        wp_error terr;
-        if (!opt.lens_given && (v = wp_meta_get(&img->meta, "worldproj:lens-file")) &&
-            wp_lens_parse(&tl, v, name, &terr) == WP_OK && tl.cls == lcls && tl.f.ncoef > 0) {
+            f.radius = own && tl.center ? tl.f.radius
+                                        : 0.5 * (img->width < img->height ? img->width
+                                                                          : img->height);
+        if (own && tl.f.ncoef > 0) {
             f.ncoef = tl.f.ncoef;
             memcpy(f.coef, tl.f.coef, sizeof f.coef);
         }
+        if (own && !O.rotated)
+            memcpy(tilt, tl.tilt, sizeof tilt);
     } else if (f.ncoef == 0 && !(f.radius > 0 && opt.center_given)) {
         if ((s = wp_fisheye_find_circle(img, &found, err)) != WP_OK)
             goto done;
@@ -468,6 +460,8 @@ static wp_status convert(const char *in, const char *outp, int threads, bool pro
     wp_proj dst;
     wp_resample_options ro;
     cli_resample_options(&O, &ro);
+    if (!O.rotated && (tilt[0] != 0 || tilt[1] != 0))
+        wp_rotation_from_ypr(ro.rotation, 0, tilt[0], tilt[1]);
     ro.threads = threads;
     if (!progress)
         ro.progress = NULL;
@@ -493,7 +487,7 @@ static wp_status convert(const char *in, const char *outp, int threads, bool pro
     char fov[32], lensjson[WP_META_VALUE_SIZE];
     snprintf(fov, sizeof fov, "%g", f.fov);
     wp_lens used = {.cls = lcls, .f = f, .center = true};
-    memcpy(used.tilt, opt.tilt, sizeof used.tilt);
+    memcpy(used.tilt, tilt, sizeof used.tilt);
     wp_lens_format(&used, NULL, 9, lensjson, sizeof lensjson);
     for (int i = 0; i < nout && s == WP_OK; i++)
         if ((s = wp_meta_set(&outputs[i]->meta, "worldproj:lens", lcls->name, err)) ==

@@ -411,3 +411,38 @@ wp_status wp_lens_write(const wp_lens *l, const wp_calib_error *fit, const char 
     }
     return WP_OK;
 }
+
+bool wp_lens_from_meta(const wp_meta *m, int width, int height, wp_lens *l)
+{
+    wp_lens_init(l);
+    const char *v = wp_meta_get(m, "worldproj:projection");
+    const wp_proj_class *c = v ? wp_proj_find(v) : NULL;
+    if (!c || !wp_fisheye_is(c))
+        return false;
+    l->cls = c;
+    double k[3];
+    char tail;
+    v = wp_meta_get(m, "worldproj:circle");
+    l->center = v && sscanf(v, "%lf,%lf,%lf%c", &k[0], &k[1], &k[2], &tail) == 3 && k[2] > 0;
+    l->f.cx = l->center ? k[0] : 0.5 * width;
+    l->f.cy = l->center ? k[1] : 0.5 * height;
+    l->f.radius = l->center ? k[2] : 0.5 * (width < height ? width : height);
+    if ((v = wp_meta_get(m, "worldproj:north")))
+        l->f.north = atof(v);
+    if ((v = wp_meta_get(m, "worldproj:fov")) && atof(v) >= 1 && atof(v) <= 360)
+        l->f.fov = atof(v);
+    /* A calibrated lens comes whole, coefficients and tilt included. */
+    wp_lens t;
+    wp_error err;
+    bool whole = (v = wp_meta_get(m, "worldproj:lens-file")) &&
+                 wp_lens_parse(&t, v, "worldproj:lens-file", &err) == WP_OK && t.cls == c;
+    if (whole && t.f.ncoef > 0) {
+        l->f.ncoef = t.f.ncoef;
+        memcpy(l->f.coef, t.f.coef, sizeof l->f.coef);
+    }
+    if (whole)
+        memcpy(l->tilt, t.tilt, sizeof l->tilt);
+    if ((v = wp_meta_get(m, "worldproj:tilt")) && fabs(atof(v)) <= 180)
+        l->tilt[0] = atof(v);
+    return true;
+}

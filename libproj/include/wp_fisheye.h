@@ -166,6 +166,14 @@ wp_status wp_lens_read(wp_lens *l, const char *path, wp_error *err);
  * length it needs). */
 size_t wp_lens_format(const wp_lens *l, const wp_calib_error *fit, int digits, char *buf,
                       size_t size);
+/* The lens of a fisheye a worldproj tool made (cube2omnimax's dome
+ * masters, envgen's fisheyes): false unless worldproj:projection names a
+ * lens. Fills the class, the circle (worldproj:circle, l->center true;
+ * else the image's centre and half its shorter side), north, field, the
+ * coefficients of a worldproj:lens-file of the same model, and the tilt
+ * (worldproj:tilt, a dome's lean toward its front, else the lens file's):
+ * the pitch and roll that --rotate 0,PITCH,ROLL gives on reading. */
+bool wp_lens_from_meta(const wp_meta *m, int width, int height, wp_lens *l);
 /* Writes l (and fit) to path, atomically, with 17 digits. */
 wp_status wp_lens_write(const wp_lens *l, const wp_calib_error *fit, const char *path,
                         wp_error *err);

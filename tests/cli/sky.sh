@@ -31,6 +31,18 @@ check "cloud plane: extent and scale set the size" sh -c 'fisheye2halfcube --to 
 expect_status 64 "size, extent and scale together" fisheye2halfcube --to cloudplane --size 10 --extent 8000 --metres-per-pixel 100 fe.exr x.exr
 expect_status 64 "cloud height without --to cloudplane" fisheye2halfcube --cloud-height 100 fe.exr x.exr
 
+# Dome masters carry their geometry, tilt included: a tilted dome of the
+# direction-encoded world reads back with no options (no --north 180, no
+# --rotate) into a panorama that holds its directions.
+check "envgen directions cube" envgen --size 64 directions world.exr
+check "tilted dome master" cube2omnimax --tilt 30 --size 256 world.exr dome30.exr
+check "dome master: tilt tagged" sh -c 'wpcheck info dome30.exr | grep -q "meta worldproj:tilt=30"'
+check "tilted dome back to a panorama" fisheye2halfcube --to latlong --size 128 dome30.exr pano30.exr
+check "…holds its directions, tilt undone" wpcheck directions pano30.exr 0.5
+check "…and its lens-file keeps the tilt" sh -c 'wpcheck info pano30.exr | grep -q "\"tilt\": \[30, 0\]"'
+check "an upright dome back to a panorama" sh -c 'cube2omnimax --size 256 world.exr dome0.exr && fisheye2halfcube --to latlong --size 128 dome0.exr pano0.exr && wpcheck directions pano0.exr 0.5'
+check "--rotate given wins over the file's tilt" sh -c 'fisheye2halfcube --to latlong --size 128 --rotate 0,0,0 dome30.exr p.exr && ! wpcheck directions p.exr 5'
+
 # Keogram: three frames of one sky, each brighter than the last by its
 # name (a, b, c), their EXIF times out of that order (b first, then c,
 # then a, with c's time given in +02:00 and a sub-second), so the columns
