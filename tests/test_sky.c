@@ -231,8 +231,35 @@ static void times(void)
     CHECK(!strcmp(iso, "1969-12-31T23:59:59.750Z"), "before 1970: %s", iso);
 }
 
+/* Times in names (--time-pattern), and the batch's median circle. */
+static void names_and_circles(void)
+{
+    wp_sun_time t;
+    CHECK(wp_time_from_name("dir_20990101/image_20250706152130.jpg", "image_%Y%m%d%H%M%S", &t) &&
+              t.year == 2025 && t.month == 7 && t.day == 6 && t.hour == 15 && t.minute == 21 &&
+              t.second == 30,
+          "a skycam name: %d-%d-%d %d:%d:%g", t.year, t.month, t.day, t.hour, t.minute, t.second);
+    CHECK(wp_time_from_name("sky_x_2026_0621.png", "%Y_%m%d", &t) && t.year == 2026 &&
+              t.month == 6 && t.day == 21 && t.hour == 0,
+          "matched where it fits, later in the name");
+    CHECK(!wp_time_from_name("sky.png", "sky_%Y", &t), "no match");
+    CHECK(!wp_time_from_name("sky_2026.png", "sky_%j", &t), "an unknown field");
+    wp_circle c[5] = {{100, 50, 80, 0, 1, 1}, {101, 51, 81, 0, 1, 1}, {99, 80, 60, 0, 1, 1},
+                      {100.5, 50.5, 80.5, 0, 1, 1}, {300, 49, 79, 0, 1, 1}};
+    wp_circle m;
+    wp_circle_median(c, 5, &m);
+    CHECK(m.cx == 100.5 && m.cy == 50.5 && m.radius == 80,
+          "median of five: (%g, %g) %g", m.cx, m.cy, m.radius);
+    wp_circle_median(c, 4, &m);
+    CHECK(m.cx == 100.25 && m.cy == 50.75 && m.radius == 80.25, "median of four");
+    CHECK(wp_circle_distance(&c[2], &m) > wp_circle_tolerance(&m) &&
+              wp_circle_distance(&c[3], &m) <= wp_circle_tolerance(&m),
+          "the misled frame is off the batch's circle, the others on it");
+}
+
 int main(void)
 {
+    names_and_circles();
     geometry();
     keogram();
     times();

@@ -317,40 +317,9 @@ static const cli_tool tool = {
 
 static cli_opts O;
 static const wp_color *colour_cfg;
+static const float black[3] = {0, 0, 0};
 
 /* ---- one file ---- */
-
-static wp_status composite_ground(wp_image *const out[], wp_image *const mir[],
-                                  int count)
-{
-    for (int i = 0; i < count; i++) {
-        wp_image *a = out[i], *m = mir[i];
-        int al = a->alpha, c = a->channels;
-        if (al < 0)
-            continue;
-        for (int y = 0; y < a->height; y++)
-            for (int x = 0; x < a->width; x++) {
-                float *p = wp_image_pixel(a, x, y);
-                const float *q = wp_image_pixel(m, x, y);
-                /* The mirrored render sees below the horizon what the
-                 * photograph saw above it; its alpha is the ground's share
-                 * of the pixel, limited to what the photograph left. */
-                float am = q[al], w = fminf(am, 1 - p[al]);
-                if (!(w > 0) || !(am > 0))
-                    continue;
-                for (int k = 0; k < c; k++) {
-                    if (k == al)
-                        continue;
-                    float g = opt.ground == GROUND_MIRROR ? q[k] / am
-                              : opt.ground == GROUND_COLOUR && k < 3 ? opt.colour[k]
-                                                                   : 0.0f;
-                    p[k] += w * g;
-                }
-                p[al] += w;
-            }
-    }
-    return WP_OK;
-}
 
 /* One photograph into outp, or (keep not NULL: a keogram's column) into
  * *keep. */
@@ -479,7 +448,10 @@ static wp_status convert(const char *in, const char *outp, int threads, bool pro
             ro.rotation[k][1] = -ro.rotation[k][1];
         ro.progress = NULL;
         if ((s = wp_envmap_render(src, &dst, L, img, &ro, mirrored, &nmir, err)) != WP_OK ||
-            (s = composite_ground(outputs, mirrored, nout)) != WP_OK)
+            (s = wp_ground_composite(outputs, mirrored, nout,
+                                     opt.ground == GROUND_MIRROR ? NULL
+                                     : opt.ground == GROUND_COLOUR ? opt.colour
+                                                                   : black, err)) != WP_OK)
             goto done;
     }
     if (progress)
@@ -695,12 +667,6 @@ static void run_workers(batch *b, int workers)
     free(tid);
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 /* One fixed camera: every frame's own circle, and the median of those
  * found (centre and radius each) becomes the batch's, so a frame whose
  * sun, cloud or darkness hides its rim still gets the camera's circle.
@@ -714,37 +680,26 @@ static void batch_circle(batch *b, int workers)
     run_workers(b, workers);
     b->find = false;
     int n = b->count, k = 0;
-    double *v = malloc(sizeof *v * 3 * (size_t)n);
     for (int i = 0; i < n; i++) {
-        if (b->jobs[i].tagged) {
-            free(v);
+        if (b->jobs[i].tagged)
             return;
-        }
         if (b->jobs[i].status == WP_OK)
             k++;
     }
-    if (k == 0) {
-        free(v);
+    if (k == 0)
         return;
-    }
-    double med[3];
-    for (int c = 0; c < 3; c++) {
-        int m = 0;
-        for (int i = 0; i < n; i++)
-            if (b->jobs[i].status == WP_OK) {
-                const wp_circle *q = &b->jobs[i].circle;
-                v[m++] = c == 0 ? q->cx : c == 1 ? q->cy : q->radius;
-            }
-        qsort(v, (size_t)m, sizeof *v, cmp_double);
-        med[c] = m % 2 ? v[m / 2] : 0.5 * (v[m / 2 - 1] + v[m / 2]);
-    }
-    free(v);
-    double tol = fmax(2, 0.005 * med[2]);
+    wp_circle *own = malloc(sizeof *own * (size_t)n), med;
+    int m = 0;
+    for (int i = 0; i < n; i++)
+        if (b->jobs[i].status == WP_OK)
+            own[m++] = b->jobs[i].circle;
+    wp_circle_median(own, m, &med);
+    free(own);
     for (int i = 0; i < n; i++) {
         const job *j = &b->jobs[i];
         const wp_circle *q = &j->circle;
-        double d = fmax(hypot(q->cx - med[0], q->cy - med[1]), fabs(q->radius - med[2]));
-        if (j->status == WP_OK && d > tol)
+        double d = wp_circle_distance(q, &med);
+        if (j->status == WP_OK && d > wp_circle_tolerance(&med))
             fprintf(stderr,
                     "%s: %s: warning: its own image circle, centre (%.2f, %.2f) radius "
                     "%.2f, is %.1f px from the batch's; the batch's is used\n",
@@ -753,14 +708,14 @@ static void batch_circle(batch *b, int workers)
             fprintf(stderr, "%s: %s: %s (the batch's circle is used)\n", cli_progname,
                     j->in, j->err.msg);
     }
-    opt.f.cx = med[0], opt.f.cy = med[1], opt.f.radius = med[2];
+    opt.f.cx = med.cx, opt.f.cy = med.cy, opt.f.radius = med.radius;
     opt.center_given = true;
     opt.batch_frames = k;
     if (opt.verbose)
         fprintf(stderr,
                 "%s: the batch's image circle, median of %d of %d frames: centre (%.2f, "
                 "%.2f) radius %.2f px\n",
-                cli_progname, k, n, med[0], med[1], med[2]);
+                cli_progname, k, n, med.cx, med.cy, med.radius);
 }
 
 /* Makes the directories a batch output's name needs (as mkdir -p), so
@@ -826,46 +781,12 @@ static int check_batch_outputs(job *jobs, int n)
     return 0;
 }
 
-/* A UTC time from a file name by the pattern: %Y (4 digits), %m %d %H %M
- * %S (2 each) among literal characters, at the first place it matches. */
-static bool name_time(const char *path, const char *pat, wp_sun_time *t)
-{
-    const char *base = strrchr(path, '/') ? strrchr(path, '/') + 1 : path;
-    for (const char *start = base; *start; start++) {
-        int v[6] = {0, 1, 1, 0, 0, 0};
-        const char *p = pat, *q = start;
-        bool ok = true;
-        for (; *p && ok; p++) {
-            if (*p != '%') {
-                ok = *q++ == *p;
-                continue;
-            }
-            const char *f = strchr("YmdHMS", *++p);
-            if (!*p || !f) {
-                ok = false;
-                break;
-            }
-            int digits = *p == 'Y' ? 4 : 2, x = 0;
-            for (int k = 0; k < digits && ok; k++, q++) {
-                ok = *q >= '0' && *q <= '9';
-                x = 10 * x + (*q - '0');
-            }
-            v[f - "YmdHMS"] = x;
-        }
-        if (ok) {
-            *t = (wp_sun_time){v[0], v[1], v[2], v[3], v[4], v[5], 0, 0, 69};
-            return true;
-        }
-    }
-    return false;
-}
-
 /* A frame's UTC time: from its name by --time-pattern, else from its
  * EXIF DateTimeOriginal (with its offset and fraction when given). */
 static bool frame_time(const char *path, wp_sun_time *t)
 {
     if (opt.time_pattern)
-        return name_time(path, opt.time_pattern, t);
+        return wp_time_from_name(path, opt.time_pattern, t);
     bool zoned;
     if (!wp_exif_time(path, t, &zoned))
         return false;

@@ -555,3 +555,40 @@ done:
     free(q);
     return s;
 }
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median_of(double *v, int n)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+void wp_circle_median(const wp_circle *c, int n, wp_circle *out)
+{
+    *out = (wp_circle){0, 0, 0, 0, 1, 1};
+    double *v = n > 0 ? malloc(sizeof *v * (size_t)n) : NULL;
+    if (!v)
+        return;
+    for (int k = 0; k < 3; k++) {
+        for (int i = 0; i < n; i++)
+            v[i] = k == 0 ? c[i].cx : k == 1 ? c[i].cy : c[i].radius;
+        double m = median_of(v, n);
+        *(k == 0 ? &out->cx : k == 1 ? &out->cy : &out->radius) = m;
+    }
+    free(v);
+}
+
+double wp_circle_distance(const wp_circle *a, const wp_circle *b)
+{
+    return fmax(hypot(a->cx - b->cx, a->cy - b->cy), fabs(a->radius - b->radius));
+}
+
+double wp_circle_tolerance(const wp_circle *c)
+{
+    return fmax(2, 0.005 * c->radius);
+}

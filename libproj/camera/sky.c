@@ -240,3 +240,67 @@ wp_status wp_keogram_assemble(wp_image **out, wp_image *const columns[], const d
     }
     return s;
 }
+
+bool wp_time_from_name(const char *path, const char *pat, wp_sun_time *t)
+{
+    const char *base = strrchr(path, '/') ? strrchr(path, '/') + 1 : path;
+    for (const char *start = base; *start; start++) {
+        int v[6] = {0, 1, 1, 0, 0, 0};
+        const char *p = pat, *q = start;
+        bool ok = true;
+        for (; *p && ok; p++) {
+            if (*p != '%') {
+                ok = *q++ == *p;
+                continue;
+            }
+            const char *f = p[1] ? strchr("YmdHMS", p[1]) : NULL;
+            if (!f)
+                return false;
+            p++;
+            int digits = *p == 'Y' ? 4 : 2, x = 0;
+            for (int k = 0; k < digits && ok; k++, q++) {
+                ok = *q >= '0' && *q <= '9';
+                x = 10 * x + (*q - '0');
+            }
+            v[f - "YmdHMS"] = x;
+        }
+        if (ok) {
+            *t = (wp_sun_time){v[0], v[1], v[2], v[3], v[4], v[5], 0, 0, 69};
+            return true;
+        }
+    }
+    return false;
+}
+
+wp_status wp_ground_composite(wp_image *const out[], wp_image *const mirrored[], int count,
+                              const float colour[3], wp_error *err)
+{
+    for (int i = 0; i < count; i++) {
+        wp_image *a = out[i], *m = mirrored[i];
+        int al = a->alpha, c = a->channels;
+        if (al < 0)
+            continue;
+        if (m->width != a->width || m->height != a->height || m->channels != c)
+            return wp_error_set(err, WP_ERR_INTERNAL, "the mirrored render is not the "
+                                "output's size");
+        for (int y = 0; y < a->height; y++)
+            for (int x = 0; x < a->width; x++) {
+                float *p = wp_image_pixel(a, x, y);
+                const float *q = wp_image_pixel(m, x, y);
+                /* The mirrored render sees below the horizon what the
+                 * photograph saw above it; its alpha is the ground's share
+                 * of the pixel, limited to what the photograph left. */
+                float am = q[al], w = fminf(am, 1 - p[al]);
+                if (!(w > 0) || !(am > 0))
+                    continue;
+                for (int k = 0; k < c; k++) {
+                    if (k == al)
+                        continue;
+                    float g = !colour ? q[k] / am : k < 3 ? colour[k] : 0.0f;
+                    p[k] += w * g;
+                }
+                p[al] += w;
+            }
+    }
+    return WP_OK;
+}

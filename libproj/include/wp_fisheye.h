@@ -109,6 +109,17 @@ typedef struct wp_circle {
  * so and names --center and --radius. */
 wp_status wp_fisheye_find_circle(const wp_image *img, wp_circle *c, wp_error *err);
 
+/* One fixed camera's circle from its frames' own (a batch): the median of
+ * the n circles' centres and radii, each taken alone, so that frames whose
+ * sun, cloud or darkness misled their fit do not move it (rms 0,
+ * coverage and confidence 1; all zero for n = 0). A frame's own circle is
+ * off it when wp_circle_distance (the larger of the centres' distance and
+ * the radii's difference, px) exceeds wp_circle_tolerance (2 px, or 0.5 %
+ * of the radius). */
+void wp_circle_median(const wp_circle *c, int n, wp_circle *out);
+double wp_circle_distance(const wp_circle *a, const wp_circle *b);
+double wp_circle_tolerance(const wp_circle *c);
+
 /* Calibration maps (calib.c): per pixel, the zenith angle and the azimuth
  * (from north, through east) in degrees of what it sees, in the first
  * channel of two images of the photograph's size; a pixel is not
@@ -261,6 +272,12 @@ wp_status wp_keogram_assemble(wp_image **out, wp_image *const columns[], const d
 /* Seconds since 1970-01-01 UTC of t (its timezone applied); and a UTC
  * time as ISO 8601 ("2026-06-21T04:30:05Z", milliseconds when not whole). */
 double wp_sun_time_unix(const wp_sun_time *t);
+/* A UTC time from a file's name (its directories left out) by a pattern:
+ * %Y (4 digits), %m %d %H %M %S (2 each) among literal characters, at the
+ * first place in the name where it matches (the fields it lacks: January
+ * 1st, 00:00:00). False when it matches nowhere or the pattern has
+ * another % field. */
+bool wp_time_from_name(const char *path, const char *pattern, wp_sun_time *t);
 void wp_time_iso(double unix_seconds, char *buf, size_t size);
 
 /* A photograph's time from its EXIF DateTimeOriginal, with
@@ -268,6 +285,15 @@ void wp_time_iso(double unix_seconds, char *buf, size_t size);
  * TIFF files): true when it has one; *zoned says whether the offset was
  * there (without it the time is the camera clock's, taken as UTC). */
 bool wp_exif_time(const char *path, wp_sun_time *t, bool *zoned);
+
+/* The ground of a cube or panorama made from a sky photograph: out[i]
+ * (premultiplied, with alpha 0 where the photograph saw nothing) gains,
+ * where its alpha leaves room, the render mirrored[i] of the same output
+ * with the photograph reflected in the horizon (its alpha the ground's
+ * share of each pixel): the reflection's colour (colour NULL) or the
+ * linear colour given (black: 0, 0, 0). */
+wp_status wp_ground_composite(wp_image *const out[], wp_image *const mirrored[], int count,
+                              const float colour[3], wp_error *err);
 
 /* Adds an alpha channel to img in place (when it has none): 1 where p (of
  * img's size) has a direction at the pixel's centre, 0 elsewhere, with the
