@@ -304,3 +304,22 @@ wp_status wp_ground_composite(wp_image *const out[], wp_image *const mirrored[],
     }
     return WP_OK;
 }
+
+void wp_sky_view_from_meta(const wp_meta *m, const wp_proj_class *cls,
+                           double param[WP_PROJ_MAX_PARAMS])
+{
+    const char *v;
+    double a, b;
+    char tail;
+    if (cls == &wp_proj_horizon && (v = wp_meta_get(m, "worldproj:altitudes")) &&
+        sscanf(v, "%lf,%lf%c", &a, &b, &tail) == 2 && a >= -90 && b <= 90 && a < b) {
+        param[0] = a, param[1] = b, param[2] = 1;
+    } else if (cls == &wp_proj_cloudplane) {
+        if ((v = wp_meta_get(m, "worldproj:cloud-height")) && sscanf(v, "%lf%c", &a, &tail) == 1 &&
+            a > 0 && isfinite(a))
+            param[0] = a;
+        if ((v = wp_meta_get(m, "worldproj:metres-per-pixel")) &&
+            sscanf(v, "%lf%c", &b, &tail) == 1 && b > 0 && isfinite(b))
+            param[1] = b;
+    }
+}

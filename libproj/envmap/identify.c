@@ -38,6 +38,7 @@
  * same seams paired the wrong way round.
  */
 #include "wp_envmap.h"
+#include "wp_fisheye.h"
 #include "proj/layout.h"
 
 #include <math.h>
@@ -537,6 +538,8 @@ static wp_status named(const wp_image *img, const char *projection,
     snprintf(id->why, sizeof id->why, "%s", projection ? "named by the caller"
              : wp ? "the worldproj:projection attribute" : "the envmap attribute");
     if (id->kind.cls->planes != 6) {
+        /* A sky view's band or scale, as its maker tagged it. */
+        wp_sky_view_from_meta(&img->meta, id->kind.cls, id->kind.param);
         *done = true;
         return WP_OK;
     }

@@ -260,6 +260,12 @@ wp_status wp_sky_view_proj(const wp_sky_view *v, const wp_proj *lens, int size_w
  * for the cloud plane. */
 wp_status wp_sky_view_tag(const wp_proj *p, wp_meta *meta, wp_error *err);
 
+/* The parameters a horizon band or cloud plane file's metadata give
+ * (wp_sky_view_tag's), into param (a wp_proj's or wp_envmap_kind's); the
+ * others' untouched, as are those the metadata lack or give out of range. */
+void wp_sky_view_from_meta(const wp_meta *m, const wp_proj_class *cls,
+                           double param[WP_PROJ_MAX_PARAMS]);
+
 /* A keogram: n columns (renders of wp_proj_meridian, of one height and
  * channel count) side by side in the order of their times (UTC seconds;
  * equal times keep their order). order_out (n ints, may be NULL) gets the

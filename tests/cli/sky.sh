@@ -31,6 +31,11 @@ check "cloud plane: extent and scale set the size" sh -c 'fisheye2halfcube --to 
 expect_status 64 "size, extent and scale together" fisheye2halfcube --to cloudplane --size 10 --extent 8000 --metres-per-pixel 100 fe.exr x.exr
 expect_status 64 "cloud height without --to cloudplane" fisheye2halfcube --cloud-height 100 fe.exr x.exr
 
+# Read back by the other tools from their metadata alone: the band's
+# altitudes and the plane's scale are the file's, not the defaults.
+check "horizon read back" sh -c 'envconvert --to latlong --size 128 hz.exr hz_pano.exr && wpcheck directions hz_pano.exr 0.5'
+check "cloud plane read back" sh -c 'fisheye2halfcube --to cloudplane --cloud-height 500 --extent 3000 --size 64 fe.exr cp3.exr && envconvert --to latlong --size 128 cp3.exr cp_pano.exr && WPCHECK_SKIP_BELOW=20 wpcheck directions cp_pano.exr 0.5'
+
 # Dome masters carry their geometry, tilt included: a tilted dome of the
 # direction-encoded world reads back with no options (no --north 180, no
 # --rotate) into a panorama that holds its directions.
