@@ -77,6 +77,8 @@ static double judge(const wp_source *src, const wp_proj *out, expected_fn want, 
             (*count)++;
         }
     wp_image_destroy(img);
+    printf("%s %d×%d: worst %.4f° over %d px\n", out->cls->name, out->width, out->height, worst,
+           *count);
     return worst;
 }
 
@@ -113,9 +115,10 @@ static void geometry(void)
     wp_error err;
     wp_source *src = sky_frame(&lens);
     int n;
-    /* One frame pixel is 0.35°; bilinear reads a smooth field to a small
-     * fraction of that. */
-    const double tol = 0.05;
+    /* One frame pixel is 0.35°; bilinear reads the smooth field to
+     * 0.0003° (the chord's sag between texels): a position off by a
+     * hundredth of a texel would show. */
+    const double tol = 0.003;
 
     wp_sky_view v;
     wp_sky_view_init(&v, &wp_proj_horizon);
