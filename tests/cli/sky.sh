@@ -65,6 +65,11 @@ if command -v exiftool >/dev/null 2>&1; then
     check "keogram: the time axis" sh -c 'wpcheck info keo.exr | grep -q "meta worldproj:keogram-ticks=0.5=2026-06-21T04:30:00Z,1.5=2026-06-21T04:31:00.250Z,2.5=2026-06-21T04:32:00Z"'
     check "keogram: columns in time order (b, c, a)" sh -c 'b=$(wpcheck pixel keo.exr 0 64) c=$(wpcheck pixel keo.exr 1 64) a=$(wpcheck pixel keo.exr 2 64); echo $b $c $a | awk "{exit !(\$2 > 0 && \$6 > 1.9 * \$2 && \$6 < 2.1 * \$2 && \$10 > 2.9 * \$2 && \$10 < 3.1 * \$2)}"'
     check "keogram: --verbose names each column" sh -c 'fisheye2halfcube --to keogram --center 64,64 --radius 64 --verbose -o keo2.exr a.tif b.tif c.tif 2>&1 | grep -q "keogram column 1: 2026-06-21T04:31:00.250Z (c.tif)"'
+    # JPEG's EXIF (an APP1 segment) as well as TIFF's.
+    check "JPEG frames with EXIF times" sh -c 'oiiotool sky.exr -o j1.jpg && oiiotool sky.exr --mulc 2,2,2,1 -o j2.jpg &&
+        exiftool -q -overwrite_original -DateTimeOriginal="2026:06:21 05:00:00" j1.jpg &&
+        exiftool -q -overwrite_original -DateTimeOriginal="2026:06:21 04:59:59" -SubSecTimeOriginal=5 j2.jpg'
+    check "keogram of JPEGs by their EXIF times" sh -c 'fisheye2halfcube --to keogram --center 64,64 --radius 64 -o keoj.exr j1.jpg j2.jpg && wpcheck info keoj.exr | grep -q "keogram-ticks=0.5=2026-06-21T04:59:59.500Z,1.5=2026-06-21T05:00:00Z"'
     # By name instead: a pattern wins over EXIF.
     check "names with times" sh -c 'cp a.tif s_20260621_0500.tif && cp b.tif s_20260621_0400.tif'
     check "keogram from --time-pattern" fisheye2halfcube --to keogram --center 64,64 --radius 64 --time-pattern s_%Y%m%d_%H%M -o keo3.exr s_20260621_0500.tif s_20260621_0400.tif
