@@ -26,6 +26,7 @@ unit_tests = {
   'ktx' : files('test_ktx.c'),
   'brdf' : files('test_brdf.c'),
   'stream' : files('test_stream.c'),
+  'sky' : files('test_sky.c'),
 }
 
 # test_png calls OpenImageIO's PNG plugin in-process, whose leak is
@@ -95,6 +96,7 @@ cli_tests += ['ident']
 cli_tests += ['untrusted']
 cli_tests += ['envconvert']
 cli_tests += ['meta']
+cli_tests += ['sky']
 cli_tests += ['v360opts']
 foreach name : cli_tests
   test('cli-' + name, find_program('bash'), args : [files('cli' / name + '.sh')],

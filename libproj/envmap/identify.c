@@ -646,6 +646,8 @@ static wp_status named(const wp_image *img, const char *projection,
              : wp ? "the worldproj:projection attribute" : env ? "the envmap attribute"
              : "GPano's ProjectionType equirectangular (XMP)");
     if (id->kind.cls->planes != 6) {
+        /* A sky view's band or scale, as its maker tagged it. */
+        wp_sky_view_from_meta(&img->meta, id->kind.cls, id->kind.param);
         *done = true;
         if (!projection)
             params_from_meta(img, &id->kind);

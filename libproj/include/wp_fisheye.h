@@ -109,6 +109,17 @@ typedef struct wp_circle {
  * so and names --center and --radius. */
 wp_status wp_fisheye_find_circle(const wp_image *img, wp_circle *c, wp_error *err);
 
+/* One fixed camera's circle from its frames' own (a batch): the median of
+ * the n circles' centres and radii, each taken alone, so that frames whose
+ * sun, cloud or darkness misled their fit do not move it (rms 0,
+ * coverage and confidence 1; all zero for n = 0). A frame's own circle is
+ * off it when wp_circle_distance (the larger of the centres' distance and
+ * the radii's difference, px) exceeds wp_circle_tolerance (2 px, or 0.5 %
+ * of the radius). */
+void wp_circle_median(const wp_circle *c, int n, wp_circle *out);
+double wp_circle_distance(const wp_circle *a, const wp_circle *b);
+double wp_circle_tolerance(const wp_circle *c);
+
 /* Calibration maps (calib.c): per pixel, the zenith angle and the azimuth
  * (from north, through east) in degrees of what it sees, in the first
  * channel of two images of the photograph's size; a pixel is not
@@ -166,6 +177,14 @@ wp_status wp_lens_read(wp_lens *l, const char *path, wp_error *err);
  * length it needs). */
 size_t wp_lens_format(const wp_lens *l, const wp_calib_error *fit, int digits, char *buf,
                       size_t size);
+/* The lens of a fisheye a worldproj tool made (cube2omnimax's dome
+ * masters, envgen's fisheyes): false unless worldproj:projection names a
+ * lens. Fills the class, the circle (worldproj:circle, l->center true;
+ * else the image's centre and half its shorter side), north, field, the
+ * coefficients of a worldproj:lens-file of the same model, and the tilt
+ * (worldproj:tilt, a dome's lean toward its front, else the lens file's):
+ * the pitch and roll that --rotate 0,PITCH,ROLL gives on reading. */
+bool wp_lens_from_meta(const wp_meta *m, int width, int height, wp_lens *l);
 /* Writes l (and fit) to path, atomically, with 17 digits. */
 wp_status wp_lens_write(const wp_lens *l, const wp_calib_error *fit, const char *path,
                         wp_error *err);
@@ -213,6 +232,74 @@ typedef struct wp_sun_obs {
  * residual[i] (when not NULL) frame i's error in degrees. */
 wp_status wp_sun_calibrate(const wp_sun_obs *obs, int m, int width, int height, int degree,
                            wp_lens *lens, double *residual, wp_error *err);
+
+/* The outputs of sky batches (sky.c): the horizon panorama (wp_proj_horizon,
+ * a latlong band between two altitudes), the cloud plane (wp_proj_cloudplane,
+ * the sky on a horizontal plane `cloud_height` metres up, seen from below:
+ * north up, east left) and the keogram's column (wp_proj_meridian). */
+typedef struct wp_sky_view {
+    const wp_proj_class *cls;
+    double altitudes[2];     /* horizon: lower, upper, degrees (0, 45) */
+    double cloud_height;     /* cloud plane: metres (1000) */
+    double extent;           /* cloud plane: metres across the width; 0: 10 heights */
+    double metres_per_pixel; /* cloud plane: 0: extent / width */
+} wp_sky_view;
+
+void wp_sky_view_init(wp_sky_view *v, const wp_proj_class *cls);
+bool wp_sky_view_is(const wp_proj_class *cls);
+/* Binds *out to v's parameters and size: size_w × size_h when given (> 0;
+ * the horizon: size_w alone is its height, the width keeping pixels
+ * square; the cloud plane: square), else from the cloud plane's extent
+ * and metres per pixel, else keeping the resolution of lens (a fisheye
+ * projection, or NULL) at the horizon. The meridian is one pixel wide.
+ * WP_ERR_USAGE for parameters out of range, naming the option. */
+wp_status wp_sky_view_proj(const wp_sky_view *v, const wp_proj *lens, int size_w, int size_h,
+                           wp_proj *out, wp_error *err);
+/* worldproj:altitudes (horizon: "LOW,HIGH" degrees); worldproj:cloud-height,
+ * worldproj:metres-per-pixel and worldproj:extent ("WIDTH,HEIGHT" metres)
+ * for the cloud plane. */
+wp_status wp_sky_view_tag(const wp_proj *p, wp_meta *meta, wp_error *err);
+
+/* The parameters a horizon band or cloud plane file's metadata give
+ * (wp_sky_view_tag's), into param (a wp_proj's or wp_envmap_kind's); the
+ * others' untouched, as are those the metadata lack or give out of range. */
+void wp_sky_view_from_meta(const wp_meta *m, const wp_proj_class *cls,
+                           double param[WP_PROJ_MAX_PARAMS]);
+
+/* A keogram: n columns (renders of wp_proj_meridian, of one height and
+ * channel count) side by side in the order of their times (UTC seconds;
+ * equal times keep their order). order_out (n ints, may be NULL) gets the
+ * column index at each position. Its metadata label the time axis:
+ * worldproj:keogram-start, -end (ISO 8601 UTC) and -ticks ("X=TIME,..."
+ * for up to five columns, X the column's centre in pixels). */
+wp_status wp_keogram_assemble(wp_image **out, wp_image *const columns[], const double times[],
+                              int n, int *order_out, wp_error *err);
+
+/* Seconds since 1970-01-01 UTC of t (its timezone applied); and a UTC
+ * time as ISO 8601 ("2026-06-21T04:30:05Z", milliseconds when not whole). */
+double wp_sun_time_unix(const wp_sun_time *t);
+/* A UTC time from a file's name (its directories left out) by a pattern:
+ * %Y (4 digits), %m %d %H %M %S (2 each) among literal characters, at the
+ * first place in the name where it matches (the fields it lacks: January
+ * 1st, 00:00:00). False when it matches nowhere or the pattern has
+ * another % field. */
+bool wp_time_from_name(const char *path, const char *pattern, wp_sun_time *t);
+void wp_time_iso(double unix_seconds, char *buf, size_t size);
+
+/* A photograph's time from its EXIF DateTimeOriginal, with
+ * SubSecTimeOriginal's fraction and OffsetTimeOriginal's zone (JPEG or
+ * TIFF files): true when it has one; *zoned says whether the offset was
+ * there (without it the time is the camera clock's, taken as UTC). */
+bool wp_exif_time(const char *path, wp_sun_time *t, bool *zoned);
+
+/* The ground of a cube or panorama made from a sky photograph: out[i]
+ * (premultiplied, with alpha 0 where the photograph saw nothing) gains,
+ * where its alpha leaves room, the render mirrored[i] of the same output
+ * with the photograph reflected in the horizon (its alpha the ground's
+ * share of each pixel): the reflection's colour (colour NULL) or the
+ * linear colour given (black: 0, 0, 0). */
+wp_status wp_ground_composite(wp_image *const out[], wp_image *const mirrored[], int count,
+                              const float colour[3], wp_error *err);
 
 /* Adds an alpha channel to img in place (when it has none): 1 where p (of
  * img's size) has a direction at the pixel's centre, 0 elsewhere, with the
