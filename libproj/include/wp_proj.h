@@ -152,6 +152,17 @@ extern const wp_proj_class wp_proj_octahedral;     /* proj_octahedral.c */
 extern const wp_proj_class wp_proj_sphstereo;      /* proj_sphstereo.c: v360's sg */
 extern const wp_proj_class wp_proj_cylindrical;    /* proj_cylindrical.c */
 extern const wp_proj_class wp_proj_barrel;         /* proj_barrel.c: Facebook's */
+extern const wp_proj_class wp_proj_pannini;        /* proj_pannini.c */
+extern const wp_proj_class wp_proj_cylindricalea;  /* proj_cylindricalea.c */
+extern const wp_proj_class wp_proj_tetrahedron;    /* proj_tetrahedron.c */
+extern const wp_proj_class wp_proj_tsp;            /* proj_tsp.c: truncated square pyramid */
+extern const wp_proj_class wp_proj_barrelsplit;    /* proj_barrelsplit.c: Facebook's */
+extern const wp_proj_class wp_proj_perspective;    /* proj_perspective.c: v360's, not flat */
+/* v360's fisheye framings: looking at the front, the field filling the
+ * frame (proj_fisheye_v360.c; param[0], param[1]: h_fov, v_fov). */
+extern const wp_proj_class wp_proj_fisheye_v360;
+extern const wp_proj_class wp_proj_equisolid_v360;
+extern const wp_proj_class wp_proj_orthographic_v360;
 
 const wp_proj_class *wp_proj_find(const char *name);
 /* NULL-terminated list of every class, for help texts and tests. */

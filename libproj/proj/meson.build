@@ -38,5 +38,12 @@ libproj_sources += files(
   'proj_sphstereo.c',
   'proj_cylindrical.c',
   'proj_barrel.c',
+  'proj_pannini.c',
+  'proj_cylindricalea.c',
+  'proj_tetrahedron.c',
+  'proj_tsp.c',
+  'proj_barrelsplit.c',
+  'proj_perspective.c',
+  'proj_fisheye_v360.c',
   'layout.c',
 )

@@ -17,6 +17,9 @@ static const wp_proj_class *const all[] = {
     &wp_proj_eac, &wp_proj_dfisheye, &wp_proj_hequirect, &wp_proj_dualparaboloid,
     &wp_proj_mercator, &wp_proj_sinusoidal, &wp_proj_hammer,
     &wp_proj_octahedral, &wp_proj_sphstereo, &wp_proj_cylindrical, &wp_proj_barrel,
+    &wp_proj_pannini, &wp_proj_cylindricalea, &wp_proj_tetrahedron, &wp_proj_tsp,
+    &wp_proj_barrelsplit, &wp_proj_perspective,
+    &wp_proj_fisheye_v360, &wp_proj_equisolid_v360, &wp_proj_orthographic_v360,
     NULL,
 };
 
