@@ -18,7 +18,8 @@
  * tolerances are those plus rounding: 0.7 pixels. Pixels within 1.5
  * pixels of where P has no direction (a disc's rim, a half map's edge)
  * are not judged: v360 and we round the rim differently. Prints the table
- * of worst errors (WP_PROJ_FFMPEG_VERBOSE=1: each new worst pixel too). Prints SKIP and exits 77 without ffmpeg's v360.
+ * of worst errors (WP_PROJ_FFMPEG_VERBOSE=1: each new worst pixel too;
+ * WP_PROJ_FFMPEG_ONLY=NAME: that projection only). Prints SKIP and exits 77 without ffmpeg's v360.
  */
 #include <stdio.h>
 #include <string.h>
@@ -104,6 +105,9 @@ typedef struct pair {
      * centre to its rim. */
     double read_tol;
     double param[WP_PROJ_MAX_PARAMS];
+    /* v360 only writes P (its perspective), or crashes reading it with
+     * these parameters (5.1's pannini input with h_fov=1 is a segfault). */
+    bool write_only;
 } pair;
 
 static void init(wp_proj *p, const pair *c, int w, int h)
@@ -252,21 +256,41 @@ int main(void)
         return 1;
     }
     static const pair pairs[] = {
-        {"eac", "eac", 384, 256, "", "", AREA, 0, {0}},
-        {"hequirect", "hequirect", 256, 256, "", "", AREA, 0, {0}},
-        {"dfisheye", "dfisheye", 512, 256, ":ih_fov=180:iv_fov=180", "", AREA, 1.05, {[3] = 180, [10] = 180}},
-        {"mercator", "mercator", 256, 256, "", "", EDGES, 0, {0}},
-        {"sinusoidal", "sinusoidal", 512, 256, "", "", EDGES, 0, {0}},
-        {"hammer", "hammer", 512, 256, "", "", SHIFT, 0, {0}},
-        {"sphstereo", "sg", 256, 256, ":ih_fov=300:iv_fov=300", ":h_fov=300:v_fov=300", EDGES, 0, {300}},
-        {"barrel", "barrel", 640, 256, "", "", SHIFT, 0, {0}},
-        {"cylindrical", "cylindrical", 512, 256, ":ih_fov=360:iv_fov=90", ":h_fov=360:v_fov=90", EDGES, 0, {0}},
+        {"eac", "eac", 384, 256, "", "", AREA, 0, {0}, false},
+        {"hequirect", "hequirect", 256, 256, "", "", AREA, 0, {0}, false},
+        {"dfisheye", "dfisheye", 512, 256, ":ih_fov=180:iv_fov=180", "", AREA, 1.05, {[3] = 180, [10] = 180}, false},
+        {"mercator", "mercator", 256, 256, "", "", EDGES, 0, {0}, false},
+        {"sinusoidal", "sinusoidal", 512, 256, "", "", EDGES, 0, {0}, false},
+        {"hammer", "hammer", 512, 256, "", "", SHIFT, 0, {0}, false},
+        {"sphstereo", "sg", 256, 256, ":ih_fov=300:iv_fov=300", ":h_fov=300:v_fov=300", EDGES, 0, {300}, false},
+        {"barrel", "barrel", 640, 256, "", "", SHIFT, 0, {0}, false},
+        {"cylindrical", "cylindrical", 512, 256, ":ih_fov=360:iv_fov=90", ":h_fov=360:v_fov=90", EDGES, 0, {0}, false},
+        {"pannini", "pannini", 256, 256, "", "", EDGES, 0, {0}, false},
+        {"pannini", "pannini", 256, 256, "", ":h_fov=1", EDGES, 0, {1}, true},
+        {"cylindricalea", "cylindricalea", 512, 256, "", "", EDGES, 0, {0}, false},
+        {"cylindricalea", "cylindricalea", 512, 256, ":ih_fov=270:iv_fov=120", ":h_fov=270:v_fov=120", EDGES, 0, {270, 120}, false},
+        {"tetrahedron", "tetrahedron", 512, 256, "", "", SHIFT, 0, {0}, false},
+        {"tsp", "tsp", 512, 256, "", "", SHIFT, 0, {0}, false},
+        {"barrelsplit", "barrelsplit", 384, 256, "", "", SHIFT, 0, {0}, false},
+        {"fisheye-v360", "fisheye", 256, 256, "", "", EDGES, 0, {0}, false},
+        {"fisheye-v360", "fisheye", 384, 256, ":ih_fov=200:iv_fov=150", ":h_fov=200:v_fov=150", EDGES, 0, {200, 150}, false},
+        {"equisolid-v360", "equisolid", 256, 256, "", "", EDGES, 0, {0}, false},
+        {"orthographic-v360", "og", 256, 256, "", "", EDGES, 0, {0}, false},
+        {"perspective", "perspective", 256, 256, "", "", AREA, 0, {0}, true},
+        {"perspective", "perspective", 256, 256, "", ":v_fov=1", AREA, 0, {1}, true},
     };
     printf("| projection | v360 | e → P (v360 writes) | P → e (v360 reads) |\n");
     printf("|---|---|---|---|\n");
+    const char *only = getenv("WP_PROJ_FFMPEG_ONLY");
     for (size_t i = 0; i < sizeof pairs / sizeof pairs[0]; i++) {
-        double a = to_p(&pairs[i]), b = from_p(&pairs[i]);
-        printf("| %s | %s | %.3f px | %.3f px |\n", pairs[i].ours, pairs[i].v360, a, b);
+        if (only && strcmp(only, pairs[i].ours) != 0)
+            continue;
+        double a = to_p(&pairs[i]), b = pairs[i].write_only ? 0 : from_p(&pairs[i]);
+        char bs[32] = "(v360 cannot)";
+        if (!pairs[i].write_only)
+            snprintf(bs, sizeof bs, "%.3f px", b);
+        printf("| %s | %s%s | %.3f px | %s |\n", pairs[i].ours, pairs[i].v360,
+               pairs[i].out_opts, a, bs);
         CHECK(a <= TOL_PX, "%s: v360's %s is off ours by %.3f pixels", pairs[i].ours,
               pairs[i].v360, a);
         double tol = pairs[i].read_tol > 0 ? pairs[i].read_tol : TOL_PX;

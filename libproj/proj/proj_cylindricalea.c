@@ -4,12 +4,14 @@
  * field of view, the sine of latitude linear down the height over the
  * vertical one, the front (+Z) at the centre, +X to the left.
  *
- *     x = W/2 · (1 − lon/(h/2)),  y = H/2 · (1 − sin lat / sin(v/2))
+ *     x = W/2 · (1 − lon/(h/2)),  y = H/2 · (1 − sin lat / (v/180°))
  *
  * param[0] the horizontal field of view in degrees (≤ 0: 360), param[1]
- * the vertical one (≤ 0: 180). With both defaults it is the whole-sphere
- * map of proj_equalarea.c (tests check they agree); the fields make the
- * crops v360 writes. Outside the fields there is no position.
+ * v360's v_fov in degrees (≤ 0: 180), which v360 takes as the sine of the
+ * top row's latitude times 180° (so 120 reaches 41.8°, not 60°), and so
+ * do we. With both defaults it is the whole-sphere map of
+ * proj_equalarea.c; the fields make the crops v360 writes. Outside them
+ * there is no position.
  */
 #include "proj/lonlat.h"
 #include "wp_proj.h"
@@ -27,7 +29,7 @@ static void fields(const wp_proj *p, double *half_lon, double *sin_lat)
     double h = p->param[0] > 0 ? fmin(p->param[0], 360) : 360;
     double v = p->param[1] > 0 ? fmin(p->param[1], 180) : 180;
     *half_lon = h * M_PI / 360;
-    *sin_lat = sin(v * M_PI / 360);
+    *sin_lat = v / 180;
 }
 
 static bool to_ll(const wp_proj *p, double x, double y, double *lon, double *lat)

@@ -14,7 +14,9 @@
  *     x = W/2 · (1 − X/kx),  y = H/2 · (1 − Y/ky)
  *
  * with kx = ky = 1, or, when param[1] gives a horizontal field of view f
- * in degrees, kx = S(f/2)·sin(f/2) and ky = kx·H/W (square pixels). param[0] is d (≥ 0).
+ * in degrees, kx = S(f/2)·sin(f/2) and ky = kx·H/W (square pixels).
+ * param[0] is d (≤ 0: v360's default, 360, nearly the orthographic
+ * cylinder; a tiny positive d is the rectilinear view).
  * Only the front hemisphere has positions, as in v360. The inverse is
  * the quadratic in cos lon of the paper; the Jacobians come from lonlat.c.
  */
@@ -31,7 +33,7 @@ static void default_size(int size, int *w, int *h)
 
 static double dist(const wp_proj *p)
 {
-    return p->param[0] > 0 ? p->param[0] : 0;
+    return p->param[0] > 0 ? p->param[0] : 360;
 }
 
 /* The frame's half extents in the plane (X, Y). */
@@ -90,10 +92,10 @@ static const wp__lonlat law = {to_ll, from_ll, jac};
 
 const wp_proj_class wp_proj_pannini = {
     .name = "pannini",
-    .description = "Pannini view along +Z (v360's pannini; --pannini D, 0: rectilinear)",
+    .description = "Pannini view along +Z (v360's pannini; --pannini D, default 360)",
     .planes = 1,
     .border = WP_BORDER_CLAMP,
-    .solid_angle = 4 * M_PI / 6, /* d = 0: the square 90° view */
+    .solid_angle = 4.238029996504009, /* the default d = 360: lon to ±85.9°, tan lat ≤ 1/S */
     .default_size = default_size,
     .to_dir = wp__lonlat_to_dir,
     .from_dir = wp__lonlat_from_dir,
