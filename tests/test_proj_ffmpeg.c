@@ -276,6 +276,9 @@ int main(void)
         {"fisheye-v360", "fisheye", 384, 256, ":ih_fov=200:iv_fov=150", ":h_fov=200:v_fov=150", EDGES, 0, {200, 150}, false},
         {"equisolid-v360", "equisolid", 256, 256, "", "", EDGES, 0, {0}, false},
         {"orthographic-v360", "og", 256, 256, "", "", EDGES, 0, {0}, false},
+        {"mirrorball", "ball", 256, 256, "", "", EDGES, 0, {0}, false},
+        {"persp", "flat", 256, 256, ":ih_fov=90:iv_fov=90", ":h_fov=90:v_fov=90", EDGES, 0, {90}, false},
+        {"octahedron-v360", "octahedron", 256, 256, "", "", EDGES, 0, {0}, false},
         {"perspective", "perspective", 256, 256, "", "", AREA, 0, {0}, true},
         {"perspective", "perspective", 256, 256, "", ":v_fov=1", AREA, 0, {1}, true},
     };

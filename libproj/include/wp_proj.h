@@ -163,6 +163,8 @@ extern const wp_proj_class wp_proj_perspective;    /* proj_perspective.c: v360's
 extern const wp_proj_class wp_proj_fisheye_v360;
 extern const wp_proj_class wp_proj_equisolid_v360;
 extern const wp_proj_class wp_proj_orthographic_v360;
+/* v360's octahedron: the octahedral map, front at the centre. */
+extern const wp_proj_class wp_proj_octahedron_v360; /* proj_octahedron_v360.c */
 
 const wp_proj_class *wp_proj_find(const char *name);
 /* NULL-terminated list of every class, for help texts and tests. */

@@ -45,5 +45,6 @@ libproj_sources += files(
   'proj_barrelsplit.c',
   'proj_perspective.c',
   'proj_fisheye_v360.c',
+  'proj_octahedron_v360.c',
   'layout.c',
 )

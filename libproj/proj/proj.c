@@ -20,6 +20,7 @@ static const wp_proj_class *const all[] = {
     &wp_proj_pannini, &wp_proj_cylindricalea, &wp_proj_tetrahedron, &wp_proj_tsp,
     &wp_proj_barrelsplit, &wp_proj_perspective,
     &wp_proj_fisheye_v360, &wp_proj_equisolid_v360, &wp_proj_orthographic_v360,
+    &wp_proj_octahedron_v360,
     NULL,
 };
 
