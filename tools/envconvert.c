@@ -18,7 +18,8 @@ enum {
     OPT_OUT_STEREO,
     OPT_IN_FOV,
     OPT_OUT_FOV,
-    OPT_BLEND
+    OPT_BLEND,
+    OPT_PANNINI
 };
 
 static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_FROM, OPT_TO, OPT_IN_LAYOUT,
@@ -47,9 +48,13 @@ static const cli_option own[] = {
      "(default: the input's)"},
     {OPT_IN_FOV, "in-fov", 0, "DEG",
      "field of view of the input's lens (fisheye, each of a dual fisheye's "
-     "lenses; default 180, 190 for dfisheye), perspective view (default 90), "
-     "or across a sg (180) or cylindrical (360) map"},
+     "lenses; default 180, 190 for dfisheye), perspective or pannini view "
+     "(default 90; pannini: v360's frame), or across a sg (180), cylindrical or "
+     "cylindricalea (360) map"},
     {OPT_OUT_FOV, "out-fov", 0, "DEG", "field of view of the output's, as --in-fov"},
+    {OPT_PANNINI, "pannini", 0, "D",
+     "the Pannini distance of a pannini input or output (v360's h_fov for it; "
+     "0: rectilinear, 1: cylindrical stereographic; default 360)"},
     {OPT_BLEND, "blend", 0, "DEG",
      "a dual fisheye input's lenses are blended over the last DEG degrees of "
      "each field (default: the whole overlap; 0: an equal mean)"},
@@ -58,10 +63,10 @@ static const cli_option own[] = {
 
 typedef struct ctx {
     const char *from, *to, *in_stereo, *out_stereo;
-    double in_fov, out_fov, blend;
+    double in_fov, out_fov, blend, pannini;
 } ctx;
 
-static ctx context = {.blend = -1};
+static ctx context = {.blend = -1, .pannini = -1};
 
 static double parse_fov(const char *name, const char *v)
 {
@@ -92,6 +97,13 @@ static bool handle(void *user, int id, const char *v)
     case OPT_OUT_STEREO: c->out_stereo = v; return true;
     case OPT_IN_FOV: c->in_fov = parse_fov("in-fov", v); return true;
     case OPT_OUT_FOV: c->out_fov = parse_fov("out-fov", v); return true;
+    case OPT_PANNINI: {
+        char *end;
+        c->pannini = strtod(v, &end);
+        if (end == v || *end || !(c->pannini >= 0 && c->pannini <= 1e6))
+            cli_usage_error("--pannini: '%s' is not a distance (0 or more)", v);
+        return true;
+    }
     case OPT_BLEND:
         c->blend = v[0] == '0' && !v[1] ? 0 : parse_fov("blend", v);
         return true;
@@ -116,7 +128,8 @@ static const cli_tool tool = {
                "px nx py ny pz nz (the faces layout). Names: every projection's\n"
                "own (latlong, cube, eac, dfisheye, hequirect, ...), cube:LAYOUT,\n"
                "and FFmpeg v360's (e, equirect, c3x2, c6x1, c1x6, he, flat, sg, ball,\n"
-               "og, fisheye).\n",
+               "fisheye, og, equisolid, octahedron, pannini, perspective, tetrahedron,\n"
+               "tsp, barrelsplit, cylindricalea: each as v360 frames it).\n",
     .shared = shared,
     .own = own,
     .positional = 2,
@@ -150,6 +163,12 @@ int main(int argc, char **argv)
         wp_envmap_kind_find(c->from, &in, &in_has_layout, &err);
     if (c->out_fov > 0 && wp_envmap_set_fov(&out, c->out_fov, &err) != WP_OK)
         cli_usage_error("--out-fov: %s", err.msg);
+    /* d = 0 is stored as a tiny distance: 0 means the default. */
+    double pannini = c->pannini > 0 ? c->pannini : 1e-9;
+    if (c->pannini >= 0 && out.cls != &wp_proj_pannini && (!c->from || in.cls != &wp_proj_pannini))
+        cli_usage_error("--pannini: neither --from nor --to is pannini");
+    if (c->pannini >= 0 && out.cls == &wp_proj_pannini)
+        out.param[0] = pannini;
     wp_layout custom;
     const wp_layout *L = cli_out_layout(&o, &custom);
     if (!L)
@@ -190,6 +209,8 @@ int main(int argc, char **argv)
                                &kind, &err) != WP_OK ||
             (c->in_fov > 0 && wp_envmap_set_fov(&kind, c->in_fov, &err) != WP_OK))
             cli_fail((wp_error_prefix(&err, in_name), &err));
+        if (c->pannini >= 0 && kind.cls == &wp_proj_pannini)
+            kind.param[0] = pannini;
         /* A dual fisheye's lenses are blended where both see, not cut: it
          * is rendered from the image itself (blend.c), the others from a
          * source. */

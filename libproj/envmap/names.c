@@ -5,7 +5,9 @@
  * cube layout to its name with "cube:" before it; beyond that one table
  * maps FFmpeg v360's names, so that an ffmpeg user's vocabulary works:
  * e, equirect → latlong, c3x2 → the cube in v360's 3x2 layout, flat →
- * the perspective camera, ball → the mirror ball, and so on. A stereo
+ * the perspective camera, ball → the mirror ball, fisheye → v360's
+ * front-facing lens, and so on (v360's perspective, pannini, tsp, ...
+ * are class names). A stereo
  * image holds two eyes of the same projection, left eye first: on top
  * (tb) or on the left (sbs), as v360 and YouTube store them; splitting
  * and joining copy pixels, nothing is resampled.
@@ -24,9 +26,12 @@ static const struct {
     {"c1x6", "cube", "1x6"},         {"hequirect", "hequirect", NULL},
     {"he", "hequirect", NULL},       {"flat", "persp", NULL},
     {"rectilinear", "persp", NULL},  {"gnomonic", "persp", NULL},
-    {"perspective", "persp", NULL},  {"ball", "mirrorball", NULL},
-    {"og", "orthographic", NULL},    {"fisheye", "equidistant", NULL},
-    {"sg", "sphstereo", NULL},       {"fb", "barrel", NULL},
+    {"ball", "mirrorball", NULL},    {"sg", "sphstereo", NULL},
+    {"fb", "barrel", NULL},
+    /* v360's lenses look at the front and fill the frame; ours (the class
+     * names equidistant, orthographic, ...) look at the zenith. */
+    {"fisheye", "fisheye-v360", NULL}, {"og", "orthographic-v360", NULL},
+    {"equisolid", "equisolid-v360", NULL}, {"octahedron", "octahedron-v360", NULL},
 };
 
 wp_status wp_envmap_kind_find(const char *name, wp_envmap_kind *kind, bool *has_layout,
@@ -131,13 +136,19 @@ wp_status wp_envmap_set_fov(wp_envmap_kind *kind, double fov, wp_error *err)
         kind->param[WP_FISHEYE_FOV] = fov;
     else if (c == &wp_proj_dfisheye || c == &wp_proj_dualparaboloid)
         kind->param[3] = kind->param[10] = fov; /* each lens's (proj_dfisheye.c) */
-    else if (c == &wp_proj_sphstereo || c == &wp_proj_cylindrical)
+    else if (c == &wp_proj_sphstereo || c == &wp_proj_cylindrical ||
+             c == &wp_proj_cylindricalea)
         kind->param[0] = fov; /* across the frame */
+    else if (c == &wp_proj_fisheye_v360 || c == &wp_proj_equisolid_v360 ||
+             c == &wp_proj_orthographic_v360)
+        kind->param[0] = kind->param[1] = fov; /* v360's h_fov and v_fov */
+    else if (c == &wp_proj_pannini && fov < 180)
+        kind->param[1] = fov;
     else if (c == &wp_proj_persp && fov < 180)
         kind->param[0] = fov;
-    else if (c == &wp_proj_persp)
+    else if (c == &wp_proj_persp || c == &wp_proj_pannini)
         return wp_error_set(err, WP_ERR_USAGE,
-                            "a perspective view's field of view is under 180°, not %g°", fov);
+                            "a %s view's field of view is under 180°, not %g°", c->name, fov);
     else
         return wp_error_set(err, WP_ERR_USAGE, "a %s map has no field of view to set",
                             c->name);
