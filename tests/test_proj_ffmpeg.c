@@ -256,6 +256,7 @@ int main(void)
         return 1;
     }
     static const pair pairs[] = {
+        {"latlong", "e", 512, 256, "", "", EDGES, 0, {0}, false},
         {"eac", "eac", 384, 256, "", "", AREA, 0, {0}, false},
         {"hequirect", "hequirect", 256, 256, "", "", AREA, 0, {0}, false},
         {"dfisheye", "dfisheye", 512, 256, ":ih_fov=180:iv_fov=180", "", AREA, 1.05, {[3] = 180, [10] = 180}, false},
