@@ -247,6 +247,43 @@ static void conventions(void)
     CHECK(!wp_proj_to_dir(&p, 0, 0.2, 0.2, d, NULL), "angular: corner outside the disc");
 }
 
+/* v360's cylindricalea at its default fields is Hall's map (equalarea);
+ * its octahedron is the octahedral map turned to face the front; a
+ * Pannini view with d → 0 is the pinhole camera's square 90° view. */
+static void v360_relatives(void)
+{
+    static const struct {
+        const wp_proj_class *a, *b;
+        double pa;
+    } pairs[] = {
+        {&wp_proj_cylindricalea, &wp_proj_equalarea, 0},
+        {&wp_proj_pannini, &wp_proj_persp, 1e-12},
+    };
+    for (size_t k = 0; k < sizeof pairs / sizeof pairs[0]; k++) {
+        wp_proj a, b;
+        wp_error err;
+        wp_proj_init(&a, pairs[k].a, 64, pairs[k].a == &wp_proj_pannini ? 64 : 32, &err);
+        wp_proj_init(&b, pairs[k].b, a.width, a.height, &err);
+        a.param[0] = pairs[k].pa;
+        double worst = 0;
+        for (int y = 0; y < a.height; y++)
+            for (int x = 0; x < a.width; x++) {
+                double da[3], db[3];
+                CHECK(wp_proj_to_dir(&a, 0, x + 0.5, y + 0.5, da, NULL) &&
+                          wp_proj_to_dir(&b, 0, x + 0.5, y + 0.5, db, NULL),
+                      "%s at (%d, %d)", pairs[k].a->name, x, y);
+                for (int c = 0; c < 3; c++)
+                    worst = fmax(worst, fabs(da[c] - db[c]));
+            }
+        CHECK(worst < 1e-9, "%s differs from %s by %g", pairs[k].a->name, pairs[k].b->name,
+              worst);
+    }
+    /* The octahedron's centre is the front, its top +Y, its left +X. */
+    expect_dir(&wp_proj_octahedron_v360, 8, 8, 0, 4, 4, 0, 0, 1, "centre");
+    expect_dir(&wp_proj_octahedron_v360, 8, 8, 0, 4, 0, 0, 1, 0, "top");
+    expect_dir(&wp_proj_octahedron_v360, 8, 8, 0, 0, 4, 1, 0, 0, "left");
+}
+
 static void rotations(void)
 {
     double R[3][3];
@@ -379,6 +416,7 @@ int main(void)
     }
     CHECK(wp_proj_find("nonesuch") == NULL, "unknown projection");
     conventions();
+    v360_relatives();
     rotations();
     return check_finish("proj");
 }
