@@ -83,6 +83,11 @@ expect_status 64 "unknown projection" envconvert --to nonesuch d.exr out.exr
 expect_status 64 "unknown v360 layout" envconvert --to cube:nonesuch d.exr out.exr
 expect_status 64 "stereo out of a mono input" envconvert --out-stereo tb --to e d.exr out.exr
 expect_status 64 "a field of view the map has not" envconvert --to mercator --out-fov 90 d.exr out.exr
+# Pannini's distance: d = 1 there and back, and refused for other maps.
+check "--pannini 1" envconvert --to pannini --pannini 1 --out-fov 150 d.exr pan1.exr
+check "…and back" envconvert --from pannini --pannini 1 --in-fov 150 --to e --size 256 pan1.exr pan1_e.exr
+check "…holds its directions" wpcheck directions pan1_e.exr 0.5
+expect_status 64 "--pannini without a pannini map" envconvert --pannini 1 --to e d.exr out.exr
 expect_status 64 "bad stereo mode" envconvert --stereo lr --to e d.exr out.exr
 check "nothing written by the refusals" test ! -e out.exr
 
