@@ -15,7 +15,7 @@ proj=$("$build/tests/test_proj_ffmpeg" | grep '^| ' | grep -v '^| projection\|^|
 layout=$("$build/tests/test_layout_ffmpeg" | grep -- '->')
 ffmpeg -version | head -1 | sed 's/^/v360 of: /'
 echo
-echo "| v360 | ours | in | out | test | v360 writes (e → P) | v360 reads (P → e) |"
+echo "| v360 | ours | we read | we write | test | v360 writes (e → P) | v360 reads (P → e) |"
 echo "|---|---|---|---|---|---|---|"
 # v360 name, our name, the name in the test's table (empty: none)
 row() {
