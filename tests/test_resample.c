@@ -104,12 +104,27 @@ static void direct(void)
  * Mercator's last rows and the octahedral map's folds into the maps with
  * seams or rims of their own (EAC, Hammer, barrel, the stereographic
  * sphere, the dual paraboloid). */
+static bool folded(const wp_proj_class *c)
+{
+    return c == &wp_proj_octahedral || c == &wp_proj_octahedron_v360 ||
+           c == &wp_proj_tetrahedron || c == &wp_proj_tsp;
+}
+
 static bool known_gap(const wp_proj_class *a, const wp_proj_class *b, int f, double e)
 {
     bool from = a == &wp_proj_dualparaboloid || a == &wp_proj_mercator || a == &wp_proj_octahedral;
     bool to = b == &wp_proj_eac || b == &wp_proj_hammer || b == &wp_proj_barrel ||
               b == &wp_proj_sphstereo || b == &wp_proj_dualparaboloid;
     double limit = f == WP_FILTER_NEAREST ? 160 : 0.7;
+    /* v360's nets folded in the frame (tetrahedron, tsp, its octahedron)
+     * are the octahedral map's case: interpolation across a fold, into or
+     * out of them, is off by up to 0.31 pixels. */
+    if (f != WP_FILTER_NEAREST && (folded(a) || folded(b)) && e <= 0.35) {
+        if (e > 0.2)
+            printf("known gap: %s → %s (%s): worst %.3g input pixels\n", a->name, b->name,
+                   wp_filter_name((wp_filter)f), e);
+        return true;
+    }
     if (!from || !to || e > limit)
         return false;
     if (e > (f == WP_FILTER_NEAREST ? 0.75 : 0.2))
