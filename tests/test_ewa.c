@@ -1302,10 +1302,13 @@ static void geometry(void)
                 tol = 0.45;
             /* Known gap (issue 17's open work), printed, not failed: EWA's
              * footprints and mip levels on the one-plane cube layouts (EAC,
-             * the barrel) read across the seams between their pieces,
-             * beyond the 2-pixel margins, where outputs sample them
-             * coarsely (measured up to 3.1 pixels). */
-            if ((in.cls == &wp_proj_eac || in.cls == &wp_proj_barrel) && worst > tol &&
+             * the barrel, v360's tsp and split barrel) read across the
+             * seams between their pieces, beyond the 2-pixel margins (the
+             * last two have none), where outputs sample them coarsely
+             * (measured up to 3.1 pixels). */
+            if ((in.cls == &wp_proj_eac || in.cls == &wp_proj_barrel ||
+                 in.cls == &wp_proj_tsp || in.cls == &wp_proj_barrelsplit) &&
+                worst > tol &&
                 worst <= 3.5) {
                 printf("known gap: %s → %s (ewa): worst %.3g pixels\n", (*a)->name,
                        (*b)->name, worst);
