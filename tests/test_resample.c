@@ -106,6 +106,12 @@ static void direct(void)
  * sphere, the dual paraboloid), and into the horizon band, whose lowest
  * row runs along the dual paraboloid's rim and whose fine columns sample
  * Mercator's clamped seam closely. */
+static bool folded(const wp_proj_class *c)
+{
+    return c == &wp_proj_octahedral || c == &wp_proj_octahedron_v360 ||
+           c == &wp_proj_tetrahedron || c == &wp_proj_tsp;
+}
+
 static bool known_gap(const wp_proj_class *a, const wp_proj_class *b, int f, double e)
 {
     bool from = a == &wp_proj_dualparaboloid || a == &wp_proj_mercator || a == &wp_proj_octahedral;
@@ -113,6 +119,15 @@ static bool known_gap(const wp_proj_class *a, const wp_proj_class *b, int f, dou
               b == &wp_proj_sphstereo || b == &wp_proj_dualparaboloid ||
               b == &wp_proj_horizon;
     double limit = f == WP_FILTER_NEAREST ? 160 : 0.7;
+    /* v360's nets folded in the frame (tetrahedron, tsp, its octahedron)
+     * are the octahedral map's case: interpolation across a fold, into or
+     * out of them, is off by up to 0.31 pixels. */
+    if (f != WP_FILTER_NEAREST && (folded(a) || folded(b)) && e <= 0.35) {
+        if (e > 0.2)
+            printf("known gap: %s → %s (%s): worst %.3g input pixels\n", a->name, b->name,
+                   wp_filter_name((wp_filter)f), e);
+        return true;
+    }
     if (!from || !to || e > limit)
         return false;
     if (e > (f == WP_FILTER_NEAREST ? 0.75 : 0.2))

@@ -156,6 +156,19 @@ extern const wp_proj_class wp_proj_barrel;         /* proj_barrel.c: Facebook's 
 extern const wp_proj_class wp_proj_horizon;    /* proj_horizon.c: a band of altitudes */
 extern const wp_proj_class wp_proj_cloudplane; /* proj_cloudplane.c: metres on a cloud layer */
 extern const wp_proj_class wp_proj_meridian;   /* proj_meridian.c: a keogram's column */
+extern const wp_proj_class wp_proj_pannini;        /* proj_pannini.c */
+extern const wp_proj_class wp_proj_cylindricalea;  /* proj_cylindricalea.c */
+extern const wp_proj_class wp_proj_tetrahedron;    /* proj_tetrahedron.c */
+extern const wp_proj_class wp_proj_tsp;            /* proj_tsp.c: truncated square pyramid */
+extern const wp_proj_class wp_proj_barrelsplit;    /* proj_barrelsplit.c: Facebook's */
+extern const wp_proj_class wp_proj_perspective;    /* proj_perspective.c: v360's, not flat */
+/* v360's fisheye framings: looking at the front, the field filling the
+ * frame (proj_fisheye_v360.c; param[0], param[1]: h_fov, v_fov). */
+extern const wp_proj_class wp_proj_fisheye_v360;
+extern const wp_proj_class wp_proj_equisolid_v360;
+extern const wp_proj_class wp_proj_orthographic_v360;
+/* v360's octahedron: the octahedral map, front at the centre. */
+extern const wp_proj_class wp_proj_octahedron_v360; /* proj_octahedron_v360.c */
 
 const wp_proj_class *wp_proj_find(const char *name);
 /* NULL-terminated list of every class, for help texts and tests. */

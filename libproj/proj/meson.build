@@ -41,5 +41,13 @@ libproj_sources += files(
   'proj_horizon.c',
   'proj_cloudplane.c',
   'proj_meridian.c',
+  'proj_pannini.c',
+  'proj_cylindricalea.c',
+  'proj_tetrahedron.c',
+  'proj_tsp.c',
+  'proj_barrelsplit.c',
+  'proj_perspective.c',
+  'proj_fisheye_v360.c',
+  'proj_octahedron_v360.c',
   'layout.c',
 )
