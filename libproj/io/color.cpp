@@ -366,6 +366,7 @@ bool from_table(const code_table &t, float *rgb, size_t n, bool grey)
 struct curve_table {
     bool ok = false;
     std::vector<float> lut; /* 3 per point */
+    std::vector<float> pair; /* per point and channel: lut, next point's lut − lut */
     float zero[3] = {0, 0, 0}; /* the processor's value for +0 */
 };
 
@@ -397,6 +398,11 @@ curve_table make_curve(const OCIO::ConstProcessorRcPtr &proc,
     }
     OCIO::PackedImageDesc desc(t.lut.data(), (long)curve_points, 1, 3);
     cpu->apply(desc);
+    t.pair.resize(t.lut.size() * 2);
+    for (size_t k = 0; k < t.lut.size(); k++) {
+        t.pair[2 * k] = t.lut[k];
+        t.pair[2 * k + 1] = k + 3 < t.lut.size() ? t.lut[k + 3] - t.lut[k] : 0.0f;
+    }
     OCIO::PackedImageDesc zdesc(t.zero, 1, 1, 3);
     cpu->apply(zdesc);
     t.ok = true;
@@ -408,10 +414,29 @@ bool from_curve(const curve_table &t, float *rgb, size_t n, bool grey)
     if (!t.ok)
         return false;
     const uint32_t lo = (uint32_t)curve_lo << 23, hi = (uint32_t)curve_hi << 23;
+    size_t bad = 0; /* counted, not returned at the first: the loop vectorises */
     for (size_t j = 0; j < n * 3; j += grey ? 3 : 1) {
         uint32_t b = float_bits(rgb[j]); /* negatives and NaNs are ≥ hi */
-        if ((b < lo && b != 0) || b >= hi)
-            return false;
+        bad += (b - lo >= hi - lo) & (b != 0);
+    }
+    if (bad)
+        return false;
+    if (!grey) {
+        /* the same arithmetic as below, from the pairs */
+        const float *pair = t.pair.data();
+        for (size_t i = 0; i < n * 3; i++) {
+            uint32_t bits = float_bits(rgb[i]);
+            size_t c = i % 3;
+            if (bits == 0) {
+                rgb[i] = t.zero[c];
+                continue;
+            }
+            uint32_t b = bits - lo;
+            const float *e = pair + ((size_t)(b >> 13) * 3 + c) * 2;
+            float f = (float)(b & 0x1fffu) * (1.0f / 8192.0f);
+            rgb[i] = e[0] + f * e[1];
+        }
+        return true;
     }
     for (size_t j = 0; j < n * 3; j++) {
         if (grey && j % 3)
@@ -437,7 +462,18 @@ void convert_rows(const OCIO::ConstCPUProcessorRcPtr &cpu, const code_table &tab
     size_t w = (size_t)img->width;
     std::vector<float> rgb(w * 3);
     size_t passes = plan.rgb ? 1 : plan.idx.size();
-    for (int y = y0; y < y1; y++) {
+    /* Packed RGB without alpha (rendered frames): the row is converted in
+     * place, by the same tables, without the copies. */
+    bool packed = plan.rgb && img->alpha < 0 && img->channels == 3 && plan.idx[0] == 0 &&
+                  plan.idx[1] == 1 && plan.idx[2] == 2;
+    for (int y = y0; packed && y < y1; y++) {
+        float *row = wp_image_pixel(img, 0, y);
+        if (!from_table(table, row, w, false) && !from_curve(curve, row, w, false)) {
+            OCIO::PackedImageDesc desc(row, (long)w, 1, 3);
+            cpu->apply(desc);
+        }
+    }
+    for (int y = y0; !packed && y < y1; y++) {
         for (size_t pass = 0; pass < passes; pass++) {
             for (size_t x = 0; x < w; x++) {
                 const float *px = wp_image_pixel(img, (int)x, y);

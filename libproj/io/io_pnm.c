@@ -118,7 +118,15 @@ wp_status wp__pnm_read(wp_image **out, const unsigned char *data, size_t size,
     for (int y = 0; y < h.height; y++) {
         const unsigned char *src = data + h.data_at + row * (size_t)(h.pfm ? h.height - 1 - y : y);
         float *dst = wp_image_pixel(im, 0, y);
-        if (sb == 1 && table) { /* the common case: 8-bit video frames */
+        if (sb == 1 && table && h.channels == 3) { /* the common case: 8-bit video frames */
+            for (int x = 0; x < h.width; x++, src += 3, dst += 3) {
+                dst[0] = table[3 * src[0]];
+                dst[1] = table[3 * src[1] + 1];
+                dst[2] = table[3 * src[2] + 2];
+            }
+            continue;
+        }
+        if (sb == 1 && table) {
             for (int x = 0, C = h.channels; x < h.width; x++, src += C, dst += C)
                 for (int c = 0; c < C; c++)
                     dst[c] = table[3 * src[c] + c];
@@ -143,6 +151,13 @@ wp_status wp__pnm_read(wp_image **out, const unsigned char *data, size_t size,
     return WP_OK;
 }
 
+/* The 8-bit code of v, as the general loop below quantises it. */
+static inline unsigned char code8(float v)
+{
+    float q = v > 0 ? (v < 1 ? v * 255.0f + 0.5f : 255.5f) : 0.5f;
+    return (unsigned char)(unsigned)q;
+}
+
 wp_status wp__pnm_write(const wp_image *img, const wp_write_options *opt, bool pfm, int fd,
                         const char *name, wp_error *err)
 {
@@ -164,6 +179,13 @@ wp_status wp__pnm_write(const wp_image *img, const wp_write_options *opt, bool p
     for (int y = 0; y < img->height; y++) {
         const float *src = wp_image_pixel(img, 0, pfm ? img->height - 1 - y : y);
         unsigned char *d = buf + hn + row * (size_t)y;
+        if (!pfm && sb == 1) { /* the common case: 8-bit video frames */
+            int C = img->channels;
+            for (int x = 0; x < img->width; x++, src += C)
+                for (int c = 0; c < ch; c++)
+                    *d++ = code8(src[c]);
+            continue;
+        }
         for (int x = 0; x < img->width; x++, src += img->channels)
             for (int c = 0; c < ch; c++) {
                 float v = src[c];
