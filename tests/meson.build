@@ -26,6 +26,7 @@ unit_tests = {
   'ktx' : files('test_ktx.c'),
   'brdf' : files('test_brdf.c'),
   'stream' : files('test_stream.c'),
+  'pyramid' : files('test_pyramid.c'),
 }
 
 foreach name, srcs : unit_tests

@@ -641,7 +641,7 @@ wp_status cli_source(const cli_opts *o, wp_image *const images[], int count,
 {
     wp_status s = wp_envmap_source(src, images, count, kind, err);
     if (s == WP_OK && o->filter == WP_FILTER_EWA &&
-        (s = wp_source_build_pyramid(*src, err)) != WP_OK) {
+        (s = wp_source_plan_pyramid(*src, err)) != WP_OK) {
         wp_source_destroy(*src);
         *src = NULL;
     }

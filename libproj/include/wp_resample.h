@@ -148,6 +148,13 @@ void wp_source_destroy(wp_source *src);
  * neighbouring cube faces), which holds every ellipse the level selection
  * allows. Memory: about 4/3 of the planes, plus the wider borders. */
 wp_status wp_source_build_pyramid(wp_source *src, wp_error *err);
+/* The same pyramid, its levels built only when the engine (wp_resample,
+ * wp_source_sample) first reads them: a conversion that reads level 0
+ * alone (magnifications, 1:1) builds none, one that minifies 4:1 only
+ * the first few. The result is the same, bit for bit, as with
+ * wp_source_build_pyramid; a level that cannot be built (memory) makes
+ * the call that needed it fail. */
+wp_status wp_source_plan_pyramid(wp_source *src, wp_error *err);
 
 /* The filtered value at a position of a plane (not for function sources). J is the 2×2 Jacobian of
  * the output → input mapping at that point (input pixels per output pixel;

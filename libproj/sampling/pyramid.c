@@ -21,10 +21,19 @@
  * level 0 is the source's own plane with its border of WP__BORDER (ewa.c
  * reads a footprint that would need more from level 1), so the pyramid
  * costs no copy of the input, only a third of it for the levels.
+ *
+ * wp_source_plan_pyramid only sizes the levels; wp__pyramid_ensure builds
+ * them, in order, when the engine is about to read one (resample.c bounds
+ * the levels a row of footprints reads from their Jacobians). A 1:1
+ * conversion then builds level 1 (read where level 0's border is too
+ * narrow) and the few that the stretched rows near a latlong's poles
+ * read, not the rest; the levels and their borders are the same as when
+ * built in full, so the images are too (test_pyramid).
  */
 #include "sampling/sampling.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -131,62 +140,114 @@ static void reduce(const wp_plane *src, wp_plane *dst, float *tmp, tap3 *tx)
     }
 }
 
-wp_status wp_source_build_pyramid(wp_source *src, wp_error *err)
+/* Levels are built in order, each from the one above, under one lock
+ * for every pyramid (building is rare; reading needs no lock): `built`
+ * levels exist (level 0 always), published with release order so that a
+ * reader that sees the count sees the planes. A failure is kept and
+ * given to every later caller. */
+static pthread_mutex_t build_lock = PTHREAD_MUTEX_INITIALIZER;
+
+static wp_status build_level(const wp_source *src, wp__pyramid *pyr, int l, wp_error *err)
+{
+    int np = src->planes, ch = src->channels;
+    int fw = pyr->width[l - 1], fh = pyr->height[l - 1];
+    int cw = pyr->width[l], chh = pyr->height[l];
+    size_t n;
+    float *tmp = NULL;
+    tap3 *tx = NULL;
+    if (wp_size_mul3(&n, (size_t)cw, (size_t)fh, (size_t)ch) ||
+        wp_size_mul(&n, n, sizeof(float)) || !(tmp = malloc(n)) ||
+        !(tx = malloc(sizeof(tap3) * (size_t)cw))) {
+        free(tmp);
+        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory for a pyramid");
+    }
+    (void)fw;
+    wp_status s = WP_OK;
+    for (int i = 0; i < np && s == WP_OK; i++) {
+        s = wp__plane_alloc(&pyr->level[l][i], cw, chh, ch, border_of(cw, chh), err);
+        if (s == WP_OK)
+            reduce(l == 1 ? &src->plane[i] : &pyr->level[l - 1][i], &pyr->level[l][i],
+                   tmp, tx);
+    }
+    free(tmp);
+    free(tx);
+    if (s != WP_OK)
+        return s;
+    wp_proj lp = src->proj;
+    lp.width = cw;
+    lp.height = chh;
+    for (int i = 0; i < np; i++)
+        wp__fill_border(&lp, pyr->level[l], i);
+    return WP_OK;
+}
+
+wp_status wp__pyramid_ensure(const wp_source *src, int level, wp_error *err)
+{
+    wp__pyramid *pyr = src->pyramid;
+    if (!pyr)
+        return WP_OK;
+    if (level > pyr->levels - 1)
+        level = pyr->levels - 1;
+    if (atomic_load_explicit(&pyr->built, memory_order_acquire) > level)
+        return WP_OK;
+    pthread_mutex_lock(&build_lock);
+    wp_status s = pyr->failed;
+    if (s != WP_OK)
+        wp_error_set(err, s, "out of memory for a pyramid");
+    int l = atomic_load_explicit(&pyr->built, memory_order_relaxed);
+    for (; s == WP_OK && l <= level; l++) {
+        s = build_level(src, pyr, l, err);
+        if (s == WP_OK)
+            atomic_store_explicit(&pyr->built, l + 1, memory_order_release);
+        else
+            pyr->failed = s;
+    }
+    pthread_mutex_unlock(&build_lock);
+    return s;
+}
+
+int wp__pyramid_built(const wp_source *src)
+{
+    return src->pyramid ? atomic_load_explicit(&src->pyramid->built, memory_order_acquire)
+                        : 1;
+}
+
+wp_status wp_source_plan_pyramid(wp_source *src, wp_error *err)
 {
     if (src->pyramid || src->planes == 0)
         return WP_OK;
     wp__pyramid *pyr = calloc(1, sizeof *pyr);
     if (!pyr)
         return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
-    int np = src->planes, ch = src->channels;
     int w = src->proj.width, h = src->proj.height;
     pyr->levels = 1;
     pyr->width[0] = w;
     pyr->height[0] = h;
     pyr->sx[0] = pyr->sy[0] = 1;
-    wp_status s = WP_OK;
-    float *tmp = NULL;
-    tap3 *tx = NULL;
     while ((w > 1 || h > 1) && pyr->levels < WP__EWA_MAX_LEVELS) {
-        int l = pyr->levels;
-        int cw = (w + 1) / 2, chh = (h + 1) / 2;
-        size_t n;
-        if (wp_size_mul3(&n, (size_t)cw, (size_t)h, (size_t)ch) ||
-            wp_size_mul(&n, n, sizeof(float)) || !(tmp = malloc(n)) ||
-            !(tx = malloc(sizeof(tap3) * (size_t)cw))) {
-            free(tmp);
-            s = wp_error_set(err, WP_ERR_INTERNAL, "out of memory for a pyramid");
-            break;
-        }
-        pyr->levels++; /* so that a failure frees what exists */
-        pyr->width[l] = cw;
-        pyr->height[l] = chh;
-        pyr->sx[l] = (double)cw / src->proj.width;
-        pyr->sy[l] = (double)chh / src->proj.height;
-        for (int i = 0; i < np && s == WP_OK; i++) {
-            s = wp__plane_alloc(&pyr->level[l][i], cw, chh, ch, border_of(cw, chh), err);
-            if (s == WP_OK)
-                reduce(l == 1 ? &src->plane[i] : &pyr->level[l - 1][i],
-                       &pyr->level[l][i], tmp, tx);
-        }
-        free(tmp);
-        free(tx);
-        tmp = NULL;
-        tx = NULL;
-        if (s != WP_OK)
-            break;
-        wp_proj lp = src->proj;
-        lp.width = cw;
-        lp.height = chh;
-        for (int i = 0; i < np; i++)
-            wp__fill_border(&lp, pyr->level[l], i);
-        w = cw;
-        h = chh;
+        int l = pyr->levels++;
+        w = (w + 1) / 2;
+        h = (h + 1) / 2;
+        pyr->width[l] = w;
+        pyr->height[l] = h;
+        pyr->sx[l] = (double)w / src->proj.width;
+        pyr->sy[l] = (double)h / src->proj.height;
     }
-    if (s != WP_OK) {
-        wp__pyramid_destroy(pyr);
-        return s;
-    }
+    atomic_init(&pyr->built, 1);
+    pyr->failed = WP_OK;
     src->pyramid = pyr;
     return WP_OK;
+}
+
+wp_status wp_source_build_pyramid(wp_source *src, wp_error *err)
+{
+    bool planned = src->pyramid != NULL;
+    wp_status s = wp_source_plan_pyramid(src, err);
+    if (s == WP_OK && src->pyramid)
+        s = wp__pyramid_ensure(src, src->pyramid->levels - 1, err);
+    if (s != WP_OK && !planned && src->pyramid) {
+        wp__pyramid_destroy(src->pyramid);
+        src->pyramid = NULL;
+    }
+    return s;
 }

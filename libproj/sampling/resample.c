@@ -20,6 +20,7 @@
 #include "core/fastmath.h"
 #include "sampling/sampling.h"
 
+#include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
@@ -37,6 +38,9 @@ typedef struct job {
     long total_rows;
     atomic_long next_row;
     atomic_long rows_done;
+    atomic_int failed;   /* a pyramid level could not be built: stop */
+    pthread_mutex_t err_lock;
+    wp_error err;        /* the first failure's */
 } job;
 
 /* A row's directions, rotated and projected into the input: the engine's
@@ -208,7 +212,49 @@ void wp__footprint_row(const wp_proj *in, const wp_proj *out, const double R[3][
     memcpy(J, t.J, sizeof(double[2][2]) * (size_t)n);
 }
 
-static void do_row_ewa(const job *jb, trace *t, int plane, int y)
+/* The last pyramid level EWA may read for the n pixels with Jacobians J
+ * (ok: those read). Its level is ⌊log2(b / WP__EWA_MINOR)⌋ or the next
+ * (blended), b = max(σ₂, σ₁ / WP__EWA_MAX_ECC) for J's singular values
+ * σ₁ ≥ σ₂, and level 1 where level 0's border is too narrow (ewa.c).
+ * Since σ₂² ≤ σ₁σ₂ = |det J| and σ₁² ≤ ‖J‖², b² ≤ max(|det J|,
+ * ‖J‖² / 16²): a bound within an octave of b for any J, so the levels
+ * it builds are the ones read and at most one or two more, each a
+ * quarter of the one before. */
+static int ewa_levels_read(int n, const double (*J)[2][2], const unsigned char *ok)
+{
+    double b2 = 0;
+    for (int i = 0; i < n; i++) {
+        double a = J[i][0][0], b = J[i][0][1], c = J[i][1][0], d = J[i][1][1];
+        double F = a * a + b * b + c * c + d * d, D = fabs(a * d - b * c);
+        double m = D > F * (1.0 / (WP__EWA_MAX_ECC * WP__EWA_MAX_ECC))
+                       ? D
+                       : F * (1.0 / (WP__EWA_MAX_ECC * WP__EWA_MAX_ECC));
+        if (ok[i] && m > b2)
+            b2 = m;
+    }
+    if (!(b2 < 1e300))
+        return WP__EWA_MAX_LEVELS;
+    double q = sqrt(b2) * 1.01 / WP__EWA_MINOR;
+    int L = q >= 1 ? ilogb(q) : 0;
+    return L + 1 > 1 ? L + 1 : 1;
+}
+
+/* Makes the levels up to L exist; false (the job failed, its error kept)
+ * when one cannot be built. */
+static bool ensure_levels(job *jb, int L)
+{
+    wp_error e = {0};
+    if (wp__pyramid_ensure(jb->src, L, &e) == WP_OK)
+        return true;
+    pthread_mutex_lock(&jb->err_lock);
+    if (!atomic_load(&jb->failed))
+        jb->err = e;
+    atomic_store(&jb->failed, 1);
+    pthread_mutex_unlock(&jb->err_lock);
+    return false;
+}
+
+static void do_row_ewa(job *jb, trace *t, int plane, int y)
 {
     const wp_source *src = jb->src;
     int w = jb->dst->width;
@@ -224,12 +270,16 @@ static void do_row_ewa(const job *jb, trace *t, int plane, int y)
             continue;
         }
         footprints(&src->proj, jb->dst, rotation_of(jb), t, plane, x0 + 0.5, y + 0.5, n);
+        const wp__pyramid *pyr = src->pyramid;
+        if (pyr && wp__pyramid_built(src) < pyr->levels &&
+            !ensure_levels(jb, ewa_levels_read(n, (const double(*)[2][2])t->J, t->ok)))
+            return;
         wp__ewa_row(src, n, t->pl, t->sx, t->sy, (const double(*)[2][2])t->J, t->ok,
                     out, m->dx);
     }
 }
 
-static void do_row(const job *jb, trace *t, int plane, int y)
+static void do_row(job *jb, trace *t, int plane, int y)
 {
     const wp_proj *dst = jb->dst;
     int ch = jb->src->channels, w = dst->width;
@@ -280,7 +330,7 @@ static void work(job *jb, bool report)
     trace t;
     for (;;) {
         long r0 = atomic_fetch_add(&jb->next_row, CHUNK_ROWS);
-        if (r0 >= jb->total_rows)
+        if (r0 >= jb->total_rows || atomic_load(&jb->failed))
             break;
         long r1 = r0 + CHUNK_ROWS < jb->total_rows ? r0 + CHUNK_ROWS : jb->total_rows;
         for (long r = r0; r < r1; r++)
@@ -351,6 +401,8 @@ wp_status wp__resample_mapped(const wp_source *src, const wp_proj *dst,
     };
     atomic_init(&jb.next_row, 0);
     atomic_init(&jb.rows_done, 0);
+    atomic_init(&jb.failed, 0);
+    pthread_mutex_init(&jb.err_lock, NULL);
     int nt = opt->threads > 0 ? opt->threads : default_threads();
     long max_useful = (jb.total_rows + CHUNK_ROWS - 1) / CHUNK_ROWS;
     if (nt > max_useful)
@@ -365,6 +417,12 @@ wp_status wp__resample_mapped(const wp_source *src, const wp_proj *dst,
     work(&jb, true);
     for (int i = 0; i < started; i++)
         pthread_join(tid[i], NULL);
+    pthread_mutex_destroy(&jb.err_lock);
+    if (atomic_load(&jb.failed)) {
+        if (err)
+            *err = jb.err;
+        return jb.err.status ? jb.err.status : WP_ERR_INTERNAL;
+    }
     return WP_OK;
 }
 
@@ -382,7 +440,12 @@ void wp_source_sample(const wp_source *src, wp_filter filter, int plane,
         wp__filter_bicubic(p, x, y, out);
         break;
     case WP_FILTER_EWA:
-        wp__filter_ewa(src, plane, x, y, J, out);
+        /* Any level may be read: a lazy pyramid is completed (bilinear
+         * where it cannot be). */
+        if (wp__pyramid_ensure(src, WP__EWA_MAX_LEVELS, NULL) == WP_OK)
+            wp__filter_ewa(src, plane, x, y, J, out);
+        else
+            wp__filter_bilinear(p, x, y, out);
         break;
     case WP_FILTER_BILINEAR:
     case WP_FILTER_SUPERSAMPLE:

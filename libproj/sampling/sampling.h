@@ -10,6 +10,7 @@
 #define WP_SAMPLING_H
 
 #include "proj/layout.h"
+#include <stdatomic.h>
 #include "wp_resample.h"
 
 #define WP__BORDER WP_IMAGE_PAD /* border of a padded plane without a pyramid */
@@ -86,7 +87,18 @@ typedef struct wp__pyramid {
     int width[WP__EWA_MAX_LEVELS], height[WP__EWA_MAX_LEVELS];
     double sx[WP__EWA_MAX_LEVELS], sy[WP__EWA_MAX_LEVELS]; /* size / level 0's */
     wp_plane level[WP__EWA_MAX_LEVELS][6]; /* [0] unused: src->plane */
+    /* Levels 0 … built − 1 exist (pyramid.c builds the others on demand,
+     * wp__pyramid_ensure); failed: the status of a build that failed. */
+    atomic_int built;
+    wp_status failed;
 } wp__pyramid;
+
+/* Builds src's pyramid levels up to `level` (capped at the last) where
+ * they do not exist yet; safe from several threads. Readers of level L
+ * call it first (resample.c: the engine's rows and single samples). */
+wp_status wp__pyramid_ensure(const wp_source *src, int level, wp_error *err);
+/* The number of levels that exist (1 without a pyramid), for tests. */
+int wp__pyramid_built(const wp_source *src);
 
 /* What EWA makes of a Jacobian J (output pixel → level-0 texels; exposed
  * for the tests): J's singular values (the minor one after the
