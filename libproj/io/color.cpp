@@ -414,28 +414,27 @@ bool from_curve(const curve_table &t, float *rgb, size_t n, bool grey)
     if (!t.ok)
         return false;
     const uint32_t lo = (uint32_t)curve_lo << 23, hi = (uint32_t)curve_hi << 23;
-    size_t bad = 0; /* counted, not returned at the first: the loop vectorises */
-    for (size_t j = 0; j < n * 3; j += grey ? 3 : 1) {
-        uint32_t b = float_bits(rgb[j]); /* negatives and NaNs are ≥ hi */
-        bad += (b - lo >= hi - lo) & (b != 0);
+    uint32_t bad = 0; /* not returned at the first: the loop vectorises */
+    size_t step = grey ? 3 : 1;
+    for (size_t j = 0; j < n * 3; j += step) {
+        uint32_t b;
+        std::memcpy(&b, rgb + j, sizeof b); /* negatives and NaNs are ≥ hi */
+        bad |= (uint32_t)(b - lo >= hi - lo) & (uint32_t)(b != 0);
     }
     if (bad)
         return false;
     if (!grey) {
         /* the same arithmetic as below, from the pairs */
         const float *pair = t.pair.data();
-        for (size_t i = 0; i < n * 3; i++) {
-            uint32_t bits = float_bits(rgb[i]);
-            size_t c = i % 3;
-            if (bits == 0) {
-                rgb[i] = t.zero[c];
-                continue;
+        for (size_t i = 0; i < n; i++)
+            for (size_t c = 0; c < 3; c++) {
+                float *v = rgb + 3 * i + c;
+                uint32_t bits = float_bits(*v);
+                uint32_t b = bits - lo;
+                const float *e = pair + ((size_t)(b >> 13) * 3 + c) * 2;
+                float f = (float)(b & 0x1fffu) * (1.0f / 8192.0f);
+                *v = bits ? e[0] + f * e[1] : t.zero[c];
             }
-            uint32_t b = bits - lo;
-            const float *e = pair + ((size_t)(b >> 13) * 3 + c) * 2;
-            float f = (float)(b & 0x1fffu) * (1.0f / 8192.0f);
-            rgb[i] = e[0] + f * e[1];
-        }
         return true;
     }
     for (size_t j = 0; j < n * 3; j++) {

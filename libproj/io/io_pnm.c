@@ -154,8 +154,9 @@ wp_status wp__pnm_read(wp_image **out, const unsigned char *data, size_t size,
 /* The 8-bit code of v, as the general loop below quantises it. */
 static inline unsigned char code8(float v)
 {
-    float q = v > 0 ? (v < 1 ? v * 255.0f + 0.5f : 255.5f) : 0.5f;
-    return (unsigned char)(unsigned)q;
+    /* fmaxf takes 0 for a NaN; no branch, so that rows vectorise */
+    float q = fminf(fmaxf(v, 0.0f) * 255.0f + 0.5f, 255.5f);
+    return (unsigned char)(int)q;
 }
 
 wp_status wp__pnm_write(const wp_image *img, const wp_write_options *opt, bool pfm, int fd,
@@ -181,6 +182,11 @@ wp_status wp__pnm_write(const wp_image *img, const wp_write_options *opt, bool p
         unsigned char *d = buf + hn + row * (size_t)y;
         if (!pfm && sb == 1) { /* the common case: 8-bit video frames */
             int C = img->channels;
+            if (C == ch) {
+                for (size_t i = 0; i < row; i++)
+                    d[i] = code8(src[i]);
+                continue;
+            }
             for (int x = 0; x < img->width; x++, src += C)
                 for (int c = 0; c < ch; c++)
                     *d++ = code8(src[c]);
