@@ -6,10 +6,11 @@
  * the time left at that rate) whenever a frame finishes. The first
  * failure stops the hand-out; frames already started finish, so that
  * every output that exists is complete and a rerun with --skip-existing
- * picks up where this one stopped. A stream on standard input runs its
- * frames one after another instead (a pipe has one reading position),
- * each frame with every thread, read through wp_stream so that the next
- * image stays in the pipe.
+ * picks up where this one stopped. A stream on standard input runs two
+ * frames at a time instead, each with every thread (a pipe has one
+ * reading position: the next frame is read while the one before is
+ * converted), through wp_stream, whose turns keep reads and writes in
+ * the stream's order, so that the next image stays in the pipe.
  *
  * A conversion's maps are found by the engine itself: the input is
  * replaced by an image holding its own ST coordinates and converted as
@@ -502,7 +503,93 @@ bool seq_is_stream(const seq_opts *s, const char *in, const char *out)
     return in && !strcmp(in, "-") && (!strcmp(out, "-") || !s->path);
 }
 
-/* Frames from a stream, one after another in the order they come. */
+/* Frames from a stream, in the order they come: two in flight (a
+ * frame is read and decoded while the one before it is resampled and
+ * written; wp_stream's turns keep the reads and the writes in order, and
+ * a failed frame cancels the ones after it), so memory is that of two
+ * frames; with --threads 1, one after another. */
+typedef struct stream_job {
+    cli_opts *o;
+    const seq_opts *s;
+    const char *out_pattern;
+    seq_frame_fn fn;
+    void *ctx;
+    wp_stream *st;
+    int first;
+    pthread_mutex_t lock;
+    long next;           /* the next turn to take */
+    bool over;           /* the stream or the range has ended, or a frame failed */
+    long frames, done;   /* frames begun, written */
+    long failed_at;      /* the first failed frame's turn (LONG_MAX: none) */
+    wp_error err;
+    double t0;
+    bool shown;
+} stream_job;
+
+static void *stream_worker(void *arg)
+{
+    stream_job *j = arg;
+    const seq_opts *s = j->s;
+    for (;;) {
+        pthread_mutex_lock(&j->lock);
+        long k = j->over ? -1 : j->next++;
+        pthread_mutex_unlock(&j->lock);
+        if (k < 0)
+            break;
+        int f = j->first + (int)k;
+        wp_stream_turn(j->st, k);
+        bool go = wp_stream_wait_read(j->st) && (!s->range || f <= s->last) &&
+                  !wp_stream_end(j->st);
+        if (!go) {
+            pthread_mutex_lock(&j->lock);
+            j->over = true;
+            pthread_mutex_unlock(&j->lock);
+            wp_stream_turn_done(j->st, false);
+            break;
+        }
+        pthread_mutex_lock(&j->lock);
+        j->frames++;
+        pthread_mutex_unlock(&j->lock);
+        char name[4096];
+        if (k > 0 && strcmp(j->out_pattern, "-") && !seq_has_number(j->out_pattern))
+            cli_usage_error("%s: several frames need a frame number in the output name "
+                            "(# or %%04d)", j->out_pattern);
+        if (!seq_name(name, sizeof name, j->out_pattern, f) || !name_fits(name))
+            cli_usage_error("%s: a frame's name does not fit in a file name", j->out_pattern);
+        wp_error err = {0};
+        wp_status status;
+        bool skip = skipped(s, j->out_pattern, f);
+        if (skip) {
+            /* The frame must still be taken from the stream. */
+            wp_image *img = NULL;
+            status = wp_stream_read(j->st, &img, NULL, &err);
+            wp_image_destroy(img);
+        } else {
+            status = j->fn(j->ctx, f, name, j->o->threads, false, &err);
+        }
+        wp_stream_read_done(j->st);
+        pthread_mutex_lock(&j->lock);
+        if (status != WP_OK) {
+            j->over = true;
+            if (k < j->failed_at) {
+                j->failed_at = k;
+                j->err = err;
+            }
+        }
+        pthread_mutex_unlock(&j->lock);
+        wp_stream_turn_done(j->st, status != WP_OK);
+        pthread_mutex_lock(&j->lock);
+        if (status == WP_OK && !skip && strcmp(j->out_pattern, "-")) {
+            j->done++;
+            bar(j->o, (int)j->done, (int)j->done, j->t0, &j->shown);
+        }
+        pthread_mutex_unlock(&j->lock);
+        if (status != WP_OK)
+            break;
+    }
+    return NULL;
+}
+
 static int stream_run(cli_opts *o, const seq_opts *s, const char *out_pattern,
                       seq_frame_fn fn, void *ctx)
 {
@@ -518,36 +605,28 @@ static int stream_run(cli_opts *o, const seq_opts *s, const char *out_pattern,
      * of a frame's time at 3840 × 1920). */
     mallopt(M_MMAP_THRESHOLD, 1 << 30);
     mallopt(M_TRIM_THRESHOLD, 1 << 30);
+    /* One heap for every thread: with a heap per thread, frames that
+     * alternate between two threads fragment both, and memory grew with
+     * the stream's length (cli/seq.sh). */
+    mallopt(M_ARENA_MAX, 1);
 #endif
-    int first = s->range ? s->first : 0, f = first;
-    wp_status status = WP_OK;
-    double t0 = now();
-    bool shown = false;
-    for (; status == WP_OK && (!s->range || f <= s->last) && !wp_stream_end(st); f++) {
-        char name[4096];
-        if (f > first && strcmp(out_pattern, "-") && !seq_has_number(out_pattern))
-            cli_usage_error("%s: several frames need a frame number in the output name "
-                            "(# or %%04d)", out_pattern);
-        if (!seq_name(name, sizeof name, out_pattern, f) || !name_fits(name))
-            cli_usage_error("%s: a frame's name does not fit in a file name", out_pattern);
-        if (skipped(s, out_pattern, f)) {
-            /* The frame must still be taken from the stream. */
-            wp_image *img = NULL;
-            status = wp_stream_read(st, &img, NULL, &err);
-            wp_image_destroy(img);
-            continue;
-        }
-        status = fn(ctx, f, name, o->threads, false, &err);
-        if (status == WP_OK && strcmp(out_pattern, "-"))
-            bar(o, f - first + 1, f - first + 1, t0, &shown);
-    }
-    if (shown)
+    stream_job j = {.o = o, .s = s, .out_pattern = out_pattern, .fn = fn, .ctx = ctx,
+                    .st = st, .first = s->range ? s->first : 0, .failed_at = LONG_MAX,
+                    .t0 = now()};
+    pthread_mutex_init(&j.lock, NULL);
+    pthread_t tid;
+    bool second = o->threads != 1 && pthread_create(&tid, NULL, stream_worker, &j) == 0;
+    stream_worker(&j);
+    if (second)
+        pthread_join(tid, NULL);
+    pthread_mutex_destroy(&j.lock);
+    if (j.shown)
         fputc('\n', stderr);
     o->stdin_stream = NULL;
     wp_stream_close(st);
-    if (status != WP_OK)
-        cli_fail(&err);
-    if (f == first)
+    if (j.failed_at != LONG_MAX)
+        cli_fail(&j.err);
+    if (j.frames == 0)
         cli_fail((wp_error_set(&err, WP_ERR_DATA, "<stdin>: no input"), &err));
     return 0;
 }

@@ -151,9 +151,10 @@ typedef wp_status (*seq_frame_fn)(void *ctx, int frame, const char *out,
 /* Standard input is a stream of frames (wp_stream) when INPUT is "-" and
  * OUTPUT is "-" or there is no camera path (with one, standard input is
  * the still world the path looks at): every image read is a frame,
- * numbered from the --frames start (0), in order, one at a time (each
- * with every thread), until the stream ends or the --frames end is
- * passed. Several frames need an OUTPUT with a number, or "-". */
+ * numbered from the --frames start (0), in order, two in flight (one
+ * read while the one before is converted and written; each with every
+ * thread; --threads 1: one at a time), until the stream ends or the
+ * --frames end is passed. Several frames need an OUTPUT with a number, or "-". */
 bool seq_is_stream(const seq_opts *s, const char *in, const char *out);
 
 /* Runs the frames first … last (the --frames range, else the path's

@@ -103,6 +103,18 @@ wp_status wp_stream_read(wp_stream *s, wp_image **out, const wp_read_options *op
                          wp_error *err);
 /* Images read (or tried) so far. */
 int wp_stream_count(const wp_stream *s);
+/* Frames on several threads, in order (tools' stream pipeline): the
+ * calling thread takes turn k (0, 1, … in the stream's order; NULL: none).
+ * wait_read blocks until turn k − 1's read is done (false: an earlier
+ * turn failed, do not read); wp_stream_read waits so itself and ends the
+ * turn's read, read_done ends it where the frame read nothing. A write
+ * to standard output (wp_image_write "-") waits until turn k − 1 is done
+ * and is refused (WP_ERR_IO) after a failed turn. turn_done ends the
+ * thread's turn, after the previous one, failed or not. */
+void wp_stream_turn(wp_stream *s, long k);
+bool wp_stream_wait_read(wp_stream *s);
+void wp_stream_read_done(wp_stream *s);
+void wp_stream_turn_done(wp_stream *s, bool failed);
 
 typedef struct wp_write_options {
     wp_pixeltype type;       /* UNKNOWN: follow img->type (float if unknown too) */

@@ -540,6 +540,8 @@ wp_status write_stream(const wp_image *img, int fd, const char *fmt,
 wp_status write_stdout(const wp_image *img, const wp_write_options &opt,
                        wp_error *err)
 {
+    if (!wp__turn_write())
+        return wp_error_set(err, WP_ERR_IO, "<stdout>: not written: an earlier frame failed");
     std::fflush(stdout);
     return write_stream(img, 1, opt.format ? opt.format : "openexr", opt, "<stdout>", err);
 }

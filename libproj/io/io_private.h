@@ -12,6 +12,7 @@
 #ifndef WP_IO_PRIVATE_H
 #define WP_IO_PRIVATE_H
 
+#include <pthread.h>
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -201,6 +202,25 @@ wp_pixeltype wp__pnm_type(wp_pixeltype want);
 /* Whether the first n bytes of an input are a format of the allow-list
  * (io.cpp), and the refusal that names the formats read (WP_ERR_DATA). */
 bool wp__io_allowed(const unsigned char *b, size_t n);
+/* Turns of frames in flight (turns.c, for wp_stream's): reads done up
+ * to read_next − 1, turns done up to done_next − 1, turns after
+ * cancel_at cancelled. take gives the calling thread turn k of s (NULL:
+ * none); the others act for the thread's turn, and do nothing for a
+ * thread without one of s. wp__turn_write (io.cpp, before writing to
+ * standard output) waits for the turns before the thread's to be done,
+ * false when its turn is cancelled. */
+typedef struct wp__turns {
+    pthread_mutex_t lock;
+    pthread_cond_t moved;
+    long read_next, done_next, cancel_at;
+} wp__turns;
+void wp__turns_init(wp__turns *s);
+void wp__turns_destroy(wp__turns *s);
+void wp__turn_take(wp__turns *s, long k);
+bool wp__turn_wait_read(wp__turns *s);
+void wp__turn_read_done(wp__turns *s);
+void wp__turn_done(wp__turns *s, bool failed);
+bool wp__turn_write(void);
 wp_status wp__io_not_allowed(const char *name, wp_error *err);
 
 /* Header checks made before any pixel memory is allocated: size, depth,

@@ -17,6 +17,7 @@ libproj_sources += libproj_io_common + files(
   'io_dds.c',
   'io_pnm.c',
   'stream.c',
+  'turns.c',
   'io_module.c',
   'io_child.c',
   'color.cpp',

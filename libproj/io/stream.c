@@ -13,6 +13,9 @@
  * stream as one image, once its first bytes show it is on io.cpp's
  * allow-list. wp_stream_end peeks one byte (kept for the next
  * read) to tell a clean end from a next frame.
+ *
+ * Frames in flight on several threads (tools/seq.c) keep their order by
+ * the stream's turns (turns.c).
  */
 #include "io/io_private.h"
 
@@ -30,7 +33,28 @@ struct wp_stream {
     int ahead;            /* a peeked byte, or -1 */
     wp__bytes buf;        /* the frame being read */
     size_t max;           /* bytes a frame may have */
+    wp__turns turns;      /* frames in flight (turns.c) */
 };
+
+void wp_stream_turn(wp_stream *s, long k)
+{
+    wp__turn_take(s ? &s->turns : NULL, k);
+}
+
+bool wp_stream_wait_read(wp_stream *s)
+{
+    return wp__turn_wait_read(&s->turns);
+}
+
+void wp_stream_read_done(wp_stream *s)
+{
+    wp__turn_read_done(&s->turns);
+}
+
+void wp_stream_turn_done(wp_stream *s, bool failed)
+{
+    wp__turn_done(&s->turns, failed);
+}
 
 wp_status wp_stream_open(wp_stream **out, int fd, const char *name, wp_error *err)
 {
@@ -39,6 +63,7 @@ wp_status wp_stream_open(wp_stream **out, int fd, const char *name, wp_error *er
         return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
     s->fd = fd;
     s->ahead = -1;
+    wp__turns_init(&s->turns);
     snprintf(s->name, sizeof s->name, "%s", name ? name : "<stdin>");
     *out = s;
     return WP_OK;
@@ -46,8 +71,10 @@ wp_status wp_stream_open(wp_stream **out, int fd, const char *name, wp_error *er
 
 void wp_stream_close(wp_stream *s)
 {
-    if (s)
-        free(s->buf.data);
+    if (!s)
+        return;
+    free(s->buf.data);
+    wp__turns_destroy(&s->turns);
     free(s);
 }
 
@@ -263,10 +290,24 @@ static int rest(wp_stream *s)
     }
 }
 
+static wp_status read_frame(wp_stream *s, wp_image **out, const wp_read_options *opt,
+                            wp_error *err);
+
 wp_status wp_stream_read(wp_stream *s, wp_image **out, const wp_read_options *opt,
                          wp_error *err)
 {
     *out = NULL;
+    if (!wp_stream_wait_read(s))
+        return wp_error_set(err, WP_ERR_IO, "%s: not read: an earlier frame failed",
+                            s->name);
+    wp_status st = read_frame(s, out, opt, err);
+    wp_stream_read_done(s);
+    return st;
+}
+
+static wp_status read_frame(wp_stream *s, wp_image **out, const wp_read_options *opt,
+                            wp_error *err)
+{
     wp_read_options o;
     wp_read_options_init(&o);
     if (opt)

@@ -73,6 +73,9 @@ head -c 300 in_3.png > cut.png
 TOOL=latlong2cube expect_status 65 "a bad frame is named by its index" bash -c "cat in_1.png in_2.png cut.png | latlong2cube --layout 3x2 - 'bad.#.png'"
 check "the message names frame 2" grep -q "frame 2" "$WORK/.stderr"
 check "the good frames before it are written" bash -c '[ -e bad.1.png ] && [ ! -e bad.2.png ]'
+# Two frames in flight: standard output gets the frames before a bad one,
+# whole and in order, and nothing after it.
+check "frames in flight: a stream to a stream stops at a bad frame, in order" bash -c "for i in 1 2 3 4; do envgen --size 32 --rotate \$((i * 40)),0,0 --format ppm --type uint8 directions pf\$i.ppm && latlong2cube --layout 3x2 --format ppm pf\$i.ppm pc\$i.ppm || exit 1; done && { cat pf1.ppm pf2.ppm pf3.ppm; printf 'P6\\nxx\\n'; cat pf4.ppm pf4.ppm; } | latlong2cube -q --layout 3x2 --format ppm - - > inflight.ppms 2> inflight.err; [ \$? = 65 ] && grep -q 'frame 3' inflight.err && cat pc1.ppm pc2.ppm pc3.ppm | cmp - inflight.ppms && cat pf1.ppm pf2.ppm pf3.ppm pf4.ppm pf1.ppm | latlong2cube -q --layout 3x2 --format ppm - - | cmp - <(cat pc1.ppm pc2.ppm pc3.ppm pc4.ppm pc1.ppm)"
 TOOL=latlong2cube expect_status 65 "a PPM header claiming 2.4 GB in a few bytes" bash -c "printf 'P6\n40000 20000\n255\nabc' | latlong2cube - -"
 TOOL=latlong2cube expect_status 65 "a PNG chunk claiming 2 GB in a few bytes" bash -c "printf '\x89PNG\r\n\x1a\n\x7f\xff\xff\xffIDATxx' | latlong2cube - 'q.#.png'"
 TOOL=latlong2cube expect_status 65 "a tiled EXR cannot be streamed" bash -c "oiiotool --pattern constant:color=0.5,0.5,0.5 64x32 3 --tile 16 16 -o tiled.exr 2>/dev/null || cp \"\$DATA\"/openexr/*tiled*.exr tiled.exr 2>/dev/null; [ -s tiled.exr ] || exit 65; cat tiled.exr | latlong2cube - 't.#.exr'"
