@@ -11,7 +11,7 @@
 # decodes the clip with ffmpeg and writes the same frames in the same
 # stream format (FORMAT: ppm by default, also png or pfm) to /dev/null:
 #   v360 bilinear   ffmpeg -vf v360=e:c3x2:interp=linear -f image2pipe
-#   v360 best       the same with interp=lanczos
+#   v360 best       the same with interp=lanczos, and interp=spline16
 #   ours            ffmpeg -f image2pipe | latlong2cube --layout 3x2 - -
 #                   with --filter bilinear, and with the default (EWA)
 # Frames per second are frames over wall time (median of RUNS, default 3);
@@ -73,5 +73,8 @@ echo "|---|---|---|---|---|"
 row "decode only (ffmpeg → $fmt stream)" "$decode > /dev/null"
 row "v360 bilinear" "ffmpeg -v error -i clip.mp4 -vf v360=e:c3x2:interp=linear:w=2880:h=1920 -f image2pipe $enc - > /dev/null"
 row "v360 lanczos" "ffmpeg -v error -i clip.mp4 -vf v360=e:c3x2:interp=lanczos:w=2880:h=1920 -f image2pipe $enc - > /dev/null"
+row "v360 spline16" "ffmpeg -v error -i clip.mp4 -vf v360=e:c3x2:interp=spline16:w=2880:h=1920 -f image2pipe $enc - > /dev/null"
 row "ours bilinear" "$decode | $T/latlong2cube -q --layout 3x2 --filter bilinear --format $fmt - - > /dev/null"
 row "ours default (ewa)" "$decode | $T/latlong2cube -q --layout 3x2 --format $fmt - - > /dev/null"
+echo
+echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
