@@ -14,7 +14,6 @@
  */
 #include "io/io_private.h"
 
-#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -154,9 +153,18 @@ wp_status wp__pnm_read(wp_image **out, const unsigned char *data, size_t size,
 /* The 8-bit code of v, as the general loop below quantises it. */
 static inline unsigned char code8(float v)
 {
-    /* fmaxf takes 0 for a NaN; no branch, so that rows vectorise */
-    float q = fminf(fmaxf(v, 0.0f) * 255.0f + 0.5f, 255.5f);
+    /* max and min (a NaN gives 0) without a branch or a call, so that
+     * rows vectorise */
+    float c = v > 0.0f ? v : 0.0f;
+    float q = c * 255.0f + 0.5f;
+    q = q < 255.5f ? q : 255.5f;
     return (unsigned char)(int)q;
+}
+
+static void quantise8(unsigned char *restrict d, const float *restrict s, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        d[i] = code8(s[i]);
 }
 
 wp_status wp__pnm_write(const wp_image *img, const wp_write_options *opt, bool pfm, int fd,
@@ -183,8 +191,7 @@ wp_status wp__pnm_write(const wp_image *img, const wp_write_options *opt, bool p
         if (!pfm && sb == 1) { /* the common case: 8-bit video frames */
             int C = img->channels;
             if (C == ch) {
-                for (size_t i = 0; i < row; i++)
-                    d[i] = code8(src[i]);
+                quantise8(d, src, row);
                 continue;
             }
             for (int x = 0; x < img->width; x++, src += C)
