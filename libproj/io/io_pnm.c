@@ -14,6 +14,7 @@
  */
 #include "io/io_private.h"
 
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
