@@ -218,7 +218,7 @@ void wp__turns_init(wp__turns *s);
 void wp__turns_destroy(wp__turns *s);
 void wp__turn_take(wp__turns *s, long k);
 bool wp__turn_wait_read(wp__turns *s);
-void wp__turn_read_done(wp__turns *s);
+void wp__turn_read_done(wp__turns *s, bool failed); /* failed: cancels the later turns, waits for the earlier */
 void wp__turn_done(wp__turns *s, bool failed);
 bool wp__turn_write(void);
 wp_status wp__io_not_allowed(const char *name, wp_error *err);

@@ -48,7 +48,7 @@ bool wp_stream_wait_read(wp_stream *s)
 
 void wp_stream_read_done(wp_stream *s)
 {
-    wp__turn_read_done(&s->turns);
+    wp__turn_read_done(&s->turns, false);
 }
 
 void wp_stream_turn_done(wp_stream *s, bool failed)
@@ -301,7 +301,9 @@ wp_status wp_stream_read(wp_stream *s, wp_image **out, const wp_read_options *op
         return wp_error_set(err, WP_ERR_IO, "%s: not read: an earlier frame failed",
                             s->name);
     wp_status st = read_frame(s, out, opt, err);
-    wp_stream_read_done(s);
+    /* A frame that cannot be read cancels the later ones before their
+     * reads: the stream is lost, and serially they would not be read. */
+    wp__turn_read_done(&s->turns, st != WP_OK);
     return st;
 }
 

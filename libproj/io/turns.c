@@ -44,11 +44,17 @@ bool wp__turn_wait_read(wp__turns *s)
     return go;
 }
 
-void wp__turn_read_done(wp__turns *s)
+void wp__turn_read_done(wp__turns *s, bool failed)
 {
     if (turn_of != s)
         return;
     pthread_mutex_lock(&s->lock);
+    if (failed && turn < s->cancel_at)
+        s->cancel_at = turn;
+    /* and the frames before it finish first: a tool may end at once on
+     * the error */
+    while (failed && s->done_next < turn)
+        pthread_cond_wait(&s->moved, &s->lock);
     if (s->read_next < turn + 1 && turn <= s->cancel_at)
         s->read_next = turn + 1;
     pthread_cond_broadcast(&s->moved);
@@ -62,6 +68,10 @@ void wp__turn_done(wp__turns *s, bool failed)
     pthread_mutex_lock(&s->lock);
     if (failed && turn < s->cancel_at)
         s->cancel_at = turn;
+    /* and the frames before it finish first: a tool may end at once on
+     * the error */
+    while (failed && s->done_next < turn)
+        pthread_cond_wait(&s->moved, &s->lock);
     while (s->done_next < turn && turn <= s->cancel_at)
         pthread_cond_wait(&s->moved, &s->lock);
     if (turn <= s->cancel_at) { /* a cancelled turn moves nothing */
