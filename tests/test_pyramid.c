@@ -137,6 +137,14 @@ static void panorama(void)
         check_skip("pannellum/examplepano.jpg is not there");
         return;
     }
+    /* An unpadded copy: wp_source_create takes a padded image's planes
+     * (wp_image_read gives one), and two sources are made from it. */
+    wp_image *read = img;
+    wp_image_create(&img, read->width, read->height, read->channels, &err);
+    for (int y = 0; y < read->height; y++)
+        memcpy(wp_image_pixel(img, 0, y), wp_image_pixel(read, 0, y),
+               sizeof(float) * (size_t)read->width * (size_t)read->channels);
+    wp_image_destroy(read);
     wp_proj in, cube, small;
     wp_proj_init(&in, &wp_proj_latlong, img->width, img->height, &err);
     init(&cube, &wp_proj_cube, 512);
