@@ -27,6 +27,7 @@ unit_tests = {
   'brdf' : files('test_brdf.c'),
   'stream' : files('test_stream.c'),
   'sky' : files('test_sky.c'),
+  'pyramid' : files('test_pyramid.c'),
 }
 
 # test_png calls OpenImageIO's PNG plugin in-process, whose leak is

@@ -729,7 +729,7 @@ wp_status cli_source(const cli_opts *o, wp_image *const images[], int count,
         k.layout.pad = o->in_pad;
     wp_status s = wp_envmap_source(src, images, count, &k, err);
     if (s == WP_OK && o->filter == WP_FILTER_EWA &&
-        (s = wp_source_build_pyramid(*src, err)) != WP_OK) {
+        (s = wp_source_plan_pyramid(*src, err)) != WP_OK) {
         wp_source_destroy(*src);
         *src = NULL;
     }

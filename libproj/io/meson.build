@@ -19,6 +19,7 @@ libproj_sources += libproj_io_common + files(
   'io_pnm.c',
   'io_tiff.c',
   'stream.c',
+  'turns.c',
   'io_module.c',
   'io_child.c',
   'color.cpp',
