@@ -702,6 +702,43 @@ static void test_failures(void)
     ro.max_stdin_bytes = 100;
     rc = spawn(jpg, NULL, -1, 0, "bound", "-", NULL, NULL);
     CHECK(rc == WP_ERR_DATA, "max_stdin_bytes: status %d", rc);
+    /* A FIFO is a stream, bounded as standard input is; the same file as
+     * a regular file is not (its size is known before it is read). */
+    char fifo[256];
+    snprintf(fifo, sizeof fifo, "%s", tpath("bound.fifo"));
+    unlink(fifo);
+    CHECK(mkfifo(fifo, 0600) == 0, "mkfifo: %s", strerror(errno));
+    for (int bounded = 1; bounded >= 0; bounded--) {
+        pid_t w = fork();
+        if (w == 0) { /* the writer: the JPEG's bytes into the FIFO */
+            signal(SIGPIPE, SIG_DFL);
+            int in = open(jpg, O_RDONLY), out = open(fifo, O_WRONLY);
+            char b[4096];
+            ssize_t k;
+            while (in >= 0 && out >= 0 && (k = read(in, b, sizeof b)) > 0)
+                if (write(out, b, (size_t)k) != k)
+                    _exit(1);
+            _exit(0);
+        }
+        ro.max_stdin_bytes = bounded ? 100 : 0;
+        s = wp_image_read(&img, fifo, &ro, &err);
+        if (bounded)
+            CHECK(s == WP_ERR_DATA && strstr(err.msg, fifo), "a FIFO past max_stdin_bytes: status %d (%s)",
+                  s, err.msg);
+        else
+            CHECK(s == WP_OK, "a FIFO within the bound: %s", err.msg);
+        wp_image_destroy(img);
+        img = NULL;
+        int ws;
+        waitpid(w, &ws, 0);
+    }
+    unlink(fifo);
+    ro.max_stdin_bytes = 100;
+    s = wp_image_read(&img, jpg, &ro, &err);
+    CHECK(s == WP_OK, "a regular file is not bounded as a stream: %s", err.msg);
+    wp_image_destroy(img);
+    img = NULL;
+    ro.max_stdin_bytes = 0;
 
     /* Output into a directory that does not exist. */
     char nodir[256];
