@@ -89,7 +89,7 @@ check "built-in codecs need no child" env WORLDPROJ_TEST_DECODER=fpe latlong2cub
 # inherited, 7 here, is not passed on), a finite address space and CPU
 # time, an alarm.
 WORLDPROJ_TEST_DECODER=limits TOOL=latlong2cube expect_status 65 "decoder child: its limits" \
-    bash -c 'exec 7<sky.exr; exec latlong2cube -q sky.tif o.exr'
+    bash -c 'exec 7<sky.exr; exec latlong2cube -q sky.bmp o.exr'
 check "decoder child: descriptors 0-3 only" grep -q "fds 0 1 2 3;" .stderr
 check "decoder child: a limited address space" grep -q "address space [0-9]* MiB" .stderr
 check "decoder child: limited CPU time" grep -q "cpu [0-9]* s" .stderr
@@ -116,15 +116,15 @@ check "refused for its scans" grep -q "scans" .stderr
 mkfifo fifo.exr
 (cat sky.exr > fifo.exr &)
 check "a FIFO is read" limited latlong2cube -q fifo.exr o.exr
-(cat sky.tif > fifo.exr &)
-check "a FIFO of TIFF is read" limited latlong2cube -q fifo.exr o.exr
+(cat sky.bmp > fifo.exr &)
+check "a FIFO of BMP (the decoder child) is read" limited latlong2cube -q fifo.exr o.exr
 # fisheye2halfcube looks for EXIF orientation after the read: never in a
 # FIFO again (its writer is gone; opening it would wait for ever).
 envgen --size 64 --projection equidistant sky fish.exr
 (cat fish.exr > fifo.exr &)
 check "a FIFO into fisheye2halfcube" limited fisheye2halfcube -q fifo.exr o.exr
 check "process substitution" limited bash -c 'latlong2cube -q <(cat sky.exr) o.exr'
-check "process substitution of TIFF" limited bash -c 'latlong2cube -q <(cat sky.tif) o.exr'
+check "process substitution of BMP (the decoder child)" limited bash -c 'latlong2cube -q <(cat sky.bmp) o.exr'
 refused /dev/zero "/dev/zero as a path"
 TOOL=latlong2cube expect_status 65 "/dev/zero as standard input" limited latlong2cube -q - o.exr </dev/zero
 
