@@ -358,6 +358,13 @@ wp_status wp__tiff_read(wp_image **out, const unsigned char *data, size_t size,
                 for (int c = 0; c < l.alpha; c++)
                     p[c] *= p[l.alpha];
         }
+    /* TIFF's XMP packet (tag 700: GPano and worldproj's tags, xmp.c),
+     * which libtiff leaves to us as OpenImageIO does. */
+    const char *xml;
+    size_t xl;
+    if (s == WP_OK && wp__tiff_xmp(data, size, &xml, &xl) &&
+        (s = wp__xmp_read(xml, xl, &img->meta, err)) != WP_OK)
+        wp_error_prefix(err, name);
     if (s != WP_OK) {
         wp_image_destroy(img);
         return s;
