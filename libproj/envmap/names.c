@@ -161,7 +161,15 @@ double wp_envmap_fov(const wp_proj_class *c, const double param[WP_PROJ_MAX_PARA
         return param[WP_FISHEYE_FOV];
     if (c == &wp_proj_dfisheye || c == &wp_proj_dualparaboloid)
         return param[3];
-    if (c == &wp_proj_sphstereo || c == &wp_proj_cylindrical || c == &wp_proj_persp)
+    if (c == &wp_proj_sphstereo || c == &wp_proj_cylindrical || c == &wp_proj_persp ||
+        c == &wp_proj_cylindricalea)
         return param[0];
+    /* v360's lenses: one field for both axes, as --out-fov sets them */
+    if ((c == &wp_proj_fisheye_v360 || c == &wp_proj_equisolid_v360 ||
+         c == &wp_proj_orthographic_v360) &&
+        param[0] == param[1])
+        return param[0];
+    if (c == &wp_proj_pannini)
+        return param[1];
     return 0;
 }
