@@ -30,17 +30,9 @@ unit_tests = {
   'pyramid' : files('test_pyramid.c'),
 }
 
-# test_png calls OpenImageIO's PNG plugin in-process, whose leak is
-# suppressed by name in tests/lsan.supp: the name is only on the stack when
-# LeakSanitizer unwinds malloc's callers slowly (libstdc++ has no frame
-# pointers), so there alone.
-png_env = environment()
-png_env.set('WORLDPROJ_BUILD', meson.project_build_root())
-png_env.set('WORLDPROJ_SOURCE', meson.project_source_root())
-png_env.append('LSAN_OPTIONS', 'fast_unwind_on_malloc=0', separator : ':')
 foreach name, srcs : unit_tests
   exe = executable('test_' + name, srcs, dependencies : [worldproj_dep])
-  test(name, exe, env : name == 'png' ? png_env : test_env, suite : 'unit', timeout : 300)
+  test(name, exe, env : test_env, suite : 'unit', timeout : 300)
 endforeach
 
 # The direct copy of uncompressed EXR against OpenEXR's reader, damaged
@@ -81,7 +73,11 @@ test('proj-ffmpeg',
 # The direct PNG codec against the OpenImageIO module (loaded by the test).
 # The module's reader allocates 64 MB a read (OpenImageIO's scanline
 # buffer), which meson's MALLOC_PERTURB_ would fill hundreds of times.
+# It calls OpenImageIO's PNG plugin in-process, whose leak is suppressed by
+# name in tests/lsan.supp: the name is only on the stack when LeakSanitizer
+# unwinds malloc's callers slowly (libstdc++ has no frame pointers).
 png_env = environment({'MALLOC_PERTURB_' : '0'})
+png_env.append('LSAN_OPTIONS', 'fast_unwind_on_malloc=0', separator : ':')
 test('png', executable('test_png', 'test_png.c', dependencies : [worldproj_dep, png_dep, zlib_dep]),
      env : png_env, suite : 'unit', timeout : 300, depends : [oiio_module])
 
