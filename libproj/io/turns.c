@@ -44,17 +44,25 @@ bool wp__turn_wait_read(wp__turns *s)
     return go;
 }
 
+/* A failed turn cancels the turns after it, and waits (s->lock held) for
+ * the frames before it to finish first: a tool may end at once on the
+ * error. */
+static void cancel_after(wp__turns *s, bool failed)
+{
+    if (!failed)
+        return;
+    if (turn < s->cancel_at)
+        s->cancel_at = turn;
+    while (s->done_next < turn)
+        pthread_cond_wait(&s->moved, &s->lock);
+}
+
 void wp__turn_read_done(wp__turns *s, bool failed)
 {
     if (turn_of != s)
         return;
     pthread_mutex_lock(&s->lock);
-    if (failed && turn < s->cancel_at)
-        s->cancel_at = turn;
-    /* and the frames before it finish first: a tool may end at once on
-     * the error */
-    while (failed && s->done_next < turn)
-        pthread_cond_wait(&s->moved, &s->lock);
+    cancel_after(s, failed);
     if (s->read_next < turn + 1 && turn <= s->cancel_at)
         s->read_next = turn + 1;
     pthread_cond_broadcast(&s->moved);
@@ -66,12 +74,7 @@ void wp__turn_done(wp__turns *s, bool failed)
     if (turn_of != s)
         return;
     pthread_mutex_lock(&s->lock);
-    if (failed && turn < s->cancel_at)
-        s->cancel_at = turn;
-    /* and the frames before it finish first: a tool may end at once on
-     * the error */
-    while (failed && s->done_next < turn)
-        pthread_cond_wait(&s->moved, &s->lock);
+    cancel_after(s, failed);
     while (s->done_next < turn && turn <= s->cancel_at)
         pthread_cond_wait(&s->moved, &s->lock);
     if (turn <= s->cancel_at) { /* a cancelled turn moves nothing */
