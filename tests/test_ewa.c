@@ -849,11 +849,11 @@ static void kernels(void)
         double x = 14 + 12 * ((q * 37) % 400) / 400.0, y = 14 + 12 * ((q * 91) % 400) / 400.0;
         double th = 0.1 * q, s1 = 0.2 + 0.01 * (q % 300), s2 = s1 * (0.1 + 0.9 * ((q * 7) % 10) / 9.0);
         float v[3];
-        wp__ewa_sharp(&rp, x, y, s1, s2, fabs(cos(th)), sin(th) * (cos(th) < 0 ? -1 : 1), v);
+        wp__ewa_sharp(&rp, x, y, s1, s2, fabs(cos(th)), sin(th) * (cos(th) < 0 ? -1 : 1), 0, v);
         worst_c = fmax(worst_c, fabs(v[2] - 1));
         worst_r = fmax(worst_r, fabs(v[0] - ramp(x, y)));
         if (q % 4 == 0) { /* axis-aligned, at 1:1 and in magnification */
-            wp__ewa_sharp(&rp, x, y, 1, fmin(s2, 1), 1, 0, v);
+            wp__ewa_sharp(&rp, x, y, 1, fmin(s2, 1), 1, 0, 0, v);
             worst_r1 = fmax(worst_r1, fabs(v[0] - ramp(x, y)));
         }
     }
@@ -880,7 +880,7 @@ static void kernels(void)
         double x = 10 + 25 * ((q * 37) % 4000) / 4000.0, y = 8 + 20 * ((q * 91) % 4000) / 4000.0;
         double th = 0.37 * q, s1 = 0.1 + 0.001 * (q % 3000), s2 = s1 * (0.2 + 0.8 * ((q * 7) % 10) / 9.0);
         float v[3];
-        wp__ewa_sharp(&sp, x, y, s1, s2, fabs(cos(th)), sin(th) * (cos(th) < 0 ? -1 : 1), v);
+        wp__ewa_sharp(&sp, x, y, s1, s2, fabs(cos(th)), sin(th) * (cos(th) < 0 ? -1 : 1), 0, v);
         lo = fmin(lo, v[0]), hi = fmax(hi, v[0]);
         /* unclamped, the first ring would go below 0 */
         if (hypot(x - 20, y - 20) > 3.5 && hypot(x - 30.5, y - 12.5) > 2.5)

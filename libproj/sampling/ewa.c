@@ -696,6 +696,7 @@ typedef struct batch {
     const wp_plane *p[2][BATCH];
     float blend[BATCH];
     bool fin[BATCH]; /* a finite position and footprint */
+    float hdr_floor; /* sharp.c's highlight floor for the source */
 } batch;
 
 WP__ROW_CLONES static void svd_rows(batch *B, int n, const double (*J)[2][2])
@@ -807,7 +808,7 @@ static inline void pixels(const wp_source *src, batch *B, int i0, int m, const i
         float tmp[WP_MAX_CHANNELS];
         if (sh > 0) {
             wp__ewa_sharp(&src->plane[pl[k]], x[k], y[k], B->svd[0][i], B->svd[1][i],
-                          B->svd[2][i], B->svd[3][i], sh < 1 ? tmp : o);
+                          B->svd[2][i], B->svd[3][i], B->hdr_floor, sh < 1 ? tmp : o);
             if (sh == 1)
                 continue;
         }
@@ -858,6 +859,7 @@ void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
         return;
     }
     batch B;
+    B.hdr_floor = wp__ewa_sharp_floor(src);
     for (int i0 = 0; i0 < n; i0 += BATCH) {
         int m = n - i0 < BATCH ? n - i0 : BATCH;
         svd_rows(&B, m, J + i0);

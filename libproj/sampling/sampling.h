@@ -11,6 +11,7 @@
 
 #include "proj/layout.h"
 #include <stdatomic.h>
+#include <stdint.h>
 #include "wp_resample.h"
 
 #define WP__BORDER WP_IMAGE_PAD /* border of a padded plane without a pyramid */
@@ -91,6 +92,9 @@ typedef struct wp__pyramid {
      * wp__pyramid_ensure); failed: the status of a build that failed. */
     atomic_int built;
     wp_status failed;
+    /* sharp.c's highlight floor, made on first use (wp__ewa_sharp_floor):
+     * 2³² + the float's bits, 0 before. */
+    _Atomic uint64_t sharp_floor;
 } wp__pyramid;
 
 /* Builds src's pyramid levels up to `level` (capped at the last) where
@@ -145,7 +149,12 @@ void wp__ewa_level(const wp_plane *p, double x, double y, const wp__ewa_box *b,
 #define WP__SHARP_MAJOR 32.0
 float wp__ewa_sharp_share(double major, double minor);
 void wp__ewa_sharp(const wp_plane *p, double x, double y, double major, double minor,
-                   double ux, double uy, float *out);
+                   double ux, double uy, float hdr_floor, float *out);
+/* The level above which a footprint's brightest texel can make it a
+ * highlight (sharp.c: HDR_FLOOR times the mean |value| of src's level-0
+ * texels), made once per source and kept in its pyramid. hdr_floor 0
+ * leaves the highlights to the contrast alone. */
+float wp__ewa_sharp_floor(const wp_source *src);
 /* Frees the levels (source.c, which owns the pyramid it holds). */
 void wp__pyramid_destroy(wp__pyramid *pyr);
 void wp__filter_ewa(const wp_source *src, int plane, double x, double y,

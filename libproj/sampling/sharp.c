@@ -73,76 +73,103 @@
 #include "sampling/sampling.h"
 
 #include <math.h>
+#include <pthread.h>
+#include <stdint.h>
 #include <string.h>
 
-/* One axis: σ's box width w, and k's piecewise pieces. */
-typedef struct axis {
-    double w, hw, iw; /* w, w / 2, 1 / w */
-    bool point;       /* w so small that K = k (to 1e-7) */
-    double reach;     /* w / 2 + R: the support's half-width */
-} axis;
-
 /* The contrast at which highlights start to take the tent, and where
- * they take it alone (see wp__ewa_sharp). */
+ * they take it alone; and the source's mean level (mean |value|) times
+ * which a highlight starts, all of it from twice that (see the opening
+ * comment). */
 #define HDR_LO 32.0
 #define HDR_HI 64.0
+#define HDR_FLOOR 8.0
 
-static const wp__kernel *kernel(void)
-{
-    return wp__kernel_of(WP_FILTER_SPLINE16);
-}
-
-/* ∫₀^x k for 0 ≤ x: the whole pieces' integrals (cum[j] = ∫₀^j k), then
- * the part of the last, c0·t + c1·t²/2 + c2·t³/3 + c3·t⁴/4. */
-typedef struct prim {
-    const double (*c)[4];
-    double cum[WP__KERNEL_MAX_RADIUS + 1];
+/* A kernel's pieces as sharp.c evaluates them: on [j, j + 1) of |d|,
+ * t = |d| − j, k = c0 + t·(c1 + t·(c2 + t·c3)) (c = c[j]) and its
+ * integral ∫₀^{j+t} k = cum[j] + t·(q0 + t·(q1 + t·(q2 + t·q3))),
+ * q[j][i] = c[j][i] / (i + 1). Made once (spline16 from filter.c's table,
+ * and the tent 1 − |d|). */
+typedef struct kern {
     int radius;
-} prim;
+    double c[WP__KERNEL_MAX_RADIUS][4], q[WP__KERNEL_MAX_RADIUS][4];
+    double cum[WP__KERNEL_MAX_RADIUS + 1];
+} kern;
 
-static void prim_of(const wp__kernel *k, prim *P)
+static kern spline16, tent;
+static pthread_once_t kerns_once = PTHREAD_ONCE_INIT;
+
+static void kern_of(const double (*c)[4], int radius, kern *K)
 {
-    P->c = k->poly, P->radius = k->radius, P->cum[0] = 0;
-    for (int j = 0; j < k->radius; j++) {
-        const double *c = k->poly[j];
-        P->cum[j + 1] = P->cum[j] + c[0] + c[1] / 2 + c[2] / 3 + c[3] / 4;
+    K->radius = radius, K->cum[0] = 0;
+    for (int j = 0; j < radius; j++) {
+        for (int i = 0; i < 4; i++)
+            K->c[j][i] = c[j][i], K->q[j][i] = c[j][i] / (i + 1);
+        K->cum[j + 1] = K->cum[j] + K->q[j][0] + K->q[j][1] + K->q[j][2] + K->q[j][3];
     }
 }
 
-static inline double odd_integral(const prim *P, double x)
+static void avx2_init(void);
+static void kerns_init(void)
 {
-    double a = fabs(x);
+    avx2_init();
+    const wp__kernel *k = wp__kernel_of(WP_FILTER_SPLINE16);
+    kern_of(k->poly, k->radius, &spline16);
+    static const double tent_poly[1][4] = {{1, -1, 0, 0}};
+    kern_of(tent_poly, 1, &tent);
+}
+
+/* The piece of a ≥ 0 and the offset in it, the last piece at t = 1 from
+ * the radius on (where both kernels are 0). Branch-free. */
+static inline int piece(const kern *K, double a, double *t)
+{
+    int R = K->radius;
+    a = a < R ? a : R;
     int j = (int)a;
-    if (j >= P->radius)
-        return x < 0 ? -P->cum[P->radius] : P->cum[P->radius];
-    const double *c = P->c[j];
-    double t = a - j;
-    double v = P->cum[j] + t * (c[0] + t * (c[1] / 2 + t * (c[2] / 3 + t * c[3] / 4)));
-    return x < 0 ? -v : v;
+    j = j < R - 1 ? j : R - 1;
+    *t = a - j;
+    return j;
 }
 
-static inline double weight(const prim *P, const axis *a, double q)
+/* k(a), a = |d|. */
+static inline double value(const kern *K, double a)
 {
-    if (a->point) {
-        double x = fabs(q);
-        int j = (int)x;
-        if (j >= P->radius)
-            return 0;
-        const double *c = P->c[j];
-        double t = x - j;
-        return ((c[3] * t + c[2]) * t + c[1]) * t + c[0];
-    }
-    return (odd_integral(P, q + a->hw) - odd_integral(P, q - a->hw)) * a->iw;
+    double t;
+    const double *c = K->c[piece(K, a, &t)];
+    return ((c[3] * t + c[2]) * t + c[1]) * t + c[0];
+}
+
+/* ∫₀^z k, odd in z (± ∫₀^R k from the radius on). */
+static inline double integral(const kern *K, double z)
+{
+    double t;
+    int j = piece(K, fabs(z), &t);
+    const double *q = K->q[j];
+    return copysign(K->cum[j] + t * (q[0] + t * (q[1] + t * (q[2] + t * q[3]))), z);
+}
+
+/* One axis: σ's box width w, and the support. */
+typedef struct axis {
+    double hw, iw; /* w / 2, 1 / w */
+    bool point;    /* w so small that K = k (to 1e-7) */
+    double reach;  /* w / 2 + R: the support's half-width */
+} axis;
+
+static inline double weight(const kern *K, const axis *a, double q)
+{
+    if (a->point)
+        return value(K, fabs(q));
+    return (integral(K, q + a->hw) - integral(K, q - a->hw)) * a->iw;
 }
 
 static void axis_of(int radius, double sigma, axis *a)
 {
     double w2 = sigma * sigma - 1;
-    a->w = w2 > 0 ? sqrt(w2) : 0;
+    double w = w2 > 0 ? sqrt(w2) : 0;
     /* box(w) ∗ k = k + w²·k''/24 + …; k'' < 10 for these kernels */
-    a->point = a->w < 1e-4;
-    a->hw = 0.5 * a->w;
-    a->iw = a->point ? 0 : 1 / a->w;
+    a->point = w < 1e-4;
+    a->hw = 0.5 * w;
+    a->iw = a->point ? 0 : 1 / w;
     a->reach = a->hw + radius;
 }
 
@@ -153,8 +180,9 @@ float wp__ewa_sharp_share(double major, double minor)
     return t <= 0 ? 1.0f : (t >= 1 ? 0.0f : (float)(1 - t));
 }
 
-/* The walk over the support, with ch a constant where it is inlined. */
-static inline void walk(const wp_plane *p, int ch, const prim *P, const axis *a1,
+/* The walk over the support, with ch a constant where it is inlined;
+ * range gets its texels' channel sums' range. */
+static inline void walk(const wp_plane *p, int ch, const kern *K, const axis *a1,
                         const axis *a2, double x, double y, double ux, double uy,
                         float *out, float range[2])
 {
@@ -167,8 +195,8 @@ static inline void walk(const wp_plane *p, int ch, const prim *P, const axis *a1
     i0 = i0 < -bd ? -bd : i0, j0 = j0 < -bd ? -bd : j0;
     i1 = i1 > p->width + bd - 1 ? p->width + bd - 1 : i1;
     j1 = j1 > p->height + bd - 1 ? p->height + bd - 1 : j1;
-    double sum[WP_MAX_CHANNELS], ws = 0;
-    float lo[WP_MAX_CHANNELS], hi[WP_MAX_CHANNELS];
+    float sum[WP_MAX_CHANNELS], lo[WP_MAX_CHANNELS], hi[WP_MAX_CHANNELS];
+    double ws = 0;
     bool core = false;
     for (int c = 0; c < ch; c++)
         sum[c] = 0, lo[c] = INFINITY, hi[c] = -INFINITY;
@@ -194,9 +222,10 @@ static inline void walk(const wp_plane *p, int ch, const prim *P, const axis *a1
             double q1 = ux * dx + uy * dy, q2 = ux * dy - uy * dx;
             if (fabs(q1) >= a1->reach || fabs(q2) >= a2->reach)
                 continue;
-            double wt = weight(P, a1, q1) * weight(P, a2, q2);
+            double wd = weight(K, a1, q1) * weight(K, a2, q2);
+            float wt = (float)wd;
             const float *t = row + (ptrdiff_t)i * ch;
-            ws += wt;
+            ws += wd;
             float m = 0;
             for (int c = 0; c < ch; c++)
                 sum[c] += wt * t[c], m += t[c];
@@ -215,106 +244,246 @@ static inline void walk(const wp_plane *p, int ch, const prim *P, const axis *a1
         wp__filter_bilinear(p, x, y, out);
         return;
     }
+    float n = (float)(1 / ws);
     for (int c = 0; c < ch; c++) {
-        double v = sum[c] / ws;
-        out[c] = (float)(v < lo[c] ? lo[c] : (v > hi[c] ? hi[c] : v));
+        float v = sum[c] * n;
+        out[c] = v < lo[c] ? lo[c] : (v > hi[c] ? hi[c] : v);
     }
 }
 
+/* One axis of the separable weights: texels i0 … i0 + n − 1, their
+ * weights normalised to sum 1, and the central ones c0 … c1 (indices
+ * into w; c1 < c0 when there are none). False when the weights do not
+ * sum to a positive number. */
+enum { MAXN = 64 };
+typedef struct taps {
+    int i0, n, c0, c1;
+    float w[MAXN];
+} taps;
+
+static inline bool taps_of(const kern *K, const axis *a, double x, int lo, int hi,
+                           taps *T)
+{
+    int i0 = (int)ceil(x - 0.5 - a->reach), i1 = (int)floor(x - 0.5 + a->reach);
+    i0 = i0 < lo ? lo : i0;
+    i1 = i1 > hi ? hi : i1;
+    i1 = i1 > i0 + MAXN - 1 ? i0 + MAXN - 1 : i1;
+    double w[MAXN], s = 0, d0 = i0 + 0.5 - x;
+    T->i0 = i0, T->n = i1 - i0 + 1;
+    /* the central texels: |d| ≤ w/2 + 1 */
+    int c0 = (int)ceil(x - 0.5 - a->hw - 1) - i0, c1 = (int)floor(x - 0.5 + a->hw + 1) - i0;
+    T->c0 = c0 > 0 ? c0 : 0, T->c1 = c1 < T->n - 1 ? c1 : T->n - 1;
+    if (a->point)
+        for (int i = 0; i < T->n; i++)
+            s += w[i] = value(K, fabs(d0 + i));
+    else
+        for (int i = 0; i < T->n; i++) {
+            double d = d0 + i;
+            s += w[i] = (integral(K, d + a->hw) - integral(K, d - a->hw)) * a->iw;
+        }
+    if (!(s > 0) || T->c1 < T->c0)
+        return false;
+    double is = 1 / s;
+    for (int i = 0; i < T->n; i++)
+        T->w[i] = (float)(w[i] * is);
+    for (int i = T->n; i < 8; i++)
+        T->w[i] = 0;
+    return true;
+}
+
+#if defined(__GNUC__) && defined(__x86_64__)
+#define SHARP_AVX2 1
+#include <immintrin.h>
+#define AVX2 __attribute__((target("avx2,fma")))
+
+/* The texel of each float of the v-th vector of 8 floats of texels of
+ * ch channels: (8v + lane) / ch. */
+static const int32_t texel_of[4][4][8] = {
+    {{0, 1, 2, 3, 4, 5, 6, 7}},
+    {{0, 0, 1, 1, 2, 2, 3, 3}, {4, 4, 5, 5, 6, 6, 7, 7}},
+    {{0, 0, 0, 1, 1, 1, 2, 2}, {2, 3, 3, 3, 4, 4, 4, 5}, {5, 5, 6, 6, 6, 7, 7, 7}},
+    {{0, 0, 0, 0, 1, 1, 1, 1}, {2, 2, 2, 2, 3, 3, 3, 3},
+     {4, 4, 4, 4, 5, 5, 5, 5}, {6, 6, 6, 6, 7, 7, 7, 7}},
+};
+
+/* separable()'s sums for ch ≤ 4 channels and at most 8 × 8 taps: a row's
+ * floats in nv ≤ 4 vectors (ch and nv constants where it is inlined),
+ * the rows' weighted sums and largest values first, then the columns'
+ * weights spread over the channels. */
+AVX2 static inline __attribute__((always_inline)) void
+sums_nv(const float *base, ptrdiff_t stride, int ch, int nv, const taps *tx,
+        const taps *ty, float *acc, float *top)
+{
+    int nk = tx->n * ch;
+    const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    const __m256i last = _mm256_cmpgt_epi32(_mm256_set1_epi32(nk - 8 * (nv - 1)), lanes);
+    __m256 r[4], m[4];
+    for (int v = 0; v < nv; v++)
+        r[v] = _mm256_setzero_ps(), m[v] = _mm256_set1_ps(-INFINITY);
+    for (int j = 0; j < ty->n; j++) {
+        const float *row = base + (ptrdiff_t)j * stride;
+        __m256 wj = _mm256_set1_ps(ty->w[j]);
+        for (int v = 0; v < nv; v++) {
+            __m256 t = v < nv - 1 ? _mm256_loadu_ps(row + 8 * v)
+                                  : _mm256_maskload_ps(row + 8 * v, last);
+            r[v] = _mm256_fmadd_ps(wj, t, r[v]);
+            m[v] = _mm256_max_ps(m[v], t);
+        }
+    }
+    const __m256 wx = _mm256_loadu_ps(tx->w);
+    float buf[32];
+    __m256 mx = m[0];
+    for (int v = 0; v < nv; v++) {
+        __m256i idx = _mm256_loadu_si256((const __m256i *)texel_of[ch - 1][v]);
+        _mm256_storeu_ps(buf + 8 * v, _mm256_mul_ps(r[v], _mm256_permutevar8x32_ps(wx, idx)));
+        mx = _mm256_max_ps(mx, m[v]);
+    }
+    for (int c = 0; c < ch; c++)
+        acc[c] = 0;
+    for (int k = 0; k < 8 * nv; k++) /* 0 beyond the row's floats */
+        acc[k % ch] += buf[k];
+    __m128 h = _mm_max_ps(_mm256_castps256_ps128(mx), _mm256_extractf128_ps(mx, 1));
+    h = _mm_max_ps(h, _mm_movehl_ps(h, h));
+    h = _mm_max_ss(h, _mm_shuffle_ps(h, h, 1));
+    *top = _mm_cvtss_f32(h);
+}
+
+AVX2 static void sums_avx2(const float *base, ptrdiff_t stride, int ch, const taps *tx,
+                           const taps *ty, float *acc, float *top)
+{
+    int nv = (tx->n * ch + 7) >> 3;
+#define SUMS(C, V) sums_nv(base, stride, C, V, tx, ty, acc, top)
+    switch (ch) {
+    case 1: SUMS(1, 1); break;
+    case 2: nv == 1 ? SUMS(2, 1) : SUMS(2, 2); break;
+    case 3: nv == 1 ? SUMS(3, 1) : (nv == 2 ? SUMS(3, 2) : SUMS(3, 3)); break;
+    default:
+        nv == 1 ? SUMS(4, 1) : (nv == 2 ? SUMS(4, 2) : (nv == 3 ? SUMS(4, 3) : SUMS(4, 4)));
+        break;
+    }
+#undef SUMS
+}
+#else
+#define SHARP_AVX2 0
+#endif
+
+/* Whether sums_avx2 runs here (asked once, at the first footprint). */
+static bool avx2;
+static void avx2_init(void)
+{
+#if SHARP_AVX2
+    avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#endif
+}
+
+/* separable()'s sums in plain C: the rows' weighted sums and largest
+ * values over a row's floats, then the columns' weights. */
+static inline void sums_c(const float *base, ptrdiff_t stride, int ch, const taps *tx,
+                          const taps *ty, float *acc, float *top)
+{
+    int nk = tx->n * ch;
+    float r[MAXN * WP_MAX_CHANNELS], mx[MAXN * WP_MAX_CHANNELS];
+    for (int k = 0; k < nk; k++)
+        r[k] = 0, mx[k] = -INFINITY;
+    for (int j = 0; j < ty->n; j++) {
+        const float *row = base + (ptrdiff_t)j * stride;
+        float wj = ty->w[j];
+        for (int k = 0; k < nk; k++) {
+            r[k] += wj * row[k];
+            mx[k] = row[k] > mx[k] ? row[k] : mx[k];
+        }
+    }
+    for (int c = 0; c < ch; c++)
+        acc[c] = 0;
+    float t = -INFINITY;
+    for (int i = 0; i < tx->n; i++)
+        for (int c = 0; c < ch; c++) {
+            acc[c] += tx->w[i] * r[i * ch + c];
+            t = mx[i * ch + c] > t ? mx[i * ch + c] : t;
+        }
+    *top = t;
+}
+
 /* The footprint along the image's axes, the weights Kx(dx)·Ky(dy) (with
- * ch a constant where it is inlined): per column and per row, then the
- * reads. */
-static inline void separable(const wp_plane *p, int ch, const prim *P, const axis *ax,
-                             const axis *ay, double x, double y, float *out,
+ * ch a constant where it is inlined): the rows' weighted sums first, a
+ * texel row's floats a vector (with their largest value beside them),
+ * then the columns' weights; the central texels' range after. range
+ * gets the texels' channel sums' range only where some value exceeds
+ * gate (below it no highlight can fire). */
+static inline void separable(const wp_plane *p, int ch, const kern *K, const axis *ax,
+                             const axis *ay, double x, double y, float gate, float *out,
                              float range[2])
 {
-    enum { MAXN = 64 };
     int bd = p->border;
-    int i0 = (int)ceil(x - 0.5 - ax->reach), i1 = (int)floor(x - 0.5 + ax->reach);
-    int j0 = (int)ceil(y - 0.5 - ay->reach), j1 = (int)floor(y - 0.5 + ay->reach);
-    i0 = i0 < -bd ? -bd : i0, j0 = j0 < -bd ? -bd : j0;
-    i1 = i1 > p->width + bd - 1 ? p->width + bd - 1 : i1;
-    j1 = j1 > p->height + bd - 1 ? p->height + bd - 1 : j1;
-    i1 = i1 > i0 + MAXN - 1 ? i0 + MAXN - 1 : i1;
-    j1 = j1 > j0 + MAXN - 1 ? j0 + MAXN - 1 : j1;
-    double wx[MAXN], wy[MAXN], sx = 0, sy = 0;
-    /* The central texels, |d| ≤ w/2 + 1 along each axis: a block. */
-    int ci0 = i1 + 1, ci1 = i0 - 1, cj0 = j1 + 1, cj1 = j0 - 1;
-    for (int i = i0; i <= i1; i++) {
-        double d = i + 0.5 - x;
-        sx += wx[i - i0] = weight(P, ax, d);
-        if (fabs(d) <= ax->hw + 1)
-            ci0 = i < ci0 ? i : ci0, ci1 = i;
-    }
-    for (int j = j0; j <= j1; j++) {
-        double d = j + 0.5 - y;
-        sy += wy[j - j0] = weight(P, ay, d);
-        if (fabs(d) <= ay->hw + 1)
-            cj0 = j < cj0 ? j : cj0, cj1 = j;
-    }
-    if (!(sx > 0) || !(sy > 0) || ci1 < ci0 || cj1 < cj0) {
+    taps tx, ty;
+    if (!taps_of(K, ax, x, -bd, p->width + bd - 1, &tx) ||
+        !taps_of(K, ay, y, -bd, p->height + bd - 1, &ty)) {
         wp__filter_bilinear(p, x, y, out);
         return;
     }
-    double acc[WP_MAX_CHANNELS], r[WP_MAX_CHANNELS];
-    float lo[WP_MAX_CHANNELS], hi[WP_MAX_CHANNELS];
+    const float *base = p->origin + (ptrdiff_t)ty.i0 * (ptrdiff_t)p->stride +
+                        (ptrdiff_t)tx.i0 * ch;
+    float acc[WP_MAX_CHANNELS], lo[WP_MAX_CHANNELS], hi[WP_MAX_CHANNELS], top;
+#if SHARP_AVX2
+    if (avx2 && ch <= 4 && tx.n <= 8)
+        sums_avx2(base, (ptrdiff_t)p->stride, ch, &tx, &ty, acc, &top);
+    else
+#endif
+        sums_c(base, (ptrdiff_t)p->stride, ch, &tx, &ty, acc, &top);
     for (int c = 0; c < ch; c++)
-        acc[c] = 0, lo[c] = INFINITY, hi[c] = -INFINITY;
-    for (int j = j0; j <= j1; j++) {
-        const float *row = p->origin + (ptrdiff_t)j * (ptrdiff_t)p->stride + (ptrdiff_t)i0 * ch;
-        for (int c = 0; c < ch; c++)
-            r[c] = 0;
-        for (int i = 0; i <= i1 - i0; i++) {
-            float m = 0;
-            for (int c = 0; c < ch; c++)
-                r[c] += wx[i] * row[(ptrdiff_t)i * ch + c], m += row[(ptrdiff_t)i * ch + c];
-            range[0] = m < range[0] ? m : range[0];
-            range[1] = m > range[1] ? m : range[1];
-        }
-        for (int c = 0; c < ch; c++)
-            acc[c] += wy[j - j0] * r[c];
-    }
-    for (int j = cj0; j <= cj1; j++) {
-        const float *t = p->origin + (ptrdiff_t)j * (ptrdiff_t)p->stride + (ptrdiff_t)ci0 * ch;
-        for (int i = 0; i <= ci1 - ci0; i++, t += ch)
+        lo[c] = INFINITY, hi[c] = -INFINITY;
+    for (int j = ty.c0; j <= ty.c1; j++) {
+        const float *t = base + (ptrdiff_t)j * (ptrdiff_t)p->stride + (ptrdiff_t)tx.c0 * ch;
+        for (int i = tx.c0; i <= tx.c1; i++, t += ch)
             for (int c = 0; c < ch; c++) {
                 lo[c] = t[c] < lo[c] ? t[c] : lo[c];
                 hi[c] = t[c] > hi[c] ? t[c] : hi[c];
             }
     }
-    double n = 1 / (sx * sy);
-    for (int c = 0; c < ch; c++) {
-        double v = acc[c] * n;
-        out[c] = (float)(v < lo[c] ? lo[c] : (v > hi[c] ? hi[c] : v));
+    for (int c = 0; c < ch; c++)
+        out[c] = acc[c] < lo[c] ? lo[c] : (acc[c] > hi[c] ? hi[c] : acc[c]);
+    if (!(top > gate))
+        return;
+    for (int j = 0; j < ty.n; j++) {
+        const float *t = base + (ptrdiff_t)j * (ptrdiff_t)p->stride;
+        for (int i = 0; i < tx.n; i++, t += ch) {
+            float m = 0;
+            for (int c = 0; c < ch; c++)
+                m += t[c];
+            range[0] = m < range[0] ? m : range[0];
+            range[1] = m > range[1] ? m : range[1];
+        }
     }
 }
 
 /* The walk or the separable weights for ch channels: blended by t, the
  * share of the walk. */
-static inline void sharp_ch(const wp_plane *p, int ch, const prim *P, const axis *a1,
+static inline void sharp_ch(const wp_plane *p, int ch, const kern *K, const axis *a1,
                             const axis *a2, const axis *ax, const axis *ay, double t,
-                            double x, double y, double ux, double uy, float *out,
-                            float range[2])
+                            double x, double y, double ux, double uy, float gate,
+                            float *out, float range[2])
 {
     range[0] = INFINITY, range[1] = -INFINITY;
     if (t < 1)
-        separable(p, ch, P, ax, ay, x, y, out, range);
+        separable(p, ch, K, ax, ay, x, y, gate, out, range);
     if (t > 0) {
         float tmp[WP_MAX_CHANNELS];
-        walk(p, ch, P, a1, a2, x, y, ux, uy, t < 1 ? tmp : out, range);
+        walk(p, ch, K, a1, a2, x, y, ux, uy, t < 1 ? tmp : out, range);
         if (t < 1)
             for (int c = 0; c < ch; c++)
                 out[c] = (float)((1 - t) * out[c] + t * tmp[c]);
     }
 }
 
-/* The footprint's result with kernel (P, radius) into out, and the range
- * of its texels' channel sums in range. */
-static void footprint(const wp_plane *p, const prim *P, int radius, double x, double y,
-                      double major, double minor, double ux, double uy, float *out,
+/* The footprint's result with kernel K into out, and (where a value
+ * exceeds gate, and wherever the walk runs) the range of its texels'
+ * channel sums in range. */
+static void footprint(const wp_plane *p, const kern *K, double x, double y, double major,
+                      double minor, double ux, double uy, float gate, float *out,
                       float range[2])
 {
     axis a1, a2, ax, ay;
+    int radius = K->radius;
     double s1 = major * major, s2 = minor * minor;
     axis_of(radius, major, &a1);
     axis_of(radius, fabs(minor), &a2);
@@ -329,44 +498,87 @@ static void footprint(const wp_plane *p, const prim *P, int radius, double x, do
     axis_of(radius, sqrt(s1 * ux * ux + s2 * uy * uy), &ax);
     axis_of(radius, sqrt(s1 * uy * uy + s2 * ux * ux), &ay);
     switch (p->channels) {
-    case 1: sharp_ch(p, 1, P, &a1, &a2, &ax, &ay, t, x, y, ux, uy, out, range); break;
-    case 3: sharp_ch(p, 3, P, &a1, &a2, &ax, &ay, t, x, y, ux, uy, out, range); break;
-    case 4: sharp_ch(p, 4, P, &a1, &a2, &ax, &ay, t, x, y, ux, uy, out, range); break;
-    default: sharp_ch(p, p->channels, P, &a1, &a2, &ax, &ay, t, x, y, ux, uy, out, range); break;
+    case 1: sharp_ch(p, 1, K, &a1, &a2, &ax, &ay, t, x, y, ux, uy, gate, out, range); break;
+    case 3: sharp_ch(p, 3, K, &a1, &a2, &ax, &ay, t, x, y, ux, uy, gate, out, range); break;
+    case 4: sharp_ch(p, 4, K, &a1, &a2, &ax, &ay, t, x, y, ux, uy, gate, out, range); break;
+    default:
+        sharp_ch(p, p->channels, K, &a1, &a2, &ax, &ay, t, x, y, ux, uy, gate, out, range);
+        break;
     }
 }
 
-/* The tent, 1 − |x| on |x| < 1: the positive kernel near highlights. */
-static const double tent_poly[1][4] = {{1, -1, 0, 0}};
-
 void wp__ewa_sharp(const wp_plane *p, double x, double y, double major, double minor,
-                   double ux, double uy, float *out)
+                   double ux, double uy, float hdr_floor, float *out)
 {
-    const wp__kernel *k = kernel();
+    pthread_once(&kerns_once, kerns_init);
     /* A position beyond the padded area is clamped to it (as ewa.c's
      * plan does), so that no texel index overflows. */
     double bd = p->border;
     x = x < -bd ? -bd : (x > p->width + bd ? p->width + bd : x);
     y = y < -bd ? -bd : (y > p->height + bd ? p->height + bd : y);
-    prim P;
-    prim_of(k, &P);
     float range[2];
-    footprint(p, &P, k->radius, x, y, major, minor, ux, uy, out, range);
+    float gate = hdr_floor > 0 ? hdr_floor : 0;
+    footprint(p, &spline16, x, y, major, minor, ux, uy, gate, out, range);
     /* Highlights: where the support's brightest texel (by its channels'
-     * mean) is more than HDR_LO times its darkest, the kernel turns into
-     * the tent's positive version, all of it from HDR_HI times on. */
+     * mean) is above the floor and more than HDR_LO times its darkest,
+     * the kernel turns into the tent's positive version, all of it from
+     * HDR_HI times and twice the floor on. */
     int ch = p->channels;
     double lo = range[0] / ch, hi = range[1] / ch;
-    if (!(hi > 0))
+    if (!(hi > gate) || !(hi > 0))
         return;
     double c = hi / (lo > 1e-6 * hi ? lo : 1e-6 * hi);
     if (!(c > HDR_LO))
         return;
     double h = c >= HDR_HI ? 1 : (c - HDR_LO) / (HDR_HI - HDR_LO);
-    prim T = {.c = tent_poly, .cum = {0, 0.5}, .radius = 1};
+    if (gate > 0 && hi < 2 * gate)
+        h *= hi / gate - 1;
     float tmp[WP_MAX_CHANNELS], r2[2];
-    footprint(p, &T, 1, x, y, hypot(major, 1), hypot(minor, 1), ux, uy, h < 1 ? tmp : out, r2);
+    footprint(p, &tent, x, y, hypot(major, 1), hypot(minor, 1), ux, uy, INFINITY,
+              h < 1 ? tmp : out, r2);
     if (h < 1)
         for (int i = 0; i < ch; i++)
             out[i] = (float)((1 - h) * out[i] + h * tmp[i]);
+}
+
+float wp__ewa_sharp_floor(const wp_source *src)
+{
+    wp__pyramid *pyr = src->pyramid;
+    uint64_t bits = pyr ? atomic_load_explicit(&pyr->sharp_floor, memory_order_acquire) : 0;
+    float f;
+    if (bits) {
+        uint32_t b = (uint32_t)bits;
+        memcpy(&f, &b, sizeof f);
+        return f;
+    }
+    /* The mean |value| of level 0's texels, non-finite ones left out;
+     * rows in eight lanes (so that the loop vectorises), in a fixed order. */
+    double sum = 0, count = 0;
+    for (int pl = 0; pl < src->planes; pl++) {
+        const wp_plane *p = &src->plane[pl];
+        int n = p->width * p->channels;
+        for (int y = 0; y < p->height; y++) {
+            const float *row = p->origin + (ptrdiff_t)y * (ptrdiff_t)p->stride;
+            float s[8] = {0};
+            int k = 0;
+            for (; k + 8 <= n; k += 8)
+                for (int l = 0; l < 8; l++) {
+                    float v = fabsf(row[k + l]);
+                    s[l] += v < INFINITY ? v : 0;
+                }
+            for (; k < n; k++) {
+                float v = fabsf(row[k]);
+                s[0] += v < INFINITY ? v : 0;
+            }
+            sum += ((double)s[0] + s[1] + s[2] + s[3]) + ((double)s[4] + s[5] + s[6] + s[7]);
+        }
+        count += (double)n * p->height;
+    }
+    f = count > 0 ? (float)(HDR_FLOOR * sum / count) : 0;
+    if (pyr) {
+        uint32_t b;
+        memcpy(&b, &f, sizeof b);
+        atomic_store_explicit(&pyr->sharp_floor, (uint64_t)1 << 32 | b, memory_order_release);
+    }
+    return f;
 }
