@@ -16,6 +16,7 @@
 #include "wp_resample.h"
 #include "wp_scene.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -891,6 +892,46 @@ static void kernels(void)
     free(sp.mem);
 }
 
+/* sharp.c's highlight floor. A direction-encoded latlong, whose values
+ * pass zero (so the support's contrast is unbounded there), never takes
+ * the highlight tent: its floor, 8 × the mean |value|, is above every
+ * texel, and the result is the plain clamped kernel's. Without the floor
+ * (the contrast alone, as before it) the tent fires there. A sun above
+ * the floor still takes it (sun_flux() measures its flux). */
+static void highlight_floor(void)
+{
+    wp_proj ll;
+    init(&ll, &wp_proj_latlong, 64);
+    field dir = {1, 0};
+    wp_image *lp[1];
+    render(&ll, field_eval, &dir, 2, lp);
+    wp_source *src = make_source(&ll, lp);
+    float f = wp__ewa_sharp_floor(src);
+    CHECK(f == wp__ewa_sharp_floor(src), "floor not kept: %g", f);
+    /* mean |value| of the directions' components: about ½ */
+    CHECK(f > 8 * 0.4 && f < 8 * 0.6, "directions' floor %g, not about 4", f);
+    const wp_plane *p = &src->plane[0];
+    int fired = 0, moved = 0;
+    for (int q = 0; q < 4000; q++) {
+        double x = 2 + (p->width - 4) * ((q * 37) % 4000) / 4000.0;
+        double y = 2 + (p->height - 4) * ((q * 91) % 4000) / 4000.0;
+        double th = 0.37 * q, s1 = 0.3 + 0.0006 * (q % 4000), s2 = s1 * (0.3 + 0.7 * ((q * 7) % 10) / 9.0);
+        double ux = fabs(cos(th)), uy = sin(th) * (cos(th) < 0 ? -1 : 1);
+        float a[3], b[3], c[3];
+        wp__ewa_sharp(p, x, y, s1, s2, ux, uy, f, a);
+        wp__ewa_sharp(p, x, y, s1, s2, ux, uy, FLT_MAX, b);
+        wp__ewa_sharp(p, x, y, s1, s2, ux, uy, 0, c);
+        moved += memcmp(a, b, sizeof a) != 0;
+        fired += memcmp(c, b, sizeof c) != 0;
+    }
+    printf("directions: floor %g; with it %d of 4000 footprints take the tent, "
+           "without it %d\n", f, moved, fired);
+    CHECK(moved == 0, "%d direction footprints took the highlight tent", moved);
+    CHECK(fired > 0, "the contrast alone never fired: the test sees nothing");
+    wp_source_destroy(src);
+    destroy(&ll, lp);
+}
+
 /* A black sphere with a sun of radius r (degrees) at dir. */
 typedef struct sun_field {
     double dir[3], cosr;
@@ -1302,11 +1343,6 @@ static void geometry(void)
              * whose lowest row runs along that rim). */
             if (in.cls == &wp_proj_dualparaboloid)
                 tol = out.cls == &wp_proj_horizon ? 0.55 : 0.45;
-            /* The horizon band's fine columns sample Mercator's clamped
-             * seam closely (as in test_resample): 0.3501 measured there
-             * once the default's bright-footprint tent blend came in. */
-            if (in.cls == &wp_proj_mercator && out.cls == &wp_proj_horizon)
-                tol = 0.36;
             /* Known gap (issue 17's open work), printed, not failed: EWA's
              * footprints and mip levels on the one-plane cube layouts (EAC,
              * the barrel, v360's tsp and split barrel) read across the
@@ -1488,6 +1524,7 @@ int main(void)
     constant();
     energy();
     kernels();
+    highlight_floor();
     sun_flux();
     checkerboard();
     seams();
