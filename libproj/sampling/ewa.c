@@ -696,7 +696,8 @@ typedef struct batch {
     const wp_plane *p[2][BATCH];
     float blend[BATCH];
     bool fin[BATCH]; /* a finite position and footprint */
-    float hdr_floor; /* sharp.c's highlight floor for the source */
+    float sharp[BATCH]; /* sharp.c's share of the result */
+    float hdr_floor;    /* sharp.c's highlight floor for the source */
 } batch;
 
 WP__ROW_CLONES static void svd_rows(batch *B, int n, const double (*J)[2][2])
@@ -804,7 +805,7 @@ static inline void pixels(const wp_source *src, batch *B, int i0, int m, const i
         }
         /* Small footprints take sharp.c's reconstruction, blended with
          * the box-share weights over one texel of σ. */
-        float sh = wp__ewa_sharp_share(B->svd[0][i], B->svd[1][i]);
+        float sh = B->sharp[i];
         float tmp[WP_MAX_CHANNELS];
         if (sh > 0) {
             wp__ewa_sharp(&src->plane[pl[k]], x[k], y[k], B->svd[0][i], B->svd[1][i],
@@ -866,27 +867,36 @@ void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
         /* The second pass only where a level is blended in: for all
          * pixels in a loop that vectorises (the others' a copy of their
          * first), or for few of them alone. */
-        int blended[BATCH], nb = 0;
+        int blended[BATCH], nb = 0, nbox = 0;
         for (int i = 0; i < m; i++) {
-            int k = i0 + i, L = level_of(B.minor[i], pyr->levels, &B.blend[i]);
+            int k = i0 + i;
             B.fin[i] = isfinite(x[k]) && isfinite(y[k]) && B.svd[0][i] > 0;
-            double xk = B.fin[i] ? x[k] : 0, yk = B.fin[i] ? y[k] : 0;
-            pass(&B, src, 0, i, L, pl[k], xk, yk);
-            if (B.blend[i] > 0) {
-                pass(&B, src, 1, i, L + 1, pl[k], xk, yk);
-                blended[nb++] = i;
-            }
+            B.sharp[i] = B.fin[i] ? wp__ewa_sharp_share(B.svd[0][i], B.svd[1][i]) : 0;
+            nbox += B.sharp[i] < 1;
         }
-        foot_rows0(&B, m);
-        if (4 * nb > m) {
-            for (int i = 0; i < m; i++)
-                if (!(B.blend[i] > 0))
-                    pass_copy(&B, i);
-            foot_rows1(&B, m);
-        } else {
-            for (int j = 0; j < nb; j++) {
-                int i = blended[j];
-                foot(&B, 1, i, &B.wf[1][0][i], &B.wn[1][0][i], BATCH);
+        /* A batch that sharp.c takes whole (most, at 1:1 and in
+         * magnification) needs no levels, footprints or plans. */
+        if (nbox > 0) {
+            for (int i = 0; i < m; i++) {
+                int k = i0 + i, L = level_of(B.minor[i], pyr->levels, &B.blend[i]);
+                double xk = B.fin[i] ? x[k] : 0, yk = B.fin[i] ? y[k] : 0;
+                pass(&B, src, 0, i, L, pl[k], xk, yk);
+                if (B.blend[i] > 0) {
+                    pass(&B, src, 1, i, L + 1, pl[k], xk, yk);
+                    blended[nb++] = i;
+                }
+            }
+            foot_rows0(&B, m);
+            if (4 * nb > m) {
+                for (int i = 0; i < m; i++)
+                    if (!(B.blend[i] > 0))
+                        pass_copy(&B, i);
+                foot_rows1(&B, m);
+            } else {
+                for (int j = 0; j < nb; j++) {
+                    int i = blended[j];
+                    foot(&B, 1, i, &B.wf[1][0][i], &B.wn[1][0][i], BATCH);
+                }
             }
         }
         if (use_avx2(ch))

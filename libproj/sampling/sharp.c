@@ -77,6 +77,25 @@
 #include <stdint.h>
 #include <string.h>
 
+#if defined(__GNUC__)
+#define ALWAYS_INLINE __attribute__((always_inline)) inline
+#else
+#define ALWAYS_INLINE inline
+#endif
+
+/* floor and ceil for values well inside the int range (positions are
+ * clamped to the padded area), without the library's calls. */
+static inline int ifloor(double v)
+{
+    int i = (int)v;
+    return i - (v < i);
+}
+static inline int iceil(double v)
+{
+    int i = (int)v;
+    return i + (v > i);
+}
+
 /* The contrast at which highlights start to take the tent, and where
  * they take it alone; and the source's mean level (mean |value|) times
  * which a highlight starts, all of it from twice that (see the opening
@@ -148,6 +167,28 @@ static inline double integral(const kern *K, double z)
     return copysign(K->cum[j] + t * (q[0] + t * (q[1] + t * (q[2] + t * q[3]))), z);
 }
 
+/* ∫₀^z k at z = z0, z0 + 1, …, z0 + n − 1 into I: the points share their
+ * offset in a piece (t above ⌊z⌋, 1 − t below 0), so the pieces are
+ * evaluated once each, 2R quartics, and the points read them from a
+ * table: index f = ⌊z⌋ in −R − 1 … R (clamped; ±∫₀^R k beyond). */
+static inline void integrals(const kern *K, double z0, int n, double *I)
+{
+    int R = K->radius;
+    int f = ifloor(z0);
+    double t = z0 - f, u = 1 - t;
+    double tab[2 * WP__KERNEL_MAX_RADIUS + 2];
+    for (int j = 0; j < R; j++) {
+        const double *q = K->q[j];
+        tab[R + 1 + j] = K->cum[j] + t * (q[0] + t * (q[1] + t * (q[2] + t * q[3])));
+        tab[R - j] = -(K->cum[j] + u * (q[0] + u * (q[1] + u * (q[2] + u * q[3]))));
+    }
+    tab[2 * R + 1] = K->cum[R], tab[0] = -K->cum[R];
+    for (int i = 0; i < n; i++, f++) {
+        int e = f < -R - 1 ? -R - 1 : (f > R ? R : f);
+        I[i] = tab[e + R + 1];
+    }
+}
+
 /* One axis: σ's box width w, and the support. */
 typedef struct axis {
     double hw, iw; /* w / 2, 1 / w */
@@ -182,7 +223,7 @@ float wp__ewa_sharp_share(double major, double minor)
 
 /* The walk over the support, with ch a constant where it is inlined;
  * range gets its texels' channel sums' range. */
-static inline void walk(const wp_plane *p, int ch, const kern *K, const axis *a1,
+static ALWAYS_INLINE void walk(const wp_plane *p, int ch, const kern *K, const axis *a1,
                         const axis *a2, double x, double y, double ux, double uy,
                         float *out, float range[2])
 {
@@ -190,8 +231,8 @@ static inline void walk(const wp_plane *p, int ch, const kern *K, const axis *a1
     double rx = fabs(ux) * a1->reach + fabs(uy) * a2->reach;
     double ry = fabs(uy) * a1->reach + fabs(ux) * a2->reach;
     /* Texel centres i + ½ within the box, clamped to the padded area. */
-    int i0 = (int)ceil(x - 0.5 - rx), i1 = (int)floor(x - 0.5 + rx);
-    int j0 = (int)ceil(y - 0.5 - ry), j1 = (int)floor(y - 0.5 + ry);
+    int i0 = iceil(x - 0.5 - rx), i1 = ifloor(x - 0.5 + rx);
+    int j0 = iceil(y - 0.5 - ry), j1 = ifloor(y - 0.5 + ry);
     i0 = i0 < -bd ? -bd : i0, j0 = j0 < -bd ? -bd : j0;
     i1 = i1 > p->width + bd - 1 ? p->width + bd - 1 : i1;
     j1 = j1 > p->height + bd - 1 ? p->height + bd - 1 : j1;
@@ -214,7 +255,7 @@ static inline void walk(const wp_plane *p, int ch, const kern *K, const axis *a1
             double a = (ux * dy - a2->reach) / uy, b = (ux * dy + a2->reach) / uy;
             lo_x = fmax(lo_x, fmin(a, b)), hi_x = fmin(hi_x, fmax(a, b));
         }
-        int s0 = (int)ceil(lo_x + x - 0.5), s1 = (int)floor(hi_x + x - 0.5);
+        int s0 = iceil(lo_x + x - 0.5), s1 = ifloor(hi_x + x - 0.5);
         s0 = s0 < i0 ? i0 : s0, s1 = s1 > i1 ? i1 : s1;
         const float *row = p->origin + (ptrdiff_t)j * (ptrdiff_t)p->stride;
         for (int i = s0; i <= s1; i++) {
@@ -261,26 +302,28 @@ typedef struct taps {
     float w[MAXN];
 } taps;
 
-static inline bool taps_of(const kern *K, const axis *a, double x, int lo, int hi,
+static ALWAYS_INLINE bool taps_of(const kern *K, const axis *a, double x, int lo, int hi,
                            taps *T)
 {
-    int i0 = (int)ceil(x - 0.5 - a->reach), i1 = (int)floor(x - 0.5 + a->reach);
+    int i0 = iceil(x - 0.5 - a->reach), i1 = ifloor(x - 0.5 + a->reach);
     i0 = i0 < lo ? lo : i0;
     i1 = i1 > hi ? hi : i1;
     i1 = i1 > i0 + MAXN - 1 ? i0 + MAXN - 1 : i1;
     double w[MAXN], s = 0, d0 = i0 + 0.5 - x;
     T->i0 = i0, T->n = i1 - i0 + 1;
     /* the central texels: |d| ≤ w/2 + 1 */
-    int c0 = (int)ceil(x - 0.5 - a->hw - 1) - i0, c1 = (int)floor(x - 0.5 + a->hw + 1) - i0;
+    int c0 = iceil(x - 0.5 - a->hw - 1) - i0, c1 = ifloor(x - 0.5 + a->hw + 1) - i0;
     T->c0 = c0 > 0 ? c0 : 0, T->c1 = c1 < T->n - 1 ? c1 : T->n - 1;
     if (a->point)
         for (int i = 0; i < T->n; i++)
             s += w[i] = value(K, fabs(d0 + i));
-    else
-        for (int i = 0; i < T->n; i++) {
-            double d = d0 + i;
-            s += w[i] = (integral(K, d + a->hw) - integral(K, d - a->hw)) * a->iw;
-        }
+    else {
+        double up[MAXN], dn[MAXN];
+        integrals(K, d0 + a->hw, T->n, up);
+        integrals(K, d0 - a->hw, T->n, dn);
+        for (int i = 0; i < T->n; i++)
+            s += w[i] = (up[i] - dn[i]) * a->iw;
+    }
     if (!(s > 0) || T->c1 < T->c0)
         return false;
     double is = 1 / s;
@@ -378,7 +421,7 @@ static void avx2_init(void)
 
 /* separable()'s sums in plain C: the rows' weighted sums and largest
  * values over a row's floats, then the columns' weights. */
-static inline void sums_c(const float *base, ptrdiff_t stride, int ch, const taps *tx,
+static ALWAYS_INLINE void sums_c(const float *base, ptrdiff_t stride, int ch, const taps *tx,
                           const taps *ty, float *acc, float *top)
 {
     int nk = tx->n * ch;
@@ -410,7 +453,7 @@ static inline void sums_c(const float *base, ptrdiff_t stride, int ch, const tap
  * then the columns' weights; the central texels' range after. range
  * gets the texels' channel sums' range only where some value exceeds
  * gate (below it no highlight can fire). */
-static inline void separable(const wp_plane *p, int ch, const kern *K, const axis *ax,
+static ALWAYS_INLINE void separable(const wp_plane *p, int ch, const kern *K, const axis *ax,
                              const axis *ay, double x, double y, float gate, float *out,
                              float range[2])
 {
@@ -458,7 +501,7 @@ static inline void separable(const wp_plane *p, int ch, const kern *K, const axi
 
 /* The walk or the separable weights for ch channels: blended by t, the
  * share of the walk. */
-static inline void sharp_ch(const wp_plane *p, int ch, const kern *K, const axis *a1,
+static ALWAYS_INLINE void sharp_ch(const wp_plane *p, int ch, const kern *K, const axis *a1,
                             const axis *a2, const axis *ax, const axis *ay, double t,
                             double x, double y, double ux, double uy, float gate,
                             float *out, float range[2])
@@ -482,11 +525,10 @@ static void footprint(const wp_plane *p, const kern *K, double x, double y, doub
                       double minor, double ux, double uy, float gate, float *out,
                       float range[2])
 {
-    axis a1, a2, ax, ay;
+    axis a1 = {0}, a2 = {0}, ax = {0}, ay = {0};
     int radius = K->radius;
     double s1 = major * major, s2 = minor * minor;
-    axis_of(radius, major, &a1);
-    axis_of(radius, fabs(minor), &a2);
+
     /* The footprint's covariance in the image's axes: where it is nearly
      * diagonal, its diagonal gives the axes' widths and the weights are
      * separable (exactly so for an aligned or round footprint), which
@@ -495,8 +537,14 @@ static void footprint(const wp_plane *p, const kern *K, double x, double y, doub
     const double SEP = 0.25;
     double sxy = fabs((s1 - s2) * ux * uy);
     double t = sxy <= SEP ? 0 : (sxy >= 2 * SEP ? 1 : (sxy - SEP) / SEP);
-    axis_of(radius, sqrt(s1 * ux * ux + s2 * uy * uy), &ax);
-    axis_of(radius, sqrt(s1 * uy * uy + s2 * ux * ux), &ay);
+    if (t < 1) {
+        axis_of(radius, sqrt(s1 * ux * ux + s2 * uy * uy), &ax);
+        axis_of(radius, sqrt(s1 * uy * uy + s2 * ux * ux), &ay);
+    }
+    if (t > 0) {
+        axis_of(radius, major, &a1);
+        axis_of(radius, fabs(minor), &a2);
+    }
     switch (p->channels) {
     case 1: sharp_ch(p, 1, K, &a1, &a2, &ax, &ay, t, x, y, ux, uy, gate, out, range); break;
     case 3: sharp_ch(p, 3, K, &a1, &a2, &ax, &ay, t, x, y, ux, uy, gate, out, range); break;
