@@ -39,20 +39,37 @@
  * ring below the sky (+2 % of a sun's at 1:1 on the accuracy benchmark,
  * +3.6 % for a sun of 1.7 texels on a black sky), so near highlights the
  * kernel changes: where the support's brightest texel (by its channels'
- * mean) is over HDR_LO = 32 times its darkest, the result is blended
- * into, and from HDR_HI = 64 times on replaced by, the same footprint
- * weighted by the output pixel's whole box (σ wide, not w) convolved
- * with the tent: positive weights, so no ring and nothing to clamp, and
- * area sampling of a reconstruction whose integral is the input's, so
- * the flux is kept (the pixels' boxes tile the sphere): a sun at 1:1
- * keeps it within 0.002 % on a black sky (test_ewa's sun_flux), and the
- * detail scene's suns within 0.2 % of the input's (accuracy.sh). The
- * threshold is a ratio, not a level, because an image's scale is its
- * own (the benchmark's inputs hold the scene divided by 128): the
- * scene's checks are 2.2:1 and its lines 15:1 at most, so only the suns
- * and their rims take the tent. The tent blurs the sun's edge a little
- * (the tone-mapped PSNR at 1:1 moves by 0.02 dB, the linear one, which
- * the suns' edges dominate, by 2 dB).
+ * mean) is a highlight, the result is blended into, and for a clear
+ * one replaced by, the same footprint weighted by the output pixel's
+ * whole box (σ wide, not w) convolved with the tent: positive weights,
+ * so no ring and nothing to clamp, and area sampling of a reconstruction
+ * whose integral is the input's, so the flux is kept (the pixels' boxes
+ * tile the sphere): a sun at 1:1 keeps it within 0.002 % on a black sky
+ * (test_ewa's sun_flux).
+ *
+ * Highlights. A texel is a highlight by two tests, both ramps (so the
+ * result stays continuous): its level against the source's and its
+ * contrast against the support's darkest texel. The level: above the
+ * floor F = HDR_FLOOR · (the mean |value| of the source's level-0 texels,
+ * all planes and channels; wp__ewa_sharp_floor makes it once per source
+ * and keeps it in the pyramid), all of it from 2F. The contrast: over
+ * HDR_LO = 4 times the darkest, all of it from HDR_HI = 8 times. The
+ * floor is what makes the contrast safe to ask so little of: alone, a
+ * ratio fires in dark areas (0.001 beside 0.05) and wherever values pass
+ * zero, as direction-encoded images' do, where the tent's wider support
+ * moved a round trip through v360's split barrel by 0.8° (3.0° → 3.8°,
+ * tests/cli/envconvert.sh); with it, no texel of such an image (at most
+ * 1/√3 against a floor of about 4) and no texel of an LDR image that is
+ * not 8 × brighter than its mean can fire, while a sun, hundreds of
+ * times the mean, always does. The mean is kept from being a sun's
+ * hostage by the suns' size: a sun of 0.5° adds 2·10⁻⁵ of its radiance
+ * to it. The benchmark's scene (its inputs divided by 128; checks 2.2:1
+ * and lines 15:1 at most, far below 8 × the mean) takes the tent only at
+ * its suns, whose flux the lower contrast keeps better (latlong 4096 →
+ * cube 1024, the edge sun +0.20 % with 32:1 … 64:1, +0.13 % with 8 … 16,
+ * +0.10 % with 4 … 8; no PSNR moved in the second decimal). The tent
+ * blurs the sun's edge a little (the tone-mapped PSNR at 1:1 moves by
+ * 0.02 dB, the linear one, which the suns' edges dominate, by 2 dB).
  *
  * Cost. Where the footprint's covariance in the image's axes is nearly
  * diagonal (its off-diagonal term under ¼ texel², the walk blended in up
@@ -66,6 +83,14 @@
  * four piecewise-quartic evaluations. ewa.c uses it only while σ₂ < 3
  * and σ₁ < 32 (blended into the box-share result over the last texel of
  * each range, so that the result is continuous), always at level 0.
+ * The separable sums run in float, a texel row's floats a vector: the
+ * rows' weighted sums and their largest value first (8 floats a vector
+ * with AVX2 and FMA where the processor has them and the row holds at
+ * most 8 texels of at most 4 channels, plain C otherwise), then the
+ * columns' weights; the box's integrals come from 2R quartics per axis
+ * (the taps share their offset within a piece). The highlight test's
+ * exact range (channel means, per texel) is taken only where the largest
+ * value read is over the floor, which no texel of most images is.
  * Reads are clamped to the plane's border; a footprint that reaches
  * beyond it (only at a plane's edge, and only its outer lobes for σ ≤ 2)
  * loses those texels and is normalised by the weights it read.
@@ -100,8 +125,8 @@ static inline int iceil(double v)
  * they take it alone; and the source's mean level (mean |value|) times
  * which a highlight starts, all of it from twice that (see the opening
  * comment). */
-#define HDR_LO 32.0
-#define HDR_HI 64.0
+#define HDR_LO 4.0
+#define HDR_HI 8.0
 #define HDR_FLOOR 8.0
 
 /* A kernel's pieces as sharp.c evaluates them: on [j, j + 1) of |d|,
