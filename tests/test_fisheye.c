@@ -492,6 +492,11 @@ typedef struct sky_frame {
     double tilt;        /* camera tilt (degrees): the ground fills part of the disc */
     double halo;        /* a housing's soft glow out to 1.3 r (its level) */
     const char *what;
+    /* A lens that sees `beyond` degrees below the horizon (equidistant):
+     * r is then the image circle's radius, the horizon inside it, with a
+     * ground beyond it, a bright rail round it and dark trees along it;
+     * and the circle's edge blurred by a Gaussian of `blur` px. */
+    double beyond, blur;
 } sky_frame;
 
 /* Clipped at 1 as an 8-bit camera does; 2×2 supersampled. */
@@ -511,7 +516,18 @@ static wp_image *sky_render(const sky_frame *s)
                     double px = x + (i + 0.5) / 2, py = y + (j + 0.5) / 2;
                     double dx = px - s->cx, dy = s->cy - py, rr = hypot(dx, dy) / s->r;
                     double v = 0;
-                    if (rr <= 1) {
+                    if (s->beyond > 0) {
+                        double rh = 90 / (90 + s->beyond), a = atan2(dy, dx);
+                        double k = 1 - (1 - s->vignette) * rr * rr;
+                        v = rr < rh * (0.95 + 0.02 * sin(7 * a)) ? 0.8 * k  /* sky */
+                            : rr < rh                            ? 0.02     /* trees */
+                            : fabs(rr - 1.04 * rh) < 0.006       ? 0.7 * k  /* the rail */
+                                                                 : 0.3 * k; /* ground */
+                        double e = (hypot(dx, dy) - s->r) / (s->blur * sqrt(2.0));
+                        v *= 0.5 * erfc(e);
+                        if (s->halo > 0 && rr < 1.3)
+                            v += s->halo * fmax(0, 1.3 - rr) / 0.3 * 0.5 * erfc(-e);
+                    } else if (rr <= 1) {
                         double a = atan2(dy, dx), th = rr * M_PI / 2;
                         /* the camera's axis tilted towards image-down:
                          * elevation of this pixel's direction */
@@ -547,17 +563,19 @@ static void hard_circles(void)
     const double N = NAN;
     sky_frame cases[] = {
         {800, 640, 401.3, 322.6, 280.4, 0.005, 1.2, false, 0, 0, 0, 0.5, 0, 0,
-         "sun disc on the rim, bloom past it"},
+         "sun disc on the rim, bloom past it", 0, 0},
         {800, 640, 398.7, 330.2, 281.1, 0.005, 1.9, true, 0, 0, 0, 0.5, 0, 0,
-         "sun on the rim with a smear column"},
+         "sun on the rim with a smear column", 0, 0},
         {800, 640, 402.5, 318.4, 279.6, 0.005, N, false, 3.6, 5.4, 0.72, 0.5, 0, 0,
-         "buildings cutting 100° of the circle"},
+         "buildings cutting 100° of the circle", 0, 0},
         {800, 640, 399.5, 321.5, 282.0, 0.005, N, false, 0, 0, 0, 0.08, 0, 0,
-         "vignetting to 8% at the rim"},
+         "vignetting to 8% at the rim", 0, 0},
         {800, 640, 400.8, 319.9, 280.2, 0.005, 0.3, false, 0, 0, 0, 0.5, 25, 0,
-         "camera tilted 25°, sun low"},
+         "camera tilted 25°, sun low", 0, 0},
         {800, 640, 401.1, 321.3, 278.8, 0.005, 2.4, true, 3.4, 4.6, 0.8, 0.5, 10, 0.06,
-         "all of it, and a housing's halo"},
+         "all of it, and a housing's halo", 0, 0},
+        {800, 640, 402.2, 317.8, 290.6, 0.005, N, false, 0, 0, 0, 0.5, 0, 0.06,
+         "a 194° lens: soft rim, horizon inside", 7, 2.5},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         const sky_frame *c = &cases[i];
@@ -578,7 +596,7 @@ static void hard_circles(void)
      * rms for a wrong circle: three quarters of the rim hidden, and a
      * bright blob that is no image circle. */
     sky_frame hidden = {800, 640, 400, 320, 280, 0.005, N, false, 0.9, 5.6, 0.45, 0.5, 0, 0,
-                        "three quarters hidden"};
+                        "three quarters hidden", 0, 0};
     wp_image *img = sky_render(&hidden);
     wp_circle got;
     wp_error err = {0};
@@ -746,10 +764,11 @@ static void skycam(void)
     map_circle(zen, &zx, &zy, &mx, &my, &mr);
     printf("skycam maps: zenith at (%.2f, %.2f); 90° on the circle (%.2f, %.2f) r %.2f\n", zx,
            zy, mx, my, mr);
-    /* The photograph's rim is soft and busy (trees darker than the lens
-     * housing's halo over a third of it, masts, a bright ring): the
-     * circle is either found close to the maps' zenith or refused as
-     * doubtful, naming the options; never a confident wrong circle. */
+    /* The photograph's rim is soft and busy (its lens sees some 7° below
+     * the horizon: the image circle, r ≈ 888 px, has a soft edge, the 90°
+     * circle none; trees darker than the housing's halo over a third of
+     * it): the circle is either found close to the maps' zenith or refused
+     * as doubtful, naming the options; never a confident wrong circle. */
     wp_circle got;
     wp_error err = {0};
     wp_status cs = wp_fisheye_find_circle(photo, &got, &err);
@@ -804,6 +823,11 @@ static void skycam(void)
     fe.fov = 2 * r / k;
     wp_fisheye_set(&p, &fe, &err);
     printf("skycam: fitted scale %.3f px/deg, so the circle's field is %.2f°\n", k, fe.fov);
+    /* The photograph's image circle is not the 90° circle: the lens sees
+     * below the horizon, and its field follows from the scale. */
+    printf("skycam: the image circle found (r %.1f px) is %.1f px outside the maps' 90° "
+           "circle: a field of about %.0f° at this scale\n", got.radius, got.radius - mr,
+           2 * got.radius / k);
     CHECK(fabs(k - 9.2) < 0.2, "skycam scale %.3f px/deg, MANIFEST says ≈9.2", k);
     measure(&p, zen, azi, "maps' centre, fitted scale", 0.3, 0.6);
 

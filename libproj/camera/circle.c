@@ -18,13 +18,18 @@
  * distances, each round dropping points more than 3 robust σ (at least
  * ½ pixel) from the circle: the dark trees, the sun's flare or a bright
  * rim that moved some edges in or out are a minority the fit ignores.
- * That circle is then refined along 1440 rays from its centre: on each, the
- * outermost place where brightness falls outward at least half as steeply
- * as anywhere on the ray, since a lens housing or a dome's reflection may
- * glow softly round the image circle (the skycam photograph has such a
- * halo out to 1.3 radii) while the circle's own edge is sharp; the same
- * circle with the most of those points within 1.5 px (RANSAC over
- * triples) is refitted on them.
+ * That first circle (often a halo's, or the frame's) is only a start. The
+ * image circle is the outermost ring sharp edges draw round most of the
+ * rays (find_ring): the outermost, since a lens that sees past the
+ * horizon (the skycam's, about 194°: its 90° circle, r ≈ 825, has no edge
+ * at all; its image circle, r ≈ 888, has a soft one, some 20 px wide)
+ * shows a skyline, a rail or a roof as sharp rings inside it. Where the
+ * scan's centre misled that search (buildings dark as the surround over a
+ * side), it starts from the circle most rays' sharp edges agree on
+ * (RANSAC over triples of candidates, edges along 1440 rays at four
+ * scales). The candidates within 1.5 px of the ring (or, for a soft ring
+ * few are that close to, within 1.5 + s/2 px) are refitted, dropping
+ * those beyond 3 robust σ, and give the coverage and confidence.
  */
 #include "wp_fisheye.h"
 
@@ -159,35 +164,45 @@ static float bilinear(const float *L, int w, int h, double x, double y)
 }
 
 /* Edge candidates along rays from circle c: every sharp fall of
- * brightness outward, found from outside in. */
+ * brightness outward, found from outside in, at three scales. */
 typedef struct cand {
     pt p;
-    float w;  /* its fall against the ray's strongest, 0 … 1 */
+    float w;   /* its fall against the ray's strongest at its scale, 0 … 1 */
     int ray;
+    int scale; /* 1, 2 or 4: the edge's width, in units of 4 px */
 } cand;
 
-enum { RAYS = 1440, PER_RAY = 6 };
+enum { RAYS = 1440, PER_RAY = 6, SCALES = 4 };
 
-/* On each ray through [0.6, 1.15]·radius (plus margins), a candidate is a
- * local maximum of the outward fall, at least `floor` and 5 % of the ray's
- * strongest, that is sharp: over ±4 px it falls at least 60 % of what it
- * falls over ±16 px, so a glow, a halo or a vignetted sky's slope is not
- * one. Located to a fraction of a step by a parabola through the peak.
- * *inframe counts the rays whose point on c lies in the frame. */
+/* On each ray through [0.6, 1.15]·radius (plus margins), a candidate at
+ * scale s (1, 2, 4) is a local maximum of the outward fall measured over
+ * ±s px, at least `floor` and 5 % of the ray's strongest at that scale,
+ * that is sharp for its scale: over ±4s px it falls at least 60 % of what
+ * it falls over ±16s px, so a glow, a halo or a vignetted sky's slope is
+ * not one, while an image circle's own edge, softened by the lens over
+ * some 20 px (the skycam photograph's), is one at scale 2 or 4. Located
+ * to a fraction of a step by a parabola through the peak. *inframe counts
+ * the rays whose point on c lies in the frame. */
 static size_t candidates(const float *L, int w, int h, const double c[3], float floor,
                          cand *out, int *inframe)
 {
-    enum { MAXS = 8192, NEAR = 8, FAR = 32 };
+    enum { MAXS = 8192, NEAR = 8, FAR = 32, SMAX = 8 };
     const double step = 0.5;
-    double r0 = c[2] * 1.15 + 4 + FAR * step, r1 = fmax(c[2] * 0.6 - FAR * step, 0);
+    double r0 = c[2] * 1.15 + 4 + FAR * SMAX * step, r1 = fmax(c[2] * 0.6 - FAR * SMAX * step, 0);
     int ns = (int)((r0 - r1) / step) + 1;
     if (ns > MAXS)
         ns = MAXS;
     float *prof = malloc(2 * MAXS * sizeof *prof), *grad = prof + MAXS;
+    double *cum = malloc(MAXS * sizeof *cum);
+    int *gone = malloc(MAXS * sizeof *gone);
     size_t n = 0;
     *inframe = 0;
-    if (!prof)
+    if (!prof || !gone || !cum) {
+        free(prof);
+        free(gone);
+        free(cum);
         return 0;
+    }
     for (int k = 0; k < RAYS; k++) {
         double a = 2 * M_PI * k / RAYS, ux = cos(a), uy = sin(a);
         double ex = c[0] + c[2] * ux, ey = c[1] + c[2] * uy;
@@ -197,33 +212,51 @@ static size_t candidates(const float *L, int w, int h, const double c[3], float 
             double rr = r0 - i * step;
             prof[i] = bilinear(L, w, h, c[0] + rr * ux, c[1] + rr * uy);
         }
-        float best = 0;
-        for (int i = 0; i < ns; i++)
-            grad[i] = 0;
-        for (int i = FAR; i < ns - FAR; i++) {
-            /* brightness rising inward = falling outward */
-            float g = (prof[i + 1] + prof[i + 2]) - (prof[i - 1] + prof[i - 2]);
-            grad[i] = isfinite(g) ? g : 0;
-            best = fmaxf(best, grad[i]);
+        /* cum[i]: the sum of prof[0 … i−1] in the frame, gone[i] the
+         * count of those past it (NaN). */
+        cum[0] = 0;
+        gone[0] = 0;
+        for (int i = 0; i + 1 < ns; i++) {
+            bool in = isfinite(prof[i]);
+            cum[i + 1] = cum[i] + (in ? prof[i] : 0);
+            gone[i + 1] = gone[i] + !in;
         }
-        if (!(best > floor))
-            continue;
-        int got = 0;
-        for (int i = FAR + 1; i < ns - FAR - 1 && got < PER_RAY; i++) {
-            if (!(grad[i] >= 0.05f * best && grad[i] >= floor && grad[i] >= grad[i - 1] &&
-                  grad[i] > grad[i + 1]))
+        for (int s = 1; s <= SMAX; s *= 2) {
+            int half = 2 * s, near = NEAR * s, far = FAR * s;
+            float best = 0;
+            for (int i = 0; i < ns; i++)
+                grad[i] = 0;
+            for (int i = far; i < ns - far; i++) {
+                /* brightness rising inward = falling outward: the mean of
+                 * the `half` samples inward less that of those outward,
+                 * twice (a step of height H gives 2H at every scale) */
+                float g = (float)(2 * ((cum[i + half + 1] - cum[i + 1]) - (cum[i] - cum[i - half])) /
+                                  half);
+                grad[i] = gone[i + half + 1] == gone[i - half] && isfinite(g) ? g : 0;
+                best = fmaxf(best, grad[i]);
+            }
+            if (!(best > floor))
                 continue;
-            float nearf = prof[i + NEAR] - prof[i - NEAR], farf = prof[i + FAR] - prof[i - FAR];
-            if (!isfinite(nearf) || !(nearf >= 0.6f * farf))
-                continue;
-            double y0 = grad[i - 1], y1 = grad[i], y2 = grad[i + 1];
-            double den = y0 - 2 * y1 + y2, off = den < 0 ? 0.5 * (y0 - y2) / den : 0;
-            double rr = r0 - (i + off) * step;
-            out[n++] = (cand){{c[0] + rr * ux, c[1] + rr * uy}, grad[i] / best, k};
-            got++;
+            int got = 0;
+            for (int i = far + 1; i < ns - far - 1 && got < PER_RAY; i++) {
+                if (!(grad[i] >= 0.05f * best && grad[i] >= floor && grad[i] >= grad[i - 1] &&
+                      grad[i] > grad[i + 1]))
+                    continue;
+                float nearf = prof[i + near] - prof[i - near],
+                      farf = prof[i + near] - prof[i - far];
+                if (!isfinite(nearf) || !(nearf >= 0.6f * farf))
+                    continue;
+                double y0 = grad[i - 1], y1 = grad[i], y2 = grad[i + 1];
+                double den = y0 - 2 * y1 + y2, off = den < 0 ? 0.5 * (y0 - y2) / den : 0;
+                double rr = r0 - (i + off) * step;
+                out[n++] = (cand){{c[0] + rr * ux, c[1] + rr * uy}, grad[i] / best, k, s};
+                got++;
+            }
         }
     }
     free(prof);
+    free(gone);
+    free(cum);
     return n;
 }
 
@@ -258,47 +291,112 @@ static double agree(const cand *q, size_t n, const double c[3], double tol, bool
     return score;
 }
 
-/* The contrast across circle c: over 720 rays, the mean brightness of the
- * 3 px just inside less that of the 3 px just outside, each ray's share
- * limited to [0, cap] so that a sun or a bright building does not pull
- * the circle towards itself; rays leaving the frame count nothing. */
-static double rim_contrast(const float *L, int w, int h, const double c[3], float cap)
+/* The image's outer ring: for a centre, the fall outward at radius r that
+ * 35 % of the rays reach or pass (a ring the image circle's edge draws on
+ * most of the rays, where trees or buildings do not hide it, while a
+ * skyline, a fence or the sun is at one radius on few). Each ray's fall is
+ * measured over ±s px (s = 1, 2, 4, 8; the largest result kept) and
+ * counted only where it is sharp for its scale: the fall over ±2s px at
+ * least 60 % of that from r − 2s to r + 8s (so a halo's or a glow's long
+ * slope counts nothing), and not the foot of a longer fall from further in
+ * (r − 8s to r − 2s falling more than 60 % of it: where a halo's ramp ends
+ * in the surround). */
+enum { RING_RAYS = 720 };
+
+
+static float ring_fall(const float *L, int w, int h, double cx, double cy, double r, int s,
+                       float *v)
 {
-    enum { N = 720 };
-    double e = 0;
-    for (int k = 0; k < N; k++) {
-        double a = 2 * M_PI * (k + 0.5) / N, ux = cos(a), uy = sin(a);
+    int m = 0;
+    for (int k = 0; k < RING_RAYS; k++) {
+        double a = 2 * M_PI * (k + 0.5) / RING_RAYS, ux = cos(a), uy = sin(a);
         float in = 0, out = 0;
-        for (int j = 0; j < 3; j++) {
-            in += bilinear(L, w, h, c[0] + (c[2] - 0.5 - j) * ux, c[1] + (c[2] - 0.5 - j) * uy);
-            out += bilinear(L, w, h, c[0] + (c[2] + 0.5 + j) * ux, c[1] + (c[2] + 0.5 + j) * uy);
+        for (int t = 0; t < s; t++) {
+            in += bilinear(L, w, h, cx + (r - t - 0.5) * ux, cy + (r - t - 0.5) * uy);
+            out += bilinear(L, w, h, cx + (r + t + 0.5) * ux, cy + (r + t + 0.5) * uy);
         }
-        float d = (in - out) / 3;
-        if (isfinite(d))
-            e += fminf(fmaxf(d, 0), cap);
+        float g = 2 * (in - out) / (float)s;
+        float pin = bilinear(L, w, h, cx + (r - 2 * s) * ux, cy + (r - 2 * s) * uy);
+        float pn = bilinear(L, w, h, cx + (r + 2 * s) * ux, cy + (r + 2 * s) * uy);
+        float pf = bilinear(L, w, h, cx + (r + 8 * s) * ux, cy + (r + 8 * s) * uy);
+        float pi = bilinear(L, w, h, cx + (r - 8 * s) * ux, cy + (r - 8 * s) * uy);
+        if (!isfinite(g) || !isfinite(pin) || !isfinite(pn))
+            continue; /* the ray leaves the frame */
+        /* sharp for its scale: not falling on much further outward (a
+         * halo's or a glow's slope), nor the end of a long fall from
+         * further in (a halo's ramp ending in the surround) */
+        if ((isfinite(pf) && !(pin - pn >= 0.6f * (pin - pf))) ||
+            (isfinite(pi) && pi - pin > 0.6f * (pin - pn)))
+            g = 0;
+        v[m++] = g;
     }
-    return e;
+    if (m < RING_RAYS / 8)
+        return 0;
+    qsort(v, (size_t)m, sizeof *v, cmp_float);
+    return v[(size_t)(0.65 * (m - 1))];
 }
 
-/* Pattern search for the circle of most contrast from c (in place),
- * steps from 8 px down to ⅛ px. */
-static double climb(const float *L, int w, int h, double c[3], float cap)
+static float ring_best(const float *L, int w, int h, const double c[3], int *scale, float *v)
 {
-    double best = rim_contrast(L, w, h, c, cap);
-    for (double step = 8; step >= 0.125; step /= 2)
+    float best = -INFINITY;
+    for (int s = 1; s <= 8; s *= 2) {
+        float e = ring_fall(L, w, h, c[0], c[1], c[2], s, v);
+        if (e > best)
+            best = e, *scale = s;
+    }
+    return best;
+}
+
+/* From centre c (the scan's circle), the outermost ring (radii 0.5 … 1.2
+ * of c's) whose fall is above `floor` and a local maximum, then centre and
+ * radius moved (pattern search, 4 px down to 1/16 px; the centre within
+ * 0.15, the radius within 0.05 radii) to the strongest ring there, *scale
+ * the scale that gave it. The outermost, not the strongest: a lens that
+ * sees below the horizon (the skycam's, about 194°) shows a skyline, a
+ * rail or a roof's edge as sharp rings inside its image circle, whose own
+ * edge is the outer, softer one. False when no ring stands out. */
+static bool find_ring(const float *L, int w, int h, const double c[3], float floor,
+                      double out[3], int *scale)
+{
+    int lo = (int)(0.5 * c[2]), hi = (int)(1.2 * c[2]) + 2, n = hi - lo + 1;
+    float *e = malloc(((size_t)n + RING_RAYS) * sizeof *e), *v = e + n;
+    if (!e)
+        return false;
+    for (int i = 0; i < n; i++) {
+        int sc;
+        double t[3] = {c[0], c[1], lo + i};
+        e[i] = ring_best(L, w, h, t, &sc, v);
+    }
+    int pick = -1;
+    for (int i = n - 2; i >= 1 && pick < 0; i--)
+        if (e[i] > floor && e[i] >= e[i - 1] && e[i] >= e[i + 1])
+            pick = i;
+    if (pick < 0) {
+        free(e);
+        return false;
+    }
+    double u[3] = {c[0], c[1], lo + pick};
+    int sc = 1;
+    float best = ring_best(L, w, h, u, &sc, v);
+    for (double step = 4; step >= 1.0 / 16; step /= 2)
         for (bool moved = true; moved;) {
             moved = false;
             for (int k = 0; k < 6; k++) {
-                double t[3] = {c[0], c[1], c[2]};
+                double t[3] = {u[0], u[1], u[2]};
                 t[k / 2] += k & 1 ? -step : step;
-                double e = t[2] > 4 ? rim_contrast(L, w, h, t, cap) : -1;
-                if (e > best) {
-                    best = e, moved = true;
-                    memcpy(c, t, sizeof t);
-                }
+                if (hypot(t[0] - c[0], t[1] - c[1]) > 0.15 * c[2] ||
+                    fabs(t[2] - (lo + pick)) > 0.05 * t[2])
+                    continue;
+                int s2 = 1;
+                float g = ring_best(L, w, h, t, &s2, v);
+                if (g > best)
+                    best = g, sc = s2, moved = true, memcpy(u, t, sizeof t);
             }
         }
-    return best;
+    memcpy(out, u, sizeof u);
+    *scale = sc;
+    free(e);
+    return true;
 }
 
 /* The widest run of rays, in degrees, with no agreeing candidate. */
@@ -339,7 +437,7 @@ wp_status wp_fisheye_find_circle(const wp_image *img, wp_circle *out, wp_error *
         patch = 2;
     size_t ncorner = 4 * (size_t)patch * (size_t)patch;
     float *tmp = malloc((npx > ncorner ? npx : ncorner) * sizeof *tmp);
-    size_t npts = 2 * ((size_t)w + (size_t)h), ncand = (size_t)RAYS * PER_RAY;
+    size_t npts = 2 * ((size_t)w + (size_t)h), ncand = (size_t)RAYS * PER_RAY * SCALES;
     pt *p = malloc((npts > RAYS ? npts : RAYS) * sizeof *p);
     bool *use = malloc((npts > ncand ? npts : ncand) * sizeof *use);
     cand *q = malloc(ncand * sizeof *q);
@@ -443,14 +541,15 @@ wp_status wp_fisheye_find_circle(const wp_image *img, wp_circle *out, wp_error *
             goto done;
         }
     }
-    /* Then the circle most rays agree on, from sharp edges only (a
-     * housing's halo or a glow is soft; the circle's own edge is sharp),
-     * each ray counted once: RANSAC over triples of candidates on
-     * different rays (deterministic sampling), the agreeing points
-     * refitted, and the agreement measured again on the refined circle. */
+    /* Then the image's outer ring (find_ring) from the scan's centre; where
+     * the scan was misled (buildings dark as the surround over a side),
+     * from the circle most rays' sharp edges agree on (RANSAC over triples
+     * of candidates on different rays, deterministic sampling); the
+     * candidates on the ring then place it to a fraction of a pixel. */
     int inframe = 0;
     n = candidates(L, w, h, c, fmaxf(8 * noise, 0.01f * contrast), q, &inframe);
     double cb[3] = {c[0], c[1], c[2]}, best = -1;
+    int ring_scale = 1;
     unsigned seed = 2463534242u;
     for (int it = 0; n >= 3 && it < 1500; it++) {
         size_t ix[3];
@@ -477,23 +576,25 @@ wp_status wp_fisheye_find_circle(const wp_image *img, wp_circle *out, wp_error *
         if (sc > best)
             best = sc, memcpy(cb, u, sizeof cb);
     }
-    /* Candidates alone can agree on a wrong circle where the rim is soft
-     * and busy (a real sky camera's trees, masts and halo); the basin is
-     * the one of most contrast across the circle, from RANSAC's circle or
-     * the scan's, and the candidates then place it to a fraction of a
-     * pixel. */
     {
-        float cap = 0.25f * contrast;
-        double c1[3] = {c[0], c[1], c[2]};
-        double e0 = best > 0 ? climb(L, w, h, cb, cap) : -1, e1 = climb(L, w, h, c1, cap);
-        if (e1 > e0)
-            memcpy(cb, c1, sizeof cb), best = fmax(best, 1);
+        float floor = 0.02f * contrast;
+        double ring[3];
+        if (find_ring(L, w, h, c, floor, ring, &ring_scale) ||
+            (best > 0 && find_ring(L, w, h, cb, floor, ring, &ring_scale))) {
+            memcpy(cb, ring, sizeof cb);
+            best = 1;
+            n = candidates(L, w, h, cb, fmaxf(8 * noise, 0.01f * contrast), q, &inframe);
+        }
     }
     int rays = 0;
     sd = 0.5;
     for (int round = 0; round < 5 && best > 0; round++) {
         double tol = round == 0 ? 1.5 : fmax(3 * sd, 0.75);
         agree(q, n, cb, tol, use, &rays);
+        /* a soft ring (found at a large scale) may lie a few px off its
+         * candidates: once, a wider net */
+        if (round == 0 && ring_scale > 1 && rays < inframe / 4)
+            agree(q, n, cb, 1.5 + 0.5 * ring_scale, use, &rays);
         if (rays < 20)
             break;
         double keep[3] = {cb[0], cb[1], cb[2]};

@@ -93,11 +93,12 @@ typedef struct wp_circle {
 /* Finds the image circle of a circular fisheye: the bright disc in a dark
  * surround. The surround's level and noise are taken from the image's
  * corners (which must be outside the circle). A first circle comes from
- * the first lit pixels of every row and column (from both ends); then,
- * along 1440 rays from it, every sharp fall of brightness outward is a
- * candidate, and the circle that the most rays agree on (RANSAC over the
- * candidates, each ray counted once, weighted by its edge's sharpness) is
- * refitted on its own points. A sun, its bloom or a smear column, a halo
+ * the first lit pixels of every row and column (from both ends); then the
+ * outermost ring that sharp edges (1 to some 30 px wide, so a lens's
+ * soft rim counts) draw round most rays is the image circle, refitted on
+ * the edge points along 1440 rays that lie on it. It is the edge of what
+ * the lens sees, which is the 90° circle only for a 180° lens: a lens
+ * that sees past the horizon needs its field (--fov, or a lens file's). A sun, its bloom or a smear column, a halo
  * round the lens, trees, buildings and the ground hiding parts of the rim
  * are each a minority of rays the fit ignores; vignetting only lowers the
  * level inside. Edges on the frame's own border are not the circle's, so
