@@ -77,6 +77,15 @@ typedef struct wp_jac_row {
     double *v[2][3];
 } wp_jac_row;
 
+/* A piece of a one-plane layout made of several maps side by side
+ * (wp_proj_class.pieces): its plane's pixel (x, y) is the layout's pixel
+ * (x + dx, y + dy), and the plane's pixels [0, w) × [0, h) are the
+ * piece's own; the rest of the plane and its border show the piece's map
+ * continued past its edges. */
+typedef struct wp_piece {
+    int dx, dy, w, h;
+} wp_piece;
+
 typedef struct wp_proj_class {
     const char *name;        /* "latlong", "cube", ... (as on command lines) */
     const char *description; /* one line for --help */
@@ -111,6 +120,14 @@ typedef struct wp_proj_class {
     /* Private data of a family of projections that share to_dir and
      * from_dir (a fisheye lens's radial law); NULL for the others. */
     const void *law;
+    /* A one-plane layout of several maps side by side (EAC's six faces,
+     * the barrels' strips and caps; NULL for the others): fills *q, a
+     * projection with one plane per piece, all of one size, each plane
+     * its piece's map continued past the piece's edges, and where each
+     * piece's pixels lie in p's plane. A source samples the layout
+     * through q (wp_source_create), so that no filter or mip level reads
+     * across a seam between pieces. */
+    void (*pieces)(const wp_proj *p, wp_proj *q, wp_piece piece[6]);
 } wp_proj_class;
 
 /* A projection bound to a plane size and its parameters. Plain data: copy

@@ -110,7 +110,18 @@ typedef struct wp_source {
     wp_proj proj;
     int planes;
     int channels;
-    wp_plane plane[6];  /* level 0 of the pyramid */
+    wp_plane plane[6];
+    /* What the engine, the filters and the mip pyramid sample: proj and
+     * plane, or for a layout of pieces (proj.cls->pieces) its pieces'
+     * projection and one plane per piece (piece[], level 0 of the
+     * pyramid), each plane its piece continued past its edges from the
+     * sphere, so that nothing reads across a seam between pieces. Plane
+     * positions given to wp_source_sample are view's. Do not copy a
+     * source (vplane points into it). */
+    wp_proj view;
+    int view_planes;
+    wp_plane *vplane;
+    wp_plane piece[6];
     wp_direction_fn fn;
     const void *fn_user;
     struct wp__pyramid *pyramid; /* NULL until wp_source_build_pyramid */

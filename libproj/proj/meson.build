@@ -28,6 +28,7 @@ libproj_sources += files(
   'proj_persp.c',
   'lonlat.c',
   'face.c',
+  'pieces.c',
   'proj_eac.c',
   'proj_dfisheye.c',
   'proj_hequirect.c',

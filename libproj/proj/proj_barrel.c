@@ -15,9 +15,15 @@
  * with s = 0.99; directions within 45° of the equator go to the strip,
  * the others to a cap. The strip's Jacobians come from lonlat.c, the
  * caps' from face.c.
+ *
+ * Sources sample the layout as six pieces (pieces.h): the strip in four
+ * columns of a fifth of the frame, each continuing the strip's
+ * longitudes and latitudes past its edges, and the two caps, each
+ * continuing its face.
  */
 #include "proj/face.h"
 #include "proj/lonlat.h"
+#include "proj/pieces.h"
 #include "wp_proj.h"
 
 #include <math.h>
@@ -66,17 +72,35 @@ static double dot(const double a[3], const double b[3])
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-static bool to_dir(const wp_proj *p, int plane, double x, double y, double d[3],
-                   double J[3][2])
+/* Piece k's map at (x, y), continued past the piece: the strip (k < 4)
+ * or cap k − 4. */
+static bool piece_dir(const wp_proj *p, int k, double x, double y, double d[3],
+                      double J[3][2])
 {
     double x0 = 0.8 * p->width, cw = 0.2 * p->width, ch = 0.5 * p->height;
-    if (x < x0)
-        return wp__lonlat_to_dir(p, plane, x, y, d, J);
-    int row = y < ch ? 0 : 1;
+    if (k < 4)
+        return wp__lonlat_to_dir(p, 0, x, y, d, J);
+    int row = k - 4;
     double a = (2 * (x - x0) / cw - 1) / SCALE, b = (2 * (y - row * ch) / ch - 1) / SCALE;
     wp__face_dir(cap[row][0], cap[row][1], cap[row][2], a, b, 2 / (cw * SCALE),
                  2 / (ch * SCALE), d, J);
     return true;
+}
+
+static int piece_of(const wp_proj *p, double x, double y)
+{
+    if (x < 0.8 * p->width) {
+        int k = (int)(x / (0.2 * p->width));
+        return k < 0 ? 0 : (k > 3 ? 3 : k);
+    }
+    return y < 0.5 * p->height ? 4 : 5;
+}
+
+static bool to_dir(const wp_proj *p, int plane, double x, double y, double d[3],
+                   double J[3][2])
+{
+    (void)plane;
+    return piece_dir(p, piece_of(p, x, y), x, y, d, J);
 }
 
 static bool from_dir(const wp_proj *p, const double d[3], int *plane, double *x,
@@ -102,6 +126,30 @@ static bool from_dir(const wp_proj *p, const double d[3], int *plane, double *x,
     return true;
 }
 
+static const wp__piecewise piecewise = {&wp_proj_barrel, piece_dir, piece_of};
+
+static const wp_proj_class piece_class = {
+    .name = "barrel-pieces",
+    .description = "the barrel's strip in four columns and its caps (sources only)",
+    .planes = 6,
+    .border = WP_BORDER_GEOMETRIC,
+    .to_dir = wp__pieces_to_dir,
+    .from_dir = wp__pieces_from_dir,
+    .law = &piecewise,
+};
+
+static void pieces(const wp_proj *p, wp_proj *q, wp_piece pc[6])
+{
+    double W = p->width, H = p->height;
+    for (int k = 0; k < 6; k++) {
+        double a = k < 4 ? 0.2 * W * k : 0.8 * W, b = k < 4 ? a + 0.2 * W : W;
+        double c = k == 5 ? 0.5 * H : 0, e = k == 4 ? 0.5 * H : H;
+        int x0 = wp__span_start(a), y0 = wp__span_start(c);
+        pc[k] = (wp_piece){x0, y0, wp__span_start(b) - x0, wp__span_start(e) - y0};
+    }
+    wp__pieces_make(&piece_class, p, pc, q);
+}
+
 const wp_proj_class wp_proj_barrel = {
     .name = "barrel",
     .description = "Facebook's barrel: a ±45° latitude strip and the two caps, 5:2",
@@ -111,4 +159,5 @@ const wp_proj_class wp_proj_barrel = {
     .to_dir = to_dir,
     .from_dir = from_dir,
     .law = &law,
+    .pieces = pieces,
 };

@@ -740,7 +740,7 @@ static inline void pass(batch *B, const wp_source *src, int k, int i, int L, int
                         double x, double y)
 {
     const wp__pyramid *pyr = src->pyramid;
-    const wp_plane *p = L == 0 ? &src->plane[pl] : &pyr->level[L][pl];
+    const wp_plane *p = L == 0 ? &src->vplane[pl] : &pyr->level[L][pl];
     B->p[k][i] = p;
     B->sc[k][i] = scale(pyr, L);
     B->x[k][i] = x * pyr->sx[L], B->y[k][i] = y * pyr->sy[L];
@@ -761,7 +761,7 @@ static inline void box_pixel(const wp_source *src, batch *B, int i, int pl, doub
                              double y, float *o, int ch, bool avx2)
 {
     const wp__pyramid *pyr = src->pyramid;
-    if (B->p[0][i] == &src->plane[pl] && pyr->levels > 1 && !B->wn[0][7][i]) {
+    if (B->p[0][i] == &src->vplane[pl] && pyr->levels > 1 && !B->wn[0][7][i]) {
         /* Level 0's border is narrow: such a footprint is read
          * from level 1, alone. */
         float f1[PACK_F];
@@ -798,7 +798,7 @@ static inline void pixels(const wp_source *src, batch *B, int i0, int m, const i
             continue;
         }
         if (!B->fin[i]) {
-            wp__filter_bilinear(&src->plane[pl[k]], x[k], y[k], o);
+            wp__filter_bilinear(&src->vplane[pl[k]], x[k], y[k], o);
             continue;
         }
         /* Small footprints take sharp.c's reconstruction, blended with
@@ -806,7 +806,7 @@ static inline void pixels(const wp_source *src, batch *B, int i0, int m, const i
         float sh = wp__ewa_sharp_share(B->svd[0][i], B->svd[1][i]);
         float tmp[WP_MAX_CHANNELS];
         if (sh > 0) {
-            wp__ewa_sharp(&src->plane[pl[k]], x[k], y[k], B->svd[0][i], B->svd[1][i],
+            wp__ewa_sharp(&src->vplane[pl[k]], x[k], y[k], B->svd[0][i], B->svd[1][i],
                           B->svd[2][i], B->svd[3][i], sh < 1 ? tmp : o);
             if (sh == 1)
                 continue;
@@ -854,7 +854,7 @@ void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
     int ch = src->channels;
     if (!pyr) {
         for (int i = 0; i < n; i++)
-            wp__filter_bilinear(&src->plane[pl[i]], x[i], y[i], out + (ptrdiff_t)i * ostep);
+            wp__filter_bilinear(&src->vplane[pl[i]], x[i], y[i], out + (ptrdiff_t)i * ostep);
         return;
     }
     batch B;
@@ -898,7 +898,7 @@ void wp__filter_ewa(const wp_source *src, int plane, double x, double y,
                     const double J[2][2], float *out)
 {
     if (!J) {
-        wp__filter_bilinear(&src->plane[plane], x, y, out);
+        wp__filter_bilinear(&src->vplane[plane], x, y, out);
         return;
     }
     double Jc[1][2][2];

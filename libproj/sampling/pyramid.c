@@ -149,7 +149,7 @@ static pthread_mutex_t build_lock = PTHREAD_MUTEX_INITIALIZER;
 
 static wp_status build_level(const wp_source *src, wp__pyramid *pyr, int l, wp_error *err)
 {
-    int np = src->planes, ch = src->channels;
+    int np = src->view_planes, ch = src->channels;
     int fw = pyr->width[l - 1], fh = pyr->height[l - 1];
     int cw = pyr->width[l], chh = pyr->height[l];
     size_t n;
@@ -166,14 +166,14 @@ static wp_status build_level(const wp_source *src, wp__pyramid *pyr, int l, wp_e
     for (int i = 0; i < np && s == WP_OK; i++) {
         s = wp__plane_alloc(&pyr->level[l][i], cw, chh, ch, border_of(cw, chh), err);
         if (s == WP_OK)
-            reduce(l == 1 ? &src->plane[i] : &pyr->level[l - 1][i], &pyr->level[l][i],
+            reduce(l == 1 ? &src->vplane[i] : &pyr->level[l - 1][i], &pyr->level[l][i],
                    tmp, tx);
     }
     free(tmp);
     free(tx);
     if (s != WP_OK)
         return s;
-    wp_proj lp = src->proj;
+    wp_proj lp = src->view;
     lp.width = cw;
     lp.height = chh;
     for (int i = 0; i < np; i++)
@@ -214,12 +214,12 @@ int wp__pyramid_built(const wp_source *src)
 
 wp_status wp_source_plan_pyramid(wp_source *src, wp_error *err)
 {
-    if (src->pyramid || src->planes == 0)
+    if (src->pyramid || src->view_planes == 0)
         return WP_OK;
     wp__pyramid *pyr = calloc(1, sizeof *pyr);
     if (!pyr)
         return wp_error_set(err, WP_ERR_INTERNAL, "out of memory");
-    int w = src->proj.width, h = src->proj.height;
+    int w = src->view.width, h = src->view.height;
     pyr->levels = 1;
     pyr->width[0] = w;
     pyr->height[0] = h;
@@ -230,8 +230,8 @@ wp_status wp_source_plan_pyramid(wp_source *src, wp_error *err)
         h = (h + 1) / 2;
         pyr->width[l] = w;
         pyr->height[l] = h;
-        pyr->sx[l] = (double)w / src->proj.width;
-        pyr->sy[l] = (double)h / src->proj.height;
+        pyr->sx[l] = (double)w / src->view.width;
+        pyr->sy[l] = (double)h / src->view.height;
     }
     atomic_init(&pyr->built, 1);
     pyr->failed = WP_OK;

@@ -122,11 +122,11 @@ static void trace_row(const job *jb, trace *t, int plane, double x0, double step
         trace_fn(src, t, n, out, ostep);
         return;
     }
-    wp_proj_from_dir_row(&src->proj, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy,
+    wp_proj_from_dir_row(&src->view, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy,
                          t->ok2, NULL);
     for (int i = 0; i < n; i++)
         t->ok[i] &= t->ok2[i];
-    wp__filter_row(src->plane, jb->opt->filter, n, t->pl, t->sx, t->sy, t->ok, out,
+    wp__filter_row(src->vplane, jb->opt->filter, n, t->pl, t->sx, t->sy, t->ok, out,
                    ostep);
 }
 
@@ -269,7 +269,7 @@ static void do_row_ewa(job *jb, trace *t, int plane, int y)
             trace_fn(src, t, n, out, m->dx);
             continue;
         }
-        footprints(&src->proj, jb->dst, rotation_of(jb), t, plane, x0 + 0.5, y + 0.5, n);
+        footprints(&src->view, jb->dst, rotation_of(jb), t, plane, x0 + 0.5, y + 0.5, n);
         const wp__pyramid *pyr = src->pyramid;
         if (pyr && wp__pyramid_built(src) < pyr->levels &&
             !ensure_levels(jb, ewa_levels_read(n, (const double(*)[2][2])t->J, t->ok)))
@@ -431,7 +431,7 @@ wp_status wp__resample_mapped(const wp_source *src, const wp_proj *dst,
 void wp_source_sample(const wp_source *src, wp_filter filter, int plane,
                       double x, double y, const double J[2][2], float *out)
 {
-    const wp_plane *p = &src->plane[plane];
+    const wp_plane *p = &src->vplane[plane];
     switch (filter) {
     case WP_FILTER_NEAREST:
         wp__filter_nearest(p, x, y, out);
@@ -470,7 +470,7 @@ bool wp_source_sample_footprint(const wp_source *src, wp_filter filter,
     }
     int pl;
     double x, y, Jf[2][3];
-    if (!wp_proj_from_dir(&src->proj, dir, &pl, &x, &y, Jf)) {
+    if (!wp_proj_from_dir(&src->view, dir, &pl, &x, &y, Jf)) {
         memset(out, 0, sizeof(float) * (size_t)src->channels);
         return false;
     }

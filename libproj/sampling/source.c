@@ -39,18 +39,40 @@ static inline const float *px(const wp_plane *p, int x, int y)
            (ptrdiff_t)x * p->channels;
 }
 
+/* The texels of each plane that a fill may read: [x0, x1) × [y0, y1),
+ * the plane's interior, or for the pieces of a layout (wp_source_create)
+ * the piece's own pixels, before the rest of its plane is filled. */
+typedef struct known {
+    int x0[6], x1[6], y0[6], y1[6];
+} known;
+
+static void known_all(const wp_plane planes[], int n, known *k)
+{
+    for (int i = 0; i < n; i++) {
+        k->x0[i] = k->y0[i] = 0;
+        k->x1[i] = planes[i].width;
+        k->y1[i] = planes[i].height;
+    }
+}
+
 /* The bilinear reads of a run, in two passes. taps_row finds each read's
  * texels and weights, in a loop over the run that vectorises: a position
- * (x, y) reads texels xa, xb of rows ya, yb with weights tx, ty (of xb
- * and yb), clamped to the plane's interior; a position within 1e-6 texel
- * of a texel's centre is that texel (tx = ty = 0: a copy). */
+ * (x, y) of plane sp reads texels xa, xb of rows ya, yb with weights tx,
+ * ty (of xb and yb), clamped to that plane's known texels; a position
+ * within 1e-6 texel of a texel's centre is that texel (tx = ty = 0: a
+ * copy). */
 typedef struct taps {
     int xa[RUN], xb[RUN], ya[RUN], yb[RUN];
     float tx[RUN], ty[RUN];
 } taps;
 
-WP__ROW_CLONES static void taps_row(int n, const double *sx, const double *sy, int w,
-                                    int h, taps *t)
+static inline int clampi(int v, int lo, int hi)
+{
+    return v < lo ? lo : (v > hi ? hi : v);
+}
+
+WP__ROW_CLONES static void taps_row(int n, const double *sx, const double *sy,
+                                    const int *sp, const known *k, taps *t)
 {
     for (int i = 0; i < n; i++) {
         double fx = sx[i] - 0.5, fy = sy[i] - 0.5, x0d = floor(fx), y0d = floor(fy);
@@ -61,25 +83,26 @@ WP__ROW_CLONES static void taps_row(int n, const double *sx, const double *sy, i
         y0 += sny && ty > 0.5f;
         t->tx[i] = snx ? 0 : tx;
         t->ty[i] = sny ? 0 : ty;
-        int x1 = x0 + 1, y1 = y0 + 1;
-        t->xa[i] = x0 < 0 ? 0 : (x0 >= w ? w - 1 : x0);
-        t->xb[i] = x1 < 0 ? 0 : (x1 >= w ? w - 1 : x1);
-        t->ya[i] = y0 < 0 ? 0 : (y0 >= h ? h - 1 : y0);
-        t->yb[i] = y1 < 0 ? 0 : (y1 >= h ? h - 1 : y1);
+        int x1 = x0 + 1, y1 = y0 + 1, q = sp[i];
+        int lx = k->x0[q], hx = k->x1[q] - 1, ly = k->y0[q], hy = k->y1[q] - 1;
+        t->xa[i] = clampi(x0, lx, hx);
+        t->xb[i] = clampi(x1, lx, hx);
+        t->ya[i] = clampi(y0, ly, hy);
+        t->yb[i] = clampi(y1, ly, hy);
     }
 }
 
 /* n border texels from dst on: texel i is plane sp[i] read with taps i
- * where ok[i], else the clamped interior texel of row y, columns from x0
- * on, of plane p. Inlined with constant channel counts by fill_run. */
-static inline void read_run(const wp_plane planes[], const wp_plane *p, int y, int x0,
-                            int n, const int *sp, const taps *t,
+ * where ok[i], else the nearest known texel (kn) of row y, columns from
+ * x0 on, of plane p. Inlined with constant channel counts by fill_run. */
+static inline void read_run(const wp_plane planes[], const wp_plane *p, const int kn[4],
+                            int y, int x0, int n, const int *sp, const taps *t,
                             const unsigned char *ok, float *dst, int ch)
 {
-    int w = p->width, h = p->height, cy = y < 0 ? 0 : (y >= h ? h - 1 : y);
+    int cy = clampi(y, kn[2], kn[3] - 1);
     for (int i = 0; i < n; i++, dst += ch) {
         if (!ok[i]) {
-            int x = x0 + i, cx = x < 0 ? 0 : (x >= w ? w - 1 : x);
+            int cx = clampi(x0 + i, kn[0], kn[1] - 1);
             const float *s = px(p, cx, cy);
             for (int c = 0; c < ch; c++)
                 dst[c] = s[c];
@@ -107,27 +130,27 @@ static inline void read_run(const wp_plane planes[], const wp_plane *p, int y, i
 /* n border texels of row y of plane pl, columns from a on: texel i read
  * at (sx[i], sy[i]) of plane sp[i] where ok[i], else the clamped texel of
  * its own plane (sx, sy finite everywhere). */
-static void read_at(wp_plane planes[], int pl, int y, int a, int n, const int *sp,
-                    const double *sx, const double *sy, const unsigned char *ok)
+static void read_at(wp_plane planes[], const known *k, int pl, int y, int a, int n,
+                    const int *sp, const double *sx, const double *sy,
+                    const unsigned char *ok)
 {
     wp_plane *p = &planes[pl];
-    int ch = p->channels;
+    int ch = p->channels, kn[4] = {k->x0[pl], k->x1[pl], k->y0[pl], k->y1[pl]};
     taps t;
-    /* Every plane of a projection has the same size. */
-    taps_row(n, sx, sy, p->width, p->height, &t);
+    taps_row(n, sx, sy, sp, k, &t);
     float *dst = p->origin + (ptrdiff_t)y * (ptrdiff_t)p->stride + (ptrdiff_t)a * ch;
     switch (ch) { /* constant counts, so that the texel loops unroll */
-    case 1: read_run(planes, p, y, a, n, sp, &t, ok, dst, 1); break;
-    case 3: read_run(planes, p, y, a, n, sp, &t, ok, dst, 3); break;
-    case 4: read_run(planes, p, y, a, n, sp, &t, ok, dst, 4); break;
-    default: read_run(planes, p, y, a, n, sp, &t, ok, dst, ch); break;
+    case 1: read_run(planes, p, kn, y, a, n, sp, &t, ok, dst, 1); break;
+    case 3: read_run(planes, p, kn, y, a, n, sp, &t, ok, dst, 3); break;
+    case 4: read_run(planes, p, kn, y, a, n, sp, &t, ok, dst, 4); break;
+    default: read_run(planes, p, kn, y, a, n, sp, &t, ok, dst, ch); break;
     }
 }
 
 /* The border pixels of row y in [x0, x1), filled a run at a time through
  * the projections' row forms. */
-static void fill_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int x0,
-                     int x1)
+static void fill_run(const wp_proj *proj, wp_plane planes[], const known *k, int pl,
+                     int y, int x0, int x1)
 {
     double dx[RUN], dy[RUN], dz[RUN], sx[RUN], sy[RUN];
     int sp[RUN];
@@ -145,10 +168,12 @@ static void fill_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int 
             }
         } else {
             memset(ok, 0, (size_t)n);
-            for (int i = 0; i < n; i++)
+            for (int i = 0; i < n; i++) {
+                sp[i] = pl;
                 sx[i] = sy[i] = 0.5;
+            }
         }
-        read_at(planes, pl, y, a, n, sp, sx, sy, ok);
+        read_at(planes, k, pl, y, a, n, sp, sx, sy, ok);
     }
 }
 
@@ -162,7 +187,8 @@ static void fill_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int 
  * A, B and E; those at t = ½ and 3⁄2 check the fit, to 1e-9 texel, and all
  * five that one plane holds the run. False, with nothing written, where
  * they do not. */
-static bool fit_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int a, int m)
+static bool fit_run(const wp_proj *proj, wp_plane planes[], const known *kn, int pl,
+                    int y, int a, int m)
 {
     double dx[5], dy[5], dz[5], X[5], Y[5];
     int sp[RUN];
@@ -195,7 +221,7 @@ static bool fit_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int a
             sx[i] = (ax + bx * t) * r;
             sy[i] = (ay + by * t) * r;
         }
-        read_at(planes, pl, y, a + c, n, sp, sx, sy, ok);
+        read_at(planes, kn, pl, y, a + c, n, sp, sx, sy, ok);
     }
     return true;
 }
@@ -212,8 +238,8 @@ static inline int excess(int x, int n)
  * geometry per texel. The diagonals (equally far beyond two edges: which
  * face holds them is the projection's tie rule), runs too short to fit
  * and any that fit_run refuses take the geometry. */
-static void cube_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int x0,
-                     int x1)
+static void cube_run(const wp_proj *proj, wp_plane planes[], const known *k, int pl,
+                     int y, int x0, int x1)
 {
     enum { FIT_MIN = 8 };
     int n = planes[pl].width, ey = excess(y, n);
@@ -221,8 +247,8 @@ static void cube_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int 
         int side = (excess(a, n) > ey) - (excess(a, n) < ey), b = a + 1;
         while (b < x1 && (excess(b, n) > ey) - (excess(b, n) < ey) == side)
             b++;
-        if (side == 0 || b - a < FIT_MIN || !fit_run(proj, planes, pl, y, a, b - a))
-            fill_run(proj, planes, pl, y, a, b);
+        if (side == 0 || b - a < FIT_MIN || !fit_run(proj, planes, k, pl, y, a, b - a))
+            fill_run(proj, planes, k, pl, y, a, b);
         a = b;
     }
 }
@@ -272,28 +298,37 @@ static void copy_run(wp_plane *p, int y, int x0, int x1)
     }
 }
 
-static void border_run(const wp_proj *proj, wp_plane planes[], int pl, int y, int x0,
-                       int x1)
+static void border_run(const wp_proj *proj, wp_plane planes[], const known *k, int pl,
+                       int y, int x0, int x1)
 {
     switch (proj->cls->border) {
     case WP_BORDER_WRAP_POLES: copy_run(&planes[pl], y, x0, x1); break;
-    case WP_BORDER_CUBE_FACES: cube_run(proj, planes, pl, y, x0, x1); break;
-    default: fill_run(proj, planes, pl, y, x0, x1); break;
+    case WP_BORDER_CUBE_FACES: cube_run(proj, planes, k, pl, y, x0, x1); break;
+    default: fill_run(proj, planes, k, pl, y, x0, x1); break;
+    }
+}
+
+/* Everything of plane pl, border included, outside its known texels. */
+static void fill_unknown(const wp_proj *proj, wp_plane planes[], const known *k, int pl)
+{
+    wp_plane *p = &planes[pl];
+    int b = p->border, w = p->width, h = p->height;
+    int x0 = k->x0[pl], x1 = k->x1[pl], y0 = k->y0[pl], y1 = k->y1[pl];
+    for (int y = -b; y < h + b; y++) {
+        if (y < y0 || y >= y1) {
+            border_run(proj, planes, k, pl, y, -b, w + b);
+        } else {
+            border_run(proj, planes, k, pl, y, -b, x0);
+            border_run(proj, planes, k, pl, y, x1, w + b);
+        }
     }
 }
 
 void wp__fill_border(const wp_proj *proj, wp_plane planes[], int pl)
 {
-    wp_plane *p = &planes[pl];
-    int b = p->border, w = p->width, h = p->height;
-    for (int y = -b; y < h + b; y++) {
-        if (y < 0 || y >= h) {
-            border_run(proj, planes, pl, y, -b, w + b);
-        } else {
-            border_run(proj, planes, pl, y, -b, 0);
-            border_run(proj, planes, pl, y, w, w + b);
-        }
-    }
+    known k;
+    known_all(planes, proj->cls->planes, &k);
+    fill_unknown(proj, planes, &k, pl);
 }
 
 wp_status wp__plane_alloc(wp_plane *p, int width, int height, int channels,
@@ -317,6 +352,38 @@ wp_status wp__plane_alloc(wp_plane *p, int width, int height, int channels,
     p->border = border;
     p->stride = pw * (size_t)channels;
     p->origin = p->mem + (size_t)border * p->stride + (size_t)border * (size_t)channels;
+    return WP_OK;
+}
+
+/* A layout of pieces (wp_proj_class.pieces) as one plane per piece: the
+ * piece's own pixels copied from the layout, the rest of its plane and
+ * its border filled from the sphere through the pieces' projection,
+ * reading only the pieces' own pixels. The layout's plane stays, for the
+ * callers that read the file as it is (spherical harmonics, texel lists). */
+static wp_status split(wp_source *src, wp_error *err)
+{
+    wp_piece pc[6];
+    wp_proj q;
+    src->proj.cls->pieces(&src->proj, &q, pc);
+    int n = q.cls->planes, ch = src->channels;
+    const wp_plane *f = &src->plane[0];
+    known k;
+    for (int i = 0; i < n; i++) {
+        wp_status s = wp__plane_alloc(&src->piece[i], q.width, q.height, ch, WP__BORDER, err);
+        if (s != WP_OK)
+            return s;
+        k.x0[i] = k.y0[i] = 0;
+        k.x1[i] = pc[i].w;
+        k.y1[i] = pc[i].h;
+        for (int y = 0; y < pc[i].h; y++)
+            memcpy(src->piece[i].origin + (size_t)y * src->piece[i].stride,
+                   px(f, pc[i].dx, pc[i].dy + y), sizeof(float) * (size_t)pc[i].w * (size_t)ch);
+    }
+    for (int i = 0; i < n; i++)
+        fill_unknown(&q, src->piece, &k, i);
+    src->view = q;
+    src->view_planes = n;
+    src->vplane = src->piece;
     return WP_OK;
 }
 
@@ -371,6 +438,16 @@ wp_status wp_source_create(wp_source **out, const wp_proj *proj,
             images[i]->mem = NULL; /* the source owns these pixels now */
         wp__fill_border(&src->proj, src->plane, i);
     }
+    src->view = src->proj;
+    src->view_planes = planes;
+    src->vplane = src->plane;
+    if (proj->cls->pieces) {
+        wp_status s = split(src, err);
+        if (s != WP_OK) {
+            wp_source_destroy(src);
+            return s;
+        }
+    }
     *out = src;
     return WP_OK;
 }
@@ -406,8 +483,10 @@ void wp_source_destroy(wp_source *src)
 {
     if (!src)
         return;
-    for (int i = 0; i < 6; i++)
+    for (int i = 0; i < 6; i++) {
         free(src->plane[i].mem);
+        free(src->piece[i].mem);
+    }
     wp__pyramid_destroy(src->pyramid);
     free(src);
 }
