@@ -24,9 +24,15 @@
  * cap. The band's Jacobians come from lonlat.c, the caps' from face.c.
  * v360's optional padding (in_pad, out_pad) is not modelled: its default
  * is none.
+ *
+ * Sources sample the layout as six pieces (pieces.h): the band's two
+ * halves and the four half faces, each continuing its own map past its
+ * edges. param[0] is the pieces' own: 0 (the half of the band by v), or
+ * 1 + the half a piece continues.
  */
 #include "proj/face.h"
 #include "proj/lonlat.h"
+#include "proj/pieces.h"
 #include "wp_proj.h"
 
 #include <math.h>
@@ -39,7 +45,8 @@ static void default_size(int size, int *w, int *h)
 
 static bool to_ll(const wp_proj *p, double x, double y, double *lon, double *lat)
 {
-    double u = x / p->width, v = y / p->height, back = v >= 0.5 ? 1 : 0;
+    double u = x / p->width, v = y / p->height;
+    double back = p->param[0] > 0 ? p->param[0] - 1 : v >= 0.5 ? 1 : 0;
     *lon = -(1.5 * u - 0.5) * M_PI + back * M_PI;
     *lat = -(v - 0.25 - 0.5 * back) * M_PI;
     return true;
@@ -64,21 +71,41 @@ static void jac(const wp_proj *p, double lon, double lat, double N[2][2])
 
 static const wp__lonlat law = {to_ll, from_ll, jac};
 
-static bool to_dir(const wp_proj *p, int plane, double x, double y, double d[3],
-                   double J[3][2])
+/* The piece at (x, y): 0, 1 the band's halves, 2 + the cap's cell. */
+static int piece_of(const wp_proj *p, double x, double y)
 {
-    if (!(x >= 0 && x <= p->width && y >= 0 && y <= p->height))
-        return false;
     double u = x / p->width, v = y / p->height;
     if (u < 2.0 / 3)
-        return wp__lonlat_to_dir(p, plane, x, y, d, J);
-    int cell = v < 0.25 ? 0 : v < 0.5 ? 1 : v < 0.75 ? 2 : 3;
+        return v < 0.5 ? 0 : 1;
+    return v < 0.25 ? 2 : v < 0.5 ? 3 : v < 0.75 ? 4 : 5;
+}
+
+/* Piece k's map at (x, y), continued past the piece. */
+static bool piece_dir(const wp_proj *p, int k, double x, double y, double d[3],
+                      double J[3][2])
+{
+    if (k < 2) {
+        wp_proj band = *p;
+        band.param[0] = 1 + k;
+        return wp__lonlat_to_dir(&band, 0, x, y, d, J);
+    }
+    double u = x / p->width, v = y / p->height;
+    int cell = k - 2;
     double s = 3 * u - 2, sx = cell < 2 ? -1 : 1, sz = cell == 0 || cell == 3 ? 2 : -2;
     static const double z0[4] = {0, 1, 1, -2};
     double q[3] = {sx * (s - 0.5), cell % 2 ? -0.5 : 0.5, z0[cell] + sz * v};
     double qu[3] = {3 * sx, 0, 0}, qv[3] = {0, 0, sz};
     wp__face_dir(q, qu, qv, 0, 0, 1.0 / p->width, 1.0 / p->height, d, J);
     return true;
+}
+
+static bool to_dir(const wp_proj *p, int plane, double x, double y, double d[3],
+                   double J[3][2])
+{
+    (void)plane;
+    if (!(x >= 0 && x <= p->width && y >= 0 && y <= p->height))
+        return false;
+    return piece_dir(p, piece_of(p, x, y), x, y, d, J);
 }
 
 static bool from_dir(const wp_proj *p, const double d[3], int *plane, double *x,
@@ -115,6 +142,31 @@ static bool from_dir(const wp_proj *p, const double d[3], int *plane, double *x,
     return true;
 }
 
+static const wp__piecewise piecewise = {&wp_proj_barrelsplit, piece_dir, piece_of};
+
+static const wp_proj_class piece_class = {
+    .name = "barrelsplit-pieces",
+    .description = "the split barrel's band halves and half faces (sources only)",
+    .planes = 6,
+    .border = WP_BORDER_GEOMETRIC,
+    .to_dir = wp__pieces_to_dir,
+    .from_dir = wp__pieces_from_dir,
+    .law = &piecewise,
+};
+
+static void pieces(const wp_proj *p, wp_proj *q, wp_piece pc[6])
+{
+    double W = p->width, H = p->height;
+    for (int k = 0; k < 6; k++) {
+        double a = k < 2 ? 0 : 2 * W / 3, b = k < 2 ? 2 * W / 3 : W;
+        double c = k < 2 ? 0.5 * H * k : 0.25 * H * (k - 2);
+        double e = c + (k < 2 ? 0.5 * H : 0.25 * H);
+        int x0 = wp__span_start(a), y0 = wp__span_start(c);
+        pc[k] = (wp_piece){x0, y0, wp__span_start(b) - x0, wp__span_start(e) - y0};
+    }
+    wp__pieces_make(&piece_class, p, pc, q);
+}
+
 const wp_proj_class wp_proj_barrelsplit = {
     .name = "barrelsplit",
     .description = "Facebook's split barrel: the ±45° band in two halves and the caps, 3:2",
@@ -124,4 +176,5 @@ const wp_proj_class wp_proj_barrelsplit = {
     .to_dir = to_dir,
     .from_dir = from_dir,
     .law = &law,
+    .pieces = pieces,
 };
