@@ -80,10 +80,13 @@ typedef struct wp_jac_row {
 /* A piece of a one-plane layout made of several maps side by side
  * (wp_proj_class.pieces): its plane's pixel (x, y) is the layout's pixel
  * (x + dx, y + dy), and the plane's pixels [0, w) × [0, h) are the
- * piece's own; the rest of the plane and its border show the piece's map
- * continued past its edges. */
+ * piece's own, or with `shaped` (a trapezoid in its bounding box) those
+ * of them that the pieces' from_dir gives back to the piece; the rest of
+ * the plane and its border show the piece's map continued past its
+ * edges. */
 typedef struct wp_piece {
     int dx, dy, w, h;
+    bool shaped;
 } wp_piece;
 
 typedef struct wp_proj_class {

@@ -145,7 +145,8 @@ static void pieces(const wp_proj *p, wp_proj *q, wp_piece pc[6])
         double a = k < 4 ? 0.2 * W * k : 0.8 * W, b = k < 4 ? a + 0.2 * W : W;
         double c = k == 5 ? 0.5 * H : 0, e = k == 4 ? 0.5 * H : H;
         int x0 = wp__span_start(a), y0 = wp__span_start(c);
-        pc[k] = (wp_piece){x0, y0, wp__span_start(b) - x0, wp__span_start(e) - y0};
+        pc[k] = (wp_piece){.dx = x0, .dy = y0, .w = wp__span_start(b) - x0,
+                           .h = wp__span_start(e) - y0};
     }
     wp__pieces_make(&piece_class, p, pc, q);
 }

@@ -162,7 +162,8 @@ static void pieces(const wp_proj *p, wp_proj *q, wp_piece pc[6])
         double c = k < 2 ? 0.5 * H * k : 0.25 * H * (k - 2);
         double e = c + (k < 2 ? 0.5 * H : 0.25 * H);
         int x0 = wp__span_start(a), y0 = wp__span_start(c);
-        pc[k] = (wp_piece){x0, y0, wp__span_start(b) - x0, wp__span_start(e) - y0};
+        pc[k] = (wp_piece){.dx = x0, .dy = y0, .w = wp__span_start(b) - x0,
+                           .h = wp__span_start(e) - y0};
     }
     wp__pieces_make(&piece_class, p, pc, q);
 }

@@ -190,7 +190,7 @@ static void pieces(const wp_proj *p, wp_proj *q, wp_piece pc[6])
         int col = k % 3, row = k / 3, x0, x1, y0, y1;
         span(PAD + col * cw, PAD + (col + 1) * cw, &x0, &x1);
         span(PAD + 0.5 * H * row, PAD + 0.5 * H * row + ch, &y0, &y1);
-        pc[k] = (wp_piece){x0, y0, x1 - x0, y1 - y0};
+        pc[k] = (wp_piece){.dx = x0, .dy = y0, .w = x1 - x0, .h = y1 - y0};
         pw = pc[k].w > pw ? pc[k].w : pw;
         ph = pc[k].h > ph ? pc[k].h : ph;
     }

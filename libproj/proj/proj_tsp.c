@@ -25,8 +25,15 @@
  * (the side faces' diagonals from the back's corners to the frame's).
  * The inverse takes the face the direction points to most and solves the
  * face's two coordinates for (u, v); both Jacobians are exact.
+ *
+ * Sources sample the layout as its six faces (pieces.h), each in its
+ * bounding box (the side faces' trapezoids shaped in theirs) and
+ * continuing its own map past its edges, as long as the map stays finite
+ * (a side face's denominator, 3 − 4u and the like, above a fifth of its
+ * value at the face's short edge).
  */
 #include "proj/face.h"
+#include "proj/pieces.h"
 #include "wp_proj.h"
 
 #include <math.h>
@@ -106,16 +113,33 @@ static void surface(int f, double x, double y, double q[3], double qx[3], double
     }
 }
 
+/* Face f's map at (x, y), continued past the face while it is finite. */
+static bool piece_dir(const wp_proj *p, int f, double x, double y, double d[3],
+                      double J[3][2])
+{
+    double u = x / p->width, v = y / p->height, q[3], qx[3], qy[3];
+    double D = f == NX ? 3 - 4 * u : f == PX ? 4 * u - 3 : f == PY ? 0.5 - v
+             : f == NY ? v - 0.5 : 1;
+    double D0 = f == NX || f == PX ? 0.25 : 0.125; /* at the short edge */
+    if (!(D > 0.2 * D0))
+        return false;
+    surface(f, u, v, q, qx, qy);
+    wp__face_dir(q, qx, qy, 0, 0, 1.0 / p->width, 1.0 / p->height, d, J);
+    return true;
+}
+
+static int piece_of(const wp_proj *p, double x, double y)
+{
+    return face_of(x / p->width, y / p->height);
+}
+
 static bool to_dir(const wp_proj *p, int plane, double x, double y, double d[3],
                    double J[3][2])
 {
     (void)plane;
     if (!(x >= 0 && x <= p->width && y >= 0 && y <= p->height))
         return false;
-    double u = x / p->width, v = y / p->height, q[3], qx[3], qy[3];
-    surface(face_of(u, v), u, v, q, qx, qy);
-    wp__face_dir(q, qx, qy, 0, 0, 1.0 / p->width, 1.0 / p->height, d, J);
-    return true;
+    return piece_dir(p, piece_of(p, x, y), x, y, d, J);
 }
 
 /* (u, v) from the face's coordinates (s, t), with ∂(u, v)/∂(s, t). */
@@ -187,6 +211,36 @@ static bool from_dir(const wp_proj *p, const double d[3], int *plane, double *x,
     return true;
 }
 
+static const wp__piecewise piecewise = {&wp_proj_tsp, piece_dir, piece_of};
+
+static const wp_proj_class piece_class = {
+    .name = "tsp-faces",
+    .description = "the truncated square pyramid's faces (sources only)",
+    .planes = 6,
+    .border = WP_BORDER_GEOMETRIC,
+    .to_dir = wp__pieces_to_dir,
+    .from_dir = wp__pieces_from_dir,
+    .law = &piecewise,
+};
+
+static void pieces(const wp_proj *p, wp_proj *q, wp_piece pc[6])
+{
+    /* Each face's bounding box, [x0, x1) × [y0, y1) of the frame. */
+    static const double box[6][4] = {
+        [FRONT] = {0, 0.5, 0, 1},         [BACK] = {0.6875, 0.8125, 0.375, 0.625},
+        [NX] = {0.5, 0.6875, 0, 1},       [PX] = {0.8125, 1, 0, 1},
+        [PY] = {0.5, 1, 0, 0.375},        [NY] = {0.5, 1, 0.625, 1},
+    };
+    double W = p->width, H = p->height;
+    for (int k = 0; k < 6; k++) {
+        int x0 = wp__span_start(box[k][0] * W), y0 = wp__span_start(box[k][2] * H);
+        pc[k] = (wp_piece){.dx = x0, .dy = y0, .w = wp__span_start(box[k][1] * W) - x0,
+                           .h = wp__span_start(box[k][3] * H) - y0,
+                           .shaped = k != FRONT && k != BACK};
+    }
+    wp__pieces_make(&piece_class, p, pc, q);
+}
+
 const wp_proj_class wp_proj_tsp = {
     .name = "tsp",
     .description = "truncated square pyramid: the front at full size, the back small (v360's)",
@@ -195,4 +249,5 @@ const wp_proj_class wp_proj_tsp = {
     .default_size = default_size,
     .to_dir = to_dir,
     .from_dir = from_dir,
+    .pieces = pieces,
 };

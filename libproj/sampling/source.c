@@ -355,6 +355,33 @@ wp_status wp__plane_alloc(wp_plane *p, int width, int height, int channels,
     return WP_OK;
 }
 
+/* The pixels of plane pl's known box that are not its piece's own (the
+ * pieces' from_dir gives their centres to another piece), filled from
+ * the sphere, a run of them at a time. */
+static void refill_shaped(const wp_proj *q, wp_plane planes[], const known *k, int pl)
+{
+    double dx[RUN], dy[RUN], dz[RUN], sx[RUN], sy[RUN];
+    int sp[RUN];
+    unsigned char ok[RUN], ok2[RUN];
+    for (int y = k->y0[pl]; y < k->y1[pl]; y++)
+        for (int a = k->x0[pl]; a < k->x1[pl]; a += RUN) {
+            int n = k->x1[pl] - a < RUN ? k->x1[pl] - a : RUN;
+            wp_proj_to_dir_row(q, pl, a + 0.5, 1.0, y + 0.5, n, dx, dy, dz, ok, NULL);
+            wp_proj_from_dir_row(q, n, dx, dy, dz, sp, sx, sy, ok2, NULL);
+            for (int i = 0; i < n;) {
+                if (!ok[i] || !ok2[i] || sp[i] == pl) {
+                    i++;
+                    continue;
+                }
+                int e = i + 1;
+                while (e < n && ok[e] && ok2[e] && sp[e] != pl)
+                    e++;
+                fill_run(q, planes, k, pl, y, a + i, a + e);
+                i = e;
+            }
+        }
+}
+
 /* A layout of pieces (wp_proj_class.pieces) as one plane per piece: the
  * piece's own pixels copied from the layout, the rest of its plane and
  * its border filled from the sphere through the pieces' projection,
@@ -379,6 +406,14 @@ static wp_status split(wp_source *src, wp_error *err)
             memcpy(src->piece[i].origin + (size_t)y * src->piece[i].stride,
                    px(f, pc[i].dx, pc[i].dy + y), sizeof(float) * (size_t)pc[i].w * (size_t)ch);
     }
+    /* A shaped piece's box holds pixels of its neighbours, refilled
+     * twice: the first pass reads the boxes as copied (the neighbours'
+     * pixels where a read straddles an edge between pieces), the second
+     * the first's values, far closer to the pieces' own maps there. */
+    for (int pass = 0; pass < 2; pass++)
+        for (int i = 0; i < n; i++)
+            if (pc[i].shaped)
+                refill_shaped(&q, src->piece, &k, i);
     for (int i = 0; i < n; i++)
         fill_unknown(&q, src->piece, &k, i);
     src->view = q;
