@@ -1270,7 +1270,7 @@ static void geometry(void)
                         double d[3];
                         if (!wp_proj_to_dir(&out, pl, x + 0.5, y + 0.5, d, NULL))
                             continue;
-                        if (in.cls->border == WP_BORDER_CLAMP && d[2] < -0.85)
+                        if (in.cls->border == WP_BORDER_CLAMP && !in.cls->pieces && d[2] < -0.85)
                             continue;
                         /* The half cube and fisheyes leave the rest zero. */
                         if (!covered(&in, d))
@@ -1307,20 +1307,6 @@ static void geometry(void)
              * once the default's bright-footprint tent blend came in. */
             if (in.cls == &wp_proj_mercator && out.cls == &wp_proj_horizon)
                 tol = 0.36;
-            /* Known gap (issue 17's open work), printed, not failed: EWA's
-             * footprints and mip levels on the one-plane cube layouts (EAC,
-             * the barrel, v360's tsp and split barrel) read across the
-             * seams between their pieces, beyond the 2-pixel margins (the
-             * last two have none), where outputs sample them coarsely
-             * (measured up to 3.1 pixels). */
-            if ((in.cls == &wp_proj_eac || in.cls == &wp_proj_barrel ||
-                 in.cls == &wp_proj_tsp || in.cls == &wp_proj_barrelsplit) &&
-                worst > tol &&
-                worst <= 3.5) {
-                printf("known gap: %s → %s (ewa): worst %.3g pixels\n", (*a)->name,
-                       (*b)->name, worst);
-                tol = worst;
-            }
             CHECK(worst <= tol && n > 0, "%s → %s (ewa): worst %.4f pixels",
                   (*a)->name, (*b)->name, worst);
             destroy(&out, op);

@@ -109,7 +109,7 @@ static void direct(void)
 static bool folded(const wp_proj_class *c)
 {
     return c == &wp_proj_octahedral || c == &wp_proj_octahedron_v360 ||
-           c == &wp_proj_tetrahedron || c == &wp_proj_tsp;
+           c == &wp_proj_tetrahedron;
 }
 
 static bool known_gap(const wp_proj_class *a, const wp_proj_class *b, int f, double e)
@@ -119,7 +119,7 @@ static bool known_gap(const wp_proj_class *a, const wp_proj_class *b, int f, dou
               b == &wp_proj_sphstereo || b == &wp_proj_dualparaboloid ||
               b == &wp_proj_horizon;
     double limit = f == WP_FILTER_NEAREST ? 160 : 0.7;
-    /* v360's nets folded in the frame (tetrahedron, tsp, its octahedron)
+    /* v360's nets folded in the frame (tetrahedron, its octahedron)
      * are the octahedral map's case: interpolation across a fold, into or
      * out of them, is off by up to 0.31 pixels. */
     if (f != WP_FILTER_NEAREST && (folded(a) || folded(b)) && e <= 0.35) {
