@@ -28,17 +28,14 @@
  * inverse picks the face of the largest component, as the cube does.
  * Jacobians chain the face's (face.c) with a'(s), s'(x).
  *
- * Sources sample the layout as its six faces (`pieces`): plane k holds
+ * Sources sample the layout as its six faces (pieces.h): plane k holds
  * cell k's pixels (those whose centre lies on its face, the margins
  * left out) and continues the face's equi-angular map past its edges,
- * a = tan(π/2·s) for |s| < 0.98, so that filters and mip levels read
- * the neighbouring faces' texels where they belong on the sphere. With
- * S the plane's size over the face's and o_k the face position of the
- * plane's left (top) edge, s = S_x·x/w + o_k: param[0], param[1] are
- * S_x, S_y, param[2 + k], param[8 + k] the o_k of x and y, so that a
- * plane of any size (a mip level) is the same map.
+ * so that filters and mip levels read the neighbouring faces' texels
+ * where they belong on the sphere.
  */
 #include "proj/face.h"
+#include "proj/pieces.h"
 #include "wp_proj.h"
 
 #include <math.h>
@@ -124,84 +121,53 @@ static bool from_dir(const wp_proj *p, const double d[3], int *plane, double *x,
     return true;
 }
 
-/* The faces as six planes (see the opening comment). */
-static bool face_to_dir(const wp_proj *p, int plane, double x, double y, double d[3],
-                        double J[3][2])
+/* Cell k's face at (x, y), its equi-angular map continued past the face
+ * (a = tan(π/2·s) for |s| < 0.98, never the margins' linear law). */
+static bool piece_dir(const wp_proj *p, int k, double x, double y, double d[3],
+                      double J[3][2])
 {
-    const double *q = p->param;
-    double s = q[0] * x / p->width + q[2 + plane], t = q[1] * y / p->height + q[8 + plane];
+    double W = p->width, H = p->height;
+    double cw = (W - 2 * PAD) / 3, ch = 0.5 * H - 2 * PAD;
+    double s = (x - PAD) / cw - k % 3 - 0.5, t = (y - PAD - 0.5 * H * (k / 3)) / ch - 0.5;
     if (!(fabs(s) < 0.98 && fabs(t) < 0.98))
         return false;
     double a = tan(M_PI_2 * s), b = tan(M_PI_2 * t);
-    double ka = M_PI_2 * (1 + a * a) * q[0] / p->width;
-    double kb = M_PI_2 * (1 + b * b) * q[1] / p->height;
-    wp__face_dir(cell[plane].F, cell[plane].U, cell[plane].V, a, b, ka, kb, d, J);
+    double ka = M_PI_2 * (1 + a * a) / cw, kb = M_PI_2 * (1 + b * b) / ch;
+    wp__face_dir(cell[k].F, cell[k].U, cell[k].V, a, b, ka, kb, d, J);
     return true;
 }
 
-static bool face_from_dir(const wp_proj *p, const double d[3], int *plane, double *x,
-                          double *y, double J[2][3])
+static int piece_of(const wp_proj *p, double x, double y)
 {
-    double ax = fabs(d[0]), ay = fabs(d[1]), az = fabs(d[2]);
-    int face = ax >= ay && ax >= az ? (d[0] >= 0 ? WP_FACE_PX : WP_FACE_NX)
-               : ay >= az          ? (d[1] >= 0 ? WP_FACE_PY : WP_FACE_NY)
-                                   : (d[2] >= 0 ? WP_FACE_PZ : WP_FACE_NZ);
-    int k = 0;
-    while (cell[k].face != face)
-        k++;
-    double a, b, G[2][3];
-    if (!wp__face_coords(cell[k].F, cell[k].U, cell[k].V, d, &a, &b, J ? G : NULL))
-        return false;
-    const double *q = p->param;
-    double cx = p->width / q[0], cy = p->height / q[1];
-    *plane = k;
-    *x = cx * (M_2_PI * atan(a) - q[2 + k]);
-    *y = cy * (M_2_PI * atan(b) - q[8 + k]);
-    double ka = cx * M_2_PI / (1 + a * a), kb = cy * M_2_PI / (1 + b * b);
-    for (int i = 0; J && i < 3; i++) {
-        J[0][i] = G[0][i] * ka;
-        J[1][i] = G[1][i] * kb;
-    }
-    return true;
+    double cw = (p->width - 2 * PAD) / 3, u = (x - PAD) / cw;
+    int col = u < 0 ? 0 : u >= 3 ? 2 : (int)u;
+    return 3 * (y < 0.5 * p->height ? 0 : 1) + col;
 }
 
-static const wp_proj_class faces = {
+static const wp__piecewise piecewise = {&wp_proj_eac, piece_dir, piece_of};
+
+static const wp_proj_class piece_class = {
     .name = "eac-faces",
     .description = "the equi-angular cubemap's faces, one plane each (sources only)",
     .planes = 6,
     .border = WP_BORDER_GEOMETRIC,
-    .to_dir = face_to_dir,
-    .from_dir = face_from_dir,
+    .to_dir = wp__pieces_to_dir,
+    .from_dir = wp__pieces_from_dir,
+    .law = &piecewise,
 };
 
-/* The pixels [lo, hi) of a row whose centres lie in [a, b). */
-static void span(double a, double b, int *lo, int *hi)
-{
-    *lo = (int)ceil(a - 0.5);
-    *hi = (int)ceil(b - 0.5);
-}
-
+/* Each cell's pixels: those whose centres lie on its face. */
 static void pieces(const wp_proj *p, wp_proj *q, wp_piece pc[6])
 {
     double W = p->width, H = p->height;
     double cw = (W - 2 * PAD) / 3, ch = 0.5 * H - 2 * PAD;
-    int pw = 0, ph = 0;
     for (int k = 0; k < 6; k++) {
-        int col = k % 3, row = k / 3, x0, x1, y0, y1;
-        span(PAD + col * cw, PAD + (col + 1) * cw, &x0, &x1);
-        span(PAD + 0.5 * H * row, PAD + 0.5 * H * row + ch, &y0, &y1);
-        pc[k] = (wp_piece){.dx = x0, .dy = y0, .w = x1 - x0, .h = y1 - y0};
-        pw = pc[k].w > pw ? pc[k].w : pw;
-        ph = pc[k].h > ph ? pc[k].h : ph;
+        double x0 = PAD + (k % 3) * cw, y0 = PAD + 0.5 * H * (k / 3);
+        int i = wp__span_start(x0), j = wp__span_start(y0);
+        pc[k] = (wp_piece){.dx = i, .dy = j, .w = wp__span_start(x0 + cw) - i,
+                           .h = wp__span_start(y0 + ch) - j};
     }
-    *q = (wp_proj){.cls = &faces, .width = pw, .height = ph};
-    q->param[0] = pw / cw;
-    q->param[1] = ph / ch;
-    for (int k = 0; k < 6; k++) {
-        int col = k % 3, row = k / 3;
-        q->param[2 + k] = (pc[k].dx - PAD - col * cw) / cw - 0.5;
-        q->param[8 + k] = (pc[k].dy - PAD - 0.5 * H * row) / ch - 0.5;
-    }
+    wp__pieces_make(&piece_class, p, pc, q);
 }
 
 const wp_proj_class wp_proj_eac = {
