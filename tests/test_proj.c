@@ -7,7 +7,8 @@
  * says it covers (solid_angle: 4π when 0, 2π for the half cube and a 180°
  * fisheye), counting each direction once (at the pixel from_dir gives);
  * the batch forms (to_dir_row, from_dir_row) agree with the scalar ones,
- * beyond the planes' edges too. The fast arctangent the row forms use is
+ * beyond the planes' edges too; a layout of pieces tiles its pixels by
+ * its pieces (pieces()). The fast arctangent the row forms use is
  * checked against libm's atan2 over every octant and the signed zeros.
  */
 #include "check.h"
@@ -410,6 +411,85 @@ static void fast_atan2(void)
     }
 }
 
+/* A layout of pieces (wp_proj_class.pieces): each pixel that the
+ * layout's inverse reaches is the own pixel of exactly one piece, where that piece's plane shows its
+ * direction and gives it back; the pieces' maps, continued past their
+ * edges and at half size (a mip level), have Jacobians that agree with
+ * finite differences. */
+static void pieces(const wp_proj_class *cls)
+{
+    wp_proj p, q;
+    wp_piece pc[6];
+    init(&p, cls);
+    cls->pieces(&p, &q, pc);
+    int n = q.cls->planes, bad = 0, owned = 0, pixels = 0;
+    for (int y = 0; y < p.height; y++)
+        for (int x = 0; x < p.width; x++) {
+            /* The pixels the layout's inverse reaches (not its margins,
+             * which repeat a neighbour's directions). */
+            double d[3], lx, ly;
+            int lp;
+            if (!wp_proj_to_dir(&p, 0, x + 0.5, y + 0.5, d, NULL) ||
+                !wp_proj_from_dir(&p, d, &lp, &lx, &ly, NULL) ||
+                fabs(lx - x - 0.5) > 1e-7 || fabs(ly - y - 0.5) > 1e-7)
+                continue;
+            pixels++;
+            int owners = 0;
+            for (int k = 0; k < n; k++) {
+                int i = x - pc[k].dx, j = y - pc[k].dy, k2;
+                double e[3], x2, y2;
+                if (i < 0 || j < 0 || i >= pc[k].w || j >= pc[k].h)
+                    continue;
+                if (!wp_proj_to_dir(&q, k, i + 0.5, j + 0.5, e, NULL) ||
+                    !wp_proj_from_dir(&q, e, &k2, &x2, &y2, NULL) || k2 != k)
+                    continue;
+                owners++;
+                if (fabs(x2 - i - 0.5) > 1e-7 || fabs(y2 - j - 0.5) > 1e-7 ||
+                    fabs(e[0] - d[0]) + fabs(e[1] - d[1]) + fabs(e[2] - d[2]) > 1e-9)
+                    bad++;
+            }
+            owned += owners == 1;
+        }
+    CHECK(owned == pixels && bad == 0,
+          "%s's pieces: %d of %d pixels owned once, %d shown elsewhere", cls->name, owned,
+          pixels, bad);
+    unsigned seed = 3;
+    double worst = 0;
+    for (int half = 0; half < 2; half++) {
+        wp_proj r = q;
+        r.width = half ? (q.width + 1) / 2 : q.width;
+        r.height = half ? (q.height + 1) / 2 : q.height;
+        for (int t = 0; t < 2000; t++) {
+            int k = (int)(urand(&seed) * n);
+            double x = (urand(&seed) * 1.2 - 0.1) * r.width;
+            double y = (urand(&seed) * 1.2 - 0.1) * r.height, d[3], J[3][2], a[3], b[3];
+            const double h = 1e-5;
+            if (!wp_proj_to_dir(&r, k, x, y, d, J) ||
+                !wp_proj_to_dir(&r, k, x + h, y, a, NULL) ||
+                !wp_proj_to_dir(&r, k, x - h, y, b, NULL))
+                continue;
+            for (int c = 0; c < 3; c++) {
+                double fd = (a[c] - b[c]) / (2 * h);
+                worst = fmax(worst, fabs(fd - J[c][0]) / (1e-3 + fabs(fd)));
+            }
+            int k2;
+            double x2, y2, K[2][3];
+            if (!wp_proj_from_dir(&r, d, &k2, &x2, &y2, K))
+                continue;
+            double e[3] = {d[0] + h, d[1], d[2]}, f[3] = {d[0] - h, d[1], d[2]}, xe, ye, xf, yf;
+            int ke, kf;
+            wp_proj_from_dir(&r, e, &ke, &xe, &ye, NULL);
+            wp_proj_from_dir(&r, f, &kf, &xf, &yf, NULL);
+            if (ke != k2 || kf != k2)
+                continue;
+            double fx = (xe - xf) / (2 * h), fy = (ye - yf) / (2 * h);
+            worst = fmax(worst, fabs(fx - K[0][0]) / (1e-3 + fabs(fx)));
+            worst = fmax(worst, fabs(fy - K[1][0]) / (1e-3 + fabs(fy)));
+        }
+    }
+    CHECK(worst < 1e-4, "%s's pieces: Jacobians off by %.3g (relative)", cls->name, worst);
+}
+
 int main(void)
 {
     fast_atan2();
@@ -418,6 +498,8 @@ int main(void)
         jacobians(*c);
         solid_angle(*c);
         rows(*c);
+        if ((*c)->pieces)
+            pieces(*c);
         CHECK(wp_proj_find((*c)->name) == *c, "lookup of %s", (*c)->name);
     }
     CHECK(wp_proj_find("nonesuch") == NULL, "unknown projection");
