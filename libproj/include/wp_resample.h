@@ -134,7 +134,9 @@ typedef struct wp_source {
  * them): the source takes their pixels over (it frees them, and fills
  * their border), and such an image stays readable, unchanged, only while
  * the source exists; destroy it as usual. Borders are filled according to the
- * projection's border rule, wide enough for every filter. */
+ * projection's border rule, wide enough for every filter. A layout of
+ * pieces (EAC, the barrels, tsp) is also split into one plane per piece
+ * (view, piece), which costs about one more copy of the image. */
 wp_status wp_source_create(wp_source **out, const wp_proj *proj,
                            wp_image *const images[], wp_error *err);
 /* A source that evaluates fn at each sample's direction (envgen's scenes,

@@ -18,7 +18,8 @@
  * level's border against the per-texel geometry). Levels 1 and up get a border of
  * WP__EWA_BORDER texels, wider than any footprint ewa.c reads there
  * (or, at levels smaller than that, their own size: border_of);
- * level 0 is the source's own plane with its border of WP__BORDER (ewa.c
+ * level 0 is the source's own plane (its view's: a layout of pieces has
+ * one per piece, source.c) with its border of WP__BORDER (ewa.c
  * reads a footprint that would need more from level 1), so the pyramid
  * costs no copy of the input, only a third of it for the levels.
  *

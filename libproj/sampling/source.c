@@ -18,7 +18,17 @@
  * directions a run (cube_run, fit_run). Both give the geometric fill's
  * values (test_ewa compares every level's border with it). Other
  * projections repeat their edge pixels. Filters then never test bounds
- * or know of seams. The same fill serves every level of a mip pyramid
+ * or know of seams.
+ *
+ * A one-plane layout of several maps side by side (EAC's faces, the
+ * barrels' strips and caps, tsp's faces: wp_proj_class.pieces) would
+ * have filters and mip levels read across the seams between its pieces,
+ * so the source also splits it (split): one plane per piece, the piece's
+ * own pixels copied, the rest of the plane and its border filled from
+ * the sphere through the pieces' projection (each plane its piece's map
+ * continued), reading only the pieces' own pixels (`known`). The engine
+ * samples those planes (src->view); the layout's plane stays for the
+ * callers that read the file as it is. The same fill serves every level of a mip pyramid
  * (pyramid.c): projections are resolution-independent, so a level is the
  * projection at its size. This file calls no filter: the filters read its
  * planes, and the single samples that choose among them are resample.c's.
