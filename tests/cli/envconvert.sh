@@ -15,13 +15,11 @@ check "directions panorama" test -s d.exr
 # has rows of several degrees at its poles: 1.5° there. The dual
 # paraboloid's two discs meet at the equator, and EWA's footprints there
 # (spline16 inside, since the sharper default) read a texel across the
-# rim: 0.67° at its worst, so 0.7. v360's layouts: the split barrel's
-# poles lie on the edge between two of its half-face cells (the north
-# pole's neighbour across it is the south pole's cell), so the panorama's
-# pole rows read a texel of the other pole: 3°, and 3.8° since the
-# default takes the wider positive tent where a footprint's darkest texel
-# is under 1/32 of its brightest (sharp.c), as it is wherever these
-# direction-encoded values pass zero. v360's og and perspective
+# rim: 0.67° at its worst, so 0.7. v360's layouts of pieces (EAC, the
+# barrels, tsp) are read as one plane per piece, so the split barrel's
+# poles, on the edge between two of its half-face cells (the north pole's
+# neighbour there is the south pole's cell), come back within 0.07°
+# (3.8° when footprints read across that edge). v360's og and perspective
 # end where their scale falls to zero (the rim is 90° from the axis), and
 # the cylindrical equal-area map's pole rows are several degrees, clamped
 # at its edge (Hall's map continues over the pole): 3.3–3.6° in the last
@@ -30,7 +28,7 @@ for p in eac:0.2 dfisheye:0.2 dualparaboloid:0.7 hequirect:0.1 mercator:0.1 \
          sinusoidal:1.5 hammer:1.5 c3x2:0.2 c6x1:0.2 cube:0.2 flat:0.2 equalarea:1.5 \
          octahedral:0.3 sg:0.3 cylindrical:0.1 barrel:0.2 \
          tetrahedron:0.3 tsp:0.3 octahedron:0.2 fisheye:0.6 equisolid:0.6 pannini:0.9 \
-         barrelsplit:3.9 cylindricalea:3.3 og:3.6 perspective:3.3; do
+         barrelsplit:0.2 cylindricalea:3.3 og:3.6 perspective:3.3; do
     name=${p%%:*} tol=${p#*:}
     check "envconvert --to $name" envconvert --to "$name" d.exr "to_$name.exr"
     check "…and back" envconvert --to latlong --size 256 "to_$name.exr" "back_$name.exr"
