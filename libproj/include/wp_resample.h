@@ -110,7 +110,18 @@ typedef struct wp_source {
     wp_proj proj;
     int planes;
     int channels;
-    wp_plane plane[6];  /* level 0 of the pyramid */
+    wp_plane plane[6];
+    /* What the engine, the filters and the mip pyramid sample: proj and
+     * plane, or for a layout of pieces (proj.cls->pieces) its pieces'
+     * projection and one plane per piece (piece[], level 0 of the
+     * pyramid), each plane its piece continued past its edges from the
+     * sphere, so that nothing reads across a seam between pieces. Plane
+     * positions given to wp_source_sample are view's. Do not copy a
+     * source (vplane points into it). */
+    wp_proj view;
+    int view_planes;
+    wp_plane *vplane;
+    wp_plane piece[6];
     wp_direction_fn fn;
     const void *fn_user;
     struct wp__pyramid *pyramid; /* NULL until wp_source_build_pyramid */
@@ -123,7 +134,9 @@ typedef struct wp_source {
  * them): the source takes their pixels over (it frees them, and fills
  * their border), and such an image stays readable, unchanged, only while
  * the source exists; destroy it as usual. Borders are filled according to the
- * projection's border rule, wide enough for every filter. */
+ * projection's border rule, wide enough for every filter. A layout of
+ * pieces (EAC, the barrels, tsp) is also split into one plane per piece
+ * (view, piece), which costs about one more copy of the image. */
 wp_status wp_source_create(wp_source **out, const wp_proj *proj,
                            wp_image *const images[], wp_error *err);
 /* A source that evaluates fn at each sample's direction (envgen's scenes,
