@@ -17,6 +17,8 @@ png_dep = dependency('libpng', version : '>= 1.6')
 # TIFFOpenOptionsSetMaxSingleMemAlloc and the per-file error handlers: 4.5.
 tiff_dep = dependency('libtiff-4', version : '>= 4.5')
 zlib_dep = dependency('zlib')
+# EXR ZIP output compressed here (libproj/io/io_exr.cpp): zlib streams, faster.
+deflate_dep = dependency('libdeflate')
 
 add_project_arguments('-D_XOPEN_SOURCE=700', language : 'c')
 # Nothing reads errno after a math call or tests floating-point exception

@@ -41,14 +41,14 @@ module_dir = get_option('prefix') / get_option('libdir') / 'worldproj'
 libworldproj = both_libraries('worldproj', libproj_sources,
   include_directories : libproj_inc,
   c_args : ['-DWP_MODULE_DIR="' + module_dir + '"'],
-  dependencies : [openexr_dep, jpeg_dep, ocio_dep, png_dep, tiff_dep, zlib_dep, thread_dep, m_dep, dl_dep],
+  dependencies : [openexr_dep, jpeg_dep, ocio_dep, png_dep, tiff_dep, zlib_dep, deflate_dep, thread_dep, m_dep, dl_dep],
   version : meson.project_version(),
   gnu_symbol_visibility : 'default',
   install : true)
 
 worldproj_dep = declare_dependency(link_with : libworldproj.get_static_lib(),
   include_directories : libproj_inc,
-  dependencies : [openexr_dep, jpeg_dep, ocio_dep, png_dep, tiff_dep, zlib_dep, thread_dep, m_dep, dl_dep])
+  dependencies : [openexr_dep, jpeg_dep, ocio_dep, png_dep, tiff_dep, zlib_dep, deflate_dep, thread_dep, m_dep, dl_dep])
 
 # The OpenImageIO backend, with its own copies of the few state-free
 # helpers it uses.

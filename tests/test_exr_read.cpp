@@ -15,7 +15,9 @@
 // beyond half's range, unnamed and duplicate channels, metadata with long
 // names, written uncompressed to a file and to a pipe's memory, must be
 // read by OpenEXR as the clamped values, and OpenEXR writing what it read
-// with the header it read must give the same bytes.
+// with the header it read must give the same bytes. ZIP and ZIPS, which
+// the library compresses itself: read by OpenEXR as the clamped values,
+// the offset table and chunks laid out in order, noise stored as it is.
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
@@ -244,13 +246,14 @@ class MemIStream : public Imf::IStream {
     size_t pos_ = 0;
 };
 
-// img written by the library, uncompressed, to a file or a pipe.
-std::vector<unsigned char> lib_write(const wp_image *img, wp_pixeltype type, bool pipe)
+// img written by the library with compression comp, to a file or a pipe.
+std::vector<unsigned char> lib_write(const wp_image *img, wp_pixeltype type, bool pipe,
+                                     const char *comp)
 {
     wp_write_options opt;
     wp_write_options_init(&opt);
     opt.type = type;
-    opt.compression = "none";
+    opt.compression = comp;
     int fd = memfd_create("exr", 0);
     wp_error err;
     wp_status s = wp__exr_write(img, &opt, pipe, fd, "test", &err);
@@ -262,7 +265,52 @@ std::vector<unsigned char> lib_write(const wp_image *img, wp_pixeltype type, boo
     return b;
 }
 
-void check_write(int w, int h, int channels, wp_pixeltype type, bool pipe)
+// The chunks of a scanline file of h lines, per lines each, as the offset
+// table after the header gives them: in order, one after the other from
+// the table's end to the file's end, each the line its place says, of a
+// size no larger than the uncompressed size (line bytes a line). Returns
+// how many are stored uncompressed (exactly that size), or -1.
+int check_chunks(const std::vector<unsigned char> &b, int h, int per, size_t line,
+                 const char *what)
+{
+    try {
+        MemIStream is(b);
+        char head[8];
+        is.read(head, 8);
+        int version;
+        std::memcpy(&version, head + 4, 4);
+        Imf::Header hd;
+        hd.readFrom(is, version);
+        const size_t n = (size_t)(h + per - 1) / (size_t)per, table = (size_t)is.tellg();
+        size_t at = table + 8 * n;
+        int raw = 0;
+        for (size_t i = 0; i < n; i++) {
+            uint64_t off;
+            int32_t y, size;
+            std::memcpy(&off, b.data() + table + 8 * i, 8);
+            CHECK(off == at && at + 8 <= b.size(), "%s: chunk %zu at %llu, not %zu", what, i,
+                  (unsigned long long)off, at);
+            if (off != at || at + 8 > b.size())
+                return -1;
+            std::memcpy(&y, b.data() + at, 4);
+            std::memcpy(&size, b.data() + at + 4, 4);
+            const size_t lines = std::min((size_t)per, (size_t)h - i * (size_t)per);
+            CHECK(y == (int)i * per && size > 0 && (size_t)size <= line * lines,
+                  "%s: chunk %zu: line %d, %d bytes", what, i, y, size);
+            raw += (size_t)size == line * lines;
+            at += 8 + (size_t)size;
+        }
+        CHECK(at == b.size(), "%s: chunks end at %zu of %zu bytes", what, at, b.size());
+        return raw;
+    } catch (const std::exception &e) {
+        CHECK(false, "%s: header: %s", what, e.what());
+        return -1;
+    }
+}
+
+// noise: every sample's bits random (finite), which deflate cannot shrink.
+void check_write(int w, int h, int channels, wp_pixeltype type, bool pipe,
+                 const char *comp = "none", bool noise = false)
 {
     wp_image *img = nullptr;
     wp_error err;
@@ -275,6 +323,14 @@ void check_write(int w, int h, int channels, wp_pixeltype type, bool pipe)
                 wp_image_pixel(img, x, y)[c] = (x + y + c) % 5 == 0
                                                    ? odd[(x * 3 + y + c) % 8]
                                                    : value(c, x, y) * 1.001f;
+    uint32_t state = 12345;
+    for (int y = 0; y < h && noise; y++)
+        for (int x = 0; x < w; x++)
+            for (int c = 0; c < channels; c++) {
+                state = state * 1664525u + 1013904223u;
+                uint32_t bits = (state & 0x807fffffu) | ((state >> 3 & 0x7f) + 64) << 23;
+                std::memcpy(&wp_image_pixel(img, x, y)[c], &bits, 4);
+            }
     if (channels > 4) {
         std::snprintf(img->chname[1], WP_CHANNEL_NAME_SIZE, "R"); // a duplicate: C1
         img->chname[3][0] = 0;                                     // unnamed: C3
@@ -283,16 +339,31 @@ void check_write(int w, int h, int channels, wp_pixeltype type, bool pipe)
     wp_meta_set(&img->meta, "envmap", "latlong", &err);
     wp_meta_set(&img->meta, "worldproj:a-rather-long-attribute-name-of-40",
                 "a value", &err);
-    std::vector<unsigned char> b = lib_write(img, type, pipe);
-    char what[96];
-    std::snprintf(what, sizeof what, "write %d×%d×%d %s%s", w, h, channels,
-                  wp_pixeltype_name(type), pipe ? " (pipe)" : "");
+    std::vector<unsigned char> b = lib_write(img, type, pipe, comp);
+    char what[128];
+    std::snprintf(what, sizeof what, "write %d×%d×%d %s%s, %s%s", w, h, channels,
+                  wp_pixeltype_name(type), pipe ? " (pipe)" : "", comp, noise ? ", noise" : "");
     const bool hf = type == WP_TYPE_HALF;
+    const bool zip = std::strcmp(comp, "zip") == 0, zips = std::strcmp(comp, "zips") == 0;
+    if (zip || zips) {
+        int raw = check_chunks(b, h, zip ? 16 : 1, (size_t)w * channels * (hf ? 2 : 4), what);
+        const int chunks = zip ? (h + 15) / 16 : h;
+        /* random bits stay as they are; of the others some shrink (not
+         * a chunk of a few bytes, which deflate's framing outgrows) */
+        if (noise && !hf)
+            CHECK(raw == chunks, "%s: %d of %d chunks stored uncompressed", what, raw, chunks);
+        else if (!noise && (size_t)w * channels * (zip ? 16 : 1) >= 64)
+            CHECK(raw >= 0 && raw < chunks, "%s: %d of %d chunks stored uncompressed", what,
+                  raw, chunks);
+    }
     try {
         MemIStream is(b);
         Imf::InputFile in(is);
         const Imf::Header &hd = in.header();
-        CHECK(hd.compression() == Imf::NO_COMPRESSION, "%s: compression", what);
+        CHECK(hd.compression() == (zip    ? Imf::ZIP_COMPRESSION
+                                   : zips ? Imf::ZIPS_COMPRESSION
+                                          : Imf::NO_COMPRESSION),
+              "%s: compression %d", what, (int)hd.compression());
         Imf::FrameBuffer fb;
         std::vector<std::vector<float>> f((size_t)channels, std::vector<float>((size_t)w * h));
         std::vector<std::vector<half>> hv((size_t)channels, std::vector<half>((size_t)w * h));
@@ -351,6 +422,10 @@ void check_write(int w, int h, int channels, wp_pixeltype type, bool pipe)
                           : Imf::Slice(Imf::FLOAT, reinterpret_cast<char *>(f[c].data()), 4,
                                        4 * (size_t)w));
         }
+        if (zip || zips) { /* the bytes are libdeflate's, not zlib's */
+            wp_image_destroy(img);
+            return;
+        }
         MemOStream os;
         {
             Imf::OutputFile of(os, hd);
@@ -390,6 +465,17 @@ int main()
         check_write(1, 1, 1, WP_TYPE_FLOAT, pipe);
         check_write(200, 3, 6, WP_TYPE_HALF, pipe);
         check_write(5, 1000, 4, WP_TYPE_FLOAT, pipe);
+        // ZIP and ZIPS, written here: read by OpenEXR as the clamped values,
+        // a last chunk of fewer lines, chunks that do not shrink stored.
+        for (const char *comp : {"zip", "zips"}) {
+            check_write(37, 300, 3, WP_TYPE_FLOAT, pipe, comp);
+            check_write(37, 301, 3, WP_TYPE_HALF, pipe, comp);
+            check_write(1, 1, 1, WP_TYPE_FLOAT, pipe, comp);
+            check_write(200, 3, 6, WP_TYPE_HALF, pipe, comp);
+            check_write(5, 1000, 4, WP_TYPE_FLOAT, pipe, comp);
+            check_write(64, 40, 3, WP_TYPE_FLOAT, pipe, comp, true);
+            check_write(64, 40, 3, WP_TYPE_HALF, pipe, comp, true);
+        }
     }
     return check_finish("test_exr_read");
 }

@@ -298,8 +298,8 @@ static void test_metadata(void)
         CHECK(exr_attr(path, "capDate", type, v, 4) <= 0,
               "%s: has a capDate (a timestamp)", name);
         unsigned char comp = 0xff;
-        CHECK(exr_attr(path, "compression", type, &comp, 1) == 1 && comp == 4,
-              "%s: compression %d (4 is piz, the default)", name, comp);
+        CHECK(exr_attr(path, "compression", type, &comp, 1) == 1 && comp == 3,
+              "%s: compression %d (3 is zip, the default)", name, comp);
         wp_image *back = NULL;
         if (wp_image_read(&back, path, NULL, &err) == WP_OK) {
             const char *e = wp_meta_get(&back->meta, "envmap");

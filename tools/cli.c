@@ -49,7 +49,8 @@ static const cli_option shared_options[] = {
      "input's, as near as the format allows)"},
     {OPT_COMPRESSION, "compression", 0, "NAME",
      "EXR compression: none, zip, zips, piz, rle, pxr24, b44, dwaa "
-     "(default piz: lossless, smaller and faster than zip for panoramas; none on standard output)"},
+     "(default zip: lossless; for float, the quicker of zip and piz to write; "
+     "none on standard output)"},
     {OPT_FORMAT, "format", 0, "EXT",
      "output file format, e.g. exr, png, hdr, tif (default: from the "
      "output name; exr on standard output)"},

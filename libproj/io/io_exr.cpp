@@ -46,6 +46,7 @@
 #include <cerrno>
 #include <cfloat>
 #include <cmath>
+#include <condition_variable>
 #include <cstdlib>
 #include <cstring>
 #include <mutex>
@@ -54,6 +55,7 @@
 #include <thread>
 #include <vector>
 
+#include <libdeflate.h>
 #include <strings.h>
 #include <unistd.h>
 
@@ -571,19 +573,21 @@ class PackedRows {
 wp_status make_header(Imf::Header &h, const wp_image *img, const wp_write_options &opt,
                       bool pipe, const char *name, wp_error *err)
 {
-    /* PIZ by default: lossless, and on real panoramas (float and half)
-     * 15–35 % smaller than zip at zlib's fastest level and written with
-     * a third to a half of its CPU time (tests/bench/exr_speed). */
-    Imf::Compression comp = pipe ? Imf::NO_COMPRESSION : Imf::PIZ_COMPRESSION;
+    /* ZIP by default (written here, tests/bench/results-perf2.md): on
+     * resampled float panoramas, what the tools write, 10–20 % smaller
+     * than uncompressed, PIZ 9 % smaller still but written with 1.5 times
+     * the CPU time (a 6 × 1024² cube: ZIP 0.69 s, PIZ 1.05 s, none
+     * 0.04 s); on half data the two are within 5 %. */
+    Imf::Compression comp = pipe ? Imf::NO_COMPRESSION : Imf::ZIP_COMPRESSION;
     if (opt.compression && !compression(opt.compression, &comp))
         return wp_error_set(err, WP_ERR_USAGE,
                             "%s: unknown EXR compression '%s' (none, rle, zips, zip, piz, "
                             "pxr24, b44, b44a, dwaa, dwab)",
                             name, opt.compression);
     h.compression() = comp;
-    /* For zip, zlib's fastest level: a file 4 % larger than OpenEXR's
-     * default (4) is written in 0.7 of the time (a 6 × 1024² strip of
-     * halves). */
+    /* For the zip OpenEXR writes (tiled mip-maps), zlib's fastest level:
+     * a file 4 % larger than OpenEXR's default (4) is written in 0.7 of
+     * the time (a 6 × 1024² strip of halves). */
     h.zipCompressionLevel() = 1;
     Imf::PixelType t = pixel_type(img, opt);
     for (int c = 0; c < img->channels; c++) {
@@ -648,16 +652,16 @@ void pack_floats(unsigned char *o, const float *row, const int *order, size_t W,
         }
 }
 
-void write_uncompressed(const wp_image *img, const Imf::Header &h, Imf::PixelType type,
-                        FdOStream &os)
+/* The file's magic number, version and header, written; returns img's
+ * channel of each file channel (the file's alphabetical order). */
+std::vector<int> write_start(const wp_image *img, const Imf::Header &h, FdOStream &os)
 {
     h.sanityCheck();
     int version = Imf::EXR_VERSION;
     for (auto i = h.begin(); i != h.end(); ++i)
         if (std::strlen(i.name()) > 31 || std::strlen(i.attribute().typeName()) > 31)
             version |= Imf::LONG_NAMES_FLAG;
-    const size_t W = (size_t)img->width, H = (size_t)img->height, S = type == Imf::HALF ? 2 : 4;
-    std::vector<int> order; /* img's channel of each file channel */
+    std::vector<int> order;
     for (auto i = h.channels().begin(); i != h.channels().end(); ++i) {
         if (std::strlen(i.name()) > 31)
             version |= Imf::LONG_NAMES_FLAG;
@@ -674,6 +678,67 @@ void write_uncompressed(const wp_image *img, const Imf::Header &h, Imf::PixelTyp
     wp__put32(head + 4, (uint32_t)version);
     os.write(reinterpret_cast<const char *>(head), 8);
     h.writeTo(os);
+    return order;
+}
+
+/* Line y of img as the file stores it at o: each file channel's W samples
+ * (S bytes each, little-endian) in turn, clamped. */
+void pack_line(unsigned char *o, const wp_image *img, int y, const std::vector<int> &order,
+               size_t S)
+{
+    const size_t W = (size_t)img->width, C = (size_t)img->channels;
+    const float lim = S == 2 ? 65504.0f : FLT_MAX;
+    const float *row = wp_image_pixel(img, 0, y);
+    if (S == 4 && little_endian() && (C == 3 || C == 4)) {
+        if (C == 3)
+            pack_floats<3>(o, row, order.data(), W, lim);
+        else
+            pack_floats<4>(o, row, order.data(), W, lim);
+        return;
+    }
+    for (size_t f = 0; f < order.size(); f++, o += W * S) {
+        const float *p = row + order[f];
+        if (S == 2)
+            for (size_t x = 0; x < W; x++, p += C)
+                wp__put16(o + 2 * x, half(clamp(*p, lim)).bits());
+        else if (little_endian())
+            for (size_t x = 0; x < W; x++, p += C) {
+                float v = clamp(*p, lim);
+                std::memcpy(o + 4 * x, &v, 4);
+            }
+        else
+            for (size_t x = 0; x < W; x++, p += C) {
+                float v = clamp(*p, lim);
+                uint32_t u;
+                std::memcpy(&u, &v, 4);
+                wp__put32(o + 4 * x, u);
+            }
+    }
+}
+
+/* Runs work(0) … work(n − 1) on up to one thread a core, this one
+ * included (alone when no thread can be started). */
+template <typename F> void on_threads(size_t n, F work)
+{
+    unsigned cores = std::thread::hardware_concurrency();
+    size_t threads = std::min<size_t>(std::max(1u, std::min(cores, 64u)), n);
+    std::vector<std::thread> pool;
+    try {
+        for (size_t t = 1; t < threads; t++)
+            pool.emplace_back(work, t);
+    } catch (const std::system_error &) {
+        /* fewer threads: the work is shared among those there are */
+    }
+    work(0);
+    for (std::thread &th : pool)
+        th.join();
+}
+
+void write_uncompressed(const wp_image *img, const Imf::Header &h, Imf::PixelType type,
+                        FdOStream &os)
+{
+    const std::vector<int> order = write_start(img, h, os);
+    const size_t W = (size_t)img->width, H = (size_t)img->height, S = type == Imf::HALF ? 2 : 4;
     const uint64_t table = os.tellp(), first = table + 8 * (uint64_t)H;
     const size_t line = W * S * order.size(), chunk = line + 8;
     if (!os.extend((size_t)(first + chunk * H)))
@@ -685,70 +750,126 @@ void write_uncompressed(const wp_image *img, const Imf::Header &h, Imf::PixelTyp
         if (H && !os.put_at(table, t.data(), t.size()))
             throw Iex::IoExc("write failed");
     }
-    const float lim = type == Imf::HALF ? 65504.0f : FLT_MAX;
-    const size_t C = (size_t)img->channels;
     std::atomic<bool> failed{false};
-    auto band = [&](size_t y0, size_t y1) {
-        /* Up to 1 MiB of chunks packed, then written. */
-        const size_t rows = std::max<size_t>(1, ((size_t)1 << 20) / chunk);
-        std::vector<unsigned char> buf(chunk * std::min(rows, y1 - y0 + 1));
-        for (size_t a = y0; a < y1 && !failed; a += rows) {
-            size_t b = std::min(y1, a + rows);
+    /* Bands of up to 1 MiB of chunks, taken in turn by the threads, each
+     * packed and written at its offset. */
+    const size_t rows = std::max<size_t>(1, ((size_t)1 << 20) / chunk);
+    const size_t bands = (H + rows - 1) / rows;
+    std::atomic<size_t> next{0};
+    on_threads(bands, [&](size_t) {
+        std::vector<unsigned char> buf(chunk * std::min(rows, H));
+        for (size_t i; !failed && (i = next++) < bands;) {
+            size_t a = i * rows, b = std::min(H, a + rows);
             for (size_t y = a; y < b; y++) {
                 unsigned char *o = buf.data() + chunk * (y - a);
                 wp__put32(o, (uint32_t)y);
                 wp__put32(o + 4, (uint32_t)line);
-                o += 8;
-                const float *row = wp_image_pixel(img, 0, (int)y);
-                if (S == 4 && little_endian() && (C == 3 || C == 4)) {
-                    if (C == 3)
-                        pack_floats<3>(o, row, order.data(), W, lim);
-                    else
-                        pack_floats<4>(o, row, order.data(), W, lim);
-                    continue;
-                }
-                for (size_t f = 0; f < order.size(); f++, o += W * S) {
-                    const float *p = row + order[f];
-                    if (S == 2)
-                        for (size_t x = 0; x < W; x++, p += C)
-                            wp__put16(o + 2 * x, half(clamp(*p, lim)).bits());
-                    else if (little_endian())
-                        for (size_t x = 0; x < W; x++, p += C) {
-                            float v = clamp(*p, lim);
-                            std::memcpy(o + 4 * x, &v, 4);
-                        }
-                    else
-                        for (size_t x = 0; x < W; x++, p += C) {
-                            float v = clamp(*p, lim);
-                            uint32_t u;
-                            std::memcpy(&u, &v, 4);
-                            wp__put32(o + 4 * x, u);
-                        }
-                }
+                pack_line(o + 8, img, (int)y, order, S);
             }
             if (!os.put_at(first + chunk * a, buf.data(), chunk * (b - a)))
                 failed = true;
         }
-    };
-    unsigned n = std::thread::hardware_concurrency();
-    size_t threads = std::min<size_t>(std::max(1u, std::min(n, 64u)), (H + 63) / 64);
-    size_t per = threads ? (H + threads - 1) / threads : 0;
-    std::vector<std::thread> pool;
-    size_t t = 1;
-    try {
-        for (; t < threads; t++)
-            pool.emplace_back(band, std::min(H, t * per), std::min(H, (t + 1) * per));
-    } catch (const std::system_error &) {
-        for (; t < threads; t++) /* no more threads: this one does the rest */
-            band(std::min(H, t * per), std::min(H, (t + 1) * per));
-    }
-    band(0, std::min(H, per));
-    for (std::thread &th : pool)
-        th.join();
+    });
     if (failed) {
         os.record(os.put_error());
         throw Iex::IoExc("write failed");
     }
+}
+
+/* OpenEXR's ZIP (16 lines a chunk) and ZIPS (one line) compression
+ * written here, chunks compressed by threads with libdeflate: OpenEXR
+ * 3.1 compresses with zlib, several times slower, and its C++ writer
+ * copies every sample through a call of its own. A chunk's bytes are its
+ * lines packed as uncompressed, then (the format's fixed transform, see
+ * OpenEXR's "ZIP compression" in its file layout document) split into
+ * the bytes at even and at odd offsets, the odd ones after the even,
+ * each byte replaced by its difference from the one before plus 128
+ * (mod 256), and that deflated in a zlib stream. A chunk that does not
+ * shrink is stored as it was packed, as OpenEXR does (readers tell by its
+ * size). Chunks are written in order, each as soon as those before it
+ * are, so that the file is what a sequential writer makes. */
+void write_zip(const wp_image *img, const Imf::Header &h, Imf::PixelType type, FdOStream &os)
+{
+    const std::vector<int> order = write_start(img, h, os);
+    const size_t W = (size_t)img->width, H = (size_t)img->height, S = type == Imf::HALF ? 2 : 4;
+    const size_t per = h.compression() == Imf::ZIPS_COMPRESSION ? 1 : 16;
+    const size_t chunks = (H + per - 1) / per, line = W * S * order.size();
+    const uint64_t table = os.tellp();
+    std::vector<unsigned char> offsets(8 * chunks);
+    uint64_t pos = table + offsets.size();
+    if (!os.extend((size_t)pos))
+        throw std::bad_alloc();
+    std::mutex m;
+    std::condition_variable turn_cv;
+    size_t turn = 0; /* the chunk to be written next */
+    std::atomic<size_t> next{0};
+    std::atomic<bool> failed{false}, no_memory{false};
+    on_threads(chunks, [&](size_t) {
+        /* libdeflate's fastest level: on resampled float panoramas its
+         * files are 1 % larger than at level 6, written in 0.7 of the
+         * time (tests/bench/exr_speed). */
+        libdeflate_compressor *z = libdeflate_alloc_compressor(1);
+        std::vector<unsigned char> raw, split, out;
+        try {
+            raw.resize(8 + line * per);
+            split.resize(line * per);
+            out.resize(8 + (z ? libdeflate_zlib_compress_bound(z, line * per) : 0));
+        } catch (const std::bad_alloc &) {
+            libdeflate_free_compressor(z);
+            z = nullptr;
+        }
+        if (!z) {
+            no_memory = failed = true;
+            std::lock_guard<std::mutex> l(m);
+            turn_cv.notify_all();
+            return;
+        }
+        for (size_t i; !failed && (i = next++) < chunks;) {
+            const size_t y0 = i * per, y1 = std::min(H, y0 + per), n = line * (y1 - y0);
+            for (size_t y = y0; y < y1; y++)
+                pack_line(raw.data() + 8 + line * (y - y0), img, (int)y, order, S);
+            /* The split and the differences in one pass: the even half
+             * is r0, r2 − r0, r4 − r2 …, the odd half starts from the
+             * last even byte. */
+            const unsigned char *r = raw.data() + 8;
+            unsigned char *even = split.data(), *odd = split.data() + (n + 1) / 2;
+            const size_t ne = (n + 1) / 2, no = n / 2;
+            even[0] = r[0];
+            for (size_t j = 1; j < ne; j++)
+                even[j] = (unsigned char)(r[2 * j] - r[2 * j - 2] + 128);
+            if (no)
+                odd[0] = (unsigned char)(r[1] - r[2 * ne - 2] + 128);
+            for (size_t j = 1; j < no; j++)
+                odd[j] = (unsigned char)(r[2 * j + 1] - r[2 * j - 1] + 128);
+            size_t size = libdeflate_zlib_compress(z, split.data(), n, out.data() + 8,
+                                                   out.size() - 8);
+            unsigned char *c = out.data();
+            if (size == 0 || size >= n)
+                c = raw.data(), size = n;
+            wp__put32(c, (uint32_t)(h.dataWindow().min.y + (int)y0));
+            wp__put32(c + 4, (uint32_t)size);
+            std::unique_lock<std::mutex> l(m);
+            turn_cv.wait(l, [&] { return turn == i || failed; });
+            if (failed)
+                break;
+            wp__put64(offsets.data() + 8 * i, pos);
+            if (!os.extend((size_t)(pos + 8 + size)))
+                no_memory = failed = true;
+            else if (!os.put_at(pos, c, 8 + size))
+                failed = true;
+            pos += 8 + size;
+            turn++;
+            turn_cv.notify_all();
+        }
+        libdeflate_free_compressor(z);
+    });
+    if (no_memory)
+        throw std::bad_alloc();
+    if (failed || (chunks && !os.put_at(table, offsets.data(), offsets.size()))) {
+        os.record(os.put_error());
+        throw Iex::IoExc("write failed");
+    }
+    os.seekp(pos);
 }
 
 } // namespace
@@ -783,8 +904,12 @@ wp_status wp__exr_write(const wp_image *img, const wp_write_options *opt, bool p
         wp_status s = make_header(h, img, *opt, pipe, name, err);
         if (s != WP_OK)
             return s;
-        if (h.compression() == Imf::NO_COMPRESSION) {
-            write_uncompressed(img, h, pixel_type(img, *opt), os);
+        if (h.compression() == Imf::NO_COMPRESSION || h.compression() == Imf::ZIP_COMPRESSION ||
+            h.compression() == Imf::ZIPS_COMPRESSION) {
+            if (h.compression() == Imf::NO_COMPRESSION)
+                write_uncompressed(img, h, pixel_type(img, *opt), os);
+            else
+                write_zip(img, h, pixel_type(img, *opt), os);
             return pipe ? wp__write_bytes(fd, os.bytes().data, os.bytes().size, name, err)
                         : WP_OK;
         }
