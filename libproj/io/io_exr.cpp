@@ -571,14 +571,17 @@ class PackedRows {
 /* The header for img at w × h (a level of a mip-map may differ from img's
  * size): channels, compression, envmap and worldproj:* attributes. */
 wp_status make_header(Imf::Header &h, const wp_image *img, const wp_write_options &opt,
-                      bool pipe, const char *name, wp_error *err)
+                      bool pipe, bool tiled, const char *name, wp_error *err)
 {
     /* ZIP by default (written here, tests/bench/results-perf2.md): on
      * resampled float panoramas, what the tools write, 10–20 % smaller
      * than uncompressed, PIZ 9 % smaller still but written with 1.5 times
      * the CPU time (a 6 × 1024² cube: ZIP 0.69 s, PIZ 1.05 s, none
-     * 0.04 s); on half data the two are within 5 %. */
-    Imf::Compression comp = pipe ? Imf::NO_COMPRESSION : Imf::ZIP_COMPRESSION;
+     * 0.04 s); on half data the two are within 5 %. Tiled mip-maps,
+     * which OpenEXR writes (with zlib, three times PIZ's time), PIZ. */
+    Imf::Compression comp = pipe    ? Imf::NO_COMPRESSION
+                            : tiled ? Imf::PIZ_COMPRESSION
+                                    : Imf::ZIP_COMPRESSION;
     if (opt.compression && !compression(opt.compression, &comp))
         return wp_error_set(err, WP_ERR_USAGE,
                             "%s: unknown EXR compression '%s' (none, rle, zips, zip, piz, "
@@ -901,7 +904,7 @@ wp_status wp__exr_write(const wp_image *img, const wp_write_options *opt, bool p
     FdOStream os(pipe ? -1 : fd);
     try {
         Imf::Header h(img->width, img->height);
-        wp_status s = make_header(h, img, *opt, pipe, name, err);
+        wp_status s = make_header(h, img, *opt, pipe, false, name, err);
         if (s != WP_OK)
             return s;
         if (h.compression() == Imf::NO_COMPRESSION || h.compression() == Imf::ZIP_COMPRESSION ||
@@ -949,7 +952,7 @@ wp_status wp__exr_write_mipmap(wp_image *const all[], size_t n, const wp_write_o
         if (e && std::strcmp(e, "cube") == 0) /* the N × N face OpenImageIO expects */
             h.displayWindow() = Imath::Box2i(Imath::V2i(0, 0),
                                              Imath::V2i(top->width - 1, top->width - 1));
-        wp_status s = make_header(h, top, *opt, false, name, err);
+        wp_status s = make_header(h, top, *opt, false, true, name, err);
         if (s != WP_OK)
             return s;
         h.setTileDescription(Imf::TileDescription(64, 64, Imf::MIPMAP_LEVELS, Imf::ROUND_DOWN));

@@ -5,10 +5,12 @@
 #
 #   tests/bench/peers.sh [BUILD_DIR]
 #
-# Environment: CMFT (the cmft binary) or CMFT_SRC (cmft's source tree,
-# built here with its own makefiles into $CMFT_BUILD, default
-# BUILD_DIR/cmft); without either, or when the build fails, cmft is
-# skipped, saying so. RUNS_SMALL / RUNS_BIG: runs per case, median shown
+# Environment: CMFT (the cmft binary) or CMFT_SRC (cmft's source tree:
+# its release binary when built there, else built here with its own
+# makefiles into $CMFT_BUILD, default BUILD_DIR/cmft); without either, or
+# when the build fails, cmft is skipped, saying so. CASES: the cases to
+# run (default ABCDEF; e.g. CASES=B checks the script on one case, and
+# makes only that case's inputs). RUNS_SMALL / RUNS_BIG: runs per case, median shown
 # (default 5 for A–D, 3 for E–F); RUNS_SAME: runs of the peers in the
 # same formats (default 1: nona alone takes minutes a case). SCALE=8 divides every size by 8 (a
 # quick check of the script, not a measurement).
@@ -27,7 +29,7 @@
 #                 for the face size; a latlong output is 4 faces wide);
 #   ours          uncompressed float EXR in and out, bilinear and the
 #                 default filter (EWA); and the default with the default
-#                 output compression (PIZ) as a user gets it.
+#                 output compression (zip) as a user gets it.
 # Then every program with the same formats, float EXR in and out (cmft
 # reads no EXR and writes none: it keeps DDS there, marked).
 set -eu
@@ -42,7 +44,10 @@ trap 'rm -rf "$work"' EXIT
 
 # cmft: given, or built from its source with its own makefiles.
 cmft=${CMFT:-}
-if [ -z "$cmft" ] && [ -n "${CMFT_SRC:-}" ]; then
+if [ -z "$cmft" ] && [ -n "${CMFT_SRC:-}" ] &&
+    [ -x "$CMFT_SRC/_build/linux64_gcc/bin/cmftRelease" ]; then
+    cmft=$CMFT_SRC/_build/linux64_gcc/bin/cmftRelease
+elif [ -z "$cmft" ] && [ -n "${CMFT_SRC:-}" ]; then
     cb=${CMFT_BUILD:-$build/cmft}
     cmft=$cb/src/_build/linux64_gcc/bin/cmftRelease
     if [ ! -x "$cmft" ]; then
@@ -58,6 +63,8 @@ if [ -n "$cmft" ] && [ ! -x "$cmft" ]; then
 fi
 [ -n "$cmft" ] || echo "cmft not given (CMFT=binary or CMFT_SRC=source tree): skipped" >&2
 
+cases=${CASES:-ABCDEF}
+want() { case "$cases" in *[$1]*) return 0 ;; esac; return 1; } # any of the cases $1
 cd "$work"
 s() { echo $(($1 / scale)); } # a size, scaled
 if [ -f "$data/pannellum/examplepano.jpg" ]; then
@@ -68,35 +75,41 @@ else
     what="envgen sky"
     "$T/envgen" --quiet --size "$(s 2048)" --type float --compression none sky p4096.exr
 fi
-oiiotool p4096.exr --resize "$(s 8192)x$(s 4096)" -d float --compression none -o p8192.exr
-for n in 4096 8192; do
-    f=$((n / 4))
-    "$T/latlong2cube" --quiet --filter bilinear --layout 6x1 --size "$(s $f)" --type float \
-        --compression none p$n.exr c$f.exr
+inputs=
+want AB && inputs="$inputs p4096"
+want CD && inputs="$inputs c1024"
+want E && inputs="$inputs p8192"
+want F && inputs="$inputs c2048"
+want EF && oiiotool p4096.exr --resize "$(s 8192)x$(s 4096)" -d float --compression none -o p8192.exr
+for f in 1024 2048; do
+    case "$inputs" in *c$f*)
+        "$T/latlong2cube" --quiet --filter bilinear --layout 6x1 --size "$(s $f)" --type float \
+            --compression none p$((f * 4)).exr c$f.exr ;;
+    esac
 done
 # Each program's own formats, made from the same pixels.
-for b in p4096 p8192 c1024 c2048; do
+for b in $inputs; do
     read -r w h < <(oiiotool --info "$b.exr" | sed 's/.*: *\([0-9]*\) x *\([0-9]*\),.*/\1 \2/')
     echo "$w $h" > "$b.size"
     ffmpeg -v error -y -i "$b.exr" -f rawvideo -pix_fmt gbrp16le "$b.raw"
     oiiotool "$b.exr" -d float --compression none -o "$b.tif"
+    case $b in c*) # nona's six face images
+        f=$(cut -d' ' -f2 $b.size)
+        for i in 0 1 2 3 4 5; do
+            oiiotool $b.exr --crop "${f}x$f+$((i * f))+0" --origin +0+0 --fullpixels -d float \
+                --compression none -o ${b}_$i.tif
+            oiiotool ${b}_$i.tif --compression none -o ${b}_$i.exr
+        done ;;
+    esac
+    if [ -n "$cmft" ]; then # cmft's DDS: a panorama as is, a cube as 1×6 faces
+        case $b in
+        p*) "$T/envconvert" --quiet --to latlong --type float $b.exr $b.dds ;;
+        c*) f=$(cut -d' ' -f2 $b.size)
+            "$T/latlong2cube" --quiet --filter bilinear --layout 1x6 --type float \
+                --size "$f" p$((${b#c} * 4)).exr $b.dds ;;
+        esac
+    fi
 done
-for b in c1024 c2048; do # nona's six face images
-    f=$(cut -d' ' -f2 $b.size)
-    for i in 0 1 2 3 4 5; do
-        oiiotool $b.exr --crop "${f}x$f+$((i * f))+0" --origin +0+0 --fullpixels -d float \
-            --compression none -o ${b}_$i.tif
-        oiiotool ${b}_$i.tif --compression none -o ${b}_$i.exr
-    done
-done
-if [ -n "$cmft" ]; then
-    "$T/envconvert" --quiet --to latlong --type float p4096.exr p4096.dds
-    "$T/envconvert" --quiet --to latlong --type float p8192.exr p8192.dds
-    for f in 1024 2048; do
-        "$T/latlong2cube" --quiet --filter bilinear --layout 1x6 --type float \
-            --size "$(s $f)" p$((f * 4)).exr c$f.dds
-    done
-fi
 
 # median wall seconds of RUNS runs of a command
 wall() {
@@ -145,7 +158,7 @@ run_case() { # CASE RUNS KIND IN OUT_FACE_OR_WIDTH
         f=$(s $o) ow=$((6 * $(s $o))) oh=$(s $o)
         row "$c" fast "ours bilinear" "$(wall $r "$T/latlong2cube" --quiet --filter bilinear --layout 6x1 --size $f --compression none $in.exr o.exr)"
         row "$c" fast "ours default (EWA)" "$(wall $r "$T/latlong2cube" --quiet --layout 6x1 --size $f --compression none $in.exr o.exr)"
-        row "$c" fast "ours default, PIZ out" "$(wall $r "$T/latlong2cube" --quiet --layout 6x1 --size $f $in.exr o.exr)"
+        row "$c" fast "ours default, zip out" "$(wall $r "$T/latlong2cube" --quiet --layout 6x1 --size $f $in.exr o.exr)"
         for i in nearest linear; do
             row "$c" fast "v360 $i" "$(wall $r ffmpeg -v error -y -f rawvideo -pix_fmt gbrp16le -s ${w}x$h -i $in.raw -vf v360=e:c6x1:interp=$i:w=$ow:h=$oh -f rawvideo -pix_fmt gbrp16le o.raw)"
             row "$c" same "v360 $i" "$(wall $rsame ffmpeg -v error -y -i $in.exr -vf v360=e:c6x1:interp=$i:w=$ow:h=$oh -c:v exr -compression none -format float o.exr)"
@@ -157,7 +170,7 @@ run_case() { # CASE RUNS KIND IN OUT_FACE_OR_WIDTH
         ow=$(s $o) oh=$(($(s $o) / 2)) f=$(cut -d' ' -f2 $in.size)
         row "$c" fast "ours bilinear" "$(wall $r "$T/cube2latlong" --quiet --filter bilinear --size ${ow}x$oh --compression none $in.exr o.exr)"
         row "$c" fast "ours default (EWA)" "$(wall $r "$T/cube2latlong" --quiet --size ${ow}x$oh --compression none $in.exr o.exr)"
-        row "$c" fast "ours default, PIZ out" "$(wall $r "$T/cube2latlong" --quiet --size ${ow}x$oh $in.exr o.exr)"
+        row "$c" fast "ours default, zip out" "$(wall $r "$T/cube2latlong" --quiet --size ${ow}x$oh $in.exr o.exr)"
         for i in nearest linear; do
             row "$c" fast "v360 $i" "$(wall $r ffmpeg -v error -y -f rawvideo -pix_fmt gbrp16le -s ${w}x$h -i $in.raw -vf v360=c6x1:e:interp=$i:w=$ow:h=$oh -f rawvideo -pix_fmt gbrp16le o.raw)"
             row "$c" same "v360 $i" "$(wall $rsame ffmpeg -v error -y -i $in.exr -vf v360=c6x1:e:interp=$i:w=$ow:h=$oh -c:v exr -compression none -format float o.exr)"
@@ -171,28 +184,28 @@ run_case() { # CASE RUNS KIND IN OUT_FACE_OR_WIDTH
 echo "# Issue 24's cases: worldproj against v360, nona and cmft"
 echo
 echo "$(date -u '+%Y-%m-%d %H:%M') UTC, $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg) at start;"
-echo "input $what; medians of $rs runs (A–D) and $rb (E–F); seconds, end to end."
+echo "input $what; cases $cases; medians of $rs runs (A–D) and $rb (E–F); seconds, end to end."
 [ "$scale" = 1 ] || echo "SCALE=$scale: every size divided by $scale (a check of the script, not a measurement)."
 [ -n "$cmft" ] || echo "cmft: not run (CMFT or CMFT_SRC not given)."
 echo
-run_case "A latlong 4096 → 6×1024²" $rs tocube p4096 1024
-run_case "B latlong 4096 → 6×256²" $rs tocube p4096 256
-run_case "C 6×1024² → latlong 2048" $rs tolatlong c1024 2048
-run_case "D 6×1024² → latlong 512" $rs tolatlong c1024 512
-run_case "E latlong 8192 → 6×2048²" $rb tocube p8192 2048
-run_case "F 6×2048² → latlong 8192" $rb tolatlong c2048 8192
+want A && run_case "A latlong 4096 → 6×1024²" $rs tocube p4096 1024
+want B && run_case "B latlong 4096 → 6×256²" $rs tocube p4096 256
+want C && run_case "C 6×1024² → latlong 2048" $rs tolatlong c1024 2048
+want D && run_case "D 6×1024² → latlong 512" $rs tolatlong c1024 512
+want E && run_case "E latlong 8192 → 6×2048²" $rb tocube p8192 2048
+want F && run_case "F 6×2048² → latlong 8192" $rb tolatlong c2048 8192
 echo "load $(cut -d' ' -f1-3 /proc/loadavg) at the end."
 echo
 table() { # SET TITLE
     echo "### $2"
     echo
-    echo "| case | fastest peer | ours bilinear | ours default (EWA) | default, PIZ out | fastest ÷ default | fastest ÷ bilinear | fastest ÷ default with PIZ |"
+    echo "| case | fastest peer | ours bilinear | ours default (EWA) | default, zip out | fastest ÷ default | fastest ÷ bilinear | fastest ÷ default with zip |"
     echo "|---|---|---|---|---|---|---|---|"
     awk -F'|' -v set="$1" '
         { if (!($1 in seen)) { seen[$1] = 1; order[++n] = $1 } }
         $2 == "fast" && $3 == "ours bilinear" { b[$1] = $4 }
         $2 == "fast" && $3 == "ours default (EWA)" { e[$1] = $4 }
-        $2 == "fast" && $3 == "ours default, PIZ out" { z[$1] = $4 }
+        $2 == "fast" && $3 == "ours default, zip out" { z[$1] = $4 }
         $3 !~ /^ours/ && ($2 == set || (set == "same" && $3 == "cmft")) && $4 != "nan" {
             if (!($1 in best) || $4 + 0 < best[$1] + 0) { best[$1] = $4; who[$1] = $3 }
             all[$1] = all[$1] (all[$1] == "" ? "" : ", ") $3 " " $4
