@@ -16,8 +16,11 @@
  * string says otherwise.
  *
  * Writing streams to a file descriptor (seeking, for the line offset
- * table OpenEXR writes last) or into memory for a pipe, through a band
- * of clamped rows, so that no whole copy of the image is made. The
+ * table written last) or into memory for a pipe. Uncompressed, ZIP and
+ * ZIPS scanline files are written here, by threads, line by line from
+ * the image (ZIP's chunks deflated with libdeflate); the other
+ * compressions and tiled mip-maps by OpenEXR, through a band of clamped
+ * rows, so that no whole copy of the image is made. The
  * `envmap` attribute and its OpenImageIO spelling "textureformat" are
  * written for "envmap" metadata, "worldproj:*" as strings; nothing
  * time-dependent, so the same image gives the same bytes.
