@@ -742,7 +742,7 @@ static inline void pass(batch *B, const wp_source *src, int k, int i, int L, int
                         double x, double y)
 {
     const wp__pyramid *pyr = src->pyramid;
-    const wp_plane *p = L == 0 ? &src->plane[pl] : &pyr->level[L][pl];
+    const wp_plane *p = L == 0 ? &src->vplane[pl] : &pyr->level[L][pl];
     B->p[k][i] = p;
     B->sc[k][i] = scale(pyr, L);
     B->x[k][i] = x * pyr->sx[L], B->y[k][i] = y * pyr->sy[L];
@@ -763,7 +763,7 @@ static inline void box_pixel(const wp_source *src, batch *B, int i, int pl, doub
                              double y, float *o, int ch, bool avx2)
 {
     const wp__pyramid *pyr = src->pyramid;
-    if (B->p[0][i] == &src->plane[pl] && pyr->levels > 1 && !B->wn[0][7][i]) {
+    if (B->p[0][i] == &src->vplane[pl] && pyr->levels > 1 && !B->wn[0][7][i]) {
         /* Level 0's border is narrow: such a footprint is read
          * from level 1, alone. */
         float f1[PACK_F];
@@ -800,7 +800,7 @@ static inline void pixels(const wp_source *src, batch *B, int i0, int m, const i
             continue;
         }
         if (!B->fin[i]) {
-            wp__filter_bilinear(&src->plane[pl[k]], x[k], y[k], o);
+            wp__filter_bilinear(&src->vplane[pl[k]], x[k], y[k], o);
             continue;
         }
         /* Small footprints take sharp.c's reconstruction, blended with
@@ -808,7 +808,7 @@ static inline void pixels(const wp_source *src, batch *B, int i0, int m, const i
         float sh = B->sharp[i];
         float tmp[WP_MAX_CHANNELS];
         if (sh > 0) {
-            wp__ewa_sharp(&src->plane[pl[k]], x[k], y[k], B->svd[0][i], B->svd[1][i],
+            wp__ewa_sharp(&src->vplane[pl[k]], x[k], y[k], B->svd[0][i], B->svd[1][i],
                           B->svd[2][i], B->svd[3][i], B->hdr_floor, sh < 1 ? tmp : o);
             if (sh == 1)
                 continue;
@@ -856,7 +856,7 @@ void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
     int ch = src->channels;
     if (!pyr) {
         for (int i = 0; i < n; i++)
-            wp__filter_bilinear(&src->plane[pl[i]], x[i], y[i], out + (ptrdiff_t)i * ostep);
+            wp__filter_bilinear(&src->vplane[pl[i]], x[i], y[i], out + (ptrdiff_t)i * ostep);
         return;
     }
     batch B;
@@ -910,7 +910,7 @@ void wp__filter_ewa(const wp_source *src, int plane, double x, double y,
                     const double J[2][2], float *out)
 {
     if (!J) {
-        wp__filter_bilinear(&src->plane[plane], x, y, out);
+        wp__filter_bilinear(&src->vplane[plane], x, y, out);
         return;
     }
     double Jc[1][2][2];

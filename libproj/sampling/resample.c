@@ -175,14 +175,14 @@ static void trace_row(const job *jb, trace *t, int plane, double x0, double step
             trace_fn(src, t, n, out, ostep);
             return;
         }
-        wp_proj_from_dir_row(&src->proj, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy,
+        wp_proj_from_dir_row(&src->view, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy,
                              t->ok2, NULL);
         for (int i = 0; i < n; i++)
             t->ok[i] &= t->ok2[i];
         if (jb->mode == RECORD)
             record(jb->plan, t, at, n, false);
     }
-    wp__filter_row(src->plane, jb->opt->filter, n, t->pl, t->sx, t->sy, t->ok, out,
+    wp__filter_row(src->vplane, jb->opt->filter, n, t->pl, t->sx, t->sy, t->ok, out,
                    ostep);
 }
 
@@ -329,7 +329,7 @@ static void do_row_ewa(job *jb, trace *t, int plane, int y)
         if (jb->mode == REPLAY) {
             replay(jb->plan, t, at, n, true);
         } else {
-            footprints(&src->proj, jb->dst, rotation_of(jb), t, plane, x0 + 0.5, y + 0.5,
+            footprints(&src->view, jb->dst, rotation_of(jb), t, plane, x0 + 0.5, y + 0.5,
                        n);
             if (jb->mode == RECORD)
                 record(jb->plan, t, at, n, true);
@@ -487,7 +487,7 @@ static void plan_begin(job *jb, const wp_source *src, const wp_proj *dst,
         return;
     bool jac = opt->filter == WP_FILTER_EWA;
     pthread_mutex_lock(&p->lock);
-    if (p->state == PLAN_READY && same_proj(&p->src, &src->proj) &&
+    if (p->state == PLAN_READY && same_proj(&p->src, &src->view) &&
         same_proj(&p->dst, dst) && p->jac == jac &&
         !memcmp(p->R, opt->rotation, sizeof p->R)) {
         jb->mode = REPLAY;
@@ -499,7 +499,7 @@ static void plan_begin(job *jb, const wp_source *src, const wp_proj *dst,
         p->y = malloc(sizeof(double) * (size_t)n);
         p->J = jac ? malloc(sizeof(double[2][2]) * (size_t)n) : NULL;
         if (p->pl && p->x && p->y && (p->J || !jac)) {
-            p->src = src->proj;
+            p->src = src->view;
             p->dst = *dst;
             memcpy(p->R, opt->rotation, sizeof p->R);
             p->jac = jac;
@@ -603,7 +603,7 @@ wp_status wp__resample_mapped(const wp_source *src, const wp_proj *dst,
 void wp_source_sample(const wp_source *src, wp_filter filter, int plane,
                       double x, double y, const double J[2][2], float *out)
 {
-    const wp_plane *p = &src->plane[plane];
+    const wp_plane *p = &src->vplane[plane];
     switch (filter) {
     case WP_FILTER_NEAREST:
         wp__filter_nearest(p, x, y, out);
@@ -642,7 +642,7 @@ bool wp_source_sample_footprint(const wp_source *src, wp_filter filter,
     }
     int pl;
     double x, y, Jf[2][3];
-    if (!wp_proj_from_dir(&src->proj, dir, &pl, &x, &y, Jf)) {
+    if (!wp_proj_from_dir(&src->view, dir, &pl, &x, &y, Jf)) {
         memset(out, 0, sizeof(float) * (size_t)src->channels);
         return false;
     }

@@ -51,7 +51,7 @@
  * result stays continuous): its level against the source's and its
  * contrast against the support's darkest texel. The level: above the
  * floor F = HDR_FLOOR · (the mean |value| of the source's level-0 texels,
- * all planes and channels; wp__ewa_sharp_floor makes it once per source
+ * all the planes it samples and all channels; wp__ewa_sharp_floor makes it once per source
  * and keeps it in the pyramid), all of it from 2F. The contrast: over
  * HDR_LO = 4 times the darkest, all of it from HDR_HI = 8 times. The
  * floor is what makes the contrast safe to ask so little of: alone, a
@@ -627,8 +627,8 @@ float wp__ewa_sharp_floor(const wp_source *src)
     /* The mean |value| of level 0's texels, non-finite ones left out;
      * rows in eight lanes (so that the loop vectorises), in a fixed order. */
     double sum = 0, count = 0;
-    for (int pl = 0; pl < src->planes; pl++) {
-        const wp_plane *p = &src->plane[pl];
+    for (int pl = 0; pl < src->view_planes; pl++) {
+        const wp_plane *p = &src->vplane[pl];
         int n = p->width * p->channels;
         for (int y = 0; y < p->height; y++) {
             const float *row = p->origin + (ptrdiff_t)y * (ptrdiff_t)p->stride;
