@@ -312,6 +312,29 @@ static void rotations(void)
     }
     wp_rotation_from_ypr(R, 0, 0, 0);
     CHECK(wp_rotation_is_identity((const double(*)[3])R), "zero rotation is the identity");
+    /* wp_rotation_to_ypr gives back angles that make the same matrix,
+     * the very angles inside their ranges, straight up and down too. */
+    const double ypr[][3] = {{10, 20, 30},  {-170, 5, 100}, {123, -80, -179}, {0, 90, 0},
+                             {45, 90, 30},  {-60, -90, 10}, {179.5, 0.1, 0},  {0, 0, 180},
+                             {270, 45, 0}, {30, 100, 0}};
+    for (size_t i = 0; i < sizeof ypr / sizeof ypr[0]; i++) {
+        double A[3][3], B[3][3], a[3], err = 0;
+        wp_rotation_from_ypr(A, ypr[i][0], ypr[i][1], ypr[i][2]);
+        wp_rotation_to_ypr((const double(*)[3])A, a);
+        wp_rotation_from_ypr(B, a[0], a[1], a[2]);
+        for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 3; c++)
+                err = fmax(err, fabs(A[r][c] - B[r][c]));
+        CHECK(err < 1e-12 && a[0] > -180 && a[0] <= 180 && fabs(a[1]) <= 90 && a[2] > -180 &&
+                  a[2] <= 180,
+              "to_ypr(%g, %g, %g) = (%g, %g, %g), matrix off by %g", ypr[i][0], ypr[i][1],
+              ypr[i][2], a[0], a[1], a[2], err);
+        if (fabs(ypr[i][1]) < 90 && ypr[i][0] > -180 && ypr[i][0] <= 180 && ypr[i][2] > -180 &&
+            ypr[i][2] <= 180)
+            CHECK(fabs(a[0] - ypr[i][0]) + fabs(a[1] - ypr[i][1]) + fabs(a[2] - ypr[i][2]) < 1e-9,
+                  "to_ypr(%g, %g, %g) = (%g, %g, %g)", ypr[i][0], ypr[i][1], ypr[i][2], a[0],
+                  a[1], a[2]);
+    }
 }
 
 /* Rows of positions (with a step that is not a whole pixel, from beyond

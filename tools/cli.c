@@ -1060,7 +1060,7 @@ static void warn_lost_tags(const char *path, const char *format, const wp_image 
     /* What says how to read the pixels (not what made them: scene, ...). */
     static const char *const reading[] = {
         "projection", "layout", "face-order", "face-rotation", "fov", "circle",
-        "lens", "north", "tilt", "stereo", "lens-file", "cube-pad"};
+        "lens", "north", "tilt", "stereo", "lens-file", "cube-pad", "pannini"};
     for (int i = 0; i < img->meta.count && used + 1 < sizeof lost; i++) {
         const wp_attr *a = &img->meta.attr[i];
         bool keep = false; /* "envmap": a latlong's 2:1, an exr cube's 1:6 say it */

@@ -55,7 +55,8 @@ static const cli_option own[] = {
     {OPT_OUT_FOV, "out-fov", 0, "DEG", "field of view of the output's, as --in-fov"},
     {OPT_PANNINI, "pannini", 0, "D",
      "the Pannini distance of a pannini input or output (v360's h_fov for it; "
-     "0: rectilinear, 1: cylindrical stereographic; default 360)"},
+     "0: rectilinear, 1: cylindrical stereographic; default: an input's "
+     "metadata, else 360; written into the output's)"},
     {OPT_BLEND, "blend", 0, "DEG",
      "a dual fisheye input's lenses are blended over the last DEG degrees of "
      "each field (default: the whole overlap; 0: an equal mean)"},
@@ -234,6 +235,7 @@ int main(int argc, char **argv)
         wp_proj dst;
         wp_resample_options ro;
         cli_resample_options(&o, &ro);
+        wp_envmap_apply_pose(&kind, ro.rotation); /* a GPano pose, levelled */
         if (wp_proj_init(&dst, out.cls, w, h, &err) != WP_OK)
             cli_fail(&err);
         memcpy(dst.param, out.param, sizeof dst.param);

@@ -899,6 +899,7 @@ static wp_status convert_frame(void *user, int frame, const char *outp, int thre
     wp_proj dst;
     wp_resample_options ro;
     cli_resample_options(o, &ro);
+    wp_envmap_apply_pose(&kind, ro.rotation); /* a GPano pose, levelled */
     ro.threads = threads;
     if (!progress)
         ro.progress = NULL;

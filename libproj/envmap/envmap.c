@@ -29,7 +29,8 @@ static const char *const projection_keys[] = {
     "GPano:ProjectionType", "GPano:UsePanoramaViewer", "GPano:FullPanoWidthPixels",
     "GPano:FullPanoHeightPixels", "GPano:CroppedAreaImageWidthPixels",
     "GPano:CroppedAreaImageHeightPixels", "GPano:CroppedAreaLeftPixels",
-    "GPano:CroppedAreaTopPixels", "GPano:PoseHeadingDegrees",
+    "GPano:CroppedAreaTopPixels", "GPano:PoseHeadingDegrees", "GPano:PosePitchDegrees",
+    "GPano:PoseRollDegrees",
 };
 
 wp_status wp_envmap_identify(const wp_image *img, const char *projection,
@@ -243,12 +244,15 @@ wp_status wp_envmap_tag(wp_image *img, const wp_proj_class *cls,
 }
 
 /* The parameters of dst that identification gives back to the next tool:
- * the field of view where one was set, a fisheye's image circle. The
- * input's are removed first (copied from `like`, they describe it). */
+ * the field of view where one was set, a fisheye's image circle, a
+ * Pannini view's distance d (its default, 360, too: a reader must not
+ * guess it). The input's are removed first (copied from `like`, they
+ * describe it). */
 static wp_status tag_params(wp_image *img, const wp_proj *dst, wp_error *err)
 {
     wp_meta_remove(&img->meta, "worldproj:fov");
     wp_meta_remove(&img->meta, "worldproj:circle");
+    wp_meta_remove(&img->meta, "worldproj:pannini");
     char v[96];
     double fov = wp_envmap_fov(dst->cls, dst->param);
     wp_status s = WP_OK;
@@ -256,10 +260,85 @@ static wp_status tag_params(wp_image *img, const wp_proj *dst, wp_error *err)
         snprintf(v, sizeof v, "%.9g", fov);
         s = wp_meta_set(&img->meta, "worldproj:fov", v, err);
     }
+    if (s == WP_OK && dst->cls == &wp_proj_pannini) {
+        snprintf(v, sizeof v, "%.9g", dst->param[0] > 0 ? dst->param[0] : 360.0);
+        s = wp_meta_set(&img->meta, "worldproj:pannini", v, err);
+    }
     if (s == WP_OK && wp_fisheye_is(dst->cls) && dst->param[WP_FISHEYE_RADIUS] > 0) {
         snprintf(v, sizeof v, "%.9g,%.9g,%.9g", dst->param[WP_FISHEYE_CX],
                  dst->param[WP_FISHEYE_CY], dst->param[WP_FISHEYE_RADIUS]);
         s = wp_meta_set(&img->meta, "worldproj:circle", v, err);
+    }
+    return s;
+}
+
+/* C, the camera orientation a GPano pose in meta gives (identity: none). */
+static void pose_of(const wp_meta *meta, double C[3][3])
+{
+    static const char *const f[3] = {"GPano:PoseHeadingDegrees", "GPano:PosePitchDegrees",
+                                     "GPano:PoseRollDegrees"};
+    double a[3] = {0, 0, 0};
+    char tail;
+    for (int i = 0; i < 3; i++) {
+        const char *v = meta ? wp_meta_get(meta, f[i]) : NULL;
+        if (v && (sscanf(v, "%lf %c", &a[i], &tail) != 1 || !(fabs(a[i]) <= 360)))
+            a[i] = 0;
+    }
+    wp_rotation_from_ypr(C, a[0], a[1], a[2]);
+}
+
+static void mul3(double out[3][3], const double a[3][3], const double b[3][3], bool at)
+{
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            double t = 0;
+            for (int k = 0; k < 3; k++)
+                t += (at ? a[k][i] : a[i][k]) * b[k][j];
+            out[i][j] = t;
+        }
+}
+
+void wp_envmap_apply_pose(const wp_envmap_kind *kind, double rotation[3][3])
+{
+    if (!kind->posed)
+        return;
+    double C[3][3], R[3][3];
+    wp_rotation_from_ypr(C, kind->pose[0], kind->pose[1], kind->pose[2]);
+    mul3(R, (const double(*)[3])C, (const double(*)[3])rotation, true);
+    memcpy(rotation, R, sizeof R);
+}
+
+/* A latlong output's orientation in the world, C·R (C the input's GPano
+ * pose, R the rotation it was rendered with), as GPano's pose fields:
+ * written when it is not level and facing north, that is when the output
+ * carries a rotation (a mirroring one, --out-flip, has no pose). */
+static wp_status tag_pose(wp_image *img, const wp_image *like, const double R[3][3],
+                          wp_error *err)
+{
+    double C[3][3], M[3][3], ypr[3], off = 0;
+    pose_of(like ? &like->meta : NULL, C);
+    mul3(M, (const double(*)[3])C, R, false);
+    double det = M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) -
+                 M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+                 M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]);
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            off = fmax(off, fabs(M[i][j] - (i == j)));
+    if (!(det > 0) || off < 1e-9)
+        return WP_OK;
+    wp_rotation_to_ypr((const double(*)[3])M, ypr);
+    if (ypr[0] < 0) /* GPano's heading is in [0, 360) */
+        ypr[0] += 360;
+    if (ypr[0] >= 360 - 5e-7)
+        ypr[0] = 0;
+    static const char *const f[3] = {"GPano:PoseHeadingDegrees", "GPano:PosePitchDegrees",
+                                     "GPano:PoseRollDegrees"};
+    wp_status s = WP_OK;
+    for (int i = 0; i < 3 && s == WP_OK; i++) {
+        char v[32];
+        double a = round(ypr[i] * 1e6) / 1e6; /* 30, not 29.9999999999 */
+        snprintf(v, sizeof v, "%.10g", a == 0 ? 0.0 : a);
+        s = wp_meta_set(&img->meta, f[i], v, err);
     }
     return s;
 }
@@ -303,6 +382,8 @@ wp_status wp_envmap_render(const wp_source *src, const wp_proj *dst,
             s = wp_envmap_tag(out[i], dst->cls, L, err);
             if (s == WP_OK)
                 s = tag_params(out[i], dst, err);
+            if (s == WP_OK && dst->cls == &wp_proj_latlong)
+                s = tag_pose(out[i], like, (const double(*)[3])opt->rotation, err);
         }
     }
     wp__out_map map[6];

@@ -536,6 +536,38 @@ static long gpano_int(const wp_image *img, const char *f)
     return end == v || *end || n < 0 || n > (1L << 30) ? -2 : n;
 }
 
+/* A latlong's GPano pose (Google's Photo Sphere XMP: PoseHeadingDegrees,
+ * PosePitchDegrees, PoseRollDegrees, each optional, 0 when absent): the
+ * camera's orientation, which the tools undo (wp_envmap_apply_pose). A
+ * value that is not a number in its range (heading −360 to 360, pitch −90
+ * to 90, roll −180 to 180) is refused as the crop's are. */
+static wp_status gpano_pose(const wp_image *img, wp_envmap_kind *kind, char *why,
+                            size_t why_size, wp_error *err)
+{
+    static const char *const f[3] = {"PoseHeadingDegrees", "PosePitchDegrees",
+                                     "PoseRollDegrees"};
+    static const double lim[3] = {360, 90, 180};
+    for (int i = 0; i < 3; i++) {
+        char key[WP_META_NAME_SIZE], tail;
+        snprintf(key, sizeof key, "GPano:%s", f[i]);
+        const char *v = wp_meta_get(&img->meta, key);
+        double a = 0;
+        if (v && (sscanf(v, "%lf %c", &a, &tail) != 1 || !(fabs(a) <= lim[i])))
+            return wp_error_set(err, WP_ERR_DATA,
+                                "GPano:%s '%s' is not an angle from %g to %g degrees "
+                                "(--from latlong reads the image as it is)",
+                                f[i], v, -lim[i], lim[i]);
+        kind->pose[i] = a;
+        kind->posed |= v && a != 0;
+    }
+    if (kind->posed) {
+        size_t n = strlen(why);
+        snprintf(why + n, why_size - n, "; GPano's pose: heading %g°, pitch %g°, roll %g°",
+                 kind->pose[0], kind->pose[1], kind->pose[2]);
+    }
+    return WP_OK;
+}
+
 /* A latlong's GPano cropped area (Google's Photo Sphere XMP): the full
  * panorama's size and the window's place, scaled to the image's pixels
  * when it was resized after the fields were written. A whole panorama
@@ -598,9 +630,11 @@ static wp_status gpano_crop(const wp_image *img, wp_envmap_kind *kind, char *why
 }
 
 /* The parameters an output's metadata gives back (envmap.c writes them):
- * "worldproj:fov" for a projection with a field of view, and a fisheye's
- * "worldproj:circle" (centre x, y and radius in pixels). Values that do not
- * parse or do not fit are left to the defaults. */
+ * "worldproj:fov" for a projection with a field of view, a fisheye's
+ * "worldproj:circle" (centre x, y and radius in pixels) and a Pannini
+ * view's distance "worldproj:pannini" (0 kept as the tiny distance that
+ * means it, param[0] 0 being the default). Values that do not parse or do
+ * not fit are left to the defaults. */
 static void params_from_meta(const wp_image *img, wp_envmap_kind *kind)
 {
     const char *v = wp_meta_get(&img->meta, "worldproj:fov");
@@ -617,6 +651,10 @@ static void params_from_meta(const wp_image *img, wp_envmap_kind *kind)
         kind->param[WP_FISHEYE_CY] = c[1];
         kind->param[WP_FISHEYE_RADIUS] = c[2];
     }
+    v = wp_meta_get(&img->meta, "worldproj:pannini");
+    if (v && kind->cls == &wp_proj_pannini && sscanf(v, "%lf%c", &c[0], &tail) == 1 &&
+        c[0] >= 0 && c[0] <= 1e6)
+        kind->param[0] = c[0] > 1e-9 ? c[0] : 1e-9;
 }
 
 /* The projection and, for a cube, the layout named by the caller or the
@@ -651,8 +689,10 @@ static wp_status named(const wp_image *img, const char *projection,
         *done = true;
         if (!projection)
             params_from_meta(img, &id->kind);
-        if (!projection && gpano && id->kind.cls == &wp_proj_latlong)
-            return gpano_crop(img, &id->kind, id->why, sizeof id->why, err);
+        if (!projection && gpano && id->kind.cls == &wp_proj_latlong) {
+            wp_status s = gpano_crop(img, &id->kind, id->why, sizeof id->why, err);
+            return s == WP_OK ? gpano_pose(img, &id->kind, id->why, sizeof id->why, err) : s;
+        }
         return WP_OK;
     }
     if (layout) {

@@ -28,6 +28,16 @@ typedef struct wp_envmap_kind {
      * right edge; full_w 0 for a whole image. wp_envmap_source places the
      * window on the sphere, alpha 0 (nothing seen) elsewhere. */
     int full_w, full_h, left, top;
+    /* The camera's orientation in the world when the image was taken, as
+     * GPano's PoseHeadingDegrees, PosePitchDegrees and PoseRollDegrees
+     * give it (identification reads them; posed false: none): the compass
+     * heading of the image centre (from north, +Z, toward east, −X), the
+     * centre's pitch above the horizon, and the roll (> 0: the horizon
+     * turns counter-clockwise in the image), that is the view rotation
+     * wp_rotation_from_ypr(pose[0], pose[1], pose[2]) of the world.
+     * wp_envmap_apply_pose undoes it. */
+    bool posed;
+    double pose[3];
 } wp_envmap_kind;
 
 /* One interpretation of an image, as identification weighed it. */
@@ -131,6 +141,15 @@ wp_status wp_envmap_tag(wp_image *img, const wp_proj_class *cls,
  * cube layout. A usage error for an unknown name. */
 wp_status wp_envmap_kind_find(const char *name, wp_envmap_kind *kind, bool *has_layout,
                               wp_error *err);
+
+/* Makes rotation (a wp_resample_options.rotation: the output's view in
+ * the input's frame) the view in the world of a posed kind: rotation =
+ * Cᵀ·rotation, C the camera's orientation (kind->pose), so that the
+ * output stands level with north at its centre before the user's
+ * rotation. Nothing for a kind without a pose. wp_envmap_render writes
+ * the output's resulting orientation (the GPano pose of `like` times the
+ * rotation) into a latlong output's GPano pose. */
+void wp_envmap_apply_pose(const wp_envmap_kind *kind, double rotation[3][3]);
 
 /* Sets the field of view (degrees) of a kind whose projection has one:
  * a fisheye lens, each lens of a dual fisheye, the horizontal one of a

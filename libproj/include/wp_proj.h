@@ -207,6 +207,10 @@ void wp_proj_from_dir_row(const wp_proj *p, int n, const double *dx,
  * > 0 tilts the view's up direction to the right. An output direction d
  * samples the input at R·d, with R = Ry(−yaw)·Rx(−pitch)·Rz(roll). */
 void wp_rotation_from_ypr(double R[3][3], double yaw, double pitch, double roll);
+/* The inverse: yaw, pitch and roll (degrees; yaw in (−180, 180], pitch in
+ * [−90, 90], roll in (−180, 180]) of a proper rotation R; at pitch ±90°
+ * the roll is taken as 0 and the yaw holds the turn. */
+void wp_rotation_to_ypr(const double R[3][3], double ypr[3]);
 void wp_rotation_identity(double R[3][3]);
 bool wp_rotation_is_identity(const double R[3][3]);
 

@@ -7,7 +7,8 @@
  * Written: for a latitude-longitude panorama ("envmap" = "latlong") the
  * GPano fields of Google's Photo Sphere XMP (ProjectionType
  * equirectangular, UsePanoramaViewer, the full panorama's size and the
- * cropped area, here the whole image), which Google Photos, Facebook and
+ * cropped area, here the whole image, and the pose when the image has
+ * one), which Google Photos, Facebook and
  * panorama viewers read; and, where the format has no other place for
  * them, the image's own tags ("envmap" and every "worldproj:*" attribute)
  * as attributes of one rdf:Description in worldproj's namespace
@@ -46,6 +47,8 @@ static const char *const gpano_fields[] = {
     "CroppedAreaLeftPixels",
     "CroppedAreaTopPixels",
     "PoseHeadingDegrees",
+    "PosePitchDegrees",
+    "PoseRollDegrees",
 };
 
 /* ---- writing ---------------------------------------------------------- */
@@ -169,6 +172,15 @@ wp_status wp__xmp_make(const wp_image *img, bool tags, char **out, size_t *len,
         attr(&b, "GPano:CroppedAreaImageHeightPixels", h);
         attr(&b, "GPano:CroppedAreaLeftPixels", "0");
         attr(&b, "GPano:CroppedAreaTopPixels", "0");
+        /* The pose a rotated output carries (envmap.c). */
+        for (int i = 0; i < 3; i++) {
+            static const char *const pose[3] = {"GPano:PoseHeadingDegrees",
+                                                "GPano:PosePitchDegrees",
+                                                "GPano:PoseRollDegrees"};
+            const char *v = wp_meta_get(&img->meta, pose[i]);
+            if (v)
+                attr(&b, pose[i], v);
+        }
     }
     if (tags && envmap)
         attr(&b, "worldproj:envmap", envmap);

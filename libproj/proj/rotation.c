@@ -55,3 +55,31 @@ void wp_rotation_from_ypr(double R[3][3], double yaw, double pitch, double roll)
                 R[i][j] = -1;
         }
 }
+
+void wp_rotation_to_ypr(const double R[3][3], double ypr[3])
+{
+    /* R's third column is the view's front, (−sin yaw cos pitch, sin pitch,
+     * cos yaw cos pitch); its second the view's up, which gives the roll
+     * once yaw and pitch are undone. */
+    const double d = 180.0 / M_PI;
+    double sp = R[1][2] > 1 ? 1 : R[1][2] < -1 ? -1 : R[1][2];
+    double pitch = asin(sp), yaw, roll;
+    if (fabs(R[0][2]) + fabs(R[2][2]) > 1e-12) {
+        yaw = atan2(-R[0][2], R[2][2]);
+        /* Rz(roll) = (Ry·Rx)ᵀ·R: its first column (cos roll, sin roll, 0). */
+        double a = -yaw, b = -pitch;
+        double x0 = cos(a) * R[0][0] - sin(a) * R[2][0];
+        double z0 = sin(a) * R[0][0] + cos(a) * R[2][0];
+        double y1 = cos(b) * R[1][0] + sin(b) * z0;
+        roll = atan2(y1, x0);
+    } else { /* straight up or down: only yaw + roll is defined */
+        roll = 0;
+        yaw = -atan2(-R[0][1] * sp, -R[2][1] * sp);
+    }
+    ypr[0] = yaw * d;
+    ypr[1] = pitch * d;
+    ypr[2] = roll * d;
+    for (int i = 0; i < 3; i++)
+        if (ypr[i] <= -180)
+            ypr[i] += 360;
+}

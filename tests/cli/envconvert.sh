@@ -90,6 +90,14 @@ expect_status 64 "a field of view the map has not" envconvert --to mercator --ou
 check "--pannini 1" envconvert --to pannini --pannini 1 --out-fov 150 d.exr pan1.exr
 check "…and back" envconvert --from pannini --pannini 1 --in-fov 150 --to e --size 256 pan1.exr pan1_e.exr
 check "…holds its directions" wpcheck directions pan1_e.exr 0.5
+# The distance is written into the output and read back: no options on
+# the way back (read with v360's default 360 the directions are off).
+check "…carries its distance" sh -c 'wpcheck info pan1.exr | grep -qx "meta worldproj:pannini=1"'
+check "…and back with no options" envconvert --to e --size 256 pan1.exr pan1_meta.exr
+check "…holds its directions" wpcheck directions pan1_meta.exr 0.5
+check "…a PNG's too (XMP)" sh -c 'envconvert --to pannini --pannini 0.5 --out-fov 120 --size 64 --type uint16 d.exr pan05.png && wpcheck info pan05.png | grep -qx "meta worldproj:pannini=0.5"'
+check "read with the default distance it is wrong (the test can fail)" sh -c \
+    'envconvert --from pannini --pannini 360 --in-fov 150 --to e --size 256 pan1.exr pan1_wrong.exr && ! wpcheck directions pan1_wrong.exr 0.5 >/dev/null'
 expect_status 64 "--pannini without a pannini map" envconvert --pannini 1 --to e d.exr out.exr
 expect_status 64 "bad stereo mode" envconvert --stereo lr --to e d.exr out.exr
 check "nothing written by the refusals" test ! -e out.exr

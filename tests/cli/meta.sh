@@ -5,7 +5,8 @@
 # PNG and TIFF, checked by an independent reader (exiftool); cropped GPano
 # panoramas (GPano tags written by exiftool onto crops made here) placed
 # where their CroppedArea fields say, checked on a direction-encoded image
-# and on a real panorama; damaged GPano fields refused; a format without
+# and on a real panorama; GPano's pose (exiftool's) undone on reading and
+# a rotated output's written; damaged GPano fields refused; a format without
 # metadata warned about, naming what is lost and the option that gives it
 # back.
 . "$(dirname "$0")/lib.sh"
@@ -122,6 +123,51 @@ if [ -f "$DATA/polyhaven/venice_sunset_1k.hdr" ]; then
 else
     echo "SKIP (part): ../shared/data not found: the real panorama's crop is not checked"
 fi
+
+# ---- GPano's pose ---------------------------------------------------------
+# A camera turned to heading 40°, pitched up 15° and rolled −10° (GPano:
+# the horizon turns clockwise in the image) sees the direction image as
+# --rotate 40,15,-10 renders it. With exiftool's pose fields on that view
+# (made in EXR, which carries no GPano, then as float TIFF) envconvert
+# and the frame tools set it level again, north at the centre.
+check "a camera's view" envconvert --to e --rotate 40,15,-10 dir256.exr cam.exr
+check "…as TIFF" envconvert --to e cam.exr cam.tif
+pose() { exiftool -q -overwrite_original "-XMP-GPano:PoseHeadingDegrees=$2" \
+    "-XMP-GPano:PosePitchDegrees=$3" "-XMP-GPano:PoseRollDegrees=$4" "$1"; }
+check "exiftool writes its pose" pose cam.tif 40 15 -10
+check "…named by identification" sh -c "envinfo cam.tif | grep -q \"GPano's pose: heading 40°, pitch 15°, roll -10°\""
+check "envconvert levels it" envconvert --to e cam.tif level.exr
+check "…every direction its own" wpcheck directions level.exr 1
+check "…and latlong2cube" sh -c 'latlong2cube --size 64 cam.tif level_cube.exr && wpcheck directions level_cube.exr 1'
+check "without the pose (--from latlong) it is not (the test can fail)" \
+    sh -c 'envconvert --from latlong --to e cam.tif unlevel.exr && ! wpcheck directions unlevel.exr 1 >/dev/null'
+check "a heading alone (GPano's usual field)" sh -c 'envconvert --to e --rotate 250,0,0 dir256.exr h.exr && envconvert --to e h.exr h.tif && exiftool -q -overwrite_original -XMP-GPano:PoseHeadingDegrees=250 h.tif && envconvert --to e h.tif h_level.exr && wpcheck directions h_level.exr 1'
+# The same on a JPEG, a picture rather than directions: the grid seen by
+# the posed camera comes back as the grid.
+check "the grid" envgen --size 128 grid grid.exr
+check "…the camera's view of it as JPEG" sh -c 'envconvert --to e --rotate 40,15,-10 grid.exr camgrid.exr && envconvert --to e --type uint8 camgrid.exr camgrid.jpg'
+check "…with exiftool's pose" pose camgrid.jpg 40 15 -10
+check "…levelled" envconvert --to e --type float camgrid.jpg grid_level.exr
+check "…is the grid" wpcheck diff grid_level.exr grid.exr 0.12
+check "…read without it is not (the test can fail)" sh -c \
+    'envconvert --from latlong --to e --type float camgrid.jpg grid_raw.exr && ! wpcheck diff grid_raw.exr grid.exr 0.12'
+# Written: a rotated latlong output carries its orientation as GPano's
+# pose, which exiftool reads and our tools undo; a level one carries none.
+check "a rotated panorama as TIFF" envconvert --to e --rotate 200,-20,-170 dir256.exr rot.tif
+check "…exiftool reads its heading" test "$(gp rot.tif PoseHeadingDegrees)" = 200
+check "…its pitch" test "$(gp rot.tif PosePitchDegrees)" = -20
+check "…its roll" test "$(gp rot.tif PoseRollDegrees)" = -170
+check "…read back level" sh -c 'envconvert --to e rot.tif rot_back.exr && wpcheck directions rot_back.exr 1'
+check "a JPEG's too" sh -c 'envconvert --to e --rotate -30,0,0 --type uint8 grid.exr rot.jpg && test "$(exiftool -s -s -s -XMP-GPano:PoseHeadingDegrees rot.jpg)" = 330'
+check "…no XMP problem in exiftool's validation" sh -c "! exiftool -validate -warning -a rot.jpg | grep -i 'xmp'"
+check "the posed input turned back by --rotate: no pose left" sh -c \
+    'envconvert --to e --rotate 0,0,0 rot.tif level.tif && ! exiftool -XMP-GPano:PoseHeadingDegrees level.tif | grep -q .'
+check "turned by another: the output's own pose" sh -c \
+    'envconvert --to e --rotate 90,0,0 cam.tif cam90.tif && test "$(exiftool -s -s -s -XMP-GPano:PoseHeadingDegrees cam90.tif)" = 90 && test "$(exiftool -s -s -s -XMP-GPano:PosePitchDegrees cam90.tif)" = 0'
+cp cam.tif badpose.tif
+check "a pitch beyond 90°" exiftool -q -overwrite_original -XMP-GPano:PosePitchDegrees=120 badpose.tif
+TOOL=envconvert expect_status 65 "…refused" envconvert --to e badpose.tif bp.exr
+check "…naming the field and the option" grep -q -- "PosePitchDegrees.*--from latlong" .stderr
 
 # ---- formats without metadata -------------------------------------------
 TOOL=envconvert expect_status 0 "a half cube as PPM" envconvert --to halfcube --size 16 dir.exr half.ppm
