@@ -102,6 +102,9 @@ static unsigned char sample(int x, int y, int c, int w)
     return (unsigned char)(v > 240 ? v - noise : v + noise);
 }
 
+/* An XMP packet make_jpeg puts in an APP1 segment when set. */
+static const char *make_xmp;
+
 /* A w × h JPEG of kind k in memory (free() it), or NULL. */
 static unsigned char *make_jpeg(const kind *k, int w, int h, unsigned long *size)
 {
@@ -138,6 +141,13 @@ static unsigned char *make_jpeg(const kind *k, int w, int h, unsigned long *size
     if (k->progressive)
         jpeg_simple_progression(&ci);
     jpeg_start_compress(&ci, TRUE);
+    if (make_xmp) {
+        static char seg[4096];
+        size_t hl = sizeof WP__XMP_JPEG_HEADER, xl = strlen(make_xmp);
+        memcpy(seg, WP__XMP_JPEG_HEADER, hl);
+        memcpy(seg + hl, make_xmp, xl < sizeof seg - hl ? xl : sizeof seg - hl);
+        jpeg_write_marker(&ci, JPEG_APP0 + 1, (const JOCTET *)seg, (unsigned)(hl + xl));
+    }
     while (ci.next_scanline < ci.image_height) {
         int y = (int)ci.next_scanline;
         for (int x = 0; x < w; x++)
@@ -337,6 +347,38 @@ static void test_no_module(void)
 }
 
 /* ---- reading ----------------------------------------------------------- */
+
+/* The XMP packet of a JPEG that only the module decodes (CMYK): its GPano
+ * fields and worldproj's tags read as from any other JPEG. */
+static void test_module_xmp(void)
+{
+    make_xmp = "<x:xmpmeta xmlns:x=\"adobe:ns:meta/\"><rdf:RDF "
+               "xmlns:rdf=\"http://www.w3.org/1999/02/22-rdf-syntax-ns#\">"
+               "<rdf:Description rdf:about=\"\" "
+               "xmlns:GPano=\"http://ns.google.com/photos/1.0/panorama/\" "
+               "xmlns:worldproj=\"" WP__XMP_NS "\" "
+               "GPano:ProjectionType=\"equirectangular\" GPano:PoseHeadingDegrees=\"40\" "
+               "worldproj:scene=\"cmyk\"/></rdf:RDF></x:xmpmeta>";
+    for (int k = 12; k <= 13; k++) { /* rgb directly, cmyk by the module */
+        unsigned long n = 0;
+        unsigned char *j = make_jpeg(&kinds[k], 32, 16, &n);
+        char name[32];
+        snprintf(name, sizeof name, "xmp_%s.jpg", kinds[k].name);
+        CHECK(j && spit(tpath(name), j, n) == 0, "made %s", name);
+        free(j);
+        wp_image *img = NULL;
+        wp_error err;
+        CHECK(wp_image_read(&img, tpath(name), NULL, &err) == WP_OK, "%s: %s", name, err.msg);
+        const char *pt = img ? wp_meta_get(&img->meta, "GPano:ProjectionType") : NULL;
+        const char *ph = img ? wp_meta_get(&img->meta, "GPano:PoseHeadingDegrees") : NULL;
+        const char *sc = img ? wp_meta_get(&img->meta, "worldproj:scene") : NULL;
+        CHECK(pt && !strcmp(pt, "equirectangular") && ph && !strcmp(ph, "40") && sc &&
+                  !strcmp(sc, "cmyk"),
+              "%s: XMP read as %s, %s, %s", name, pt ? pt : "-", ph ? ph : "-", sc ? sc : "-");
+        wp_image_destroy(img);
+    }
+    make_xmp = NULL;
+}
 
 static void test_kinds(void)
 {
@@ -732,6 +774,7 @@ int main(void)
     }
     test_no_module();
     test_kinds();
+    test_module_xmp();
     test_decode_table();
     test_write();
     test_damaged();

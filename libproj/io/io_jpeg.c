@@ -127,13 +127,27 @@ static bool module_reads(const quiet_err *q, const struct jpeg_decompress_struct
     return !gray && !rgb;
 }
 
+static bool find_xmp(const unsigned char *d, size_t n, const char **xml, size_t *len);
+
+/* The module's pixels, and the XMP packet read here as for the files this
+ * file decodes (OpenImageIO keeps only the XMP properties it knows, not
+ * GPano's or worldproj's). */
 static wp_status read_with_module(wp_image **out, const unsigned char *data, size_t size,
                                   const wp_read_options *opt, const char *name, wp_error *err)
 {
     const wp__oiio_api *oiio = wp__oiio(name, err);
     if (!oiio)
         return WP_ERR_CONFIG;
-    return wp__oiio_read_child(out, oiio, data, size, "jpeg", opt, name, err);
+    wp_status s = wp__oiio_read_child(out, oiio, data, size, "jpeg", opt, name, err);
+    const char *xml;
+    size_t xl;
+    if (s == WP_OK && find_xmp(data, size, &xml, &xl) &&
+        (s = wp__xmp_read(xml, xl, &(*out)->meta, err)) != WP_OK) {
+        wp_error_prefix(err, name);
+        wp_image_destroy(*out);
+        *out = NULL;
+    }
+    return s;
 }
 
 /* A progressive (or other multi-scan) file is decoded whole into libjpeg's
