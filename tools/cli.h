@@ -55,6 +55,13 @@ enum cli_opt_id {
     OPT_TOOL_BASE = 100 /* tools number their own options from here */
 };
 
+/* The cube-cell and picture options, in a tool's shared list wherever a
+ * cube or a layout is read (CLI_IN_GEOMETRY: cli_read and cli_source apply
+ * them) or written (CLI_OUT_GEOMETRY: cli_out_layout / cli_out_padded,
+ * cli_resample_options and cli_write apply them). */
+#define CLI_IN_GEOMETRY OPT_IN_PAD, OPT_IN_FLIP, OPT_IN_TRANSPOSE
+#define CLI_OUT_GEOMETRY OPT_OUT_PAD, OPT_OUT_FLIP, OPT_OUT_TRANSPOSE
+
 typedef struct cli_option {
     int id;
     const char *name; /* long name, without "--" */

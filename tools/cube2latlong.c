@@ -13,7 +13,7 @@ static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_FROM, OP
                              OPT_ROTATE, OPT_TYPE, OPT_COMPRESSION, OPT_FORMAT,
                              OPT_CS_IN, OPT_CS_OUT, OPT_THREADS, OPT_QUIET,
                              OPT_HELP, OPT_VERSION,
-                             OPT_IN_PAD, OPT_IN_FLIP, OPT_IN_TRANSPOSE, OPT_OUT_FLIP, OPT_OUT_TRANSPOSE, 0};
+                             CLI_IN_GEOMETRY, OPT_OUT_FLIP, OPT_OUT_TRANSPOSE, 0};
 
 static const cli_option own[] = {
     {OPT_TO, "to", 0, "NAME", "output projection: latlong or equalarea (default latlong)"},

@@ -16,7 +16,7 @@ static const int shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_TO,
                              OPT_ROTATE, OPT_TYPE, OPT_COMPRESSION, OPT_FORMAT,
                              OPT_CS_OUT, OPT_THREADS, OPT_QUIET, OPT_HELP,
                              OPT_VERSION,
-                             OPT_OUT_PAD, 0};
+                             CLI_OUT_GEOMETRY, 0};
 
 enum { OPT_SUN = OPT_TOOL_BASE, OPT_SUN_RADIUS, OPT_SUN_RADIANCE };
 

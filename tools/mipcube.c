@@ -20,7 +20,7 @@
 static const int shared[] = {OPT_SIZE, OPT_FROM, OPT_IN_LAYOUT, OPT_IN_FACE_ORDER, OPT_IN_FACE_ROTATION, OPT_OUT_LAYOUT, OPT_OUT_FACE_ORDER, OPT_OUT_FACE_ROTATION, OPT_VERBOSE,
                              OPT_ROTATE, OPT_TYPE, OPT_COMPRESSION, OPT_CS_IN, OPT_THREADS,
                              OPT_QUIET, OPT_HELP, OPT_VERSION,
-                             OPT_IN_PAD, OPT_IN_FLIP, OPT_IN_TRANSPOSE, 0};
+                             CLI_IN_GEOMETRY, 0};
 
 enum {
     OPT_KIND = OPT_TOOL_BASE,

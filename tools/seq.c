@@ -348,7 +348,7 @@ const int seq_shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_FROM, OPT_I
                           OPT_VERBOSE,
                           OPT_ROTATE, OPT_TYPE, OPT_COMPRESSION, OPT_FORMAT,
                           OPT_CS_IN, OPT_CS_OUT, OPT_THREADS, OPT_QUIET,
-                          OPT_HELP, OPT_VERSION, 0};
+                          OPT_HELP, OPT_VERSION, CLI_IN_GEOMETRY, 0};
 
 static void parse_frames(seq_opts *s, const char *v)
 {

@@ -90,4 +90,27 @@ for tee in "4x3:u.../lfrb/d... 200" "3x4:.ur/.f./.d./lb. 50"; do
 done
 expect_status 64 "a spec naming a face twice is refused" \
     latlong2cube --out-layout "4x3:u.../lfrb/u..." pano.png x.png
+
+# The same options on the other tools that read or write a cube (the
+# shared CLI_IN_GEOMETRY / CLI_OUT_GEOMETRY): v360's padded 3x2 (a PNG
+# without metadata) seen by cube2persp with --in-pad is the unpadded
+# cube's view, and not without it; a mirrored cube read by cube2omnimax
+# with --in-flip; envgen's transposed and mirrored outputs are v360's.
+check "an unpadded 3x2" latlong2cube --out-layout 3x2 --size 128 --filter bicubic pano.png plain3x2.png
+check "cube2persp of it" cube2persp --in-layout 3x2 --size 128 plain3x2.png persp_plain.png
+check "cube2persp --in-pad of v360's padded one" \
+    cube2persp --in-layout 3x2 --in-pad 0.1 --size 128 ff_pad.png persp_pad.png
+check "…is the same view" wpcheck diff persp_pad.png persp_plain.png 0.03
+check "cube2persp without --in-pad" cube2persp --in-layout 3x2 --size 128 ff_pad.png persp_nopad.png
+check "…is another (the test can fail)" differs persp_nopad.png persp_plain.png
+check "the 3x2 mirrored by ffmpeg" ff plain3x2.png hflip flop3x2.png
+check "cube2omnimax --in-flip h" cube2omnimax --in-layout 3x2 --in-flip h --size 128 flop3x2.png om_flip.png
+check "…is the unmirrored cube's frame" sh -c 'cube2omnimax --in-layout 3x2 --size 128 plain3x2.png om_plain.png && wpcheck diff om_flip.png om_plain.png 0.002'
+check "…and not without it (the test can fail)" sh -c 'cube2omnimax --in-layout 3x2 --size 128 flop3x2.png om_noflip.png && ! wpcheck diff om_noflip.png om_plain.png 0.03'
+check "envgen's panorama" envgen --size 64 --type uint8 grid gen.png
+check "v360 out_trans of it" ff gen.png "v360=e:e:interp=near:out_trans=1" ff_gen_t.png
+check "envgen --out-transpose is v360's" sh -c 'envgen --size 64 --type uint8 --out-transpose grid gen_t.png && wpcheck diff gen_t.png ff_gen_t.png 0.03'
+check "v360 h_flip of it" ff gen.png "v360=e:e:interp=near:h_flip=1" ff_gen_h.png
+check "envgen --out-flip h is v360's" sh -c 'envgen --size 64 --type uint8 --out-flip h grid gen_h.png && wpcheck diff gen_h.png ff_gen_h.png 0.03'
+check "…and not the plain one (the test can fail)" differs gen_h.png gen.png
 finish
