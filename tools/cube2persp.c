@@ -103,6 +103,8 @@ static wp_status frame(void *ctx, int fr, const char *outp, int threads, bool pr
     double R1[3][3];
     bool moving = seq_shutter(&opt.seq, &path, fr, (const double(*)[3])O.rotation,
                               ro.rotation, R1);
+    wp_envmap_apply_pose(&cur.kind, ro.rotation); /* a GPano pose, levelled */
+    wp_envmap_apply_pose(&cur.kind, R1);
     wp_image *out[6] = {0};
     int count = 0;
     if (s == WP_OK && moving) {

@@ -218,11 +218,15 @@ static wp_status frame(void *user, int fr, const char *outp, int threads, bool p
     wp_color *color = NULL;
     wp_image *inputs[6] = {0}, *faces[6 * 32] = {0}, *joined[32] = {0};
     int levels = 0;
-    wp_source *src = cli_load(&o, in, context.in_projection, NULL, NULL, &color, inputs);
+    wp_envmap_kind kind;
+    int size[2];
+    wp_source *src = cli_load_kind(&o, in, context.in_projection, NULL, NULL, &color, inputs,
+                                   &kind, size);
     int w = o.size_w ? o.size_w : cli_pow2_face(src, 1024);
     pf.face = w;
     pf.threads = threads;
     memcpy(pf.rotation, o.rotation, sizeof o.rotation);
+    wp_envmap_apply_pose(&kind, pf.rotation); /* a GPano pose, levelled */
     pf.progress = progress ? cli_progress : NULL;
     pf.progress_user = &o;
     if (wp_prefilter_cube(src, &pf, faces, &levels, &err) != WP_OK)

@@ -128,8 +128,9 @@ fi
 # A camera turned to heading 40°, pitched up 15° and rolled −10° (GPano:
 # the horizon turns clockwise in the image) sees the direction image as
 # --rotate 40,15,-10 renders it. With exiftool's pose fields on that view
-# (made in EXR, which carries no GPano, then as float TIFF) envconvert
-# and the frame tools set it level again, north at the centre.
+# (made in EXR, which carries no GPano, then as float TIFF) envconvert,
+# latlong2cube, cube2latlong, cube2persp and mipcube set it level again,
+# north at the centre.
 check "a camera's view" envconvert --to e --rotate 40,15,-10 dir256.exr cam.exr
 check "…as TIFF" envconvert --to e cam.exr cam.tif
 pose() { exiftool -q -overwrite_original "-XMP-GPano:PoseHeadingDegrees=$2" \
@@ -139,6 +140,8 @@ check "…named by identification" sh -c "envinfo cam.tif | grep -q \"GPano's po
 check "envconvert levels it" envconvert --to e cam.tif level.exr
 check "…every direction its own" wpcheck directions level.exr 1
 check "…and latlong2cube" sh -c 'latlong2cube --size 64 cam.tif level_cube.exr && wpcheck directions level_cube.exr 1'
+check "…cube2persp's view of it is the level world's" sh -c 'cube2persp --size 128 cam.tif p_cam.exr && cube2persp --size 128 dir256.exr p_world.exr && wpcheck diff p_cam.exr p_world.exr 0.001'
+check "…and mipcube's cube" sh -c 'mipcube --size 32 cam.tif m_cam.exr && mipcube --size 32 dir256.exr m_world.exr && wpcheck diff m_cam.exr m_world.exr 0.001'
 check "without the pose (--from latlong) it is not (the test can fail)" \
     sh -c 'envconvert --from latlong --to e cam.tif unlevel.exr && ! wpcheck directions unlevel.exr 1 >/dev/null'
 check "a heading alone (GPano's usual field)" sh -c 'envconvert --to e --rotate 250,0,0 dir256.exr h.exr && envconvert --to e h.exr h.tif && exiftool -q -overwrite_original -XMP-GPano:PoseHeadingDegrees=250 h.tif && envconvert --to e h.tif h_level.exr && wpcheck directions h_level.exr 1'
