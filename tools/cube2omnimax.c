@@ -257,10 +257,12 @@ static wp_status frame(void *ctx, int fr, const char *outp, int threads, bool pr
     if (s == WP_OK)
         s = wp_dome_bind(&d, w, h, (const double(*)[3])V, &dst, R, err);
     memcpy(ro.rotation, R, sizeof R);
+    wp_envmap_apply_pose(&cur.kind, ro.rotation); /* a GPano pose, levelled */
     if (s == WP_OK && moving) {
         /* The dome at the shutter's closing: the same lens, turned. */
         wp_proj closing;
         s = wp_dome_bind(&d, w, h, (const double(*)[3])V1, &closing, R1, err);
+        wp_envmap_apply_pose(&cur.kind, R1);
         if (s == WP_OK)
             s = wp_image_create_like(&out[0], cur.img[0], w, h, err);
         count = 1;

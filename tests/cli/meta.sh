@@ -129,8 +129,8 @@ fi
 # the horizon turns clockwise in the image) sees the direction image as
 # --rotate 40,15,-10 renders it. With exiftool's pose fields on that view
 # (made in EXR, which carries no GPano, then as float TIFF) envconvert,
-# latlong2cube, cube2latlong, cube2persp and mipcube set it level again,
-# north at the centre.
+# latlong2cube, cube2latlong, cube2persp, cube2omnimax and mipcube set it
+# level again, north at the centre.
 check "a camera's view" envconvert --to e --rotate 40,15,-10 dir256.exr cam.exr
 check "…as TIFF" envconvert --to e cam.exr cam.tif
 pose() { exiftool -q -overwrite_original "-XMP-GPano:PoseHeadingDegrees=$2" \
@@ -141,6 +141,7 @@ check "envconvert levels it" envconvert --to e cam.tif level.exr
 check "…every direction its own" wpcheck directions level.exr 1
 check "…and latlong2cube" sh -c 'latlong2cube --size 64 cam.tif level_cube.exr && wpcheck directions level_cube.exr 1'
 check "…cube2persp's view of it is the level world's" sh -c 'cube2persp --size 128 cam.tif p_cam.exr && cube2persp --size 128 dir256.exr p_world.exr && wpcheck diff p_cam.exr p_world.exr 0.001'
+check "…cube2omnimax's dome" sh -c 'cube2omnimax --size 64 cam.tif o_cam.exr && cube2omnimax --size 64 dir256.exr o_world.exr && wpcheck diff o_cam.exr o_world.exr 0.001'
 check "…and mipcube's cube" sh -c 'mipcube --size 32 cam.tif m_cam.exr && mipcube --size 32 dir256.exr m_world.exr && wpcheck diff m_cam.exr m_world.exr 0.001'
 check "without the pose (--from latlong) it is not (the test can fail)" \
     sh -c 'envconvert --from latlong --to e cam.tif unlevel.exr && ! wpcheck directions unlevel.exr 1 >/dev/null'
