@@ -13,6 +13,14 @@
  *                                        that elevation; pixels with alpha
  *                                        under ½, nothing seen, are skipped
  *                                        and counted)
+ *   wpcheck dirdiff A B                  two direction-encoded images of the
+ *                                        same projection and size (ours and
+ *                                        a peer's): where both hold a
+ *                                        direction, the angle between them
+ *                                        in pixels of B (the larger of B's
+ *                                        angles to its right-hand and lower
+ *                                        neighbours): median, 99th
+ *                                        percentile, worst
  *   wpcheck stats FILE                   per-channel mean, min, max
  *   wpcheck pixel FILE X Y               one pixel's values
  *   wpcheck seam FILE [RATIO]            cube: worst difference across a
@@ -332,8 +340,65 @@ static int sun(char **argv)
     return 0;
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static double angle_of(const float *u, const float *v)
+{
+    double lu = sqrt((double)u[0] * u[0] + (double)u[1] * u[1] + (double)u[2] * u[2]);
+    double lv = sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);
+    if (!(lu > 1e-3) || !(lv > 1e-3))
+        return -1;
+    double e[3] = {u[0] / lu - v[0] / lv, u[1] / lu - v[1] / lv, u[2] / lu - v[2] / lv};
+    return 2 * asin(fmin(1.0, 0.5 * sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])));
+}
+
+static int dirdiff(char **argv)
+{
+    wp_image *a = load(argv[2]), *b = load(argv[3]);
+    if (a->width != b->width || a->height != b->height || a->channels < 3 || b->channels < 3) {
+        fprintf(stderr, "wpcheck: %s and %s differ in size or hold no directions\n", argv[2],
+                argv[3]);
+        return 2;
+    }
+    size_t n = 0, cap = (size_t)a->width * (size_t)a->height;
+    double *err = malloc(cap * sizeof *err);
+    if (!err)
+        return 2;
+    for (int y = 0; y < b->height; y++)
+        for (int x = 0; x < b->width; x++) {
+            const float *u = wp_image_pixel(a, x, y), *v = wp_image_pixel(b, x, y);
+            if ((a->alpha >= 0 && u[a->alpha] < 0.5f) || (b->alpha >= 0 && v[b->alpha] < 0.5f))
+                continue;
+            int nx = x + 1 < b->width ? x + 1 : x - 1, ny = y + 1 < b->height ? y + 1 : y - 1;
+            double pitch = fmax(nx >= 0 ? angle_of(v, wp_image_pixel(b, nx, y)) : -1,
+                                ny >= 0 ? angle_of(v, wp_image_pixel(b, x, ny)) : -1);
+            double e = angle_of(u, v);
+            /* A neighbour across a seam or cut is no measure of a pixel. */
+            if (e < 0 || !(pitch > 1e-6) || pitch > 0.2)
+                continue;
+            err[n++] = e / pitch;
+        }
+    if (!n) {
+        fprintf(stderr, "wpcheck: %s and %s share no directions\n", argv[2], argv[3]);
+        return 2;
+    }
+    qsort(err, n, sizeof *err, cmp_double);
+    printf("median %.3f p99 %.3f worst %.3f px over %zu px\n", err[n / 2],
+           err[(size_t)(0.99 * (double)(n - 1))], err[n - 1], n);
+    free(err);
+    wp_image_destroy(a);
+    wp_image_destroy(b);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc >= 4 && !strcmp(argv[1], "dirdiff"))
+        return dirdiff(argv);
     if (argc >= 5 && !strcmp(argv[1], "sun"))
         return sun(argv);
     if (argc >= 5 && !strcmp(argv[1], "pixel"))
@@ -352,6 +417,6 @@ int main(int argc, char **argv)
         return spheremean(argv[2]);
     if (argc >= 4 && !strcmp(argv[1], "halve"))
         return halve(argc, argv);
-    fprintf(stderr, "usage: wpcheck info|diff|directions|stats|seam|spheremean|halve FILE ... | sun TIME LAT LON\n");
+    fprintf(stderr, "usage: wpcheck info|diff|directions|dirdiff|stats|seam|spheremean|halve FILE ... | sun TIME LAT LON\n");
     return 2;
 }
