@@ -27,8 +27,15 @@
  * checked pixel for pixel against ffmpeg (tests/test_proj_ffmpeg.c). The
  * inverse picks the face of the largest component, as the cube does.
  * Jacobians chain the face's (face.c) with a'(s), s'(x).
+ *
+ * Sources sample the layout as its six faces (pieces.h): plane k holds
+ * cell k's pixels (those whose centre lies on its face, the margins
+ * left out) and continues the face's equi-angular map past its edges,
+ * so that filters and mip levels read the neighbouring faces' texels
+ * where they belong on the sphere.
  */
 #include "proj/face.h"
+#include "proj/pieces.h"
 #include "wp_proj.h"
 
 #include <math.h>
@@ -114,6 +121,55 @@ static bool from_dir(const wp_proj *p, const double d[3], int *plane, double *x,
     return true;
 }
 
+/* Cell k's face at (x, y), its equi-angular map continued past the face
+ * (a = tan(π/2·s) for |s| < 0.98, never the margins' linear law). */
+static bool piece_dir(const wp_proj *p, int k, double x, double y, double d[3],
+                      double J[3][2])
+{
+    double W = p->width, H = p->height;
+    double cw = (W - 2 * PAD) / 3, ch = 0.5 * H - 2 * PAD;
+    double s = (x - PAD) / cw - k % 3 - 0.5, t = (y - PAD - 0.5 * H * (k / 3)) / ch - 0.5;
+    if (!(fabs(s) < 0.98 && fabs(t) < 0.98))
+        return false;
+    double a = tan(M_PI_2 * s), b = tan(M_PI_2 * t);
+    double ka = M_PI_2 * (1 + a * a) / cw, kb = M_PI_2 * (1 + b * b) / ch;
+    wp__face_dir(cell[k].F, cell[k].U, cell[k].V, a, b, ka, kb, d, J);
+    return true;
+}
+
+static int piece_of(const wp_proj *p, double x, double y)
+{
+    double cw = (p->width - 2 * PAD) / 3, u = (x - PAD) / cw;
+    int col = u < 0 ? 0 : u >= 3 ? 2 : (int)u;
+    return 3 * (y < 0.5 * p->height ? 0 : 1) + col;
+}
+
+static const wp__piecewise piecewise = {&wp_proj_eac, piece_dir, piece_of};
+
+static const wp_proj_class piece_class = {
+    .name = "eac-faces",
+    .description = "the equi-angular cubemap's faces, one plane each (sources only)",
+    .planes = 6,
+    .border = WP_BORDER_GEOMETRIC,
+    .to_dir = wp__pieces_to_dir,
+    .from_dir = wp__pieces_from_dir,
+    .law = &piecewise,
+};
+
+/* Each cell's pixels: those whose centres lie on its face. */
+static void pieces(const wp_proj *p, wp_proj *q, wp_piece pc[6])
+{
+    double W = p->width, H = p->height;
+    double cw = (W - 2 * PAD) / 3, ch = 0.5 * H - 2 * PAD;
+    for (int k = 0; k < 6; k++) {
+        double x0 = PAD + (k % 3) * cw, y0 = PAD + 0.5 * H * (k / 3);
+        int i = wp__span_start(x0), j = wp__span_start(y0);
+        pc[k] = (wp_piece){.dx = i, .dy = j, .w = wp__span_start(x0 + cw) - i,
+                           .h = wp__span_start(y0 + ch) - j};
+    }
+    wp__pieces_make(&piece_class, p, pc, q);
+}
+
 const wp_proj_class wp_proj_eac = {
     .name = "eac",
     .description = "equi-angular cubemap, 3x2 as YouTube and FFmpeg v360 lay it out",
@@ -122,4 +178,5 @@ const wp_proj_class wp_proj_eac = {
     .default_size = default_size,
     .to_dir = to_dir,
     .from_dir = from_dir,
+    .pieces = pieces,
 };
