@@ -348,7 +348,7 @@ const int seq_shared[] = {OPT_SIZE, OPT_FILTER, OPT_SUPERSAMPLE, OPT_FROM, OPT_I
                           OPT_VERBOSE,
                           OPT_ROTATE, OPT_TYPE, OPT_COMPRESSION, OPT_FORMAT,
                           OPT_CS_IN, OPT_CS_OUT, OPT_THREADS, OPT_QUIET,
-                          OPT_HELP, OPT_VERSION, 0};
+                          OPT_HELP, OPT_VERSION, CLI_IN_GEOMETRY, 0};
 
 static void parse_frames(seq_opts *s, const char *v)
 {
@@ -922,6 +922,7 @@ static wp_status convert_frame(void *user, int frame, const char *outp, int thre
     wp_proj dst;
     wp_resample_options ro;
     cli_resample_options(o, &ro);
+    wp_envmap_apply_pose(&kind, ro.rotation); /* a GPano pose, levelled */
     ro.threads = threads;
     if (!progress)
         ro.progress = NULL;
