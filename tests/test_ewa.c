@@ -915,7 +915,8 @@ static void sun_flux(void)
 {
     /* tol: the flux error allowed. The polar suns were +4.4 % and
      * +1.7 % with the minor axis lengthened to 1/16 of the major; they
-     * read −0.11 % and +0.47 % (the 4:1 one above the issue's 0.1 %).
+     * read −0.11 % and +0.47 % with the minor axis kept, and +0.01 …
+     * +0.02 % and −0.05 % with bent pixels split (resample.c, BEND).
      * On the horizon the clamp of sharp.c's rings added flux where a
      * ring of the sun would go below the black sky, +3.6 % for a sun of
      * 1.7 texels' radius and +0.6 % for one of 4.3; with the tent's area
@@ -923,10 +924,10 @@ static void sun_flux(void)
     struct { double lat, lon, r; int ll, cube; double tol; } cases[] = {
         {0, 30, 0.6, 512, 256, 0.0005},  /* 1024 × 512 → 256: 1:1 */
         {0, 30, 1.5, 512, 256, 0.0005},
-        {88, 40, 0.6, 1024, 256, 0.002}, /* 2048 × 1024 → 256: the pole */
-        {88, 40, 0.6, 512, 512, 0.005},
-        {88, 40, 0.6, 1024, 128, 0.005},   /* 4:1 */
-        {88.7, 40, 0.25, 1024, 128, 0.006}, /* the detail scene's polar sun */
+        {88, 40, 0.6, 1024, 256, 0.001}, /* 2048 × 1024 → 256: the pole */
+        {88, 40, 0.6, 512, 512, 0.001},
+        {88, 40, 0.6, 1024, 128, 0.001},   /* 4:1 */
+        {88.7, 40, 0.25, 1024, 128, 0.001}, /* the detail scene's polar sun */
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
         sun_field sf;
@@ -958,6 +959,70 @@ static void sun_flux(void)
         wp_source_destroy(ls);
         destroy(&ll, lp);
         destroy(&cube, cp);
+    }
+}
+
+/* The flux of small suns near a pole through minification both ways
+ * (issue 22): latlong 2048 × 1024 → cube 128 (4:1) and cube 256 →
+ * latlong 256 × 128 (4:1), suns of 0.5° (2.8 texels of the latlong, 1.4
+ * of the cube) 1 to 8° from the north pole at several longitudes, on
+ * black, so the solid-angle weighted mean is the sun's flux. Each pixel's
+ * footprint there is a parallelogram of its centre's Jacobian while the
+ * mapping bends across the pixel (a pixel ρ pixels from the pole: its
+ * Jacobian changes by about 1/ρ of itself), and a latlong output's pole
+ * rows are wedges whose solid angle grows across them: before the bent
+ * pixels were split (resample.c, BEND) these read −5.1 … +6.3 % (latlong
+ * → cube) and −6.8 … +27.8 % (cube → latlong; supersample 16, a mean
+ * uniform over the pixel's coordinates, reads the same). Within 0.1 %
+ * now, and no output negative. Not covered: a sun over the pole pixel
+ * itself (within about one output pixel of the pole), where a latlong
+ * input's point reconstruction already errs (latlong → cube +0.4 … 0.7 %
+ * for EWA, +1.3 % for supersample 16). */
+static void pole_flux(void)
+{
+    struct { bool to_cube; double colat, lon; } cases[] = {
+        {true, 1, 10}, {true, 1.3, 0}, {true, 1.3, 33}, {true, 2.5, 8},
+        {true, 4, 40}, {true, 8, 20},
+        {false, 0.7, 0}, {false, 1.3, 17}, {false, 2, 33}, {false, 3, 10},
+        {false, 5, 25},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        sun_field sf;
+        double la = (90 - cases[k].colat) * M_PI / 180, lo = cases[k].lon * M_PI / 180;
+        sf.dir[0] = sin(lo) * cos(la), sf.dir[1] = sin(la), sf.dir[2] = cos(lo) * cos(la);
+        sf.cosr = cos(0.5 * M_PI / 180);
+        wp_proj in, out;
+        if (cases[k].to_cube) {
+            init(&in, &wp_proj_latlong, 1024);
+            init(&out, &wp_proj_cube, 128);
+        } else {
+            init(&in, &wp_proj_cube, 256);
+            init(&out, &wp_proj_latlong, 128);
+        }
+        wp_image *ip[6], *op[6];
+        render(&in, sun_eval, &sf, 4, ip);
+        wp_source *src = make_source(&in, ip);
+        convert(src, &out, WP_FILTER_EWA, NULL, op);
+        double m_in[3], m_out[3];
+        weighted_mean(&in, ip, m_in);
+        weighted_mean(&out, op, m_out);
+        float least = INFINITY;
+        for (int f = 0; f < out.cls->planes; f++)
+            for (int y = 0; y < out.height; y++)
+                for (int x = 0; x < out.width; x++)
+                    least = fminf(least, wp_image_pixel(op[f], x, y)[0]);
+        double e = m_out[0] / m_in[0] - 1;
+        printf("sun %g° from the pole at longitude %g, %s: flux %+.4f %%, least %g\n",
+               cases[k].colat, cases[k].lon,
+               cases[k].to_cube ? "latlong 2048 → cube 128" : "cube 256 → latlong 256",
+               100 * e, least);
+        CHECK(fabs(e) < 0.001, "sun %g° from the pole at longitude %g (%s): flux off by "
+              "%+.3f %%", cases[k].colat, cases[k].lon,
+              cases[k].to_cube ? "latlong → cube" : "cube → latlong", 100 * e);
+        CHECK(least >= 0, "negative output %g", least);
+        wp_source_destroy(src);
+        destroy(&in, ip);
+        destroy(&out, op);
     }
 }
 
@@ -1176,8 +1241,15 @@ static void seams(void)
                     CHECK(le <= li, "%s (rotation %d) → latlong %d: seam difference %.4g "
                           "> interior %.4g", names[s], r, 2 * sizes[k], le, li);
                     /* Across a pole is one pixel height, as between vertical
-                     * neighbours: equal differences are expected. */
-                    CHECK(lp <= 1.05 * li, "%s (rotation %d) → latlong %d: pole difference %.4g "
+                     * neighbours: equal differences would be expected of
+                     * centre samples. But a pole row's pixels are wedges,
+                     * split into sub-pixels weighted by solid angle
+                     * (resample.c, BEND), and a wedge's solid-angle centre
+                     * lies 2/3 of a row from the pole: across it two
+                     * pixels are 4/3 rows apart, against about 0.9 between
+                     * rows 0 and 1 (measured 1.30 … 1.33 of the interior;
+                     * 1.05 with centre footprints). */
+                    CHECK(lp <= 1.4 * li, "%s (rotation %d) → latlong %d: pole difference %.4g "
                           "> interior %.4g", names[s], r, 2 * sizes[k], lp, li);
                 }
                 destroy(&oc, oc_p);
@@ -1489,6 +1561,7 @@ int main(void)
     energy();
     kernels();
     sun_flux();
+    pole_flux();
     checkerboard();
     seams();
     geometry();

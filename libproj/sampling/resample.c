@@ -187,15 +187,21 @@ WP__ROW_CLONES static void chain(int n, trace *t, double (*J)[2][2])
 /* EWA's footprints: samples (x0 + i, y) of plane of out, i < n ≤
  * EWA_TRACE, their positions in the input projection in and the chain J =
  * ∂(x,y)/∂dir · R · Jt of the traced Jacobians (R NULL: no rotation). */
-static void footprints(const wp_proj *in, const wp_proj *out, const double (*R)[3],
-                       trace *t, int plane, double x0, double y, int n)
+static void footprints_step(const wp_proj *in, const wp_proj *out, const double (*R)[3],
+                            trace *t, int plane, double x0, double step, double y, int n)
 {
-    trace_dirs(out, R, t, plane, x0, 1.0, y, n, true);
+    trace_dirs(out, R, t, plane, x0, step, y, n, true);
     wp_jac_row jf = jac_row(t->jf);
     wp_proj_from_dir_row(in, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy, t->ok2, &jf);
     for (int i = 0; i < n; i++)
         t->ok[i] &= t->ok2[i];
     chain(n, t, t->J);
+}
+
+static void footprints(const wp_proj *in, const wp_proj *out, const double (*R)[3],
+                       trace *t, int plane, double x0, double y, int n)
+{
+    footprints_step(in, out, R, t, plane, x0, 1.0, y, n);
 }
 
 /* For tests (sampling.h): footprints into the caller's arrays. */
@@ -254,6 +260,173 @@ static bool ensure_levels(job *jb, int L)
     return false;
 }
 
+/* Pixels whose mapping bends across them. EWA takes an output pixel's
+ * preimage for the parallelogram J·[−½, ½]² of its centre's Jacobian.
+ * Where J changes across the pixel by a fraction e of itself (near a
+ * latlong's pole, e ≈ 1/ρ for a pixel ρ pixels from it), neighbouring
+ * parallelograms overlap and leave gaps that the true preimages do not,
+ * and the level is chosen for the centre's eccentricity: a small bright
+ * source there gains or loses flux of the order of e² (a sun 1.3° from
+ * the pole of a 4096 × 2048 latlong made a cube of 256: +4.6 %; tests:
+ * test_ewa's pole_flux). Such a pixel is split into kx × ky sub-pixels,
+ * k = ⌈e / BEND⌉ along each output axis (e along x from the row's
+ * neighbours, along y from the next row's Jacobians), each traced through
+ * both projections (its own position and Jacobian, J/k along the split
+ * axes), filtered by EWA and weighted by its solid angle (the output
+ * projection's |∂d/∂x × ∂d/∂y|); a pixel that reaches over a rim or a
+ * seam of the output's layout keeps its centre's footprint. The error falls
+ * as (e / k)² and the cost is bounded: k ≤ BEND_MAX, and around a pole
+ * the sub-pixels' count grows with the logarithm of the image's size.
+ * Only minifying footprints (σ₁ > BEND_MINIFY texels) are split; at 1:1
+ * and in magnification the parallelogram is a texel or two wide. */
+#define BEND 0.03
+#define BEND_MAX 24
+#define BEND_MINIFY 2.0
+
+/* The largest change between two Jacobians of one of B's columns (the
+ * footprint's extent along an output axis) relative to that column: a
+ * thin wedge's width changes by all of itself across a pixel while its
+ * length, and so the whole of J, barely does. */
+static double jac_change(const double A[2][2], const double B[2][2])
+{
+    double e = 0;
+    for (int c = 0; c < 2; c++) {
+        double dx = A[0][c] - B[0][c], dy = A[1][c] - B[1][c];
+        double b = B[0][c] * B[0][c] + B[1][c] * B[1][c];
+        double r = (dx * dx + dy * dy) / (b > 1e-300 ? b : 1e-300);
+        e = r > e ? r : e;
+    }
+    return sqrt(e);
+}
+
+/* Whether sample k of trace a continues sample i of trace t one output
+ * pixel along axis ax: the same input plane, its direction within twice
+ * the step the Jacobian gives, its input position within four times
+ * (and four texels; a bend near a pole moves it by more than the step):
+ * a seam between a layout's pieces, on either side, is not a bend. */
+static bool continues(const trace *t, int i, const trace *a, int k, int ax)
+{
+    if (!a->ok[k] || a->pl[k] != t->pl[i])
+        return false;
+    double dd = 0, st = 0;
+    const double *d0[3] = {t->dx, t->dy, t->dz}, *d1[3] = {a->dx, a->dy, a->dz};
+    for (int c = 0; c < 3; c++) {
+        double e = d1[c][k] - d0[c][i], j = t->jt[ax][c][i];
+        dd += e * e, st += j * j;
+    }
+    double px = a->sx[k] - t->sx[i], py = a->sy[k] - t->sy[i];
+    double jx = t->J[i][0][ax], jy = t->J[i][1][ax];
+    double lim = 4 * sqrt(jx * jx + jy * jy) + 4;
+    return dd <= 4 * st && px * px + py * py <= lim * lim;
+}
+
+/* How many sub-pixels along x and y pixel i of the row in t needs (1, 1:
+ * none); t2 holds the next row's footprints, or has2 is false. */
+static void bend_split(const trace *t, const trace *t2, bool has2, int i, int n, int *kx,
+                       int *ky)
+{
+    *kx = *ky = 1;
+    const double(*J)[2] = t->J[i];
+    double F = J[0][0] * J[0][0] + J[0][1] * J[0][1] + J[1][0] * J[1][0] +
+               J[1][1] * J[1][1];
+    if (!t->ok[i] || !(F > BEND_MINIFY * BEND_MINIFY) || !(F < 1e300))
+        return;
+    double ex = 0, ey = 0;
+    for (int k = i - 1; k <= i + 1; k += 2)
+        if (k >= 0 && k < n && continues(t, i, t, k, 0))
+            ex = fmax(ex, jac_change(t->J[k], J));
+    if (has2 && continues(t, i, t2, i, 1))
+        ey = jac_change(t2->J[i], J);
+    int a = (int)ceil(ex * (1 / BEND)), b = (int)ceil(ey * (1 / BEND));
+    *kx = a < 1 ? 1 : (a > BEND_MAX ? BEND_MAX : a);
+    *ky = b < 1 ? 1 : (b > BEND_MAX ? BEND_MAX : b);
+}
+
+/* Pixel (x, y) (its centre) of the output's plane as kx × ky sub-pixels
+ * (see BEND), into out; scratch s. */
+static void bend_pixel(job *jb, trace *s, const trace *t, int ti, int plane, double x,
+                       double y, int kx, int ky, float *out)
+{
+    /* A sub-pixel whose direction is off the one the centre's Jacobian
+     * predicts (by a twentieth of the pixel's reach: the output
+     * projections are smooth within a piece to far better) lies on
+     * another piece of the output's layout or across a fold; one without
+     * a direction or input position lies beyond a rim. A pixel with
+     * either keeps the centre's footprint, as every pixel did before. */
+    double c0[3] = {t->dx[ti], t->dy[ti], t->dz[ti]}, reach = 0;
+    for (int a = 0; a < 2; a++)
+        reach += sqrt(t->jt[a][0][ti] * t->jt[a][0][ti] + t->jt[a][1][ti] * t->jt[a][1][ti] +
+                      t->jt[a][2][ti] * t->jt[a][2][ti]);
+    reach *= 0.05;
+    const wp_source *src = jb->src;
+    int ch = src->channels;
+    float val[BEND_MAX * WP_MAX_CHANNELS];
+    double acc[WP_MAX_CHANNELS] = {0}, wsum = 0;
+    for (int j = 0; j < ky; j++) {
+        footprints_step(&src->proj, jb->dst, rotation_of(jb), s, plane,
+                        x - 0.5 + 0.5 / kx, 1.0 / kx, y - 0.5 + (j + 0.5) / ky, kx);
+        for (int i = 0; i < kx; i++)
+            for (int r = 0; r < 2; r++)
+                s->J[i][r][0] *= 1.0 / kx, s->J[i][r][1] *= 1.0 / ky;
+        wp__ewa_row(src, kx, s->pl, s->sx, s->sy, (const double(*)[2][2])s->J, s->ok, val,
+                    ch);
+        for (int i = 0; i < kx; i++) {
+            double a[3];
+            for (int c = 0; c < 3; c++) {
+                int c1 = (c + 1) % 3, c2 = (c + 2) % 3;
+                a[c] = s->jt[0][c1][i] * s->jt[1][c2][i] - s->jt[0][c2][i] * s->jt[1][c1][i];
+            }
+            double w = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+            double ox = (i + 0.5) / kx - 0.5, oy = (j + 0.5) / ky - 0.5, off = 0;
+            const double *d[3] = {s->dx, s->dy, s->dz};
+            for (int c = 0; c < 3; c++) {
+                double e = d[c][i] - c0[c] - t->jt[0][c][ti] * ox - t->jt[1][c][ti] * oy;
+                off += e * e;
+            }
+            if (!s->ok[i] || !(w < 1e300) || off > reach * reach)
+                return; /* the centre's value stays */
+            wsum += w;
+            for (int c = 0; c < ch; c++)
+                acc[c] += w * val[i * ch + c];
+        }
+    }
+    if (!(wsum > 0))
+        return; /* the centre's value stays */
+    for (int c = 0; c < ch; c++)
+        out[c] = (float)(acc[c] / wsum);
+}
+
+/* The row's bent pixels (see BEND) refiltered; the others keep EWA's
+ * values. */
+static void bend_row(job *jb, const trace *t, int plane, double x0, double y, int n,
+                     float *out, ptrdiff_t ostep)
+{
+    double F = 0;
+    for (int i = 0; i < n; i++)
+        if (t->ok[i]) {
+            const double(*J)[2] = t->J[i];
+            F = fmax(F, J[0][0] * J[0][0] + J[0][1] * J[0][1] + J[1][0] * J[1][0] +
+                            J[1][1] * J[1][1]);
+        }
+    if (!(F > BEND_MINIFY * BEND_MINIFY))
+        return;
+    trace *t2 = malloc(sizeof *t2);
+    if (!t2)
+        return; /* unrefined: EWA's values stay */
+    /* The next row's Jacobians (the last row: the one before). */
+    double y2 = y + 1 < jb->dst->height ? y + 1 : y - 1;
+    footprints(&jb->src->proj, jb->dst, rotation_of(jb), t2, plane, x0, y2, n);
+    bool has2 = y2 > 0;
+    int kx[EWA_TRACE], ky[EWA_TRACE];
+    for (int i = 0; i < n; i++)
+        bend_split(t, t2, has2, i, n, &kx[i], &ky[i]);
+    for (int i = 0; i < n; i++)
+        if (kx[i] > 1 || ky[i] > 1)
+            bend_pixel(jb, t2, t, i, plane, x0 + i, y, kx[i], ky[i],
+                       out + (ptrdiff_t)i * ostep);
+    free(t2);
+}
+
 static void do_row_ewa(job *jb, trace *t, int plane, int y)
 {
     const wp_source *src = jb->src;
@@ -276,6 +449,7 @@ static void do_row_ewa(job *jb, trace *t, int plane, int y)
             return;
         wp__ewa_row(src, n, t->pl, t->sx, t->sy, (const double(*)[2][2])t->J, t->ok,
                     out, m->dx);
+        bend_row(jb, t, plane, x0 + 0.5, y + 0.5, n, out, m->dx);
     }
 }
 

@@ -54,7 +54,8 @@
 # lanczos" and NONA="1 2 4 7" (PanoTools' interpolator numbers: 1
 # spline16, 2 spline36, 4 spline64, 3 sinc256, 7 sinc1024, 0 poly3, 5
 # bilinear, 6 nearest) the peers', and PEERS=0 leaves out v360 and nona (to rerun only what a change to our filters
-# can move; the other rows of a committed table stay valid).
+# can move; the other rows of a committed table stay valid); CASES="B D"
+# runs only those of the four cases.
 set -eu
 src=$(cd "$(dirname "$0")/../.." && pwd)
 build=$(cd "${1:-$src/build}" && pwd)
@@ -160,6 +161,11 @@ PTO
     done
 }
 
+want() { # CASE_NAME: whether CASES (default all) holds its letter
+    case " ${CASES:-A B C D} " in *" ${1%%:*} "*) return 0 ;; esac
+    return 1
+}
+
 echo "Scene: envgen detail; inputs 16-bit (linear / $VMAX); $(nproc) cores; one run each."
 echo
 echo "| case | program | RMSE | PSNR dB | RMSE tm | PSNR tm dB | edge | inside | edge / inside | jump across / beside | wrap / like | poles | worst | negative | sun flux % | wall s | peak MiB |"
@@ -170,6 +176,7 @@ for n in 256 1024; do
     [ $n = 1024 ] && truth=in_c1024.exr
     c="latlong 4096×2048 → cube $n"
     [ $n = 1024 ] && c="A: $c" || c="B: $c"
+    want "$c" || continue
     ss=4
     [ $n = 256 ] && ss=16
     inkind=latlong input=in_ll.png
@@ -182,6 +189,7 @@ for h in 1024 256; do
     c="cube 1024 → latlong $w×$h"
     [ $h = 1024 ] && c="C: $c" ss=4
     [ $h = 256 ] && c="D: $c" ss=16
+    want "$c" || continue
     truth=truth_l$w.exr inkind=cube input=in_c1024.png
     ours "$c" cube2latlong latlong $truth in_c1024.png $ss --size ${w}x$h
     v360 "$c" latlong $truth in_c1024.png "c6x1:e:w=$w:h=$h"
