@@ -419,7 +419,7 @@ static void bend_pixel(job *jb, trace *s, const trace *t, int ti, int plane, dou
     float val[BEND_MAX * WP_MAX_CHANNELS];
     double acc[WP_MAX_CHANNELS] = {0}, wsum = 0;
     for (int j = 0; j < ky; j++) {
-        footprints_step(&src->proj, jb->dst, rotation_of(jb), s, plane,
+        footprints_step(&src->view, jb->dst, rotation_of(jb), s, plane,
                         x - 0.5 + 0.5 / kx, 1.0 / kx, y - 0.5 + (j + 0.5) / ky, kx);
         for (int i = 0; i < kx; i++)
             for (int r = 0; r < 2; r++)
@@ -466,12 +466,17 @@ static void bend_row(job *jb, const trace *t, int plane, double x0, double y, in
         }
     if (!(F > BEND_MINIFY * BEND_MINIFY))
         return;
-    trace *t2 = malloc(sizeof *t2);
+    trace *t2 = malloc(2 * sizeof *t2);
     if (!t2)
         return; /* unrefined: EWA's values stay */
+    if (jb->mode == REPLAY) {
+        /* A replayed row holds no directions: traced again. */
+        footprints(&jb->src->view, jb->dst, rotation_of(jb), t2 + 1, plane, x0, y, n);
+        t = t2 + 1;
+    }
     /* The next row's Jacobians (the last row: the one before). */
     double y2 = y + 1 < jb->dst->height ? y + 1 : y - 1;
-    footprints(&jb->src->proj, jb->dst, rotation_of(jb), t2, plane, x0, y2, n);
+    footprints(&jb->src->view, jb->dst, rotation_of(jb), t2, plane, x0, y2, n);
     bool has2 = y2 > 0;
     int kx[EWA_TRACE], ky[EWA_TRACE];
     for (int i = 0; i < n; i++)
