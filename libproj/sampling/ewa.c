@@ -867,11 +867,14 @@ void wp__ewa_row(const wp_source *src, int n, const int *pl, const double *x,
         int blended[BATCH], nb = 0;
         for (int i = 0; i < m; i++) {
             int k = i0 + i, L = level_of(B.minor[i], pyr->levels, &B.blend[i]);
-            B.fin[i] = isfinite(x[k]) && isfinite(y[k]) && B.svd[0][i] > 0;
+            /* A pixel not read (ok[k] 0) may hold any plane number. */
+            bool read = !ok || ok[k];
+            int pk = read ? pl[k] : 0;
+            B.fin[i] = read && isfinite(x[k]) && isfinite(y[k]) && B.svd[0][i] > 0;
             double xk = B.fin[i] ? x[k] : 0, yk = B.fin[i] ? y[k] : 0;
-            pass(&B, src, 0, i, L, pl[k], xk, yk);
+            pass(&B, src, 0, i, L, pk, xk, yk);
             if (B.blend[i] > 0) {
-                pass(&B, src, 1, i, L + 1, pl[k], xk, yk);
+                pass(&B, src, 1, i, L + 1, pk, xk, yk);
                 blended[nb++] = i;
             }
         }
