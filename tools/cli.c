@@ -49,7 +49,8 @@ static const cli_option shared_options[] = {
      "input's, as near as the format allows)"},
     {OPT_COMPRESSION, "compression", 0, "NAME",
      "EXR compression: none, zip, zips, piz, rle, pxr24, b44, dwaa "
-     "(default piz: lossless, smaller and faster than zip for panoramas; none on standard output)"},
+     "(default zip: lossless; for float, the quicker of zip and piz to write; "
+     "none on standard output)"},
     {OPT_FORMAT, "format", 0, "EXT",
      "output file format, e.g. exr, png, hdr, tif (default: from the "
      "output name; exr on standard output)"},
@@ -1061,7 +1062,7 @@ static void warn_lost_tags(const char *path, const char *format, const wp_image 
     /* What says how to read the pixels (not what made them: scene, ...). */
     static const char *const reading[] = {
         "projection", "layout", "face-order", "face-rotation", "fov", "circle",
-        "lens", "north", "tilt", "stereo", "lens-file", "cube-pad"};
+        "lens", "north", "tilt", "stereo", "lens-file", "cube-pad", "pannini"};
     for (int i = 0; i < img->meta.count && used + 1 < sizeof lost; i++) {
         const wp_attr *a = &img->meta.attr[i];
         bool keep = false; /* "envmap": a latlong's 2:1, an exr cube's 1:6 say it */
