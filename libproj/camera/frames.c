@@ -226,8 +226,6 @@ wp_status wp_resample_motion(const wp_source *src, const wp_proj *dst,
     double ax[3] = {Q[2][1] - Q[1][2], Q[0][2] - Q[2][0], Q[1][0] - Q[0][1]};
     double s = norm(ax), cth = 0.5 * (Q[0][0] + Q[1][1] + Q[2][2] - 1);
     b.angle = atan2(0.5 * s, fmax(-1.0, fmin(1.0, cth)));
-    if (b.angle == 0) /* a still camera: exactly the unblurred frame */
-        memcpy(b.rot[0], R0, sizeof b.rot[0]);
     if (s > 1e-12)
         for (int i = 0; i < 3; i++)
             b.axis[i] = ax[i] / s;
@@ -239,6 +237,14 @@ wp_status wp_resample_motion(const wp_source *src, const wp_proj *dst,
         double l = norm(b.axis);
         for (int j = 0; j < 3; j++)
             b.axis[j] /= l;
+    }
+    if (b.angle < 1e-9) {
+        /* A still camera (to rounding: a nanoradian is far below a
+         * pixel): exactly the unblurred frame, the engine's own, its bent
+         * pixels refined as without a shutter (blur_eval takes one
+         * footprint a sample). */
+        free(b.rot);
+        return wp_resample(src, dst, out, opt, err);
     }
     wp_source *fs = NULL;
     wp_status st = wp_source_create_fn(&fs, src->channels, blur_eval, &b, err);
