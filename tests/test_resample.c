@@ -515,81 +515,6 @@ static void footprints(void)
             }
 }
 
-/* A plan (the mapping kept across calls) gives the same bytes as no plan,
- * traced or read back, in any thread count; another geometry is worked
- * without it and does not replace it. */
-static bool same_images(wp_image *const a[], wp_image *const b[], int n)
-{
-    for (int i = 0; i < n; i++)
-        if (memcmp(a[i]->data, b[i]->data, sizeof(float) * a[i]->stride * a[i]->height))
-            return false;
-    return true;
-}
-
-static void plan(void)
-{
-    wp_error err;
-    wp_proj in, out;
-    wp_proj_init(&in, &wp_proj_latlong, 128, 64, &err);
-    wp_image **tmp = render_fn(&in, WP_FILTER_NEAREST, 1);
-    wp_image *ip[1] = {tmp[0]};
-    wp_source *src;
-    CHECK(wp_source_create(&src, &in, ip, &err) == WP_OK, "%s", err.msg);
-    CHECK(wp_source_build_pyramid(src, &err) == WP_OK, "%s", err.msg);
-    wp_proj_init(&out, &wp_proj_cube, 24, 24, &err);
-    const wp_filter filters[] = {WP_FILTER_BILINEAR, WP_FILTER_EWA, WP_FILTER_NEAREST,
-                                 WP_FILTER_SUPERSAMPLE};
-    for (int k = 0; k < 4; k++) {
-        wp_image *ref[6], *got[6], *turned[6];
-        for (int i = 0; i < 6; i++) {
-            wp_image_create(&ref[i], 24, 24, 3, &err);
-            wp_image_create(&got[i], 24, 24, 3, &err);
-            wp_image_create(&turned[i], 24, 24, 3, &err);
-        }
-        wp_resample_plan *p;
-        CHECK(wp_resample_plan_create(&p, &err) == WP_OK, "%s", err.msg);
-        wp_resample_options o;
-        wp_resample_options_init(&o);
-        o.filter = filters[k];
-        o.threads = 1;
-        wp_resample(src, &out, ref, &o, &err);
-        o.plan = p;
-        for (int pass = 0; pass < 3; pass++) {
-            o.threads = pass == 1 ? 3 : 1;
-            for (int i = 0; i < 6; i++)
-                memset(got[i]->data, 0xff, sizeof(float) * got[i]->stride * 24);
-            CHECK(wp_resample(src, &out, got, &o, &err) == WP_OK, "%s", err.msg);
-            CHECK(same_images(ref, got, 6), "%s, pass %d: the plan changed the result",
-                  wp_filter_name(o.filter), pass);
-        }
-        bool used = o.filter != WP_FILTER_SUPERSAMPLE;
-        CHECK(wp_resample_plan_replays(p) == (used ? 2 : 0), "%s: %ld replays",
-              wp_filter_name(o.filter), wp_resample_plan_replays(p));
-        CHECK(wp_resample_plan_bytes(p) == (used ? 6 * 24 * 24 *
-                                         (o.filter == WP_FILTER_EWA ? 49u : 17u) : 0),
-              "%s: %zu bytes", wp_filter_name(o.filter), wp_resample_plan_bytes(p));
-        /* Another rotation: worked without the plan, which stays. */
-        wp_rotation_from_ypr(o.rotation, 30, 10, 0);
-        wp_resample(src, &out, got, &o, &err);
-        o.plan = NULL;
-        wp_resample(src, &out, turned, &o, &err);
-        CHECK(same_images(turned, got, 6) && !same_images(ref, got, 6),
-              "%s: a plan of another rotation was used", wp_filter_name(o.filter));
-        CHECK(wp_resample_plan_replays(p) == (used ? 2 : 0) &&
-                  wp_resample_plan_bytes(p) == (used ? 6 * 24 * 24 *
-                                                (o.filter == WP_FILTER_EWA ? 49u : 17u) : 0),
-              "%s: the plan changed for another geometry", wp_filter_name(o.filter));
-        wp_resample_plan_destroy(p);
-        for (int i = 0; i < 6; i++) {
-            wp_image_destroy(ref[i]);
-            wp_image_destroy(got[i]);
-            wp_image_destroy(turned[i]);
-        }
-    }
-    wp_source_destroy(src);
-    wp_image_destroy(ip[0]);
-}
-
 int main(void)
 {
     wp_scene_init(&directions, WP_SCENE_DIRECTIONS);
@@ -601,6 +526,5 @@ int main(void)
     rotation();
     padded_in_place();
     footprints();
-    plan();
     return check_finish("resample");
 }

@@ -626,7 +626,6 @@ void cli_resample_options(const cli_opts *o, wp_resample_options *r)
     r->threads = o->threads;
     r->progress = cli_progress;
     r->progress_user = (void *)o;
-    r->plan = o->plan;
 }
 
 /* The layout a name, a face order and rotations give; `side` is "" for

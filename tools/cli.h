@@ -130,9 +130,6 @@ typedef struct cli_opts {
     int npos;
     char **args;  /* every positional argument, in order (npos of them) */
     wp_stream *stdin_stream; /* set (seq.c): "-" reads its next image */
-    /* set (seq.c) over a sequence or a stream: the mapping its frames
-     * share where their geometry is the same (wp_resample_plan) */
-    wp_resample_plan *plan;
 } cli_opts;
 
 extern const char *cli_progname;

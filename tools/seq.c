@@ -631,9 +631,9 @@ static int stream_run(cli_opts *o, const seq_opts *s, const char *out_pattern,
     return 0;
 }
 
-static int run_frames(cli_opts *o, const seq_opts *s, const seq_path *path,
-                      const char *in_pattern, const char *out_pattern, seq_frame_fn fn,
-                      void *ctx)
+int seq_run(cli_opts *o, const seq_opts *s, const seq_path *path,
+            const char *in_pattern, const char *out_pattern, seq_frame_fn fn,
+            void *ctx)
 {
     if (seq_is_stream(s, in_pattern, out_pattern))
         return stream_run(o, s, out_pattern, fn, ctx);
@@ -707,29 +707,6 @@ static int run_frames(cli_opts *o, const seq_opts *s, const seq_path *path,
     if (r.failed)
         return cli_report(&r.err);
     return 0;
-}
-
-/* The frames share one mapping: where their geometry is the same (a
- * video's frames), the first frame traces it and the others only gather
- * (wp_resample_plan). */
-int seq_run(cli_opts *o, const seq_opts *s, const seq_path *path,
-            const char *in_pattern, const char *out_pattern, seq_frame_fn fn,
-            void *ctx)
-{
-    wp_error err = {0};
-    /* Not for one frame, nor along a camera path, whose frames differ. */
-    bool shared = seq_is_stream(s, in_pattern, out_pattern) ||
-                  (s->range && s->last > s->first && !(path && path->count));
-    if (shared && !o->plan && wp_resample_plan_create(&o->plan, &err) != WP_OK)
-        cli_fail(&err);
-    int code = run_frames(o, s, path, in_pattern, out_pattern, fn, ctx);
-    if (o->verbose && o->plan && wp_resample_plan_bytes(o->plan))
-        fprintf(stderr, "%s: the mapping, traced once, read back for %ld frames: %.1f MB\n",
-                cli_progname, wp_resample_plan_replays(o->plan),
-                (double)wp_resample_plan_bytes(o->plan) / 1e6);
-    wp_resample_plan_destroy(o->plan);
-    o->plan = NULL;
-    return code;
 }
 
 int seq_main(cli_opts *o, const seq_opts *s, seq_path *path, seq_input *still,

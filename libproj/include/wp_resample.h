@@ -205,26 +205,6 @@ bool wp_source_sample_cone(const wp_source *src, wp_filter filter,
 
 typedef void (*wp_progress_fn)(void *user, double fraction);
 
-/* A mapping kept across calls: where a sequence or a stream converts
- * every frame with the same geometry (the same input and output
- * projections, sizes, parameters, rotation, and a filter that reads
- * positions the same way), the engine traces each output pixel once —
- * its direction, its position in the input and, for EWA, its Jacobian —
- * and later calls read them back, so that a frame costs the filter's
- * gather alone. The first call with a plan records it; a call whose
- * geometry differs from the recorded one works without it (the plan is
- * kept for the geometry it holds). Calls may run at the same time in
- * several threads: one records, the others work without the plan until
- * it is complete. The result is the same, to the bit, as without a plan.
- * Cost: 17 bytes per output pixel (plane, x, y), 49 with EWA's
- * Jacobians; wp_resample_plan_bytes says how many it holds. Not used for
- * supersampling, nor for a source given by a function. */
-typedef struct wp_resample_plan wp_resample_plan;
-wp_status wp_resample_plan_create(wp_resample_plan **plan, wp_error *err);
-void wp_resample_plan_destroy(wp_resample_plan *plan);
-size_t wp_resample_plan_bytes(const wp_resample_plan *plan);
-/* How many calls read it back, for tests. */
-long wp_resample_plan_replays(const wp_resample_plan *plan);
 
 typedef struct wp_resample_options {
     wp_filter filter;
@@ -233,7 +213,6 @@ typedef struct wp_resample_options {
     int threads;          /* 0: one per core */
     wp_progress_fn progress; /* called from the calling thread; may be NULL */
     void *progress_user;
-    wp_resample_plan *plan; /* NULL: trace every call (wp_resample_plan) */
 } wp_resample_options;
 
 /* Defaults: bilinear, supersample 4, identity rotation, all cores. */

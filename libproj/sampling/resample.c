@@ -29,29 +29,6 @@
 
 #define CHUNK_ROWS 4
 
-/* The mapping kept across calls (wp_resample_plan in wp_resample.h):
- * per output pixel, row after row over every plane, its input plane
- * (NO_PLANE where it has no direction or the input does not cover it),
- * its position, and with EWA its Jacobian. */
-enum { PLAN_EMPTY, PLAN_RECORDING, PLAN_READY };
-#define NO_PLANE 255
-
-struct wp_resample_plan {
-    pthread_mutex_t lock;
-    int state;
-    /* the geometry recorded */
-    wp_proj src, dst;
-    double R[3][3];
-    bool jac;
-    long pixels;
-    unsigned char *pl;
-    double *x, *y;
-    double (*J)[2][2];
-    atomic_long replays;
-};
-
-typedef enum { NO_PLAN, RECORD, REPLAY } plan_mode;
-
 typedef struct job {
     const wp_source *src;
     const wp_proj *dst;
@@ -62,8 +39,6 @@ typedef struct job {
     atomic_long next_row;
     atomic_long rows_done;
     atomic_int failed;   /* a pyramid level could not be built: stop */
-    wp_resample_plan *plan;
-    plan_mode mode;
     pthread_mutex_t err_lock;
     wp_error err;        /* the first failure's */
 } job;
@@ -136,52 +111,21 @@ static void trace_fn(const wp_source *src, const trace *t, int n, float *out,
     }
 }
 
-/* A traced run of n pixels into the plan at pixel index at, and back. */
-static void record(wp_resample_plan *p, const trace *t, long at, int n, bool jac)
-{
-    for (int i = 0; i < n; i++)
-        p->pl[at + i] = t->ok[i] ? (unsigned char)t->pl[i] : NO_PLANE;
-    memcpy(p->x + at, t->sx, sizeof(double) * (size_t)n);
-    memcpy(p->y + at, t->sy, sizeof(double) * (size_t)n);
-    if (jac)
-        memcpy(p->J + at, t->J, sizeof(double[2][2]) * (size_t)n);
-}
-
-static void replay(const wp_resample_plan *p, trace *t, long at, int n, bool jac)
-{
-    for (int i = 0; i < n; i++) {
-        unsigned char q = p->pl[at + i];
-        t->ok[i] = q != NO_PLANE;
-        t->pl[i] = q != NO_PLANE ? q : 0;
-    }
-    memcpy(t->sx, p->x + at, sizeof(double) * (size_t)n);
-    memcpy(t->sy, p->y + at, sizeof(double) * (size_t)n);
-    if (jac)
-        memcpy(t->J, p->J + at, sizeof(double[2][2]) * (size_t)n);
-}
-
 /* Samples (x0 + i·step, y) of the output's plane, i < n ≤ TRACE, read
- * from the input into out + i·ostep floats (zeros without a direction);
- * at is the first one's index in the plan (when there is one: step 1). */
+ * from the input into out + i·ostep floats (zeros without a direction). */
 static void trace_row(const job *jb, trace *t, int plane, double x0, double step,
-                      double y, int n, long at, float *out, ptrdiff_t ostep)
+                      double y, int n, float *out, ptrdiff_t ostep)
 {
     const wp_source *src = jb->src;
-    if (jb->mode == REPLAY) {
-        replay(jb->plan, t, at, n, false);
-    } else {
-        trace_dirs(jb->dst, rotation_of(jb), t, plane, x0, step, y, n, false);
-        if (src->fn) {
-            trace_fn(src, t, n, out, ostep);
-            return;
-        }
-        wp_proj_from_dir_row(&src->view, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy,
-                             t->ok2, NULL);
-        for (int i = 0; i < n; i++)
-            t->ok[i] &= t->ok2[i];
-        if (jb->mode == RECORD)
-            record(jb->plan, t, at, n, false);
+    trace_dirs(jb->dst, rotation_of(jb), t, plane, x0, step, y, n, false);
+    if (src->fn) {
+        trace_fn(src, t, n, out, ostep);
+        return;
     }
+    wp_proj_from_dir_row(&src->view, n, t->dx, t->dy, t->dz, t->pl, t->sx, t->sy,
+                         t->ok2, NULL);
+    for (int i = 0; i < n; i++)
+        t->ok[i] &= t->ok2[i];
     wp__filter_row(src->vplane, jb->opt->filter, n, t->pl, t->sx, t->sy, t->ok, out,
                    ostep);
 }
@@ -466,14 +410,9 @@ static void bend_row(job *jb, const trace *t, int plane, double x0, double y, in
         }
     if (!(F > BEND_MINIFY * BEND_MINIFY))
         return;
-    trace *t2 = malloc(2 * sizeof *t2);
+    trace *t2 = malloc(sizeof *t2);
     if (!t2)
         return; /* unrefined: EWA's values stay */
-    if (jb->mode == REPLAY) {
-        /* A replayed row holds no directions: traced again. */
-        footprints(&jb->src->view, jb->dst, rotation_of(jb), t2 + 1, plane, x0, y, n);
-        t = t2 + 1;
-    }
     /* The next row's Jacobians (the last row: the one before). */
     double y2 = y + 1 < jb->dst->height ? y + 1 : y - 1;
     footprints(&jb->src->view, jb->dst, rotation_of(jb), t2, plane, x0, y2, n);
@@ -503,15 +442,7 @@ static void do_row_ewa(job *jb, trace *t, int plane, int y)
             trace_fn(src, t, n, out, m->dx);
             continue;
         }
-        long at = ((long)plane * jb->dst->height + y) * w + x0;
-        if (jb->mode == REPLAY) {
-            replay(jb->plan, t, at, n, true);
-        } else {
-            footprints(&src->view, jb->dst, rotation_of(jb), t, plane, x0 + 0.5, y + 0.5,
-                       n);
-            if (jb->mode == RECORD)
-                record(jb->plan, t, at, n, true);
-        }
+        footprints(&src->view, jb->dst, rotation_of(jb), t, plane, x0 + 0.5, y + 0.5, n);
         const wp__pyramid *pyr = src->pyramid;
         if (pyr && wp__pyramid_built(src) < pyr->levels &&
             !ensure_levels(jb, ewa_levels_read(n, (const double(*)[2][2])t->J, t->ok)))
@@ -536,7 +467,6 @@ static void do_row(job *jb, trace *t, int plane, int y)
         for (int x0 = 0; x0 < w; x0 += TRACE) {
             int n = w - x0 < TRACE ? w - x0 : TRACE;
             trace_row(jb, t, plane, x0 + 0.5, 1.0, y + 0.5, n,
-                      ((long)plane * dst->height + y) * w + x0,
                       row + (ptrdiff_t)x0 * m->dx, m->dx);
         }
         return;
@@ -553,7 +483,7 @@ static void do_row(job *jb, trace *t, int plane, int y)
         int np = w - x0 < seg ? w - x0 : seg;
         memset(acc, 0, sizeof(float) * (size_t)(np * ch));
         for (int j = 0; j < n; j++) {
-            trace_row(jb, t, plane, x0 + 0.5 / n, 1.0 / n, y + (j + 0.5) / n, np * n, 0,
+            trace_row(jb, t, plane, x0 + 0.5 / n, 1.0 / n, y + (j + 0.5) / n, np * n,
                       val, ch);
             for (int p = 0; p < np; p++)
                 for (int i = 0; i < n; i++)
@@ -598,111 +528,6 @@ void wp_resample_options_init(wp_resample_options *opt)
     opt->filter = WP_FILTER_BILINEAR;
     opt->supersample = 4;
     wp_rotation_identity(opt->rotation);
-}
-
-wp_status wp_resample_plan_create(wp_resample_plan **plan, wp_error *err)
-{
-    wp_resample_plan *p = calloc(1, sizeof *p);
-    if (!p)
-        return wp_error_set(err, WP_ERR_INTERNAL, "out of memory for the mapping");
-    pthread_mutex_init(&p->lock, NULL);
-    atomic_init(&p->replays, 0);
-    *plan = p;
-    return WP_OK;
-}
-
-static void plan_free(wp_resample_plan *p)
-{
-    free(p->pl);
-    free(p->x);
-    free(p->y);
-    free(p->J);
-    p->pl = NULL;
-    p->x = p->y = NULL;
-    p->J = NULL;
-    p->pixels = 0;
-    p->state = PLAN_EMPTY;
-}
-
-void wp_resample_plan_destroy(wp_resample_plan *p)
-{
-    if (!p)
-        return;
-    plan_free(p);
-    pthread_mutex_destroy(&p->lock);
-    free(p);
-}
-
-size_t wp_resample_plan_bytes(const wp_resample_plan *p)
-{
-    if (!p || p->state != PLAN_READY)
-        return 0;
-    size_t px = (size_t)p->pixels;
-    return px * (1 + 2 * sizeof(double) + (p->J ? sizeof(double[2][2]) : 0));
-}
-
-long wp_resample_plan_replays(const wp_resample_plan *p)
-{
-    return p ? atomic_load(&p->replays) : 0;
-}
-
-static bool same_proj(const wp_proj *a, const wp_proj *b)
-{
-    return a->cls == b->cls && a->width == b->width && a->height == b->height &&
-           !memcmp(a->param, b->param, sizeof a->param);
-}
-
-/* Whether this call reads the plan back, records it, or works without:
- * a plan for another geometry, or one that another call is recording,
- * is left as it is. */
-static void plan_begin(job *jb, const wp_source *src, const wp_proj *dst,
-                       const wp_resample_options *opt)
-{
-    wp_resample_plan *p = opt->plan;
-    jb->plan = p;
-    jb->mode = NO_PLAN;
-    if (!p || src->fn || opt->filter == WP_FILTER_SUPERSAMPLE || dst->cls->planes > 6 ||
-        src->planes > NO_PLANE)
-        return;
-    bool jac = opt->filter == WP_FILTER_EWA;
-    pthread_mutex_lock(&p->lock);
-    if (p->state == PLAN_READY && same_proj(&p->src, &src->view) &&
-        same_proj(&p->dst, dst) && p->jac == jac &&
-        !memcmp(p->R, opt->rotation, sizeof p->R)) {
-        jb->mode = REPLAY;
-        atomic_fetch_add(&p->replays, 1);
-    } else if (p->state == PLAN_EMPTY) {
-        long n = jb->total_rows * dst->width;
-        p->pl = malloc((size_t)n);
-        p->x = malloc(sizeof(double) * (size_t)n);
-        p->y = malloc(sizeof(double) * (size_t)n);
-        p->J = jac ? malloc(sizeof(double[2][2]) * (size_t)n) : NULL;
-        if (p->pl && p->x && p->y && (p->J || !jac)) {
-            p->src = src->view;
-            p->dst = *dst;
-            memcpy(p->R, opt->rotation, sizeof p->R);
-            p->jac = jac;
-            p->pixels = n;
-            p->state = PLAN_RECORDING;
-            jb->mode = RECORD;
-        } else {
-            plan_free(p); /* no room: every call traces, as without a plan */
-        }
-    }
-    pthread_mutex_unlock(&p->lock);
-}
-
-static void plan_end(job *jb)
-{
-    if (jb->mode != RECORD)
-        return;
-    wp_resample_plan *p = jb->plan;
-    pthread_mutex_lock(&p->lock);
-    if (atomic_load(&jb->failed))
-        plan_free(p); /* rows are missing: the next call records again */
-    else
-        p->state = PLAN_READY;
-    pthread_mutex_unlock(&p->lock);
 }
 
 static int default_threads(void)
@@ -752,7 +577,6 @@ wp_status wp__resample_mapped(const wp_source *src, const wp_proj *dst,
     atomic_init(&jb.rows_done, 0);
     atomic_init(&jb.failed, 0);
     pthread_mutex_init(&jb.err_lock, NULL);
-    plan_begin(&jb, src, dst, opt);
     int nt = opt->threads > 0 ? opt->threads : default_threads();
     long max_useful = (jb.total_rows + CHUNK_ROWS - 1) / CHUNK_ROWS;
     if (nt > max_useful)
@@ -768,7 +592,6 @@ wp_status wp__resample_mapped(const wp_source *src, const wp_proj *dst,
     for (int i = 0; i < started; i++)
         pthread_join(tid[i], NULL);
     pthread_mutex_destroy(&jb.err_lock);
-    plan_end(&jb);
     if (atomic_load(&jb.failed)) {
         if (err)
             *err = jb.err;
