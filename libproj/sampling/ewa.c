@@ -381,18 +381,17 @@ static float walk_any(const walk *w, int ch, float *sum)
     return walk_c(w, ch, sum);
 }
 
-#if EWA_AVX2
-#define AVX2 __attribute__((target("avx2,fma")))
-
-/* The texel of each float of the k-th vector of 8 texels of ch channels:
- * spread[ch − 1][k][lane] = (8k + lane) / ch. */
-static const int32_t spread[4][4][8] = {
+const int32_t wp__texel_of_lane[4][4][8] = {
     {{0, 1, 2, 3, 4, 5, 6, 7}},
     {{0, 0, 1, 1, 2, 2, 3, 3}, {4, 4, 5, 5, 6, 6, 7, 7}},
     {{0, 0, 0, 1, 1, 1, 2, 2}, {2, 3, 3, 3, 4, 4, 4, 5}, {5, 5, 6, 6, 6, 7, 7, 7}},
     {{0, 0, 0, 0, 1, 1, 1, 1}, {2, 2, 2, 2, 3, 3, 3, 3},
      {4, 4, 4, 4, 5, 5, 5, 5}, {6, 6, 6, 6, 7, 7, 7, 7}},
 };
+
+#if EWA_AVX2
+#define AVX2 __attribute__((target("avx2,fma")))
+
 
 typedef struct vk { /* a walk's constants as vectors */
     __m256 kx, hkx, ky, hky, absm, zero, one;
@@ -534,7 +533,7 @@ AVX2 static inline float walk_avx2(const walk *w, int ch, float *restrict sum)
     const __m256 sx = _mm256_set1_ps(8 * w->m00), sy = _mm256_set1_ps(8 * w->m10);
     __m256 acc[4], ws = K.zero;
     for (int k = 0; k < ch; k++) {
-        K.idx[k] = _mm256_loadu_si256((const __m256i *)spread[ch - 1][k]);
+        K.idx[k] = _mm256_loadu_si256((const __m256i *)wp__texel_of_lane[ch - 1][k]);
         acc[k] = K.zero;
     }
     float v = w->v0;

@@ -145,6 +145,11 @@ void wp__ewa_level(const wp_plane *p, double x, double y, const wp__ewa_box *b,
  * share of the result: 1 while |minor| < WP__SHARP_MINOR − 1 and major <
  * WP__SHARP_MAJOR − 1, falling linearly to 0 over the next texel; the
  * box-share weights make the rest. */
+/* For gathers of texels of ch ≤ 4 channels as vectors of 8 floats: the
+ * texel each float of the k-th vector belongs to, (8k + lane) / ch, at
+ * [ch − 1][k][lane] (ewa.c's and sharp.c's AVX2 sums). */
+extern const int32_t wp__texel_of_lane[4][4][8];
+
 #define WP__SHARP_MINOR 3.0
 #define WP__SHARP_MAJOR 32.0
 float wp__ewa_sharp_share(double major, double minor);

@@ -364,15 +364,6 @@ static ALWAYS_INLINE bool taps_of(const kern *K, const axis *a, double x, int lo
 #include <immintrin.h>
 #define AVX2 __attribute__((target("avx2,fma")))
 
-/* The texel of each float of the v-th vector of 8 floats of texels of
- * ch channels: (8v + lane) / ch. */
-static const int32_t texel_of[4][4][8] = {
-    {{0, 1, 2, 3, 4, 5, 6, 7}},
-    {{0, 0, 1, 1, 2, 2, 3, 3}, {4, 4, 5, 5, 6, 6, 7, 7}},
-    {{0, 0, 0, 1, 1, 1, 2, 2}, {2, 3, 3, 3, 4, 4, 4, 5}, {5, 5, 6, 6, 6, 7, 7, 7}},
-    {{0, 0, 0, 0, 1, 1, 1, 1}, {2, 2, 2, 2, 3, 3, 3, 3},
-     {4, 4, 4, 4, 5, 5, 5, 5}, {6, 6, 6, 6, 7, 7, 7, 7}},
-};
 
 /* separable()'s sums for ch ≤ 4 channels and at most 8 × 8 taps: a row's
  * floats in nv ≤ 4 vectors (ch and nv constants where it is inlined),
@@ -402,7 +393,7 @@ sums_nv(const float *base, ptrdiff_t stride, int ch, int nv, const taps *tx,
     float buf[32];
     __m256 mx = m[0];
     for (int v = 0; v < nv; v++) {
-        __m256i idx = _mm256_loadu_si256((const __m256i *)texel_of[ch - 1][v]);
+        __m256i idx = _mm256_loadu_si256((const __m256i *)wp__texel_of_lane[ch - 1][v]);
         _mm256_storeu_ps(buf + 8 * v, _mm256_mul_ps(r[v], _mm256_permutevar8x32_ps(wx, idx)));
         mx = _mm256_max_ps(mx, m[v]);
     }
