@@ -381,14 +381,6 @@ static float walk_any(const walk *w, int ch, float *sum)
     return walk_c(w, ch, sum);
 }
 
-const int32_t wp__texel_of_lane[4][4][8] = {
-    {{0, 1, 2, 3, 4, 5, 6, 7}},
-    {{0, 0, 1, 1, 2, 2, 3, 3}, {4, 4, 5, 5, 6, 6, 7, 7}},
-    {{0, 0, 0, 1, 1, 1, 2, 2}, {2, 3, 3, 3, 4, 4, 4, 5}, {5, 5, 6, 6, 6, 7, 7, 7}},
-    {{0, 0, 0, 0, 1, 1, 1, 1}, {2, 2, 2, 2, 3, 3, 3, 3},
-     {4, 4, 4, 4, 5, 5, 5, 5}, {6, 6, 6, 6, 7, 7, 7, 7}},
-};
-
 #if EWA_AVX2
 #define AVX2 __attribute__((target("avx2,fma")))
 

@@ -147,7 +147,8 @@ void wp__ewa_level(const wp_plane *p, double x, double y, const wp__ewa_box *b,
  * box-share weights make the rest. */
 /* For gathers of texels of ch ≤ 4 channels as vectors of 8 floats: the
  * texel each float of the k-th vector belongs to, (8k + lane) / ch, at
- * [ch − 1][k][lane] (ewa.c's and sharp.c's AVX2 sums). */
+ * [ch − 1][k][lane] (sharp.c's and ewa.c's AVX2 sums; defined in sharp.c,
+ * which ewa.c calls). */
 extern const int32_t wp__texel_of_lane[4][4][8];
 
 #define WP__SHARP_MINOR 3.0

@@ -359,6 +359,14 @@ static ALWAYS_INLINE bool taps_of(const kern *K, const axis *a, double x, int lo
     return true;
 }
 
+const int32_t wp__texel_of_lane[4][4][8] = {
+    {{0, 1, 2, 3, 4, 5, 6, 7}},
+    {{0, 0, 1, 1, 2, 2, 3, 3}, {4, 4, 5, 5, 6, 6, 7, 7}},
+    {{0, 0, 0, 1, 1, 1, 2, 2}, {2, 3, 3, 3, 4, 4, 4, 5}, {5, 5, 6, 6, 6, 7, 7, 7}},
+    {{0, 0, 0, 0, 1, 1, 1, 1}, {2, 2, 2, 2, 3, 3, 3, 3},
+     {4, 4, 4, 4, 5, 5, 5, 5}, {6, 6, 6, 6, 7, 7, 7, 7}},
+};
+
 #if defined(__GNUC__) && defined(__x86_64__)
 #define SHARP_AVX2 1
 #include <immintrin.h>
