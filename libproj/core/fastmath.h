@@ -40,6 +40,19 @@ static inline double wp__atan2(double y, double x)
 /* Row loops that vectorise get a second, AVX2 copy (four doubles a
  * vector instead of two), picked once at load time where the processor
  * has it; the results are the same to rounding. */
+/* floor and ceil for values well inside the int range (positions clamped
+ * to a padded plane), without the library's calls. */
+static inline int wp__ifloor(double v)
+{
+    int i = (int)v;
+    return i - (v < i);
+}
+static inline int wp__iceil(double v)
+{
+    int i = (int)v;
+    return i + (v > i);
+}
+
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
 #define WP__ROW_CLONES __attribute__((target_clones("avx2", "default")))
 #else

@@ -209,17 +209,6 @@ void wp__ewa_box_of(const wp__ewa_setup *s, double sc, wp__ewa_box *b)
     b->hx = o[8], b->hy = o[9], b->kx = o[10], b->ky = o[11];
 }
 
-/* floor and ceil for values well inside the int range. */
-static inline int ifloor(double v)
-{
-    int i = (int)v;
-    return i - (v < i);
-}
-static inline int iceil(double v)
-{
-    int i = (int)v;
-    return i + (v > i);
-}
 
 /* A level's walk, in float and relative to the texel (xi, yi) holding
  * the centre, so that no coordinate is large. Rows dj0 … dj1 (v = dj + ½

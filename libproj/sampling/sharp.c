@@ -95,6 +95,7 @@
  * beyond it (only at a plane's edge, and only its outer lobes for σ ≤ 2)
  * loses those texels and is normalised by the weights it read.
  */
+#include "core/fastmath.h"
 #include "sampling/sampling.h"
 
 #include <math.h>
@@ -108,18 +109,6 @@
 #define ALWAYS_INLINE inline
 #endif
 
-/* floor and ceil for values well inside the int range (positions are
- * clamped to the padded area), without the library's calls. */
-static inline int ifloor(double v)
-{
-    int i = (int)v;
-    return i - (v < i);
-}
-static inline int iceil(double v)
-{
-    int i = (int)v;
-    return i + (v > i);
-}
 
 /* The contrast at which highlights start to take the tent, and where
  * they take it alone; and the source's mean level (mean |value|) times
@@ -199,7 +188,7 @@ static inline double integral(const kern *K, double z)
 static inline void integrals(const kern *K, double z0, int n, double *I)
 {
     int R = K->radius;
-    int f = ifloor(z0);
+    int f = wp__ifloor(z0);
     double t = z0 - f, u = 1 - t;
     double tab[2 * WP__KERNEL_MAX_RADIUS + 2];
     for (int j = 0; j < R; j++) {
@@ -256,8 +245,8 @@ static ALWAYS_INLINE void walk(const wp_plane *p, int ch, const kern *K, const a
     double rx = fabs(ux) * a1->reach + fabs(uy) * a2->reach;
     double ry = fabs(uy) * a1->reach + fabs(ux) * a2->reach;
     /* Texel centres i + ½ within the box, clamped to the padded area. */
-    int i0 = iceil(x - 0.5 - rx), i1 = ifloor(x - 0.5 + rx);
-    int j0 = iceil(y - 0.5 - ry), j1 = ifloor(y - 0.5 + ry);
+    int i0 = wp__iceil(x - 0.5 - rx), i1 = wp__ifloor(x - 0.5 + rx);
+    int j0 = wp__iceil(y - 0.5 - ry), j1 = wp__ifloor(y - 0.5 + ry);
     i0 = i0 < -bd ? -bd : i0, j0 = j0 < -bd ? -bd : j0;
     i1 = i1 > p->width + bd - 1 ? p->width + bd - 1 : i1;
     j1 = j1 > p->height + bd - 1 ? p->height + bd - 1 : j1;
@@ -280,7 +269,7 @@ static ALWAYS_INLINE void walk(const wp_plane *p, int ch, const kern *K, const a
             double a = (ux * dy - a2->reach) / uy, b = (ux * dy + a2->reach) / uy;
             lo_x = fmax(lo_x, fmin(a, b)), hi_x = fmin(hi_x, fmax(a, b));
         }
-        int s0 = iceil(lo_x + x - 0.5), s1 = ifloor(hi_x + x - 0.5);
+        int s0 = wp__iceil(lo_x + x - 0.5), s1 = wp__ifloor(hi_x + x - 0.5);
         s0 = s0 < i0 ? i0 : s0, s1 = s1 > i1 ? i1 : s1;
         const float *row = p->origin + (ptrdiff_t)j * (ptrdiff_t)p->stride;
         for (int i = s0; i <= s1; i++) {
@@ -330,14 +319,14 @@ typedef struct taps {
 static ALWAYS_INLINE bool taps_of(const kern *K, const axis *a, double x, int lo, int hi,
                            taps *T)
 {
-    int i0 = iceil(x - 0.5 - a->reach), i1 = ifloor(x - 0.5 + a->reach);
+    int i0 = wp__iceil(x - 0.5 - a->reach), i1 = wp__ifloor(x - 0.5 + a->reach);
     i0 = i0 < lo ? lo : i0;
     i1 = i1 > hi ? hi : i1;
     i1 = i1 > i0 + MAXN - 1 ? i0 + MAXN - 1 : i1;
     double w[MAXN], s = 0, d0 = i0 + 0.5 - x;
     T->i0 = i0, T->n = i1 - i0 + 1;
     /* the central texels: |d| ≤ w/2 + 1 */
-    int c0 = iceil(x - 0.5 - a->hw - 1) - i0, c1 = ifloor(x - 0.5 + a->hw + 1) - i0;
+    int c0 = wp__iceil(x - 0.5 - a->hw - 1) - i0, c1 = wp__ifloor(x - 0.5 + a->hw + 1) - i0;
     T->c0 = c0 > 0 ? c0 : 0, T->c1 = c1 < T->n - 1 ? c1 : T->n - 1;
     if (a->point)
         for (int i = 0; i < T->n; i++)
